@@ -1,0 +1,108 @@
+#include "engine/config/builder.h"
+
+#include "engine/error.h"
+#include "passes/node.h"
+
+#include <map>
+
+namespace ag::config {
+
+using graph::Format;
+using graph::ResourceId;
+
+std::string scene_resource(const std::string& slot) { return "scene." + slot; }
+
+namespace {
+
+Format scene_format(const std::string& slot) {
+    if (slot == "depth") return Format::R32F; // metres; the sky is 1e10, beyond half range
+    if (slot == "material") return Format::RGBA16F;
+    return Format::RGBA32F;
+}
+
+} // namespace
+
+BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
+    BuiltGraph out;
+    graph::Graph& g = out.graph;
+    // What each reference resolves to; a missing entry with a reason = unavailable.
+    std::map<std::string, ResourceId> available;
+    std::map<std::string, std::string> unavailable;
+
+    for (const std::string& slot : scene_slots()) {
+        const std::string ref = "scene." + slot;
+        if (!scene.slots.count(slot)) {
+            unavailable[ref] = "the scene provides no " + slot;
+            continue;
+        }
+        graph::ImageDesc d;
+        d.format = scene_format(slot);
+        d.size = graph::SizeSpec::absolute(scene.width, scene.height);
+        const ResourceId id = g.import_image(scene_resource(slot), d);
+        available[ref] = id;
+    }
+    // Sanitise the colour input once, so no node sees NaN, Inf or negative light.
+    if (available.count("scene.color")) {
+        graph::ImageDesc d;
+        d.size = graph::SizeSpec::like(available["scene.color"]);
+        const ResourceId clean = g.create_image("scene.color.sanitized", d);
+        graph::ComputePass p;
+        p.name = "scene.sanitize";
+        p.shader = "sanitize.comp";
+        p.uses = {{available["scene.color"], graph::Usage::StorageRead}, {clean, graph::Usage::StorageWrite}};
+        p.dispatch.cover = clean;
+        g.add_pass(p);
+        available["scene.color"] = clean;
+    }
+
+    for (const NodeDesc* n : dependency_order(config)) {
+        const nodes::NodeType* type = nodes::find_node_type(n->type);
+        nodes::BuildContext ctx{g, n->id, {}, nodes::Params(n->params), config.dir, {}};
+        std::string missing;
+        for (auto& [slot, ref] : n->inputs) {
+            if (auto it = available.find(ref); it != available.end())
+                ctx.inputs[slot] = it->second;
+            else if (missing.empty())
+                missing = "input '" + slot + "' (" + ref + "): " + unavailable[ref];
+        }
+        const std::string main_ref = n->id + ".color";
+        auto bypass = [&](const std::string& why) {
+            out.notes.push_back("pass '" + n->id + "' bypassed: " + why);
+            auto main = ctx.inputs.find("color");
+            for (const nodes::SlotSpec& s : type->outputs) unavailable[n->id + "." + s.name] = "'" + n->id + "' is bypassed";
+            if (main != ctx.inputs.end()) {
+                available[main_ref] = main->second;
+                unavailable.erase(main_ref);
+            }
+        };
+        if (!missing.empty()) {
+            if (!n->optional)
+                fail_config(config.path + ": " + n->pointer + ": pass '" + n->id + "' cannot run: " + missing +
+                            " (mark the pass \"optional\": true to bypass it when the input is absent)");
+            bypass(missing);
+            continue;
+        }
+        if (!n->enabled) {
+            bypass("disabled");
+            continue;
+        }
+        type->build(ctx);
+        for (const nodes::SlotSpec& s : type->outputs) {
+            auto it = ctx.outputs.find(s.name);
+            if (it == ctx.outputs.end())
+                fail_runtime("node type " + n->type + " did not produce its output '" + s.name + "'");
+            available[n->id + "." + s.name] = it->second;
+        }
+    }
+
+    for (auto& [name, ref] : config.outputs) {
+        auto it = available.find(ref);
+        if (it == available.end())
+            fail_config(config.path + ": /outputs/" + name + ": '" + ref + "' is unavailable: " + unavailable[ref]);
+        g.mark_output(it->second);
+        out.outputs.emplace_back(name, it->second);
+    }
+    return out;
+}
+
+} // namespace ag::config

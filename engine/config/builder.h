@@ -1,0 +1,29 @@
+#pragma once
+// Config → render graph: instantiates every node through the registry, wires references,
+// bypasses disabled nodes and optional nodes whose inputs the scene lacks.
+#include "engine/config/config.h"
+#include "engine/graph/graph.h"
+
+#include <set>
+#include <string>
+#include <vector>
+
+namespace ag::config {
+
+struct SceneInfo {
+    uint32_t width = 0, height = 0;
+    std::set<std::string> slots = {"color"}; // which scene.<slot> inputs exist
+};
+
+struct BuiltGraph {
+    graph::Graph graph;
+    std::vector<std::pair<std::string, graph::ResourceId>> outputs; // config output name → image
+    std::vector<std::string> notes; // bypassed nodes and why, for plans and logs
+};
+
+// The imported resource names the executor uploads into.
+std::string scene_resource(const std::string& slot); // "scene.color" ...
+
+BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene);
+
+} // namespace ag::config

@@ -1,0 +1,49 @@
+#pragma once
+// Graph configs (JSON, version 1.0): loading, validation against the node registry, and
+// overrides. Every error names the file and the JSON pointer (line:column for syntax).
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ag::config {
+
+// The graph inputs a scene can provide: scene.<slot>.
+const std::vector<std::string>& scene_slots();
+
+struct NodeDesc {
+    std::string id;
+    std::string type;
+    std::vector<std::pair<std::string, std::string>> inputs; // slot → "pass.slot" | "scene.slot"
+    nlohmann::json params = nlohmann::json::object();         // validated, defaults filled in
+    nlohmann::json written_params = nlohmann::json::object(); // as the file wrote them
+    bool enabled = true;
+    bool optional = false;
+    std::string pointer; // "/passes/3"
+};
+
+struct GraphConfig {
+    std::string path; // for messages
+    std::string dir;  // relative paths in params resolve against it
+    std::string schema;
+    std::string version = "1.0";
+    std::vector<NodeDesc> nodes; // in file order
+    std::vector<std::pair<std::string, std::string>> outputs;
+
+    const NodeDesc* find(const std::string& id) const;
+};
+
+// Throw ag::Error (Config) on any problem.
+GraphConfig load_file(const std::string& path);
+GraphConfig parse(const std::string& text, const std::string& path);
+// "pass.param=value": value is JSON (number, true/false, "string") or a bare word.
+void apply_override(GraphConfig& config, const std::string& assignment);
+// Nodes in dependency order; throws naming the passes of a cycle.
+std::vector<const NodeDesc*> dependency_order(const GraphConfig& config);
+// The config as JSON again (load → dump → load gives the same graph).
+nlohmann::json to_json(const GraphConfig& config);
+
+// "did you mean" helper: the candidates closest to `word` by edit distance.
+std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
+
+} // namespace ag::config

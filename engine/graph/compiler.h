@@ -1,0 +1,15 @@
+#pragma once
+// Graph → Plan: validation, topological order (Kahn), culling from the outputs, lifetimes,
+// aliasing of transient images with disjoint lifetimes, and barrier placement (sync2).
+#include "engine/graph/plan.h"
+
+namespace ag::graph {
+
+struct CompileOptions {
+    bool aliasing = true;
+};
+
+// Throws ag::Error (Config) with a message naming the passes and resources involved.
+Plan compile(const Graph& graph, const CompileOptions& options = {});
+
+} // namespace ag::graph

@@ -1,0 +1,125 @@
+#pragma once
+// The render graph as declared: virtual resources and the compute passes that use them.
+// Plain data, no Vulkan objects: the compiler turns it into a Plan, the executor records it.
+//
+// Resources are single-assignment per subresource (image mip): exactly one pass writes
+// each mip (StorageWrite or ReadWrite), every other use reads it. Imported resources are
+// written before the graph runs (upload) and are never written by a pass.
+#include <cstdint>
+#include <string>
+#include <vector>
+#include <vulkan/vulkan.h>
+
+namespace ag::graph {
+
+using ResourceId = uint32_t;
+using PassId = uint32_t;
+constexpr ResourceId kNoResource = ~0u;
+
+enum class Format { RGBA16F, RGBA32F, R32F, R16F, RG16F, RGBA8 };
+VkFormat vk_format(Format f);
+const char* glsl_format(Format f); // the storage-image layout qualifier: "rgba16f" ...
+const char* format_name(Format f);
+uint32_t format_channels(Format f);
+uint32_t format_bytes(Format f); // per texel
+
+// An absolute size, or a size relative to another image: ceil(base * num / den), min 1.
+struct SizeSpec {
+    uint32_t width = 0, height = 0;
+    ResourceId relative_to = kNoResource;
+    uint32_t num = 1, den = 1;
+    static SizeSpec absolute(uint32_t w, uint32_t h) { return {w, h, kNoResource, 1, 1}; }
+    static SizeSpec like(ResourceId base, uint32_t num = 1, uint32_t den = 1) {
+        return {0, 0, base, num, den};
+    }
+};
+
+struct ImageDesc {
+    Format format = Format::RGBA16F;
+    SizeSpec size;
+    uint32_t mips = 1;
+};
+
+enum class ResourceKind { Image, Buffer };
+
+struct Resource {
+    std::string name;
+    ResourceKind kind = ResourceKind::Image;
+    ImageDesc image;
+    uint64_t buffer_bytes = 0;
+    bool imported = false; // contents supplied before the graph runs
+    bool exported = false; // read back after the graph runs; never aliased
+};
+
+enum class Usage {
+    Sampled,      // combined image sampler, texture()/texelFetch()
+    StorageRead,  // readonly storage image
+    StorageWrite, // writeonly storage image
+    ReadWrite,    // storage image read and written by the same pass (the pass is the writer)
+    Uniform,      // uniform buffer
+    BufferRead,   // readonly storage buffer
+    BufferWrite,  // writeonly storage buffer
+    BufferReadWrite,
+};
+const char* usage_name(Usage u);
+bool usage_writes(Usage u);
+bool usage_reads(Usage u);
+bool usage_is_image(Usage u);
+
+enum class Filter { Linear, Nearest };
+
+struct Use {
+    ResourceId resource = kNoResource;
+    Usage usage = Usage::Sampled;
+    uint32_t base_mip = 0;
+    uint32_t mip_count = 1;
+    Filter filter = Filter::Linear; // for Sampled
+};
+
+// Workgroup count: either fixed, or enough groups of local_x*local_y to cover an image mip.
+struct Dispatch {
+    ResourceId cover = kNoResource;
+    uint32_t mip = 0;
+    uint32_t local_x = 8, local_y = 8;
+    uint32_t groups_x = 1, groups_y = 1, groups_z = 1; // used when cover is kNoResource
+};
+
+struct ComputePass {
+    std::string name;   // unique, shown in plans, labels and timings
+    std::string shader; // file name under shaders/, e.g. "tonemap.comp"
+    std::vector<std::string> defines; // "NAME" or "NAME=VALUE"
+    std::vector<Use> uses;            // binding i of set 0 is uses[i]
+    std::vector<uint8_t> push_constants; // at most 128 bytes
+    Dispatch dispatch;
+    bool never_cull = false;
+};
+
+class Graph {
+  public:
+    ResourceId create_image(const std::string& name, const ImageDesc& desc);
+    ResourceId import_image(const std::string& name, const ImageDesc& desc);
+    ResourceId create_buffer(const std::string& name, uint64_t bytes);
+    ResourceId import_buffer(const std::string& name, uint64_t bytes);
+    void mark_output(ResourceId id);
+    PassId add_pass(ComputePass pass);
+
+    const std::vector<Resource>& resources() const { return resources_; }
+    const std::vector<ComputePass>& passes() const { return passes_; }
+    std::vector<ComputePass>& passes() { return passes_; }
+    const Resource& resource(ResourceId id) const { return resources_.at(id); }
+    ResourceId find_resource(const std::string& name) const; // kNoResource if absent
+
+  private:
+    ResourceId add(Resource r);
+    std::vector<Resource> resources_;
+    std::vector<ComputePass> passes_;
+};
+
+// Helpers for pass authors: push constants from a trivially copyable struct.
+template <class T> std::vector<uint8_t> push_bytes(const T& value) {
+    static_assert(sizeof(T) <= 128, "push constants are limited to 128 bytes");
+    const auto* p = reinterpret_cast<const uint8_t*>(&value);
+    return std::vector<uint8_t>(p, p + sizeof(T));
+}
+
+} // namespace ag::graph

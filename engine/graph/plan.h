@@ -1,0 +1,78 @@
+#pragma once
+// The compiled plan: what runs in which order, what was culled, every barrier with its
+// stages, accesses and layouts, and which physical image backs each virtual resource.
+#include "engine/graph/graph.h"
+
+#include <string>
+#include <vector>
+
+namespace ag::graph {
+
+// How a use touches memory; derived from Usage by the compiler and the verifier alike.
+struct Access {
+    VkPipelineStageFlags2 stage = 0;
+    VkAccessFlags2 access = 0;
+    VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED; // images only
+    bool write = false;
+};
+Access access_for(Usage u);
+// Before the graph: the executor's upload. After the graph: the executor's readback.
+Access import_access();
+Access export_access();
+
+struct Barrier {
+    ResourceId resource = kNoResource; // virtual resource the barrier is for
+    uint32_t base_mip = 0, mip_count = 1;
+    VkPipelineStageFlags2 src_stage = 0, dst_stage = 0;
+    VkAccessFlags2 src_access = 0, dst_access = 0;
+    VkImageLayout old_layout = VK_IMAGE_LAYOUT_UNDEFINED; // images only
+    VkImageLayout new_layout = VK_IMAGE_LAYOUT_UNDEFINED;
+};
+
+struct Step {
+    PassId pass = 0;
+    std::vector<Barrier> barriers; // recorded as one vkCmdPipelineBarrier2 before the pass
+};
+
+struct Extent {
+    uint32_t width = 0, height = 0;
+};
+
+struct PlannedResource {
+    bool used = false;      // false: only culled passes touch it
+    Extent extent;          // mip 0 (images)
+    uint32_t physical = ~0u; // index into Plan::physicals
+    int first_step = -1, last_step = -1; // lifetime in steps, inclusive
+};
+
+struct Physical {
+    ResourceKind kind = ResourceKind::Image;
+    Format format = Format::RGBA16F;
+    Extent extent;
+    uint32_t mips = 1;
+    uint64_t bytes = 0; // buffer size, or estimated image size
+    std::vector<ResourceId> residents; // virtual resources in order of lifetime
+};
+
+struct Plan {
+    Graph graph;
+    std::vector<Step> steps;
+    std::vector<Barrier> final_barriers; // exported resources → transfer source
+    std::vector<PassId> culled;
+    std::vector<PlannedResource> resources; // indexed by ResourceId
+    std::vector<Physical> physicals;
+    bool aliasing = true;
+
+    uint64_t transient_bytes() const; // memory of all physical images/buffers
+    uint64_t unaliased_bytes() const; // what it would be without aliasing
+};
+
+std::string dump_text(const Plan& plan);
+std::string dump_json(const Plan& plan);
+std::string dump_dot(const Plan& plan);
+
+std::string stage_names(VkPipelineStageFlags2 s);
+std::string access_names(VkAccessFlags2 a);
+std::string layout_name(VkImageLayout l);
+
+} // namespace ag::graph

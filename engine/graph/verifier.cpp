@@ -1,0 +1,242 @@
+#include "engine/graph/verifier.h"
+
+#include <map>
+#include <optional>
+
+namespace ag::graph {
+
+namespace {
+
+// Execution scopes intersect (ALL_COMMANDS meets every stage).
+bool meets(VkPipelineStageFlags2 a, VkPipelineStageFlags2 b) {
+    if (!a || !b) return false;
+    if ((a | b) & VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT) return true;
+    return (a & b) != 0;
+}
+
+bool covers_access(VkAccessFlags2 have, VkAccessFlags2 want) {
+    if (have & VK_ACCESS_2_MEMORY_READ_BIT) have |= ~VkAccessFlags2(0) & ~VK_ACCESS_2_MEMORY_WRITE_BIT;
+    return (have & want) == want;
+}
+
+constexpr VkAccessFlags2 kWrites = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
+                                   VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_SHADER_WRITE_BIT |
+                                   VK_ACCESS_2_MEMORY_WRITE_BIT;
+
+// One access to a physical subresource: a pass's use, the upload, the readback, or the
+// layout transition a barrier performs.
+struct Event {
+    int batch = 0;            // pass events happen after barrier batch `batch`
+    const Barrier* transition = nullptr;
+    VkPipelineStageFlags2 stage = 0;
+    VkAccessFlags2 access = 0;
+    bool write = false;
+    std::string who;
+};
+
+struct SubTrack {
+    VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
+    ResourceId content = kNoResource; // whose data the memory holds
+    std::optional<Event> last_write;
+    std::vector<Event> reads_since;
+    std::vector<std::pair<int, const Barrier*>> barriers;
+};
+
+// Is event e ordered before a later access (stage, access) by the barriers recorded on
+// this subresource up to batch `until` (inclusive)? For a write e, the write must also be
+// made available and (when `access` is non-zero) visible to `access`.
+bool ordered(const SubTrack& t, const Event& e, int until, VkPipelineStageFlags2 stage,
+             VkAccessFlags2 access, const Barrier* target_barrier) {
+    // `reached`: the second scopes the dependency chain from e has reached so far. A
+    // barrier extends the chain when its first scope takes in e itself or what was reached.
+    VkPipelineStageFlags2 reached = 0;
+    bool available = !e.write;
+    // Visibility is per stage: an access mask means nothing outside its barrier's stages.
+    std::vector<std::pair<VkPipelineStageFlags2, VkAccessFlags2>> visible;
+    const int from = e.batch + 1;
+    if (e.transition) {
+        // A layout transition happens between its barrier's scopes and is made available
+        // and visible to the barrier's second scope.
+        reached = e.transition->dst_stage;
+        available = true;
+        visible.emplace_back(e.transition->dst_stage, e.transition->dst_access);
+    }
+    for (auto& [batch, b] : t.barriers) {
+        if (b == target_barrier || batch < from || batch > until) continue;
+        if (!meets(b->src_stage, e.stage | reached)) continue;
+        if (!available && covers_access(b->src_access, e.access & kWrites)) available = true;
+        if (available) visible.emplace_back(b->dst_stage, b->dst_access);
+        reached |= b->dst_stage;
+    }
+    if (target_barrier) {
+        // The access is the transition itself: its barrier must take e into its first scope.
+        if (!meets(target_barrier->src_stage, e.stage | reached)) return false;
+        return available || covers_access(target_barrier->src_access, e.access & kWrites);
+    }
+    if (!meets(reached, stage)) return false;
+    if (!e.write) return true;
+    if (!available) return false;
+    for (auto& [vs, va] : visible)
+        if (meets(vs, stage) && covers_access(va, access)) return true;
+    return false;
+}
+
+class Verifier {
+  public:
+    explicit Verifier(const Plan& p) : plan(p), g(p.graph) {}
+
+    std::vector<std::string> run() {
+        const int n = int(plan.steps.size());
+        for (ResourceId r = 0; r < g.resources().size(); ++r)
+            if (g.resource(r).imported && plan.resources[r].used) import(r);
+        for (int k = 0; k <= n; ++k) {
+            const std::vector<Barrier>& batch = k < n ? plan.steps[k].barriers : plan.final_barriers;
+            for (const Barrier& b : batch) on_barrier(k, b);
+            if (k < n) {
+                const ComputePass& pass = g.passes()[plan.steps[k].pass];
+                for (const Use& u : pass.uses)
+                    for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m)
+                        on_access(k, u.resource, m, access_for(u.usage), is_image(u.resource),
+                                  "pass '" + pass.name + "' (" + usage_name(u.usage) + ")");
+            }
+        }
+        for (ResourceId r = 0; r < g.resources().size(); ++r)
+            if (g.resource(r).exported)
+                for (uint32_t m = 0; m < mips_of(r); ++m)
+                    on_access(n, r, m, export_access(), is_image(r), "the readback");
+        check_lifetimes();
+        return problems;
+    }
+
+  private:
+    const Plan& plan;
+    const Graph& g;
+    std::map<std::pair<uint32_t, uint32_t>, SubTrack> tracks;
+    std::vector<std::string> problems;
+
+    bool is_image(ResourceId r) const { return g.resource(r).kind == ResourceKind::Image; }
+    uint32_t mips_of(ResourceId r) const { return is_image(r) ? g.resource(r).image.mips : 1; }
+    std::string name(ResourceId r, uint32_t m) const {
+        std::string s = "'" + g.resource(r).name + "'";
+        if (mips_of(r) > 1) s += " mip " + std::to_string(m);
+        return s;
+    }
+    SubTrack& track(ResourceId r, uint32_t m) { return tracks[{plan.resources[r].physical, m}]; }
+
+    void import(ResourceId r) {
+        const Access a = import_access();
+        for (uint32_t m = 0; m < mips_of(r); ++m) {
+            SubTrack& t = track(r, m);
+            t.layout = is_image(r) ? a.layout : VK_IMAGE_LAYOUT_UNDEFINED;
+            t.content = r;
+            t.last_write = Event{-1, nullptr, a.stage, a.access, true, "the upload"};
+        }
+    }
+
+    void on_barrier(int k, const Barrier& b) {
+        if (b.resource >= g.resources().size() || !plan.resources[b.resource].used) {
+            problems.push_back("barrier before step " + std::to_string(k) +
+                               " names a resource that is not in the plan");
+            return;
+        }
+        const bool image = is_image(b.resource);
+        for (uint32_t m = b.base_mip; m < b.base_mip + b.mip_count; ++m) {
+            SubTrack& t = track(b.resource, m);
+            t.barriers.emplace_back(k, &b);
+            if (!image || b.old_layout == b.new_layout) continue;
+            const std::string where = "barrier before step " + std::to_string(k) + " on " +
+                                      name(b.resource, m);
+            if (b.old_layout == VK_IMAGE_LAYOUT_UNDEFINED) {
+                if (t.content == b.resource)
+                    problems.push_back(where + " discards contents that are still live");
+            } else if (b.old_layout != t.layout) {
+                problems.push_back(where + " transitions from " + layout_name(b.old_layout) +
+                                   " but the image is in " + layout_name(t.layout));
+            }
+            // The transition reads and writes the whole subresource.
+            Event e{k, &b, b.dst_stage, b.dst_access, true, "the layout transition " + where};
+            check_against_prior(t, e, k - 1, 0, 0, &b, "layout transition " + where);
+            t.layout = b.new_layout;
+            if (b.old_layout == VK_IMAGE_LAYOUT_UNDEFINED) t.content = kNoResource;
+            t.last_write = e;
+            t.reads_since.clear();
+        }
+    }
+
+    void check_against_prior(const SubTrack& t, const Event& x, int until,
+                             VkPipelineStageFlags2 stage, VkAccessFlags2 access,
+                             const Barrier* target, const std::string& what) {
+        if (t.last_write && !ordered(t, *t.last_write, until, stage, access, target))
+            problems.push_back(std::string(x.write ? "WAW" : "RAW") + " hazard: " + what +
+                               " is not ordered after the write by " + t.last_write->who +
+                               (x.write ? "" : " (or the write is not made visible)"));
+        if (x.write)
+            for (const Event& r : t.reads_since)
+                if (!ordered(t, r, until, stage, 0, target))
+                    problems.push_back("WAR hazard: " + what + " is not ordered after the read by " +
+                                       r.who);
+    }
+
+    void on_access(int k, ResourceId r, uint32_t m, const Access& a, bool image,
+                   const std::string& who) {
+        SubTrack& t = track(r, m);
+        const std::string what = who + " on " + name(r, m) + " at step " + std::to_string(k);
+        if (image && t.layout != a.layout)
+            problems.push_back(what + " expects " + layout_name(a.layout) + " but the image is in " +
+                               layout_name(t.layout));
+        if (!a.write || (a.access & ~kWrites)) {
+            if (t.content != r) {
+                if (t.content == kNoResource)
+                    problems.push_back(what + " reads memory that holds no written data");
+                else
+                    problems.push_back(what + " reads memory that now holds '" +
+                                       g.resource(t.content).name + "' (aliasing overlap)");
+            }
+        }
+        Event e{k, nullptr, a.stage, a.access, a.write, who};
+        check_against_prior(t, e, k, a.stage, a.access, nullptr, what);
+        if (a.write) {
+            t.last_write = e;
+            t.reads_since.clear();
+            t.content = r;
+        } else {
+            t.reads_since.push_back(e);
+        }
+    }
+
+    // Residents of one physical resource must have disjoint lifetimes; inputs and
+    // outputs are never aliased.
+    void check_lifetimes() {
+        const int n = int(plan.steps.size());
+        std::vector<int> first(g.resources().size(), 1 << 30), last(g.resources().size(), -2);
+        for (int k = 0; k < n; ++k)
+            for (const Use& u : g.passes()[plan.steps[k].pass].uses) {
+                first[u.resource] = std::min(first[u.resource], k);
+                last[u.resource] = std::max(last[u.resource], k);
+            }
+        for (ResourceId r = 0; r < g.resources().size(); ++r) {
+            if (g.resource(r).imported) first[r] = -1;
+            if (g.resource(r).exported) last[r] = n;
+        }
+        for (size_t p = 0; p < plan.physicals.size(); ++p) {
+            const auto& res = plan.physicals[p].residents;
+            for (size_t i = 0; i < res.size(); ++i) {
+                const Resource& a = g.resource(res[i]);
+                if (res.size() > 1 && (a.imported || a.exported))
+                    problems.push_back("physical " + std::to_string(p) + " aliases '" + a.name +
+                                       "', an input or output");
+                for (size_t j = i + 1; j < res.size(); ++j)
+                    if (!(last[res[i]] < first[res[j]] || last[res[j]] < first[res[i]]))
+                        problems.push_back("physical " + std::to_string(p) + " holds '" + a.name +
+                                           "' and '" + g.resource(res[j]).name +
+                                           "' with overlapping lifetimes");
+            }
+        }
+    }
+};
+
+} // namespace
+
+std::vector<std::string> verify(const Plan& plan) { return Verifier(plan).run(); }
+
+} // namespace ag::graph

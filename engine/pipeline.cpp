@@ -1,0 +1,58 @@
+#include "engine/pipeline.h"
+
+#include "engine/error.h"
+#include "engine/graph/verifier.h"
+
+namespace ag {
+
+graph::Plan plan_for(const config::GraphConfig& config, const config::SceneInfo& scene,
+                     const graph::CompileOptions& options, std::vector<std::string>* notes) {
+    config::BuiltGraph built = config::build_graph(config, scene);
+    if (notes) *notes = built.notes;
+    return graph::compile(built.graph, options);
+}
+
+Pipeline::Pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, config::GraphConfig config,
+                   const config::SceneInfo& scene, const graph::CompileOptions& options)
+    : ctx_(ctx), shaders_(shaders), config_(std::move(config)), scene_(scene), options_(options) {
+    built_ = config::build_graph(config_, scene_);
+    executor_ = std::make_unique<graph::Executor>(ctx_, shaders_, graph::compile(built_.graph, options_));
+}
+
+void Pipeline::run(const FrameInputs& frame) {
+    auto upload = [&](const std::string& slot, const Image& img) {
+        if (img.width != scene_.width || img.height != scene_.height)
+            fail_input("scene " + slot + " is " + std::to_string(img.width) + "x" +
+                       std::to_string(img.height) + ", the pipeline was built for " +
+                       std::to_string(scene_.width) + "x" + std::to_string(scene_.height));
+        if (built_.graph.find_resource(config::scene_resource(slot)) != graph::kNoResource)
+            executor_->upload(config::scene_resource(slot), img);
+    };
+    upload("color", frame.color);
+    if (frame.depth) upload("depth", *frame.depth);
+    if (frame.normal) upload("normal", *frame.normal);
+    executor_->run();
+}
+
+Image Pipeline::output(const std::string& name) const {
+    for (auto& [n, id] : built_.outputs)
+        if (n == name) return executor_->download(built_.graph.resource(id).name);
+    fail_config("the graph has no output '" + name + "'");
+}
+
+std::string Pipeline::reload(const std::string& path) {
+    try {
+        config::GraphConfig next = config::load_file(path);
+        config::BuiltGraph built = config::build_graph(next, scene_);
+        auto executor =
+            std::make_unique<graph::Executor>(ctx_, shaders_, graph::compile(built.graph, options_));
+        config_ = std::move(next);
+        built_ = std::move(built);
+        executor_ = std::move(executor);
+        return "";
+    } catch (const Error& e) {
+        return e.what();
+    }
+}
+
+} // namespace ag

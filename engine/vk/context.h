@@ -1,0 +1,82 @@
+#pragma once
+// The Vulkan instance, one physical device, one compute queue. Headless: no surface.
+#include <functional>
+#include <mutex>
+#include <string>
+#include <vector>
+#include <vulkan/vulkan.h>
+
+namespace ag::vk {
+
+struct ContextOptions {
+    // Validation layers with synchronisation validation. Default: on when the environment
+    // sets AFTERGLOW_VALIDATION=1.
+    bool validation = false;
+    // Substring of the device name, or its index; empty: AFTERGLOW_DEVICE from the
+    // environment, else the first discrete GPU, else the first CPU device (lavapipe).
+    std::string device;
+    static ContextOptions from_environment();
+};
+
+class Context {
+  public:
+    explicit Context(const ContextOptions& options = ContextOptions::from_environment());
+    ~Context();
+    Context(const Context&) = delete;
+    Context& operator=(const Context&) = delete;
+
+    VkInstance instance() const { return instance_; }
+    VkPhysicalDevice physical_device() const { return physical_; }
+    VkDevice device() const { return device_; }
+    VkQueue queue() const { return queue_; }
+    uint32_t queue_family() const { return queue_family_; }
+    const VkPhysicalDeviceProperties& properties() const { return properties_; }
+    std::string device_name() const { return properties_.deviceName; }
+    // "llvmpipe (LLVM 15.0.6, 256 bits)" etc., plus the driver version string.
+    std::string device_description() const;
+    bool validation_enabled() const { return validation_; }
+
+    // Validation messages of VALIDATION type at WARNING or above since the last clear.
+    size_t validation_error_count() const;
+    std::vector<std::string> validation_messages() const;
+    void clear_validation_messages();
+
+    uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags flags) const;
+    // Records one command buffer, submits it and waits for the queue to finish.
+    void submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
+
+    // Debug names and labels; no-ops without VK_EXT_debug_utils.
+    void set_name(uint64_t handle, VkObjectType type, const std::string& name) const;
+    void begin_label(VkCommandBuffer cmd, const std::string& name) const;
+    void end_label(VkCommandBuffer cmd) const;
+
+    // Called by the debug messenger.
+    void on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                    VkDebugUtilsMessageTypeFlagsEXT type, const char* message);
+
+  private:
+    void create_instance();
+    void pick_device(const std::string& wanted);
+    void create_device();
+
+    bool validation_ = false;
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+    VkPhysicalDeviceProperties properties_{};
+    VkPhysicalDeviceMemoryProperties memory_properties_{};
+    std::string driver_info_;
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkQueue queue_ = VK_NULL_HANDLE;
+    uint32_t queue_family_ = 0;
+    VkCommandPool command_pool_ = VK_NULL_HANDLE;
+    bool debug_utils_ = false;
+    PFN_vkSetDebugUtilsObjectNameEXT set_name_fn_ = nullptr;
+    PFN_vkCmdBeginDebugUtilsLabelEXT begin_label_fn_ = nullptr;
+    PFN_vkCmdEndDebugUtilsLabelEXT end_label_fn_ = nullptr;
+
+    mutable std::mutex messages_mutex_;
+    std::vector<std::string> messages_;
+};
+
+} // namespace ag::vk

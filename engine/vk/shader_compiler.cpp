@@ -1,0 +1,173 @@
+#include "engine/vk/shader_compiler.h"
+
+#include "engine/error.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <glslang/Public/ResourceLimits.h>
+#include <glslang/Public/ShaderLang.h>
+#include <glslang/SPIRV/GlslangToSpv.h>
+#include <glslang/build_info.h>
+#include <sstream>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace ag::vk {
+
+namespace {
+
+uint64_t fnv1a(const std::string& s, uint64_t h = 1469598103934665603ull) {
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+bool read_text(const fs::path& p, std::string& out) {
+    std::ifstream in(p, std::ios::binary);
+    if (!in) return false;
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    out = ss.str();
+    return true;
+}
+
+class Includer : public glslang::TShader::Includer {
+  public:
+    explicit Includer(fs::path dir) : dir_(std::move(dir)) {}
+    IncludeResult* includeLocal(const char* header, const char*, size_t) override {
+        return load(header);
+    }
+    IncludeResult* includeSystem(const char* header, const char*, size_t) override {
+        return load(header);
+    }
+    void releaseInclude(IncludeResult* r) override {
+        if (!r) return;
+        delete static_cast<std::string*>(r->userData);
+        delete r;
+    }
+
+  private:
+    IncludeResult* load(const char* header) {
+        auto* text = new std::string;
+        const fs::path p = dir_ / "include" / header;
+        if (!read_text(p, *text)) {
+            delete text;
+            return nullptr;
+        }
+        return new IncludeResult(p.string(), text->data(), text->size(), text);
+    }
+    fs::path dir_;
+};
+
+struct GlslangProcess {
+    GlslangProcess() { glslang::InitializeProcess(); }
+    ~GlslangProcess() { glslang::FinalizeProcess(); }
+};
+
+std::string default_cache_dir() {
+    if (const char* c = std::getenv("AFTERGLOW_SHADER_CACHE")) return c;
+    if (const char* x = std::getenv("XDG_CACHE_HOME")) return std::string(x) + "/afterglow/shaders";
+    if (const char* h = std::getenv("HOME")) return std::string(h) + "/.cache/afterglow/shaders";
+    return "";
+}
+
+std::string default_shader_dir() {
+    if (const char* d = std::getenv("AFTERGLOW_SHADER_DIR")) return d;
+    return AG_SOURCE_SHADER_DIR;
+}
+
+} // namespace
+
+ShaderCompiler::ShaderCompiler() : ShaderCompiler(default_shader_dir(), default_cache_dir()) {}
+
+ShaderCompiler::ShaderCompiler(std::string shader_dir, std::string cache_dir)
+    : shader_dir_(std::move(shader_dir)), cache_dir_(std::move(cache_dir)) {
+    static GlslangProcess process;
+    // Any include may be used by any shader: hash them all (a handful of small files).
+    std::vector<fs::path> includes;
+    std::error_code ec;
+    for (auto& e : fs::directory_iterator(fs::path(shader_dir_) / "include", ec))
+        includes.push_back(e.path());
+    std::sort(includes.begin(), includes.end());
+    include_hash_ = fnv1a("glslang " + std::to_string(GLSLANG_VERSION_MAJOR) + "." +
+                          std::to_string(GLSLANG_VERSION_MINOR) + "." +
+                          std::to_string(GLSLANG_VERSION_PATCH));
+    for (auto& p : includes) {
+        std::string text;
+        read_text(p, text);
+        include_hash_ = fnv1a(p.filename().string() + "\n" + text, include_hash_);
+    }
+}
+
+std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
+                                              const std::vector<std::string>& defines) {
+    const fs::path path = fs::path(shader_dir_) / file;
+    std::string source;
+    if (!read_text(path, source)) fail_runtime("shader " + path.string() + " cannot be read");
+    std::string preamble;
+    for (const std::string& d : defines) {
+        const size_t eq = d.find('=');
+        preamble += "#define " + (eq == std::string::npos ? d : d.substr(0, eq) + " " + d.substr(eq + 1)) + "\n";
+    }
+    const uint64_t key = fnv1a(file + "\n" + preamble + "\n" + source, include_hash_);
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(key));
+    const std::string key_text = hex;
+
+    std::lock_guard lock(mutex_);
+    if (auto it = memory_.find(key_text); it != memory_.end()) return it->second;
+
+    const fs::path cached = cache_dir_.empty() ? fs::path() : fs::path(cache_dir_) / (key_text + ".spv");
+    if (!cache_dir_.empty()) {
+        std::string bytes;
+        if (read_text(cached, bytes) && bytes.size() >= 20 && bytes.size() % 4 == 0) {
+            std::vector<uint32_t> spirv(bytes.size() / 4);
+            std::memcpy(spirv.data(), bytes.data(), bytes.size());
+            if (spirv[0] == 0x07230203u) {
+                ++disk_hits_;
+                return memory_[key_text] = spirv;
+            }
+        }
+    }
+
+    glslang::TShader shader(EShLangCompute);
+    const char* text = source.c_str();
+    const char* name = path.c_str();
+    shader.setStringsWithLengthsAndNames(&text, nullptr, &name, 1);
+    shader.setPreamble(preamble.c_str());
+    shader.setEnvInput(glslang::EShSourceGlsl, EShLangCompute, glslang::EShClientVulkan, 100);
+    shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_3);
+    shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_5);
+    Includer includer(shader_dir_);
+    const auto messages = static_cast<EShMessages>(EShMsgSpvRules | EShMsgVulkanRules);
+    if (!shader.parse(GetDefaultResources(), 460, false, messages, includer))
+        fail_runtime("shader " + path.string() + " does not compile:\n" + shader.getInfoLog());
+    glslang::TProgram program;
+    program.addShader(&shader);
+    if (!program.link(messages))
+        fail_runtime("shader " + path.string() + " does not link:\n" + program.getInfoLog());
+    std::vector<uint32_t> spirv;
+    glslang::SpvOptions options;
+    options.validate = false;
+    glslang::GlslangToSpv(*program.getIntermediate(EShLangCompute), spirv, &options);
+    ++compiles_;
+
+    if (!cache_dir_.empty()) {
+        // Best effort: a cache that cannot be written only costs a recompile.
+        std::error_code ec;
+        fs::create_directories(cache_dir_, ec);
+        const fs::path tmp = cached.string() + ".tmp" + std::to_string(::getpid());
+        {
+            std::ofstream out(tmp, std::ios::binary);
+            out.write(reinterpret_cast<const char*>(spirv.data()), std::streamsize(spirv.size() * 4));
+        }
+        fs::rename(tmp, cached, ec);
+        if (ec) fs::remove(tmp, ec);
+    }
+    return memory_[key_text] = spirv;
+}
+
+} // namespace ag::vk

@@ -1,0 +1,85 @@
+#pragma once
+// What an effect node is: its slots, its parameter table, and how it adds compute passes
+// to the render graph. Nodes never place barriers and never order themselves: they declare
+// uses, and the graph compiler decides the rest.
+#include "engine/graph/graph.h"
+
+#include <functional>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace ag::nodes {
+
+enum class ParamType { Number, Integer, Boolean, Enum, String, Path };
+const char* param_type_name(ParamType t);
+
+struct ParamSpec {
+    std::string name;
+    ParamType type = ParamType::Number;
+    nlohmann::json default_value; // null: optional, no default
+    std::string doc;
+    std::string unit; // "EV", "m", "mm", "px", ... (also in the name: _ev, _m, _mm, _px)
+    double min = -std::numeric_limits<double>::infinity();
+    double max = std::numeric_limits<double>::infinity();
+    std::vector<std::string> choices; // Enum
+};
+
+struct SlotSpec {
+    std::string name;
+    std::string doc;
+    bool required = true;
+};
+
+class Params {
+  public:
+    explicit Params(nlohmann::json values = nlohmann::json::object()) : v_(std::move(values)) {}
+    double number(const std::string& n) const { return v_.at(n).get<double>(); }
+    int integer(const std::string& n) const { return v_.at(n).get<int>(); }
+    bool boolean(const std::string& n) const { return v_.at(n).get<bool>(); }
+    std::string text(const std::string& n) const { return v_.at(n).get<std::string>(); }
+    bool has(const std::string& n) const { return v_.contains(n) && !v_.at(n).is_null(); }
+    const nlohmann::json& json() const { return v_; }
+
+  private:
+    nlohmann::json v_;
+};
+
+struct BuildContext {
+    graph::Graph& graph;
+    std::string id;                                     // the node's id: prefixes its names
+    std::map<std::string, graph::ResourceId> inputs;    // slot → resource (absent if optional)
+    Params params;                                      // validated, defaults filled in
+    std::string config_dir;                             // relative paths resolve here
+    std::map<std::string, graph::ResourceId> outputs;   // filled in by the node
+
+    graph::ResourceId input(const std::string& slot) const { return inputs.at(slot); }
+    // A new image named "<id>.<name>", by default the size of `like` in RGBA16F.
+    graph::ResourceId image_like(const std::string& name, graph::ResourceId like,
+                                 graph::Format format = graph::Format::RGBA16F,
+                                 uint32_t num = 1, uint32_t den = 1);
+    // Adds a pass named "<id>" or "<id>.<suffix>".
+    graph::PassId add_pass(graph::ComputePass pass, const std::string& suffix = "");
+    // The common shape: one pointwise pass from input `src` to a new image `out`.
+    graph::ResourceId pointwise(const std::string& shader, graph::ResourceId src,
+                                std::vector<std::string> defines, std::vector<uint8_t> push,
+                                graph::Format out_format = graph::Format::RGBA16F);
+};
+
+struct NodeType {
+    std::string name;
+    std::string doc;
+    std::vector<SlotSpec> inputs;  // the main slot "color" comes first
+    std::vector<SlotSpec> outputs; // likewise
+    std::vector<ParamSpec> params;
+    std::function<void(BuildContext&)> build;
+    const ParamSpec* param(const std::string& n) const;
+};
+
+// Every node type, in documentation order.
+const std::vector<NodeType>& node_types();
+const NodeType* find_node_type(const std::string& name);
+
+} // namespace ag::nodes

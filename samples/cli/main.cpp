@@ -1,0 +1,272 @@
+// afterglow: the command-line front end. See DESIGN.md "The CLI" for the contract:
+// exit 0 done, 2 bad config or arguments, 3 bad input data, 4 no device or runtime failure.
+#include "engine/config/config.h"
+#include "engine/error.h"
+#include "engine/graph/verifier.h"
+#include "engine/io/exr.h"
+#include "engine/io/png.h"
+#include "engine/pipeline.h"
+#include "engine/scene/test_frame.h"
+#include "passes/node.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace ag;
+
+namespace {
+
+const char* kUsage = R"(usage:
+  afterglow run   [--graph G.json] [--input frame.exr] --output out.png|out.exr
+                  [--set pass.param=value ...] [--timings] [--size WxH] [--no-aliasing]
+                  [--channels R,G,B[,A]] [--device NAME|INDEX] [--validation]
+  afterglow plan  [--graph G.json] [--input frame.exr] [--format text|json|dot] [--size WxH]
+                  [--no-aliasing] [--set pass.param=value ...]
+  afterglow passes [--format text|markdown]
+  afterglow validate G.json
+
+With no --graph: graph-configs/default.json. With no --input: the built-in test frame
+(--size, default 960x540). Exit codes: 0 done, 2 bad config or arguments, 3 bad input
+data, 4 no device or a Vulkan/runtime failure.
+)";
+
+struct Args {
+    std::string command;
+    std::map<std::string, std::string> values;
+    std::vector<std::string> sets;
+    std::vector<std::string> positional;
+    bool has(const std::string& k) const { return values.count(k) > 0; }
+    std::string get(const std::string& k, const std::string& d = "") const {
+        auto it = values.find(k);
+        return it == values.end() ? d : it->second;
+    }
+};
+
+Args parse_args(int argc, char** argv) {
+    Args a;
+    if (argc < 2) fail_config(std::string("no command given\n") + kUsage);
+    a.command = argv[1];
+    const std::vector<std::string> flags = {"--timings", "--no-aliasing", "--validation", "--help"};
+    const std::vector<std::string> options = {"--graph",  "--input", "--output", "--format",
+                                              "--size",   "--device", "--channels", "--scene",
+                                              "--camera", "--set"};
+    for (int i = 2; i < argc; ++i) {
+        std::string s = argv[i];
+        if (std::find(flags.begin(), flags.end(), s) != flags.end()) {
+            a.values[s] = "1";
+        } else if (std::find(options.begin(), options.end(), s) != options.end()) {
+            if (i + 1 >= argc) fail_config(s + " needs a value");
+            if (s == "--set")
+                a.sets.push_back(argv[++i]);
+            else
+                a.values[s] = argv[++i];
+        } else if (s.rfind("--", 0) == 0) {
+            std::vector<std::string> all = flags;
+            all.insert(all.end(), options.begin(), options.end());
+            fail_config("unknown option " + s + config::nearest(s, all));
+        } else {
+            a.positional.push_back(s);
+        }
+    }
+    return a;
+}
+
+std::string default_graph() {
+    if (const char* d = std::getenv("AFTERGLOW_CONFIG_DIR")) return std::string(d) + "/default.json";
+    return std::string(AG_SOURCE_CONFIG_DIR) + "/default.json";
+}
+
+void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
+    unsigned long a = 0, b = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%lu%c%lu%c", &a, &x, &b, &extra) != 3 || x != 'x' || a == 0 ||
+        b == 0 || a > 16384 || b > 16384)
+        fail_config("--size " + s + ": expected WxH with each side 1..16384");
+    w = uint32_t(a);
+    h = uint32_t(b);
+}
+
+struct Loaded {
+    config::GraphConfig config;
+    config::SceneInfo scene;
+    FrameInputs frame;
+    std::string input_description;
+};
+
+Loaded load(const Args& a, bool need_pixels) {
+    Loaded l;
+    if (a.has("--scene"))
+        fail_config("--scene: glTF scenes are not supported yet; use --input frame.exr");
+    l.config = config::load_file(a.get("--graph", default_graph()));
+    for (const std::string& s : a.sets) config::apply_override(l.config, s);
+    if (a.has("--input")) {
+        const std::string path = a.get("--input");
+        ExrFrame exr = read_exr(path);
+        ChannelOverrides ov;
+        if (a.has("--channels")) {
+            std::stringstream ss(a.get("--channels"));
+            for (std::string c; std::getline(ss, c, ',');) ov.color.push_back(c);
+        }
+        SceneFrame sf = map_exr_channels(exr, path, ov);
+        l.scene.width = sf.color.width;
+        l.scene.height = sf.color.height;
+        l.scene.slots = {"color"};
+        if (sf.depth) l.scene.slots.insert("depth");
+        if (sf.normal) l.scene.slots.insert("normal");
+        l.input_description = path + " (" + sf.mapping + ")";
+        l.frame.color = std::move(sf.color);
+        l.frame.depth = std::move(sf.depth);
+        l.frame.normal = std::move(sf.normal);
+    } else {
+        uint32_t w = 960, h = 540;
+        if (a.has("--size")) parse_size(a.get("--size"), w, h);
+        l.scene.width = w;
+        l.scene.height = h;
+        l.input_description = "built-in test frame " + std::to_string(w) + "x" + std::to_string(h);
+        if (need_pixels) l.frame.color = make_test_frame(w, h);
+    }
+    return l;
+}
+
+int cmd_run(const Args& a) {
+    if (!a.has("--output")) fail_config("run: --output out.png|out.exr is required");
+    const std::string output = a.get("--output");
+    const std::string ext = fs::path(output).extension().string();
+    if (ext != ".png" && ext != ".exr") fail_config("--output " + output + ": expected a .png or .exr file");
+    Loaded l = load(a, true);
+    vk::ContextOptions co = vk::ContextOptions::from_environment();
+    if (a.has("--device")) co.device = a.get("--device");
+    if (a.has("--validation")) co.validation = true;
+    vk::Context ctx(co);
+    vk::ShaderCompiler shaders;
+    graph::CompileOptions opts;
+    opts.aliasing = !a.has("--no-aliasing");
+    Pipeline pipeline(ctx, shaders, l.config, l.scene, opts);
+    pipeline.run(l.frame);
+    Image img = pipeline.output(pipeline.outputs().front().first);
+    if (ext == ".png")
+        write_png(output, img);
+    else
+        write_exr(output, img, true);
+    std::cout << "wrote " << output << " (" << img.width << "x" << img.height << ") from "
+              << l.input_description << "\n";
+    for (const std::string& n : pipeline.notes()) std::cout << "note: " << n << "\n";
+    if (a.has("--timings")) {
+        std::cout << "device: " << ctx.device_description() << "\n";
+        std::printf("%-28s %10s\n", "pass", "GPU ms");
+        for (const graph::PassTiming& t : pipeline.timings()) std::printf("%-28s %10.3f\n", t.name.c_str(), t.ms);
+        std::printf("%-28s %10.3f\n", "frame", pipeline.gpu_frame_ms());
+    }
+    if (ctx.validation_enabled() && ctx.validation_error_count() > 0) {
+        std::cerr << "error: " << ctx.validation_error_count() << " validation messages\n";
+        return 4;
+    }
+    return 0;
+}
+
+int cmd_plan(const Args& a) {
+    Loaded l = load(a, false);
+    graph::CompileOptions opts;
+    opts.aliasing = !a.has("--no-aliasing");
+    std::vector<std::string> notes;
+    graph::Plan plan = plan_for(l.config, l.scene, opts, &notes);
+    const auto problems = graph::verify(plan);
+    const std::string format = a.get("--format", "text");
+    if (format == "text") {
+        std::cout << "graph: " << l.config.path << "\ninput: " << l.input_description << "\n";
+        for (const std::string& n : notes) std::cout << "note: " << n << "\n";
+        std::cout << graph::dump_text(plan);
+        std::cout << "verifier: " << (problems.empty() ? "every hazard covered" : "PROBLEMS") << "\n";
+    } else if (format == "json") {
+        std::cout << graph::dump_json(plan);
+    } else if (format == "dot") {
+        std::cout << graph::dump_dot(plan);
+    } else {
+        fail_config("--format " + format + ": expected text, json or dot");
+    }
+    for (const std::string& p : problems) std::cerr << "verifier: " << p << "\n";
+    return problems.empty() ? 0 : 4;
+}
+
+std::string param_range(const nodes::ParamSpec& p) {
+    std::ostringstream o;
+    if (p.type == nodes::ParamType::Enum) {
+        for (size_t i = 0; i < p.choices.size(); ++i) o << (i ? ", " : "") << p.choices[i];
+    } else if (p.type == nodes::ParamType::Number || p.type == nodes::ParamType::Integer) {
+        o << p.min << " .. " << p.max;
+    }
+    return o.str();
+}
+
+int cmd_passes(const Args& a) {
+    const bool md = a.get("--format", "text") == "markdown";
+    for (const nodes::NodeType& t : nodes::node_types()) {
+        if (md) {
+            std::cout << "## " << t.name << "\n\n" << t.doc << "\n\n";
+            std::cout << "Inputs: ";
+            for (size_t i = 0; i < t.inputs.size(); ++i)
+                std::cout << (i ? ", " : "") << "`" << t.inputs[i].name << "`" << (t.inputs[i].required ? "" : " (optional)");
+            std::cout << ". Outputs: ";
+            for (size_t i = 0; i < t.outputs.size(); ++i) std::cout << (i ? ", " : "") << "`" << t.outputs[i].name << "`";
+            std::cout << ".\n\n| parameter | type | default | range | unit | meaning |\n|---|---|---|---|---|---|\n";
+            for (const nodes::ParamSpec& p : t.params)
+                std::cout << "| `" << p.name << "` | " << nodes::param_type_name(p.type) << " | "
+                          << (p.default_value.is_null() ? "—" : p.default_value.dump()) << " | " << param_range(p)
+                          << " | " << p.unit << " | " << p.doc << " |\n";
+            std::cout << "\n";
+        } else {
+            std::cout << t.name << ": " << t.doc << "\n  inputs:";
+            for (const nodes::SlotSpec& s : t.inputs) std::cout << " " << s.name << (s.required ? "" : "?");
+            std::cout << "\n  outputs:";
+            for (const nodes::SlotSpec& s : t.outputs) std::cout << " " << s.name;
+            std::cout << "\n";
+            for (const nodes::ParamSpec& p : t.params)
+                std::cout << "  " << p.name << " (" << nodes::param_type_name(p.type) << ", default "
+                          << (p.default_value.is_null() ? "none" : p.default_value.dump()) << ", " << param_range(p)
+                          << (p.unit.empty() ? "" : ", " + p.unit) << "): " << p.doc << "\n";
+        }
+    }
+    return 0;
+}
+
+int cmd_validate(const Args& a) {
+    if (a.positional.size() != 1) fail_config("validate: expected one graph config path");
+    config::GraphConfig c = config::load_file(a.positional[0]);
+    for (const std::string& s : a.sets) config::apply_override(c, s);
+    std::cout << a.positional[0] << ": ok (" << c.nodes.size() << " passes, " << c.outputs.size()
+              << " outputs)\n";
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    try {
+        if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "help")) {
+            std::cout << kUsage;
+            return 0;
+        }
+        Args a = parse_args(argc, argv);
+        if (a.has("--help")) {
+            std::cout << kUsage;
+            return 0;
+        }
+        if (a.command == "run") return cmd_run(a);
+        if (a.command == "plan") return cmd_plan(a);
+        if (a.command == "passes") return cmd_passes(a);
+        if (a.command == "validate") return cmd_validate(a);
+        fail_config("unknown command '" + a.command + "'" +
+                    config::nearest(a.command, {"run", "plan", "passes", "validate"}) + "\n" + kUsage);
+    } catch (const Error& e) {
+        std::cerr << "afterglow: error: " << e.what() << "\n";
+        return e.exit_code();
+    } catch (const std::exception& e) {
+        std::cerr << "afterglow: internal error: " << e.what() << "\n";
+        return 4;
+    }
+}

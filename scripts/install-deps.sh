@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages afterglow builds and tests with. Idempotent: does
+# nothing when every package is already installed.
+set -euo pipefail
+pkgs=(build-essential cmake pkg-config
+      mesa-vulkan-drivers libvulkan-dev vulkan-validationlayers
+      glslang-dev glslang-tools spirv-tools
+      libglfw3-dev libglm-dev libtinygltf-dev libopenexr-dev nlohmann-json3-dev
+      libstb-dev libgtest-dev python3 python3-jsonschema)
+missing=()
+for p in "${pkgs[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "installing: ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO=sudo
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

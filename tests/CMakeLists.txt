@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB AG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_executable(afterglow_tests ${AG_TEST_SOURCES})
+target_compile_options(afterglow_tests PRIVATE ${AG_WARNINGS})
+target_include_directories(afterglow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(afterglow_tests PRIVATE afterglow::engine GTest::gtest GTest::gtest_main
+                      OpenEXR::OpenEXR)
+target_compile_definitions(afterglow_tests PRIVATE
+    AG_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    AG_CLI_PATH="$<TARGET_FILE:afterglow>")
+add_dependencies(afterglow_tests afterglow)
+
+# Every Vulkan test runs on lavapipe with validation and synchronisation validation.
+set(AG_TEST_ENV
+    "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json"
+    "AFTERGLOW_VALIDATION=1"
+    "VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT:VALIDATION_CHECK_ENABLE_SYNCHRONIZATION_VALIDATION_QUEUE_SUBMIT"
+    "LP_NUM_THREADS=2"
+    "AFTERGLOW_SHADER_CACHE=${CMAKE_BINARY_DIR}/shader-cache")
+gtest_discover_tests(afterglow_tests PROPERTIES ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 300
+                     DISCOVERY_TIMEOUT 60)
