@@ -19,8 +19,14 @@ class Error : public std::runtime_error {
     ErrorKind kind_;
 };
 
-[[noreturn]] inline void fail_config(const std::string& m) { throw Error(ErrorKind::Config, m); }
-[[noreturn]] inline void fail_input(const std::string& m) { throw Error(ErrorKind::InputData, m); }
-[[noreturn]] inline void fail_runtime(const std::string& m) { throw Error(ErrorKind::Runtime, m); }
+[[noreturn]] inline void fail_config(const std::string& m) {
+    throw Error(ErrorKind::Config, m);
+}
+[[noreturn]] inline void fail_input(const std::string& m) {
+    throw Error(ErrorKind::InputData, m);
+}
+[[noreturn]] inline void fail_runtime(const std::string& m) {
+    throw Error(ErrorKind::Runtime, m);
+}
 
 } // namespace ag

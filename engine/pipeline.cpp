@@ -16,7 +16,8 @@ Pipeline::Pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, config::GraphC
                    const config::SceneInfo& scene, const graph::CompileOptions& options)
     : ctx_(ctx), shaders_(shaders), config_(std::move(config)), scene_(scene), options_(options) {
     built_ = config::build_graph(config_, scene_);
-    executor_ = std::make_unique<graph::Executor>(ctx_, shaders_, graph::compile(built_.graph, options_));
+    executor_ =
+        std::make_unique<graph::Executor>(ctx_, shaders_, graph::compile(built_.graph, options_));
 }
 
 void Pipeline::run(const FrameInputs& frame) {
@@ -44,8 +45,8 @@ std::string Pipeline::reload(const std::string& path) {
     try {
         config::GraphConfig next = config::load_file(path);
         config::BuiltGraph built = config::build_graph(next, scene_);
-        auto executor =
-            std::make_unique<graph::Executor>(ctx_, shaders_, graph::compile(built.graph, options_));
+        auto executor = std::make_unique<graph::Executor>(ctx_, shaders_,
+                                                          graph::compile(built.graph, options_));
         config_ = std::move(next);
         built_ = std::move(built);
         executor_ = std::move(executor);

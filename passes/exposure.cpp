@@ -14,12 +14,23 @@ NodeType exposure_node() {
     t.outputs = {{"color", "exposed linear HDR colour"}};
     t.params = {
         {"mode", ParamType::Enum, "fixed", "how the exposure is chosen", "", 0, 0, {"fixed"}},
-        {"compensation_ev", ParamType::Number, 0.0,
-         "stops added to the exposure; 0 = no change in fixed mode", "EV", -20, 20, {}},
-        {"ev100", ParamType::Number, nullptr,
+        {"compensation_ev",
+         ParamType::Number,
+         0.0,
+         "stops added to the exposure; 0 = no change in fixed mode",
+         "EV",
+         -20,
+         20,
+         {}},
+        {"ev100",
+         ParamType::Number,
+         nullptr,
          "camera exposure value at ISO 100; scale 1/(1.2*2^ev100) (Lagarde & de Rousiers "
          "2014); absent = scale 1",
-         "EV", -10, 30, {}},
+         "EV",
+         -10,
+         30,
+         {}},
     };
     t.build = [](BuildContext& ctx) {
         double scale = std::exp2(ctx.params.number("compensation_ev"));

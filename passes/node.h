@@ -49,17 +49,17 @@ class Params {
 
 struct BuildContext {
     graph::Graph& graph;
-    std::string id;                                     // the node's id: prefixes its names
-    std::map<std::string, graph::ResourceId> inputs;    // slot → resource (absent if optional)
-    Params params;                                      // validated, defaults filled in
-    std::string config_dir;                             // relative paths resolve here
-    std::map<std::string, graph::ResourceId> outputs;   // filled in by the node
+    std::string id;                                   // the node's id: prefixes its names
+    std::map<std::string, graph::ResourceId> inputs;  // slot → resource (absent if optional)
+    Params params;                                    // validated, defaults filled in
+    std::string config_dir;                           // relative paths resolve here
+    std::map<std::string, graph::ResourceId> outputs; // filled in by the node
 
     graph::ResourceId input(const std::string& slot) const { return inputs.at(slot); }
     // A new image named "<id>.<name>", by default the size of `like` in RGBA16F.
     graph::ResourceId image_like(const std::string& name, graph::ResourceId like,
-                                 graph::Format format = graph::Format::RGBA16F,
-                                 uint32_t num = 1, uint32_t den = 1);
+                                 graph::Format format = graph::Format::RGBA16F, uint32_t num = 1,
+                                 uint32_t den = 1);
     // Adds a pass named "<id>" or "<id>.<suffix>".
     graph::PassId add_pass(graph::ComputePass pass, const std::string& suffix = "");
     // The common shape: one pointwise pass from input `src` to a new image `out`.

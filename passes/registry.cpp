@@ -11,12 +11,18 @@ NodeType gamma_node();
 
 const char* param_type_name(ParamType t) {
     switch (t) {
-    case ParamType::Number: return "number";
-    case ParamType::Integer: return "integer";
-    case ParamType::Boolean: return "boolean";
-    case ParamType::Enum: return "enum";
-    case ParamType::String: return "string";
-    case ParamType::Path: return "path";
+    case ParamType::Number:
+        return "number";
+    case ParamType::Integer:
+        return "integer";
+    case ParamType::Boolean:
+        return "boolean";
+    case ParamType::Enum:
+        return "enum";
+    case ParamType::String:
+        return "string";
+    case ParamType::Path:
+        return "path";
     }
     return "?";
 }

@@ -20,17 +20,24 @@ NodeType tonemap_node() {
          "aces: Hill's ACES RRT+ODT fit; reinhard: x/(1+x); reinhard_extended: with a white "
          "point; hable: Uncharted 2 filmic; pbr_neutral: Khronos PBR Neutral; clamp: min(x, 1)",
          "", 0, 0, kOperators},
-        {"white", ParamType::Number, 4.0,
-         "reinhard_extended: the input that maps to 1", "", 1e-3, 1e4, {}},
+        {"white",
+         ParamType::Number,
+         4.0,
+         "reinhard_extended: the input that maps to 1",
+         "",
+         1e-3,
+         1e4,
+         {}},
     };
     t.build = [](BuildContext& ctx) {
         const std::string op = ctx.params.text("operator");
         size_t index = 0;
-        while (kOperators[index] != op) ++index;
+        while (kOperators[index] != op)
+            ++index;
         const float white = float(ctx.params.number("white"));
-        ctx.outputs["color"] = ctx.pointwise("tonemap.comp", ctx.input("color"),
-                                             {"OPERATOR=" + std::to_string(index)},
-                                             graph::push_bytes(white));
+        ctx.outputs["color"] =
+            ctx.pointwise("tonemap.comp", ctx.input("color"), {"OPERATOR=" + std::to_string(index)},
+                          graph::push_bytes(white));
     };
     return t;
 }

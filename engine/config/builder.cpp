@@ -10,7 +10,9 @@ namespace ag::config {
 using graph::Format;
 using graph::ResourceId;
 
-std::string scene_resource(const std::string& slot) { return "scene." + slot; }
+std::string scene_resource(const std::string& slot) {
+    return "scene." + slot;
+}
 
 namespace {
 
@@ -49,7 +51,8 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         graph::ComputePass p;
         p.name = "scene.sanitize";
         p.shader = "sanitize.comp";
-        p.uses = {{available["scene.color"], graph::Usage::StorageRead}, {clean, graph::Usage::StorageWrite}};
+        p.uses = {{available["scene.color"], graph::Usage::StorageRead},
+                  {clean, graph::Usage::StorageWrite}};
         p.dispatch.cover = clean;
         g.add_pass(p);
         available["scene.color"] = clean;
@@ -69,7 +72,8 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         auto bypass = [&](const std::string& why) {
             out.notes.push_back("pass '" + n->id + "' bypassed: " + why);
             auto main = ctx.inputs.find("color");
-            for (const nodes::SlotSpec& s : type->outputs) unavailable[n->id + "." + s.name] = "'" + n->id + "' is bypassed";
+            for (const nodes::SlotSpec& s : type->outputs)
+                unavailable[n->id + "." + s.name] = "'" + n->id + "' is bypassed";
             if (main != ctx.inputs.end()) {
                 available[main_ref] = main->second;
                 unavailable.erase(main_ref);
@@ -77,8 +81,10 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         };
         if (!missing.empty()) {
             if (!n->optional)
-                fail_config(config.path + ": " + n->pointer + ": pass '" + n->id + "' cannot run: " + missing +
-                            " (mark the pass \"optional\": true to bypass it when the input is absent)");
+                fail_config(
+                    config.path + ": " + n->pointer + ": pass '" + n->id +
+                    "' cannot run: " + missing +
+                    " (mark the pass \"optional\": true to bypass it when the input is absent)");
             bypass(missing);
             continue;
         }
@@ -90,7 +96,8 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         for (const nodes::SlotSpec& s : type->outputs) {
             auto it = ctx.outputs.find(s.name);
             if (it == ctx.outputs.end())
-                fail_runtime("node type " + n->type + " did not produce its output '" + s.name + "'");
+                fail_runtime("node type " + n->type + " did not produce its output '" + s.name +
+                             "'");
             available[n->id + "." + s.name] = it->second;
         }
     }
@@ -98,7 +105,8 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
     for (auto& [name, ref] : config.outputs) {
         auto it = available.find(ref);
         if (it == available.end())
-            fail_config(config.path + ": /outputs/" + name + ": '" + ref + "' is unavailable: " + unavailable[ref]);
+            fail_config(config.path + ": /outputs/" + name + ": '" + ref +
+                        "' is unavailable: " + unavailable[ref]);
         g.mark_output(it->second);
         out.outputs.emplace_back(name, it->second);
     }

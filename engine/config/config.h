@@ -14,7 +14,7 @@ const std::vector<std::string>& scene_slots();
 struct NodeDesc {
     std::string id;
     std::string type;
-    std::vector<std::pair<std::string, std::string>> inputs; // slot → "pass.slot" | "scene.slot"
+    std::vector<std::pair<std::string, std::string>> inputs;  // slot → "pass.slot" | "scene.slot"
     nlohmann::json params = nlohmann::json::object();         // validated, defaults filled in
     nlohmann::json written_params = nlohmann::json::object(); // as the file wrote them
     bool enabled = true;

@@ -23,7 +23,8 @@ Access access_for(Usage u) {
     case Usage::ReadWrite:
         return {cs, VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                 VK_IMAGE_LAYOUT_GENERAL, true};
-    case Usage::Uniform: return {cs, VK_ACCESS_2_UNIFORM_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED, false};
+    case Usage::Uniform:
+        return {cs, VK_ACCESS_2_UNIFORM_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED, false};
     case Usage::BufferRead:
         return {cs, VK_ACCESS_2_SHADER_STORAGE_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED, false};
     case Usage::BufferWrite:
@@ -48,8 +49,7 @@ Access export_access() {
 namespace {
 
 constexpr VkAccessFlags2 kWriteBits = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
-                                      VK_ACCESS_2_TRANSFER_WRITE_BIT |
-                                      VK_ACCESS_2_SHADER_WRITE_BIT;
+                                      VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_SHADER_WRITE_BIT;
 constexpr uint32_t kMaxImageSide = 16384;
 
 struct Sub {
@@ -88,8 +88,8 @@ void validate_uses(const Graph& g) {
             const Resource& r = g.resource(u.resource);
             const bool image = r.kind == ResourceKind::Image;
             if (image != usage_is_image(u.usage))
-                fail_config(where + " uses " + (image ? "image '" : "buffer '") + r.name +
-                            "' as " + usage_name(u.usage) + ", which is for " +
+                fail_config(where + " uses " + (image ? "image '" : "buffer '") + r.name + "' as " +
+                            usage_name(u.usage) + ", which is for " +
                             (image ? "buffers" : "images"));
             const uint32_t mips = image ? r.image.mips : 1;
             if (u.mip_count == 0 || u.base_mip + u.mip_count > mips)
@@ -102,8 +102,9 @@ void validate_uses(const Graph& g) {
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                 Sub s{u.resource, m};
                 auto it = seen.find(s);
-                if (it != seen.end() && (usage_writes(it->second) || usage_writes(u.usage) ||
-                                         access_for(it->second).layout != access_for(u.usage).layout))
+                if (it != seen.end() &&
+                    (usage_writes(it->second) || usage_writes(u.usage) ||
+                     access_for(it->second).layout != access_for(u.usage).layout))
                     fail_config(where + " uses " + sub_name(g, s) + " twice (" +
                                 usage_name(it->second) + " and " + usage_name(u.usage) +
                                 "); a pass that reads and writes one image declares read_write");
@@ -120,7 +121,8 @@ std::vector<Extent> resolve_extents(const Graph& g) {
     std::function<Extent(ResourceId)> resolve = [&](ResourceId id) -> Extent {
         if (state[id] == 2) return out[id];
         const Resource& r = g.resource(id);
-        if (state[id] == 1) fail_config("render graph: the size of '" + r.name + "' depends on itself");
+        if (state[id] == 1)
+            fail_config("render graph: the size of '" + r.name + "' depends on itself");
         state[id] = 1;
         Extent e;
         if (r.kind == ResourceKind::Image) {
@@ -134,17 +136,20 @@ std::vector<Extent> resolve_extents(const Graph& g) {
                     fail_config("render graph: '" + r.name + "' has a zero size ratio");
                 Extent b = resolve(s.relative_to);
                 auto scale = [&](uint32_t v) {
-                    return std::max<uint32_t>(1, uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
+                    return std::max<uint32_t>(1,
+                                              uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
                 };
                 e = {scale(b.width), scale(b.height)};
             }
-            if (e.width == 0 || e.height == 0 || e.width > kMaxImageSide || e.height > kMaxImageSide)
+            if (e.width == 0 || e.height == 0 || e.width > kMaxImageSide ||
+                e.height > kMaxImageSide)
                 fail_config("render graph: image '" + r.name + "' is " + std::to_string(e.width) +
                             "x" + std::to_string(e.height) + " (each side must be 1.." +
                             std::to_string(kMaxImageSide) + ")");
             if (r.image.mips == 0) fail_config("render graph: image '" + r.name + "' has 0 mips");
             uint32_t longest = std::max(e.width, e.height), full = 1;
-            while (longest > 1) longest >>= 1, ++full;
+            while (longest > 1)
+                longest >>= 1, ++full;
             if (r.image.mips > full)
                 fail_config("render graph: image '" + r.name + "' asks for " +
                             std::to_string(r.image.mips) + " mips; its size allows " +
@@ -155,7 +160,8 @@ std::vector<Extent> resolve_extents(const Graph& g) {
         state[id] = 2;
         return out[id] = e;
     };
-    for (ResourceId i = 0; i < n; ++i) resolve(i);
+    for (ResourceId i = 0; i < n; ++i)
+        resolve(i);
     return out;
 }
 
@@ -270,8 +276,10 @@ Plan compile(const Graph& g, const CompileOptions& options) {
     };
     for (ResourceId r = 0; r < nr; ++r)
         if (g.resource(r).imported) {
-            const uint32_t mips = g.resource(r).kind == ResourceKind::Image ? g.resource(r).image.mips : 1;
-            for (uint32_t m = 0; m < mips; ++m) current[{r, m}] = Version{};
+            const uint32_t mips =
+                g.resource(r).kind == ResourceKind::Image ? g.resource(r).image.mips : 1;
+            for (uint32_t m = 0; m < mips; ++m)
+                current[{r, m}] = Version{};
         }
     for (PassId p = 0; p < np; ++p)
         for (const Use& u : g.passes()[p].uses)
@@ -310,14 +318,17 @@ Plan compile(const Graph& g, const CompileOptions& options) {
             }
         }
     for (auto& [s, v] : current)
-        if (g.resource(s.resource).exported && v.writer != ~0u) final_writers[s.resource].insert(v.writer);
+        if (g.resource(s.resource).exported && v.writer != ~0u)
+            final_writers[s.resource].insert(v.writer);
     std::vector<std::set<PassId>> users(np);
     for (PassId p = 0; p < np; ++p)
-        for (PassId d : order_deps[p]) users[d].insert(p);
+        for (PassId d : order_deps[p])
+            users[d].insert(p);
 
     // Kahn's algorithm; ties go to declaration order so plans are deterministic.
     std::vector<size_t> indegree(np);
-    for (PassId p = 0; p < np; ++p) indegree[p] = order_deps[p].size();
+    for (PassId p = 0; p < np; ++p)
+        indegree[p] = order_deps[p].size();
     std::priority_queue<PassId, std::vector<PassId>, std::greater<>> ready;
     for (PassId p = 0; p < np; ++p)
         if (indegree[p] == 0) ready.push(p);
@@ -370,7 +381,8 @@ Plan compile(const Graph& g, const CompileOptions& options) {
     // Sizes and lifetimes.
     const std::vector<Extent> extents = resolve_extents(g);
     plan.resources.resize(nr);
-    for (ResourceId r = 0; r < nr; ++r) plan.resources[r].extent = extents[r];
+    for (ResourceId r = 0; r < nr; ++r)
+        plan.resources[r].extent = extents[r];
     const int last = int(plan.steps.size()) - 1;
     for (int i = 0; i <= last; ++i) {
         const ComputePass& pass = g.passes()[plan.steps[i].pass];
@@ -380,7 +392,8 @@ Plan compile(const Graph& g, const CompileOptions& options) {
             pr.used = true;
             pr.last_step = i;
         };
-        for (const Use& u : pass.uses) touch(u.resource);
+        for (const Use& u : pass.uses)
+            touch(u.resource);
         if (pass.dispatch.cover != kNoResource) touch(pass.dispatch.cover);
     }
     for (ResourceId r = 0; r < nr; ++r) {
@@ -416,12 +429,12 @@ Plan compile(const Graph& g, const CompileOptions& options) {
                 const Physical& p = plan.physicals[i];
                 const PlannedResource& tail = plan.resources[p.residents.back()];
                 const Resource& tail_res = g.resource(p.residents.back());
-                const bool same = p.kind == want.kind &&
-                                  (p.kind == ResourceKind::Buffer
-                                       ? p.bytes == want.bytes
-                                       : p.format == want.format && p.mips == want.mips &&
-                                             p.extent.width == want.extent.width &&
-                                             p.extent.height == want.extent.height);
+                const bool same =
+                    p.kind == want.kind && (p.kind == ResourceKind::Buffer
+                                                ? p.bytes == want.bytes
+                                                : p.format == want.format && p.mips == want.mips &&
+                                                      p.extent.width == want.extent.width &&
+                                                      p.extent.height == want.extent.height);
                 if (same && !tail_res.imported && !tail_res.exported &&
                     tail.last_step < pr.first_step)
                     chosen = i;
@@ -485,13 +498,15 @@ Plan compile(const Graph& g, const CompileOptions& options) {
 
 uint64_t Plan::transient_bytes() const {
     uint64_t total = 0;
-    for (const Physical& p : physicals) total += p.bytes;
+    for (const Physical& p : physicals)
+        total += p.bytes;
     return total;
 }
 
 uint64_t Plan::unaliased_bytes() const {
     uint64_t total = 0;
-    for (const Physical& p : physicals) total += p.bytes * p.residents.size();
+    for (const Physical& p : physicals)
+        total += p.bytes * p.residents.size();
     return total;
 }
 

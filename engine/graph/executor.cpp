@@ -36,8 +36,8 @@ struct Executor::Impl {
     };
 
     VkDevice device = VK_NULL_HANDLE;
-    std::vector<PhysImage> images;  // by physical index (empty for buffers)
-    std::vector<Buffer> buffers;    // by physical index (empty for images)
+    std::vector<PhysImage> images; // by physical index (empty for buffers)
+    std::vector<Buffer> buffers;   // by physical index (empty for images)
     std::map<ResourceId, Buffer> staging_in, staging_out;
     std::map<std::tuple<uint32_t, uint32_t, uint32_t>, VkImageView> views;
     VkSampler linear = VK_NULL_HANDLE, nearest = VK_NULL_HANDLE;
@@ -55,7 +55,8 @@ struct Executor::Impl {
         }
         vkDestroyDescriptorPool(device, pool, nullptr);
         vkDestroyQueryPool(device, queries, nullptr);
-        for (auto& [k, v] : views) vkDestroyImageView(device, v, nullptr);
+        for (auto& [k, v] : views)
+            vkDestroyImageView(device, v, nullptr);
         vkDestroySampler(device, linear, nullptr);
         vkDestroySampler(device, nearest, nullptr);
         for (auto& i : images) {
@@ -66,9 +67,12 @@ struct Executor::Impl {
             vkDestroyBuffer(device, b.buffer, nullptr);
             vkFreeMemory(device, b.mem.memory, nullptr);
         };
-        for (auto& b : buffers) free_buffer(b);
-        for (auto& [k, b] : staging_in) free_buffer(b);
-        for (auto& [k, b] : staging_out) free_buffer(b);
+        for (auto& b : buffers)
+            free_buffer(b);
+        for (auto& [k, b] : staging_in)
+            free_buffer(b);
+        for (auto& [k, b] : staging_out)
+            free_buffer(b);
     }
 };
 
@@ -76,12 +80,16 @@ namespace {
 
 VkDescriptorType descriptor_type(Usage u) {
     switch (u) {
-    case Usage::Sampled: return VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    case Usage::Sampled:
+        return VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
     case Usage::StorageRead:
     case Usage::StorageWrite:
-    case Usage::ReadWrite: return VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-    case Usage::Uniform: return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    default: return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    case Usage::ReadWrite:
+        return VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    case Usage::Uniform:
+        return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    default:
+        return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     }
 }
 
@@ -97,12 +105,14 @@ Executor::Impl::Buffer make_buffer(vk::Context& ctx, VkDeviceSize bytes, VkBuffe
     vkGetBufferMemoryRequirements(ctx.device(), b.buffer, &req);
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex = ctx.find_memory_type(
-        req.memoryTypeBits, host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                 : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    alloc.memoryTypeIndex =
+        ctx.find_memory_type(req.memoryTypeBits, host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                                            VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                                      : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     check(vkAllocateMemory(ctx.device(), &alloc, nullptr, &b.mem.memory), "vkAllocateMemory");
     check(vkBindBufferMemory(ctx.device(), b.buffer, b.mem.memory, 0), "vkBindBufferMemory");
-    if (host) check(vkMapMemory(ctx.device(), b.mem.memory, 0, bytes, 0, &b.mem.mapped), "vkMapMemory");
+    if (host)
+        check(vkMapMemory(ctx.device(), b.mem.memory, 0, bytes, 0, &b.mem.mapped), "vkMapMemory");
     return b;
 }
 
@@ -122,7 +132,8 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         const auto problems = verify(plan_);
         if (!problems.empty()) {
             std::string all;
-            for (auto& p : problems) all += "\n  " + p;
+            for (auto& p : problems)
+                all += "\n  " + p;
             fail_runtime("hazard verifier rejected the plan:" + all);
         }
     }
@@ -136,14 +147,14 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
     for (size_t i = 0; i < plan_.physicals.size(); ++i) {
         const Physical& p = plan_.physicals[i];
         std::string names;
-        for (ResourceId r : p.residents) names += (names.empty() ? "" : "+") + g.resource(r).name;
+        for (ResourceId r : p.residents)
+            names += (names.empty() ? "" : "+") + g.resource(r).name;
         if (p.kind == ResourceKind::Buffer) {
-            m.buffers[i] = make_buffer(ctx, p.bytes,
-                                       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
-                                           VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
-                                           VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                                           VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                       false);
+            m.buffers[i] = make_buffer(
+                ctx, p.bytes,
+                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
+                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                false);
             ctx.set_name(uint64_t(m.buffers[i].buffer), VK_OBJECT_TYPE_BUFFER, names);
             continue;
         }
@@ -171,7 +182,8 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         alloc.allocationSize = req.size;
         alloc.memoryTypeIndex =
             ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-        check(vkAllocateMemory(m.device, &alloc, nullptr, &m.images[i].mem.memory), "vkAllocateMemory");
+        check(vkAllocateMemory(m.device, &alloc, nullptr, &m.images[i].mem.memory),
+              "vkAllocateMemory");
         check(vkBindImageMemory(m.device, m.images[i].image, m.images[i].mem.memory, 0),
               "vkBindImageMemory");
         ctx.set_name(uint64_t(m.images[i].image), VK_OBJECT_TYPE_IMAGE, names);
@@ -182,9 +194,11 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         const Resource& res = g.resource(r);
         if (!plan_.resources[r].used) continue;
         if (res.imported)
-            m.staging_in[r] = make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+            m.staging_in[r] =
+                make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
         if (res.exported)
-            m.staging_out[r] = make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+            m.staging_out[r] =
+                make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
         if (res.imported) std::memset(m.staging_in[r].mem.mapped, 0, mip0_bytes(plan_, r));
     }
 
@@ -201,15 +215,18 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
     // Descriptor pool sized for every step.
     std::map<VkDescriptorType, uint32_t> counts;
     for (const Step& s : plan_.steps)
-        for (const Use& u : g.passes()[s.pass].uses) ++counts[descriptor_type(u.usage)];
+        for (const Use& u : g.passes()[s.pass].uses)
+            ++counts[descriptor_type(u.usage)];
     std::vector<VkDescriptorPoolSize> sizes;
-    for (auto& [t, n] : counts) sizes.push_back({t, n});
+    for (auto& [t, n] : counts)
+        sizes.push_back({t, n});
     VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool_info.maxSets = uint32_t(std::max<size_t>(1, plan_.steps.size()));
     pool_info.poolSizeCount = uint32_t(sizes.size());
     pool_info.pPoolSizes = sizes.data();
     if (!sizes.empty())
-        check(vkCreateDescriptorPool(m.device, &pool_info, nullptr, &m.pool), "vkCreateDescriptorPool");
+        check(vkCreateDescriptorPool(m.device, &pool_info, nullptr, &m.pool),
+              "vkCreateDescriptorPool");
 
     auto view_of = [&](ResourceId r, uint32_t base, uint32_t count) {
         const uint32_t phys = plan_.resources[r].physical;
@@ -234,7 +251,8 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         std::vector<std::string> defines = pass.defines;
         for (uint32_t b = 0; b < pass.uses.size(); ++b) {
             const Use& u = pass.uses[b];
-            bindings.push_back({b, descriptor_type(u.usage), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+            bindings.push_back(
+                {b, descriptor_type(u.usage), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
             if (usage_is_image(u.usage))
                 defines.push_back("AG_FMT_" + std::to_string(b) + "=" +
                                   glsl_format(g.resource(u.resource).image.format));
@@ -244,7 +262,8 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         dsl.pBindings = bindings.data();
         check(vkCreateDescriptorSetLayout(m.device, &dsl, nullptr, &so.set_layout),
               "vkCreateDescriptorSetLayout");
-        VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, uint32_t(pass.push_constants.size())};
+        VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0,
+                                  uint32_t(pass.push_constants.size())};
         VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
         pl.setLayoutCount = 1;
         pl.pSetLayouts = &so.set_layout;
@@ -264,7 +283,8 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         cp.stage.module = module;
         cp.stage.pName = "main";
         cp.layout = so.layout;
-        VkResult r = vkCreateComputePipelines(m.device, VK_NULL_HANDLE, 1, &cp, nullptr, &so.pipeline);
+        VkResult r =
+            vkCreateComputePipelines(m.device, VK_NULL_HANDLE, 1, &cp, nullptr, &so.pipeline);
         vkDestroyShaderModule(m.device, module, nullptr);
         check(r, "vkCreateComputePipelines");
         ctx.set_name(uint64_t(so.pipeline), VK_OBJECT_TYPE_PIPELINE, pass.name);
@@ -350,7 +370,9 @@ void Executor::upload(const std::string& name, const Image& image) {
             const float v = value(px, c);
             switch (f) {
             case Format::RGBA32F:
-            case Format::R32F: std::memcpy(dst + (px * channels + c) * 4, &v, 4); break;
+            case Format::R32F:
+                std::memcpy(dst + (px * channels + c) * 4, &v, 4);
+                break;
             case Format::RGBA16F:
             case Format::R16F:
             case Format::RG16F: {
@@ -442,7 +464,8 @@ void Executor::run() {
             if (g.resource(r).kind == ResourceKind::Image) {
                 VkBufferImageCopy copy{};
                 copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-                copy.imageExtent = {plan_.resources[r].extent.width, plan_.resources[r].extent.height, 1};
+                copy.imageExtent = {plan_.resources[r].extent.width,
+                                    plan_.resources[r].extent.height, 1};
                 vkCmdCopyBufferToImage(cmd, staging.buffer, m.images[phys].image,
                                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
             } else {
@@ -457,18 +480,21 @@ void Executor::run() {
             const Impl::StepObjects& so = m.steps[i];
             ctx_.begin_label(cmd, pass.name);
             if (m.timestamps)
-                vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, m.queries, uint32_t(2 * i));
+                vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, m.queries,
+                                     uint32_t(2 * i));
             ib.clear();
             bb.clear();
-            for (const Barrier& b : step.barriers) to_vk(b, ib, bb);
+            for (const Barrier& b : step.barriers)
+                to_vk(b, ib, bb);
             emit(cmd, ib, bb);
             vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, so.pipeline);
             if (so.set)
-                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, so.layout, 0, 1, &so.set,
-                                        0, nullptr);
+                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, so.layout, 0, 1,
+                                        &so.set, 0, nullptr);
             if (!pass.push_constants.empty())
                 vkCmdPushConstants(cmd, so.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0,
-                                   uint32_t(pass.push_constants.size()), pass.push_constants.data());
+                                   uint32_t(pass.push_constants.size()),
+                                   pass.push_constants.data());
             vkCmdDispatch(cmd, so.groups[0], so.groups[1], so.groups[2]);
             if (m.timestamps)
                 vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_BOTTOM_OF_PIPE_BIT, m.queries,
@@ -477,7 +503,8 @@ void Executor::run() {
         }
         ib.clear();
         bb.clear();
-        for (const Barrier& b : plan_.final_barriers) to_vk(b, ib, bb);
+        for (const Barrier& b : plan_.final_barriers)
+            to_vk(b, ib, bb);
         emit(cmd, ib, bb);
         // Readbacks: the plan leaves exported resources in export_access().
         for (auto& [r, staging] : m.staging_out) {
@@ -485,9 +512,11 @@ void Executor::run() {
             if (g.resource(r).kind == ResourceKind::Image) {
                 VkBufferImageCopy copy{};
                 copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-                copy.imageExtent = {plan_.resources[r].extent.width, plan_.resources[r].extent.height, 1};
-                vkCmdCopyImageToBuffer(cmd, m.images[phys].image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                                       staging.buffer, 1, &copy);
+                copy.imageExtent = {plan_.resources[r].extent.width,
+                                    plan_.resources[r].extent.height, 1};
+                vkCmdCopyImageToBuffer(cmd, m.images[phys].image,
+                                       VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.buffer, 1,
+                                       &copy);
             } else {
                 VkBufferCopy copy{0, 0, staging.bytes};
                 vkCmdCopyBuffer(cmd, m.buffers[phys].buffer, staging.buffer, 1, &copy);
@@ -522,7 +551,8 @@ void Executor::run() {
 Image Executor::download(const std::string& name) const {
     const Graph& g = plan_.graph;
     const ResourceId r = g.find_resource(name);
-    if (r == kNoResource || !impl_->staging_out.count(r) || g.resource(r).kind != ResourceKind::Image)
+    if (r == kNoResource || !impl_->staging_out.count(r) ||
+        g.resource(r).kind != ResourceKind::Image)
         fail_runtime("download: '" + name + "' is not an exported image of the graph");
     const Format f = g.resource(r).image.format;
     const Extent e = plan_.resources[r].extent;
@@ -532,7 +562,9 @@ Image Executor::download(const std::string& name) const {
     for (size_t i = 0; i < out.data.size(); ++i) {
         switch (f) {
         case Format::RGBA32F:
-        case Format::R32F: std::memcpy(&out.data[i], src + i * 4, 4); break;
+        case Format::R32F:
+            std::memcpy(&out.data[i], src + i * 4, 4);
+            break;
         case Format::RGBA16F:
         case Format::R16F:
         case Format::RG16F: {
@@ -541,7 +573,9 @@ Image Executor::download(const std::string& name) const {
             out.data[i] = half_to_float(h);
             break;
         }
-        case Format::RGBA8: out.data[i] = src[i] / 255.0f; break;
+        case Format::RGBA8:
+            out.data[i] = src[i] / 255.0f;
+            break;
         }
     }
     return out;

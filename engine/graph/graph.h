@@ -85,10 +85,10 @@ struct Dispatch {
 };
 
 struct ComputePass {
-    std::string name;   // unique, shown in plans, labels and timings
-    std::string shader; // file name under shaders/, e.g. "tonemap.comp"
-    std::vector<std::string> defines; // "NAME" or "NAME=VALUE"
-    std::vector<Use> uses;            // binding i of set 0 is uses[i]
+    std::string name;                    // unique, shown in plans, labels and timings
+    std::string shader;                  // file name under shaders/, e.g. "tonemap.comp"
+    std::vector<std::string> defines;    // "NAME" or "NAME=VALUE"
+    std::vector<Use> uses;               // binding i of set 0 is uses[i]
     std::vector<uint8_t> push_constants; // at most 128 bytes
     Dispatch dispatch;
     bool never_cull = false;

@@ -39,9 +39,9 @@ struct Extent {
 };
 
 struct PlannedResource {
-    bool used = false;      // false: only culled passes touch it
-    Extent extent;          // mip 0 (images)
-    uint32_t physical = ~0u; // index into Plan::physicals
+    bool used = false;                   // false: only culled passes touch it
+    Extent extent;                       // mip 0 (images)
+    uint32_t physical = ~0u;             // index into Plan::physicals
     int first_step = -1, last_step = -1; // lifetime in steps, inclusive
 };
 
@@ -50,7 +50,7 @@ struct Physical {
     Format format = Format::RGBA16F;
     Extent extent;
     uint32_t mips = 1;
-    uint64_t bytes = 0; // buffer size, or estimated image size
+    uint64_t bytes = 0;                // buffer size, or estimated image size
     std::vector<ResourceId> residents; // virtual resources in order of lifetime
 };
 

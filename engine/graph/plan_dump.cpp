@@ -9,7 +9,8 @@ namespace ag::graph {
 
 namespace {
 
-template <class T> std::string flag_names(T flags, std::initializer_list<std::pair<T, const char*>> names) {
+template <class T>
+std::string flag_names(T flags, std::initializer_list<std::pair<T, const char*>> names) {
     if (!flags) return "NONE";
     std::string s;
     for (auto& [bit, n] : names)
@@ -29,7 +30,8 @@ std::string mips_text(const Plan& plan, const Barrier& b) {
     const Resource& r = plan.graph.resource(b.resource);
     if (r.kind == ResourceKind::Buffer || r.image.mips == 1) return "";
     if (b.mip_count == 1) return " mip " + std::to_string(b.base_mip);
-    return " mips " + std::to_string(b.base_mip) + ".." + std::to_string(b.base_mip + b.mip_count - 1);
+    return " mips " + std::to_string(b.base_mip) + ".." +
+           std::to_string(b.base_mip + b.mip_count - 1);
 }
 
 std::string barrier_text(const Plan& plan, const Barrier& b) {
@@ -45,8 +47,8 @@ std::string barrier_text(const Plan& plan, const Barrier& b) {
 std::string resource_text(const Plan& plan, ResourceId id) {
     const Resource& r = plan.graph.resource(id);
     if (r.kind == ResourceKind::Buffer) return "buffer " + std::to_string(r.buffer_bytes) + " B";
-    std::string s = std::string(format_name(r.image.format)) + " " +
-                    extent_text(plan.resources[id].extent);
+    std::string s =
+        std::string(format_name(r.image.format)) + " " + extent_text(plan.resources[id].extent);
     if (r.image.mips > 1) s += " mips " + std::to_string(r.image.mips);
     return s;
 }
@@ -78,14 +80,22 @@ std::string access_names(VkAccessFlags2 a) {
 
 std::string layout_name(VkImageLayout l) {
     switch (l) {
-    case VK_IMAGE_LAYOUT_UNDEFINED: return "UNDEFINED";
-    case VK_IMAGE_LAYOUT_GENERAL: return "GENERAL";
-    case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL: return "SHADER_READ_ONLY";
-    case VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL: return "TRANSFER_SRC";
-    case VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL: return "TRANSFER_DST";
-    case VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL: return "COLOR_ATTACHMENT";
-    case VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL: return "DEPTH_ATTACHMENT";
-    default: return "LAYOUT_" + std::to_string(int(l));
+    case VK_IMAGE_LAYOUT_UNDEFINED:
+        return "UNDEFINED";
+    case VK_IMAGE_LAYOUT_GENERAL:
+        return "GENERAL";
+    case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL:
+        return "SHADER_READ_ONLY";
+    case VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL:
+        return "TRANSFER_SRC";
+    case VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL:
+        return "TRANSFER_DST";
+    case VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL:
+        return "COLOR_ATTACHMENT";
+    case VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL:
+        return "DEPTH_ATTACHMENT";
+    default:
+        return "LAYOUT_" + std::to_string(int(l));
     }
 }
 
@@ -96,7 +106,8 @@ std::string dump_text(const Plan& plan) {
       << (plan.aliasing ? "on" : "off") << "\n";
     o << "culled:";
     if (plan.culled.empty()) o << " none";
-    for (PassId p : plan.culled) o << " " << g.passes()[p].name;
+    for (PassId p : plan.culled)
+        o << " " << g.passes()[p].name;
     o << "\nresources:\n";
     for (ResourceId r = 0; r < g.resources().size(); ++r) {
         const Resource& res = g.resource(r);
@@ -115,7 +126,8 @@ std::string dump_text(const Plan& plan) {
     for (size_t i = 0; i < plan.physicals.size(); ++i) {
         const Physical& p = plan.physicals[i];
         o << "  " << i << ": " << p.bytes << " B:";
-        for (ResourceId r : p.residents) o << " " << g.resource(r).name;
+        for (ResourceId r : p.residents)
+            o << " " << g.resource(r).name;
         o << "\n";
     }
     o << "memory: " << plan.transient_bytes() << " B (" << plan.unaliased_bytes()
@@ -124,19 +136,23 @@ std::string dump_text(const Plan& plan) {
     for (size_t i = 0; i < plan.steps.size(); ++i) {
         const ComputePass& pass = g.passes()[plan.steps[i].pass];
         o << "  [" << i << "] " << pass.name << " (" << pass.shader;
-        for (const std::string& d : pass.defines) o << " " << d;
+        for (const std::string& d : pass.defines)
+            o << " " << d;
         o << ")\n";
-        for (const Barrier& b : plan.steps[i].barriers) o << "      barrier " << barrier_text(plan, b) << "\n";
+        for (const Barrier& b : plan.steps[i].barriers)
+            o << "      barrier " << barrier_text(plan, b) << "\n";
         for (const Use& u : pass.uses) {
             o << "      " << usage_name(u.usage) << " " << g.resource(u.resource).name;
             const Resource& r = g.resource(u.resource);
             if (r.kind == ResourceKind::Image && r.image.mips > 1)
-                o << " mip " << u.base_mip << (u.mip_count > 1 ? "+" + std::to_string(u.mip_count - 1) : "");
+                o << " mip " << u.base_mip
+                  << (u.mip_count > 1 ? "+" + std::to_string(u.mip_count - 1) : "");
             o << "\n";
         }
     }
     o << "  [end] readback\n";
-    for (const Barrier& b : plan.final_barriers) o << "      barrier " << barrier_text(plan, b) << "\n";
+    for (const Barrier& b : plan.final_barriers)
+        o << "      barrier " << barrier_text(plan, b) << "\n";
     return o.str();
 }
 
@@ -175,7 +191,8 @@ std::string dump_json(const Plan& plan) {
     }
     j["final_barriers"] = barriers(plan.final_barriers);
     j["culled"] = json::array();
-    for (PassId p : plan.culled) j["culled"].push_back(g.passes()[p].name);
+    for (PassId p : plan.culled)
+        j["culled"].push_back(g.passes()[p].name);
     j["resources"] = json::array();
     for (ResourceId r = 0; r < g.resources().size(); ++r) {
         const PlannedResource& pr = plan.resources[r];
@@ -194,7 +211,8 @@ std::string dump_json(const Plan& plan) {
     j["physicals"] = json::array();
     for (const Physical& p : plan.physicals) {
         json names = json::array();
-        for (ResourceId r : p.residents) names.push_back(g.resource(r).name);
+        for (ResourceId r : p.residents)
+            names.push_back(g.resource(r).name);
         j["physicals"].push_back({{"bytes", p.bytes}, {"residents", names}});
     }
     j["memory_bytes"] = plan.transient_bytes();
@@ -215,8 +233,10 @@ std::string dump_dot(const Plan& plan) {
         o << "  p" << p << " [shape=box,style=" << (culled ? "dashed" : "filled")
           << ",fillcolor=lightblue,label=\"" << g.passes()[p].name << "\"];\n";
     };
-    for (const Step& s : plan.steps) pass_node(s.pass, false);
-    for (PassId p : plan.culled) pass_node(p, true);
+    for (const Step& s : plan.steps)
+        pass_node(s.pass, false);
+    for (PassId p : plan.culled)
+        pass_node(p, true);
     for (const Step& s : plan.steps)
         for (const Use& u : g.passes()[s.pass].uses) {
             if (usage_reads(u.usage)) o << "  r" << u.resource << " -> p" << s.pass << ";\n";

@@ -15,7 +15,8 @@ bool meets(VkPipelineStageFlags2 a, VkPipelineStageFlags2 b) {
 }
 
 bool covers_access(VkAccessFlags2 have, VkAccessFlags2 want) {
-    if (have & VK_ACCESS_2_MEMORY_READ_BIT) have |= ~VkAccessFlags2(0) & ~VK_ACCESS_2_MEMORY_WRITE_BIT;
+    if (have & VK_ACCESS_2_MEMORY_READ_BIT)
+        have |= ~VkAccessFlags2(0) & ~VK_ACCESS_2_MEMORY_WRITE_BIT;
     return (have & want) == want;
 }
 
@@ -26,7 +27,7 @@ constexpr VkAccessFlags2 kWrites = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
 // One access to a physical subresource: a pass's use, the upload, the readback, or the
 // layout transition a barrier performs.
 struct Event {
-    int batch = 0;            // pass events happen after barrier batch `batch`
+    int batch = 0; // pass events happen after barrier batch `batch`
     const Barrier* transition = nullptr;
     VkPipelineStageFlags2 stage = 0;
     VkAccessFlags2 access = 0;
@@ -90,8 +91,10 @@ class Verifier {
         for (ResourceId r = 0; r < g.resources().size(); ++r)
             if (g.resource(r).imported && plan.resources[r].used) import(r);
         for (int k = 0; k <= n; ++k) {
-            const std::vector<Barrier>& batch = k < n ? plan.steps[k].barriers : plan.final_barriers;
-            for (const Barrier& b : batch) on_barrier(k, b);
+            const std::vector<Barrier>& batch =
+                k < n ? plan.steps[k].barriers : plan.final_barriers;
+            for (const Barrier& b : batch)
+                on_barrier(k, b);
             if (k < n) {
                 const ComputePass& pass = g.passes()[plan.steps[k].pass];
                 for (const Use& u : pass.uses)
@@ -144,8 +147,8 @@ class Verifier {
             SubTrack& t = track(b.resource, m);
             t.barriers.emplace_back(k, &b);
             if (!image || b.old_layout == b.new_layout) continue;
-            const std::string where = "barrier before step " + std::to_string(k) + " on " +
-                                      name(b.resource, m);
+            const std::string where =
+                "barrier before step " + std::to_string(k) + " on " + name(b.resource, m);
             if (b.old_layout == VK_IMAGE_LAYOUT_UNDEFINED) {
                 if (t.content == b.resource)
                     problems.push_back(where + " discards contents that are still live");
@@ -173,8 +176,8 @@ class Verifier {
         if (x.write)
             for (const Event& r : t.reads_since)
                 if (!ordered(t, r, until, stage, 0, target))
-                    problems.push_back("WAR hazard: " + what + " is not ordered after the read by " +
-                                       r.who);
+                    problems.push_back("WAR hazard: " + what +
+                                       " is not ordered after the read by " + r.who);
     }
 
     void on_access(int k, ResourceId r, uint32_t m, const Access& a, bool image,
@@ -182,8 +185,8 @@ class Verifier {
         SubTrack& t = track(r, m);
         const std::string what = who + " on " + name(r, m) + " at step " + std::to_string(k);
         if (image && t.layout != a.layout)
-            problems.push_back(what + " expects " + layout_name(a.layout) + " but the image is in " +
-                               layout_name(t.layout));
+            problems.push_back(what + " expects " + layout_name(a.layout) +
+                               " but the image is in " + layout_name(t.layout));
         if (!a.write || (a.access & ~kWrites)) {
             if (t.content != r) {
                 if (t.content == kNoResource)
@@ -237,6 +240,8 @@ class Verifier {
 
 } // namespace
 
-std::vector<std::string> verify(const Plan& plan) { return Verifier(plan).run(); }
+std::vector<std::string> verify(const Plan& plan) {
+    return Verifier(plan).run();
+}
 
 } // namespace ag::graph

@@ -9,7 +9,7 @@ namespace ag {
 struct Image {
     uint32_t width = 0;
     uint32_t height = 0;
-    uint32_t channels = 4; // 1 (depth), 3 or 4
+    uint32_t channels = 4;   // 1 (depth), 3 or 4
     std::vector<float> data; // row-major, top row first, channels interleaved
 
     Image() = default;

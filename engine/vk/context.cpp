@@ -11,25 +11,39 @@ namespace ag::vk {
 
 const char* result_name(VkResult r) {
     switch (r) {
-    case VK_SUCCESS: return "VK_SUCCESS";
-    case VK_NOT_READY: return "VK_NOT_READY";
-    case VK_TIMEOUT: return "VK_TIMEOUT";
-    case VK_ERROR_OUT_OF_HOST_MEMORY: return "VK_ERROR_OUT_OF_HOST_MEMORY";
-    case VK_ERROR_OUT_OF_DEVICE_MEMORY: return "VK_ERROR_OUT_OF_DEVICE_MEMORY";
-    case VK_ERROR_INITIALIZATION_FAILED: return "VK_ERROR_INITIALIZATION_FAILED";
-    case VK_ERROR_DEVICE_LOST: return "VK_ERROR_DEVICE_LOST";
-    case VK_ERROR_LAYER_NOT_PRESENT: return "VK_ERROR_LAYER_NOT_PRESENT";
-    case VK_ERROR_EXTENSION_NOT_PRESENT: return "VK_ERROR_EXTENSION_NOT_PRESENT";
-    case VK_ERROR_FEATURE_NOT_PRESENT: return "VK_ERROR_FEATURE_NOT_PRESENT";
-    case VK_ERROR_INCOMPATIBLE_DRIVER: return "VK_ERROR_INCOMPATIBLE_DRIVER";
-    case VK_ERROR_FORMAT_NOT_SUPPORTED: return "VK_ERROR_FORMAT_NOT_SUPPORTED";
-    default: return "VkResult error";
+    case VK_SUCCESS:
+        return "VK_SUCCESS";
+    case VK_NOT_READY:
+        return "VK_NOT_READY";
+    case VK_TIMEOUT:
+        return "VK_TIMEOUT";
+    case VK_ERROR_OUT_OF_HOST_MEMORY:
+        return "VK_ERROR_OUT_OF_HOST_MEMORY";
+    case VK_ERROR_OUT_OF_DEVICE_MEMORY:
+        return "VK_ERROR_OUT_OF_DEVICE_MEMORY";
+    case VK_ERROR_INITIALIZATION_FAILED:
+        return "VK_ERROR_INITIALIZATION_FAILED";
+    case VK_ERROR_DEVICE_LOST:
+        return "VK_ERROR_DEVICE_LOST";
+    case VK_ERROR_LAYER_NOT_PRESENT:
+        return "VK_ERROR_LAYER_NOT_PRESENT";
+    case VK_ERROR_EXTENSION_NOT_PRESENT:
+        return "VK_ERROR_EXTENSION_NOT_PRESENT";
+    case VK_ERROR_FEATURE_NOT_PRESENT:
+        return "VK_ERROR_FEATURE_NOT_PRESENT";
+    case VK_ERROR_INCOMPATIBLE_DRIVER:
+        return "VK_ERROR_INCOMPATIBLE_DRIVER";
+    case VK_ERROR_FORMAT_NOT_SUPPORTED:
+        return "VK_ERROR_FORMAT_NOT_SUPPORTED";
+    default:
+        return "VkResult error";
     }
 }
 
 ContextOptions ContextOptions::from_environment() {
     ContextOptions o;
-    if (const char* v = std::getenv("AFTERGLOW_VALIDATION")) o.validation = std::strcmp(v, "0") != 0;
+    if (const char* v = std::getenv("AFTERGLOW_VALIDATION"))
+        o.validation = std::strcmp(v, "0") != 0;
     if (const char* d = std::getenv("AFTERGLOW_DEVICE")) o.device = d;
     return o;
 }
@@ -119,7 +133,8 @@ void Context::create_instance() {
         std::vector<VkLayerProperties> layer_props(count);
         vkEnumerateInstanceLayerProperties(&count, layer_props.data());
         bool found = false;
-        for (auto& l : layer_props) found |= std::strcmp(l.layerName, layer) == 0;
+        for (auto& l : layer_props)
+            found |= std::strcmp(l.layerName, layer) == 0;
         if (!found)
             fail_runtime("validation requested but VK_LAYER_KHRONOS_validation is not "
                          "installed (Debian: vulkan-validationlayers)");
@@ -203,7 +218,8 @@ void Context::pick_device(const std::string& wanted) {
         if (end && *end == '\0' && index >= 0 && index < long(count)) chosen = int(index);
         for (uint32_t i = 0; chosen < 0 && i < count; ++i)
             if (std::string(props[i].deviceName).find(wanted) != std::string::npos) chosen = int(i);
-        if (chosen < 0) fail_runtime("no Vulkan device matches '" + wanted + "'; devices: " + names);
+        if (chosen < 0)
+            fail_runtime("no Vulkan device matches '" + wanted + "'; devices: " + names);
     } else {
         for (auto preferred : {VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU,
                                VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU, VK_PHYSICAL_DEVICE_TYPE_CPU})

@@ -21,7 +21,8 @@ namespace ag::vk {
 namespace {
 
 uint64_t fnv1a(const std::string& s, uint64_t h = 1469598103934665603ull) {
-    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    for (unsigned char c : s)
+        h = (h ^ c) * 1099511628211ull;
     return h;
 }
 
@@ -92,9 +93,9 @@ ShaderCompiler::ShaderCompiler(std::string shader_dir, std::string cache_dir)
     for (auto& e : fs::directory_iterator(fs::path(shader_dir_) / "include", ec))
         includes.push_back(e.path());
     std::sort(includes.begin(), includes.end());
-    include_hash_ = fnv1a("glslang " + std::to_string(GLSLANG_VERSION_MAJOR) + "." +
-                          std::to_string(GLSLANG_VERSION_MINOR) + "." +
-                          std::to_string(GLSLANG_VERSION_PATCH));
+    include_hash_ =
+        fnv1a("glslang " + std::to_string(GLSLANG_VERSION_MAJOR) + "." +
+              std::to_string(GLSLANG_VERSION_MINOR) + "." + std::to_string(GLSLANG_VERSION_PATCH));
     for (auto& p : includes) {
         std::string text;
         read_text(p, text);
@@ -110,7 +111,8 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
     std::string preamble;
     for (const std::string& d : defines) {
         const size_t eq = d.find('=');
-        preamble += "#define " + (eq == std::string::npos ? d : d.substr(0, eq) + " " + d.substr(eq + 1)) + "\n";
+        preamble += "#define " +
+                    (eq == std::string::npos ? d : d.substr(0, eq) + " " + d.substr(eq + 1)) + "\n";
     }
     const uint64_t key = fnv1a(file + "\n" + preamble + "\n" + source, include_hash_);
     char hex[17];
@@ -120,7 +122,8 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
     std::lock_guard lock(mutex_);
     if (auto it = memory_.find(key_text); it != memory_.end()) return it->second;
 
-    const fs::path cached = cache_dir_.empty() ? fs::path() : fs::path(cache_dir_) / (key_text + ".spv");
+    const fs::path cached =
+        cache_dir_.empty() ? fs::path() : fs::path(cache_dir_) / (key_text + ".spv");
     if (!cache_dir_.empty()) {
         std::string bytes;
         if (read_text(cached, bytes) && bytes.size() >= 20 && bytes.size() % 4 == 0) {
@@ -162,7 +165,8 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
         const fs::path tmp = cached.string() + ".tmp" + std::to_string(::getpid());
         {
             std::ofstream out(tmp, std::ios::binary);
-            out.write(reinterpret_cast<const char*>(spirv.data()), std::streamsize(spirv.size() * 4));
+            out.write(reinterpret_cast<const char*>(spirv.data()),
+                      std::streamsize(spirv.size() * 4));
         }
         fs::rename(tmp, cached, ec);
         if (ec) fs::remove(tmp, ec);

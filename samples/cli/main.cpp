@@ -52,7 +52,7 @@ Args parse_args(int argc, char** argv) {
     if (argc < 2) fail_config(std::string("no command given\n") + kUsage);
     a.command = argv[1];
     const std::vector<std::string> flags = {"--timings", "--no-aliasing", "--validation", "--help"};
-    const std::vector<std::string> options = {"--graph",  "--input", "--output", "--format",
+    const std::vector<std::string> options = {"--graph",  "--input",  "--output",   "--format",
                                               "--size",   "--device", "--channels", "--scene",
                                               "--camera", "--set"};
     for (int i = 2; i < argc; ++i) {
@@ -77,7 +77,8 @@ Args parse_args(int argc, char** argv) {
 }
 
 std::string default_graph() {
-    if (const char* d = std::getenv("AFTERGLOW_CONFIG_DIR")) return std::string(d) + "/default.json";
+    if (const char* d = std::getenv("AFTERGLOW_CONFIG_DIR"))
+        return std::string(d) + "/default.json";
     return std::string(AG_SOURCE_CONFIG_DIR) + "/default.json";
 }
 
@@ -103,14 +104,16 @@ Loaded load(const Args& a, bool need_pixels) {
     if (a.has("--scene"))
         fail_config("--scene: glTF scenes are not supported yet; use --input frame.exr");
     l.config = config::load_file(a.get("--graph", default_graph()));
-    for (const std::string& s : a.sets) config::apply_override(l.config, s);
+    for (const std::string& s : a.sets)
+        config::apply_override(l.config, s);
     if (a.has("--input")) {
         const std::string path = a.get("--input");
         ExrFrame exr = read_exr(path);
         ChannelOverrides ov;
         if (a.has("--channels")) {
             std::stringstream ss(a.get("--channels"));
-            for (std::string c; std::getline(ss, c, ',');) ov.color.push_back(c);
+            for (std::string c; std::getline(ss, c, ',');)
+                ov.color.push_back(c);
         }
         SceneFrame sf = map_exr_channels(exr, path, ov);
         l.scene.width = sf.color.width;
@@ -137,7 +140,8 @@ int cmd_run(const Args& a) {
     if (!a.has("--output")) fail_config("run: --output out.png|out.exr is required");
     const std::string output = a.get("--output");
     const std::string ext = fs::path(output).extension().string();
-    if (ext != ".png" && ext != ".exr") fail_config("--output " + output + ": expected a .png or .exr file");
+    if (ext != ".png" && ext != ".exr")
+        fail_config("--output " + output + ": expected a .png or .exr file");
     Loaded l = load(a, true);
     vk::ContextOptions co = vk::ContextOptions::from_environment();
     if (a.has("--device")) co.device = a.get("--device");
@@ -155,11 +159,13 @@ int cmd_run(const Args& a) {
         write_exr(output, img, true);
     std::cout << "wrote " << output << " (" << img.width << "x" << img.height << ") from "
               << l.input_description << "\n";
-    for (const std::string& n : pipeline.notes()) std::cout << "note: " << n << "\n";
+    for (const std::string& n : pipeline.notes())
+        std::cout << "note: " << n << "\n";
     if (a.has("--timings")) {
         std::cout << "device: " << ctx.device_description() << "\n";
         std::printf("%-28s %10s\n", "pass", "GPU ms");
-        for (const graph::PassTiming& t : pipeline.timings()) std::printf("%-28s %10.3f\n", t.name.c_str(), t.ms);
+        for (const graph::PassTiming& t : pipeline.timings())
+            std::printf("%-28s %10.3f\n", t.name.c_str(), t.ms);
         std::printf("%-28s %10.3f\n", "frame", pipeline.gpu_frame_ms());
     }
     if (ctx.validation_enabled() && ctx.validation_error_count() > 0) {
@@ -179,9 +185,11 @@ int cmd_plan(const Args& a) {
     const std::string format = a.get("--format", "text");
     if (format == "text") {
         std::cout << "graph: " << l.config.path << "\ninput: " << l.input_description << "\n";
-        for (const std::string& n : notes) std::cout << "note: " << n << "\n";
+        for (const std::string& n : notes)
+            std::cout << "note: " << n << "\n";
         std::cout << graph::dump_text(plan);
-        std::cout << "verifier: " << (problems.empty() ? "every hazard covered" : "PROBLEMS") << "\n";
+        std::cout << "verifier: " << (problems.empty() ? "every hazard covered" : "PROBLEMS")
+                  << "\n";
     } else if (format == "json") {
         std::cout << graph::dump_json(plan);
     } else if (format == "dot") {
@@ -189,14 +197,16 @@ int cmd_plan(const Args& a) {
     } else {
         fail_config("--format " + format + ": expected text, json or dot");
     }
-    for (const std::string& p : problems) std::cerr << "verifier: " << p << "\n";
+    for (const std::string& p : problems)
+        std::cerr << "verifier: " << p << "\n";
     return problems.empty() ? 0 : 4;
 }
 
 std::string param_range(const nodes::ParamSpec& p) {
     std::ostringstream o;
     if (p.type == nodes::ParamType::Enum) {
-        for (size_t i = 0; i < p.choices.size(); ++i) o << (i ? ", " : "") << p.choices[i];
+        for (size_t i = 0; i < p.choices.size(); ++i)
+            o << (i ? ", " : "") << p.choices[i];
     } else if (p.type == nodes::ParamType::Number || p.type == nodes::ParamType::Integer) {
         o << p.min << " .. " << p.max;
     }
@@ -210,25 +220,32 @@ int cmd_passes(const Args& a) {
             std::cout << "## " << t.name << "\n\n" << t.doc << "\n\n";
             std::cout << "Inputs: ";
             for (size_t i = 0; i < t.inputs.size(); ++i)
-                std::cout << (i ? ", " : "") << "`" << t.inputs[i].name << "`" << (t.inputs[i].required ? "" : " (optional)");
+                std::cout << (i ? ", " : "") << "`" << t.inputs[i].name << "`"
+                          << (t.inputs[i].required ? "" : " (optional)");
             std::cout << ". Outputs: ";
-            for (size_t i = 0; i < t.outputs.size(); ++i) std::cout << (i ? ", " : "") << "`" << t.outputs[i].name << "`";
-            std::cout << ".\n\n| parameter | type | default | range | unit | meaning |\n|---|---|---|---|---|---|\n";
+            for (size_t i = 0; i < t.outputs.size(); ++i)
+                std::cout << (i ? ", " : "") << "`" << t.outputs[i].name << "`";
+            std::cout << ".\n\n| parameter | type | default | range | unit | meaning "
+                         "|\n|---|---|---|---|---|---|\n";
             for (const nodes::ParamSpec& p : t.params)
                 std::cout << "| `" << p.name << "` | " << nodes::param_type_name(p.type) << " | "
-                          << (p.default_value.is_null() ? "—" : p.default_value.dump()) << " | " << param_range(p)
-                          << " | " << p.unit << " | " << p.doc << " |\n";
+                          << (p.default_value.is_null() ? "—" : p.default_value.dump()) << " | "
+                          << param_range(p) << " | " << p.unit << " | " << p.doc << " |\n";
             std::cout << "\n";
         } else {
             std::cout << t.name << ": " << t.doc << "\n  inputs:";
-            for (const nodes::SlotSpec& s : t.inputs) std::cout << " " << s.name << (s.required ? "" : "?");
+            for (const nodes::SlotSpec& s : t.inputs)
+                std::cout << " " << s.name << (s.required ? "" : "?");
             std::cout << "\n  outputs:";
-            for (const nodes::SlotSpec& s : t.outputs) std::cout << " " << s.name;
+            for (const nodes::SlotSpec& s : t.outputs)
+                std::cout << " " << s.name;
             std::cout << "\n";
             for (const nodes::ParamSpec& p : t.params)
-                std::cout << "  " << p.name << " (" << nodes::param_type_name(p.type) << ", default "
-                          << (p.default_value.is_null() ? "none" : p.default_value.dump()) << ", " << param_range(p)
-                          << (p.unit.empty() ? "" : ", " + p.unit) << "): " << p.doc << "\n";
+                std::cout << "  " << p.name << " (" << nodes::param_type_name(p.type)
+                          << ", default "
+                          << (p.default_value.is_null() ? "none" : p.default_value.dump()) << ", "
+                          << param_range(p) << (p.unit.empty() ? "" : ", " + p.unit)
+                          << "): " << p.doc << "\n";
         }
     }
     return 0;
@@ -237,7 +254,8 @@ int cmd_passes(const Args& a) {
 int cmd_validate(const Args& a) {
     if (a.positional.size() != 1) fail_config("validate: expected one graph config path");
     config::GraphConfig c = config::load_file(a.positional[0]);
-    for (const std::string& s : a.sets) config::apply_override(c, s);
+    for (const std::string& s : a.sets)
+        config::apply_override(c, s);
     std::cout << a.positional[0] << ": ok (" << c.nodes.size() << " passes, " << c.outputs.size()
               << " outputs)\n";
     return 0;
@@ -261,7 +279,8 @@ int main(int argc, char** argv) {
         if (a.command == "passes") return cmd_passes(a);
         if (a.command == "validate") return cmd_validate(a);
         fail_config("unknown command '" + a.command + "'" +
-                    config::nearest(a.command, {"run", "plan", "passes", "validate"}) + "\n" + kUsage);
+                    config::nearest(a.command, {"run", "plan", "passes", "validate"}) + "\n" +
+                    kUsage);
     } catch (const Error& e) {
         std::cerr << "afterglow: error: " << e.what() << "\n";
         return e.exit_code();

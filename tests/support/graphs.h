@@ -9,32 +9,45 @@ namespace ag::test {
 
 struct GraphBuilder {
     graph::Graph g;
-    graph::ImageDesc desc(uint32_t w = 16, uint32_t h = 16, graph::Format f = graph::Format::RGBA16F) {
+    graph::ImageDesc desc(uint32_t w = 16, uint32_t h = 16,
+                          graph::Format f = graph::Format::RGBA16F) {
         graph::ImageDesc d;
         d.format = f;
         d.size = graph::SizeSpec::absolute(w, h);
         return d;
     }
-    graph::ResourceId input(const std::string& name = "in") { return g.import_image(name, desc(16, 16, graph::Format::RGBA32F)); }
+    graph::ResourceId input(const std::string& name = "in") {
+        return g.import_image(name, desc(16, 16, graph::Format::RGBA32F));
+    }
     graph::ResourceId image(const std::string& name) { return g.create_image(name, desc()); }
-    // A pass with the given uses; `shader` defaults to the copy shader so executor tests can run it.
-    graph::PassId pass(const std::string& name, std::vector<graph::Use> uses, bool never_cull = false,
-                       const std::string& shader = "sanitize.comp") {
+    // A pass with the given uses; `shader` defaults to the copy shader so executor tests can run
+    // it.
+    graph::PassId pass(const std::string& name, std::vector<graph::Use> uses,
+                       bool never_cull = false, const std::string& shader = "sanitize.comp") {
         graph::ComputePass p;
         p.name = name;
         p.shader = shader;
         p.uses = std::move(uses);
         p.never_cull = never_cull;
         for (auto& u : p.uses)
-            if (graph::usage_writes(u.usage) && graph::usage_is_image(u.usage)) p.dispatch.cover = u.resource;
+            if (graph::usage_writes(u.usage) && graph::usage_is_image(u.usage))
+                p.dispatch.cover = u.resource;
         return g.add_pass(p);
     }
 };
 
-inline graph::Use R(graph::ResourceId r) { return {r, graph::Usage::StorageRead}; }
-inline graph::Use S(graph::ResourceId r) { return {r, graph::Usage::Sampled}; }
-inline graph::Use W(graph::ResourceId r) { return {r, graph::Usage::StorageWrite}; }
-inline graph::Use RW(graph::ResourceId r) { return {r, graph::Usage::ReadWrite}; }
+inline graph::Use R(graph::ResourceId r) {
+    return {r, graph::Usage::StorageRead};
+}
+inline graph::Use S(graph::ResourceId r) {
+    return {r, graph::Usage::Sampled};
+}
+inline graph::Use W(graph::ResourceId r) {
+    return {r, graph::Usage::StorageWrite};
+}
+inline graph::Use RW(graph::ResourceId r) {
+    return {r, graph::Usage::ReadWrite};
+}
 
 // A random DAG: each pass reads one or two earlier images (storage or sampled) and writes
 // a new one; a few are outputs. All images share one description, so aliasing has room.

@@ -21,8 +21,8 @@ class VulkanTest : public ::testing::Test {
     void TearDown() override {
         if (!expect_validation_messages) {
             const auto messages = ctx->validation_messages();
-            EXPECT_EQ(messages.size(), 0u) << "validation reported: "
-                                          << (messages.empty() ? "" : messages.front());
+            EXPECT_EQ(messages.size(), 0u)
+                << "validation reported: " << (messages.empty() ? "" : messages.front());
         }
         shaders.reset();
         ctx.reset();

@@ -241,7 +241,8 @@ TEST(Compiler, AliasedResidentsNeverOverlapInRandomGraphs) {
                 }
                 for (size_t j = i + 1; j < ph.residents.size(); ++j) {
                     const PlannedResource& c = p.resources[ph.residents[j]];
-                    EXPECT_TRUE(a.last_step < c.first_step || c.last_step < a.first_step) << "seed " << seed;
+                    EXPECT_TRUE(a.last_step < c.first_step || c.last_step < a.first_step)
+                        << "seed " << seed;
                 }
             }
         const auto problems = verify(p);

@@ -23,7 +23,8 @@ std::vector<Plan> sample_plans() {
     config::SceneInfo scene;
     scene.width = 33;
     scene.height = 17;
-    plans.push_back(plan_for(config::load_file(std::string(AG_SOURCE_CONFIG_DIR) + "/default.json"), scene));
+    plans.push_back(
+        plan_for(config::load_file(std::string(AG_SOURCE_CONFIG_DIR) + "/default.json"), scene));
     for (unsigned seed : {3u, 11u, 19u, 42u}) {
         plans.push_back(compile(ag::test::random_graph(seed)));
         plans.push_back(compile(ag::test::random_graph(seed), {.aliasing = false}));
@@ -50,8 +51,10 @@ std::vector<Plan> sample_plans() {
 std::vector<Barrier*> all_barriers(Plan& p) {
     std::vector<Barrier*> list;
     for (Step& s : p.steps)
-        for (Barrier& b : s.barriers) list.push_back(&b);
-    for (Barrier& b : p.final_barriers) list.push_back(&b);
+        for (Barrier& b : s.barriers)
+            list.push_back(&b);
+    for (Barrier& b : p.final_barriers)
+        list.push_back(&b);
     return list;
 }
 
@@ -98,7 +101,8 @@ TEST(Verifier, ObjectsToWeakenedBarriers) {
                 Plan p = original;
                 Barrier* b = all_barriers(p)[i];
                 b->dst_stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT; // wrong stage
-                EXPECT_FALSE(verify(p).empty()) << "wrong dst stage on barrier " << i << "\n" << dump_text(original);
+                EXPECT_FALSE(verify(p).empty()) << "wrong dst stage on barrier " << i << "\n"
+                                                << dump_text(original);
             }
             {
                 Plan p = original;
