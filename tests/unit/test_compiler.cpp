@@ -274,13 +274,13 @@ TEST(Compiler, MipChainsGetPerMipBarriers) {
     EXPECT_EQ(x->mip_count, 1u);
 }
 
-TEST(Compiler, GoldenPlanOfTheDefaultGraph) {
-    config::GraphConfig c = config::load_file(std::string(AG_SOURCE_CONFIG_DIR) + "/default.json");
+TEST(Compiler, GoldenPlan) {
+    config::GraphConfig c = config::load_file(std::string(AG_TEST_DATA_DIR) + "/golden/plan_graph.json");
     config::SceneInfo scene;
     scene.width = 64;
     scene.height = 32;
     const std::string text = dump_text(plan_for(c, scene));
-    const std::string path = std::string(AG_TEST_DATA_DIR) + "/golden/default_64x32.txt";
+    const std::string path = std::string(AG_TEST_DATA_DIR) + "/golden/plan_64x32.txt";
     if (std::getenv("AG_UPDATE_GOLDEN")) std::ofstream(path) << text;
     std::ifstream in(path);
     ASSERT_TRUE(in) << "missing " << path << " (run with AG_UPDATE_GOLDEN=1 to create it)";
