@@ -63,6 +63,9 @@ class Includer : public glslang::TShader::Includer {
     fs::path dir_;
 };
 
+// Part of the cache key: SPIR-V cached for another target must not be reused.
+const char* const kTargetDescription = " vulkan1.3 spirv1.5 glsl460";
+
 struct GlslangProcess {
     GlslangProcess() { glslang::InitializeProcess(); }
     ~GlslangProcess() { glslang::FinalizeProcess(); }
@@ -93,9 +96,9 @@ ShaderCompiler::ShaderCompiler(std::string shader_dir, std::string cache_dir)
     for (auto& e : fs::directory_iterator(fs::path(shader_dir_) / "include", ec))
         includes.push_back(e.path());
     std::sort(includes.begin(), includes.end());
-    include_hash_ =
-        fnv1a("glslang " + std::to_string(GLSLANG_VERSION_MAJOR) + "." +
-              std::to_string(GLSLANG_VERSION_MINOR) + "." + std::to_string(GLSLANG_VERSION_PATCH));
+    include_hash_ = fnv1a("glslang " + std::to_string(GLSLANG_VERSION_MAJOR) + "." +
+                          std::to_string(GLSLANG_VERSION_MINOR) + "." +
+                          std::to_string(GLSLANG_VERSION_PATCH) + kTargetDescription);
     for (auto& p : includes) {
         std::string text;
         read_text(p, text);
