@@ -71,3 +71,9 @@ if(AFTERGLOW_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# ---- the speed-against-error benchmark (a program, not a test) ---------------------
+add_executable(afterglow-bench samples/bench/bench.cpp)
+target_compile_options(afterglow-bench PRIVATE ${AG_WARNINGS})
+target_include_directories(afterglow-bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(afterglow-bench PRIVATE afterglow::engine)

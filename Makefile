@@ -19,8 +19,11 @@ demo: build
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# Speed against error at 1920x1080 on the current device; regenerates docs/performance.md.
 bench: build
-	$(BUILD)/bin/afterglow-bench
+	@bash scripts/install-deps.sh --bench
+	$(BUILD)/bin/afterglow-bench --csv $(BUILD)/bench.csv
+	python3 scripts/plot_performance.py $(BUILD)/bench.csv docs/performance.md docs/images/performance.png
 
 format:
 	@clang-format -i $$(git ls-files '*.cpp' '*.h')

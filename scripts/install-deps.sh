@@ -7,6 +7,8 @@ pkgs=(build-essential cmake pkg-config
       glslang-dev glslang-tools spirv-tools
       libglfw3-dev libglm-dev libtinygltf-dev libopenexr-dev nlohmann-json3-dev
       libstb-dev libgtest-dev python3 python3-jsonschema)
+# The benchmark's plot also needs matplotlib.
+if [ "${1:-}" = "--bench" ]; then pkgs+=(python3-matplotlib); fi
 missing=()
 for p in "${pkgs[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
