@@ -15,6 +15,7 @@ find_package(Vulkan REQUIRED)
 find_package(glslang REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
+find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
@@ -37,10 +38,11 @@ target_compile_definitions(afterglow_engine PUBLIC
     AG_SOURCE_CONFIG_DIR="${CMAKE_SOURCE_DIR}/graph-configs")
 target_link_libraries(afterglow_engine PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json
     PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
-            OpenEXR::OpenEXR Threads::Threads)
+            OpenEXR::OpenEXR Threads::Threads TinyGLTF::TinyGLTF)
 
 # ---- build-time shader check: every shipped shader must compile -------------------
-file(GLOB AG_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp)
+file(GLOB AG_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp
+     ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag)
 file(GLOB AG_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/include/*.glsl)
 set(AG_SPV_STAMPS)
 # The executor defines AG_FMT_<binding> per image binding; check with a plausible format.
@@ -63,7 +65,7 @@ add_custom_target(afterglow_shader_check ALL DEPENDS ${AG_SPV_STAMPS})
 add_dependencies(afterglow_engine afterglow_shader_check)
 
 # ---- the CLI ----------------------------------------------------------------------
-add_executable(afterglow samples/cli/main.cpp)
+add_executable(afterglow samples/cli/main.cpp samples/cli/lut_commands.cpp)
 target_compile_options(afterglow PRIVATE ${AG_WARNINGS})
 target_link_libraries(afterglow PRIVATE afterglow::engine)
 
@@ -73,7 +75,7 @@ if(AFTERGLOW_BUILD_TESTS)
 endif()
 
 # ---- the speed-against-error benchmark (a program, not a test) ---------------------
-add_executable(afterglow-bench samples/bench/bench.cpp)
+add_executable(afterglow-bench samples/bench/bench.cpp tests/support/raytracer.cpp)
 target_compile_options(afterglow-bench PRIVATE ${AG_WARNINGS})
 target_include_directories(afterglow-bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(afterglow-bench PRIVATE afterglow::engine)

@@ -18,16 +18,29 @@ Pipeline::Pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, config::GraphC
     built_ = config::build_graph(config_, scene_);
     executor_ =
         std::make_unique<graph::Executor>(ctx_, shaders_, graph::compile(built_.graph, options_));
+    upload_constants(*executor_, built_);
+}
+
+// Node-supplied data stays in the executor's staging memory and is copied every frame.
+void Pipeline::upload_constants(graph::Executor& executor, const config::BuiltGraph& built) {
+    for (const nodes::ConstantData& c : built.constants) {
+        if (c.bytes.empty())
+            executor.upload(c.resource, c.image);
+        else
+            executor.upload_buffer(c.resource, c.bytes.data(), c.bytes.size());
+    }
 }
 
 void Pipeline::run(const FrameInputs& frame) {
     auto upload = [&](const std::string& slot, const Image& img) {
+        // Only imported slots take pixels: a rendered scene makes its own.
+        const graph::ResourceId r = built_.graph.find_resource(config::scene_resource(slot));
+        if (r == graph::kNoResource || !built_.graph.resource(r).imported) return;
         if (img.width != scene_.width || img.height != scene_.height)
             fail_input("scene " + slot + " is " + std::to_string(img.width) + "x" +
                        std::to_string(img.height) + ", the pipeline was built for " +
                        std::to_string(scene_.width) + "x" + std::to_string(scene_.height));
-        if (built_.graph.find_resource(config::scene_resource(slot)) != graph::kNoResource)
-            executor_->upload(config::scene_resource(slot), img);
+        executor_->upload(config::scene_resource(slot), img);
     };
     upload("color", frame.color);
     if (frame.depth) upload("depth", *frame.depth);
@@ -47,6 +60,7 @@ std::string Pipeline::reload(const std::string& path) {
         config::BuiltGraph built = config::build_graph(next, scene_);
         auto executor = std::make_unique<graph::Executor>(ctx_, shaders_,
                                                           graph::compile(built.graph, options_));
+        upload_constants(*executor, built);
         config_ = std::move(next);
         built_ = std::move(built);
         executor_ = std::move(executor);

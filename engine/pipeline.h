@@ -43,6 +43,7 @@ class Pipeline {
     const config::GraphConfig& config() const { return config_; }
 
   private:
+    static void upload_constants(graph::Executor& executor, const config::BuiltGraph& built);
     vk::Context& ctx_;
     vk::ShaderCompiler& shaders_;
     config::GraphConfig config_;

@@ -1,23 +1,79 @@
 // exposure: scales linear HDR colour before bloom and tone mapping (the lecture's order:
 // "exposure control happens before the calculation of HDR bloom").
+//
+// fixed: one pointwise pass with the scale as a push constant.
+// auto_histogram: clear → 256-bin log2-luminance histogram (atomics) → percentile-window
+//   mean → EV100 → scale (a 16-byte buffer) → apply. All on the GPU, in the same frame.
+// auto_average: partial sums of ln(delta + L) → log-average → EV100 → scale → apply.
+#include "engine/error.h"
 #include "passes/node.h"
 
 #include <cmath>
+#include <sstream>
 
 namespace ag::nodes {
+
+// Temporal adaptation (see ag_adapt_ev in shaders/exposure_reduce.comp, which mirrors it):
+// one frame of length dt_s moves `current_ev` towards `target_ev` by 1 - 2^(-dt_s * speed),
+// speed_up when the target is above the current value, speed_down otherwise (halvings of
+// the gap per second). Applying it over dt/2 twice equals once over dt: frame-rate
+// independent. The executor keeps no state across frames yet, so the node itself meters a
+// single frame and uses the converged value.
+double exposure_adapt_ev(double current_ev, double target_ev, double dt_s, double speed_up,
+                         double speed_down) {
+    const double speed = target_ev > current_ev ? speed_up : speed_down;
+    return current_ev + (target_ev - current_ev) * (1.0 - std::exp2(-dt_s * speed));
+}
+
+namespace {
+
+// Workgroups of 256 that stride over the image for metering: enough to fill a large GPU,
+// few enough that the per-group flush (256 atomics or one partial) costs nothing.
+constexpr uint32_t kMeterGroups = 256;
+constexpr uint32_t kBins = 256;
+
+struct HistogramPush {
+    float min_log2, bins_per_stop, centre_weight;
+};
+struct AveragePush {
+    float delta, centre_weight;
+};
+struct ReducePush {
+    float min_log2, bin_width, low, high, log2_key, min_ev, max_ev;
+    uint32_t partial_count;
+};
+
+std::string num(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+} // namespace
 
 NodeType exposure_node() {
     NodeType t;
     t.name = "exposure";
-    t.doc = "Exposure control: a fixed camera exposure (EV100) plus compensation in stops.";
+    t.doc = "Exposure control: a fixed camera exposure (EV100) plus compensation in stops, or "
+            "automatic metering from a log2-luminance histogram (percentile window) or the "
+            "log-average luminance, computed on the GPU in the same frame.";
     t.inputs = {{"color", "linear HDR colour"}};
     t.outputs = {{"color", "exposed linear HDR colour"}};
     t.params = {
-        {"mode", ParamType::Enum, "fixed", "how the exposure is chosen", "", 0, 0, {"fixed"}},
+        {"mode",
+         ParamType::Enum,
+         "fixed",
+         "fixed: ev100 and compensation_ev; auto_histogram: meter the mean of a percentile "
+         "window of the log2-luminance histogram; auto_average: meter the log-average "
+         "exp(mean(ln(delta + L)))",
+         "",
+         0,
+         0,
+         {"fixed", "auto_histogram", "auto_average"}},
         {"compensation_ev",
          ParamType::Number,
          0.0,
-         "stops added to the exposure; 0 = no change in fixed mode",
+         "stops added to the exposure in every mode; 0 = no change in fixed mode",
          "EV",
          -20,
          20,
@@ -25,19 +81,174 @@ NodeType exposure_node() {
         {"ev100",
          ParamType::Number,
          nullptr,
-         "camera exposure value at ISO 100; scale 1/(1.2*2^ev100) (Lagarde & de Rousiers "
-         "2014); absent = scale 1",
+         "fixed: camera exposure value at ISO 100; scale 1/(1.2*2^ev100) (Lagarde & de "
+         "Rousiers 2014); absent = scale 1",
          "EV",
          -10,
          30,
          {}},
+        {"key",
+         ParamType::Number,
+         0.18,
+         "auto: the linear value the metered luminance is mapped to (0.18 = middle grey)",
+         "",
+         1e-3,
+         10,
+         {}},
+        {"low_percent",
+         ParamType::Number,
+         50.0,
+         "auto_histogram: the darkest part of the (weighted) pixel count left out of the mean",
+         "%",
+         0,
+         100,
+         {}},
+        {"high_percent",
+         ParamType::Number,
+         95.0,
+         "auto_histogram: the percentile above which pixels are left out (highlights)",
+         "%",
+         0,
+         100,
+         {}},
+        {"histogram_min_ev",
+         ParamType::Number,
+         -10.0,
+         "auto_histogram: log2 luminance of the histogram's lowest bin edge; darker pixels "
+         "(and black) count in the lowest bin",
+         "EV",
+         -30,
+         30,
+         {}},
+        {"histogram_max_ev",
+         ParamType::Number,
+         10.0,
+         "auto_histogram: log2 luminance of the highest bin edge; brighter pixels count in the "
+         "highest bin (256 bins in between)",
+         "EV",
+         -30,
+         30,
+         {}},
+        {"centre_weight",
+         ParamType::Number,
+         0.0,
+         "auto: centre-weighted metering, weight 1 - centre_weight * r^2 with r = 0 at the "
+         "centre and 1 at the corners; 0 = every pixel alike",
+         "",
+         0,
+         1,
+         {}},
+        {"min_ev",
+         ParamType::Number,
+         -6.0,
+         "auto: lowest EV100 the meter may choose (how far a dark frame is brightened)",
+         "EV",
+         -20,
+         30,
+         {}},
+        {"max_ev",
+         ParamType::Number,
+         18.0,
+         "auto: highest EV100 the meter may choose",
+         "EV",
+         -20,
+         30,
+         {}},
+        {"delta",
+         ParamType::Number,
+         1e-4,
+         "auto_average: added to the luminance before the logarithm, so black pixels give "
+         "ln(delta), not ln(0) (Reinhard et al. 2002)",
+         "",
+         1e-8,
+         1,
+         {}},
     };
     t.build = [](BuildContext& ctx) {
-        double scale = std::exp2(ctx.params.number("compensation_ev"));
-        if (ctx.params.has("ev100")) scale /= 1.2 * std::exp2(ctx.params.number("ev100"));
-        const float s = float(scale);
-        ctx.outputs["color"] =
-            ctx.pointwise("exposure_apply.comp", ctx.input("color"), {}, graph::push_bytes(s));
+        const Params& p = ctx.params;
+        const std::string mode = p.text("mode");
+        const graph::ResourceId src = ctx.input("color");
+        if (mode == "fixed") {
+            double scale = std::exp2(p.number("compensation_ev"));
+            if (p.has("ev100")) scale /= 1.2 * std::exp2(p.number("ev100"));
+            const float s = float(scale);
+            ctx.outputs["color"] =
+                ctx.pointwise("exposure_apply.comp", src, {}, graph::push_bytes(s));
+            return;
+        }
+        auto fail = [&](const std::string& what) {
+            fail_config("pass '" + ctx.id + "' (exposure): " + what);
+        };
+        const double lo_ev = p.number("histogram_min_ev"), hi_ev = p.number("histogram_max_ev");
+        const double low = p.number("low_percent"), high = p.number("high_percent");
+        if (mode == "auto_histogram" && !(lo_ev < hi_ev))
+            fail("histogram_min_ev (" + num(lo_ev) + ") must be below histogram_max_ev (" +
+                 num(hi_ev) + ")");
+        if (mode == "auto_histogram" && !(low < high))
+            fail("low_percent (" + num(low) + ") must be below high_percent (" + num(high) + ")");
+        if (!(p.number("min_ev") <= p.number("max_ev")))
+            fail("min_ev (" + num(p.number("min_ev")) + ") must not exceed max_ev (" +
+                 num(p.number("max_ev")) + ")");
+        const float centre = float(p.number("centre_weight"));
+
+        ReducePush reduce{};
+        reduce.min_log2 = float(lo_ev);
+        reduce.bin_width = float((hi_ev - lo_ev) / kBins);
+        reduce.low = float(low / 100.0);
+        reduce.high = float(high / 100.0);
+        reduce.log2_key = float(std::log2(p.number("key")) + p.number("compensation_ev"));
+        reduce.min_ev = float(p.number("min_ev"));
+        reduce.max_ev = float(p.number("max_ev"));
+        reduce.partial_count = kMeterGroups;
+
+        graph::ComputePass meter;
+        meter.shader = "exposure_reduce.comp";
+        const graph::ResourceId result = ctx.graph.create_buffer(ctx.id + ".exposure", 16);
+        if (mode == "auto_histogram") {
+            const graph::ResourceId hist =
+                ctx.graph.create_buffer(ctx.id + ".histogram", kBins * 4);
+            graph::ComputePass clear;
+            clear.shader = "exposure_clear.comp";
+            clear.uses = {{hist, graph::Usage::BufferWrite}};
+            ctx.add_pass(std::move(clear), "clear");
+
+            graph::ComputePass accumulate;
+            accumulate.shader = "exposure_histogram.comp";
+            accumulate.uses = {{src, graph::Usage::StorageRead},
+                               {hist, graph::Usage::BufferReadWrite}};
+            accumulate.push_constants = graph::push_bytes(
+                HistogramPush{float(lo_ev), float(kBins / (hi_ev - lo_ev)), centre});
+            accumulate.dispatch.groups_x = kMeterGroups;
+            ctx.add_pass(std::move(accumulate), "histogram");
+
+            meter.defines = {"HISTOGRAM"};
+            meter.uses = {{hist, graph::Usage::BufferRead}, {result, graph::Usage::BufferWrite}};
+        } else {
+            const graph::ResourceId partials =
+                ctx.graph.create_buffer(ctx.id + ".partials", kMeterGroups * 8);
+            graph::ComputePass sums;
+            sums.shader = "exposure_average.comp";
+            sums.uses = {{src, graph::Usage::StorageRead}, {partials, graph::Usage::BufferWrite}};
+            sums.push_constants = graph::push_bytes(AveragePush{float(p.number("delta")), centre});
+            sums.dispatch.groups_x = kMeterGroups;
+            ctx.add_pass(std::move(sums), "average");
+
+            meter.uses = {{partials, graph::Usage::BufferRead},
+                          {result, graph::Usage::BufferWrite}};
+        }
+        meter.push_constants = graph::push_bytes(reduce);
+        ctx.add_pass(std::move(meter), "meter");
+
+        const graph::ResourceId out = ctx.image_like("color", src);
+        graph::ComputePass apply;
+        apply.shader = "exposure_apply.comp";
+        apply.defines = {"AUTO"};
+        apply.uses = {{src, graph::Usage::StorageRead},
+                      {result, graph::Usage::BufferRead},
+                      {out, graph::Usage::StorageWrite}};
+        apply.dispatch.cover = out;
+        ctx.add_pass(std::move(apply));
+        ctx.outputs["color"] = out;
     };
     return t;
 }

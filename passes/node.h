@@ -3,6 +3,8 @@
 // to the render graph. Nodes never place barriers and never order themselves: they declare
 // uses, and the graph compiler decides the rest.
 #include "engine/graph/graph.h"
+#include "engine/io/image.h"
+#include "engine/scene/scene.h"
 
 #include <functional>
 #include <limits>
@@ -47,6 +49,14 @@ class Params {
     nlohmann::json v_;
 };
 
+// Data a node supplies for one of its imported resources (a LUT, a table): uploaded by the
+// pipeline before the first frame and kept for every frame after.
+struct ConstantData {
+    std::string resource;
+    Image image;                // for images
+    std::vector<uint8_t> bytes; // for buffers
+};
+
 struct BuildContext {
     graph::Graph& graph;
     std::string id;                                   // the node's id: prefixes its names
@@ -54,12 +64,20 @@ struct BuildContext {
     Params params;                                    // validated, defaults filled in
     std::string config_dir;                           // relative paths resolve here
     std::map<std::string, graph::ResourceId> outputs; // filled in by the node
+    std::vector<ConstantData>* constants = nullptr;   // set by the graph builder
+    const scene::Scene* scene = nullptr;              // a scene to render, if there is one
+    const scene::Camera* camera = nullptr;            // the camera of the frame, if known
+    std::vector<std::string> wanted_outputs;          // empty: all (the gbuffer culls slots)
+    uint32_t width = 0, height = 0;                   // the frame size
 
     graph::ResourceId input(const std::string& slot) const { return inputs.at(slot); }
     // A new image named "<id>.<name>", by default the size of `like` in RGBA16F.
     graph::ResourceId image_like(const std::string& name, graph::ResourceId like,
                                  graph::Format format = graph::Format::RGBA16F, uint32_t num = 1,
                                  uint32_t den = 1);
+    // An imported image / buffer named "<id>.<name>" whose contents the node supplies now.
+    graph::ResourceId constant_image(const std::string& name, Image data, graph::Format format);
+    graph::ResourceId constant_buffer(const std::string& name, std::vector<uint8_t> bytes);
     // Adds a pass named "<id>" or "<id>.<suffix>".
     graph::PassId add_pass(graph::ComputePass pass, const std::string& suffix = "");
     // The common shape: one pointwise pass from input `src` to a new image `out`.

@@ -3,11 +3,23 @@
 // drops object files nothing refers to.)
 #include "passes/node.h"
 
+#include "engine/error.h"
+
 namespace ag::nodes {
 
+NodeType gbuffer_node();
 NodeType exposure_node();
+NodeType bloom_node();
+NodeType glow_node();
+NodeType lens_flare_node();
 NodeType tonemap_node();
+NodeType color_grade_node();
 NodeType gamma_node();
+NodeType vignette_node();
+NodeType chromatic_aberration_node();
+NodeType film_grain_node();
+NodeType fxaa_node();
+NodeType sharpen_node();
 
 const char* param_type_name(ParamType t) {
     switch (t) {
@@ -28,7 +40,12 @@ const char* param_type_name(ParamType t) {
 }
 
 const std::vector<NodeType>& node_types() {
-    static const std::vector<NodeType> types = {exposure_node(), tonemap_node(), gamma_node()};
+    static const std::vector<NodeType> types = {gbuffer_node(), exposure_node(), bloom_node(), glow_node(),
+                                                lens_flare_node(),
+                                                tonemap_node(), vignette_node(),
+                                                chromatic_aberration_node(), film_grain_node(),
+                                                color_grade_node(), gamma_node(), fxaa_node(),
+                                                sharpen_node()};
     return types;
 }
 
@@ -50,6 +67,25 @@ graph::ResourceId BuildContext::image_like(const std::string& name, graph::Resou
     d.format = format;
     d.size = graph::SizeSpec::like(like, num, den);
     return graph.create_image(id + "." + name, d);
+}
+
+graph::ResourceId BuildContext::constant_image(const std::string& name, Image data,
+                                               graph::Format format) {
+    if (!constants) fail_runtime("node '" + id + "': constant data needs the graph builder");
+    graph::ImageDesc d;
+    d.format = format;
+    d.size = graph::SizeSpec::absolute(data.width, data.height);
+    const graph::ResourceId r = graph.import_image(id + "." + name, d);
+    constants->push_back({id + "." + name, std::move(data), {}});
+    return r;
+}
+
+graph::ResourceId BuildContext::constant_buffer(const std::string& name,
+                                                std::vector<uint8_t> bytes) {
+    if (!constants) fail_runtime("node '" + id + "': constant data needs the graph builder");
+    const graph::ResourceId r = graph.import_buffer(id + "." + name, bytes.size());
+    constants->push_back({id + "." + name, {}, std::move(bytes)});
+    return r;
 }
 
 graph::PassId BuildContext::add_pass(graph::ComputePass pass, const std::string& suffix) {

@@ -5,8 +5,8 @@ namespace ag::nodes {
 
 namespace {
 // Order matches OPERATOR in shaders/tonemap.comp.
-const std::vector<std::string> kOperators = {"clamp", "reinhard", "reinhard_extended",
-                                             "aces",  "hable",    "pbr_neutral"};
+const std::vector<std::string> kOperators = {
+    "clamp", "reinhard", "reinhard_extended", "aces", "hable", "pbr_neutral", "agx"};
 } // namespace
 
 NodeType tonemap_node() {
@@ -18,7 +18,8 @@ NodeType tonemap_node() {
     t.params = {
         {"operator", ParamType::Enum, "aces",
          "aces: Hill's ACES RRT+ODT fit; reinhard: x/(1+x); reinhard_extended: with a white "
-         "point; hable: Uncharted 2 filmic; pbr_neutral: Khronos PBR Neutral; clamp: min(x, 1)",
+         "point; hable: Uncharted 2 filmic; pbr_neutral: Khronos PBR Neutral; agx: Troy Sobotka's "
+         "AgX (Blender 4 base look), decoded to linear; clamp: min(x, 1)",
          "", 0, 0, kOperators},
         {"white",
          ParamType::Number,

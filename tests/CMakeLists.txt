@@ -22,3 +22,21 @@ set(AG_TEST_ENV
     "AFTERGLOW_SHADER_CACHE=${CMAKE_BINARY_DIR}/shader-cache")
 gtest_discover_tests(afterglow_tests PROPERTIES ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 300
                      DISCOVERY_TIMEOUT 60)
+
+# ---- fuzzing (tests/fuzz) ---------------------------------------------------------
+# The libFuzzer target needs clang. In a clang build made with -DAFTERGLOW_FUZZ=ON (what
+# tests/fuzz/run.sh configures) it is a target of its own; in any other build with
+# clang++ on the PATH, the ctest `fuzz_config` (label `fuzz`) builds it in a separate
+# directory and runs it for 20 s. `ctest -L fuzz` runs only that; `ctest -LE fuzz` skips it.
+# Crashing inputs go to tests/data/fuzz-regressions/, which the gtest
+# ConfigFuzz.RegressionsAndSeedsReplay replays in every build.
+if(AFTERGLOW_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_subdirectory(fuzz)
+elseif(NOT AFTERGLOW_FUZZ)
+  find_program(AG_CLANGXX NAMES clang++ clang++-14)
+  if(AG_CLANGXX)
+    add_test(NAME fuzz_config COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh 20)
+    set_tests_properties(fuzz_config PROPERTIES LABELS fuzz TIMEOUT 900
+        ENVIRONMENT "AG_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
+  endif()
+endif()

@@ -31,20 +31,51 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
     std::map<std::string, ResourceId> available;
     std::map<std::string, std::string> unavailable;
 
-    for (const std::string& slot : scene_slots()) {
-        const std::string ref = "scene." + slot;
-        if (!scene.slots.count(slot)) {
-            unavailable[ref] = "the scene provides no " + slot;
-            continue;
+    auto context = [&](const std::string& id, const nodes::Params& params) {
+        nodes::BuildContext ctx{g, id, {}, params, config.dir, {}};
+        ctx.constants = &out.constants;
+        ctx.scene = scene.scene;
+        ctx.camera = scene.camera ? &*scene.camera : nullptr;
+        ctx.width = scene.width;
+        ctx.height = scene.height;
+        return ctx;
+    };
+
+    if (scene.scene) {
+        // Render only the slots some pass or output reads.
+        std::set<std::string> read;
+        for (const NodeDesc& n : config.nodes)
+            for (auto& [slot, ref] : n.inputs)
+                if (ref.rfind("scene.", 0) == 0) read.insert(ref.substr(6));
+        for (auto& [name, ref] : config.outputs)
+            if (ref.rfind("scene.", 0) == 0) read.insert(ref.substr(6));
+        nodes::BuildContext ctx = context("scene", nodes::Params());
+        ctx.wanted_outputs.assign(read.begin(), read.end());
+        nodes::find_node_type("gbuffer")->build(ctx);
+        for (const std::string& slot : scene_slots()) {
+            auto it = ctx.outputs.find(slot);
+            if (it != ctx.outputs.end())
+                available["scene." + slot] = it->second;
+            else
+                unavailable["scene." + slot] = "the scene renders no " + slot;
         }
-        graph::ImageDesc d;
-        d.format = scene_format(slot);
-        d.size = graph::SizeSpec::absolute(scene.width, scene.height);
-        const ResourceId id = g.import_image(scene_resource(slot), d);
-        available[ref] = id;
+    } else {
+        for (const std::string& slot : scene_slots()) {
+            const std::string ref = "scene." + slot;
+            if (!scene.slots.count(slot)) {
+                unavailable[ref] = "the scene provides no " + slot;
+                continue;
+            }
+            graph::ImageDesc d;
+            d.format = scene_format(slot);
+            d.size = graph::SizeSpec::absolute(scene.width, scene.height);
+            const ResourceId id = g.import_image(scene_resource(slot), d);
+            available[ref] = id;
+        }
     }
-    // Sanitise the colour input once, so no node sees NaN, Inf or negative light.
-    if (available.count("scene.color")) {
+    // Sanitise a colour input once, so no node sees NaN, Inf or negative light. (A rendered
+    // scene's colour is finite by construction: its shader clamps.)
+    if (!scene.scene && available.count("scene.color")) {
         graph::ImageDesc d;
         d.size = graph::SizeSpec::like(available["scene.color"]);
         const ResourceId clean = g.create_image("scene.color.sanitized", d);
@@ -60,13 +91,15 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
 
     for (const NodeDesc* n : dependency_order(config)) {
         const nodes::NodeType* type = nodes::find_node_type(n->type);
-        nodes::BuildContext ctx{g, n->id, {}, nodes::Params(n->params), config.dir, {}};
-        std::string missing;
+        nodes::BuildContext ctx = context(n->id, nodes::Params(n->params));
+        std::string missing, missing_slot;
         for (auto& [slot, ref] : n->inputs) {
-            if (auto it = available.find(ref); it != available.end())
+            if (auto it = available.find(ref); it != available.end()) {
                 ctx.inputs[slot] = it->second;
-            else if (missing.empty())
+            } else if (missing.empty()) {
                 missing = "input '" + slot + "' (" + ref + "): " + unavailable[ref];
+                missing_slot = slot;
+            }
         }
         const std::string main_ref = n->id + ".color";
         auto bypass = [&](const std::string& why) {
@@ -79,17 +112,18 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
                 unavailable.erase(main_ref);
             }
         };
+        // A disabled pass needs nothing from the scene: it is bypassed either way.
+        if (!n->enabled) {
+            bypass("disabled");
+            continue;
+        }
         if (!missing.empty()) {
             if (!n->optional)
                 fail_config(
-                    config.path + ": " + n->pointer + ": pass '" + n->id +
-                    "' cannot run: " + missing +
+                    config.path + ": " + n->pointer + "/inputs/" + missing_slot + ": pass '" +
+                    n->id + "' cannot run: " + missing +
                     " (mark the pass \"optional\": true to bypass it when the input is absent)");
             bypass(missing);
-            continue;
-        }
-        if (!n->enabled) {
-            bypass("disabled");
             continue;
         }
         type->build(ctx);

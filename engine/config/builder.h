@@ -3,7 +3,9 @@
 // bypasses disabled nodes and optional nodes whose inputs the scene lacks.
 #include "engine/config/config.h"
 #include "engine/graph/graph.h"
+#include "passes/node.h"
 
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -12,13 +14,18 @@ namespace ag::config {
 
 struct SceneInfo {
     uint32_t width = 0, height = 0;
-    std::set<std::string> slots = {"color"}; // which scene.<slot> inputs exist
+    std::set<std::string> slots = {"color"}; // which scene.<slot> inputs exist (images)
+    // A scene to render instead: the builder adds its G-buffer pass (id "scene") for the
+    // slots the graph reads. Not owned; must outlive the build.
+    const scene::Scene* scene = nullptr;
+    std::optional<scene::Camera> camera; // the frame's camera (from the scene or a file)
 };
 
 struct BuiltGraph {
     graph::Graph graph;
     std::vector<std::pair<std::string, graph::ResourceId>> outputs; // config output name → image
-    std::vector<std::string> notes; // bypassed nodes and why, for plans and logs
+    std::vector<std::string> notes;             // bypassed nodes and why, for plans and logs
+    std::vector<nodes::ConstantData> constants; // node-supplied inputs (LUTs, tables)
 };
 
 // The imported resource names the executor uploads into.

@@ -4,17 +4,21 @@
 #include "passes/node.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <queue>
-#include <regex>
 #include <set>
 #include <sstream>
 
 namespace ag::config {
 
 using nlohmann::json;
+// The file is read in its own key order, so outputs and inputs keep the order written
+// (`afterglow run` writes the first output) and to_json writes them back the same way.
+using ojson = nlohmann::ordered_json;
 
 const std::vector<std::string>& scene_slots() {
     static const std::vector<std::string> slots = {"color", "depth", "normal", "material"};
@@ -68,7 +72,11 @@ struct Ctx {
     }
 };
 
-std::string type_of(const json& j) {
+// Deeper nesting than any graph needs; the limit keeps recursive JSON copies and dumps of
+// hostile input (a megabyte of '[') off the stack.
+constexpr int kMaxDepth = 64;
+
+template <class J> std::string type_of(const J& j) {
     if (j.is_null()) return "null";
     if (j.is_boolean()) return "a boolean";
     if (j.is_number_integer() || j.is_number_unsigned()) return "an integer";
@@ -78,6 +86,14 @@ std::string type_of(const json& j) {
     return "an object";
 }
 
+// A value for a message: scalars as written (shortened), containers by their type.
+template <class J> std::string describe(const J& j) {
+    if (j.is_structured()) return type_of(j);
+    std::string s = j.dump(-1, ' ', false, J::error_handler_t::replace);
+    if (s.size() > 60) s = s.substr(0, 57) + "...";
+    return s;
+}
+
 std::string escape_pointer(const std::string& key) {
     std::string s;
     for (char c : key)
@@ -85,18 +101,50 @@ std::string escape_pointer(const std::string& key) {
     return s;
 }
 
-void check_keys(const Ctx& c, const json& obj, const std::string& pointer,
+// A word from the user, quoted and shortened for a message.
+std::string quote_word(const std::string& s) {
+    return "'" + (s.size() > 60 ? s.substr(0, 57) + "..." : s) + "'";
+}
+
+template <class J>
+void check_keys(const Ctx& c, const J& obj, const std::string& pointer,
                 const std::vector<std::string>& allowed) {
     for (auto& [k, v] : obj.items())
         if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
             c.fail(pointer + "/" + escape_pointer(k),
-                   "unknown key '" + k + "'" + nearest(k, allowed));
+                   "unknown key " + quote_word(k) + nearest(k, allowed));
 }
 
 std::string number_text(double v) {
+    if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
+    if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(int64_t(v));
     std::ostringstream o;
+    o.precision(10);
     o << v;
     return o.str();
+}
+
+// Integer parameters reach the nodes as int: the range is never wider than int's.
+double spec_min(const nodes::ParamSpec& s) {
+    return s.type == nodes::ParamType::Integer
+               ? std::max(s.min, double(std::numeric_limits<int>::min()))
+               : s.min;
+}
+double spec_max(const nodes::ParamSpec& s) {
+    return s.type == nodes::ParamType::Integer
+               ? std::min(s.max, double(std::numeric_limits<int>::max()))
+               : s.max;
+}
+
+bool valid_id(const std::string& id) {
+    // [A-Za-z_][A-Za-z0-9_-]*, by hand: std::regex recurses per character and overflows
+    // the stack on long inputs.
+    auto alpha = [](char ch) {
+        return (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || ch == '_';
+    };
+    if (id.empty() || !alpha(id[0])) return false;
+    return std::all_of(id.begin(), id.end(),
+                       [&](char ch) { return alpha(ch) || (ch >= '0' && ch <= '9') || ch == '-'; });
 }
 
 json check_param(const Ctx& c, const nodes::ParamSpec& spec, const json& v,
@@ -106,13 +154,18 @@ json check_param(const Ctx& c, const nodes::ParamSpec& spec, const json& v,
     case ParamType::Number:
     case ParamType::Integer: {
         const bool integer = spec.type == ParamType::Integer;
-        if (!v.is_number() || (integer && !(v.is_number_integer() || v.is_number_unsigned())))
+        if (!v.is_number())
             c.fail(pointer, "expected " + std::string(integer ? "an integer" : "a number") +
                                 ", got " + type_of(v));
         const double d = v.get<double>();
-        if (!(d >= spec.min && d <= spec.max))
-            c.fail(pointer, "value " + number_text(d) + " is out of range [" +
-                                number_text(spec.min) + ", " + number_text(spec.max) + "]");
+        // JSON Schema counts 3.0 as an integer; so does the loader.
+        if (integer && d != std::floor(d))
+            c.fail(pointer, "expected an integer, got " + describe(v));
+        const double lo = spec_min(spec), hi = spec_max(spec);
+        if (!(d >= lo && d <= hi))
+            c.fail(pointer, "value " + number_text(d) + " is out of range [" + number_text(lo) +
+                                ", " + number_text(hi) + "]");
+        if (integer) return json(int64_t(d));
         return v;
     }
     case ParamType::Boolean:
@@ -122,7 +175,7 @@ json check_param(const Ctx& c, const nodes::ParamSpec& spec, const json& v,
         if (!v.is_string()) c.fail(pointer, "expected a string, got " + type_of(v));
         const std::string s = v.get<std::string>();
         if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end())
-            c.fail(pointer, "'" + s + "' is not a valid " + spec.name + nearest(s, spec.choices));
+            c.fail(pointer, quote_word(s) + " is not a valid " + spec.name + nearest(s, spec.choices));
         return v;
     }
     case ParamType::String:
@@ -146,11 +199,12 @@ void check_ref(const Ctx& c, const GraphConfig& g, const std::string& ref,
                const std::string& pointer) {
     std::string node, slot;
     if (!split_ref(ref, node, slot))
-        c.fail(pointer, "'" + ref + "' is not a reference of the form 'pass.slot' or 'scene.slot'");
+        c.fail(pointer,
+               quote_word(ref) + " is not a reference of the form 'pass.slot' or 'scene.slot'");
     if (node == "scene") {
         const auto& slots = scene_slots();
         if (std::find(slots.begin(), slots.end(), slot) == slots.end())
-            c.fail(pointer, "the scene has no slot '" + slot + "'" + nearest(slot, slots));
+            c.fail(pointer, "the scene has no slot " + quote_word(slot) + nearest(slot, slots));
         return;
     }
     const NodeDesc* n = g.find(node);
@@ -158,7 +212,7 @@ void check_ref(const Ctx& c, const GraphConfig& g, const std::string& ref,
         std::vector<std::string> ids = {"scene"};
         for (const NodeDesc& d : g.nodes)
             ids.push_back(d.id);
-        c.fail(pointer, "dangling reference '" + ref + "': no pass has id '" + node + "'" +
+        c.fail(pointer, "dangling reference " + quote_word(ref) + ": no pass has id " + quote_word(node) +
                             nearest(node, ids));
     }
     const nodes::NodeType* t = nodes::find_node_type(n->type);
@@ -166,46 +220,97 @@ void check_ref(const Ctx& c, const GraphConfig& g, const std::string& ref,
     for (const nodes::SlotSpec& s : t->outputs)
         outs.push_back(s.name);
     if (std::find(outs.begin(), outs.end(), slot) == outs.end())
-        c.fail(pointer, "dangling reference '" + ref + "': pass '" + node + "' (" + n->type +
-                            ") has no output '" + slot + "'" + nearest(slot, outs));
+        c.fail(pointer, "dangling reference " + quote_word(ref) + ": pass '" + node + "' (" + n->type +
+                            ") has no output " + quote_word(slot) + nearest(slot, outs));
+}
+
+std::string line_column(const std::string& text, size_t offset) {
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i < offset && i < text.size(); ++i) {
+        if (text[i] == '\n')
+            ++line, col = 1;
+        else
+            ++col;
+    }
+    return std::to_string(line) + ":" + std::to_string(col);
+}
+
+// Fails at the first bracket nested deeper than kMaxDepth (strings and comments skipped as
+// the parser skips them; anything malformed is left to the parser).
+void check_depth(const std::string& text, const std::string& path) {
+    int depth = 0;
+    for (size_t i = 0; i < text.size(); ++i) {
+        const char ch = text[i];
+        if (ch == '"') {
+            for (++i; i < text.size() && text[i] != '"'; ++i)
+                if (text[i] == '\\') ++i;
+        } else if (ch == '/' && i + 1 < text.size() && text[i + 1] == '/') {
+            while (i < text.size() && text[i] != '\n')
+                ++i;
+        } else if (ch == '/' && i + 1 < text.size() && text[i + 1] == '*') {
+            const size_t end = text.find("*/", i + 2);
+            i = end == std::string::npos ? text.size() : end + 1;
+        } else if (ch == '[' || ch == '{') {
+            if (++depth > kMaxDepth)
+                fail_config(path + ":" + line_column(text, i) + ": JSON nested deeper than " +
+                            std::to_string(kMaxDepth) + " levels");
+        } else if (ch == ']' || ch == '}') {
+            --depth;
+        }
+    }
+}
+
+ojson parse_json(const std::string& text, const std::string& path) {
+    check_depth(text, path);
+    try {
+        return ojson::parse(text, nullptr, true, /*ignore_comments=*/true);
+    } catch (const json::parse_error& e) {
+        // e.byte is one past the last character read: the position of the error.
+        std::string what = e.what();
+        const size_t colon = what.find(": ", what.find("parse error"));
+        if (colon != std::string::npos) what = what.substr(colon + 2);
+        fail_config(path + ":" + line_column(text, e.byte ? e.byte - 1 : 0) +
+                    ": JSON syntax error: " + what);
+    } catch (const json::exception& e) {
+        // Number overflow (1e999) is an out_of_range error without a position: find the
+        // literal the message quotes.
+        std::string what = e.what();
+        const size_t q = what.find('\'');
+        size_t at = std::string::npos;
+        if (q != std::string::npos && what.back() == '\'')
+            at = text.find(what.substr(q + 1, what.size() - q - 2));
+        const size_t bracket = what.find("] ");
+        if (bracket != std::string::npos) what = what.substr(bracket + 2);
+        fail_config(path + (at == std::string::npos ? "" : ":" + line_column(text, at)) +
+                    ": JSON error: " + what);
+    }
+}
+
+std::string string_field(const Ctx& c, const ojson& obj, const std::string& key,
+                         const std::string& pointer) {
+    if (!obj.contains(key)) c.fail(pointer + "/" + key, "missing (expected a string)");
+    if (!obj[key].is_string())
+        c.fail(pointer + "/" + key, "expected a string, got " + type_of(obj[key]));
+    return obj[key].get<std::string>();
 }
 
 } // namespace
 
 GraphConfig parse(const std::string& text, const std::string& path) {
     Ctx c{path};
-    json root;
-    try {
-        root = json::parse(text, nullptr, true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& e) {
-        // Turn the byte offset into line:column so an editor can jump there.
-        size_t line = 1, col = 1;
-        for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-            if (text[i] == '\n')
-                ++line, col = 1;
-            else
-                ++col;
-        }
-        std::string what = e.what();
-        const size_t colon = what.find(": ", what.find("parse error"));
-        if (colon != std::string::npos) what = what.substr(colon + 2);
-        fail_config(path + ":" + std::to_string(line) + ":" + std::to_string(col) +
-                    ": JSON syntax error: " + what);
-    }
+    const ojson root = parse_json(text, path);
     if (!root.is_object()) c.fail("", "expected an object, got " + type_of(root));
     check_keys(c, root, "", {"$schema", "version", "description", "passes", "outputs"});
 
     GraphConfig g;
     g.path = path;
     g.dir = std::filesystem::path(path).parent_path().string();
-    if (root.contains("$schema")) {
-        if (!root["$schema"].is_string()) c.fail("/$schema", "expected a string");
-        g.schema = root["$schema"];
-    }
+    if (root.contains("$schema")) g.schema = string_field(c, root, "$schema", "");
+    if (root.contains("description")) g.description = string_field(c, root, "description", "");
     if (!root.contains("version")) c.fail("/version", "missing; this format is version \"1.0\"");
     if (!root["version"].is_string() || root["version"] != "1.0")
-        c.fail("/version",
-               "unsupported version " + root["version"].dump() + " (supported: \"1.0\")");
+        c.fail("/version", "unsupported version " + describe(root["version"]) +
+                               " (supported: the string \"1.0\")");
     if (!root.contains("passes")) c.fail("/passes", "missing: a graph needs a list of passes");
     if (!root["passes"].is_array())
         c.fail("/passes", "expected an array, got " + type_of(root["passes"]));
@@ -213,34 +318,34 @@ GraphConfig parse(const std::string& text, const std::string& path) {
     std::vector<std::string> type_names;
     for (const nodes::NodeType& t : nodes::node_types())
         type_names.push_back(t.name);
-    const std::regex id_pattern("[A-Za-z_][A-Za-z0-9_-]*");
 
     for (size_t i = 0; i < root["passes"].size(); ++i) {
-        const json& p = root["passes"][i];
+        const ojson& p = root["passes"][i];
         const std::string ptr = "/passes/" + std::to_string(i);
         if (!p.is_object()) c.fail(ptr, "expected an object, got " + type_of(p));
         check_keys(c, p, ptr, {"id", "type", "inputs", "params", "enabled", "optional", "comment"});
         NodeDesc n;
         n.pointer = ptr;
-        if (!p.contains("id") || !p["id"].is_string())
-            c.fail(ptr + "/id", "missing or not a string");
-        n.id = p["id"];
-        if (!std::regex_match(n.id, id_pattern))
-            c.fail(ptr + "/id", "'" + n.id + "' is not a valid id (letters, digits, '_' and '-')");
+        n.id = string_field(c, p, "id", ptr);
+        if (!valid_id(n.id))
+            c.fail(ptr + "/id", quote_word(n.id) +
+                                    " is not a valid id (a letter or '_', then letters, digits, "
+                                    "'_' and '-')");
         if (n.id == "scene") c.fail(ptr + "/id", "'scene' is reserved for the graph's inputs");
-        if (g.find(n.id)) c.fail(ptr + "/id", "duplicate id '" + n.id + "'");
-        if (!p.contains("type") || !p["type"].is_string())
-            c.fail(ptr + "/type", "missing or not a string");
-        n.type = p["type"];
+        if (const NodeDesc* first = g.find(n.id))
+            c.fail(ptr + "/id", "duplicate id " + quote_word(n.id) + " (first used at " +
+                                    first->pointer + ")");
+        n.type = string_field(c, p, "type", ptr);
         const nodes::NodeType* t = nodes::find_node_type(n.type);
         if (!t)
             c.fail(ptr + "/type",
-                   "unknown node type '" + n.type + "'" + nearest(n.type, type_names));
+                   "unknown node type " + quote_word(n.type) + nearest(n.type, type_names));
         for (const char* flag : {"enabled", "optional"})
             if (p.contains(flag) && !p[flag].is_boolean())
                 c.fail(ptr + "/" + flag, "expected a boolean, got " + type_of(p[flag]));
         n.enabled = p.value("enabled", true);
         n.optional = p.value("optional", false);
+        if (p.contains("comment")) n.comment = string_field(c, p, "comment", ptr);
 
         std::vector<std::string> slot_names;
         for (const nodes::SlotSpec& s : t->inputs)
@@ -251,7 +356,7 @@ GraphConfig parse(const std::string& text, const std::string& path) {
             for (auto& [slot, ref] : p["inputs"].items()) {
                 const std::string sp = ptr + "/inputs/" + escape_pointer(slot);
                 if (std::find(slot_names.begin(), slot_names.end(), slot) == slot_names.end())
-                    c.fail(sp, n.type + " has no input slot '" + slot + "'" +
+                    c.fail(sp, n.type + " has no input slot " + quote_word(slot) +
                                    nearest(slot, slot_names));
                 if (!ref.is_string())
                     c.fail(sp, "expected a reference string, got " + type_of(ref));
@@ -272,14 +377,15 @@ GraphConfig parse(const std::string& text, const std::string& path) {
         if (p.contains("params")) {
             if (!p["params"].is_object())
                 c.fail(ptr + "/params", "expected an object, got " + type_of(p["params"]));
-            n.written_params = p["params"];
-        }
-        for (auto& [k, v] : n.written_params.items()) {
-            const nodes::ParamSpec* spec = t->param(k);
-            const std::string pp = ptr + "/params/" + escape_pointer(k);
-            if (!spec)
-                c.fail(pp, n.type + " has no parameter '" + k + "'" + nearest(k, param_names));
-            n.params[k] = check_param(c, *spec, v, pp);
+            for (auto& [k, v] : p["params"].items()) {
+                const nodes::ParamSpec* spec = t->param(k);
+                const std::string pp = ptr + "/params/" + escape_pointer(k);
+                if (!spec)
+                    c.fail(pp, n.type + " has no parameter " + quote_word(k) +
+                                   nearest(k, param_names));
+                n.params[k] = check_param(c, *spec, json(v), pp);
+                n.written_params[k] = n.params[k];
+            }
         }
         for (const nodes::ParamSpec& s : t->params)
             if (!n.params.contains(s.name) && !s.default_value.is_null())
@@ -295,9 +401,12 @@ GraphConfig parse(const std::string& text, const std::string& path) {
     if (!root.contains("outputs"))
         c.fail("/outputs", "missing: name at least one output, e.g. {\"final\": \"out.color\"}");
     if (!root["outputs"].is_object() || root["outputs"].empty())
-        c.fail("/outputs", "expected a non-empty object of name → reference");
+        c.fail("/outputs", "expected a non-empty object of name → reference, got " +
+                               (root["outputs"].is_object() ? std::string("an empty object")
+                                                            : type_of(root["outputs"])));
     for (auto& [name, ref] : root["outputs"].items()) {
         const std::string op = "/outputs/" + escape_pointer(name);
+        if (name.empty()) c.fail(op, "an output needs a name");
         if (!ref.is_string()) c.fail(op, "expected a reference string, got " + type_of(ref));
         check_ref(c, g, ref, op);
         g.outputs.emplace_back(name, ref.get<std::string>());
@@ -307,6 +416,9 @@ GraphConfig parse(const std::string& text, const std::string& path) {
 }
 
 GraphConfig load_file(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        fail_config(path + ": is a directory, not a graph config");
     std::ifstream in(path, std::ios::binary);
     if (!in) fail_config(path + ": cannot open the graph config");
     std::ostringstream ss;
@@ -319,18 +431,19 @@ std::vector<const NodeDesc*> dependency_order(const GraphConfig& g) {
     std::map<std::string, size_t> index;
     for (size_t i = 0; i < n; ++i)
         index[g.nodes[i].id] = i;
-    std::vector<std::set<size_t>> users(n);
+    std::vector<std::set<size_t>> users(n), deps(n);
     std::vector<size_t> indegree(n, 0);
     for (size_t i = 0; i < n; ++i) {
-        std::set<size_t> deps;
         for (auto& [slot, ref] : g.nodes[i].inputs) {
             auto it = index.find(ref.substr(0, ref.find('.')));
-            if (it != index.end()) deps.insert(it->second);
+            if (it != index.end()) deps[i].insert(it->second);
         }
-        indegree[i] = deps.size();
-        for (size_t d : deps)
+        indegree[i] = deps[i].size();
+        for (size_t d : deps[i])
             users[d].insert(i);
     }
+    // Kahn's algorithm; among ready passes the earliest in the file goes first, so the
+    // order is deterministic and follows the file where the data flow allows.
     std::priority_queue<size_t, std::vector<size_t>, std::greater<>> ready;
     for (size_t i = 0; i < n; ++i)
         if (!indegree[i]) ready.push(i);
@@ -343,19 +456,60 @@ std::vector<const NodeDesc*> dependency_order(const GraphConfig& g) {
             if (--indegree[u] == 0) ready.push(u);
     }
     if (order.size() != n) {
-        std::string left;
+        // The passes left over are on a cycle or downstream of one. Trim those that feed no
+        // other leftover pass (downstream only), then walk users until a pass repeats: that
+        // walk is one cycle, named in data-flow order.
+        std::set<size_t> left;
         for (size_t i = 0; i < n; ++i)
-            if (indegree[i]) left += (left.empty() ? "'" : ", '") + g.nodes[i].id + "'";
-        fail_config(g.path + ": /passes: cycle among passes " + left);
+            if (indegree[i]) left.insert(i);
+        for (bool trimmed = true; trimmed;) {
+            trimmed = false;
+            for (auto it = left.begin(); it != left.end();) {
+                const bool feeds = std::any_of(users[*it].begin(), users[*it].end(),
+                                               [&](size_t u) { return left.count(u) > 0; });
+                if (feeds) {
+                    ++it;
+                } else {
+                    it = left.erase(it);
+                    trimmed = true;
+                }
+            }
+        }
+        std::vector<size_t> walk;
+        std::map<size_t, size_t> seen;
+        for (size_t i = *left.begin(); !seen.count(i);) {
+            seen[i] = walk.size();
+            walk.push_back(i);
+            for (size_t u : users[i])
+                if (left.count(u)) {
+                    i = u;
+                    break;
+                }
+        }
+        const size_t again = [&] {
+            for (size_t u : users[walk.back()])
+                if (seen.count(u)) return u;
+            return walk.front();
+        }();
+        std::string cycle;
+        for (size_t k = seen[again]; k < walk.size(); ++k)
+            cycle += "'" + g.nodes[walk[k]].id + "' → ";
+        cycle += "'" + g.nodes[again].id + "'";
+        std::string all;
+        for (size_t i : left)
+            all += (all.empty() ? "" : ", ") + g.nodes[i].pointer;
+        fail_config(g.path + ": /passes: cycle among passes " + cycle + " (at " + all +
+                    "); a pass cannot read its own output, directly or through others");
     }
     return order;
 }
 
 void apply_override(GraphConfig& g, const std::string& assignment) {
+    const std::string head = "--set " + assignment;
     const size_t eq = assignment.find('=');
     const size_t dot = assignment.find('.');
     if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-        fail_config("--set " + assignment + ": expected pass.param=value");
+        fail_config(head + ": expected pass.param=value, e.g. tm.operator=aces");
     const std::string id = assignment.substr(0, dot);
     const std::string name = assignment.substr(dot + 1, eq - dot - 1);
     const std::string text = assignment.substr(eq + 1);
@@ -365,11 +519,15 @@ void apply_override(GraphConfig& g, const std::string& assignment) {
         ids.push_back(d.id);
         if (d.id == id) n = &d;
     }
-    if (!n) fail_config("--set " + assignment + ": no pass has id '" + id + "'" + nearest(id, ids));
+    if (!n)
+        fail_config(head + ": " + g.path + " has no pass with id " + quote_word(id) + nearest(id, ids));
     const nodes::NodeType* t = nodes::find_node_type(n->type);
+    // Checked exactly as the file is: same messages, with the pointer the value would have
+    // in the file.
+    Ctx c{head + ": " + g.path};
     if (name == "enabled" || name == "optional") {
         if (text != "true" && text != "false")
-            fail_config("--set " + assignment + ": expected true or false");
+            c.fail(n->pointer + "/" + name, "expected true or false, got " + quote_word(text));
         (name == "enabled" ? n->enabled : n->optional) = text == "true";
         return;
     }
@@ -377,45 +535,328 @@ void apply_override(GraphConfig& g, const std::string& assignment) {
     std::vector<std::string> names;
     for (const nodes::ParamSpec& s : t->params)
         names.push_back(s.name);
+    const std::string pointer = n->pointer + "/params/" + escape_pointer(name);
     if (!spec)
-        fail_config("--set " + assignment + ": " + n->type + " has no parameter '" + name + "'" +
-                    nearest(name, names));
+        c.fail(pointer, n->type + " has no parameter " + quote_word(name) + nearest(name, names));
     json v;
-    try {
-        v = json::parse(text);
-    } catch (const json::exception&) {
-        v = text; // a bare word: a string
-    }
-    if ((spec->type == nodes::ParamType::Enum || spec->type == nodes::ParamType::String ||
-         spec->type == nodes::ParamType::Path) &&
-        !v.is_string())
+    if (spec->type == nodes::ParamType::Enum || spec->type == nodes::ParamType::String ||
+        spec->type == nodes::ParamType::Path) {
+        // Text parameters take the word as written; a quoted JSON string also works.
         v = text;
-    Ctx c{"--set " + assignment};
-    n->params[name] = check_param(c, *spec, v, "/" + id + "/" + name);
-    n->written_params[name] = v;
+        if (text.size() >= 2 && text.front() == '"' && text.back() == '"') {
+            try {
+                v = json::parse(text);
+            } catch (const json::exception&) {
+            }
+        }
+    } else {
+        try {
+            check_depth(text, head);
+            v = json::parse(text);
+        } catch (const json::exception&) {
+            v = text; // not JSON: a bare word, reported as a string of the wrong type
+        }
+    }
+    n->params[name] = check_param(c, *spec, v, pointer);
+    n->written_params[name] = n->params[name];
 }
 
-json to_json(const GraphConfig& g) {
-    json root;
+ojson to_json(const GraphConfig& g) {
+    ojson root;
     if (!g.schema.empty()) root["$schema"] = g.schema;
     root["version"] = g.version;
-    root["passes"] = json::array();
+    if (!g.description.empty()) root["description"] = g.description;
+    root["passes"] = ojson::array();
     for (const NodeDesc& n : g.nodes) {
-        json p = {{"id", n.id}, {"type", n.type}};
-        json inputs = json::object();
+        ojson p = {{"id", n.id}, {"type", n.type}};
+        ojson inputs = ojson::object();
         for (auto& [slot, ref] : n.inputs)
             inputs[slot] = ref;
         p["inputs"] = inputs;
-        if (!n.written_params.empty()) p["params"] = n.written_params;
+        if (!n.written_params.empty()) p["params"] = ojson(n.written_params);
         if (!n.enabled) p["enabled"] = false;
         if (n.optional) p["optional"] = true;
+        if (!n.comment.empty()) p["comment"] = n.comment;
         root["passes"].push_back(p);
     }
-    json outputs = json::object();
+    ojson outputs = ojson::object();
     for (auto& [name, ref] : g.outputs)
         outputs[name] = ref;
     root["outputs"] = outputs;
     return root;
+}
+
+// ---- generated reference: the schema and docs/passes.md --------------------------------
+
+namespace {
+
+const char* kIdPattern = "^[A-Za-z_][A-Za-z0-9_-]*$";
+const char* kRefPattern = "^[A-Za-z_][A-Za-z0-9_-]*\\.[A-Za-z0-9_-]+$";
+
+// Integral doubles as integers, so the schema reads as written by hand.
+ojson schema_number(double v) {
+    if (v == std::floor(v) && std::fabs(v) < 1e15) return ojson(int64_t(v));
+    return ojson(v);
+}
+
+ojson to_ordered(const json& j) {
+    if (j.is_number_float()) return schema_number(j.get<double>());
+    return ojson::parse(j.dump());
+}
+
+std::string unit_suffix(const nodes::ParamSpec& p) {
+    return p.unit.empty() ? "" : " [" + p.unit + "]";
+}
+
+ojson param_schema(const nodes::ParamSpec& p) {
+    using nodes::ParamType;
+    ojson s;
+    s["description"] = p.doc + unit_suffix(p);
+    switch (p.type) {
+    case ParamType::Number:
+    case ParamType::Integer: {
+        s["type"] = p.type == ParamType::Integer ? "integer" : "number";
+        const double lo = spec_min(p), hi = spec_max(p);
+        if (std::isfinite(lo)) s["minimum"] = schema_number(lo);
+        if (std::isfinite(hi)) s["maximum"] = schema_number(hi);
+        break;
+    }
+    case ParamType::Boolean:
+        s["type"] = "boolean";
+        break;
+    case ParamType::Enum:
+        s["type"] = "string";
+        s["enum"] = p.choices;
+        break;
+    case ParamType::String:
+    case ParamType::Path:
+        s["type"] = "string";
+        break;
+    }
+    if (!p.default_value.is_null()) s["default"] = to_ordered(p.default_value);
+    return s;
+}
+
+ojson node_schema(const nodes::NodeType& t) {
+    ojson inputs = {{"type", "object"}};
+    ojson slots = ojson::object();
+    std::vector<std::string> required;
+    for (const nodes::SlotSpec& s : t.inputs) {
+        slots[s.name] = {{"description", s.doc}, {"$ref", "#/definitions/reference"}};
+        if (s.required) required.push_back(s.name);
+    }
+    inputs["properties"] = slots;
+    if (!required.empty()) inputs["required"] = required;
+    inputs["additionalProperties"] = false;
+
+    ojson params = {{"type", "object"}};
+    ojson props = ojson::object();
+    for (const nodes::ParamSpec& p : t.params)
+        props[p.name] = param_schema(p);
+    params["properties"] = props;
+    params["additionalProperties"] = false;
+
+    ojson s;
+    s["description"] = t.doc;
+    s["properties"] = {{"inputs", inputs}, {"params", params}};
+    if (!required.empty()) s["required"] = {"inputs"};
+    return s;
+}
+
+std::string md_escape(const std::string& s) {
+    std::string out;
+    for (char ch : s)
+        out += ch == '|' ? "\\|" : std::string(1, ch);
+    return out;
+}
+
+std::string md_value(const json& v) {
+    if (v.is_null()) return "—";
+    if (v.is_number_float()) return "`" + number_text(v.get<double>()) + "`";
+    return "`" + v.dump() + "`";
+}
+
+std::string md_range(const nodes::ParamSpec& p) {
+    using nodes::ParamType;
+    switch (p.type) {
+    case ParamType::Number:
+    case ParamType::Integer: {
+        const double lo = spec_min(p), hi = spec_max(p);
+        const bool has_lo = std::isfinite(lo) && !(p.type == ParamType::Integer &&
+                                                    lo == std::numeric_limits<int>::min());
+        const bool has_hi = std::isfinite(hi) && !(p.type == ParamType::Integer &&
+                                                    hi == std::numeric_limits<int>::max());
+        if (has_lo && has_hi) return number_text(lo) + " … " + number_text(hi);
+        if (has_lo) return "≥ " + number_text(lo);
+        if (has_hi) return "≤ " + number_text(hi);
+        return "any";
+    }
+    case ParamType::Boolean:
+        return "`true`, `false`";
+    case ParamType::Enum: {
+        std::string s;
+        for (const std::string& c : p.choices)
+            s += (s.empty() ? "`" : ", `") + c + "`";
+        return s;
+    }
+    case ParamType::String:
+        return "text";
+    case ParamType::Path:
+        return "file path, relative to the config file";
+    }
+    return "";
+}
+
+} // namespace
+
+std::string json_schema_text() {
+    ojson root;
+    root["$schema"] = "http://json-schema.org/draft-07/schema#";
+    root["$comment"] = "Generated from the node registry by `afterglow schema`; do not edit. "
+                       "Regenerate with scripts/gen-docs.sh.";
+    root["title"] = "afterglow graph config, version 1.0";
+    root["description"] =
+        "A render graph of post-processing passes; see docs/graph-format.md and docs/passes.md.";
+    root["type"] = "object";
+    root["required"] = {"version", "passes", "outputs"};
+    root["additionalProperties"] = false;
+
+    std::vector<std::string> type_names;
+    for (const nodes::NodeType& t : nodes::node_types())
+        type_names.push_back(t.name);
+    std::vector<std::string> scene_refs;
+    for (const std::string& s : scene_slots())
+        scene_refs.push_back("scene." + s);
+
+    ojson props;
+    props["$schema"] = {{"type", "string"},
+                        {"description", "path or URL of this schema, for editors"}};
+    props["version"] = {{"const", "1.0"}, {"description", "the format version"}};
+    props["description"] = {{"type", "string"}, {"description", "free text"}};
+    props["passes"] = {{"type", "array"},
+                       {"description", "the passes; order is free, data flow decides it"},
+                       {"items", {{"$ref", "#/definitions/pass"}}}};
+    props["outputs"] = {{"type", "object"},
+                        {"description", "output name → the reference it shows"},
+                        {"minProperties", 1},
+                        {"propertyNames", {{"minLength", 1}}},
+                        {"additionalProperties", {{"$ref", "#/definitions/reference"}}}};
+    root["properties"] = props;
+
+    ojson defs;
+    ojson pattern_ref = {{"type", "string"}, {"pattern", kRefPattern}};
+    pattern_ref["not"] = {{"pattern", "^scene\\."}};
+    defs["reference"] = {
+        {"description", "'scene.<slot>' (a graph input) or '<pass id>.<output slot>'"},
+        {"anyOf", {{{"enum", scene_refs}}, pattern_ref}}};
+
+    ojson pass;
+    pass["type"] = "object";
+    pass["required"] = {"id", "type"};
+    pass["additionalProperties"] = false;
+    ojson pass_props;
+    pass_props["id"] = {{"type", "string"},
+                        {"description", "unique name; other passes refer to '<id>.<slot>'"},
+                        {"pattern", kIdPattern},
+                        {"not", {{"const", "scene"}}}};
+    pass_props["type"] = {{"description", "the node type (docs/passes.md)"},
+                          {"enum", type_names}};
+    pass_props["inputs"] = {{"type", "object"},
+                            {"description", "input slot → reference"},
+                            {"additionalProperties", {{"$ref", "#/definitions/reference"}}}};
+    pass_props["params"] = {{"type", "object"},
+                            {"description", "parameters; absent ones take their defaults"}};
+    pass_props["enabled"] = {
+        {"type", "boolean"},
+        {"default", true},
+        {"description", "false: bypassed, its main input flows on to its main output"}};
+    pass_props["optional"] = {{"type", "boolean"},
+                              {"default", false},
+                              {"description", "true: bypassed (and noted in the plan) when the "
+                                              "scene lacks one of its inputs"}};
+    pass_props["comment"] = {{"type", "string"}, {"description", "free text"}};
+    pass["properties"] = pass_props;
+    ojson branches = ojson::array();
+    for (const nodes::NodeType& t : nodes::node_types()) {
+        ojson branch;
+        branch["if"] = {{"properties", {{"type", {{"const", t.name}}}}}, {"required", {"type"}}};
+        branch["then"] = {{"$ref", "#/definitions/node_" + t.name}};
+        branches.push_back(branch);
+        defs["node_" + t.name] = node_schema(t);
+    }
+    pass["allOf"] = branches;
+    defs["pass"] = pass;
+    root["definitions"] = defs;
+    return root.dump(2) + "\n";
+}
+
+std::string passes_markdown() {
+    std::ostringstream o;
+    o << "<!-- Generated from the node registry (passes/*.cpp) by `afterglow passes --format "
+         "markdown`.\n     Do not edit: run scripts/gen-docs.sh to regenerate. -->\n"
+      << "# Passes\n\n"
+      << "Every node type a graph config can name in a pass's `\"type\"`, with its input and "
+         "output slots\nand its parameters. Parameters go in the pass's `\"params\"`; an absent "
+         "parameter takes its\ndefault. Ranges are inclusive. The main input and output slot of "
+         "every node is `color`;\n`\"enabled\": false` bypasses a node (its `color` input flows "
+         "on unchanged). The format is\ndescribed in [graph-format.md](graph-format.md); "
+         "`afterglow passes` prints the same table.\n\n"
+      << "| type | what it does |\n|---|---|\n";
+    for (const nodes::NodeType& t : nodes::node_types())
+        o << "| [`" << t.name << "`](#" << t.name << ") | " << md_escape(t.doc) << " |\n";
+    for (const nodes::NodeType& t : nodes::node_types()) {
+        o << "\n## " << t.name << "\n\n" << t.doc << "\n\n";
+        o << "| input | required | meaning |\n|---|---|---|\n";
+        for (const nodes::SlotSpec& s : t.inputs)
+            o << "| `" << s.name << "` | " << (s.required ? "yes" : "no") << " | "
+              << md_escape(s.doc) << " |\n";
+        o << "\n| output | meaning |\n|---|---|\n";
+        for (const nodes::SlotSpec& s : t.outputs)
+            o << "| `" << s.name << "` | " << md_escape(s.doc) << " |\n";
+        if (t.params.empty()) {
+            o << "\nNo parameters.\n";
+        } else {
+            o << "\n| parameter | type | default | values | unit | meaning |\n"
+                 "|---|---|---|---|---|---|\n";
+            for (const nodes::ParamSpec& p : t.params)
+                o << "| `" << p.name << "` | " << nodes::param_type_name(p.type) << " | "
+                  << md_value(p.default_value) << " | " << md_range(p) << " | " << p.unit
+                  << " | " << md_escape(p.doc) << " |\n";
+        }
+        // A pass to copy: the required inputs and every parameter at its default, in the
+        // registry's order, wrapped to stay readable.
+        std::vector<std::string> inputs;
+        for (const nodes::SlotSpec& s : t.inputs) {
+            if (!s.required) continue;
+            const auto& scene = scene_slots();
+            const bool from_scene = std::find(scene.begin(), scene.end(), s.name) != scene.end();
+            inputs.push_back(ojson(s.name).dump() + ": " +
+                             ojson((from_scene ? "scene." : "PASS.") + s.name).dump());
+        }
+        std::vector<std::string> params;
+        for (const nodes::ParamSpec& p : t.params)
+            if (!p.default_value.is_null())
+                params.push_back(ojson(p.name).dump() + ": " + to_ordered(p.default_value).dump());
+        auto join = [](const std::vector<std::string>& items, const std::string& head) {
+            std::string out = head + "{";
+            size_t width = out.size();
+            for (size_t i = 0; i < items.size(); ++i) {
+                const std::string item = items[i] + (i + 1 < items.size() ? "," : " }");
+                if (i > 0 && width + 1 + item.size() > 92) {
+                    out += "\n   ";
+                    width = 3;
+                }
+                out += " " + item;
+                width += 1 + item.size();
+            }
+            return items.empty() ? head + "{}" : out;
+        };
+        o << "\nAt its defaults:\n\n```json\n{ \"id\": " << ojson(t.name).dump()
+          << ", \"type\": " << ojson(t.name).dump() << ",\n" << join(inputs, "  \"inputs\": ");
+        if (!params.empty()) o << ",\n" << join(params, "  \"params\": ");
+        o << " }\n```\n";
+    }
+    return o.str();
 }
 
 } // namespace ag::config

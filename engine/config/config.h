@@ -19,6 +19,7 @@ struct NodeDesc {
     nlohmann::json written_params = nlohmann::json::object(); // as the file wrote them
     bool enabled = true;
     bool optional = false;
+    std::string comment; // free text, kept for the round trip
     std::string pointer; // "/passes/3"
 };
 
@@ -27,8 +28,9 @@ struct GraphConfig {
     std::string dir;  // relative paths in params resolve against it
     std::string schema;
     std::string version = "1.0";
+    std::string description;
     std::vector<NodeDesc> nodes; // in file order
-    std::vector<std::pair<std::string, std::string>> outputs;
+    std::vector<std::pair<std::string, std::string>> outputs; // in file order
 
     const NodeDesc* find(const std::string& id) const;
 };
@@ -40,10 +42,18 @@ GraphConfig parse(const std::string& text, const std::string& path);
 void apply_override(GraphConfig& config, const std::string& assignment);
 // Nodes in dependency order; throws naming the passes of a cycle.
 std::vector<const NodeDesc*> dependency_order(const GraphConfig& config);
-// The config as JSON again (load → dump → load gives the same graph).
-nlohmann::json to_json(const GraphConfig& config);
+// The config as JSON again, keys in the file's order (load → dump → load gives the same
+// graph; JSON comments are not kept, "description" and "comment" are).
+nlohmann::ordered_json to_json(const GraphConfig& config);
 
 // "did you mean" helper: the candidates closest to `word` by edit distance.
 std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
+
+// Generated from the node registry; committed as graph-configs/schema/graph.schema.json
+// and docs/passes.md (scripts/gen-docs.sh; tests fail when the committed files are stale).
+// The JSON Schema (draft-07) of the format, one if/then branch per node type.
+std::string json_schema_text();
+// The pass reference in Markdown.
+std::string passes_markdown();
 
 } // namespace ag::config

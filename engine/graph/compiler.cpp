@@ -10,28 +10,49 @@
 
 namespace ag::graph {
 
-Access access_for(Usage u) {
-    constexpr auto cs = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+Access access_for(Usage u, PassKind kind) {
+    // Descriptor reads happen in the compute shader, or in a raster pass's vertex and
+    // fragment shaders.
+    const VkPipelineStageFlags2 sh =
+        kind == PassKind::Compute
+            ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
+            : VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    constexpr auto none = VK_IMAGE_LAYOUT_UNDEFINED;
     switch (u) {
     case Usage::Sampled:
-        return {cs, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+        return {sh, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
                 false};
     case Usage::StorageRead:
-        return {cs, VK_ACCESS_2_SHADER_STORAGE_READ_BIT, VK_IMAGE_LAYOUT_GENERAL, false};
+        return {sh, VK_ACCESS_2_SHADER_STORAGE_READ_BIT, VK_IMAGE_LAYOUT_GENERAL, false};
     case Usage::StorageWrite:
-        return {cs, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_IMAGE_LAYOUT_GENERAL, true};
+        return {sh, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_IMAGE_LAYOUT_GENERAL, true};
     case Usage::ReadWrite:
-        return {cs, VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+        return {sh, VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                 VK_IMAGE_LAYOUT_GENERAL, true};
     case Usage::Uniform:
-        return {cs, VK_ACCESS_2_UNIFORM_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED, false};
+        return {sh, VK_ACCESS_2_UNIFORM_READ_BIT, none, false};
     case Usage::BufferRead:
-        return {cs, VK_ACCESS_2_SHADER_STORAGE_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED, false};
+        return {sh, VK_ACCESS_2_SHADER_STORAGE_READ_BIT, none, false};
     case Usage::BufferWrite:
-        return {cs, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED, true};
+        return {sh, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, none, true};
     case Usage::BufferReadWrite:
-        return {cs, VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
-                VK_IMAGE_LAYOUT_UNDEFINED, true};
+        return {sh, VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                none, true};
+    case Usage::ColorAttachment:
+        return {VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                true};
+    case Usage::DepthAttachment:
+        return {VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT |
+                    VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+                VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT |
+                    VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, true};
+    case Usage::VertexBuffer:
+        return {VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
+                VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT, none, false};
+    case Usage::IndexBuffer:
+        return {VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT, none, false};
     }
     return {};
 }
@@ -48,8 +69,10 @@ Access export_access() {
 
 namespace {
 
-constexpr VkAccessFlags2 kWriteBits = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
-                                      VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_SHADER_WRITE_BIT;
+constexpr VkAccessFlags2 kWriteBits =
+    VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT |
+    VK_ACCESS_2_SHADER_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
+    VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
 constexpr uint32_t kMaxImageSide = 16384;
 
 struct Sub {
@@ -66,6 +89,54 @@ std::string sub_name(const Graph& g, Sub s) {
     return "'" + r.name + "' mip " + std::to_string(s.mip);
 }
 
+void validate_raster(const Graph& g, const ComputePass& p, const std::string& where) {
+    int color = 0, depth = 0, vertices = 0, indices = 0;
+    for (const Use& u : p.uses) {
+        if (u.resource >= g.resources().size()) continue; // reported by the caller
+        const bool is_depth = format_is_depth(g.resource(u.resource).image.format);
+        switch (u.usage) {
+        case Usage::ColorAttachment:
+            ++color;
+            if (is_depth)
+                fail_config(where + " uses depth image '" + g.resource(u.resource).name +
+                            "' as a colour attachment");
+            break;
+        case Usage::DepthAttachment:
+            ++depth;
+            if (!is_depth)
+                fail_config(where + " uses '" + g.resource(u.resource).name +
+                            "' as a depth attachment; it needs format d32f");
+            break;
+        case Usage::VertexBuffer:
+            ++vertices;
+            break;
+        case Usage::IndexBuffer:
+            ++indices;
+            break;
+        default:
+            if (g.resource(u.resource).kind == ResourceKind::Image &&
+                format_is_depth(g.resource(u.resource).image.format) && u.usage != Usage::Sampled)
+                fail_config(where + " uses depth image '" + g.resource(u.resource).name + "' as " +
+                            usage_name(u.usage) + " (only sampling or a depth attachment)");
+        }
+    }
+    if (p.kind == PassKind::Compute) {
+        if (color || depth || vertices || indices)
+            fail_config(where + " is a compute pass but declares attachments or vertex input");
+        return;
+    }
+    if (p.raster.vertex_shader.empty() || p.raster.fragment_shader.empty())
+        fail_config(where + " is a raster pass without a vertex and a fragment shader");
+    if (color + depth == 0) fail_config(where + " is a raster pass with no attachment");
+    if (depth > 1 || vertices != 1 || indices != 1)
+        fail_config(where +
+                    " needs one vertex buffer, one index buffer and at most one depth attachment");
+    for (const Use& u : p.uses)
+        if ((u.usage == Usage::ColorAttachment || u.usage == Usage::DepthAttachment) &&
+            u.base_mip != 0)
+            fail_config(where + " renders into a mip other than 0");
+}
+
 void validate_uses(const Graph& g) {
     for (const ComputePass& p : g.passes()) {
         const std::string where = "render graph: pass '" + p.name + "'";
@@ -73,6 +144,7 @@ void validate_uses(const Graph& g) {
         if (p.push_constants.size() > 128)
             fail_config(where + " has " + std::to_string(p.push_constants.size()) +
                         " bytes of push constants (at most 128)");
+        validate_raster(g, p, where);
         if (p.dispatch.cover != kNoResource) {
             if (p.dispatch.cover >= g.resources().size() ||
                 g.resource(p.dispatch.cover).kind != ResourceKind::Image)
@@ -96,7 +168,7 @@ void validate_uses(const Graph& g) {
                 fail_config(where + " uses mips " + std::to_string(u.base_mip) + ".." +
                             std::to_string(u.base_mip + u.mip_count - 1) + " of '" + r.name +
                             "', which has " + std::to_string(mips));
-            if ((u.usage == Usage::StorageWrite || u.usage == Usage::BufferWrite) && r.imported)
+            if (usage_write_only(u.usage) && r.imported)
                 fail_config(where + " overwrites '" + r.name +
                             "', which is imported (its contents come from outside the graph)");
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
@@ -104,7 +176,7 @@ void validate_uses(const Graph& g) {
                 auto it = seen.find(s);
                 if (it != seen.end() &&
                     (usage_writes(it->second) || usage_writes(u.usage) ||
-                     access_for(it->second).layout != access_for(u.usage).layout))
+                     access_for(it->second, p.kind).layout != access_for(u.usage, p.kind).layout))
                     fail_config(where + " uses " + sub_name(g, s) + " twice (" +
                                 usage_name(it->second) + " and " + usage_name(u.usage) +
                                 "); a pass that reads and writes one image declares read_write");
@@ -240,11 +312,7 @@ bool plan_access(SubState& s, ResourceId resident, const Access& a, bool image, 
         s.write_stage = a.stage;
         s.write_access = a.access & kWriteBits;
         s.visible_stages = s.visible_access = 0;
-        s.read_stages = 0;
-        if (a.access & ~kWriteBits) {
-            // A read-write pass reads its own earlier contents inside the same dispatch.
-            s.read_stages = 0;
-        }
+        s.read_stages = 0; // a read-write pass's own read happens inside its dispatch
     } else {
         s.read_stages |= a.stage;
     }
@@ -283,7 +351,7 @@ Plan compile(const Graph& g, const CompileOptions& options) {
         }
     for (PassId p = 0; p < np; ++p)
         for (const Use& u : g.passes()[p].uses)
-            if (u.usage == Usage::StorageWrite || u.usage == Usage::BufferWrite)
+            if (usage_write_only(u.usage))
                 for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                     Sub s{u.resource, m};
                     auto [it, fresh] = current.emplace(s, Version{p, {}});
@@ -296,7 +364,7 @@ Plan compile(const Graph& g, const CompileOptions& options) {
     std::map<ResourceId, std::set<PassId>> final_writers; // of the versions outputs see
     for (PassId p = 0; p < np; ++p)
         for (const Use& u : g.passes()[p].uses) {
-            if (u.usage == Usage::StorageWrite || u.usage == Usage::BufferWrite) continue;
+            if (usage_write_only(u.usage)) continue;
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                 Sub s{u.resource, m};
                 auto it = current.find(s);
@@ -466,7 +534,7 @@ Plan compile(const Graph& g, const CompileOptions& options) {
     for (Step& step : plan.steps) {
         for (const Use& u : g.passes()[step.pass].uses) {
             const bool image = g.resource(u.resource).kind == ResourceKind::Image;
-            const Access a = access_for(u.usage);
+            const Access a = access_for(u.usage, g.passes()[step.pass].kind);
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                 Barrier b;
                 b.resource = u.resource;

@@ -33,6 +33,13 @@ struct Executor::Impl {
         VkPipeline pipeline = VK_NULL_HANDLE;
         VkDescriptorSet set = VK_NULL_HANDLE;
         uint32_t groups[3] = {1, 1, 1};
+        VkShaderStageFlags stages = VK_SHADER_STAGE_COMPUTE_BIT;
+        // Raster passes only:
+        std::vector<VkImageView> color_views;
+        std::vector<VkClearColorValue> clears;
+        VkImageView depth_view = VK_NULL_HANDLE;
+        VkExtent2D extent{};
+        VkBuffer vertices = VK_NULL_HANDLE, indices = VK_NULL_HANDLE;
     };
 
     VkDevice device = VK_NULL_HANDLE;
@@ -116,11 +123,170 @@ Executor::Impl::Buffer make_buffer(vk::Context& ctx, VkDeviceSize bytes, VkBuffe
     return b;
 }
 
+VkImageAspectFlags aspect_of(Format f) {
+    return format_is_depth(f) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+}
+
 uint64_t mip0_bytes(const Plan& plan, ResourceId r) {
     const Resource& res = plan.graph.resource(r);
     if (res.kind == ResourceKind::Buffer) return res.buffer_bytes;
     const Extent e = plan.resources[r].extent;
     return uint64_t(e.width) * e.height * format_bytes(res.image.format);
+}
+
+VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv) {
+    VkShaderModuleCreateInfo sm{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    sm.codeSize = spirv.size() * 4;
+    sm.pCode = spirv.data();
+    VkShaderModule module;
+    check(vkCreateShaderModule(ctx.device(), &sm, nullptr, &module), "vkCreateShaderModule");
+    return module;
+}
+
+VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
+                                 const std::string& shader, const std::vector<std::string>& defines,
+                                 VkPipelineLayout layout) {
+    VkShaderModule module = make_module(ctx, shaders.compile(shader, defines));
+    VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    cp.stage.module = module;
+    cp.stage.pName = "main";
+    cp.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &cp, nullptr, &pipeline);
+    vkDestroyShaderModule(ctx.device(), module, nullptr);
+    check(r, "vkCreateComputePipelines");
+    return pipeline;
+}
+
+// Dynamic rendering, the fixed vertex layout of RasterDraw, viewport and scissor dynamic.
+VkPipeline make_raster_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
+                                const ComputePass& pass, const std::vector<std::string>& defines,
+                                VkPipelineLayout layout) {
+    VkShaderModule vert = make_module(ctx, shaders.compile(pass.raster.vertex_shader, defines));
+    VkShaderModule frag = make_module(ctx, shaders.compile(pass.raster.fragment_shader, defines));
+    VkPipelineShaderStageCreateInfo stages[2] = {
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
+    stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+    stages[0].module = vert;
+    stages[0].pName = "main";
+    stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+    stages[1].module = frag;
+    stages[1].pName = "main";
+
+    VkVertexInputBindingDescription binding{0, 36, VK_VERTEX_INPUT_RATE_VERTEX};
+    VkVertexInputAttributeDescription attributes[4] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                                                       {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 12},
+                                                       {2, 0, VK_FORMAT_R32G32_SFLOAT, 24},
+                                                       {3, 0, VK_FORMAT_R32_UINT, 32}};
+    VkPipelineVertexInputStateCreateInfo vi{
+        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vi.vertexBindingDescriptionCount = 1;
+    vi.pVertexBindingDescriptions = &binding;
+    vi.vertexAttributeDescriptionCount = 4;
+    vi.pVertexAttributeDescriptions = attributes;
+    VkPipelineInputAssemblyStateCreateInfo ia{
+        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    vp.viewportCount = vp.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo rs{
+        VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.polygonMode = VK_POLYGON_MODE_FILL;
+    rs.cullMode = pass.raster.cull_back_faces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
+    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    rs.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo ms{
+        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+
+    std::vector<VkFormat> color_formats;
+    VkFormat depth_format = VK_FORMAT_UNDEFINED;
+    for (const Use& u : pass.uses) {
+        if (u.usage == Usage::ColorAttachment)
+            color_formats.push_back(vk_format(g.resource(u.resource).image.format));
+        if (u.usage == Usage::DepthAttachment)
+            depth_format = vk_format(g.resource(u.resource).image.format);
+    }
+    VkPipelineDepthStencilStateCreateInfo ds{
+        VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    ds.depthTestEnable = ds.depthWriteEnable = depth_format != VK_FORMAT_UNDEFINED;
+    ds.depthCompareOp = VK_COMPARE_OP_LESS;
+    std::vector<VkPipelineColorBlendAttachmentState> blend(color_formats.size());
+    for (auto& b : blend)
+        b.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                           VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+    VkPipelineColorBlendStateCreateInfo cb{
+        VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = uint32_t(blend.size());
+    cb.pAttachments = blend.data();
+    VkDynamicState dynamic[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dyn{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dyn.dynamicStateCount = 2;
+    dyn.pDynamicStates = dynamic;
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = uint32_t(color_formats.size());
+    rendering.pColorAttachmentFormats = color_formats.data();
+    rendering.depthAttachmentFormat = depth_format;
+
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    info.pNext = &rendering;
+    info.stageCount = 2;
+    info.pStages = stages;
+    info.pVertexInputState = &vi;
+    info.pInputAssemblyState = &ia;
+    info.pViewportState = &vp;
+    info.pRasterizationState = &rs;
+    info.pMultisampleState = &ms;
+    info.pDepthStencilState = &ds;
+    info.pColorBlendState = &cb;
+    info.pDynamicState = &dyn;
+    info.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkResult r =
+        vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+    vkDestroyShaderModule(ctx.device(), vert, nullptr);
+    vkDestroyShaderModule(ctx.device(), frag, nullptr);
+    check(r, "vkCreateGraphicsPipelines");
+    return pipeline;
+}
+
+// One draw with dynamic rendering: attachments cleared on load, stored at the end.
+void record_draw(VkCommandBuffer cmd, const Executor::Impl::StepObjects& so, uint32_t index_count) {
+    std::vector<VkRenderingAttachmentInfo> colors;
+    for (size_t i = 0; i < so.color_views.size(); ++i) {
+        VkRenderingAttachmentInfo a{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+        a.imageView = so.color_views[i];
+        a.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        a.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        a.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+        a.clearValue.color = so.clears[i];
+        colors.push_back(a);
+    }
+    VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    depth.imageView = so.depth_view;
+    depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    depth.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    depth.clearValue.depthStencil = {1.0f, 0};
+    VkRenderingInfo info{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    info.renderArea = {{0, 0}, so.extent};
+    info.layerCount = 1;
+    info.colorAttachmentCount = uint32_t(colors.size());
+    info.pColorAttachments = colors.data();
+    if (so.depth_view) info.pDepthAttachment = &depth;
+    vkCmdBeginRendering(cmd, &info);
+    VkViewport viewport{0, 0, float(so.extent.width), float(so.extent.height), 0, 1};
+    VkRect2D scissor{{0, 0}, so.extent};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    VkDeviceSize offset = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &so.vertices, &offset);
+    vkCmdBindIndexBuffer(cmd, so.indices, 0, VK_INDEX_TYPE_UINT32);
+    vkCmdDrawIndexed(cmd, index_count, 1, 0, 0, 0);
+    vkCmdEndRendering(cmd);
 }
 
 } // namespace
@@ -153,17 +319,24 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
             m.buffers[i] = make_buffer(
                 ctx, p.bytes,
                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
-                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                    VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
                 false);
             ctx.set_name(uint64_t(m.buffers[i].buffer), VK_OBJECT_TYPE_BUFFER, names);
             continue;
         }
         const VkFormat format = vk_format(p.format);
+        const bool depth = format_is_depth(p.format);
         VkFormatProperties fp;
         vkGetPhysicalDeviceFormatProperties(ctx.physical_device(), format, &fp);
-        if (!(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT))
-            fail_runtime(ctx.device_name() + " cannot use " + format_name(p.format) +
-                         " as a storage image (needed by " + names + ")");
+        const VkFormatFeatureFlags need = depth ? VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT
+                                                : VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
+        if (!(fp.optimalTilingFeatures & need))
+            fail_runtime(ctx.device_name() + " cannot use " + format_name(p.format) + " as " +
+                         (depth ? "a depth attachment" : "a storage image") + " (needed by " +
+                         names + ")");
+        const bool attachment =
+            !depth && (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT);
         VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
         info.imageType = VK_IMAGE_TYPE_2D;
         info.format = format;
@@ -172,8 +345,11 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         info.arrayLayers = 1;
         info.samples = VK_SAMPLE_COUNT_1_BIT;
         info.tiling = VK_IMAGE_TILING_OPTIMAL;
-        info.usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
-                     VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+        info.usage =
+            VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+            VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+            (depth ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT : VK_IMAGE_USAGE_STORAGE_BIT) |
+            (attachment ? VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT : 0);
         info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
         check(vkCreateImage(m.device, &info, nullptr, &m.images[i].image), "vkCreateImage");
         VkMemoryRequirements req;
@@ -216,7 +392,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
     std::map<VkDescriptorType, uint32_t> counts;
     for (const Step& s : plan_.steps)
         for (const Use& u : g.passes()[s.pass].uses)
-            ++counts[descriptor_type(u.usage)];
+            if (usage_is_descriptor(u.usage)) ++counts[descriptor_type(u.usage)];
     std::vector<VkDescriptorPoolSize> sizes;
     for (auto& [t, n] : counts)
         sizes.push_back({t, n});
@@ -236,7 +412,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         info.image = m.images[phys].image;
         info.viewType = VK_IMAGE_VIEW_TYPE_2D;
         info.format = vk_format(plan_.physicals[phys].format);
-        info.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, base, count, 0, 1};
+        info.subresourceRange = {aspect_of(plan_.physicals[phys].format), base, count, 0, 1};
         VkImageView v;
         check(vkCreateImageView(m.device, &info, nullptr, &v), "vkCreateImageView");
         return m.views[key] = v;
@@ -249,10 +425,15 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         Impl::StepObjects& so = m.steps[i];
         std::vector<VkDescriptorSetLayoutBinding> bindings;
         std::vector<std::string> defines = pass.defines;
+        const bool raster = pass.kind == PassKind::Raster;
+        const VkShaderStageFlags stages =
+            raster ? VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT
+                   : VK_SHADER_STAGE_COMPUTE_BIT;
+        so.stages = stages;
         for (uint32_t b = 0; b < pass.uses.size(); ++b) {
             const Use& u = pass.uses[b];
-            bindings.push_back(
-                {b, descriptor_type(u.usage), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+            if (!usage_is_descriptor(u.usage)) continue; // attachments, vertex input
+            bindings.push_back({b, descriptor_type(u.usage), 1, stages, nullptr});
             if (usage_is_image(u.usage))
                 defines.push_back("AG_FMT_" + std::to_string(b) + "=" +
                                   glsl_format(g.resource(u.resource).image.format));
@@ -262,8 +443,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         dsl.pBindings = bindings.data();
         check(vkCreateDescriptorSetLayout(m.device, &dsl, nullptr, &so.set_layout),
               "vkCreateDescriptorSetLayout");
-        VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0,
-                                  uint32_t(pass.push_constants.size())};
+        VkPushConstantRange range{stages, 0, uint32_t(pass.push_constants.size())};
         VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
         pl.setLayoutCount = 1;
         pl.pSetLayouts = &so.set_layout;
@@ -271,22 +451,10 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         pl.pPushConstantRanges = &range;
         check(vkCreatePipelineLayout(m.device, &pl, nullptr, &so.layout), "vkCreatePipelineLayout");
 
-        const std::vector<uint32_t> spirv = shaders.compile(pass.shader, defines);
-        VkShaderModuleCreateInfo sm{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-        sm.codeSize = spirv.size() * 4;
-        sm.pCode = spirv.data();
-        VkShaderModule module;
-        check(vkCreateShaderModule(m.device, &sm, nullptr, &module), "vkCreateShaderModule");
-        VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-        cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-        cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-        cp.stage.module = module;
-        cp.stage.pName = "main";
-        cp.layout = so.layout;
-        VkResult r =
-            vkCreateComputePipelines(m.device, VK_NULL_HANDLE, 1, &cp, nullptr, &so.pipeline);
-        vkDestroyShaderModule(m.device, module, nullptr);
-        check(r, "vkCreateComputePipelines");
+        if (raster)
+            so.pipeline = make_raster_pipeline(ctx, shaders, g, pass, defines, so.layout);
+        else
+            so.pipeline = make_compute_pipeline(ctx, shaders, pass.shader, defines, so.layout);
         ctx.set_name(uint64_t(so.pipeline), VK_OBJECT_TYPE_PIPELINE, pass.name);
 
         if (!bindings.empty()) {
@@ -300,6 +468,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
             std::vector<VkWriteDescriptorSet> writes;
             for (uint32_t b = 0; b < pass.uses.size(); ++b) {
                 const Use& u = pass.uses[b];
+                if (!usage_is_descriptor(u.usage)) continue;
                 VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
                 w.dstSet = so.set;
                 w.dstBinding = b;
@@ -307,7 +476,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
                 w.descriptorType = descriptor_type(u.usage);
                 if (usage_is_image(u.usage)) {
                     image_infos[b].imageView = view_of(u.resource, u.base_mip, u.mip_count);
-                    image_infos[b].imageLayout = access_for(u.usage).layout;
+                    image_infos[b].imageLayout = access_for(u.usage, pass.kind).layout;
                     image_infos[b].sampler = u.filter == Filter::Linear ? m.linear : m.nearest;
                     w.pImageInfo = &image_infos[b];
                 } else {
@@ -320,6 +489,25 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
             vkUpdateDescriptorSets(m.device, uint32_t(writes.size()), writes.data(), 0, nullptr);
         }
 
+        if (raster) {
+            for (const Use& u : pass.uses) {
+                const PlannedResource& pr = plan_.resources[u.resource];
+                if (u.usage == Usage::ColorAttachment) {
+                    so.color_views.push_back(view_of(u.resource, 0, 1));
+                    VkClearColorValue c;
+                    std::memcpy(c.float32, u.clear, sizeof u.clear);
+                    so.clears.push_back(c);
+                    so.extent = {pr.extent.width, pr.extent.height};
+                } else if (u.usage == Usage::DepthAttachment) {
+                    so.depth_view = view_of(u.resource, 0, 1);
+                    so.extent = {pr.extent.width, pr.extent.height};
+                } else if (u.usage == Usage::VertexBuffer) {
+                    so.vertices = m.buffers[pr.physical].buffer;
+                } else if (u.usage == Usage::IndexBuffer) {
+                    so.indices = m.buffers[pr.physical].buffer;
+                }
+            }
+        }
         const Dispatch& d = pass.dispatch;
         if (d.cover != kNoResource) {
             const Extent e = plan_.resources[d.cover].extent;
@@ -371,6 +559,7 @@ void Executor::upload(const std::string& name, const Image& image) {
             switch (f) {
             case Format::RGBA32F:
             case Format::R32F:
+            case Format::D32F:
                 std::memcpy(dst + (px * channels + c) * 4, &v, 4);
                 break;
             case Format::RGBA16F:
@@ -414,7 +603,8 @@ void Executor::run() {
             ib.newLayout = b.new_layout;
             ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
             ib.image = m.images[phys].image;
-            ib.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, b.base_mip, b.mip_count, 0, 1};
+            ib.subresourceRange = {aspect_of(g.resource(b.resource).image.format), b.base_mip,
+                                   b.mip_count, 0, 1};
             images.push_back(ib);
         } else {
             VkBufferMemoryBarrier2 bb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
@@ -487,15 +677,19 @@ void Executor::run() {
             for (const Barrier& b : step.barriers)
                 to_vk(b, ib, bb);
             emit(cmd, ib, bb);
-            vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, so.pipeline);
-            if (so.set)
-                vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, so.layout, 0, 1,
-                                        &so.set, 0, nullptr);
+            const bool raster = pass.kind == PassKind::Raster;
+            const VkPipelineBindPoint point =
+                raster ? VK_PIPELINE_BIND_POINT_GRAPHICS : VK_PIPELINE_BIND_POINT_COMPUTE;
+            vkCmdBindPipeline(cmd, point, so.pipeline);
+            if (so.set) vkCmdBindDescriptorSets(cmd, point, so.layout, 0, 1, &so.set, 0, nullptr);
             if (!pass.push_constants.empty())
-                vkCmdPushConstants(cmd, so.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0,
+                vkCmdPushConstants(cmd, so.layout, so.stages, 0,
                                    uint32_t(pass.push_constants.size()),
                                    pass.push_constants.data());
-            vkCmdDispatch(cmd, so.groups[0], so.groups[1], so.groups[2]);
+            if (raster)
+                record_draw(cmd, so, pass.raster.index_count);
+            else
+                vkCmdDispatch(cmd, so.groups[0], so.groups[1], so.groups[2]);
             if (m.timestamps)
                 vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_BOTTOM_OF_PIPE_BIT, m.queries,
                                      uint32_t(2 * i + 1));
@@ -563,6 +757,7 @@ Image Executor::download(const std::string& name) const {
         switch (f) {
         case Format::RGBA32F:
         case Format::R32F:
+        case Format::D32F:
             std::memcpy(&out.data[i], src + i * 4, 4);
             break;
         case Format::RGBA16F:

@@ -4,109 +4,75 @@
 
 namespace ag::graph {
 
-VkFormat vk_format(Format f) {
-    switch (f) {
-    case Format::RGBA16F:
-        return VK_FORMAT_R16G16B16A16_SFLOAT;
-    case Format::RGBA32F:
-        return VK_FORMAT_R32G32B32A32_SFLOAT;
-    case Format::R32F:
-        return VK_FORMAT_R32_SFLOAT;
-    case Format::R16F:
-        return VK_FORMAT_R16_SFLOAT;
-    case Format::RG16F:
-        return VK_FORMAT_R16G16_SFLOAT;
-    case Format::RGBA8:
-        return VK_FORMAT_R8G8B8A8_UNORM;
-    }
-    return VK_FORMAT_UNDEFINED;
+namespace {
+
+struct FormatInfo {
+    Format format;
+    VkFormat vk;
+    const char* glsl; // storage-image layout qualifier
+    const char* name;
+    uint32_t channels, bytes;
+};
+
+constexpr FormatInfo kFormats[] = {
+    {Format::RGBA16F, VK_FORMAT_R16G16B16A16_SFLOAT, "rgba16f", "rgba16f", 4, 8},
+    {Format::RGBA32F, VK_FORMAT_R32G32B32A32_SFLOAT, "rgba32f", "rgba32f", 4, 16},
+    {Format::R32F, VK_FORMAT_R32_SFLOAT, "r32f", "r32f", 1, 4},
+    {Format::R16F, VK_FORMAT_R16_SFLOAT, "r16f", "r16f", 1, 2},
+    {Format::RG16F, VK_FORMAT_R16G16_SFLOAT, "rg16f", "rg16f", 2, 4},
+    {Format::RGBA8, VK_FORMAT_R8G8B8A8_UNORM, "rgba8", "rgba8", 4, 4},
+    {Format::D32F, VK_FORMAT_D32_SFLOAT, "r32f", "d32f", 1, 4}, // never a storage image
+};
+
+const FormatInfo& info(Format f) {
+    for (const FormatInfo& i : kFormats)
+        if (i.format == f) return i;
+    return kFormats[0];
 }
 
-const char* glsl_format(Format f) {
-    switch (f) {
-    case Format::RGBA16F:
-        return "rgba16f";
-    case Format::RGBA32F:
-        return "rgba32f";
-    case Format::R32F:
-        return "r32f";
-    case Format::R16F:
-        return "r16f";
-    case Format::RG16F:
-        return "rg16f";
-    case Format::RGBA8:
-        return "rgba8";
-    }
-    return "?";
+struct UsageInfo {
+    Usage usage;
+    const char* name;
+    bool reads, writes, image, descriptor;
+};
+
+// Attachments are cleared on load: they create a version, they do not read one.
+constexpr UsageInfo kUsages[] = {
+    {Usage::Sampled, "sampled", true, false, true, true},
+    {Usage::StorageRead, "storage_read", true, false, true, true},
+    {Usage::StorageWrite, "storage_write", false, true, true, true},
+    {Usage::ReadWrite, "read_write", true, true, true, true},
+    {Usage::Uniform, "uniform", true, false, false, true},
+    {Usage::BufferRead, "buffer_read", true, false, false, true},
+    {Usage::BufferWrite, "buffer_write", false, true, false, true},
+    {Usage::BufferReadWrite, "buffer_read_write", true, true, false, true},
+    {Usage::ColorAttachment, "color_attachment", false, true, true, false},
+    {Usage::DepthAttachment, "depth_attachment", false, true, true, false},
+    {Usage::VertexBuffer, "vertex_buffer", true, false, false, false},
+    {Usage::IndexBuffer, "index_buffer", true, false, false, false},
+};
+
+const UsageInfo& info(Usage u) {
+    for (const UsageInfo& i : kUsages)
+        if (i.usage == u) return i;
+    return kUsages[0];
 }
 
-const char* format_name(Format f) {
-    return glsl_format(f);
-}
+} // namespace
 
-uint32_t format_channels(Format f) {
-    switch (f) {
-    case Format::R32F:
-    case Format::R16F:
-        return 1;
-    case Format::RG16F:
-        return 2;
-    default:
-        return 4;
-    }
-}
+VkFormat vk_format(Format f) { return info(f).vk; }
+const char* glsl_format(Format f) { return info(f).glsl; }
+const char* format_name(Format f) { return info(f).name; }
+uint32_t format_channels(Format f) { return info(f).channels; }
+uint32_t format_bytes(Format f) { return info(f).bytes; }
+bool format_is_depth(Format f) { return f == Format::D32F; }
 
-uint32_t format_bytes(Format f) {
-    switch (f) {
-    case Format::RGBA16F:
-        return 8;
-    case Format::RGBA32F:
-        return 16;
-    case Format::R32F:
-        return 4;
-    case Format::R16F:
-        return 2;
-    case Format::RG16F:
-        return 4;
-    case Format::RGBA8:
-        return 4;
-    }
-    return 0;
-}
-
-const char* usage_name(Usage u) {
-    switch (u) {
-    case Usage::Sampled:
-        return "sampled";
-    case Usage::StorageRead:
-        return "storage_read";
-    case Usage::StorageWrite:
-        return "storage_write";
-    case Usage::ReadWrite:
-        return "read_write";
-    case Usage::Uniform:
-        return "uniform";
-    case Usage::BufferRead:
-        return "buffer_read";
-    case Usage::BufferWrite:
-        return "buffer_write";
-    case Usage::BufferReadWrite:
-        return "buffer_read_write";
-    }
-    return "?";
-}
-
-bool usage_writes(Usage u) {
-    return u == Usage::StorageWrite || u == Usage::ReadWrite || u == Usage::BufferWrite ||
-           u == Usage::BufferReadWrite;
-}
-bool usage_reads(Usage u) {
-    return u != Usage::StorageWrite && u != Usage::BufferWrite;
-}
-bool usage_is_image(Usage u) {
-    return u == Usage::Sampled || u == Usage::StorageRead || u == Usage::StorageWrite ||
-           u == Usage::ReadWrite;
-}
+const char* usage_name(Usage u) { return info(u).name; }
+bool usage_writes(Usage u) { return info(u).writes; }
+bool usage_reads(Usage u) { return info(u).reads; }
+bool usage_write_only(Usage u) { return info(u).writes && !info(u).reads; }
+bool usage_is_image(Usage u) { return info(u).image; }
+bool usage_is_descriptor(Usage u) { return info(u).descriptor; }
 
 ResourceId Graph::add(Resource r) {
     if (r.name.empty()) fail_config("render graph: a resource needs a name");

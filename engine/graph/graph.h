@@ -16,7 +16,8 @@ using ResourceId = uint32_t;
 using PassId = uint32_t;
 constexpr ResourceId kNoResource = ~0u;
 
-enum class Format { RGBA16F, RGBA32F, R32F, R16F, RG16F, RGBA8 };
+enum class Format { RGBA16F, RGBA32F, R32F, R16F, RG16F, RGBA8, D32F };
+bool format_is_depth(Format f);
 VkFormat vk_format(Format f);
 const char* glsl_format(Format f); // the storage-image layout qualifier: "rgba16f" ...
 const char* format_name(Format f);
@@ -60,11 +61,17 @@ enum class Usage {
     BufferRead,   // readonly storage buffer
     BufferWrite,  // writeonly storage buffer
     BufferReadWrite,
+    ColorAttachment, // raster passes: cleared, then written by the fragment shader
+    DepthAttachment, // raster passes: cleared to 1, depth-tested and written
+    VertexBuffer,    // raster passes: the interleaved vertices
+    IndexBuffer,     // raster passes: 32-bit indices
 };
 const char* usage_name(Usage u);
 bool usage_writes(Usage u);
 bool usage_reads(Usage u);
+bool usage_write_only(Usage u); // creates a subresource's base version
 bool usage_is_image(Usage u);
+bool usage_is_descriptor(Usage u); // takes a binding in the pass's descriptor set
 
 enum class Filter { Linear, Nearest };
 
@@ -74,6 +81,7 @@ struct Use {
     uint32_t base_mip = 0;
     uint32_t mip_count = 1;
     Filter filter = Filter::Linear; // for Sampled
+    float clear[4] = {0, 0, 0, 0};  // for ColorAttachment
 };
 
 // Workgroup count: either fixed, or enough groups of local_x*local_y to cover an image mip.
@@ -84,6 +92,17 @@ struct Dispatch {
     uint32_t groups_x = 1, groups_y = 1, groups_z = 1; // used when cover is kNoResource
 };
 
+enum class PassKind { Compute, Raster };
+
+// A raster pass draws one indexed triangle list with dynamic rendering into its
+// attachments. Vertices are interleaved: vec3 position, vec3 normal, vec2 uv, uint
+// material (36 bytes), locations 0-3.
+struct RasterDraw {
+    std::string vertex_shader, fragment_shader; // under shaders/
+    uint32_t index_count = 0;
+    bool cull_back_faces = true; // counter-clockwise is front (glTF)
+};
+
 struct ComputePass {
     std::string name;                    // unique, shown in plans, labels and timings
     std::string shader;                  // file name under shaders/, e.g. "tonemap.comp"
@@ -92,6 +111,8 @@ struct ComputePass {
     std::vector<uint8_t> push_constants; // at most 128 bytes
     Dispatch dispatch;
     bool never_cull = false;
+    PassKind kind = PassKind::Compute;
+    RasterDraw raster; // for PassKind::Raster (`shader` then names the pass in plans)
 };
 
 class Graph {

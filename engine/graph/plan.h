@@ -15,7 +15,7 @@ struct Access {
     VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED; // images only
     bool write = false;
 };
-Access access_for(Usage u);
+Access access_for(Usage u, PassKind kind = PassKind::Compute);
 // Before the graph: the executor's upload. After the graph: the executor's readback.
 Access import_access();
 Access export_access();

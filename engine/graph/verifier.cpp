@@ -20,9 +20,10 @@ bool covers_access(VkAccessFlags2 have, VkAccessFlags2 want) {
     return (have & want) == want;
 }
 
-constexpr VkAccessFlags2 kWrites = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
-                                   VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_SHADER_WRITE_BIT |
-                                   VK_ACCESS_2_MEMORY_WRITE_BIT;
+constexpr VkAccessFlags2 kWrites =
+    VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT |
+    VK_ACCESS_2_SHADER_WRITE_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT |
+    VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
 
 // One access to a physical subresource: a pass's use, the upload, the readback, or the
 // layout transition a barrier performs.
@@ -99,14 +100,15 @@ class Verifier {
                 const ComputePass& pass = g.passes()[plan.steps[k].pass];
                 for (const Use& u : pass.uses)
                     for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m)
-                        on_access(k, u.resource, m, access_for(u.usage), is_image(u.resource),
+                        on_access(k, u.resource, m, access_for(u.usage, pass.kind),
+                                  usage_reads(u.usage), is_image(u.resource),
                                   "pass '" + pass.name + "' (" + usage_name(u.usage) + ")");
             }
         }
         for (ResourceId r = 0; r < g.resources().size(); ++r)
             if (g.resource(r).exported)
                 for (uint32_t m = 0; m < mips_of(r); ++m)
-                    on_access(n, r, m, export_access(), is_image(r), "the readback");
+                    on_access(n, r, m, export_access(), true, is_image(r), "the readback");
         check_lifetimes();
         return problems;
     }
@@ -180,14 +182,15 @@ class Verifier {
                                        " is not ordered after the read by " + r.who);
     }
 
-    void on_access(int k, ResourceId r, uint32_t m, const Access& a, bool image,
+    // `reads`: the access needs the data (attachments cleared on load do not).
+    void on_access(int k, ResourceId r, uint32_t m, const Access& a, bool reads, bool image,
                    const std::string& who) {
         SubTrack& t = track(r, m);
         const std::string what = who + " on " + name(r, m) + " at step " + std::to_string(k);
         if (image && t.layout != a.layout)
             problems.push_back(what + " expects " + layout_name(a.layout) +
                                " but the image is in " + layout_name(t.layout));
-        if (!a.write || (a.access & ~kWrites)) {
+        if (reads) {
             if (t.content != r) {
                 if (t.content == kNoResource)
                     problems.push_back(what + " reads memory that holds no written data");

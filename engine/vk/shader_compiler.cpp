@@ -139,12 +139,16 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
         }
     }
 
-    glslang::TShader shader(EShLangCompute);
+    // The stage follows the file name: .vert, .frag, else compute.
+    const std::string ext = path.extension().string();
+    const EShLanguage stage = ext == ".vert" ? EShLangVertex : ext == ".frag" ? EShLangFragment
+                                                                             : EShLangCompute;
+    glslang::TShader shader(stage);
     const char* text = source.c_str();
     const char* name = path.c_str();
     shader.setStringsWithLengthsAndNames(&text, nullptr, &name, 1);
     shader.setPreamble(preamble.c_str());
-    shader.setEnvInput(glslang::EShSourceGlsl, EShLangCompute, glslang::EShClientVulkan, 100);
+    shader.setEnvInput(glslang::EShSourceGlsl, stage, glslang::EShClientVulkan, 100);
     shader.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_3);
     shader.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_5);
     Includer includer(shader_dir_);
@@ -158,7 +162,7 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
     std::vector<uint32_t> spirv;
     glslang::SpvOptions options;
     options.validate = false;
-    glslang::GlslangToSpv(*program.getIntermediate(EShLangCompute), spirv, &options);
+    glslang::GlslangToSpv(*program.getIntermediate(stage), spirv, &options);
     ++compiles_;
 
     if (!cache_dir_.empty()) {

@@ -6,14 +6,18 @@
 #include "engine/io/exr.h"
 #include "engine/io/png.h"
 #include "engine/pipeline.h"
+#include "engine/scene/demo_scene.h"
+#include "engine/scene/gltf.h"
 #include "engine/scene/test_frame.h"
 #include "passes/node.h"
+#include "samples/cli/lut_commands.h"
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -22,17 +26,23 @@ using namespace ag;
 namespace {
 
 const char* kUsage = R"(usage:
-  afterglow run   [--graph G.json] [--input frame.exr] --output out.png|out.exr
+  afterglow run   [--graph G.json] [--input frame.exr | --scene scene.glb | --test-frame]
+                  --output out.png|out.exr
                   [--set pass.param=value ...] [--timings] [--size WxH] [--no-aliasing]
                   [--channels R,G,B[,A]] [--device NAME|INDEX] [--validation]
-  afterglow plan  [--graph G.json] [--input frame.exr] [--format text|json|dot] [--size WxH]
+  afterglow plan  [--graph G.json] [--input frame.exr | --scene scene.glb | --test-frame]
+                  [--format text|json|dot] [--size WxH]
                   [--no-aliasing] [--set pass.param=value ...]
   afterglow passes [--format text|markdown]
-  afterglow validate G.json
+  afterglow schema            the JSON Schema of graph configs, from the node registry
+  afterglow validate G.json [G2.json ...] [--set pass.param=value ...]
+  afterglow lut embed --input shot.png | --size WxH --output strip.png [--lut-size 16|32]
+  afterglow lut extract --input graded.png --output grade.cube
 
-With no --graph: graph-configs/default.json. With no --input: the built-in test frame
-(--size, default 960x540). Exit codes: 0 done, 2 bad config or arguments, 3 bad input
-data, 4 no device or a Vulkan/runtime failure.
+With no --graph: graph-configs/default.json. With neither --input nor --scene: the
+built-in demo scene (--size, default 960x540); --test-frame: a generated HDR test frame.
+Exit codes: 0 done, 2 bad config or arguments, 3 bad input data, 4 no device or a
+Vulkan/runtime failure.
 )";
 
 struct Args {
@@ -51,7 +61,8 @@ Args parse_args(int argc, char** argv) {
     Args a;
     if (argc < 2) fail_config(std::string("no command given\n") + kUsage);
     a.command = argv[1];
-    const std::vector<std::string> flags = {"--timings", "--no-aliasing", "--validation", "--help"};
+    const std::vector<std::string> flags = {"--timings", "--no-aliasing", "--validation", "--help",
+                                            "--test-frame"};
     const std::vector<std::string> options = {"--graph",  "--input",  "--output",   "--format",
                                               "--size",   "--device", "--channels", "--scene",
                                               "--camera", "--set"};
@@ -94,6 +105,7 @@ void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
 
 struct Loaded {
     config::GraphConfig config;
+    std::unique_ptr<scene::Scene> rendered; // a glTF or the demo scene, drawn by the G-buffer
     config::SceneInfo scene;
     FrameInputs frame;
     std::string input_description;
@@ -101,8 +113,7 @@ struct Loaded {
 
 Loaded load(const Args& a, bool need_pixels) {
     Loaded l;
-    if (a.has("--scene"))
-        fail_config("--scene: glTF scenes are not supported yet; use --input frame.exr");
+    if (a.has("--scene") && a.has("--input")) fail_config("--scene and --input: give one of them");
     l.config = config::load_file(a.get("--graph", default_graph()));
     for (const std::string& s : a.sets)
         config::apply_override(l.config, s);
@@ -125,13 +136,27 @@ Loaded load(const Args& a, bool need_pixels) {
         l.frame.color = std::move(sf.color);
         l.frame.depth = std::move(sf.depth);
         l.frame.normal = std::move(sf.normal);
-    } else {
+    } else if (a.has("--test-frame")) {
         uint32_t w = 960, h = 540;
         if (a.has("--size")) parse_size(a.get("--size"), w, h);
         l.scene.width = w;
         l.scene.height = h;
         l.input_description = "built-in test frame " + std::to_string(w) + "x" + std::to_string(h);
         if (need_pixels) l.frame.color = make_test_frame(w, h);
+    } else {
+        // A glTF scene, or the built-in demo scene: rendered by the G-buffer pass.
+        const std::string path = a.get("--scene");
+        l.rendered = std::make_unique<scene::Scene>(path.empty() ? scene::demo_scene()
+                                                                 : scene::load_gltf(path));
+        uint32_t w = 960, h = 540;
+        if (a.has("--size")) parse_size(a.get("--size"), w, h);
+        l.scene.width = w;
+        l.scene.height = h;
+        l.scene.scene = l.rendered.get();
+        l.scene.camera = l.rendered->camera;
+        l.input_description = (path.empty() ? std::string("built-in demo scene") : path) + " " +
+                              std::to_string(w) + "x" + std::to_string(h);
+        (void)need_pixels;
     }
     return l;
 }
@@ -208,57 +233,75 @@ std::string param_range(const nodes::ParamSpec& p) {
         for (size_t i = 0; i < p.choices.size(); ++i)
             o << (i ? ", " : "") << p.choices[i];
     } else if (p.type == nodes::ParamType::Number || p.type == nodes::ParamType::Integer) {
+        o.precision(10);
         o << p.min << " .. " << p.max;
     }
     return o.str();
 }
 
 int cmd_passes(const Args& a) {
-    const bool md = a.get("--format", "text") == "markdown";
+    const std::string format = a.get("--format", "text");
+    if (format == "markdown") {
+        std::cout << config::passes_markdown();
+        return 0;
+    }
+    if (format != "text") fail_config("--format " + format + ": expected text or markdown");
     for (const nodes::NodeType& t : nodes::node_types()) {
-        if (md) {
-            std::cout << "## " << t.name << "\n\n" << t.doc << "\n\n";
-            std::cout << "Inputs: ";
-            for (size_t i = 0; i < t.inputs.size(); ++i)
-                std::cout << (i ? ", " : "") << "`" << t.inputs[i].name << "`"
-                          << (t.inputs[i].required ? "" : " (optional)");
-            std::cout << ". Outputs: ";
-            for (size_t i = 0; i < t.outputs.size(); ++i)
-                std::cout << (i ? ", " : "") << "`" << t.outputs[i].name << "`";
-            std::cout << ".\n\n| parameter | type | default | range | unit | meaning "
-                         "|\n|---|---|---|---|---|---|\n";
-            for (const nodes::ParamSpec& p : t.params)
-                std::cout << "| `" << p.name << "` | " << nodes::param_type_name(p.type) << " | "
-                          << (p.default_value.is_null() ? "—" : p.default_value.dump()) << " | "
-                          << param_range(p) << " | " << p.unit << " | " << p.doc << " |\n";
-            std::cout << "\n";
-        } else {
-            std::cout << t.name << ": " << t.doc << "\n  inputs:";
-            for (const nodes::SlotSpec& s : t.inputs)
-                std::cout << " " << s.name << (s.required ? "" : "?");
-            std::cout << "\n  outputs:";
-            for (const nodes::SlotSpec& s : t.outputs)
-                std::cout << " " << s.name;
-            std::cout << "\n";
-            for (const nodes::ParamSpec& p : t.params)
-                std::cout << "  " << p.name << " (" << nodes::param_type_name(p.type)
-                          << ", default "
-                          << (p.default_value.is_null() ? "none" : p.default_value.dump()) << ", "
-                          << param_range(p) << (p.unit.empty() ? "" : ", " + p.unit)
-                          << "): " << p.doc << "\n";
-        }
+        std::cout << t.name << ": " << t.doc << "\n  inputs:";
+        for (const nodes::SlotSpec& s : t.inputs)
+            std::cout << " " << s.name << (s.required ? "" : "?");
+        std::cout << "\n  outputs:";
+        for (const nodes::SlotSpec& s : t.outputs)
+            std::cout << " " << s.name;
+        std::cout << "\n";
+        for (const nodes::ParamSpec& p : t.params)
+            std::cout << "  " << p.name << " (" << nodes::param_type_name(p.type) << ", default "
+                      << (p.default_value.is_null() ? "none" : p.default_value.dump()) << ", "
+                      << param_range(p) << (p.unit.empty() ? "" : ", " + p.unit) << "): " << p.doc
+                      << "\n";
     }
     return 0;
 }
 
-int cmd_validate(const Args& a) {
-    if (a.positional.size() != 1) fail_config("validate: expected one graph config path");
-    config::GraphConfig c = config::load_file(a.positional[0]);
-    for (const std::string& s : a.sets)
-        config::apply_override(c, s);
-    std::cout << a.positional[0] << ": ok (" << c.nodes.size() << " passes, " << c.outputs.size()
-              << " outputs)\n";
+int cmd_schema(const Args& a) {
+    if (!a.positional.empty()) fail_config("schema: takes no arguments");
+    std::cout << config::json_schema_text();
     return 0;
+}
+
+// Loads, applies --set, then builds and compiles the graph (no device) for a scene that
+// has every input, so whatever only shows at build time (an output that is unavailable)
+// is caught too.
+int cmd_validate(const Args& a) {
+    if (a.positional.empty()) fail_config("validate: expected a graph config path");
+    int status = 0;
+    for (const std::string& path : a.positional) {
+        try {
+            config::GraphConfig c = config::load_file(path);
+            for (const std::string& s : a.sets)
+                config::apply_override(c, s);
+            config::SceneInfo scene;
+            scene.width = 64;
+            scene.height = 64;
+            scene.slots = {config::scene_slots().begin(), config::scene_slots().end()};
+            std::vector<std::string> notes;
+            const graph::Plan plan = plan_for(c, scene, {}, &notes);
+            const auto problems = graph::verify(plan);
+            for (const std::string& p : problems)
+                std::cerr << "verifier: " << p << "\n";
+            if (!problems.empty()) return 4;
+            std::cout << path << ": ok (" << c.nodes.size()
+                      << (c.nodes.size() == 1 ? " pass, " : " passes, ") << c.outputs.size()
+                      << (c.outputs.size() == 1 ? " output" : " outputs") << ")\n";
+            for (const std::string& n : notes)
+                std::cout << "note: " << n << "\n";
+        } catch (const Error& e) {
+            if (e.kind() != ErrorKind::Config) throw;
+            std::cerr << "afterglow: error: " << e.what() << "\n";
+            status = 2;
+        }
+    }
+    return status;
 }
 
 } // namespace
@@ -269,6 +312,7 @@ int main(int argc, char** argv) {
             std::cout << kUsage;
             return 0;
         }
+        if (argc >= 2 && std::string(argv[1]) == "lut") return cli::lut_command(argc, argv);
         Args a = parse_args(argc, argv);
         if (a.has("--help")) {
             std::cout << kUsage;
@@ -278,9 +322,11 @@ int main(int argc, char** argv) {
         if (a.command == "plan") return cmd_plan(a);
         if (a.command == "passes") return cmd_passes(a);
         if (a.command == "validate") return cmd_validate(a);
-        fail_config("unknown command '" + a.command + "'" +
-                    config::nearest(a.command, {"run", "plan", "passes", "validate"}) + "\n" +
-                    kUsage);
+        if (a.command == "schema") return cmd_schema(a);
+        fail_config(
+            "unknown command '" + a.command + "'" +
+            config::nearest(a.command, {"run", "plan", "passes", "schema", "validate", "lut"}) +
+            "\n" + kUsage);
     } catch (const Error& e) {
         std::cerr << "afterglow: error: " << e.what() << "\n";
         return e.exit_code();

@@ -48,4 +48,38 @@ vec3 ag_pbr_neutral(vec3 c) {
     return mix(c, vec3(new_peak), g);
 }
 
+// AgX (Troy Sobotka), in the form Blender 4 ships and Filament / three.js port: linear
+// sRGB → linear Rec.2020, the inset matrix, log2 encoding of [-12.47393, 4.026069] EV
+// (10 stops under and 6.5 over middle grey 0.18) onto [0, 1], the 6th-order polynomial
+// fit of the default contrast sigmoid (Benjamin Wrensch, iolite), the outset matrix, then
+// decoding with the 2.2 power the sigmoid was built for, back to linear sRGB. The output is
+// display-referred LINEAR in [0, 1] like every other operator here: the gamma node encodes
+// it (with the piecewise sRGB curve, which differs from a pure 2.2 only in the deep shadows).
+vec3 ag_agx(vec3 c) {
+    // BT.2087 conversion matrices (columns, as GLSL stores them).
+    const mat3 srgb_to_2020 = mat3(0.6274038959, 0.0690972894, 0.0163914389, 0.3292830384,
+                                   0.9195403951, 0.0880133079, 0.0433130657, 0.0113623156,
+                                   0.8955952532);
+    const mat3 rec2020_to_srgb = mat3(1.6604910021, -0.1245504745, -0.0181507634,
+                                      -0.5876411388, 1.1328998971, -0.1005788980,
+                                      -0.0728498633, -0.0083494226, 1.1187296614);
+    // Blender's AgX inset and (inverted) outset matrices, columns.
+    const mat3 inset = mat3(0.856627153315983, 0.137318972929847, 0.11189821299995,
+                            0.0951212405381588, 0.761241990602591, 0.0767994186031903,
+                            0.0482516061458583, 0.101439036467562, 0.811302368396859);
+    const mat3 outset = mat3(1.1271005818144368, -0.1413297634984383, -0.14132976349843826,
+                             -0.11060664309660323, 1.157823702216272, -0.11060664309660294,
+                             -0.016493938717834573, -0.016493938717834257, 1.2519364065950405);
+    const float min_ev = -12.47393, max_ev = 4.026069;
+    vec3 v = inset * (srgb_to_2020 * c);
+    // 1e-10 keeps log2 finite for black; anything under 2^min_ev clamps to 0 anyway.
+    v = (log2(max(v, vec3(1e-10))) - min_ev) / (max_ev - min_ev);
+    v = min(max(v, vec3(0.0)), vec3(1.0));
+    vec3 v2 = v * v, v4 = v2 * v2;
+    v = 15.5 * v4 * v2 - 40.14 * v4 * v + 31.96 * v4 - 6.868 * v2 * v + 0.4298 * v2 +
+        0.1191 * v - 0.00232;
+    v = pow(max(outset * v, vec3(0.0)), vec3(2.2));
+    return min(max(rec2020_to_srgb * v, vec3(0.0)), vec3(1.0));
+}
+
 #endif

@@ -1,0 +1,233 @@
+#include "engine/scene/camera_file.h"
+
+#include "engine/error.h"
+#include "engine/scene/camera_math.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+namespace ag::scene {
+
+namespace {
+
+using nlohmann::json;
+
+// A camera file is a few hundred bytes; the cap keeps a hostile file (a megabyte of '[')
+// away from the parser's recursion.
+constexpr size_t kMaxBytes = 64 * 1024;
+
+// Camera files may be written by hand: a pose a little off orthonormal (rounded digits) is
+// fine, a scaled or sheared one is a mistake worth reporting.
+constexpr double kRigidTolerance = 1e-3;
+
+// yfov and the focal length + sensor pair must agree to this (relative), when both are given.
+constexpr double kFovAgreement = 0.01;
+
+struct Ctx {
+    std::string path;
+    [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
+        fail_input(path + ": " + pointer + ": " + what);
+    }
+};
+
+std::string type_of(const json& j) {
+    if (j.is_null()) return "null";
+    if (j.is_boolean()) return "a boolean";
+    if (j.is_number()) return "a number";
+    if (j.is_string()) return "a string";
+    if (j.is_array()) return "an array";
+    return "an object";
+}
+
+std::string number_text(double v) {
+    std::ostringstream o;
+    o.precision(8);
+    o << v;
+    return o.str();
+}
+
+std::string line_column(const std::string& text, size_t offset) {
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i < offset && i < text.size(); ++i) {
+        if (text[i] == '\n')
+            ++line, col = 1;
+        else
+            ++col;
+    }
+    return std::to_string(line) + ":" + std::to_string(col);
+}
+
+json parse(const std::string& text, const std::string& path) {
+    if (text.size() > kMaxBytes)
+        fail_input(path + ": too large for a camera file (more than " + std::to_string(kMaxBytes) +
+                   " bytes)");
+    try {
+        return json::parse(text, nullptr, true, /*ignore_comments=*/true);
+    } catch (const json::parse_error& e) {
+        // e.byte is one past the last character read: the position of the error.
+        std::string what = e.what();
+        const size_t colon = what.find(": ", what.find("parse error"));
+        if (colon != std::string::npos) what = what.substr(colon + 2);
+        fail_input(path + ":" + line_column(text, e.byte ? e.byte - 1 : 0) +
+                   ": JSON syntax error: " + what);
+    } catch (const json::exception& e) {
+        // Number overflow (1e999) has no position; the message says which literal.
+        std::string what = e.what();
+        const size_t bracket = what.find("] ");
+        if (bracket != std::string::npos) what = what.substr(bracket + 2);
+        fail_input(path + ": JSON error: " + what);
+    }
+}
+
+// A number > lo (or >= lo when inclusive) and < hi.
+double number(const Ctx& c, const json& obj, const char* key, double lo, double hi,
+              const std::string& expected) {
+    const std::string ptr = std::string("/") + key;
+    const json& v = obj.at(key);
+    if (!v.is_number()) c.fail(ptr, "expected " + expected + ", got " + type_of(v));
+    const double d = v.get<double>();
+    if (!std::isfinite(d) || !(d > lo) || !(d < hi))
+        c.fail(ptr, number_text(d) + " is out of range: expected " + expected);
+    return d;
+}
+
+Mat4 pose(const Ctx& c, const json& v) {
+    if (!v.is_array()) c.fail("/matrix", "expected an array of 16 numbers, got " + type_of(v));
+    if (v.size() != 16)
+        c.fail("/matrix",
+               "expected 16 numbers (column-major 4x4), got " + std::to_string(v.size()));
+    Mat4 m{};
+    for (size_t i = 0; i < 16; ++i) {
+        if (!v[i].is_number())
+            c.fail("/matrix/" + std::to_string(i), "expected a number, got " + type_of(v[i]));
+        const double d = v[i].get<double>();
+        if (!std::isfinite(d) || std::fabs(d) > 1e9)
+            c.fail("/matrix/" + std::to_string(i), number_text(d) + " is not a usable number");
+        m[i] = float(d);
+    }
+    for (int col = 0; col < 4; ++col) {
+        const float want = col == 3 ? 1.0f : 0.0f;
+        if (std::fabs(element(m, 3, col) - want) > 1e-6f)
+            c.fail("/matrix/" + std::to_string(col * 4 + 3),
+                   "the last row must be 0 0 0 1 (elements 3, 7, 11, 15: column-major), got " +
+                       number_text(element(m, 3, col)));
+    }
+    // Columns 0..2 are the camera's axes in world space: orthonormal and right-handed.
+    double worst = 0;
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+            double d = 0;
+            for (int r = 0; r < 3; ++r)
+                d += double(element(m, r, a)) * element(m, r, b);
+            worst = std::max(worst, std::fabs(d - (a == b ? 1.0 : 0.0)));
+        }
+    const Vec3 x{m[0], m[1], m[2]}, y{m[4], m[5], m[6]}, z{m[8], m[9], m[10]};
+    if (worst > kRigidTolerance || dot(cross(x, y), z) < 0)
+        c.fail("/matrix", "the upper 3x3 must be a rotation (orthonormal, right-handed columns; "
+                          "no scale or mirror): the pose is world-from-camera, camera looking "
+                          "down -Z with +Y up");
+    return m;
+}
+
+} // namespace
+
+Camera parse_camera_json(const std::string& text, const std::string& path, float image_aspect) {
+    const Ctx c{path};
+    const json j = parse(text, path);
+    if (!j.is_object()) c.fail("/", "expected an object, got " + type_of(j));
+
+    static const char* const kKeys[] = {"$schema",         "yfov",
+                                        "znear",           "zfar",
+                                        "aspectRatio",     "matrix",
+                                        "focal_length_mm", "sensor_width_mm",
+                                        "f_stop",          "focus_distance_m"};
+    for (auto& [k, v] : j.items()) {
+        bool known = false;
+        for (const char* name : kKeys)
+            known = known || k == name;
+        if (!known) {
+            std::string all;
+            for (const char* name : kKeys)
+                all += (all.empty() ? "" : ", ") + std::string(name);
+            std::string ptr = "/";
+            for (char ch : k)
+                ptr += ch == '~' ? "~0" : ch == '/' ? "~1" : std::string(1, ch);
+            c.fail(ptr, "unknown key '" + (k.size() > 60 ? k.substr(0, 57) + "..." : k) +
+                            "' (valid: " + all + ")");
+        }
+    }
+    if (j.contains("$schema") && !j["$schema"].is_string())
+        c.fail("/$schema", "expected a string, got " + type_of(j["$schema"]));
+
+    Camera cam;
+    const double kMax = 1e9; // metres or millimetres: anything beyond is a typo
+    if (!j.contains("znear")) c.fail("/znear", "missing (expected a number > 0, metres)");
+    cam.znear = float(number(c, j, "znear", 0, kMax, "a number > 0 (metres)"));
+    if (j.contains("zfar")) {
+        const double zfar = number(c, j, "zfar", cam.znear, std::numeric_limits<double>::infinity(),
+                                   "a number > znear (metres), or no zfar");
+        if (std::isfinite(float(zfar))) cam.zfar = float(zfar);
+    }
+    if (j.contains("aspectRatio"))
+        cam.aspect = float(number(c, j, "aspectRatio", 0, 1e6, "a number > 0 (width / height)"));
+    if (j.contains("matrix")) cam.world_from_camera = pose(c, j["matrix"]);
+    if (j.contains("focal_length_mm"))
+        cam.focal_length_mm = float(number(c, j, "focal_length_mm", 0, kMax, "a number > 0 (mm)"));
+    if (j.contains("sensor_width_mm"))
+        cam.sensor_width_mm = float(number(c, j, "sensor_width_mm", 0, kMax, "a number > 0 (mm)"));
+    if (j.contains("f_stop")) cam.f_stop = float(number(c, j, "f_stop", 0, kMax, "a number > 0"));
+    if (j.contains("focus_distance_m"))
+        cam.focus_distance_m =
+            float(number(c, j, "focus_distance_m", 0, kMax, "a number > 0 (metres)"));
+
+    const bool lens_fov = cam.focal_length_mm && cam.sensor_width_mm;
+    const double aspect = cam.aspect > 0 ? cam.aspect : image_aspect > 0 ? image_aspect : 0.0;
+    // The vertical field of view the lens pair gives at the known aspect (0 if unknown).
+    double lens_yfov = 0;
+    if (lens_fov && aspect > 0)
+        lens_yfov = 2.0 * std::atan(0.5 * *cam.sensor_width_mm / aspect / *cam.focal_length_mm);
+
+    if (j.contains("yfov")) {
+        const double yfov =
+            number(c, j, "yfov", 0, std::numbers::pi, "a number in (0, pi) (radians)");
+        cam.yfov = float(yfov);
+        if (lens_yfov > 0 && std::fabs(lens_yfov - yfov) > kFovAgreement * yfov)
+            c.fail("/yfov", number_text(yfov) + " disagrees with focal_length_mm " +
+                                number_text(*cam.focal_length_mm) + " and sensor_width_mm " +
+                                number_text(*cam.sensor_width_mm) + " at aspect " +
+                                number_text(aspect) + ", which give yfov " +
+                                number_text(lens_yfov) + "; give one or make them agree");
+    } else if (lens_fov) {
+        if (aspect <= 0)
+            c.fail("/focal_length_mm",
+                   "deriving yfov from focal_length_mm and sensor_width_mm needs the aspect "
+                   "(sensor height = sensor_width_mm / aspect): give aspectRatio, or yfov");
+        cam.yfov = float(lens_yfov);
+    } else {
+        c.fail("/yfov", "missing: give yfov (radians, vertical), or focal_length_mm and "
+                        "sensor_width_mm");
+    }
+    return cam;
+}
+
+Camera load_camera_file(const std::string& path, float image_aspect) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        fail_input(path + ": is a directory, not a camera file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) fail_input(path + ": cannot open camera file");
+    // Read one byte past the cap, so an endless stream (/dev/zero) still ends.
+    std::string text(kMaxBytes + 1, '\0');
+    in.read(text.data(), std::streamsize(text.size()));
+    if (in.bad()) fail_input(path + ": cannot read camera file");
+    text.resize(size_t(in.gcount()));
+    return parse_camera_json(text, path, image_aspect);
+}
+
+} // namespace ag::scene

@@ -1,0 +1,35 @@
+#pragma once
+// glTF 2.0 scenes (.gltf with external or embedded buffers, and .glb) through tinygltf,
+// flattened into a Scene: every mesh primitive of the default scene (scene 0 when none is
+// marked) becomes one world-space triangle Mesh.
+//
+// Read: the node hierarchy (TRS or matrix, parents applied; normals by the inverse
+// transpose; mirrored nodes keep their front faces), triangle lists, strips and fans
+// (indexed with u8/u16/u32 indices, or not), POSITION, NORMAL (flat normals generated when
+// absent), TEXCOORD_0, sparse accessors, KHR_mesh_quantization's integer attributes,
+// metallic-roughness materials with their base colour, metallic-roughness and emissive
+// textures (decoded to linear floats: sRGB decode for the colour ones), emissiveFactor
+// times KHR_materials_emissive_strength, the first perspective camera node of the scene
+// (its world pose, scale removed) and KHR_lights_punctual lights.
+// Defaults: with no camera, one that looks down -Z at the bounding box and frames it;
+// with no light, a directional light from above and behind the camera.
+// Ignored, each noted in Scene::warnings: animations, skins, morph targets, normal and
+// occlusion textures, KHR_texture_transform, texture coordinate sets other than 0, alpha
+// modes other than OPAQUE, orthographic cameras and extensions used but not required.
+// Ignored silently: texture samplers (wrap and filter modes are the renderer's choice).
+//
+// Bad input (missing .bin or image files, an index or accessor out of range, NaN or
+// infinite positions, a node that is its own ancestor, no scene or no triangles,
+// extensionsRequired naming an extension not listed above, a .glb with a wrong header,
+// point and line primitives, ...) is an ag::Error (InputData) naming the file and the
+// element, e.g. "scene.gltf: meshes[2].primitives[0]: index 9 out of range (8 vertices)
+// at indices[5]"; tinygltf's own errors and warnings are part of the message.
+#include "engine/scene/scene.h"
+
+#include <string>
+
+namespace ag::scene {
+
+Scene load_gltf(const std::string& path);
+
+} // namespace ag::scene

@@ -1,0 +1,404 @@
+// bloom: light above a threshold spreads into its surroundings (HDR bloom / glare).
+//   gaussian: the lecture's method - threshold (subtract, clamp at 0, optional soft knee),
+//             an exact separable Gaussian, add intensity x blur to the input.
+//   pyramid:  Jimenez 2014 ("Next Generation Post Processing in Call of Duty: Advanced
+//             Warfare"): 13-tap downsamples (Karis average on the first) and 3x3 tent
+//             upsamples with progressive accumulation; the PSF is the mean of the levels'.
+// Both keep the energy of every pixel and a flat field, also at borders and odd sizes: the
+// Gaussian reflects at the borders; the pyramid stretches the frame (box resample) onto a
+// domain of top * 2^n texels per axis so every level is exactly half the one above, reflects
+// at every level's borders, and resamples back at the end. See shaders/bloom_*.comp for why
+// each step conserves energy.
+#include "passes/node.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ag::nodes {
+
+namespace {
+
+using graph::ResourceId;
+
+struct Size2 {
+    uint32_t w = 1, h = 1;
+};
+
+// The extent the compiler will give an image (the same ceil(base * num / den) rule).
+Size2 extent_of(const graph::Graph& g, ResourceId id) {
+    const graph::SizeSpec& s = g.resource(id).image.size;
+    if (s.relative_to == graph::kNoResource) return {s.width, s.height};
+    if (s.num == 0 || s.den == 0) return {1, 1}; // the compiler reports this graph error
+    const Size2 b = extent_of(g, s.relative_to);
+    auto scale = [&](uint32_t v) {
+        return std::max<uint32_t>(1, uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
+    };
+    return {scale(b.w), scale(b.h)};
+}
+
+// Halvings until a side of n texels is 1 texel: ceil(log2 n).
+int halvings(uint32_t n) {
+    int k = 0;
+    while ((uint64_t(1) << k) < n)
+        ++k;
+    return k;
+}
+
+// One axis of the pyramid: how often it is halved, and the domain (texels of level 0) the
+// frame is stretched onto so that every level is exactly half the one above. The stretch
+// s = domain / side stays within [2/3, sqrt 2] (0.7 % at 1080 rows and 6 levels); it makes the
+// PSF that much narrower or wider along the axis.
+struct Axis {
+    int halvings = 0;
+    uint32_t domain = 1;
+};
+
+Axis plan_axis(uint32_t side, int levels) {
+    const int full = halvings(side);
+    const int h = std::min(levels, full);
+    if (h == 0) return {0, side};
+    if (h == full) {
+        // The side ends at one texel: stretch onto 2^h or squeeze onto 2^(h-1), whichever
+        // is the smaller change of scale (side < 2^h / sqrt 2 squeezes).
+        if (2 * uint64_t(side) * side < (uint64_t(1) << (2 * h))) return {h - 1, 1u << (h - 1)};
+        return {h, 1u << h};
+    }
+    const uint32_t top = std::max<uint32_t>(1, uint32_t(std::lround(double(side) / (1u << h))));
+    return {h, top << h};
+}
+
+struct GaussPush {
+    float g0, r0, c;
+    int32_t radius;
+    float threshold, knee, intensity;
+};
+struct DownPush {
+    int32_t size[2], domain[2];
+    float threshold, knee;
+};
+struct UpPush {
+    int32_t low[2], size[2], domain[2];
+    float a, b;
+};
+
+graph::ImageDesc level_desc(Size2 s) {
+    graph::ImageDesc d;
+    d.format = graph::Format::RGBA16F;
+    d.size = graph::SizeSpec::absolute(s.w, s.h);
+    return d;
+}
+
+std::string threshold_define(const Params& p) {
+    return "THRESHOLD_MODE=" + std::string(p.text("threshold_mode") == "brightness" ? "1" : "0");
+}
+
+bool linear_kernel(const Params& p) {
+    return p.text("kernel") == "linear";
+}
+
+graph::Use read_use(ResourceId r, bool sampled) {
+    graph::Use u{r, sampled ? graph::Usage::Sampled : graph::Usage::StorageRead};
+    u.filter = graph::Filter::Linear;
+    return u;
+}
+
+} // namespace
+
+// The exact separable Gaussian of sigma_px (0: no blur), composited as
+// blend(input, intensity * blur(threshold(input))). Blend: 0 additive, 1 screen.
+ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double intensity, int blend) {
+    const ResourceId in = ctx.input("color");
+    const bool linear = linear_kernel(ctx.params);
+    const float threshold = float(ctx.params.number("threshold"));
+    const float knee = float(ctx.params.number("knee"));
+    // Truncated at 4 sigma: the tail beyond holds 6e-5 of the weight per axis, well below
+    // the 2^-11 rounding of the fp16 images.
+    const int radius = sigma_px > 0 ? int(std::ceil(4.0 * sigma_px)) : 0;
+    double sum = 1.0;
+    for (int k = 1; k <= radius; ++k)
+        sum += 2.0 * std::exp(-double(k) * k / (2.0 * sigma_px * sigma_px));
+    GaussPush push{};
+    push.g0 = float(1.0 / sum);
+    push.r0 = radius > 0 ? float(std::exp(-1.0 / (2.0 * sigma_px * sigma_px))) : 0.0f;
+    push.c = radius > 0 ? float(std::exp(-1.0 / (sigma_px * sigma_px))) : 0.0f;
+    push.radius = radius;
+    push.threshold = threshold;
+    push.knee = knee;
+    push.intensity = float(intensity);
+    const std::string mode = threshold_define(ctx.params);
+
+    ResourceId src = in;
+    bool src_is_input = true;
+    if (linear && radius > 0) {
+        // Bilinear pairs average two texels, so the (non-linear) threshold comes first.
+        const ResourceId t = ctx.image_like("prefiltered", in);
+        GaussPush pre = push;
+        pre.g0 = 1.0f;
+        pre.radius = 0;
+        graph::ComputePass p;
+        p.shader = "bloom_gauss.comp";
+        p.defines = {"AXIS=0", "PREFILTER=1", mode};
+        p.uses = {{in, graph::Usage::StorageRead}, {t, graph::Usage::StorageWrite}};
+        p.push_constants = graph::push_bytes(pre);
+        p.dispatch.cover = t;
+        ctx.add_pass(std::move(p), "prefilter");
+        src = t;
+        src_is_input = false;
+    }
+    const bool sampled = linear && radius > 0;
+    const ResourceId h = ctx.image_like("blur_h", in);
+    {
+        graph::ComputePass p;
+        p.shader = "bloom_gauss.comp";
+        p.defines = {"AXIS=0", mode};
+        if (src_is_input) p.defines.push_back("PREFILTER=1");
+        if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
+        p.uses = {read_use(src, sampled), {h, graph::Usage::StorageWrite}};
+        p.push_constants = graph::push_bytes(push);
+        p.dispatch.cover = h;
+        ctx.add_pass(std::move(p), "blur_h");
+    }
+    const ResourceId out = ctx.image_like("color", in);
+    {
+        graph::ComputePass p;
+        p.shader = "bloom_gauss.comp";
+        p.defines = {"AXIS=1", "COMPOSITE=1", "BLEND=" + std::to_string(blend), mode};
+        if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
+        p.uses = {read_use(h, sampled),
+                  {out, graph::Usage::StorageWrite},
+                  {in, graph::Usage::StorageRead}};
+        p.push_constants = graph::push_bytes(push);
+        p.dispatch.cover = out;
+        ctx.add_pass(std::move(p), "blur_v");
+    }
+    return out;
+}
+
+// The pyramid: output = blend(input, intensity * sum_k w_k * up^k(down^k(threshold(input)))),
+// level_weights[k-1] = w_k for k = 1, 2, ... Levels the image is too small for add their
+// weight to the coarsest level it allows (with none, that is the thresholded input itself),
+// so the added energy is always intensity * sum(w) * the thresholded energy.
+ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, double intensity,
+                               int blend) {
+    const ResourceId in = ctx.input("color");
+    const Size2 full = extent_of(ctx.graph, in);
+    const int max_levels = std::max(halvings(full.w), halvings(full.h));
+    const int requested = int(weights.size());
+    const int allowed = std::min(requested, max_levels);
+    double total = 0, folded = 0;
+    for (int k = 0; k < requested; ++k) {
+        total += weights[size_t(k)];
+        if (k >= allowed) folded += weights[size_t(k)];
+    }
+    weights.resize(size_t(allowed));
+    if (allowed > 0) weights.back() += folded;
+    if (total <= 0 || intensity <= 0) return in; // nothing to add
+    if (allowed == 0) return bloom_build_gaussian(ctx, 0.0, intensity * total, blend);
+    int levels = allowed; // the finest level from which every coarser weight is zero
+    while (weights[size_t(levels - 1)] <= 0)
+        --levels;
+
+    const Axis ax = plan_axis(full.w, levels), ay = plan_axis(full.h, levels);
+    std::vector<Size2> size(size_t(levels) + 1);
+    size[0] = full;
+    for (int k = 1; k <= levels; ++k)
+        size[size_t(k)] = {ax.domain >> std::min(k, ax.halvings),
+                           ay.domain >> std::min(k, ay.halvings)};
+
+    const bool linear = linear_kernel(ctx.params);
+    const bool karis = ctx.params.boolean("karis");
+    const float threshold = float(ctx.params.number("threshold"));
+    const float knee = float(ctx.params.number("knee"));
+    const std::string mode = threshold_define(ctx.params);
+
+    std::vector<ResourceId> down(size_t(levels) + 1);
+    down[0] = in;
+    for (int k = 1; k <= levels; ++k) {
+        const Size2 s = size[size_t(k)], src = size[size_t(k - 1)];
+        down[size_t(k)] =
+            ctx.graph.create_image(ctx.id + ".down" + std::to_string(k), level_desc(s));
+        const bool first = k == 1, sampled = linear && !first;
+        DownPush push{};
+        push.size[0] = int32_t(src.w);
+        push.size[1] = int32_t(src.h);
+        push.domain[0] = int32_t(first ? ax.domain : src.w);
+        push.domain[1] = int32_t(first ? ay.domain : src.h);
+        push.threshold = threshold;
+        push.knee = knee;
+        graph::ComputePass p;
+        p.shader = "bloom_down.comp";
+        p.defines = {mode};
+        if (first) p.defines.push_back("FIRST=1");
+        if (first && karis) p.defines.push_back("KARIS=1");
+        if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
+        p.uses = {read_use(down[size_t(k - 1)], sampled),
+                  {down[size_t(k)], graph::Usage::StorageWrite}};
+        p.push_constants = graph::push_bytes(push);
+        p.dispatch.cover = down[size_t(k)];
+        ctx.add_pass(std::move(p), "down" + std::to_string(k));
+    }
+
+    // suffix[k] = S_k = sum of w_j for j >= k; the level-k image holds the S_k-weighted mean.
+    std::vector<double> suffix(size_t(levels) + 2, 0.0);
+    for (int k = levels; k >= 1; --k)
+        suffix[size_t(k)] = suffix[size_t(k + 1)] + weights[size_t(k - 1)];
+    ResourceId acc = down[size_t(levels)];
+    for (int k = levels - 1; k >= 1; --k) {
+        const Size2 s = size[size_t(k)], lo = size[size_t(k + 1)];
+        const ResourceId next =
+            ctx.graph.create_image(ctx.id + ".up" + std::to_string(k), level_desc(s));
+        UpPush push{};
+        push.low[0] = int32_t(lo.w);
+        push.low[1] = int32_t(lo.h);
+        push.size[0] = push.domain[0] = int32_t(s.w);
+        push.size[1] = push.domain[1] = int32_t(s.h);
+        push.a = float(weights[size_t(k - 1)] / suffix[size_t(k)]);
+        push.b = float(suffix[size_t(k + 1)] / suffix[size_t(k)]);
+        graph::ComputePass p;
+        p.shader = "bloom_up.comp";
+        if (linear) p.defines.push_back("KERNEL_LINEAR=1");
+        p.uses = {read_use(acc, linear),
+                  {down[size_t(k)], graph::Usage::StorageRead},
+                  {next, graph::Usage::StorageWrite}};
+        p.push_constants = graph::push_bytes(push);
+        p.dispatch.cover = next;
+        ctx.add_pass(std::move(p), "up" + std::to_string(k));
+        acc = next;
+    }
+
+    const ResourceId out = ctx.image_like("color", in);
+    UpPush push{};
+    push.low[0] = int32_t(size[1].w);
+    push.low[1] = int32_t(size[1].h);
+    push.size[0] = int32_t(full.w);
+    push.size[1] = int32_t(full.h);
+    push.domain[0] = int32_t(ax.domain);
+    push.domain[1] = int32_t(ay.domain);
+    push.b = float(intensity * suffix[1]);
+    graph::ComputePass p;
+    p.shader = "bloom_up.comp";
+    p.defines = {"COMPOSITE=1", "BLEND=" + std::to_string(blend)};
+    if (linear) p.defines.push_back("KERNEL_LINEAR=1");
+    p.uses = {
+        read_use(acc, linear), {in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+    p.push_constants = graph::push_bytes(push);
+    p.dispatch.cover = out;
+    ctx.add_pass(std::move(p), "composite");
+    return out;
+}
+
+// The prefilter and kernel parameters bloom and glow share.
+std::vector<ParamSpec> bloom_common_params(double threshold_default, double intensity_default) {
+    return {
+        {"threshold",
+         ParamType::Number,
+         threshold_default,
+         "light above this (linear, after exposure) blooms; the lecture subtracts 1",
+         "",
+         0,
+         65504,
+         {}},
+        {"knee",
+         ParamType::Number,
+         0.0,
+         "soft knee width around the threshold (quadratic blend from threshold-knee to "
+         "threshold+knee); 0 = hard: max(x - threshold, 0)",
+         "",
+         0,
+         65504,
+         {}},
+        {"threshold_mode",
+         ParamType::Enum,
+         "channel",
+         "channel: per colour channel (the lecture); brightness: on the brightest channel, "
+         "scaling the colour (keeps the hue)",
+         "",
+         0,
+         0,
+         {"channel", "brightness"}},
+        {"intensity",
+         ParamType::Number,
+         intensity_default,
+         "scale of the added light: the added energy is intensity x the energy above the "
+         "threshold",
+         "",
+         0,
+         1000,
+         {}},
+        {"karis",
+         ParamType::Boolean,
+         true,
+         "pyramid: Karis average (1/(1+luma) weights) on the first downsample, against "
+         "fireflies (changes the energy of isolated bright pixels by design)",
+         "",
+         0,
+         0,
+         {}},
+        {"kernel",
+         ParamType::Enum,
+         "load",
+         "load: one imageLoad per texel weight (fastest on lavapipe, exact); linear: bilinear "
+         "texture() taps (the published pyramid taps, paired Gaussian taps; cheaper on GPUs)",
+         "",
+         0,
+         0,
+         {"load", "linear"}},
+    };
+}
+
+NodeType bloom_node() {
+    NodeType t;
+    t.name = "bloom";
+    t.doc = "HDR bloom: threshold, blur, add. gaussian: the lecture's exact separable "
+            "Gaussian; pyramid: Jimenez 2014 13-tap / tent pyramid.";
+    t.inputs = {{"color", "linear HDR colour (after exposure)"}};
+    t.outputs = {{"color", "the input plus its bloom"}};
+    t.params = {
+        {"method",
+         ParamType::Enum,
+         "pyramid",
+         "gaussian: threshold + exact separable Gaussian + add (the lecture); pyramid: "
+         "13-tap downsample (Karis average first) / 3x3 tent upsample (Jimenez 2014)",
+         "",
+         0,
+         0,
+         {"gaussian", "pyramid"}},
+        {"radius_px",
+         ParamType::Number,
+         8.0,
+         "gaussian: the standard deviation sigma in pixels at full resolution (truncated at "
+         "4 sigma); 0 = no blur",
+         "px",
+         0,
+         128,
+         {}},
+        {"levels",
+         ParamType::Integer,
+         6,
+         "pyramid: depth (level k is 1/2^k resolution; clamped to what the image allows); "
+         "level k's PSF has sigma^2 ~ 1.5 (4^k - 1) px^2, the bloom is the mean of the levels",
+         "",
+         1,
+         16,
+         {}},
+    };
+    for (ParamSpec& p : bloom_common_params(1.0, 1.0))
+        t.params.push_back(std::move(p));
+    t.build = [](BuildContext& ctx) {
+        const double intensity = ctx.params.number("intensity");
+        if (ctx.params.text("method") == "gaussian") {
+            ctx.outputs["color"] =
+                bloom_build_gaussian(ctx, ctx.params.number("radius_px"), intensity, 0);
+            return;
+        }
+        // Equal weights over the levels the image allows.
+        const Size2 full = extent_of(ctx.graph, ctx.input("color"));
+        const int levels = std::max(1, std::min(ctx.params.integer("levels"),
+                                                std::max(halvings(full.w), halvings(full.h))));
+        ctx.outputs["color"] = bloom_build_pyramid(
+            ctx, std::vector<double>(size_t(levels), 1.0 / levels), intensity, 0);
+    };
+    return t;
+}
+
+} // namespace ag::nodes

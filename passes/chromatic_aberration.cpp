@@ -1,0 +1,64 @@
+// chromatic_aberration: per-channel radial offsets (the lecture), or an N-tap spectral line.
+#include "passes/node.h"
+
+namespace ag::nodes {
+
+namespace {
+struct CaPush {
+    float center[2];
+    float strength;
+};
+} // namespace
+
+NodeType chromatic_aberration_node() {
+    NodeType t;
+    t.name = "chromatic_aberration";
+    t.doc = "Chromatic aberration: red, green and blue read at slightly different distances "
+            "from the centre (the lecture), or a spectral line of taps; the centre stays put.";
+    t.inputs = {{"color", "linear colour"}};
+    t.outputs = {{"color", "colour with lateral chromatic aberration"}};
+    t.params = {
+        {"mode",
+         ParamType::Enum,
+         "radial",
+         "radial: one bilinear tap per channel, at (1 + k strength) times the distance from the "
+         "centre, k = +1 red, 0 green, -1 blue; spectral: `taps` taps along the radial line, "
+         "blended by a blue-green-red ramp whose weights sum to 1 per channel",
+         "",
+         0,
+         0,
+         {"radial", "spectral"}},
+        {"strength",
+         ParamType::Number,
+         0.006,
+         "relative change of the sampling distance from the centre (a fraction of the image: at "
+         "the edge, half the image from the centre, red and blue move by strength/2 of it)",
+         "",
+         -0.2,
+         0.2,
+         {}},
+        {"taps", ParamType::Integer, 7, "spectral: number of taps", "", 3, 32, {}},
+        {"center_x", ParamType::Number, 0.5, "fixed point, fraction of the width", "", 0, 1, {}},
+        {"center_y", ParamType::Number, 0.5, "fixed point, fraction of the height", "", 0, 1, {}},
+    };
+    t.build = [](BuildContext& ctx) {
+        const Params& p = ctx.params;
+        const graph::ResourceId src = ctx.input("color");
+        const graph::ResourceId out = ctx.image_like("color", src);
+        const CaPush push{{float(p.number("center_x")), float(p.number("center_y"))},
+                          float(p.number("strength"))};
+        graph::ComputePass pass;
+        pass.shader = "chromatic_aberration.comp";
+        if (p.text("mode") == "spectral")
+            pass.defines = {"TAPS=" + std::to_string(p.integer("taps"))};
+        pass.uses = {{src, graph::Usage::Sampled, 0, 1, graph::Filter::Linear},
+                     {out, graph::Usage::StorageWrite}};
+        pass.push_constants = graph::push_bytes(push);
+        pass.dispatch.cover = out;
+        ctx.add_pass(std::move(pass));
+        ctx.outputs["color"] = out;
+    };
+    return t;
+}
+
+} // namespace ag::nodes

@@ -1,0 +1,64 @@
+// film_grain: seeded per-frame grain with a luminance response; mean-preserving.
+#include "passes/node.h"
+
+#include <cstdint>
+
+namespace ag::nodes {
+
+namespace {
+struct GrainPush {
+    float intensity, grain_size_px, response;
+    uint32_t frame, seed;
+};
+} // namespace
+
+NodeType film_grain_node() {
+    NodeType t;
+    t.name = "film_grain";
+    t.doc = "Film grain: zero-mean multiplicative noise from an integer hash of (seed, frame, "
+            "pixel), identical on every run and device; less grain in highlights.";
+    t.inputs = {{"color", "linear colour, normally display-referred (after tonemap)"}};
+    t.outputs = {{"color", "colour with grain; its local mean is the input's"}};
+    t.params = {
+        {"intensity",
+         ParamType::Number,
+         0.06,
+         "standard deviation of the grain relative to the colour, before the response; at most "
+         "0.28 so that c (1 + intensity n) stays positive for the bounded noise |n| <= 2 sqrt(3) "
+         "(no clipping, so the mean is exact)",
+         "",
+         0,
+         0.28,
+         {}},
+        {"grain_size_px", ParamType::Number, 1.5, "spacing of the grain lattice", "px", 1, 64, {}},
+        {"response",
+         ParamType::Number,
+         0.8,
+         "luminance response: grain scales by 1 - response sqrt(min(L, 1)); 0 = the same "
+         "everywhere",
+         "",
+         0,
+         1,
+         {}},
+        {"frame",
+         ParamType::Integer,
+         0,
+         "frame index: a new grain pattern per frame",
+         "",
+         0,
+         2147483647.0,
+         {}},
+        {"seed", ParamType::Integer, 0, "seed of the hash", "", 0, 2147483647.0, {}},
+    };
+    t.build = [](BuildContext& ctx) {
+        const Params& p = ctx.params;
+        const GrainPush push{float(p.number("intensity")), float(p.number("grain_size_px")),
+                             float(p.number("response")), uint32_t(p.integer("frame")),
+                             uint32_t(p.integer("seed"))};
+        ctx.outputs["color"] =
+            ctx.pointwise("film_grain.comp", ctx.input("color"), {}, graph::push_bytes(push));
+    };
+    return t;
+}
+
+} // namespace ag::nodes

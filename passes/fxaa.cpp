@@ -1,0 +1,83 @@
+// fxaa: FXAA 3.11-style post-process anti-aliasing on perceptual luma.
+#include "passes/node.h"
+
+namespace ag::nodes {
+
+namespace {
+struct FxaaPush {
+    float edge_threshold, edge_threshold_min, subpixel;
+};
+} // namespace
+
+NodeType fxaa_node() {
+    NodeType t;
+    t.name = "fxaa";
+    t.doc = "FXAA (after Lottes' FXAA 3.11 quality path): edge search on perceptual luma, one "
+            "bilinear colour read per pixel. Expects display-referred colour in [0, 1] (after "
+            "tonemap: `input` linear, the default; after gamma: `input` encoded).";
+    t.inputs = {{"color", "display-referred colour in [0, 1], linear or display encoded"}};
+    t.outputs = {{"color", "anti-aliased colour"}};
+    t.params = {
+        {"input",
+         ParamType::Enum,
+         "linear",
+         "linear: display-referred linear (after tonemap), luma = sqrt(Y), colours blended in "
+         "linear light; encoded: display-encoded (after gamma), luma = Y of the encoded values",
+         "",
+         0,
+         0,
+         {"linear", "encoded"}},
+        {"edge_threshold",
+         ParamType::Number,
+         0.166,
+         "smallest local luma contrast, relative to the local maximum, treated as an edge "
+         "(0.333 too little, 0.166 default, 0.125 high quality, 0.063 overkill)",
+         "",
+         0.01,
+         1,
+         {}},
+        {"edge_threshold_min",
+         ParamType::Number,
+         0.0625,
+         "smallest absolute luma contrast treated as an edge: keeps dark areas noise-free",
+         "",
+         0,
+         1,
+         {}},
+        {"subpixel",
+         ParamType::Number,
+         0.75,
+         "subpixel aliasing removal: 0 off, 1 softest",
+         "",
+         0,
+         1,
+         {}},
+    };
+    t.build = [](BuildContext& ctx) {
+        const Params& p = ctx.params;
+        const graph::ResourceId src = ctx.input("color");
+        const graph::ResourceId luma = ctx.image_like("luma", src, graph::Format::R16F);
+        graph::ComputePass lp;
+        lp.shader = "fxaa_luma.comp";
+        if (p.text("input") == "encoded") lp.defines = {"ENCODED=1"};
+        lp.uses = {{src, graph::Usage::StorageRead}, {luma, graph::Usage::StorageWrite}};
+        lp.dispatch.cover = luma;
+        ctx.add_pass(std::move(lp), "luma");
+
+        const graph::ResourceId out = ctx.image_like("color", src);
+        graph::ComputePass fp;
+        fp.shader = "fxaa.comp";
+        fp.uses = {{src, graph::Usage::Sampled, 0, 1, graph::Filter::Linear},
+                   {luma, graph::Usage::Sampled, 0, 1, graph::Filter::Linear},
+                   {out, graph::Usage::StorageWrite}};
+        fp.push_constants = graph::push_bytes(FxaaPush{float(p.number("edge_threshold")),
+                                                       float(p.number("edge_threshold_min")),
+                                                       float(p.number("subpixel"))});
+        fp.dispatch.cover = out;
+        ctx.add_pass(std::move(fp));
+        ctx.outputs["color"] = out;
+    };
+    return t;
+}
+
+} // namespace ag::nodes

@@ -1,0 +1,168 @@
+// gbuffer: the scene's raster pass. Draws every mesh once with dynamic rendering into the
+// slots the graph reads — colour (linear HDR: direct PBR lighting, ambient, emissive),
+// depth (planar view depth in metres, 1e10 where nothing was hit, Blender's convention),
+// normal (view space) and material (roughness, metallic) — plus a depth buffer.
+#include "engine/error.h"
+#include "engine/scene/camera_math.h"
+#include "passes/node.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace ag::nodes {
+
+namespace {
+
+struct Vertex {
+    float position[3], normal[3], uv[2];
+    uint32_t material;
+};
+static_assert(sizeof(Vertex) == 36, "matches RasterDraw's vertex layout");
+
+// std430 layouts of shaders/gbuffer.frag.
+struct GpuMaterial {
+    float base_color[4];
+    float emissive[4];    // rgb, unused
+    float metal_rough[4]; // metallic, roughness, unused, unused
+};
+struct GpuLight {
+    float position_type[4]; // view-space position, type (0 directional, 1 point, 2 spot)
+    float direction[4];     // view-space direction the light travels, range (0 = none)
+    float color[4];         // rgb · intensity, unused
+    float cone[4];          // cos inner, cos outer
+};
+struct Push {
+    float view[16];
+    float clip[16];
+};
+static_assert(sizeof(Push) == 128);
+
+template <class T> std::vector<uint8_t> bytes_of(const std::vector<T>& v) {
+    std::vector<uint8_t> out(v.size() * sizeof(T));
+    if (!v.empty()) std::memcpy(out.data(), v.data(), out.size());
+    return out;
+}
+
+} // namespace
+
+NodeType gbuffer_node() {
+    NodeType t;
+    t.name = "gbuffer";
+    t.doc = "The scene's raster pass (built in when the input is a scene): colour, planar view "
+            "depth, view-space normals and material, for the screen-space nodes.";
+    t.outputs = {{"color", "linear HDR colour: direct lighting (no shadows) + ambient + emissive"},
+                 {"depth", "planar view depth in metres (r32f); 1e10 where nothing was hit"},
+                 {"normal", "view-space unit normal (xyz), 0 where nothing was hit"},
+                 {"material", "roughness, metallic"}};
+    t.build = [](BuildContext& ctx) {
+        if (!ctx.scene || !ctx.camera)
+            fail_config("pass '" + ctx.id +
+                        "' (gbuffer) needs a scene; run with --scene or the "
+                        "built-in demo scene");
+        const scene::Scene& sc = *ctx.scene;
+        const scene::Camera& cam = *ctx.camera;
+        const scene::Mat4 view = scene::view_from_world(cam);
+        const float aspect = scene::aspect_for(cam, ctx.width, ctx.height);
+
+        std::vector<Vertex> vertices;
+        std::vector<uint32_t> indices;
+        for (const scene::Mesh& m : sc.meshes) {
+            const uint32_t base = uint32_t(vertices.size());
+            for (size_t i = 0; i < m.positions.size(); ++i) {
+                Vertex v{};
+                std::copy(m.positions[i].begin(), m.positions[i].end(), v.position);
+                if (i < m.normals.size())
+                    std::copy(m.normals[i].begin(), m.normals[i].end(), v.normal);
+                if (i < m.uvs.size()) std::copy(m.uvs[i].begin(), m.uvs[i].end(), v.uv);
+                v.material = uint32_t(std::max(0, m.material));
+                vertices.push_back(v);
+            }
+            for (uint32_t idx : m.indices)
+                indices.push_back(base + idx);
+        }
+        if (indices.empty()) fail_input("scene '" + sc.name + "' has no triangles to draw");
+
+        std::vector<GpuMaterial> materials;
+        for (const scene::Material& m : sc.materials)
+            materials.push_back(
+                {{m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3]},
+                 {m.emissive[0], m.emissive[1], m.emissive[2], 0},
+                 {m.metallic, m.roughness, 0, 0}});
+        if (materials.empty())
+            materials.push_back({{0.8f, 0.8f, 0.8f, 1}, {0, 0, 0, 0}, {0, 0.5f, 0, 0}});
+
+        std::vector<GpuLight> lights;
+        for (const scene::Light& l : sc.lights) {
+            const scene::Vec3 p = scene::transform_point(view, l.position);
+            const scene::Vec3 d = scene::normalize(scene::transform_direction(view, l.direction));
+            const float type = l.type == scene::Light::Type::Directional ? 0.f
+                               : l.type == scene::Light::Type::Point     ? 1.f
+                                                                         : 2.f;
+            lights.push_back(
+                {{p[0], p[1], p[2], type},
+                 {d[0], d[1], d[2], l.range.value_or(0.0f)},
+                 {l.color[0] * l.intensity, l.color[1] * l.intensity, l.color[2] * l.intensity, 0},
+                 {std::cos(l.inner_cone), std::cos(l.outer_cone), 0, 0}});
+        }
+        // The ambient term rides along as a light of type 3 so the shader needs no uniform.
+        lights.push_back(
+            {{0, 0, 0, 3}, {0, 0, 0, 0}, {sc.ambient[0], sc.ambient[1], sc.ambient[2], 0}, {}});
+
+        const graph::ResourceId vbuf = ctx.constant_buffer("vertices", bytes_of(vertices));
+        const graph::ResourceId ibuf = ctx.constant_buffer("indices", bytes_of(indices));
+        const graph::ResourceId mbuf = ctx.constant_buffer("materials", bytes_of(materials));
+        const graph::ResourceId lbuf = ctx.constant_buffer("lights", bytes_of(lights));
+
+        auto wanted = [&](const std::string& slot) {
+            return ctx.wanted_outputs.empty() ||
+                   std::find(ctx.wanted_outputs.begin(), ctx.wanted_outputs.end(), slot) !=
+                       ctx.wanted_outputs.end();
+        };
+        auto image = [&](const std::string& name, graph::Format f) {
+            graph::ImageDesc d;
+            d.format = f;
+            d.size = graph::SizeSpec::absolute(ctx.width, ctx.height);
+            return ctx.graph.create_image(ctx.id + "." + name, d);
+        };
+        graph::ComputePass p;
+        p.kind = graph::PassKind::Raster;
+        p.shader = "gbuffer";
+        p.raster.vertex_shader = "gbuffer.vert";
+        p.raster.fragment_shader = "gbuffer.frag";
+        p.raster.index_count = uint32_t(indices.size());
+        p.uses = {{vbuf, graph::Usage::VertexBuffer},
+                  {ibuf, graph::Usage::IndexBuffer},
+                  {mbuf, graph::Usage::BufferRead},
+                  {lbuf, graph::Usage::BufferRead}};
+        // Colour attachments in this order: location = its index among them.
+        int location = 0;
+        auto attach = [&](const std::string& slot, graph::Format f, std::array<float, 4> clear,
+                          const char* define) {
+            if (!wanted(slot)) return;
+            const graph::ResourceId r = image(slot, f);
+            graph::Use u{r, graph::Usage::ColorAttachment};
+            std::copy(clear.begin(), clear.end(), u.clear);
+            p.uses.push_back(u);
+            p.defines.push_back(std::string(define) + "=" + std::to_string(location++));
+            ctx.outputs[slot] = r;
+        };
+        attach("color", graph::Format::RGBA16F, {sc.ambient[0], sc.ambient[1], sc.ambient[2], 1},
+               "OUT_COLOR");
+        attach("depth", graph::Format::R32F, {1e10f, 0, 0, 0}, "OUT_DEPTH");
+        attach("normal", graph::Format::RGBA16F, {0, 0, 0, 0}, "OUT_NORMAL");
+        attach("material", graph::Format::RGBA16F, {1, 0, 0, 0}, "OUT_MATERIAL");
+        if (location == 0) attach("color", graph::Format::RGBA16F, {0, 0, 0, 1}, "OUT_COLOR");
+        p.uses.push_back({image("zbuffer", graph::Format::D32F), graph::Usage::DepthAttachment});
+        p.defines.push_back("LIGHT_COUNT=" + std::to_string(lights.size()));
+
+        Push push{};
+        std::copy(view.begin(), view.end(), push.view);
+        const scene::Mat4 clip = scene::clip_from_view(cam, aspect);
+        std::copy(clip.begin(), clip.end(), push.clip);
+        p.push_constants = graph::push_bytes(push);
+        ctx.add_pass(std::move(p));
+    };
+    return t;
+}
+
+} // namespace ag::nodes

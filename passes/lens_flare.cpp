@@ -1,0 +1,205 @@
+// lens_flare: the lecture's "sprites along a line through the centre of the screen, with
+// translucency relative to the brightness of the light source", done as John Chapman's
+// screen-space pseudo lens flare (2013): threshold the frame at 1/4 resolution, build a
+// short mip chain, gather ghosts (scaled copies of the bright parts mirrored through the
+// centre) and a halo at 1/4 resolution, then add the result at full resolution.
+#include "engine/error.h"
+#include "passes/node.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace ag::nodes {
+
+namespace {
+
+constexpr int kMaxGhosts = 8;
+constexpr uint32_t kMaxMips = 4; // a ghost shrunk up to 10x (|s| >= 0.1) reads mip <= 3
+
+struct GhostPush {
+    float t[kMaxGhosts];
+    float lod[kMaxGhosts];
+    int32_t count;
+    float halo_radius, halo_width, halo_intensity, intensity, chroma;
+};
+
+// The extent the compiler will give an image: the same ceil(base * num / den) rule, followed
+// down to the imported scene image (which has an absolute size).
+void extent_of(const graph::Graph& g, graph::ResourceId id, uint32_t& w, uint32_t& h) {
+    const graph::SizeSpec& s = g.resource(id).image.size;
+    if (s.relative_to == graph::kNoResource) {
+        w = s.width;
+        h = s.height;
+        return;
+    }
+    extent_of(g, s.relative_to, w, h);
+    auto scale = [&](uint32_t v) {
+        return s.den == 0
+                   ? 1u
+                   : std::max<uint32_t>(1, uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
+    };
+    w = scale(w);
+    h = scale(h);
+}
+
+// Ghost scales s_k = 1 - k * spacing: 1 is the light mirrored through the centre, 0 < s < 1
+// ghosts sit between the mirror point and the centre (shrunk), s < 0 on the light's side.
+// |s| < 0.1 would be a speck shrunk over 10x at the centre: left out.
+std::vector<double> lens_flare_ghost_scales(int ghosts, double spacing) {
+    std::vector<double> s;
+    for (int k = 0; k < ghosts; ++k) {
+        const double v = 1.0 - k * spacing;
+        if (std::abs(v) >= 0.1) s.push_back(v);
+    }
+    return s;
+}
+
+} // namespace
+
+NodeType lens_flare_node() {
+    NodeType t;
+    t.name = "lens_flare";
+    t.doc = "Screen-space lens flare (Chapman 2013): ghosts of the bright parts along the line "
+            "through the image centre, a halo, per-channel (chromatic) offsets; computed at 1/4 "
+            "resolution and added to the frame.";
+    t.inputs = {{"color", "linear HDR colour"}};
+    t.outputs = {{"color", "the colour with the flare added"},
+                 {"flare", "the flare alone, at 1/4 resolution (what is added)"}};
+    t.params = {
+        {"threshold",
+         ParamType::Number,
+         2.0,
+         "luminance above which a pixel makes ghosts; only the excess is used, so a ghost is "
+         "as bright as its source is above the threshold",
+         "",
+         0,
+         65504,
+         {}},
+        {"intensity", ParamType::Number, 0.1, "scale of the whole flare", "", 0, 100, {}},
+        {"ghosts",
+         ParamType::Integer,
+         5,
+         "number of ghosts: ghost k (k = 0..n-1) of a light at L sits at c + (c - L) * "
+         "(1 - k * ghost_spacing), c the image centre",
+         "",
+         0,
+         kMaxGhosts,
+         {}},
+        {"ghost_spacing",
+         ParamType::Number,
+         0.4,
+         "step of the ghost scale along the line; ghosts whose scale falls within 0.1 of 0 are "
+         "left out",
+         "",
+         0.01,
+         2,
+         {}},
+        {"halo_radius",
+         ParamType::Number,
+         0.35,
+         "radius of the halo ring around the centre, as a fraction of the image height",
+         "",
+         0,
+         2,
+         {}},
+        {"halo_width",
+         ParamType::Number,
+         0.15,
+         "half-width of the halo ring (fraction of the image height); lights farther than this "
+         "from the centre make no halo",
+         "",
+         1e-3,
+         2,
+         {}},
+        {"halo_intensity",
+         ParamType::Number,
+         0.5,
+         "halo brightness relative to the ghosts; 0 = no halo",
+         "",
+         0,
+         100,
+         {}},
+        {"chromatic_offset_px",
+         ParamType::Number,
+         4.0,
+         "red is read this many (full-resolution) pixels nearer the centre and blue as many "
+         "farther out, along the radius: coloured fringes on ghosts and halo; 0 = none",
+         "px",
+         0,
+         256,
+         {}},
+    };
+    t.build = [](BuildContext& ctx) {
+        const Params& p = ctx.params;
+        const graph::ResourceId src = ctx.input("color");
+
+        // The 1/4-resolution bright image and its mips (as many as its size allows).
+        graph::ImageDesc bright_desc;
+        bright_desc.size = graph::SizeSpec::like(src, 1, 4);
+        uint32_t w = 1, h = 1;
+        extent_of(ctx.graph, src, w, h);
+        w = std::max(1u, (w + 3) / 4);
+        h = std::max(1u, (h + 3) / 4);
+        uint32_t allowed = 1;
+        for (uint32_t longest = std::max(w, h); longest > 1; longest >>= 1)
+            ++allowed;
+        bright_desc.mips = std::min(kMaxMips, allowed);
+        const graph::ResourceId bright = ctx.graph.create_image(ctx.id + ".bright", bright_desc);
+
+        graph::ComputePass threshold;
+        threshold.shader = "lens_flare_threshold.comp";
+        threshold.uses = {{src, graph::Usage::Sampled}, {bright, graph::Usage::StorageWrite, 0, 1}};
+        threshold.push_constants = graph::push_bytes(float(p.number("threshold")));
+        threshold.dispatch.cover = bright;
+        ctx.add_pass(std::move(threshold), "threshold");
+        for (uint32_t m = 1; m < bright_desc.mips; ++m) {
+            graph::ComputePass down;
+            down.shader = "lens_flare_down.comp";
+            down.uses = {{bright, graph::Usage::Sampled, m - 1, 1},
+                         {bright, graph::Usage::StorageWrite, m, 1}};
+            down.dispatch.cover = bright;
+            down.dispatch.mip = m;
+            ctx.add_pass(std::move(down), "down" + std::to_string(m));
+        }
+
+        GhostPush push{};
+        const std::vector<double> scales =
+            lens_flare_ghost_scales(p.integer("ghosts"), p.number("ghost_spacing"));
+        push.count = int32_t(scales.size());
+        for (size_t k = 0; k < scales.size(); ++k) {
+            push.t[k] = float(1.0 / scales[k]); // |s| >= 0.1: no division by (nearly) zero
+            push.lod[k] = float(std::clamp(std::log2(std::abs(1.0 / scales[k])), 0.0,
+                                           double(bright_desc.mips - 1)));
+        }
+        push.halo_radius = float(p.number("halo_radius"));
+        push.halo_width = float(p.number("halo_width"));
+        push.halo_intensity = float(p.number("halo_intensity"));
+        push.intensity = float(p.number("intensity"));
+        push.chroma = float(p.number("chromatic_offset_px") / 4.0); // in 1/4-res texels
+
+        const graph::ResourceId flare = ctx.image_like("flare", src, graph::Format::RGBA16F, 1, 4);
+        graph::ComputePass ghosts;
+        ghosts.shader = "lens_flare_ghosts.comp";
+        if (push.chroma > 0) ghosts.defines = {"CHROMA"};
+        ghosts.uses = {{bright, graph::Usage::Sampled, 0, bright_desc.mips},
+                       {flare, graph::Usage::StorageWrite}};
+        ghosts.push_constants = graph::push_bytes(push);
+        ghosts.dispatch.cover = flare;
+        ctx.add_pass(std::move(ghosts), "ghosts");
+
+        const graph::ResourceId out = ctx.image_like("color", src);
+        graph::ComputePass composite;
+        composite.shader = "lens_flare_composite.comp";
+        composite.uses = {{src, graph::Usage::StorageRead},
+                          {flare, graph::Usage::Sampled},
+                          {out, graph::Usage::StorageWrite}};
+        composite.dispatch.cover = out;
+        ctx.add_pass(std::move(composite));
+        ctx.outputs["color"] = out;
+        ctx.outputs["flare"] = flare;
+    };
+    return t;
+}
+
+} // namespace ag::nodes

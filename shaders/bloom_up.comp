@@ -1,0 +1,128 @@
+#version 460
+// One upsample of the bloom pyramid (Jimenez 2014): a 3x3 tent ([1 2 1] x [1 2 1] / 16)
+// of bilinear taps one low-resolution texel apart, around the high-resolution texel centre.
+// Progressive accumulation keeps a running weighted mean, so no store can overflow half:
+//   dst = a * mix + b * up(low)          (a = w_k / S_k, b = S_k+1 / S_k)
+//   COMPOSITE 1: dst = blend(base, b * light) at full resolution, where the light is the
+//   upsample onto the pyramid's stretched domain (`domain`, see bloom_down.comp) resampled
+//   back onto the frame: pixel x = mean of the domain over [x s, (x+1) s), s = domain / frame.
+//   KERNEL_LINEAR 1: the 9 bilinear taps away from the borders (the published method);
+//   otherwise the same filter as 4x4 imageLoads (separable weights [1 5 7 3] / 16 for even
+//   and [3 7 5 1] / 16 for odd texels), several times faster on lavapipe.
+// Energy: low-resolution borders reflect (half-sample) and the filter is symmetric, so each
+// low texel spreads exactly its value times the area ratio; so does the box resample of
+// the stretch.
+#extension GL_GOOGLE_include_directive : require
+#include "bloom.glsl"
+#ifndef COMPOSITE
+#define COMPOSITE 0
+#endif
+#ifndef KERNEL_LINEAR
+#define KERNEL_LINEAR 0
+#endif
+layout(local_size_x = 8, local_size_y = 8) in;
+#if KERNEL_LINEAR
+layout(binding = 0) uniform sampler2D low;
+vec3 load_low(ivec2 q) { return texelFetch(low, q, 0).rgb; }
+#else
+layout(binding = 0, AG_FMT_0) uniform readonly image2D low;
+vec3 load_low(ivec2 q) { return imageLoad(low, q).rgb; }
+#endif
+// COMPOSITE: the node input; otherwise this level's downsample.
+layout(binding = 1, AG_FMT_1) uniform readonly image2D other;
+layout(binding = 2, AG_FMT_2) uniform writeonly image2D dst;
+layout(push_constant) uniform Params {
+    ivec2 low_size;
+    ivec2 size;   // the destination image
+    ivec2 domain; // COMPOSITE: the stretched domain the low level halves; otherwise = size
+    float a, b;
+} pc;
+
+const float kEven[4] = float[4](1.0 / 16.0, 5.0 / 16.0, 7.0 / 16.0, 3.0 / 16.0);
+const float kOdd[4] = float[4](3.0 / 16.0, 7.0 / 16.0, 5.0 / 16.0, 1.0 / 16.0);
+
+vec3 up_load(ivec2 p) {
+    ivec2 odd = p & 1;
+    ivec2 first = (p >> 1) - 2 + odd; // even: m-2 .. m+1, odd: m-1 .. m+2
+    vec3 sum = vec3(0.0);
+    for (int j = 0; j < 4; ++j) {
+        float wy = odd.y == 1 ? kOdd[j] : kEven[j];
+        int y = bloom_reflect(first.y + j, pc.low_size.y);
+        for (int i = 0; i < 4; ++i) {
+            float wx = odd.x == 1 ? kOdd[i] : kEven[i];
+            sum += (wx * wy) * load_low(ivec2(bloom_reflect(first.x + i, pc.low_size.x), y));
+        }
+    }
+    return sum;
+}
+
+vec3 up(ivec2 p) {
+#if KERNEL_LINEAR
+    // Clamp-to-edge equals the reflection for the texels just outside (-1 and size).
+    ivec2 first = (p >> 1) - 2 + (p & 1);
+    if (all(greaterThanEqual(first, ivec2(-1))) && all(lessThanEqual(first + 3, pc.low_size))) {
+        vec2 inv = 1.0 / vec2(pc.low_size), u = (vec2(p) + 0.5) * 0.5;
+        vec3 s = 4.0 * texture(low, u * inv).rgb;
+        s += 2.0 * (texture(low, (u + vec2(-1, 0)) * inv).rgb +
+                    texture(low, (u + vec2(1, 0)) * inv).rgb +
+                    texture(low, (u + vec2(0, -1)) * inv).rgb +
+                    texture(low, (u + vec2(0, 1)) * inv).rgb);
+        s += texture(low, (u + vec2(-1, -1)) * inv).rgb +
+             texture(low, (u + vec2(1, -1)) * inv).rgb +
+             texture(low, (u + vec2(-1, 1)) * inv).rgb + texture(low, (u + vec2(1, 1)) * inv).rgb;
+        return s * (1.0 / 16.0);
+    }
+#endif
+    return up_load(p);
+}
+
+#if COMPOSITE
+// Per axis: the tent weights of the domain texels under frame pixel x, composed with the box
+// resample. s <= 3/2, so x covers at most 3 domain texels and they reach at most 5 low texels.
+const int kSpan = 6;
+struct Axis {
+    int first, count;
+    float w[kSpan];
+};
+
+Axis axis_weights(int x, int frame, int domain) {
+    Axis a;
+    for (int i = 0; i < kSpan; ++i) a.w[i] = 0.0;
+    float s = float(domain) / float(frame), lo = float(x) * s, hi = lo + s;
+    int j0 = int(floor(lo)), j1 = min(int(ceil(hi)) - 1, domain - 1);
+    a.first = (j0 >> 1) - 2 + (j0 & 1);
+    a.count = min((j1 >> 1) + 2 + (j1 & 1) - a.first, kSpan);
+    for (int j = j0; j <= j1; ++j) {
+        float cover = (min(hi, float(j + 1)) - max(lo, float(j))) / s;
+        int base = (j >> 1) - 2 + (j & 1) - a.first;
+        for (int i = 0; i < 4; ++i)
+            if (base + i < kSpan) a.w[base + i] += cover * ((j & 1) == 1 ? kOdd[i] : kEven[i]);
+    }
+    return a;
+}
+
+vec3 light_at(ivec2 p) {
+    Axis ax = axis_weights(p.x, pc.size.x, pc.domain.x);
+    Axis ay = axis_weights(p.y, pc.size.y, pc.domain.y);
+    vec3 sum = vec3(0.0);
+    for (int j = 0; j < ay.count; ++j) {
+        int y = bloom_reflect(ay.first + j, pc.low_size.y);
+        for (int i = 0; i < ax.count; ++i)
+            sum += (ax.w[i] * ay.w[j]) *
+                   load_low(ivec2(bloom_reflect(ax.first + i, pc.low_size.x), y));
+    }
+    return sum;
+}
+#endif
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (ag_outside(p, pc.size)) return;
+#if COMPOSITE
+    vec4 c = imageLoad(other, p);
+    imageStore(dst, p,
+               vec4(bloom_blend(bloom_clean(c.rgb), pc.b * light_at(p)), bloom_clean_alpha(c.a)));
+#else
+    imageStore(dst, p, bloom_store_value(pc.a * imageLoad(other, p).rgb + pc.b * up(p), 1.0));
+#endif
+}

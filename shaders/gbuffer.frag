@@ -1,0 +1,103 @@
+#version 460
+// G-buffer shading, in view space: direct light from punctual lights (Cook-Torrance GGX
+// specular with Smith-Schlick visibility and Schlick Fresnel, Lambert diffuse; Karis 2013,
+// "Real Shading in Unreal Engine 4"), no shadows, plus ambient·albedo and emissive.
+#ifndef LIGHT_COUNT
+#define LIGHT_COUNT 1
+#endif
+
+layout(location = 0) in vec3 view_position;
+layout(location = 1) in vec3 view_normal;
+layout(location = 2) in vec2 uv;
+layout(location = 3) flat in uint material;
+
+struct Material {
+    vec4 base_color;
+    vec4 emissive;
+    vec4 metal_rough;
+};
+struct Light {
+    vec4 position_type;
+    vec4 direction;
+    vec4 color;
+    vec4 cone;
+};
+layout(std430, binding = 2) readonly buffer Materials { Material materials[]; };
+layout(std430, binding = 3) readonly buffer Lights { Light lights[]; };
+
+#ifdef OUT_COLOR
+layout(location = OUT_COLOR) out vec4 out_color;
+#endif
+#ifdef OUT_DEPTH
+layout(location = OUT_DEPTH) out float out_depth;
+#endif
+#ifdef OUT_NORMAL
+layout(location = OUT_NORMAL) out vec4 out_normal;
+#endif
+#ifdef OUT_MATERIAL
+layout(location = OUT_MATERIAL) out vec4 out_material;
+#endif
+
+const float PI = 3.14159265358979;
+
+void main() {
+    Material m = materials[material];
+    vec3 n = normalize(view_normal);
+    vec3 v = normalize(-view_position);
+    if (dot(n, v) < 0.0) n = -n; // two-sided: face the camera
+    vec3 albedo = m.base_color.rgb;
+    float metallic = clamp(m.metal_rough.x, 0.0, 1.0);
+    float rough = clamp(m.metal_rough.y, 0.045, 1.0);
+    float a2 = rough * rough * rough * rough;
+    vec3 f0 = mix(vec3(0.04), albedo, metallic);
+
+    vec3 color = m.emissive.rgb;
+    for (int i = 0; i < LIGHT_COUNT; ++i) {
+        Light l = lights[i];
+        float type = l.position_type.w;
+        if (type > 2.5) { // ambient
+            color += l.color.rgb * albedo * (1.0 - 0.5 * metallic);
+            continue;
+        }
+        vec3 to_light;
+        float attenuation = 1.0;
+        if (type < 0.5) {
+            to_light = -l.direction.xyz;
+        } else {
+            vec3 d = l.position_type.xyz - view_position;
+            float dist2 = max(dot(d, d), 1e-4);
+            to_light = d * inversesqrt(dist2);
+            attenuation = 1.0 / dist2; // candela → irradiance at distance
+            if (l.direction.w > 0.0) {
+                float x = dist2 / (l.direction.w * l.direction.w);
+                attenuation *= clamp(1.0 - x * x, 0.0, 1.0);
+            }
+            if (type > 1.5) {
+                float cd = dot(-to_light, l.direction.xyz);
+                attenuation *= clamp((cd - l.cone.y) / max(l.cone.x - l.cone.y, 1e-4), 0.0, 1.0);
+            }
+        }
+        float ndl = dot(n, to_light);
+        if (ndl <= 0.0) continue;
+        vec3 h = normalize(to_light + v);
+        float ndh = max(dot(n, h), 0.0), ndv = max(dot(n, v), 1e-4), vdh = max(dot(v, h), 0.0);
+        float d = a2 / (PI * pow(ndh * ndh * (a2 - 1.0) + 1.0, 2.0));
+        float k = (rough + 1.0) * (rough + 1.0) / 8.0;
+        float vis = 1.0 / ((ndl * (1.0 - k) + k) * (ndv * (1.0 - k) + k) * 4.0);
+        vec3 f = f0 + (1.0 - f0) * pow(1.0 - vdh, 5.0);
+        vec3 diffuse = (1.0 - f) * (1.0 - metallic) * albedo / PI;
+        color += (diffuse + d * vis * f) * l.color.rgb * attenuation * ndl;
+    }
+#ifdef OUT_COLOR
+    out_color = vec4(min(color, vec3(65504.0)), 1.0);
+#endif
+#ifdef OUT_DEPTH
+    out_depth = -view_position.z;
+#endif
+#ifdef OUT_NORMAL
+    out_normal = vec4(n, 1.0);
+#endif
+#ifdef OUT_MATERIAL
+    out_material = vec4(rough, metallic, 0.0, 1.0);
+#endif
+}

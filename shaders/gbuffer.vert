@@ -1,0 +1,26 @@
+#version 460
+// G-buffer: world-space vertices to view space and clip space (scene/camera_math.h).
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
+layout(location = 3) in uint in_material;
+
+layout(push_constant) uniform Push {
+    mat4 view;
+    mat4 clip;
+} pc;
+
+layout(location = 0) out vec3 view_position;
+layout(location = 1) out vec3 view_normal;
+layout(location = 2) out vec2 uv;
+layout(location = 3) flat out uint material;
+
+void main() {
+    vec4 v = pc.view * vec4(in_position, 1.0);
+    view_position = v.xyz;
+    // The view matrix is rigid, so it transforms normals too.
+    view_normal = mat3(pc.view) * in_normal;
+    uv = in_uv;
+    material = in_material;
+    gl_Position = pc.clip * v;
+}

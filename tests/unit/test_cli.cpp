@@ -1,0 +1,236 @@
+// The `afterglow` CLI as a user meets it: exit codes (0 done, 2 bad config or arguments,
+// 3 bad input data, 4 device/runtime), one clear message, and no output file left behind
+// on failure. Each test runs the real binary on tiny sizes.
+#include "engine/config/config.h"
+#include "passes/node.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+    int status = -1; // exit code; -1 if the process died of a signal
+    std::string out; // stdout and stderr together
+};
+
+std::string quote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s)
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+Result cli(const std::vector<std::string>& args) {
+    std::string cmd = quote(AG_CLI_PATH);
+    for (const std::string& a : args)
+        cmd += " " + quote(a);
+    cmd += " 2>&1";
+    Result r;
+    FILE* f = ::popen(cmd.c_str(), "r");
+    if (!f) return r;
+    char buf[4096];
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;)
+        r.out.append(buf, n);
+    const int st = ::pclose(f);
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return r;
+}
+
+std::string configs(const std::string& name) {
+    return std::string(AG_SOURCE_CONFIG_DIR) + "/" + name;
+}
+
+#define EXPECT_HAS(haystack, needle)                                                           \
+    EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                          \
+        << "expected to find: " << (needle) << "\nin: " << (haystack)
+
+class Cli : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        dir_ = fs::temp_directory_path() /
+               ("afterglow-test-cli-" + std::to_string(::getpid()) + "-" + info->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override {
+        std::error_code ec;
+        fs::remove_all(dir_, ec);
+    }
+    std::string file(const std::string& name) const { return (dir_ / name).string(); }
+    void write(const std::string& name, const std::string& text) const {
+        std::ofstream(file(name), std::ios::binary) << text;
+    }
+    std::vector<std::string> listing() const {
+        std::vector<std::string> names;
+        for (const auto& e : fs::directory_iterator(dir_))
+            names.push_back(e.path().filename());
+        std::sort(names.begin(), names.end());
+        return names;
+    }
+    fs::path dir_;
+};
+
+} // namespace
+
+TEST_F(Cli, ValidateOk) {
+    const Result r = cli({"validate", configs("default.json"), configs("minimal.json")});
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, configs("default.json") + ": ok (");
+    EXPECT_HAS(r.out, configs("minimal.json") + ": ok (1 pass, 1 output)");
+}
+
+TEST_F(Cli, ValidateMalformedJsonGivesLineAndColumn) {
+    write("bad.json", "{\n  \"version\": \"1.0\",\n  \"passes\": [,\n  ]\n}\n");
+    const Result r = cli({"validate", file("bad.json")});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "afterglow: error: " + file("bad.json") + ":3:14: JSON syntax error");
+}
+
+TEST_F(Cli, ValidateReportsEveryFileAndFailsIfAnyFails) {
+    write("bad.json", R"({"version": "1.0", "passes": [], "outputs": {"final": "x.color"}})");
+    const Result r = cli({"validate", configs("minimal.json"), file("bad.json")});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, configs("minimal.json") + ": ok");
+    EXPECT_HAS(r.out, file("bad.json") + ": /outputs/final: dangling reference 'x.color'");
+}
+
+TEST_F(Cli, UnknownCommandAndOption) {
+    Result r = cli({"rnu"});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "unknown command 'rnu'; did you mean 'run'?");
+    EXPECT_HAS(r.out, "usage:");
+    r = cli({"plan", "--sise", "32x16"});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "unknown option --sise; did you mean '--size'?");
+    r = cli({});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "no command given");
+    r = cli({"run", "--size", "32x16"});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "--output");
+    r = cli({"plan", "--size", "0x16"});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "--size 0x16: expected WxH");
+}
+
+TEST_F(Cli, RunWithMissingInputIsBadInputData) {
+    const Result r = cli({"run", "--graph", configs("minimal.json"), "--input",
+                          file("absent.exr"), "--output", file("out.png")});
+    EXPECT_EQ(r.status, 3) << r.out;
+    EXPECT_HAS(r.out, file("absent.exr") + ": file not found");
+    EXPECT_FALSE(fs::exists(file("out.png")));
+}
+
+TEST_F(Cli, RunWithCorruptExrLeavesNoOutput) {
+    std::mt19937 rng(7);
+    std::string junk = "v/1\x01"; // the EXR magic, then noise: the reader must get past it
+    for (int i = 0; i < 4096; ++i)
+        junk += char(rng() & 0xff);
+    write("corrupt.exr", junk);
+    for (const char* out : {"out.png", "out.exr"}) {
+        const Result r = cli({"run", "--graph", configs("minimal.json"), "--input",
+                              file("corrupt.exr"), "--output", file(out)});
+        EXPECT_EQ(r.status, 3) << r.out;
+        EXPECT_HAS(r.out, "afterglow: error: " + file("corrupt.exr"));
+    }
+    EXPECT_EQ(listing(), std::vector<std::string>{"corrupt.exr"}) << "no output, no temp file";
+}
+
+// tm (tonemap) → out (gamma); the shipped configs change as nodes are added.
+const char* kSmallGraph = R"({"version": "1.0", "passes": [
+    {"id": "tm", "type": "tonemap", "inputs": {"color": "scene.color"}},
+    {"id": "out", "type": "gamma", "inputs": {"color": "tm.color"}}],
+  "outputs": {"final": "out.color"}})";
+
+TEST_F(Cli, BadSetIsABadConfig) {
+    write("g.json", kSmallGraph);
+    Result r = cli({"plan", "--graph", file("g.json"), "--size", "32x16", "--set",
+                    "tm.operator=acse"});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "--set tm.operator=acse: " + file("g.json") +
+                          ": /passes/0/params/operator: 'acse' is not a valid operator; did you "
+                          "mean 'aces'?");
+    r = cli({"validate", file("g.json"), "--set", "tmm.white=2"});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "no pass with id 'tmm'; did you mean 'tm'?");
+    r = cli({"run", "--graph", file("g.json"), "--size", "32x16", "--output", file("out.png"),
+             "--set", "tm.white=0"});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "/passes/0/params/white: value 0 is out of range [");
+    EXPECT_EQ(listing(), std::vector<std::string>{"g.json"});
+}
+
+TEST_F(Cli, RunWritesTheOutput) {
+    write("g.json", kSmallGraph);
+    const Result r = cli({"run", "--graph", file("g.json"), "--size", "32x16", "--output",
+                          file("out.png"), "--set", "tm.operator=hable"});
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "wrote " + file("out.png") + " (32x16)");
+    EXPECT_EQ(listing(), (std::vector<std::string>{"g.json", "out.png"}));
+}
+
+TEST_F(Cli, PlanPrintsBarriersAndTheVerifierVerdict) {
+    const Result r = cli({"plan", "--graph", configs("default.json"), "--size", "32x16"});
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "graph: " + configs("default.json"));
+    EXPECT_HAS(r.out, "      barrier ");
+    EXPECT_HAS(r.out, "verifier: every hazard covered");
+}
+
+TEST_F(Cli, PlanReportsBypassedPasses) {
+    write("g.json", R"({"version": "1.0", "passes": [
+        {"id": "tm", "type": "tonemap", "inputs": {"color": "scene.color"}, "enabled": false},
+        {"id": "out", "type": "gamma", "inputs": {"color": "tm.color"}}],
+      "outputs": {"final": "out.color"}})");
+    const Result r = cli({"plan", "--graph", file("g.json"), "--size", "32x16"});
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "note: pass 'tm' bypassed: disabled");
+}
+
+TEST_F(Cli, PassesListsEveryRegisteredType) {
+    const Result r = cli({"passes"});
+    EXPECT_EQ(r.status, 0) << r.out;
+    for (const ag::nodes::NodeType& t : ag::nodes::node_types()) {
+        EXPECT_TRUE(r.out.rfind(t.name + ": ", 0) == 0 ||
+                    r.out.find("\n" + t.name + ": ") != std::string::npos)
+            << t.name << " missing from:\n"
+            << r.out;
+        for (const ag::nodes::ParamSpec& p : t.params)
+            EXPECT_HAS(r.out, "  " + p.name + " (");
+    }
+    if (!ag::nodes::node_types().empty()) {
+        EXPECT_EQ(r.out.rfind(ag::nodes::node_types().front().name + ": ", 0), 0u);
+    }
+}
+
+TEST_F(Cli, GeneratedReferencesMatchTheLibrary) {
+    Result r = cli({"passes", "--format", "markdown"});
+    EXPECT_EQ(r.status, 0);
+    EXPECT_EQ(r.out, ag::config::passes_markdown());
+    r = cli({"schema"});
+    EXPECT_EQ(r.status, 0);
+    EXPECT_EQ(r.out, ag::config::json_schema_text());
+    r = cli({"passes", "--format", "html"});
+    EXPECT_EQ(r.status, 2) << r.out;
+}
+
+TEST_F(Cli, HelpExitsZero) {
+    const Result r = cli({"--help"});
+    EXPECT_EQ(r.status, 0);
+    EXPECT_HAS(r.out, "afterglow validate");
+}
