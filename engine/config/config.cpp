@@ -175,7 +175,8 @@ json check_param(const Ctx& c, const nodes::ParamSpec& spec, const json& v,
         if (!v.is_string()) c.fail(pointer, "expected a string, got " + type_of(v));
         const std::string s = v.get<std::string>();
         if (std::find(spec.choices.begin(), spec.choices.end(), s) == spec.choices.end())
-            c.fail(pointer, quote_word(s) + " is not a valid " + spec.name + nearest(s, spec.choices));
+            c.fail(pointer,
+                   quote_word(s) + " is not a valid " + spec.name + nearest(s, spec.choices));
         return v;
     }
     case ParamType::String:
@@ -212,16 +213,16 @@ void check_ref(const Ctx& c, const GraphConfig& g, const std::string& ref,
         std::vector<std::string> ids = {"scene"};
         for (const NodeDesc& d : g.nodes)
             ids.push_back(d.id);
-        c.fail(pointer, "dangling reference " + quote_word(ref) + ": no pass has id " + quote_word(node) +
-                            nearest(node, ids));
+        c.fail(pointer, "dangling reference " + quote_word(ref) + ": no pass has id " +
+                            quote_word(node) + nearest(node, ids));
     }
     const nodes::NodeType* t = nodes::find_node_type(n->type);
     std::vector<std::string> outs;
     for (const nodes::SlotSpec& s : t->outputs)
         outs.push_back(s.name);
     if (std::find(outs.begin(), outs.end(), slot) == outs.end())
-        c.fail(pointer, "dangling reference " + quote_word(ref) + ": pass '" + node + "' (" + n->type +
-                            ") has no output " + quote_word(slot) + nearest(slot, outs));
+        c.fail(pointer, "dangling reference " + quote_word(ref) + ": pass '" + node + "' (" +
+                            n->type + ") has no output " + quote_word(slot) + nearest(slot, outs));
 }
 
 std::string line_column(const std::string& text, size_t offset) {
@@ -333,8 +334,8 @@ GraphConfig parse(const std::string& text, const std::string& path) {
                                     "'_' and '-')");
         if (n.id == "scene") c.fail(ptr + "/id", "'scene' is reserved for the graph's inputs");
         if (const NodeDesc* first = g.find(n.id))
-            c.fail(ptr + "/id", "duplicate id " + quote_word(n.id) + " (first used at " +
-                                    first->pointer + ")");
+            c.fail(ptr + "/id",
+                   "duplicate id " + quote_word(n.id) + " (first used at " + first->pointer + ")");
         n.type = string_field(c, p, "type", ptr);
         const nodes::NodeType* t = nodes::find_node_type(n.type);
         if (!t)
@@ -381,8 +382,8 @@ GraphConfig parse(const std::string& text, const std::string& path) {
                 const nodes::ParamSpec* spec = t->param(k);
                 const std::string pp = ptr + "/params/" + escape_pointer(k);
                 if (!spec)
-                    c.fail(pp, n.type + " has no parameter " + quote_word(k) +
-                                   nearest(k, param_names));
+                    c.fail(pp,
+                           n.type + " has no parameter " + quote_word(k) + nearest(k, param_names));
                 n.params[k] = check_param(c, *spec, json(v), pp);
                 n.written_params[k] = n.params[k];
             }
@@ -520,7 +521,8 @@ void apply_override(GraphConfig& g, const std::string& assignment) {
         if (d.id == id) n = &d;
     }
     if (!n)
-        fail_config(head + ": " + g.path + " has no pass with id " + quote_word(id) + nearest(id, ids));
+        fail_config(head + ": " + g.path + " has no pass with id " + quote_word(id) +
+                    nearest(id, ids));
     const nodes::NodeType* t = nodes::find_node_type(n->type);
     // Checked exactly as the file is: same messages, with the pointer the value would have
     // in the file.
@@ -683,9 +685,9 @@ std::string md_range(const nodes::ParamSpec& p) {
     case ParamType::Integer: {
         const double lo = spec_min(p), hi = spec_max(p);
         const bool has_lo = std::isfinite(lo) && !(p.type == ParamType::Integer &&
-                                                    lo == std::numeric_limits<int>::min());
+                                                   lo == std::numeric_limits<int>::min());
         const bool has_hi = std::isfinite(hi) && !(p.type == ParamType::Integer &&
-                                                    hi == std::numeric_limits<int>::max());
+                                                   hi == std::numeric_limits<int>::max());
         if (has_lo && has_hi) return number_text(lo) + " … " + number_text(hi);
         if (has_lo) return "≥ " + number_text(lo);
         if (has_hi) return "≤ " + number_text(hi);
@@ -759,8 +761,7 @@ std::string json_schema_text() {
                         {"description", "unique name; other passes refer to '<id>.<slot>'"},
                         {"pattern", kIdPattern},
                         {"not", {{"const", "scene"}}}};
-    pass_props["type"] = {{"description", "the node type (docs/passes.md)"},
-                          {"enum", type_names}};
+    pass_props["type"] = {{"description", "the node type (docs/passes.md)"}, {"enum", type_names}};
     pass_props["inputs"] = {{"type", "object"},
                             {"description", "input slot → reference"},
                             {"additionalProperties", {{"$ref", "#/definitions/reference"}}}};
@@ -806,7 +807,10 @@ std::string passes_markdown() {
         o << "| [`" << t.name << "`](#" << t.name << ") | " << md_escape(t.doc) << " |\n";
     for (const nodes::NodeType& t : nodes::node_types()) {
         o << "\n## " << t.name << "\n\n" << t.doc << "\n\n";
-        o << "| input | required | meaning |\n|---|---|---|\n";
+        if (t.inputs.empty())
+            o << "No inputs.\n";
+        else
+            o << "| input | required | meaning |\n|---|---|---|\n";
         for (const nodes::SlotSpec& s : t.inputs)
             o << "| `" << s.name << "` | " << (s.required ? "yes" : "no") << " | "
               << md_escape(s.doc) << " |\n";
@@ -820,8 +824,8 @@ std::string passes_markdown() {
                  "|---|---|---|---|---|---|\n";
             for (const nodes::ParamSpec& p : t.params)
                 o << "| `" << p.name << "` | " << nodes::param_type_name(p.type) << " | "
-                  << md_value(p.default_value) << " | " << md_range(p) << " | " << p.unit
-                  << " | " << md_escape(p.doc) << " |\n";
+                  << md_value(p.default_value) << " | " << md_range(p) << " | " << p.unit << " | "
+                  << md_escape(p.doc) << " |\n";
         }
         // A pass to copy: the required inputs and every parameter at its default, in the
         // registry's order, wrapped to stay readable.
@@ -852,7 +856,8 @@ std::string passes_markdown() {
             return items.empty() ? head + "{}" : out;
         };
         o << "\nAt its defaults:\n\n```json\n{ \"id\": " << ojson(t.name).dump()
-          << ", \"type\": " << ojson(t.name).dump() << ",\n" << join(inputs, "  \"inputs\": ");
+          << ", \"type\": " << ojson(t.name).dump() << ",\n"
+          << join(inputs, "  \"inputs\": ");
         if (!params.empty()) o << ",\n" << join(params, "  \"params\": ");
         o << " }\n```\n";
     }

@@ -29,7 +29,7 @@ struct GraphConfig {
     std::string schema;
     std::string version = "1.0";
     std::string description;
-    std::vector<NodeDesc> nodes; // in file order
+    std::vector<NodeDesc> nodes;                              // in file order
     std::vector<std::pair<std::string, std::string>> outputs; // in file order
 
     const NodeDesc* find(const std::string& id) const;

@@ -54,8 +54,8 @@ std::string configs(const std::string& name) {
     return std::string(AG_SOURCE_CONFIG_DIR) + "/" + name;
 }
 
-#define EXPECT_HAS(haystack, needle)                                                           \
-    EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                          \
+#define EXPECT_HAS(haystack, needle)                                                               \
+    EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                               \
         << "expected to find: " << (needle) << "\nin: " << (haystack)
 
 class Cli : public ::testing::Test {
@@ -129,8 +129,8 @@ TEST_F(Cli, UnknownCommandAndOption) {
 }
 
 TEST_F(Cli, RunWithMissingInputIsBadInputData) {
-    const Result r = cli({"run", "--graph", configs("minimal.json"), "--input",
-                          file("absent.exr"), "--output", file("out.png")});
+    const Result r = cli({"run", "--graph", configs("minimal.json"), "--input", file("absent.exr"),
+                          "--output", file("out.png")});
     EXPECT_EQ(r.status, 3) << r.out;
     EXPECT_HAS(r.out, file("absent.exr") + ": file not found");
     EXPECT_FALSE(fs::exists(file("out.png")));
@@ -159,8 +159,8 @@ const char* kSmallGraph = R"({"version": "1.0", "passes": [
 
 TEST_F(Cli, BadSetIsABadConfig) {
     write("g.json", kSmallGraph);
-    Result r = cli({"plan", "--graph", file("g.json"), "--size", "32x16", "--set",
-                    "tm.operator=acse"});
+    Result r =
+        cli({"plan", "--graph", file("g.json"), "--size", "32x16", "--set", "tm.operator=acse"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "--set tm.operator=acse: " + file("g.json") +
                           ": /passes/0/params/operator: 'acse' is not a valid operator; did you "

@@ -97,8 +97,8 @@ bool starts_with(const std::string& s, const std::string& prefix) {
     return s.rfind(prefix, 0) == 0;
 }
 
-#define EXPECT_HAS(haystack, needle)                                                           \
-    EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                          \
+#define EXPECT_HAS(haystack, needle)                                                               \
+    EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                               \
         << "expected to find: " << (needle) << "\nin: " << (haystack)
 
 // A scene with every input the format knows.
@@ -171,8 +171,8 @@ class ConfigFiles : public ::testing::Test {
   protected:
     void SetUp() override {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() / ("afterglow-test-config-" + std::to_string(::getpid()) +
-                                            "-" + info->name());
+        dir_ = fs::temp_directory_path() /
+               ("afterglow-test-config-" + std::to_string(::getpid()) + "-" + info->name());
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }
@@ -204,8 +204,8 @@ TEST(ConfigErrors, SyntaxErrorAtEndOfInput) {
 }
 
 TEST(ConfigErrors, CommentsAreAllowed) {
-    const std::string text = "// a line comment\n{ /* a block comment */\n" +
-                             base_config().dump(2).substr(1);
+    const std::string text =
+        "// a line comment\n{ /* a block comment */\n" + base_config().dump(2).substr(1);
     EXPECT_NO_THROW(config::parse(text, kPath));
 }
 
@@ -256,7 +256,8 @@ TEST(ConfigErrors, UnknownTopLevelKeySuggestsTheNearest) {
     json j = base_config();
     j["outputz"] = j["outputs"];
     const std::string e = error_of(j);
-    EXPECT_TRUE(starts_with(e, kPath + ": /outputz: unknown key 'outputz'; did you mean 'outputs'?"))
+    EXPECT_TRUE(
+        starts_with(e, kPath + ": /outputz: unknown key 'outputz'; did you mean 'outputs'?"))
         << e;
     EXPECT_HAS(e, "(valid: $schema, version, description, passes, outputs)");
 }
@@ -266,7 +267,8 @@ TEST(ConfigErrors, UnknownPassKeySuggestsTheNearest) {
     j["passes"][1]["param"] = j["passes"][1]["params"];
     j["passes"][1].erase("params");
     const std::string e = error_of(j);
-    EXPECT_TRUE(starts_with(e, kPath + ": /passes/1/param: unknown key 'param'; did you mean 'params'?"))
+    EXPECT_TRUE(
+        starts_with(e, kPath + ": /passes/1/param: unknown key 'param'; did you mean 'params'?"))
         << e;
 }
 
@@ -317,7 +319,8 @@ TEST(ConfigErrors, UnknownParameterSuggestsTheNearest) {
     j["passes"][1]["params"]["whit"] = 4;
     const std::string e = error_of(j);
     EXPECT_TRUE(starts_with(
-        e, kPath + ": /passes/1/params/whit: tonemap has no parameter 'whit'; did you mean 'white'?"))
+        e,
+        kPath + ": /passes/1/params/whit: tonemap has no parameter 'whit'; did you mean 'white'?"))
         << e;
 }
 
@@ -364,8 +367,10 @@ TEST(ConfigErrors, EveryRegisteredParameterIsChecked) {
                 }
                 if (p.type == nodes::ParamType::Integer) {
                     // Integral floats are integers (as in JSON Schema); 2.5 is not.
-                    EXPECT_HAS(error_of(single_pass(t, {{p.name, std::floor(std::isfinite(p.min) ? p.min : 0.0) + 0.5}})),
-                               ptr + "expected an integer");
+                    EXPECT_HAS(
+                        error_of(single_pass(
+                            t, {{p.name, std::floor(std::isfinite(p.min) ? p.min : 0.0) + 0.5}})),
+                        ptr + "expected an integer");
                     const double mid = std::isfinite(p.min) ? p.min : 0.0;
                     const config::GraphConfig g =
                         config::parse(single_pass(t, {{p.name, double(mid)}}).dump(), kPath);
@@ -464,7 +469,8 @@ TEST(ConfigErrors, CycleNamesThePassesOnIt) {
     json j = base_config();
     // expose reads out: expose → tm → out → expose; "late" only hangs off the cycle.
     j["passes"][0]["inputs"]["color"] = "out.color";
-    j["passes"].push_back({{"id", "late"}, {"type", "gamma"}, {"inputs", {{"color", "out.color"}}}});
+    j["passes"].push_back(
+        {{"id", "late"}, {"type", "gamma"}, {"inputs", {{"color", "out.color"}}}});
     j["outputs"]["final"] = "late.color";
     const std::string e = error_of(j);
     EXPECT_TRUE(starts_with(e, kPath + ": /passes: cycle among passes 'expose' → 'tm' → 'out' → "
@@ -668,6 +674,20 @@ TEST(ConfigRoundTrip, ShippedConfigs) {
     EXPECT_GE(n, 2);
 }
 
+// `afterglow run` writes the first output: the first the file lists, not the first by name.
+TEST(ConfigRoundTrip, OutputsAndInputsKeepTheFileOrder) {
+    const std::string text = R"({"version": "1.0", "passes": [
+        {"id": "tm", "type": "tonemap", "inputs": {"color": "scene.color"}}],
+      "outputs": {"zeta": "tm.color", "alpha": "scene.color"}})";
+    const config::GraphConfig g = config::parse(text, kPath);
+    ASSERT_EQ(g.outputs.size(), 2u);
+    EXPECT_EQ(g.outputs[0].first, "zeta");
+    EXPECT_EQ(g.outputs[1].first, "alpha");
+    EXPECT_EQ(config::to_json(g)["outputs"].begin().key(), "zeta");
+    const config::BuiltGraph built = config::build_graph(g, color_scene());
+    EXPECT_EQ(built.outputs.front().first, "zeta");
+}
+
 TEST(ConfigRoundTrip, EveryFeature) {
     json j = depth_config(true);
     j["$schema"] = "schema/graph.schema.json";
@@ -701,23 +721,26 @@ TEST(ConfigOverride, SetsAndChecksLikeTheFile) {
 
 TEST(ConfigOverride, Errors) {
     const std::string at = ": " + kPath + ": /passes/1/params/";
-    EXPECT_EQ(override_error("tm.whit=3"), "--set tm.whit=3" + at +
-                                               "whit: tonemap has no parameter 'whit'; did you "
-                                               "mean 'white'? (valid: " +
-                                               [] {
-                                                   std::string s;
-                                                   for (const auto& p :
-                                                        nodes::find_node_type("tonemap")->params)
-                                                       s += (s.empty() ? "" : ", ") + p.name;
-                                                   return s;
-                                               }() + ")");
+    EXPECT_EQ(
+        override_error("tm.whit=3"),
+        "--set tm.whit=3" + at +
+            "whit: tonemap has no parameter 'whit'; did you "
+            "mean 'white'? (valid: " +
+            [] {
+                std::string s;
+                for (const auto& p : nodes::find_node_type("tonemap")->params)
+                    s += (s.empty() ? "" : ", ") + p.name;
+                return s;
+            }() +
+            ")");
     EXPECT_EQ(override_error("tm.white=abc"),
               "--set tm.white=abc" + at + "white: expected a number, got a string");
     EXPECT_HAS(override_error("tm.white=-1"),
                "--set tm.white=-1" + at + "white: value -1 is out of range [");
     EXPECT_HAS(override_error("tm.operator=acse"),
-               "--set tm.operator=acse" + at + "operator: 'acse' is not a valid operator; did "
-                                               "you mean 'aces'?");
+               "--set tm.operator=acse" + at +
+                   "operator: 'acse' is not a valid operator; did "
+                   "you mean 'aces'?");
     EXPECT_EQ(override_error("tmm.white=3"), "--set tmm.white=3: " + kPath +
                                                  " has no pass with id 'tmm'; did you mean 'tm'? "
                                                  "(valid: expose, tm, out)");
@@ -800,8 +823,9 @@ std::string first_difference(const std::string& a, const std::string& b) {
         const bool ha = bool(std::getline(sa, la)), hb = bool(std::getline(sb, lb));
         if (!ha && !hb) return "";
         if (!ha || !hb || la != lb)
-            return "first difference at line " + std::to_string(line) + ":\n  committed: " +
-                   (ha ? la : "<end>") + "\n  generated: " + (hb ? lb : "<end>");
+            return "first difference at line " + std::to_string(line) +
+                   ":\n  committed: " + (ha ? la : "<end>") +
+                   "\n  generated: " + (hb ? lb : "<end>");
     }
 }
 
@@ -853,8 +877,8 @@ TEST(ConfigGenerated, PassesDocExamplesParse) {
         ASSERT_NE(t, nullptr);
         json cfg = {{"version", "1.0"},
                     {"passes", json::array({pass})},
-                    {"outputs", {{"final", pass["id"].get<std::string>() + "." +
-                                               t->outputs.front().name}}}};
+                    {"outputs",
+                     {{"final", pass["id"].get<std::string>() + "." + t->outputs.front().name}}}};
         EXPECT_NO_THROW(config::parse(cfg.dump(), kPath)) << pass.dump();
         ++n;
     }
@@ -864,12 +888,12 @@ TEST(ConfigGenerated, PassesDocExamplesParse) {
 // ---- docs/graph-format.md: its examples are tested ----------------------------------------
 
 struct DocBlock {
-    std::string lang;      // json or jsonc
+    std::string lang; // json or jsonc
     std::string text;
-    int line = 0;          // of the opening fence
-    bool invalid = false;  // preceded by <!-- invalid -->
-    std::string needs;     // <!-- needs: a, b --> : skipped until the registry has them
-    std::string expected;  // for invalid blocks: the ```text block after it
+    int line = 0;         // of the opening fence
+    bool invalid = false; // preceded by <!-- invalid -->
+    std::string needs;    // <!-- needs: a, b --> : skipped until the registry has them
+    std::string expected; // for invalid blocks: the ```text block after it
 };
 
 std::vector<DocBlock> doc_blocks(const std::string& md) {
@@ -1022,7 +1046,10 @@ std::string python_with_jsonschema() {
 TEST_F(ConfigFiles, SchemaAcceptsShippedConfigsAndRejectsBrokenOnes) {
     const std::string python = python_with_jsonschema();
     if (python.empty()) GTEST_SKIP() << "python3 with jsonschema (python3-jsonschema) not found";
-    const fs::path schema = source_root() / "graph-configs/schema/graph.schema.json";
+    // The generator's output (equal to the committed file when SchemaIsCurrent passes), so
+    // a stale committed schema fails one test, not two.
+    const std::string schema = file("graph.schema.json");
+    write_text(schema, config::json_schema_text());
     write_text(file("validate.py"), kValidatorScript);
 
     std::string valid, invalid;
@@ -1099,11 +1126,12 @@ TEST_F(ConfigFiles, SchemaAcceptsShippedConfigsAndRejectsBrokenOnes) {
         EXPECT_THROW(config::parse(cfg.dump(), f), Error) << name << ": the loader accepts it";
     }
 
-    const CommandResult r = run_command(python + " '" + file("validate.py") + "' '" + schema.string() +
-                              "' --valid" + valid + " --invalid" + invalid);
+    const CommandResult r = run_command(python + " '" + file("validate.py") + "' '" + schema +
+                                        "' --valid" + valid + " --invalid" + invalid);
     EXPECT_EQ(r.status, 0) << r.output;
     size_t oks = 0;
-    for (size_t at = r.output.find("ok "); at != std::string::npos; at = r.output.find("ok ", at + 1))
+    for (size_t at = r.output.find("ok "); at != std::string::npos;
+         at = r.output.find("ok ", at + 1))
         if (at == 0 || r.output[at - 1] == '\n') ++oks;
     EXPECT_EQ(oks, size_t(n_valid + n_invalid)) << r.output;
 }
@@ -1113,8 +1141,8 @@ TEST_F(ConfigFiles, SchemaAcceptsShippedConfigsAndRejectsBrokenOnes) {
 // Inputs the fuzzer (tests/fuzz/run.sh) found, plus the seed corpus, replayed on every build.
 TEST(ConfigFuzz, RegressionsAndSeedsReplay) {
     int n = 0;
-    for (const fs::path& dir : {fs::path(AG_TEST_DATA_DIR) / "fuzz-regressions",
-                               fs::path(AG_SOURCE_CONFIG_DIR)}) {
+    for (const fs::path& dir :
+         {fs::path(AG_TEST_DATA_DIR) / "fuzz-regressions", fs::path(AG_SOURCE_CONFIG_DIR)}) {
         if (!fs::exists(dir)) continue;
         for (const auto& e : fs::directory_iterator(dir)) {
             if (!e.is_regular_file()) continue;
