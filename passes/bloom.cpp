@@ -112,7 +112,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
     const float threshold = float(ctx.params.number("threshold"));
     const float knee = float(ctx.params.number("knee"));
     // Truncated at 4 sigma: the tail beyond holds 6e-5 of the weight per axis, well below
-    // the 2^-11 rounding of the fp16 images.
+    // the rounding of the fp16 images (2^-11 to nearest, 2^-10 toward zero).
     const int radius = sigma_px > 0 ? int(std::ceil(4.0 * sigma_px)) : 0;
     double sum = 1.0;
     for (int k = 1; k <= radius; ++k)
@@ -228,7 +228,15 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
         graph::ComputePass p;
         p.shader = "bloom_down.comp";
         p.defines = {mode};
-        if (first) p.defines.push_back("FIRST=1");
+        if (first) {
+            // Frame pixels the six domain texels of a footprint can touch, per axis.
+            auto span = [](uint32_t frame, uint32_t domain) {
+                return frame == domain ? 6 : int(std::ceil(6.0 * frame / domain)) + 1;
+            };
+            p.defines.push_back("FIRST=1");
+            p.defines.push_back("SPAN_X=" + std::to_string(span(full.w, ax.domain)));
+            p.defines.push_back("SPAN_Y=" + std::to_string(span(full.h, ay.domain)));
+        }
         if (first && karis) p.defines.push_back("KARIS=1");
         if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
         p.uses = {read_use(down[size_t(k - 1)], sampled),
@@ -277,7 +285,10 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
     push.b = float(intensity * suffix[1]);
     graph::ComputePass p;
     p.shader = "bloom_up.comp";
-    p.defines = {"COMPOSITE=1", "BLEND=" + std::to_string(blend)};
+    // Low texels one frame pixel reaches per axis: the tent's 4, or 5 through the stretch.
+    p.defines = {"COMPOSITE=1", "BLEND=" + std::to_string(blend),
+                 "SPAN_X=" + std::string(full.w == ax.domain ? "4" : "5"),
+                 "SPAN_Y=" + std::string(full.h == ay.domain ? "4" : "5")};
     if (linear) p.defines.push_back("KERNEL_LINEAR=1");
     p.uses = {
         read_use(acc, linear), {in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
@@ -320,7 +331,7 @@ std::vector<ParamSpec> bloom_common_params(double threshold_default, double inte
          ParamType::Number,
          intensity_default,
          "scale of the added light: the added energy is intensity x the energy above the "
-         "threshold",
+         "threshold (glow: x the sum of the level weights)",
          "",
          0,
          1000,

@@ -53,51 +53,51 @@ const float kBoxC[6] = float[6](0.0, 0.25, 0.25, 0.25, 0.25, 0.0);
 const float kBoxM[6] = float[6](0.25, 0.25, 0.25, 0.25, 0.0, 0.0);
 const float kBoxP[6] = float[6](0.0, 0.0, 0.25, 0.25, 0.25, 0.25);
 
-// FIRST: the footprint's six domain texels are 6 / s frame pixels; s >= 2/3 (the node keeps
-// the stretch within [2/3, 3/2]), so at most 10 pixels per axis.
-const int kSpan = 10;
-struct Axis {
-    int first, count;
-    float c[kSpan], m[kSpan], p[kSpan]; // each box composed with the resample, per pixel
-};
+#if FIRST
+// The footprint's six domain texels cover 6 / s frame pixels per axis; the node passes how
+// many pixels that can touch (SPAN_X, SPAN_Y: 6 without a stretch, else ceil(6 / s) + 1).
+// The loops have these constant bounds, so they unroll and every weight stays in a register.
+#ifndef SPAN_X
+#define SPAN_X 6
+#endif
+#ifndef SPAN_Y
+#define SPAN_Y 6
+#endif
 
-Axis axis_weights(int d, int frame, int domain) {
-    Axis a;
-    for (int i = 0; i < kSpan; ++i) a.c[i] = a.m[i] = a.p[i] = 0.0;
-    float inv_s = float(frame) / float(domain), s = float(domain) / float(frame);
-    a.first = int(floor(float(2 * d - 2) * inv_s));
-    a.count = min(int(ceil(float(2 * d + 4) * inv_s)) - a.first, kSpan);
-    for (int t = 0; t < 6; ++t) {
-        // Domain texel 2d-2+t covers frame [t0, t1); weights s * overlap sum to 1.
-        float t0 = float(2 * d - 2 + t) * inv_s, t1 = t0 + inv_s;
-        for (int x = int(floor(t0)); float(x) < t1; ++x) {
-            float w = s * (min(t1, float(x + 1)) - max(t0, float(x)));
-            int i = x - a.first;
-            if (w > 0.0 && i >= 0 && i < kSpan) {
-                a.c[i] += kBoxC[t] * w;
-                a.m[i] += kBoxM[t] * w;
-                a.p[i] += kBoxP[t] * w;
-            }
-        }
-    }
-    return a;
+// Weight of frame pixel x in a box of four domain texels starting at domain texel t0:
+// 1/4 per texel times the texel's (stretched) overlap with the pixel, in closed form.
+float box_weight(float x, float t0, float inv_s) {
+    return max(0.0, min(x + 1.0, (t0 + 4.0) * inv_s) - max(x, t0 * inv_s)) * 0.25 / inv_s;
 }
 
-#if FIRST
 vec3 down_first(ivec2 d) {
-    Axis ax = axis_weights(d.x, pc.size.x, pc.domain.x);
-    Axis ay = axis_weights(d.y, pc.size.y, pc.domain.y);
+    vec2 inv_s = vec2(pc.size) / vec2(pc.domain);
+    ivec2 first = ivec2(floor(vec2(2 * d - 2) * inv_s));
+    // Per axis: the centred box starts at domain texel 2d-1, the shifted ones at 2d-2, 2d.
+    float xc[SPAN_X], xm[SPAN_X], xp[SPAN_X];
+    int xs[SPAN_X];
+    for (int i = 0; i < SPAN_X; ++i) {
+        float x = float(first.x + i);
+        xc[i] = box_weight(x, float(2 * d.x - 1), inv_s.x);
+        xm[i] = box_weight(x, float(2 * d.x - 2), inv_s.x);
+        xp[i] = box_weight(x, float(2 * d.x), inv_s.x);
+        xs[i] = bloom_reflect(first.x + i, pc.size.x);
+    }
     vec3 c0 = vec3(0.0), mm = vec3(0.0), pm = vec3(0.0), mp = vec3(0.0), pp = vec3(0.0);
-    for (int j = 0; j < ay.count; ++j) {
-        int y = bloom_reflect(ay.first + j, pc.size.y);
-        for (int i = 0; i < ax.count; ++i) {
-            ivec2 q = ivec2(bloom_reflect(ax.first + i, pc.size.x), y);
-            vec3 v = bloom_prefilter(bloom_clean(load_src(q)), pc.threshold, pc.knee);
-            c0 += (ax.c[i] * ay.c[j]) * v;
-            mm += (ax.m[i] * ay.m[j]) * v;
-            pm += (ax.p[i] * ay.m[j]) * v;
-            mp += (ax.m[i] * ay.p[j]) * v;
-            pp += (ax.p[i] * ay.p[j]) * v;
+    for (int j = 0; j < SPAN_Y; ++j) {
+        float y = float(first.y + j);
+        float yc = box_weight(y, float(2 * d.y - 1), inv_s.y);
+        float ym = box_weight(y, float(2 * d.y - 2), inv_s.y);
+        float yp = box_weight(y, float(2 * d.y), inv_s.y);
+        int row = bloom_reflect(first.y + j, pc.size.y);
+        for (int i = 0; i < SPAN_X; ++i) {
+            vec3 v = bloom_prefilter(bloom_clean(load_src(ivec2(xs[i], row))), pc.threshold,
+                                     pc.knee);
+            c0 += (xc[i] * yc) * v;
+            mm += (xm[i] * ym) * v;
+            pm += (xp[i] * ym) * v;
+            mp += (xm[i] * yp) * v;
+            pp += (xp[i] * yp) * v;
         }
     }
 #if KARIS

@@ -44,14 +44,18 @@ const float kOdd[4] = float[4](3.0 / 16.0, 7.0 / 16.0, 5.0 / 16.0, 1.0 / 16.0);
 vec3 up_load(ivec2 p) {
     ivec2 odd = p & 1;
     ivec2 first = (p >> 1) - 2 + odd; // even: m-2 .. m+1, odd: m-1 .. m+2
+    int xs[4];
+    float wx[4];
+    for (int i = 0; i < 4; ++i) {
+        xs[i] = bloom_reflect(first.x + i, pc.low_size.x);
+        wx[i] = odd.x == 1 ? kOdd[i] : kEven[i];
+    }
     vec3 sum = vec3(0.0);
     for (int j = 0; j < 4; ++j) {
         float wy = odd.y == 1 ? kOdd[j] : kEven[j];
         int y = bloom_reflect(first.y + j, pc.low_size.y);
-        for (int i = 0; i < 4; ++i) {
-            float wx = odd.x == 1 ? kOdd[i] : kEven[i];
-            sum += (wx * wy) * load_low(ivec2(bloom_reflect(first.x + i, pc.low_size.x), y));
-        }
+        for (int i = 0; i < 4; ++i)
+            sum += (wx[i] * wy) * load_low(ivec2(xs[i], y));
     }
     return sum;
 }
@@ -77,39 +81,48 @@ vec3 up(ivec2 p) {
 }
 
 #if COMPOSITE
-// Per axis: the tent weights of the domain texels under frame pixel x, composed with the box
-// resample. s <= 3/2, so x covers at most 3 domain texels and they reach at most 5 low texels.
-const int kSpan = 6;
-struct Axis {
-    int first, count;
-    float w[kSpan];
-};
+// Frame pixel x covers the domain texels [x s, (x+1) s), s = domain / frame < 2, so at most
+// three of them, whose tents reach 5 low texels (SPAN_X, SPAN_Y: 4 without a stretch, else
+// 5). Constant loop bounds: everything unrolls into registers.
+#ifndef SPAN_X
+#define SPAN_X 4
+#endif
+#ifndef SPAN_Y
+#define SPAN_Y 4
+#endif
 
-Axis axis_weights(int x, int frame, int domain) {
-    Axis a;
-    for (int i = 0; i < kSpan; ++i) a.w[i] = 0.0;
-    float s = float(domain) / float(frame), lo = float(x) * s, hi = lo + s;
-    int j0 = int(floor(lo)), j1 = min(int(ceil(hi)) - 1, domain - 1);
-    a.first = (j0 >> 1) - 2 + (j0 & 1);
-    a.count = min((j1 >> 1) + 2 + (j1 & 1) - a.first, kSpan);
-    for (int j = j0; j <= j1; ++j) {
-        float cover = (min(hi, float(j + 1)) - max(lo, float(j))) / s;
-        int base = (j >> 1) - 2 + (j & 1) - a.first;
-        for (int i = 0; i < 4; ++i)
-            if (base + i < kSpan) a.w[base + i] += cover * ((j & 1) == 1 ? kOdd[i] : kEven[i]);
+// The tent upsample as one kernel: domain texel j takes low texel q with weight
+// (8 - |2(2q - j) + 1|) / 16 (the [1 5 7 3] / 16 and [3 7 5 1] / 16 above).
+float tent(int q, int j) { return max(0.0, 8.0 - abs(float(4 * q - 2 * j + 1))) * (1.0 / 16.0); }
+
+// Weight of low texel q for frame pixel x: its tent weights over the covered domain texels,
+// each times the fraction of the pixel it covers.
+float pixel_weight(int q, int j0, float lo, float hi, float inv_s) {
+    float w = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        float j = float(j0 + k);
+        w += max(0.0, min(hi, j + 1.0) - max(lo, j)) * inv_s * tent(q, j0 + k);
     }
-    return a;
+    return w;
 }
 
 vec3 light_at(ivec2 p) {
-    Axis ax = axis_weights(p.x, pc.size.x, pc.domain.x);
-    Axis ay = axis_weights(p.y, pc.size.y, pc.domain.y);
+    vec2 s = vec2(pc.domain) / vec2(pc.size), inv_s = 1.0 / s;
+    vec2 lo = vec2(p) * s, hi = lo + s;
+    ivec2 j0 = ivec2(floor(lo));
+    ivec2 first = (j0 - 3) >> 1; // the first low texel any covered domain texel reaches
+    float wx[SPAN_X];
+    int xs[SPAN_X];
+    for (int i = 0; i < SPAN_X; ++i) {
+        wx[i] = pixel_weight(first.x + i, j0.x, lo.x, hi.x, inv_s.x);
+        xs[i] = bloom_reflect(first.x + i, pc.low_size.x);
+    }
     vec3 sum = vec3(0.0);
-    for (int j = 0; j < ay.count; ++j) {
-        int y = bloom_reflect(ay.first + j, pc.low_size.y);
-        for (int i = 0; i < ax.count; ++i)
-            sum += (ax.w[i] * ay.w[j]) *
-                   load_low(ivec2(bloom_reflect(ax.first + i, pc.low_size.x), y));
+    for (int j = 0; j < SPAN_Y; ++j) {
+        float wy = pixel_weight(first.y + j, j0.y, lo.y, hi.y, inv_s.y);
+        int row = bloom_reflect(first.y + j, pc.low_size.y);
+        for (int i = 0; i < SPAN_X; ++i)
+            sum += (wx[i] * wy) * load_low(ivec2(xs[i], row));
     }
     return sum;
 }

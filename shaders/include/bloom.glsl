@@ -9,6 +9,7 @@
 // (period 2n). A symmetric kernel gathered through this addressing is a symmetric operator,
 // so it keeps both a flat field and the energy of an impulse at the border exactly.
 int bloom_reflect(int i, int n) {
+    if (uint(i) < uint(n)) return i; // inside: no division (CPUs have no vector divide)
     int period = 2 * n;
     int r = i % period;
     if (r < 0) r += period;
