@@ -40,6 +40,16 @@ NodeType chromatic_aberration_node() {
         {"taps", ParamType::Integer, 7, "spectral: number of taps", "", 3, 32, {}},
         {"center_x", ParamType::Number, 0.5, "fixed point, fraction of the width", "", 0, 1, {}},
         {"center_y", ParamType::Number, 0.5, "fixed point, fraction of the height", "", 0, 1, {}},
+        {"sampling",
+         ParamType::Enum,
+         "texel",
+         "texel: bilinear filtering by hand from four texel loads (exact fp32 weights; faster on "
+         "lavapipe up to ~10 taps); bilinear: a linear sampler per tap (fewer fetches: faster "
+         "for many spectral taps, and on GPUs)",
+         "",
+         0,
+         0,
+         {"texel", "bilinear"}},
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
@@ -49,9 +59,12 @@ NodeType chromatic_aberration_node() {
                           float(p.number("strength"))};
         graph::ComputePass pass;
         pass.shader = "chromatic_aberration.comp";
+        const bool bilinear = p.text("sampling") == "bilinear";
+        pass.defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")};
         if (p.text("mode") == "spectral")
-            pass.defines = {"TAPS=" + std::to_string(p.integer("taps"))};
-        pass.uses = {{src, graph::Usage::Sampled, 0, 1, graph::Filter::Linear},
+            pass.defines.push_back("TAPS=" + std::to_string(p.integer("taps")));
+        pass.uses = {{src, bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead, 0, 1,
+                      graph::Filter::Linear},
                      {out, graph::Usage::StorageWrite}};
         pass.push_constants = graph::push_bytes(push);
         pass.dispatch.cover = out;

@@ -108,22 +108,25 @@ NodeType color_grade_node() {
         const Params& p = ctx.params;
         GradePush push{};
         const char* ch[3] = {"_r", "_g", "_b"};
-        bool identity = true;
+        bool identity = true, power = false;
         for (int c = 0; c < 3; ++c) {
             push.slope[c] = float(p.number(std::string("slope") + ch[c]));
             push.offset[c] = float(p.number(std::string("offset") + ch[c]));
             push.power[c] = float(p.number(std::string("power") + ch[c]));
-            identity = identity && near(push.slope[c], 1) && near(push.offset[c], 0) &&
-                       near(push.power[c], 1);
+            power = power || !near(push.power[c], 1);
+            identity = identity && near(push.slope[c], 1) && near(push.offset[c], 0);
         }
         push.saturation = float(p.number("saturation"));
         push.contrast = float(p.number("contrast"));
         push.pivot = float(p.number("contrast_pivot"));
-        identity = identity && near(push.saturation, 1) && near(push.contrast, 1);
+        const bool contrast = !near(push.contrast, 1);
+        identity = identity && !power && !contrast && near(push.saturation, 1);
 
         const std::string shaper = p.text("shaper");
         const double min_ev = p.number("shaper_min_ev"), max_ev = p.number("shaper_max_ev");
-        std::vector<std::string> defines = {std::string("HAS_GRADE=") + (identity ? "0" : "1")};
+        std::vector<std::string> defines = {std::string("HAS_GRADE=") + (identity ? "0" : "1"),
+                                            std::string("HAS_POWER=") + (power ? "1" : "0"),
+                                            std::string("HAS_CONTRAST=") + (contrast ? "1" : "0")};
         graph::ComputePass pass;
         pass.shader = "color_grade.comp";
         const graph::ResourceId src = ctx.input("color");
@@ -136,11 +139,22 @@ NodeType color_grade_node() {
                             ") must be below shaper_max_ev (" + std::to_string(max_ev) + ")");
             std::filesystem::path path = p.text("lut");
             if (path.is_relative()) path = std::filesystem::path(ctx.config_dir) / path;
-            const CubeLut lut = read_cube(path.lexically_normal().string());
+            CubeLut lut;
+            try {
+                lut = read_cube(path.lexically_normal().string());
+            } catch (const Error& e) {
+                fail_input("pass '" + ctx.id + "', lut: " + e.what());
+            }
             const size_t n = lut.entries() * 3;
             const std::string storage = p.text("lut_storage");
             const bool half =
                 storage == "fp16" || (storage == "auto" && n * sizeof(float) > kMaxBufferRange);
+            if (!half && n * sizeof(float) > kMaxBufferRange)
+                fail_config("pass '" + ctx.id + "': lut_storage fp32: the " +
+                            std::to_string(lut.size) + "^3 table needs " +
+                            std::to_string(n * sizeof(float) >> 20) +
+                            " MiB, over the 128 MiB storage-buffer range every Vulkan device "
+                            "offers; use auto or fp16");
             std::vector<uint8_t> bytes(half ? lut.entries() * 8 : n * 4);
             for (size_t i = 0; i < lut.entries(); ++i) {
                 // The intermediates are fp16: entries beyond its range mean nothing more,

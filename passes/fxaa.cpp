@@ -27,6 +27,16 @@ NodeType fxaa_node() {
          0,
          0,
          {"linear", "encoded"}},
+        {"sampling",
+         ParamType::Enum,
+         "texel",
+         "texel: every between-texel read as the mean or mix of two texel loads (exact; about 2x "
+         "faster on lavapipe); bilinear: hardware-filtered taps, as FXAA 3.11 (fewer fetches "
+         "on GPUs); the same result up to the sampler's weight precision",
+         "",
+         0,
+         0,
+         {"texel", "bilinear"}},
         {"edge_threshold",
          ParamType::Number,
          0.166,
@@ -65,10 +75,13 @@ NodeType fxaa_node() {
         ctx.add_pass(std::move(lp), "luma");
 
         const graph::ResourceId out = ctx.image_like("color", src);
+        const bool bilinear = p.text("sampling") == "bilinear";
+        const graph::Usage read = bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead;
         graph::ComputePass fp;
         fp.shader = "fxaa.comp";
-        fp.uses = {{src, graph::Usage::Sampled, 0, 1, graph::Filter::Linear},
-                   {luma, graph::Usage::Sampled, 0, 1, graph::Filter::Linear},
+        fp.defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")};
+        fp.uses = {{src, read, 0, 1, graph::Filter::Linear},
+                   {luma, read, 0, 1, graph::Filter::Linear},
                    {out, graph::Usage::StorageWrite}};
         fp.push_constants = graph::push_bytes(FxaaPush{float(p.number("edge_threshold")),
                                                        float(p.number("edge_threshold_min")),

@@ -12,6 +12,15 @@ NodeType sharpen_node() {
     t.inputs = {{"color", "display-referred colour in [0, 1] (after tonemap)"}};
     t.outputs = {{"color", "sharpened colour"}};
     t.params = {
+        {"input",
+         ParamType::Enum,
+         "linear",
+         "linear: display-referred linear (after tonemap), sharpened as sqrt(c) (gamma 2) and "
+         "squared back; encoded: display-encoded (after gamma), sharpened as is",
+         "",
+         0,
+         0,
+         {"linear", "encoded"}},
         {"sharpness",
          ParamType::Number,
          0.5,
@@ -24,8 +33,10 @@ NodeType sharpen_node() {
     t.build = [](BuildContext& ctx) {
         const double sharpness = ctx.params.number("sharpness");
         const float peak = float(-1.0 / (8.0 + (5.0 - 8.0) * sharpness));
-        ctx.outputs["color"] =
-            ctx.pointwise("sharpen.comp", ctx.input("color"), {}, graph::push_bytes(peak));
+        const bool encoded = ctx.params.text("input") == "encoded";
+        ctx.outputs["color"] = ctx.pointwise("sharpen.comp", ctx.input("color"),
+                                             {std::string("PERCEPTUAL=") + (encoded ? "0" : "1")},
+                                             graph::push_bytes(peak));
     };
     return t;
 }

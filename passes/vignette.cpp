@@ -22,8 +22,8 @@ NodeType vignette_node() {
     t.outputs = {{"color", "the input multiplied by the vignette"}};
     auto number = [](std::string name, double def, std::string doc, std::string unit, double lo,
                      double hi) {
-        return ParamSpec{std::move(name), ParamType::Number, def, std::move(doc),
-                         std::move(unit), lo, hi, {}};
+        return ParamSpec{
+            std::move(name), ParamType::Number, def, std::move(doc), std::move(unit), lo, hi, {}};
     };
     t.params = {
         {"mode",
@@ -51,10 +51,8 @@ NodeType vignette_node() {
         number("center_x", 0.5, "centre, fraction of the width from the left", "", 0, 1),
         number("center_y", 0.5, "centre, fraction of the height from the top", "", 0, 1),
         number("color_r", 0.0, "artistic: colour where the vignette is complete, red", "", 0, 1),
-        number("color_g", 0.0, "artistic: colour where the vignette is complete, green", "", 0,
-               1),
-        number("color_b", 0.0, "artistic: colour where the vignette is complete, blue", "", 0,
-               1),
+        number("color_g", 0.0, "artistic: colour where the vignette is complete, green", "", 0, 1),
+        number("color_b", 0.0, "artistic: colour where the vignette is complete, blue", "", 0, 1),
         number("fov_y_deg", 60.0, "physical: vertical field of view (horizontal from the aspect)",
                "deg", 1, 179),
     };
@@ -72,7 +70,8 @@ NodeType vignette_node() {
         push.smooth_exp = float(5.0 * p.number("smoothness"));
         push.round_exp = float(6.0 - 5.0 * p.number("roundness"));
         push.rounded = p.boolean("rounded") ? 1.0f : 0.0f;
-        push.tan_half_fov_y = float(std::tan(p.number("fov_y_deg") * 3.14159265358979323846 / 360.0));
+        push.tan_half_fov_y =
+            float(std::tan(p.number("fov_y_deg") * 3.14159265358979323846 / 360.0));
         ctx.outputs["color"] =
             ctx.pointwise("vignette.comp", ctx.input("color"),
                           {std::string("MODE=") + (physical ? "1" : "0")}, graph::push_bytes(push));

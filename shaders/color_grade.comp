@@ -2,7 +2,8 @@
 // Colour grading: the analytic grade (ASC CDL slope/offset/power and saturation, then
 // contrast), then an optional LUT. The analytic grade comes first, as in Unity's
 // post-processing, where the built-in grading feeds the user's LUT.
-//   HAS_GRADE 0/1   the analytic grade is not the identity
+//   HAS_GRADE 0/1   the analytic grade is not the identity; then HAS_POWER, HAS_CONTRAST
+//                   0/1: those steps are not the identity (pow is dear on lavapipe)
 //   LUT_DIM   0/1/3 no LUT, a 1D LUT, a 3D LUT
 //   INTERP    0/1   3D: trilinear / tetrahedral
 //   SHAPER    0/1/2 the LUT's input space: domain-normalised value / sRGB-encoded (and the
@@ -13,6 +14,12 @@
 #include "grade.glsl"
 #ifndef HAS_GRADE
 #define HAS_GRADE 1
+#endif
+#ifndef HAS_POWER
+#define HAS_POWER 1
+#endif
+#ifndef HAS_CONTRAST
+#define HAS_CONTRAST 1
 #endif
 #ifndef LUT_DIM
 #define LUT_DIM 0
@@ -53,9 +60,15 @@ void main() {
     // The graph sanitises its input, but a node in between may not: NaN -> 0 explicitly.
     vec3 x = max(ag_sanitize(c.rgb), vec3(0.0));
 #if HAS_GRADE
+#if HAS_POWER
     x = ag_grade_cdl(x, pc.slope.rgb, pc.offset.rgb, pc.power.rgb);
+#else
+    x = min(max(x * pc.slope.rgb + pc.offset.rgb, vec3(0.0)), vec3(AG_HALF_MAX));
+#endif
     x = ag_grade_saturation(x, pc.slope.w);
+#if HAS_CONTRAST
     x = ag_grade_contrast(x, pc.offset.w, pc.power.w);
+#endif
 #endif
 #if LUT_DIM != 0
 #if SHAPER == 1

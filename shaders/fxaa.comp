@@ -6,19 +6,32 @@
 //  2. edge orientation from the 3x3 second differences; the pixel pair across the edge is the
 //     steeper side;
 //  3. walk along the edge in both directions from the midpoint between the pair, reading the
-//     bilinear luma (the pair's mean while the edge continues) until it leaves the pair's
-//     local average by a quarter of the gradient - the edge's ends;
+//     luma there (the pair's mean while the edge continues) until it leaves the pair's local
+//     average by a quarter of the gradient - the edge's ends;
 //  4. the nearer end decides: if its luma lies on the other side of the average than this
 //     pixel's, shift the sample across the edge by 1/2 - distance / edge length;
 //  5. subpixel aliasing: the 3x3 low-pass against the centre, smoothstepped and squared, sets
 //     a minimum shift, times `subpixel`;
-//  6. one bilinear read of the colour at the shifted position.
+//  6. one read of the colour at the shifted position.
+// Every read sits halfway between two texels across the edge or at a fraction of the way
+// across it, so a bilinear tap (BILINEAR 1, FXAA's way: cheap on GPUs) and the mean or mix of
+// two texel loads (BILINEAR 0: exact, and about 2x cheaper on lavapipe, where a filtered tap
+// costs ~7 loads: 57 vs 121 ms at 1080p) give the same value. The search steps are whole
+// pixels for that reason.
 // All-black or flat neighbourhoods stop at step 1 or divide only by quantities kept > 0.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#ifndef BILINEAR
+#define BILINEAR 0
+#endif
 layout(local_size_x = 8, local_size_y = 8) in;
+#if BILINEAR
 layout(binding = 0) uniform sampler2D color; // linear, clamp to edge
 layout(binding = 1) uniform sampler2D luma;  // linear, clamp to edge
+#else
+layout(binding = 0, AG_FMT_0) uniform readonly image2D color;
+layout(binding = 1, AG_FMT_1) uniform readonly image2D luma;
+#endif
 layout(binding = 2, AG_FMT_2) uniform writeonly image2D dst;
 layout(push_constant) uniform Params {
     float edge_threshold;
@@ -28,21 +41,32 @@ layout(push_constant) uniform Params {
 pc;
 
 ivec2 g_size;
-float L(ivec2 q) { return texelFetch(luma, clamp(q, ivec2(0), g_size - 1), 0).r; }
-float Ls(vec2 uv) { return textureLod(luma, uv, 0.0).r; }
+vec2 g_inv;
+ivec2 edge_clamp(ivec2 q) { return clamp(q, ivec2(0), g_size - 1); }
+#if BILINEAR
+float L(ivec2 q) { return texelFetch(luma, edge_clamp(q), 0).r; }
+vec4 C(ivec2 q) { return texelFetch(color, edge_clamp(q), 0); }
+// Luma halfway between texel q and q + a; colour the fraction f of the way from q to q + a.
+float Lmid(ivec2 q, ivec2 a) { return textureLod(luma, (vec2(q) + 0.5 + 0.5 * vec2(a)) * g_inv, 0.0).r; }
+vec4 Cmix(ivec2 q, ivec2 a, float f) { return textureLod(color, (vec2(q) + 0.5 + f * vec2(a)) * g_inv, 0.0); }
+#else
+float L(ivec2 q) { return imageLoad(luma, edge_clamp(q)).r; }
+vec4 C(ivec2 q) { return imageLoad(color, edge_clamp(q)); }
+float Lmid(ivec2 q, ivec2 a) { return 0.5 * (L(q) + L(q + a)); }
+vec4 Cmix(ivec2 q, ivec2 a, float f) { return mix(C(q), C(q + a), f); }
+#endif
 
-// Search step lengths in pixels after the first (a 12-tap schedule: fine near the pixel,
-// coarse far away, as the 3.11 quality presets do).
+// Search step lengths in pixels (the first is the initial offset): fine near the pixel,
+// coarse far away, as the 3.11 quality presets do; 27 px reach each way.
 const int STEPS = 12;
-const float kStep[STEPS] = float[](1.0, 1.0, 1.0, 1.0, 1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, 8.0);
+const int kStep[STEPS] = int[](1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 4, 8);
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     g_size = imageSize(dst);
     if (ag_outside(p, g_size)) return;
-    vec2 inv = 1.0 / vec2(g_size);
-    vec2 uv = (vec2(p) + 0.5) * inv;
-    vec4 center = texelFetch(color, p, 0);
+    g_inv = 1.0 / vec2(g_size);
+    vec4 center = C(p);
 
     float m = L(p), n = L(p + ivec2(0, -1)), s = L(p + ivec2(0, 1));
     float w = L(p + ivec2(-1, 0)), e = L(p + ivec2(1, 0));
@@ -62,40 +86,31 @@ void main() {
 
     float l1 = horizontal ? n : w, l2 = horizontal ? s : e;
     float g1 = abs(l1 - m), g2 = abs(l2 - m);
-    bool first = g1 >= g2;
+    bool first = g1 >= g2; // the pair is (p, the n/w neighbour)
     float gradient = 0.25 * max(g1, g2);
-    float across = horizontal ? inv.y : inv.x;
-    float average;
-    if (first) {
-        across = -across;
-        average = 0.5 * (l1 + m);
-    } else {
-        average = 0.5 * (l2 + m);
-    }
+    float average = 0.5 * ((first ? l1 : l2) + m);
+    ivec2 across = horizontal ? ivec2(0, 1) : ivec2(1, 0);
+    if (first) across = -across;
+    ivec2 along = horizontal ? ivec2(1, 0) : ivec2(0, 1);
 
-    vec2 uv0 = uv;
-    if (horizontal) uv0.y += 0.5 * across;
-    else uv0.x += 0.5 * across;
-    vec2 along = horizontal ? vec2(inv.x, 0.0) : vec2(0.0, inv.y);
-    vec2 uv1 = uv0 - along, uv2 = uv0 + along;
-    float e1 = Ls(uv1) - average, e2 = Ls(uv2) - average;
+    int k1 = kStep[0], k2 = kStep[0];
+    float e1 = Lmid(p - along * k1, across) - average;
+    float e2 = Lmid(p + along * k2, across) - average;
     bool done1 = abs(e1) >= gradient, done2 = abs(e2) >= gradient;
     for (int i = 1; i < STEPS && !(done1 && done2); ++i) {
         if (!done1) {
-            uv1 -= along * kStep[i];
-            e1 = Ls(uv1) - average;
+            k1 += kStep[i];
+            e1 = Lmid(p - along * k1, across) - average;
             done1 = abs(e1) >= gradient;
         }
         if (!done2) {
-            uv2 += along * kStep[i];
-            e2 = Ls(uv2) - average;
+            k2 += kStep[i];
+            e2 = Lmid(p + along * k2, across) - average;
             done2 = abs(e2) >= gradient;
         }
     }
-    float d1 = horizontal ? uv.x - uv1.x : uv.y - uv1.y;
-    float d2 = horizontal ? uv2.x - uv.x : uv2.y - uv.y;
-    bool nearer1 = d1 < d2;
-    float dist = min(d1, d2), edge_len = d1 + d2; // each >= one pixel
+    bool nearer1 = k1 < k2;
+    float dist = float(min(k1, k2)), edge_len = float(k1 + k2); // each >= one pixel
     float edge_offset = 0.5 - dist / edge_len;
     // Shift only towards the side this pixel does not belong to: the nearer end's luma has to
     // lie on the far side of the average from this pixel's.
@@ -108,9 +123,6 @@ void main() {
     sub = sub * sub * (3.0 - 2.0 * sub);
     offset = max(offset, sub * sub * pc.subpixel);
 
-    vec2 uvf = uv;
-    if (horizontal) uvf.y += offset * across;
-    else uvf.x += offset * across;
-    vec4 c = textureLod(color, uvf, 0.0);
+    vec4 c = Cmix(p, across, offset);
     imageStore(dst, p, vec4(ag_sanitize(c.rgb), center.a));
 }

@@ -10,8 +10,15 @@
 // kernel is the cross with negative lobes w = -amp / lerp(8, 5, sharpness), normalised by
 // 1 + 4w (>= 1/5). Values above 1 (HDR) give amp = 0: left unsharpened. mx = 0 (black)
 // gives amp = 0 without dividing.
+// PERCEPTUAL 1 (display-referred linear input, after tonemap): the kernel runs on sqrt(c), a
+// gamma-2 perceptual encoding, and the result is squared back, as CAS is meant for perceptual
+// values: in linear light a dark pixel beside a bright one would be driven to 0 (a black
+// halo). PERCEPTUAL 0: the input is display encoded already (after gamma).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#ifndef PERCEPTUAL
+#define PERCEPTUAL 1
+#endif
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
 layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst;
@@ -21,9 +28,14 @@ layout(push_constant) uniform Params {
 pc;
 
 ivec2 g_size;
-vec3 at(ivec2 q) {
-    return max(ag_sanitize(imageLoad(src, clamp(q, ivec2(0), g_size - 1)).rgb), vec3(0.0));
+vec3 encode(vec3 c) {
+    c = max(ag_sanitize(c), vec3(0.0));
+#if PERCEPTUAL
+    c = sqrt(c);
+#endif
+    return c;
 }
+vec3 at(ivec2 q) { return encode(imageLoad(src, clamp(q, ivec2(0), g_size - 1)).rgb); }
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
@@ -33,7 +45,7 @@ void main() {
     vec3 d = at(p + ivec2(-1, 0)), f = at(p + ivec2(1, 0));
     vec3 g = at(p + ivec2(-1, 1)), h = at(p + ivec2(0, 1)), i = at(p + ivec2(1, 1));
     vec4 center = imageLoad(src, p);
-    vec3 e = max(ag_sanitize(center.rgb), vec3(0.0));
+    vec3 e = encode(center.rgb);
 
     vec3 mn_cross = min(min(min(b, d), min(f, h)), e);
     vec3 mx_cross = max(max(max(b, d), max(f, h)), e);
@@ -43,6 +55,9 @@ void main() {
     for (int k = 0; k < 3; ++k)
         if (mx[k] > 0.0) amp[k] = sqrt(min(max(min(mn[k], 2.0 - mx[k]) / mx[k], 0.0), 1.0));
     vec3 w = amp * pc.peak;
-    vec3 y = (w * (b + d + f + h) + e) / (1.0 + 4.0 * w);
-    imageStore(dst, p, vec4(min(max(y, vec3(0.0)), vec3(AG_HALF_MAX)), center.a));
+    vec3 y = max((w * (b + d + f + h) + e) / (1.0 + 4.0 * w), vec3(0.0));
+#if PERCEPTUAL
+    y *= y;
+#endif
+    imageStore(dst, p, vec4(min(y, vec3(AG_HALF_MAX)), center.a));
 }

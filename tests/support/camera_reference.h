@@ -68,8 +68,7 @@ inline Rgb vignette_artistic(uint32_t x, uint32_t y, uint32_t w, uint32_t h,
 // Natural vignetting of a rectilinear lens, cos^4 of the field angle:
 // cos^4 theta = 1 / (1 + (x tan(fov_x / 2))^2 + (y tan(fov_y / 2))^2)^2 with x, y in [-1, 1]
 // across the image, tan(fov_x / 2) = aspect * tan(fov_y / 2).
-inline double vignette_physical(uint32_t x, uint32_t y, uint32_t w, uint32_t h,
-                                double fov_y_deg) {
+inline double vignette_physical(uint32_t x, uint32_t y, uint32_t w, uint32_t h, double fov_y_deg) {
     const double ty = std::tan(fov_y_deg * kPi / 360.0), tx = ty * double(w) / h;
     const double nx = 2.0 * u_of(x, w) - 1.0, ny = 2.0 * u_of(y, h) - 1.0;
     const double q = 1.0 + nx * nx * tx * tx + ny * ny * ty * ty;
@@ -226,9 +225,8 @@ inline Image film_grain(const Image& in, const Grain& g) {
         for (uint32_t x = 0; x < in.width; ++x) {
             const float* i = in.at(x, y);
             const Rgb c{i[0], i[1], i[2]};
-            const double k =
-                1.0 + g.intensity * grain_response(luminance(c), g.response) *
-                          grain_noise(x, y, g.grain_size_px, g.frame, g.seed);
+            const double k = 1.0 + g.intensity * grain_response(luminance(c), g.response) *
+                                       grain_noise(x, y, g.grain_size_px, g.frame, g.seed);
             for (int ch = 0; ch < 3; ++ch)
                 out.at(x, y)[ch] = float(std::min(c[ch] * k, 65504.0));
             out.at(x, y)[3] = in.channels > 3 ? i[3] : 1.0f;
@@ -242,13 +240,15 @@ inline Image film_grain(const Image& in, const Grain& g) {
 // 3x3 neighbourhood (cross plus box, each in [0, 2]), an amplitude sqrt(min(mn, 2 - mx) / mx)
 // that shrinks where the neighbourhood nears 0 or 1, and a cross-shaped kernel with negative
 // lobes w = -amp / lerp(8, 5, sharpness) normalised by 1 + 4w. Clamp-to-edge at the borders.
-inline Image cas(const Image& in, double sharpness) {
+// perceptual: the node's default for linear input, the kernel on sqrt(c), squared back.
+inline Image cas(const Image& in, double sharpness, bool perceptual = true) {
     Image out(in.width, in.height, 4, 1.0f);
     const double peak = -1.0 / (8.0 + (5.0 - 8.0) * sharpness);
     auto at = [&](int x, int y, int c) {
         x = std::clamp(x, 0, int(in.width) - 1);
         y = std::clamp(y, 0, int(in.height) - 1);
-        return double(in.at(uint32_t(x), uint32_t(y))[c]);
+        const double v = std::max(0.0, double(in.at(uint32_t(x), uint32_t(y))[c]));
+        return perceptual ? std::sqrt(v) : v;
     };
     for (int y = 0; y < int(in.height); ++y)
         for (int x = 0; x < int(in.width); ++x) {
@@ -263,8 +263,8 @@ inline Image cas(const Image& in, double sharpness) {
                 const double mx = mx_cross + std::max({mx_cross, a, cc, g, i});
                 const double amp = mx > 0 ? std::sqrt(saturate(std::min(mn, 2.0 - mx) / mx)) : 0;
                 const double wgt = amp * peak;
-                const double v = (wgt * (b + d + f + hh) + e) / (1.0 + 4.0 * wgt);
-                out.at(uint32_t(x), uint32_t(y))[c] = float(std::max(v, 0.0));
+                const double v = std::max((wgt * (b + d + f + hh) + e) / (1.0 + 4.0 * wgt), 0.0);
+                out.at(uint32_t(x), uint32_t(y))[c] = float(perceptual ? v * v : v);
             }
             out.at(uint32_t(x), uint32_t(y))[3] =
                 in.channels > 3 ? in.at(uint32_t(x), uint32_t(y))[3] : 1.0f;

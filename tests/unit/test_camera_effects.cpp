@@ -102,11 +102,11 @@ TEST_F(Vignette, PhysicalIsTheCos4LawOfTheFieldAngle) {
         for (auto [w, h] : {std::pair<uint32_t, uint32_t>{160, 90}, {64, 64}}) {
             SCOPED_TRACE("fov " + std::to_string(fov) + " size " + std::to_string(w));
             const Image in = random_image(w, h, 2.0, 2);
-            const camtest::Run r = camtest::run(
-                *ctx, *shaders,
-                one_pass("vignette",
-                         R"({"mode": "physical", "fov_y_deg": )" + std::to_string(fov) + "}"),
-                in);
+            const camtest::Run r =
+                camtest::run(*ctx, *shaders,
+                             one_pass("vignette", R"({"mode": "physical", "fov_y_deg": )" +
+                                                      std::to_string(fov) + "}"),
+                             in);
             double max_err = 0;
             for (uint32_t y = 0; y < h; ++y)
                 for (uint32_t x = 0; x < w; ++x) {
@@ -142,6 +142,13 @@ TEST_F(Vignette, PhysicalIsTheCos4LawOfTheFieldAngle) {
 
 class ChromaticAberration : public test::VulkanTest {};
 
+// `params` (a JSON object) with "sampling" added.
+std::string with_sampling(std::string params, const std::string& sampling) {
+    params.pop_back();
+    return params + R"(, "sampling": ")" + sampling + R"("})";
+}
+const char* const kSamplings[] = {"texel", "bilinear"};
+
 // Intensity-weighted mean radius of channel c over the annulus [r0 - half, r0 + half].
 double ring_centroid(const Image& img, int c, double cx, double cy, double r0, double half) {
     double sum = 0, wsum = 0;
@@ -169,9 +176,17 @@ TEST_F(ChromaticAberration, RingOffsetsMatchTheClosedForm) {
     struct Mode {
         std::string params;
         int taps;
+        bool bilinear;
     };
-    for (const Mode& m : {Mode{R"({"strength": 0.04})", 0},
-                          Mode{R"({"strength": 0.04, "mode": "spectral", "taps": 7})", 7}}) {
+    std::vector<Mode> modes;
+    for (const bool bilinear : {false, true}) {
+        const std::string sampling = bilinear ? "bilinear" : "texel";
+        modes.push_back({with_sampling(R"({"strength": 0.04})", sampling), 0, bilinear});
+        modes.push_back(
+            {with_sampling(R"({"strength": 0.04, "mode": "spectral", "taps": 7})", sampling), 7,
+             bilinear});
+    }
+    for (const Mode& m : modes) {
         SCOPED_TRACE(m.params);
         const camtest::Run r =
             camtest::run(*ctx, *shaders, one_pass("chromatic_aberration", m.params), in);
@@ -206,19 +221,25 @@ TEST_F(ChromaticAberration, RingOffsetsMatchTheClosedForm) {
         }
         // The offsets are real (up to ~4 px at R0 = 100): a node that did nothing would fail.
         EXPECT_GT(worst_px, 3.0);
-        // Pixel by pixel against the fp64 bilinear reference: lavapipe filters with 8-bit
-        // subtexel weights (an error of up to 2^-9 of the 0..1 texel step per axis) and stores
-        // fp16 (1 ulp of <= 1.0: 2^-10), so 2^-8 + 2^-10 bounds it.
+        // Pixel by pixel against the fp64 bilinear reference. The sampler path: lavapipe
+        // filters with 8-bit subtexel weights (up to 2^-9 of the 0..1 texel step per axis)
+        // and stores fp16 (1 ulp of <= 1.0: 2^-10), so 2^-8 + 2^-10 bounds it. The texel path
+        // weighs in fp32: one fp16 ulp of the value, plus the fp32 rounding of the sample
+        // position (|pos| <= 256 px: ~2 * 2^-24 * 256 = 3e-5 px) times a texel step <= 1.
         const Image want = camref::chromatic_aberration(r.stored, strength, 0.5, 0.5, m.taps);
-        double max_err = 0;
+        double max_err = 0, max_ratio = 0;
         for (size_t i = 0; i < want.pixel_count(); ++i)
-            for (int c = 0; c < 3; ++c)
-                max_err = std::max(max_err, double(std::abs(r.out.data[i * 4 + c] -
-                                                            want.data[i * 4 + c])));
-        EXPECT_LE(max_err, std::exp2(-8) + std::exp2(-10));
-        std::printf("[ CA       ] %-48s offset error max %.3f px (offsets up to %.2f px); "
-                    "max |err| vs fp64 bilinear %.2g\n",
-                    m.params.c_str(), worst, worst_px, max_err);
+            for (int c = 0; c < 3; ++c) {
+                const double w = want.data[i * 4 + c];
+                const double err = std::abs(r.out.data[i * 4 + c] - w);
+                const double tol = m.bilinear ? std::exp2(-8) + std::exp2(-10) : half_ulp(w) + 3e-5;
+                max_err = std::max(max_err, err);
+                max_ratio = std::max(max_ratio, err / tol);
+            }
+        EXPECT_LE(max_ratio, 1.0) << "max |err| " << max_err;
+        std::printf("[ CA       ] %-70s offset error max %.3f px (offsets up to %.2f px); "
+                    "max |err| vs fp64 bilinear %.2g (%.2f of tolerance)\n",
+                    m.params.c_str(), worst, worst_px, max_err, max_ratio);
     }
 }
 
@@ -229,55 +250,65 @@ TEST_F(ChromaticAberration, TheCentreIsAFixedPoint) {
     Image in = random_image(254, 191, 0.2, 3);
     float* dot = in.at(63, 95);
     dot[0] = 1.0f, dot[1] = 0.5f, dot[2] = 0.75f;
-    for (const std::string mode : {"radial", "spectral"})
-        for (double s : {0.01, 0.05, -0.1, 0.2}) {
-            const std::string params = R"({"center_x": 0.25, "center_y": 0.5, "mode": ")" +
-                                       mode + R"(", "strength": )" + std::to_string(s) + "}";
-            SCOPED_TRACE(params);
-            const camtest::Run r =
-                camtest::run(*ctx, *shaders, one_pass("chromatic_aberration", params), in);
-            for (int c = 0; c < 4; ++c)
-                EXPECT_EQ(r.out.at(63, 95)[c], r.stored.at(63, 95)[c]) << "channel " << c;
-            // ... while the pixels beside it did change (the effect is on).
-            double moved = 0;
-            for (uint32_t x : {10u, 240u})
-                for (int c = 0; c < 3; ++c)
-                    moved += std::abs(r.out.at(x, 95)[c] - r.stored.at(x, 95)[c]);
-            EXPECT_GT(moved, 0.0);
-        }
+    for (const std::string sampling : kSamplings)
+        for (const std::string mode : {"radial", "spectral"})
+            for (double s : {0.01, 0.05, -0.1, 0.2}) {
+                const std::string params = R"({"center_x": 0.25, "center_y": 0.5, "mode": ")" +
+                                           mode + R"(", "sampling": ")" + sampling +
+                                           R"(", "strength": )" + std::to_string(s) + "}";
+                SCOPED_TRACE(params);
+                const camtest::Run r =
+                    camtest::run(*ctx, *shaders, one_pass("chromatic_aberration", params), in);
+                for (int c = 0; c < 4; ++c)
+                    EXPECT_EQ(r.out.at(63, 95)[c], r.stored.at(63, 95)[c]) << "channel " << c;
+                // ... while the pixels beside it did change (the effect is on).
+                double moved = 0;
+                for (uint32_t x : {10u, 240u})
+                    for (int c = 0; c < 3; ++c)
+                        moved += std::abs(r.out.at(x, 95)[c] - r.stored.at(x, 95)[c]);
+                EXPECT_GT(moved, 0.0);
+            }
 }
 
 TEST_F(ChromaticAberration, AUniformImageStaysUniformAndWhiteStaysWhite) {
     const Rgb grey{0.42, 0.42, 0.42}, tint{0.9, 0.3, 0.05};
-    for (const Rgb& col : {grey, tint})
-        for (const std::string params :
-             {R"({"strength": 0.1})", R"({"strength": -0.15, "mode": "spectral", "taps": 5})",
-              R"({"strength": 0.2, "mode": "spectral", "taps": 32})"}) {
-            SCOPED_TRACE(params);
-            const Image in = flat(97, 61, col);
-            const camtest::Run r =
-                camtest::run(*ctx, *shaders, one_pass("chromatic_aberration", params), in);
-            double max_err = 0;
-            for (size_t i = 0; i < in.pixel_count(); ++i)
-                for (int c = 0; c < 3; ++c) {
-                    const double v = r.stored.data[i * 4 + c];
-                    max_err = std::max(max_err, std::abs(r.out.data[i * 4 + c] - v));
-                    // Weights summing to 1 per channel, in fp32: one fp16 ulp at most.
-                    ASSERT_NEAR(r.out.data[i * 4 + c], v, half_ulp(v)) << "pixel " << i;
-                }
-        }
+    for (const std::string sampling : kSamplings)
+        for (const Rgb& col : {grey, tint})
+            for (const std::string base :
+                 {R"({"strength": 0.1})", R"({"strength": -0.15, "mode": "spectral", "taps": 5})",
+                  R"({"strength": 0.2, "mode": "spectral", "taps": 32})"}) {
+                const std::string params = with_sampling(base, sampling);
+                SCOPED_TRACE(params);
+                const Image in = flat(97, 61, col);
+                const camtest::Run r =
+                    camtest::run(*ctx, *shaders, one_pass("chromatic_aberration", params), in);
+                double max_err = 0;
+                for (size_t i = 0; i < in.pixel_count(); ++i)
+                    for (int c = 0; c < 3; ++c) {
+                        const double v = r.stored.data[i * 4 + c];
+                        max_err = std::max(max_err, std::abs(r.out.data[i * 4 + c] - v));
+                        // Weights summing to 1 per channel, in fp32: one fp16 ulp at most.
+                        ASSERT_NEAR(r.out.data[i * 4 + c], v, half_ulp(v)) << "pixel " << i;
+                    }
+            }
 }
 
 TEST_F(ChromaticAberration, ThreeSpectralTapsAreThePerChannelMode) {
     const Image in = camref::rings(128, 96, 64, 48, {20, 40}, 1.5);
-    const camtest::Run a =
-        camtest::run(*ctx, *shaders, one_pass("chromatic_aberration", R"({"strength": 0.05})"), in);
-    const camtest::Run b = camtest::run(
-        *ctx, *shaders,
-        one_pass("chromatic_aberration", R"({"strength": 0.05, "mode": "spectral", "taps": 3})"),
-        in);
-    for (size_t i = 0; i < in.pixel_count() * 4; ++i)
-        ASSERT_NEAR(a.out.data[i], b.out.data[i], half_ulp(a.out.data[i])) << "value " << i;
+    for (const std::string sampling : kSamplings) {
+        const camtest::Run a = camtest::run(
+            *ctx, *shaders,
+            one_pass("chromatic_aberration", with_sampling(R"({"strength": 0.05})", sampling)), in);
+        const camtest::Run b = camtest::run(
+            *ctx, *shaders,
+            one_pass(
+                "chromatic_aberration",
+                with_sampling(R"({"strength": 0.05, "mode": "spectral", "taps": 3})", sampling)),
+            in);
+        for (size_t i = 0; i < in.pixel_count() * 4; ++i)
+            ASSERT_NEAR(a.out.data[i], b.out.data[i], half_ulp(a.out.data[i]))
+                << sampling << " value " << i;
+    }
 }
 
 // ---- film grain -------------------------------------------------------------------------
@@ -293,8 +324,8 @@ std::string grain_params(double intensity, double size, double response, uint32_
                          uint32_t seed) {
     return "{\"intensity\": " + std::to_string(intensity) +
            ", \"grain_size_px\": " + std::to_string(size) +
-           ", \"response\": " + std::to_string(response) + ", \"frame\": " +
-           std::to_string(frame) + ", \"seed\": " + std::to_string(seed) + "}";
+           ", \"response\": " + std::to_string(response) + ", \"frame\": " + std::to_string(frame) +
+           ", \"seed\": " + std::to_string(seed) + "}";
 }
 
 TEST_F(FilmGrain, IsDeterministicPerSeedAndFrame) {
@@ -366,22 +397,27 @@ Moments moments(const Image& img, uint32_t y0, uint32_t y1, int c) {
 }
 
 TEST_F(FilmGrain, PreservesTheMean) {
-    // Flat grey c, N = 256^2 pixels: the sample mean of out = c (1 + a r n) has standard
-    // error sigma / sqrt(N_eff) with sigma = c a r. For grain size g the lattice has ~N / g^2
-    // independent values, so N_eff ~ N / g^2 (conservative). Allowed: 4 standard errors
-    // (a false alarm once in ~16000 runs, and the seed is fixed anyway) plus one fp16 ulp of c
-    // for the store's rounding, which is biased under round-toward-zero.
-    const uint32_t n = 256;
+    // Flat grey c, four frames of 256^2 pixels (N = 4 * 65536): the sample mean of
+    // out = c (1 + a r n) has standard error sigma / sqrt(N_eff) with sigma = c a r. For grain
+    // size g the lattice has ~N / g^2 independent values, so N_eff ~ N / g^2 (conservative).
+    // Allowed: 4 standard errors (a false alarm once in ~16000 runs, and the seeds are fixed
+    // anyway) plus one fp16 ulp of c for the store's rounding, which is biased under
+    // round-toward-zero. That detects a bias of ~0.15 % of c at g = 1.
+    const uint32_t n = 256, frames = 4;
     for (double c : {0.05, 0.4, 0.9})
         for (double size : {1.0, 3.0}) {
             const double a = 0.2, response = 0.5;
-            const Image out = grain(flat(n, n, {c, c, c}), grain_params(a, size, response, 9, 1));
+            double mean = 0;
+            for (uint32_t f = 0; f < frames; ++f)
+                mean += moments(grain(flat(n, n, {c, c, c}), grain_params(a, size, response, f, 1)),
+                                0, n, 1)
+                            .mean /
+                        frames;
             const double r = camref::grain_response(c, response), sigma = c * a * r;
-            const Moments m = moments(out, 0, n, 1);
-            const double tol = 4.0 * sigma * size / n + half_ulp(c);
-            EXPECT_NEAR(m.mean, c, tol) << "c=" << c << " size " << size;
+            const double tol = 4.0 * sigma * size / std::sqrt(double(n) * n * frames) + half_ulp(c);
+            EXPECT_NEAR(mean, c, tol) << "c=" << c << " size " << size;
             std::printf("[ grain    ] c %.2f size %.0f px: mean %.6f (error %+.2g, allowed %.2g)\n",
-                        c, size, m.mean, m.mean - c, tol);
+                        c, size, mean, mean - c, tol);
         }
 }
 
@@ -407,8 +443,9 @@ TEST_F(FilmGrain, VarianceFollowsTheLuminanceResponse) {
             const double got = std::sqrt(m.var) / c;
             const double want = a * camref::grain_response(c, response);
             EXPECT_NEAR(got / want, 1.0, 0.029) << "L=" << c << " response " << response;
-            std::printf("[ grain    ] response %.1f L %.2f: sigma/c %.4f, expected %.4f (%+.2f %%)\n",
-                        response, c, got, want, 100.0 * (got / want - 1.0));
+            std::printf(
+                "[ grain    ] response %.1f L %.2f: sigma/c %.4f, expected %.4f (%+.2f %%)\n",
+                response, c, got, want, 100.0 * (got / want - 1.0));
         }
     }
 }
@@ -483,7 +520,8 @@ TEST_F(Sharpen, MatchesTheFp64ContrastAdaptiveKernel) {
                 double s = 0;
                 for (int j = 0; j < 4; ++j)
                     for (int i = 0; i < 4; ++i)
-                        s += in.at(std::min(x + i, in.width - 1), std::min(y + j, in.height - 1))[c];
+                        s +=
+                            in.at(std::min(x + i, in.width - 1), std::min(y + j, in.height - 1))[c];
                 smooth.at(x, y)[c] = float(s / 16);
             }
     for (uint32_t x = 40; x < 44; ++x)
@@ -492,38 +530,44 @@ TEST_F(Sharpen, MatchesTheFp64ContrastAdaptiveKernel) {
         for (uint32_t x = 0; x < 6; ++x)
             for (int c = 0; c < 3; ++c)
                 smooth.at(x, y)[c] = 0.0f;
-    for (double sharpness : {0.0, 0.5, 1.0}) {
-        const camtest::Run r = camtest::run(
-            *ctx, *shaders,
-            one_pass("sharpen", "{\"sharpness\": " + std::to_string(sharpness) + "}"), smooth);
-        const Image want = camref::cas(r.stored, sharpness);
-        double max_err = 0, max_change = 0;
-        for (size_t i = 0; i < want.pixel_count(); ++i)
-            for (int c = 0; c < 3; ++c) {
-                const double w = want.data[i * 4 + c], got = r.out.data[i * 4 + c];
-                ASSERT_TRUE(std::isfinite(got));
-                // fp16 ulp plus fp32 evaluation: the kernel divides by 1 + 4w >= 0.2, so a
-                // few fp32 ulps of the inputs (<= 3) become ~1e-6.
-                const double tol = half_ulp(w) + 2e-6;
-                max_err = std::max(max_err, std::abs(got - w));
-                max_change = std::max(max_change, std::abs(w - r.stored.data[i * 4 + c]));
-                ASSERT_LE(std::abs(got - w), tol) << "sharpness " << sharpness << " at " << i;
-            }
-        EXPECT_GT(max_change, 0.02); // the kernel does something here
-        std::printf("[ sharpen  ] sharpness %.1f: max |err| vs fp64 %.3g, largest change %.3f\n",
-                    sharpness, max_err, max_change);
-    }
+    for (const bool perceptual : {true, false})
+        for (double sharpness : {0.0, 0.5, 1.0}) {
+            const std::string params = "{\"sharpness\": " + std::to_string(sharpness) +
+                                       (perceptual ? "}" : R"(, "input": "encoded"})");
+            const camtest::Run r =
+                camtest::run(*ctx, *shaders, one_pass("sharpen", params), smooth);
+            const Image want = camref::cas(r.stored, sharpness, perceptual);
+            double max_err = 0, max_change = 0;
+            for (size_t i = 0; i < want.pixel_count(); ++i)
+                for (int c = 0; c < 3; ++c) {
+                    const double w = want.data[i * 4 + c], got = r.out.data[i * 4 + c];
+                    ASSERT_TRUE(std::isfinite(got));
+                    // fp16 ulp plus fp32 evaluation: the kernel divides by 1 + 4w >= 0.2, so a
+                    // few fp32 ulps of the inputs (<= 3) become ~1e-6; sqrt and the square back
+                    // double that at most.
+                    const double tol = half_ulp(w) + 2e-6;
+                    max_err = std::max(max_err, std::abs(got - w));
+                    max_change = std::max(max_change, std::abs(w - r.stored.data[i * 4 + c]));
+                    ASSERT_LE(std::abs(got - w), tol) << params << " at " << i;
+                }
+            EXPECT_GT(max_change, 0.02); // the kernel does something here
+            std::printf("[ sharpen  ] %-8s sharpness %.1f: max |err| vs fp64 %.3g, largest change "
+                        "%.3f\n",
+                        perceptual ? "linear" : "encoded", sharpness, max_err, max_change);
+        }
 }
 
 TEST_F(Sharpen, ABlurredStepGetsSteeper) {
-    // A vertical step from 0.1 to 0.8 blurred by a Gaussian of sigma 1.5 px (erf profile).
+    // A vertical mid-tone step from 0.05 to 0.45 blurred by a Gaussian of sigma 1.5 px (erf
+    // profile), sharpened in either input mode; slopes measured on the output as stored.
     const uint32_t w = 64, h = 16;
+    const double v0 = 0.05, v1 = 0.45;
     Image in(w, h, 4, 1.0f);
     for (uint32_t y = 0; y < h; ++y)
         for (uint32_t x = 0; x < w; ++x) {
             const double t = 0.5 * (1.0 + std::erf((x + 0.5 - 32.0) / (1.5 * std::sqrt(2.0))));
             for (int c = 0; c < 3; ++c)
-                in.at(x, y)[c] = float(0.1 + 0.7 * t);
+                in.at(x, y)[c] = float(v0 + (v1 - v0) * t);
         }
     auto max_slope = [](const Image& img) {
         double s = 0;
@@ -532,33 +576,34 @@ TEST_F(Sharpen, ABlurredStepGetsSteeper) {
         return s;
     };
     const double before = max_slope(in);
-    double previous = before;
-    for (double sharpness : {0.0, 1.0}) {
-        const Image out =
-            camtest::run(*ctx, *shaders,
-                         one_pass("sharpen", "{\"sharpness\": " + std::to_string(sharpness) + "}"),
-                         in)
-                .out;
-        const double after = max_slope(out);
-        double lo = 1, hi = 0;
-        for (uint32_t x = 0; x < w; ++x) {
-            lo = std::min(lo, double(out.at(x, 8)[1]));
-            hi = std::max(hi, double(out.at(x, 8)[1]));
+    for (const std::string input : {"linear", "encoded"}) {
+        double previous = before;
+        for (double sharpness : {0.0, 1.0}) {
+            const std::string params =
+                R"({"input": ")" + input + R"(", "sharpness": )" + std::to_string(sharpness) + "}";
+            const Image out = camtest::run(*ctx, *shaders, one_pass("sharpen", params), in).out;
+            const double after = max_slope(out);
+            double lo = 1, hi = 0;
+            for (uint32_t x = 0; x < w; ++x) {
+                lo = std::min(lo, double(out.at(x, 8)[1]));
+                hi = std::max(hi, double(out.at(x, 8)[1]));
+            }
+            // CAS is gentle by design (its lobes shrink as the neighbourhood nears 0 or 1).
+            // Measured on lavapipe: x1.048 / x1.130 (linear, sharpness 0 / 1) and x1.046 /
+            // x1.108 (encoded). Asserted: x1.02 at sharpness 0, x1.06 at 1 (about half the
+            // effect), and more sharpness steeper; a kernel that did nothing (x1.0) or blurred
+            // (< 1) fails.
+            EXPECT_GT(after, (sharpness == 0.0 ? 1.02 : 1.06) * before) << params;
+            EXPECT_GT(after, previous) << params;
+            previous = after;
+            // The adaptive amplitude limits the ringing: measured undershoot at most 0.0035
+            // below 0.05 and overshoot 0.007 above 0.45; allowed 0.015 (4 % of the step).
+            EXPECT_GE(lo, v0 - 0.015) << params;
+            EXPECT_LE(hi, v1 + 0.015) << params;
+            std::printf("[ sharpen  ] blurred step, %-7s sharpness %.1f: max slope %.4f -> %.4f "
+                        "per px (x%.3f), range [%.4f, %.4f] from [%.2f, %.2f]\n",
+                        input.c_str(), sharpness, before, after, after / before, lo, hi, v0, v1);
         }
-        // CAS is gentle by design: near the step's dark side min(mn, 2 - mx) / mx is small,
-        // so the lobes stay well under their peak. Measured x1.046 (sharpness 0) and x1.100
-        // (sharpness 1) on lavapipe; asserted: x1.02 and x1.06, and that more sharpness is
-        // steeper - a kernel that did nothing (x1.0) or blurred (< 1) fails.
-        EXPECT_GT(after, (sharpness == 0.0 ? 1.02 : 1.06) * before) << "sharpness " << sharpness;
-        EXPECT_GT(after, previous);
-        previous = after;
-        // The steeper edge barely overshoots: the adaptive amplitude limits the ringing
-        // (measured: 0.0950 under the 0.1 floor at sharpness 1; allowed 0.01 of the 0.7 step).
-        EXPECT_GE(lo, 0.1 - 0.01);
-        EXPECT_LE(hi, 0.8 + 0.01);
-        std::printf("[ sharpen  ] blurred step, sharpness %.1f: max slope %.4f -> %.4f per px "
-                    "(x%.2f), range [%.4f, %.4f] from [0.1, 0.8]\n",
-                    sharpness, before, after, after / before, lo, hi);
     }
 }
 

@@ -493,6 +493,24 @@ TEST_F(ColorGrade, Fp16StorageIsTheRoundedTable) {
         EXPECT_LE(diff, std::exp2(-11) * 1.3 + 2 * ulp16(1.3)) << interp;
         EXPECT_GT(diff, 0.0) << interp << ": the fp16 table should differ somewhere";
     }
+    // And a 1D table, whose channels unpack separately.
+    CubeLut one;
+    one.is_3d = false;
+    one.size = 256;
+    for (uint32_t i = 0; i < one.size; ++i)
+        for (int c = 0; c < 3; ++c)
+            one.data.push_back(float(std::pow(i / 255.0, 0.4 + 0.2 * c)));
+    one = save("one.cube", one);
+    for (float& v : one.data)
+        v = float(q16(v));
+    const Image h = run(R"({"lut": "one.cube", "shaper": "none", "lut_storage": "fp16"})", in);
+    double worst = 0;
+    for (size_t i = 0; i < px.size(); ++i) {
+        const Rgb want = rg::lut1d(one, px[i]);
+        for (int c = 0; c < 3; ++c)
+            worst = std::max(worst, std::abs(h.data[4 * i + c] - want[c]) - ulp16(want[c]));
+    }
+    EXPECT_LE(worst, kArith);
 }
 
 // ---- the analytic grade against fp64 -------------------------------------------------------
@@ -534,6 +552,20 @@ TEST_F(ColorGrade, AnalyticGradeMatchesFp64) {
     }
     std::printf("analytic CDL + saturation + contrast vs fp64 on 2^-12..2^8: worst %.2f fp16 ulp\n",
                 worst_ulps);
+
+    // Without power and contrast the shader skips both pows (HAS_POWER/HAS_CONTRAST = 0).
+    rg::Cdl lin = g;
+    lin.power = {1, 1, 1};
+    lin.contrast = 1;
+    const Image out2 = run(R"({"slope_r": 1.2, "slope_g": 1.0, "slope_b": 0.8, "offset_r": 0.01, )"
+                           R"("offset_b": -0.02, "saturation": 1.3})",
+                           in);
+    for (size_t i = 0; i < px.size(); ++i) {
+        const Rgb want = rg::analytic(px[i], lin);
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(out2.data[4 * i + c], want[c], ulp16(want[c]) + 1e-6 * want[c] + 1e-7)
+                << i << " " << c;
+    }
 
     // The analytic grade comes before the LUT: grade, then the table.
     const CubeLut lut = save("look.cube", rg::make_lut3d(17, rg::warm_contrast_look));
@@ -622,7 +654,7 @@ TEST_F(ColorGradeBuild, LutPathsAreRelativeToTheConfig) {
 
 TEST_F(ColorGradeBuild, BadLutsAreInputErrorsNamingFileAndLine) {
     EXPECT_HAS(error(R"({"lut": "absent.cube"})", ErrorKind::InputData),
-               path("absent.cube") + ": no such .cube file");
+               "pass 'g', lut: " + path("absent.cube") + ": no such .cube file");
     std::ofstream(path("bad.cube")) << "LUT_3D_SIZE 2\n0 0 0\n0 nan 0\n";
     EXPECT_HAS(error(R"({"lut": "bad.cube"})", ErrorKind::InputData),
                path("bad.cube") + ":3: green value: 'nan' is not a finite number");

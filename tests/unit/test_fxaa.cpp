@@ -24,29 +24,34 @@ const Rgb kBright{0.80, 0.75, 0.70}, kDark{0.06, 0.08, 0.10};
 
 TEST_F(Fxaa, ReducesTheErrorAgainstA16xSupersampledSlantedEdge) {
     const uint32_t w = 128, h = 128;
-    double sum_ratio = 0;
-    int n = 0;
-    for (double angle : {2.0, 5.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 75.0, 85.0, 100.0, 135.0,
-                         160.0}) {
-        SCOPED_TRACE("angle " + std::to_string(angle));
-        // Through a point off the pixel grid, so no edge runs exactly along pixel centres.
-        const camref::Scene2D scene = camref::slanted_edge(64.3, 63.7, angle, kBright, kDark);
-        const Image aliased = camref::render(scene, w, h, 1);
-        const Image truth = camref::render(scene, w, h, 4);
-        const camtest::Run r = camtest::run(*ctx, *shaders, one_pass("fxaa", "{}"), aliased);
-        const double before = camref::rmse(r.stored, truth), after = camref::rmse(r.out, truth);
-        // Measured on lavapipe: ratio 0.28-0.42 for edges within 25 deg of an axis, 0.54-0.60
-        // at 30-60 deg, 0.76 at exactly 45 deg (135), where the staircase has one-pixel steps
-        // and FXAA's edge walk ends at once. Asserted per angle: 0.85 (no angle may be left
-        // nearly untreated), and on average 0.55 (measured 0.448).
-        EXPECT_LT(after, 0.85 * before);
-        sum_ratio += after / before;
-        ++n;
-        std::printf("[ fxaa     ] edge %5.1f deg: RMSE aliased %.5f, FXAA %.5f (x%.3f)\n", angle,
-                    before, after, after / before);
+    for (const std::string sampling : {"texel", "bilinear"}) {
+        double sum_ratio = 0;
+        int n = 0;
+        for (double angle :
+             {2.0, 5.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 75.0, 85.0, 100.0, 135.0, 160.0}) {
+            SCOPED_TRACE("angle " + std::to_string(angle));
+            // Through a point off the pixel grid, so no edge runs exactly along pixel centres.
+            const camref::Scene2D scene = camref::slanted_edge(64.3, 63.7, angle, kBright, kDark);
+            const Image aliased = camref::render(scene, w, h, 1);
+            const Image truth = camref::render(scene, w, h, 4);
+            const camtest::Run r =
+                camtest::run(*ctx, *shaders,
+                             one_pass("fxaa", R"({"sampling": ")" + sampling + R"("})"), aliased);
+            const double before = camref::rmse(r.stored, truth), after = camref::rmse(r.out, truth);
+            // Measured on lavapipe: ratio 0.28-0.42 for edges within 25 deg of an axis, 0.54-0.60
+            // at 30-60 deg, 0.76 at exactly 45 deg (135), where the staircase has one-pixel steps
+            // and FXAA's edge walk ends at once. Asserted per angle: 0.85 (no angle may be left
+            // nearly untreated), and on average 0.55 (measured 0.448).
+            EXPECT_LT(after, 0.85 * before);
+            sum_ratio += after / before;
+            ++n;
+            std::printf("[ fxaa     ] %-8s edge %5.1f deg: RMSE aliased %.5f, FXAA %.5f (x%.3f)\n",
+                        sampling.c_str(), angle, before, after, after / before);
+        }
+        EXPECT_LT(sum_ratio / n, 0.55);
+        std::printf("[ fxaa     ] %-8s mean ratio %.3f over %d angles\n", sampling.c_str(),
+                    sum_ratio / n, n);
     }
-    EXPECT_LT(sum_ratio / n, 0.55);
-    std::printf("[ fxaa     ] mean ratio %.3f over %d angles\n", sum_ratio / n, n);
 }
 
 TEST_F(Fxaa, ReducesTheErrorOnASiemensStar) {
@@ -110,9 +115,9 @@ TEST_F(Fxaa, LeavesFlatAndBlackImagesAloneWithoutNaN) {
         for (int c = 0; c < 3; ++c)
             dot.data[i * 4 + c] = 0.0f;
     dot.at(15, 15)[0] = dot.at(15, 15)[1] = dot.at(15, 15)[2] = 1.0f;
-    const camtest::Run r = camtest::run(
-        *ctx, *shaders, one_pass("fxaa", R"({"edge_threshold_min": 0, "edge_threshold": 0.01})"),
-        dot);
+    const camtest::Run r =
+        camtest::run(*ctx, *shaders,
+                     one_pass("fxaa", R"({"edge_threshold_min": 0, "edge_threshold": 0.01})"), dot);
     for (float v : r.out.data)
         ASSERT_TRUE(std::isfinite(v));
 }
