@@ -81,22 +81,27 @@ void camera_rows(std::vector<Row>& r) {
                 return camref::Rgb{f, f, f};
             });
         });
-    add("chromatic_aberration", "radial, strength 0.006 (3 taps)", "{}", true,
-        [](const Image& in) { return camref::chromatic_aberration(in, 0.006, 0.5, 0.5); });
-    for (int taps : {7, 15})
-        add("chromatic_aberration", "spectral, strength 0.006, " + std::to_string(taps) + " taps",
-            R"({"mode":"spectral","taps":)" + std::to_string(taps) + "}", false,
-            [taps](const Image& in) {
-                return camref::chromatic_aberration(in, 0.006, 0.5, 0.5, taps);
-            });
+    for (const std::string sampling : {"texel", "bilinear"}) {
+        const std::string s = R"("sampling":")" + sampling + R"(")";
+        add("chromatic_aberration", "radial, strength 0.006, " + sampling, "{" + s + "}",
+            sampling == "texel",
+            [](const Image& in) { return camref::chromatic_aberration(in, 0.006, 0.5, 0.5); });
+        for (int taps : {7, 15})
+            add("chromatic_aberration",
+                "spectral, strength 0.006, " + std::to_string(taps) + " taps, " + sampling,
+                R"({"mode":"spectral","taps":)" + std::to_string(taps) + "," + s + "}", false,
+                [taps](const Image& in) {
+                    return camref::chromatic_aberration(in, 0.006, 0.5, 0.5, taps);
+                });
+    }
     for (double size : {1.0, 1.5, 4.0}) {
         camref::Grain g;
         g.intensity = 0.06;
         g.grain_size_px = size;
         char setting[64];
         std::snprintf(setting, sizeof setting, "intensity 0.06, grain %.1f px", size);
-        add("film_grain", setting, R"({"grain_size_px":)" + std::to_string(size) + "}",
-            size == 1.5, [g](const Image& in) { return camref::film_grain(in, g); });
+        add("film_grain", setting, R"({"grain_size_px":)" + std::to_string(size) + "}", size == 1.5,
+            [g](const Image& in) { return camref::film_grain(in, g); });
     }
     for (double sharpness : {0.0, 0.5, 1.0})
         add("sharpen", "CAS, sharpness " + std::to_string(sharpness).substr(0, 3),
@@ -117,7 +122,8 @@ void camera_rows(std::vector<Row>& r) {
     };
     fxaa_row("off (thresholds 1: the aliased input's error)",
              R"({"edge_threshold":1,"edge_threshold_min":1})", false);
-    fxaa_row("defaults (0.166 / 0.0625, subpixel 0.75)", "{}", true);
+    fxaa_row("defaults (0.166 / 0.0625, subpixel 0.75, texel)", "{}", true);
+    fxaa_row("defaults, bilinear taps", R"({"sampling":"bilinear"})", false);
     fxaa_row("high quality (0.125 / 0.0312)",
              R"({"edge_threshold":0.125,"edge_threshold_min":0.0312})", false);
     fxaa_row("no subpixel pass", R"({"subpixel":0})", false);
@@ -178,6 +184,19 @@ void grade_rows(std::vector<Row>& r) {
                  R"("power_g":0.95,"power_b":1.3,"saturation":1.3,"contrast":1.2}})",
                  [g](const double in[3], double out[3]) {
                      const rg::Rgb y = rg::analytic({in[0], in[1], in[2]}, g);
+                     for (int c = 0; c < 3; ++c)
+                         out[c] = std::min(y[c], 65504.0);
+                 },
+                 false, false});
+    rg::Cdl sop = g;
+    sop.power = {1, 1, 1};
+    sop.contrast = 1;
+    r.push_back({"color_grade", "analytic slope/offset + saturation (no pow), no LUT",
+                 R"({"id":"fx","type":"color_grade","inputs":{"color":"scene.color"},"params":{)"
+                 R"("slope_r":1.2,"slope_b":0.8,"offset_r":0.01,"offset_b":-0.02,)"
+                 R"("saturation":1.3}})",
+                 [sop](const double in[3], double out[3]) {
+                     const rg::Rgb y = rg::analytic({in[0], in[1], in[2]}, sop);
                      for (int c = 0; c < 3; ++c)
                          out[c] = std::min(y[c], 65504.0);
                  },
