@@ -75,7 +75,8 @@ if(AFTERGLOW_BUILD_TESTS)
 endif()
 
 # ---- the speed-against-error benchmark (a program, not a test) ---------------------
-add_executable(afterglow-bench samples/bench/bench.cpp tests/support/raytracer.cpp)
+file(GLOB AG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/samples/bench/*.cpp)
+add_executable(afterglow-bench ${AG_BENCH_SOURCES} tests/support/raytracer.cpp)
 target_compile_options(afterglow-bench PRIVATE ${AG_WARNINGS})
 target_include_directories(afterglow-bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(afterglow-bench PRIVATE afterglow::engine)

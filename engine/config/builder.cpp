@@ -2,6 +2,7 @@
 
 #include "engine/error.h"
 #include "passes/node.h"
+#include "passes/view.h"
 
 #include <map>
 
@@ -41,14 +42,16 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         return ctx;
     };
 
-    if (scene.scene) {
-        // Render only the slots some pass or output reads.
-        std::set<std::string> read;
-        for (const NodeDesc& n : config.nodes)
-            for (auto& [slot, ref] : n.inputs)
-                if (ref.rfind("scene.", 0) == 0) read.insert(ref.substr(6));
-        for (auto& [name, ref] : config.outputs)
+    // The scene slots some pass or output reads.
+    std::set<std::string> read;
+    for (const NodeDesc& n : config.nodes)
+        for (auto& [slot, ref] : n.inputs)
             if (ref.rfind("scene.", 0) == 0) read.insert(ref.substr(6));
+    for (auto& [name, ref] : config.outputs)
+        if (ref.rfind("scene.", 0) == 0) read.insert(ref.substr(6));
+
+    if (scene.scene) {
+        // Render only the slots somebody reads.
         nodes::BuildContext ctx = context("scene", nodes::Params());
         ctx.wanted_outputs.assign(read.begin(), read.end());
         nodes::find_node_type("gbuffer")->build(ctx);
@@ -71,6 +74,22 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
             d.size = graph::SizeSpec::absolute(scene.width, scene.height);
             const ResourceId id = g.import_image(scene_resource(slot), d);
             available[ref] = id;
+        }
+        // Depth without normals: reconstruct them, when somebody needs them and the camera
+        // is known.
+        if (read.count("normal") && !scene.slots.count("normal") && scene.slots.count("depth")) {
+            if (scene.camera) {
+                nodes::BuildContext ctx = context("scene", nodes::Params());
+                available["scene.normal"] =
+                    nodes::normals_from_depth(ctx, available["scene.depth"]);
+                unavailable.erase("scene.normal");
+                out.notes.push_back("scene.normal reconstructed from scene.depth (the input has "
+                                    "no normals)");
+            } else {
+                unavailable["scene.normal"] =
+                    "the scene provides no normal, and without a camera (--camera) they cannot "
+                    "be reconstructed from depth";
+            }
         }
     }
     // Sanitise a colour input once, so no node sees NaN, Inf or negative light. (A rendered

@@ -6,6 +6,8 @@
 #include "engine/io/exr.h"
 #include "engine/io/png.h"
 #include "engine/pipeline.h"
+#include "engine/scene/camera_file.h"
+#include "engine/scene/camera_math.h"
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/gltf.h"
 #include "engine/scene/test_frame.h"
@@ -29,9 +31,10 @@ const char* kUsage = R"(usage:
   afterglow run   [--graph G.json] [--input frame.exr | --scene scene.glb | --test-frame]
                   --output out.png|out.exr
                   [--set pass.param=value ...] [--timings] [--size WxH] [--no-aliasing]
-                  [--channels R,G,B[,A]] [--device NAME|INDEX] [--validation]
+                  [--channels R,G,B[,A]] [--camera cam.json] [--device NAME|INDEX]
+                  [--validation]
   afterglow plan  [--graph G.json] [--input frame.exr | --scene scene.glb | --test-frame]
-                  [--format text|json|dot] [--size WxH]
+                  [--format text|json|dot] [--size WxH] [--camera cam.json]
                   [--no-aliasing] [--set pass.param=value ...]
   afterglow passes [--format text|markdown]
   afterglow schema            the JSON Schema of graph configs, from the node registry
@@ -41,6 +44,7 @@ const char* kUsage = R"(usage:
 
 With no --graph: graph-configs/default.json. With neither --input nor --scene: the
 built-in demo scene (--size, default 960x540); --test-frame: a generated HDR test frame.
+--camera: the camera of an EXR input (docs/scene-input.md), or one replacing a scene's.
 Exit codes: 0 done, 2 bad config or arguments, 3 bad input data, 4 no device or a
 Vulkan/runtime failure.
 )";
@@ -129,10 +133,32 @@ Loaded load(const Args& a, bool need_pixels) {
         SceneFrame sf = map_exr_channels(exr, path, ov);
         l.scene.width = sf.color.width;
         l.scene.height = sf.color.height;
+        l.input_description = path + " (" + sf.mapping + ")";
+        if (a.has("--camera"))
+            l.scene.camera = scene::load_camera_file(a.get("--camera"), float(sf.color.width) /
+                                                                            float(sf.color.height));
+        if (sf.normal && sf.normals_world_space) {
+            // The screen-space nodes want view-space normals: turn them with the camera's
+            // pose, or leave them out (they are reconstructed from depth where needed).
+            if (l.scene.camera) {
+                const scene::Mat4 view = scene::view_from_world(*l.scene.camera);
+                for (size_t i = 0; i < sf.normal->pixel_count(); ++i) {
+                    float* n = &sf.normal->data[i * sf.normal->channels];
+                    const scene::Vec3 v = scene::transform_direction(view, {n[0], n[1], n[2]});
+                    const float len = scene::length(v);
+                    for (int c = 0; c < 3; ++c)
+                        n[c] = len > 0 ? v[size_t(c)] / len : 0.0f;
+                }
+                l.input_description += "; world-space normals turned into view space";
+            } else {
+                sf.normal.reset();
+                l.input_description += "; world-space normals ignored (no --camera to turn "
+                                       "them into view space)";
+            }
+        }
         l.scene.slots = {"color"};
         if (sf.depth) l.scene.slots.insert("depth");
         if (sf.normal) l.scene.slots.insert("normal");
-        l.input_description = path + " (" + sf.mapping + ")";
         l.frame.color = std::move(sf.color);
         l.frame.depth = std::move(sf.depth);
         l.frame.normal = std::move(sf.normal);
@@ -154,6 +180,8 @@ Loaded load(const Args& a, bool need_pixels) {
         l.scene.height = h;
         l.scene.scene = l.rendered.get();
         l.scene.camera = l.rendered->camera;
+        if (a.has("--camera"))
+            l.scene.camera = scene::load_camera_file(a.get("--camera"), float(w) / float(h));
         l.input_description = (path.empty() ? std::string("built-in demo scene") : path) + " " +
                               std::to_string(w) + "x" + std::to_string(h);
         (void)need_pixels;

@@ -7,6 +7,7 @@
 #include "support/raytracer.h"
 
 #include "engine/scene/camera_math.h"
+#include "support/test_scenes.h"
 
 #include <algorithm>
 #include <chrono>
@@ -23,88 +24,8 @@ namespace {
 using rt::Vec3d;
 using scene::Vec3;
 constexpr double kPi = std::numbers::pi;
-
-// ---- scenes built in code --------------------------------------------------------------
-
-struct Builder {
-    scene::Scene s;
-    Builder() {
-        s.ambient = {0, 0, 0};
-        s.name = "test";
-    }
-    int material(Vec3 albedo, Vec3 emissive = {0, 0, 0}, float roughness = 0.5f) {
-        scene::Material m;
-        m.name = "m" + std::to_string(s.materials.size());
-        m.base_color = {albedo[0], albedo[1], albedo[2], 1};
-        m.emissive = emissive;
-        m.roughness = roughness;
-        s.materials.push_back(m);
-        return int(s.materials.size()) - 1;
-    }
-    // A quad p0 p1 p2 p3, counter-clockwise seen from its front.
-    void quad(Vec3 p0, Vec3 p1, Vec3 p2, Vec3 p3, int mat) {
-        scene::Mesh m;
-        m.name = "quad";
-        m.positions = {p0, p1, p2, p3};
-        m.indices = {0, 1, 2, 0, 2, 3};
-        m.material = mat;
-        s.meshes.push_back(m);
-    }
-    // An axis-aligned box, faces outward.
-    void box(Vec3 lo, Vec3 hi, int mat) {
-        const float x0 = lo[0], y0 = lo[1], z0 = lo[2], x1 = hi[0], y1 = hi[1], z1 = hi[2];
-        quad({x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1}, mat); // +z
-        quad({x1, y0, z0}, {x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, mat); // -z
-        quad({x1, y0, z1}, {x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, mat); // +x
-        quad({x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1}, {x0, y1, z0}, mat); // -x
-        quad({x0, y1, z1}, {x1, y1, z1}, {x1, y1, z0}, {x0, y1, z0}, mat); // +y
-        quad({x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}, mat); // -y
-    }
-    // A UV sphere with analytic vertex normals.
-    void sphere(Vec3 c, float r, int segments, int rings, int mat) {
-        scene::Mesh m;
-        m.name = "sphere";
-        m.material = mat;
-        for (int i = 0; i <= rings; ++i) {
-            const double theta = kPi * i / rings;
-            for (int j = 0; j <= segments; ++j) {
-                const double phi = 2 * kPi * j / segments;
-                const Vec3 n = {float(std::sin(theta) * std::cos(phi)), float(std::cos(theta)),
-                                float(std::sin(theta) * std::sin(phi))};
-                m.normals.push_back(n);
-                m.positions.push_back({c[0] + r * n[0], c[1] + r * n[1], c[2] + r * n[2]});
-            }
-        }
-        for (int i = 0; i < rings; ++i)
-            for (int j = 0; j < segments; ++j) {
-                const uint32_t a = i * (segments + 1) + j, b = a + segments + 1;
-                m.indices.insert(m.indices.end(), {a, a + 1, b, a + 1, b + 1, b});
-            }
-        s.meshes.push_back(m);
-    }
-};
-
-// world_from_camera for a camera at `eye` looking at `target` (+Y roughly up).
-scene::Camera look_at(Vec3d eye, Vec3d target, double yfov = 0.8) {
-    auto sub = [](Vec3d a, Vec3d b) { return Vec3d{a.x - b.x, a.y - b.y, a.z - b.z}; };
-    auto norm = [](Vec3d a) {
-        const double l = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
-        return Vec3d{a.x / l, a.y / l, a.z / l};
-    };
-    auto crs = [](Vec3d a, Vec3d b) {
-        return Vec3d{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-    };
-    const Vec3d back = norm(sub(eye, target));
-    const Vec3d right = norm(crs({0, 1, 0}, back));
-    const Vec3d up = crs(back, right);
-    scene::Camera c;
-    c.yfov = float(yfov);
-    c.world_from_camera = {float(right.x), float(right.y), float(right.z), 0,
-                           float(up.x),    float(up.y),    float(up.z),    0,
-                           float(back.x),  float(back.y),  float(back.z),  0,
-                           float(eye.x),   float(eye.y),   float(eye.z),   1};
-    return c;
-}
+using test::Builder;
+using test::look_at;
 
 // The pixel ray as the camera convention defines it, written independently of the tracer:
 // the world direction (camera matrix columns normalised) whose camera-space z is -1, so

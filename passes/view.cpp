@@ -1,0 +1,36 @@
+#include "passes/view.h"
+
+#include "engine/error.h"
+#include "engine/scene/camera_math.h"
+
+#include <cmath>
+
+namespace ag::nodes {
+
+ViewProjection view_projection(const BuildContext& ctx, const std::string& type) {
+    if (!ctx.camera)
+        fail_config("pass '" + ctx.id + "' (" + type +
+                    ") needs the camera of the frame: render a scene, or give --camera cam.json "
+                    "with the EXR input");
+    const scene::Camera& cam = *ctx.camera;
+    ViewProjection v;
+    v.tan_half[1] = std::tan(0.5f * cam.yfov);
+    v.tan_half[0] = v.tan_half[1] * scene::aspect_for(cam, ctx.width, ctx.height);
+    v.size[0] = float(ctx.width);
+    v.size[1] = float(ctx.height);
+    return v;
+}
+
+graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth) {
+    const ViewProjection v = view_projection(ctx, "normal reconstruction");
+    graph::ComputePass p;
+    p.shader = "normals_from_depth.comp";
+    const graph::ResourceId out = ctx.image_like("normal.reconstructed", depth);
+    p.uses = {{depth, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+    p.dispatch.cover = out;
+    p.push_constants = graph::push_bytes(v);
+    ctx.add_pass(std::move(p), "normals_from_depth");
+    return out;
+}
+
+} // namespace ag::nodes

@@ -1,0 +1,24 @@
+#pragma once
+// The camera as the screen-space nodes (ssao, ssr, depth_of_field, normal reconstruction)
+// see it: a pinhole looking down -Z, +Y up, planar view depth in metres. The same maths is
+// in shaders/include/view.glsl; the ray tracer's CameraModel (tests/support) is its oracle.
+#include "passes/node.h"
+
+#include <string>
+
+namespace ag::nodes {
+
+struct ViewProjection {
+    float tan_half[2] = {0, 0}; // tan(half the field of view): x, y
+    float size[2] = {0, 0};     // the image, pixels
+};
+
+// The frame's camera at the frame's size. A frame without a camera (an EXR given no
+// --camera) is a config error naming the pass `id` of type `type`.
+ViewProjection view_projection(const BuildContext& ctx, const std::string& type);
+
+// Adds the pass "<ctx.id>.normals_from_depth": view-space normals (RGBA16F, xyz; 0 for the
+// sky) reconstructed from a planar depth image, for inputs that have no normals.
+graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth);
+
+} // namespace ag::nodes
