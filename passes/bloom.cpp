@@ -9,6 +9,7 @@
 // domain of top * 2^n texels per axis so every level is exactly half the one above, reflects
 // at every level's borders, and resamples back at the end. See shaders/bloom_*.comp for why
 // each step conserves energy.
+#include "engine/error.h"
 #include "passes/node.h"
 
 #include <algorithm>
@@ -105,8 +106,10 @@ graph::Use read_use(ResourceId r, bool sampled) {
 } // namespace
 
 // The exact separable Gaussian of sigma_px (0: no blur), composited as
-// blend(input, intensity * blur(threshold(input))). Blend: 0 additive, 1 screen.
-ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double intensity, int blend) {
+// blend(input, intensity * blur(threshold(input))). Blend: 0 additive, 1 screen. naive_2d:
+// the same as one 2D gather instead of two 1D passes.
+ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double intensity, int blend,
+                                bool naive_2d) {
     const ResourceId in = ctx.input("color");
     const bool linear = linear_kernel(ctx.params);
     const float threshold = float(ctx.params.number("threshold"));
@@ -126,6 +129,21 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
     push.knee = knee;
     push.intensity = float(intensity);
     const std::string mode = threshold_define(ctx.params);
+    if (naive_2d) {
+        if (radius > 64)
+            fail_config("pass '" + ctx.id +
+                        "' (bloom): method naive_2d gathers (2r+1)^2 taps; it allows radius_px "
+                        "up to 16 (use gaussian, the same blur, for more)");
+        const ResourceId out = ctx.image_like("color", in);
+        graph::ComputePass p;
+        p.shader = "bloom_naive.comp";
+        p.defines = {"BLEND=" + std::to_string(blend), mode};
+        p.uses = {{in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+        p.push_constants = graph::push_bytes(push);
+        p.dispatch.cover = out;
+        ctx.add_pass(std::move(p));
+        return out;
+    }
 
     ResourceId src = in;
     bool src_is_input = true;
@@ -193,7 +211,7 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
     weights.resize(size_t(allowed));
     if (allowed > 0) weights.back() += folded;
     if (total <= 0 || intensity <= 0) return in; // nothing to add
-    if (allowed == 0) return bloom_build_gaussian(ctx, 0.0, intensity * total, blend);
+    if (allowed == 0) return bloom_build_gaussian(ctx, 0.0, intensity * total, blend, false);
     int levels = allowed; // the finest level from which every coarser weight is zero
     while (weights[size_t(levels - 1)] <= 0)
         --levels;
@@ -369,16 +387,18 @@ NodeType bloom_node() {
          ParamType::Enum,
          "pyramid",
          "gaussian: threshold + exact separable Gaussian + add (the lecture); pyramid: "
-         "13-tap downsample (Karis average first) / 3x3 tent upsample (Jimenez 2014)",
+         "13-tap downsample (Karis average first) / 3x3 tent upsample (Jimenez 2014); "
+         "naive_2d: the same Gaussian as one (2r+1)^2-tap 2D gather (radius_px <= 16), the "
+         "benchmark's baseline",
          "",
          0,
          0,
-         {"gaussian", "pyramid"}},
+         {"gaussian", "pyramid", "naive_2d"}},
         {"radius_px",
          ParamType::Number,
          8.0,
-         "gaussian: the standard deviation sigma in pixels at full resolution (truncated at "
-         "4 sigma); 0 = no blur",
+         "gaussian, naive_2d: the standard deviation sigma in pixels at full resolution "
+         "(truncated at 4 sigma); 0 = no blur",
          "px",
          0,
          128,
@@ -397,9 +417,10 @@ NodeType bloom_node() {
         t.params.push_back(std::move(p));
     t.build = [](BuildContext& ctx) {
         const double intensity = ctx.params.number("intensity");
-        if (ctx.params.text("method") == "gaussian") {
+        if (ctx.params.text("method") != "pyramid") {
             ctx.outputs["color"] =
-                bloom_build_gaussian(ctx, ctx.params.number("radius_px"), intensity, 0);
+                bloom_build_gaussian(ctx, ctx.params.number("radius_px"), intensity, 0,
+                                     ctx.params.text("method") == "naive_2d");
             return;
         }
         // Equal weights over the levels the image allows.

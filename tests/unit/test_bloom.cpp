@@ -10,6 +10,7 @@
 // m stores has relative error <= m * 2^-10 of the value (first order). fp32 sums add ~1e-6
 // relative, which kFloor covers.
 #include "engine/config/config.h"
+#include "engine/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 #include "engine/pipeline.h"
@@ -178,6 +179,37 @@ TEST_F(Bloom, GaussianImpulseIsTheExactConvolution) {
             }
         }
     }
+}
+
+// naive_2d: the same truncated Gaussian as one 2D gather. Against the same exact
+// convolution; one fp16 store (the output) instead of two, so 1 x 2^-10 of the reference.
+// A radius beyond what the gather allows is a clear config error.
+TEST_F(Bloom, Naive2dImpulseIsTheExactConvolution) {
+    const double sigma = 2.5, intensity = 0.5, threshold = 1.0, a = 101.0;
+    const int radius = int(std::ceil(4 * sigma));
+    const Case cases[] = {{48, 40, 24, 20}, {33, 17, 0, 16}, {1, 1, 0, 0}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(name(c));
+        const Image in = impulse(c, float(a));
+        const Image out = run("bloom",
+                              {{"method", "naive_2d"},
+                               {"radius_px", sigma},
+                               {"intensity", intensity},
+                               {"threshold", threshold}},
+                              in);
+        const double light = intensity * (a - threshold);
+        rb::Plane ref = rb::gaussian_psf(c.w, c.h, c.x, c.y, sigma, radius);
+        for (double& v : ref.v)
+            v *= light;
+        ref.at(c.x, c.y) += a;
+        for (int ch = 0; ch < 3; ++ch) {
+            const Errors e =
+                compare(out, ref, ch, [&](int, int, double r) { return kStore * r + kFloor; });
+            EXPECT_LE(e.worst_ratio, 1.0) << "max abs error " << e.max_abs;
+        }
+    }
+    EXPECT_THROW(
+        run("bloom", {{"method", "naive_2d"}, {"radius_px", 17}}, impulse({8, 8, 4, 4}, 2)), Error);
 }
 
 // Soft knee (quadratic between t-k and t+k) and the hue-keeping brightness mode.
