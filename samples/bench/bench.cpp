@@ -74,6 +74,7 @@ namespace {
 std::vector<Row> rows(const Settings& s) {
     std::vector<Row> r;
     hdr_rows(r, s);
+    bloom_rows(r, s);
     camera_rows(r, s);
     grade_rows(r, s);
     return r;
@@ -168,7 +169,7 @@ int main(int argc, char** argv) {
                     set.scene_height, a.runs);
         std::ofstream csv(a.csv);
         csv << "node,setting,default,device,width,height,node_ms_median,node_ms_min,node_ms_max,"
-               "passes,frame_ms_median,rmse,max_error,error_unit\n";
+               "passes,frame_ms_median,rmse,max_error,error_unit,group,note\n";
         std::printf("%-12s %-52s %9s %9s %11s %11s\n", "node", "setting", "ms", "frame ms", "rmse",
                     "max");
         for (const Row& row : rows(set)) {
@@ -201,7 +202,8 @@ int main(int argc, char** argv) {
             p.run(in); // warm-up: first dispatches, caches
             std::vector<double> node_ms, frame_ms;
             size_t passes = 0;
-            for (int r = 0; r < a.runs; ++r) {
+            const int runs = row.max_runs > 0 ? std::min(a.runs, row.max_runs) : a.runs;
+            for (int r = 0; r < runs; ++r) {
                 p.run(in);
                 double sum = 0;
                 passes = 0;
@@ -216,6 +218,8 @@ int main(int argc, char** argv) {
             const double med = median(node_ms);
             const char* unit = row.display_encoded ? "8-bit codes" : "linear";
             for (const Measure& m : measures) {
+                std::string group = row.group.empty() ? row.node : row.group;
+                if (!m.label.empty()) group += " [" + m.label + "]";
                 const std::string setting =
                     m.label.empty() ? row.setting : row.setting + " [" + m.label + "]";
                 std::printf("%-12s %-52s %9.3f %9.3f %11.3g %11.3g %s\n", row.node.c_str(),
@@ -225,7 +229,8 @@ int main(int argc, char** argv) {
                     << scene.height << "," << med << ","
                     << *std::min_element(node_ms.begin(), node_ms.end()) << ","
                     << *std::max_element(node_ms.begin(), node_ms.end()) << "," << passes << ","
-                    << median(frame_ms) << "," << m.rmse << "," << m.max << "," << unit << "\n";
+                    << median(frame_ms) << "," << m.rmse << "," << m.max << "," << unit << ",\""
+                    << group << "\",\"" << row.note << "\"\n";
             }
         }
         std::printf("wrote %s\n", a.csv.c_str());

@@ -30,6 +30,12 @@ struct Row {
     Reference reference; // per pixel, on the sanitised input
     bool display_encoded = false;
     bool is_default = false;
+    int max_runs = 0; // > 0: at most this many timed runs (for the slow baselines)
+    // Rows of one group approximate the same ground truth, so the Pareto check compares
+    // them; empty: the node. A Measure's label is appended ("<group> [<label>]").
+    std::string group = {};
+    // Why a default that is off its group's front is the default anyway (for the report).
+    std::string note = {};
     // Optional, for effects that are not per-pixel maps (they depend on the position or the
     // neighbourhood): the whole expected image from the sanitised input; `reference` is
     // then unused.
@@ -62,6 +68,7 @@ struct Settings {
 };
 
 void hdr_rows(std::vector<Row>& r, const Settings& s);
+void bloom_rows(std::vector<Row>& r, const Settings& s);
 void camera_rows(std::vector<Row>& r, const Settings& s);
 void grade_rows(std::vector<Row>& r, const Settings& s);
 void ssao_rows(std::vector<Row>& r, const Settings& s);

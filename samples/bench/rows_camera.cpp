@@ -89,6 +89,15 @@ void camera_rows(std::vector<Row>& r, const Settings&) {
     fxaa_row("high quality (0.125 / 0.0312)",
              R"({"edge_threshold":0.125,"edge_threshold_min":0.0312})", false);
     fxaa_row("no subpixel pass", R"({"subpixel":0})", false);
+    // FXAA rows share one ground truth; the others are different looks, except that the
+    // texel and bilinear variants of a CA setting compute the same thing.
+    for (Row& row : r) {
+        if (!row.group.empty() || row.node == "fxaa") continue;
+        std::string g = row.setting;
+        for (const std::string cut : {", texel", ", bilinear"})
+            if (auto at = g.find(cut); at != std::string::npos) g.erase(at, cut.size());
+        row.group = row.node + " " + g;
+    }
 }
 
 } // namespace ag::bench

@@ -82,6 +82,11 @@ void grade_rows(std::vector<Row>& r, const Settings&) {
                          out[c] = std::min(y[c], 65504.0);
                  },
                  false, false});
+    // The LUT rows share the warm_contrast look as their truth; each analytic row is its own.
+    for (Row& row : r)
+        if (row.node == "color_grade" && row.group.empty())
+            row.group = row.setting.find("analytic") == 0 ? "color_grade " + row.setting
+                                                          : "color_grade: warm_contrast LUTs";
 }
 
 } // namespace ag::bench
