@@ -2,6 +2,7 @@
 // 3 bad input data, 4 device/runtime), one clear message, and no output file left behind
 // on failure. Each test runs the real binary on tiny sizes.
 #include "engine/config/config.h"
+#include "engine/io/exr.h"
 #include "passes/node.h"
 
 #include <gtest/gtest.h>
@@ -19,6 +20,9 @@
 #include <unistd.h>
 
 namespace fs = std::filesystem;
+using ag::ExrFrame;
+using ag::read_exr;
+using ag::write_exr_channels;
 
 namespace {
 
@@ -233,4 +237,73 @@ TEST_F(Cli, HelpExitsZero) {
     const Result r = cli({"--help"});
     EXPECT_EQ(r.status, 0);
     EXPECT_HAS(r.out, "afterglow validate");
+}
+
+// An EXR G-buffer with depth and no normals: with --camera the normals are reconstructed
+// (and the log says so); without a camera a graph that needs them is a clear config error.
+TEST_F(Cli, ExrDepthWithACameraGetsReconstructedNormals) {
+    const uint32_t w = 16, h = 8;
+    std::map<std::string, std::vector<float>> ch;
+    for (const char* c : {"R", "G", "B"})
+        ch[c] = std::vector<float>(w * h, 0.5f);
+    ch["Z"] = std::vector<float>(w * h, 4.0f); // a wall facing the camera at 4 m
+    write_exr_channels(file("frame.exr"), w, h, ch, false);
+    write("cam.json", R"({"yfov": 0.8, "znear": 0.1})");
+    write("g.json", R"({"version": "1.0", "passes": [], "outputs": {"n": "scene.normal"}})");
+    Result r = cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--camera",
+                    file("cam.json"), "--output", file("n.exr")});
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "note: scene.normal reconstructed from scene.depth");
+    EXPECT_HAS(r.out, "Z");
+    const ExrFrame n = read_exr(file("n.exr"));
+    // A plane facing the camera: the normal is +Z in view space everywhere (fp16 output).
+    EXPECT_NEAR(n.channels.at("B")[w * h / 2 + w / 2], 1.0f, 1e-3f);
+    EXPECT_NEAR(n.channels.at("R")[w * h / 2 + w / 2], 0.0f, 1e-3f);
+
+    r = cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--output",
+             file("n2.exr")});
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_HAS(r.out, "without a camera (--camera)");
+    EXPECT_FALSE(fs::exists(file("n2.exr")));
+
+    write("bad-cam.json", R"({"yfov": 4})");
+    r = cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--camera",
+             file("bad-cam.json"), "--output", file("n3.exr")});
+    EXPECT_EQ(r.status, 3) << r.out;
+    EXPECT_HAS(r.out, file("bad-cam.json"));
+}
+
+// Blender's Normal pass is in world space: with the camera's pose it is turned into view
+// space. The camera here is turned 90 degrees left (looking down world -X), so the world
+// normal +X (facing it) is view +Z.
+TEST_F(Cli, BlenderWorldNormalsAreTurnedIntoViewSpace) {
+    const uint32_t w = 8, h = 8;
+    std::map<std::string, std::vector<float>> ch;
+    for (const char* c : {"R", "G", "B"})
+        ch[std::string("ViewLayer.Combined.") + c] = std::vector<float>(w * h, 0.5f);
+    ch["ViewLayer.Depth.Z"] = std::vector<float>(w * h, 3.0f);
+    ch["ViewLayer.Normal.X"] = std::vector<float>(w * h, 1.0f);
+    ch["ViewLayer.Normal.Y"] = std::vector<float>(w * h, 0.0f);
+    ch["ViewLayer.Normal.Z"] = std::vector<float>(w * h, 0.0f);
+    write_exr_channels(file("blender.exr"), w, h, ch, false);
+    // Columns: camera +X is world -Z, camera +Y is world +Y, camera +Z (backwards) is world
+    // +X: the camera looks down world -X.
+    write("cam.json", R"({"yfov": 0.8, "znear": 0.1,
+        "matrix": [0, 0, -1, 0,  0, 1, 0, 0,  1, 0, 0, 0,  5, 1, 0, 1]})");
+    write("g.json", R"({"version": "1.0", "passes": [], "outputs": {"n": "scene.normal"}})");
+    Result r = cli({"run", "--graph", file("g.json"), "--input", file("blender.exr"), "--camera",
+                    file("cam.json"), "--output", file("n.exr")});
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "world-space normals turned into view space");
+    const ExrFrame n = read_exr(file("n.exr"));
+    EXPECT_NEAR(n.channels.at("R")[0], 0.0f, 1e-3f);
+    EXPECT_NEAR(n.channels.at("G")[0], 0.0f, 1e-3f);
+    EXPECT_NEAR(n.channels.at("B")[0], 1.0f, 1e-3f);
+
+    // Without a camera they cannot be turned: they are left out, and the log says so.
+    write("c.json", R"({"version": "1.0", "passes": [], "outputs": {"c": "scene.color"}})");
+    r = cli({"run", "--graph", file("c.json"), "--input", file("blender.exr"), "--output",
+             file("c.exr")});
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "world-space normals ignored");
 }
