@@ -3,6 +3,9 @@
 #include "engine/error.h"
 #include "engine/graph/verifier.h"
 
+#include <cmath>
+#include <string>
+
 namespace ag {
 
 graph::Plan plan_for(const config::GraphConfig& config, const config::SceneInfo& scene,
@@ -45,7 +48,16 @@ void Pipeline::run(const FrameInputs& frame) {
     upload("color", frame.color);
     if (frame.depth) upload("depth", *frame.depth);
     if (frame.normal) upload("normal", *frame.normal);
+    const graph::ResourceId fc = built_.graph.find_resource(nodes::kFrameConstants);
+    if (fc != graph::kNoResource) {
+        if (!(frame.dt_s >= 0.0f) || !std::isfinite(frame.dt_s))
+            fail_input("frame time dt_s must be finite and >= 0, got " +
+                       std::to_string(frame.dt_s));
+        const nodes::FrameConstants c{frame.dt_s, frames_, frames_ > 0 ? 1u : 0u, 0u};
+        executor_->upload_buffer(nodes::kFrameConstants, &c, sizeof c);
+    }
     executor_->run();
+    ++frames_;
 }
 
 Image Pipeline::output(const std::string& name) const {
@@ -64,6 +76,7 @@ std::string Pipeline::reload(const std::string& path) {
         config_ = std::move(next);
         built_ = std::move(built);
         executor_ = std::move(executor);
+        frames_ = 0;
         return "";
     } catch (const Error& e) {
         return e.what();

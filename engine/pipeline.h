@@ -19,6 +19,7 @@ struct FrameInputs {
     Image color;                 // linear HDR, 3 or 4 channels
     std::optional<Image> depth;  // 1 channel, view-space metres
     std::optional<Image> normal; // 3 or 4 channels
+    float dt_s = 1.0f / 60.0f;   // time since the previous frame (temporal nodes)
 };
 
 class Pipeline {
@@ -51,6 +52,7 @@ class Pipeline {
     graph::CompileOptions options_;
     config::BuiltGraph built_;
     std::unique_ptr<graph::Executor> executor_;
+    uint32_t frames_ = 0; // frames run by this executor (a reload starts history afresh)
 };
 
 // Plan only (no device): what `afterglow plan` prints.

@@ -5,6 +5,7 @@
 // auto_histogram: clear → 256-bin log2-luminance histogram (atomics) → percentile-window
 //   mean → EV100 → scale (a 16-byte buffer) → apply. All on the GPU, in the same frame.
 // auto_average: partial sums of ln(delta + L) → log-average → EV100 → scale → apply.
+#include "passes/exposure.h"
 #include "engine/error.h"
 #include "passes/node.h"
 
@@ -17,8 +18,7 @@ namespace ag::nodes {
 // one frame of length dt_s moves `current_ev` towards `target_ev` by 1 - 2^(-dt_s * speed),
 // speed_up when the target is above the current value, speed_down otherwise (halvings of
 // the gap per second). Applying it over dt/2 twice equals once over dt: frame-rate
-// independent. The executor keeps no state across frames yet, so the node itself meters a
-// single frame and uses the converged value.
+// independent. The adapted value is a history buffer; the first frame starts converged.
 double exposure_adapt_ev(double current_ev, double target_ev, double dt_s, double speed_up,
                          double speed_down) {
     const double speed = target_ev > current_ev ? speed_up : speed_down;
@@ -41,6 +41,7 @@ struct AveragePush {
 struct ReducePush {
     float min_log2, bin_width, low, high, log2_key, min_ev, max_ev;
     uint32_t partial_count;
+    float speed_up, speed_down; // adaptation: halvings of the gap per second
 };
 
 std::string num(double v) {
@@ -163,6 +164,33 @@ NodeType exposure_node() {
          1e-8,
          1,
          {}},
+        {"adaptation",
+         ParamType::Enum,
+         "progressive",
+         "auto modes: progressive moves the exposure towards the metered one over frames "
+         "(eye adaptation, frame-rate independent; the first frame starts converged); fixed "
+         "uses each frame's metered value at once",
+         "",
+         0,
+         0,
+         {"progressive", "fixed"}},
+        {"speed_up",
+         ParamType::Number,
+         2.0,
+         "progressive: how fast the exposure follows a brighter scene, in halvings of the "
+         "remaining gap per second (a frame of dt s moves 1 - 2^(-dt speed) of the way)",
+         "1/s",
+         0,
+         1000,
+         {}},
+        {"speed_down",
+         ParamType::Number,
+         1.0,
+         "progressive: the same for a darker scene",
+         "1/s",
+         0,
+         1000,
+         {}},
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
@@ -235,6 +263,16 @@ NodeType exposure_node() {
 
             meter.uses = {{partials, graph::Usage::BufferRead},
                           {result, graph::Usage::BufferWrite}};
+        }
+        if (p.text("adaptation") == "progressive") {
+            // The adapted EV100 is the node's state: read last frame's, write this frame's.
+            reduce.speed_up = float(p.number("speed_up"));
+            reduce.speed_down = float(p.number("speed_down"));
+            auto [prev, next] = ctx.history_buffer("adapted_ev", 16);
+            meter.defines.push_back("ADAPT");
+            meter.uses.push_back({prev, graph::Usage::BufferRead});
+            meter.uses.push_back({next, graph::Usage::BufferWrite});
+            meter.uses.push_back({ctx.frame_constants(), graph::Usage::BufferRead});
         }
         meter.push_constants = graph::push_bytes(reduce);
         ctx.add_pass(std::move(meter), "meter");

@@ -57,6 +57,16 @@ struct ConstantData {
     std::vector<uint8_t> bytes; // for buffers
 };
 
+// Per-frame values the pipeline uploads into the imported buffer kFrameConstants before
+// every frame, for temporal nodes (std430 layout of shaders/include/frame.glsl).
+inline constexpr const char* kFrameConstants = "frame";
+struct FrameConstants {
+    float dt_s;             // time since the previous frame, seconds
+    uint32_t frame_index;   // frames run before this one by this pipeline
+    uint32_t history_valid; // 0 on the first frame: history resources hold zeros
+    uint32_t unused;
+};
+
 struct BuildContext {
     graph::Graph& graph;
     std::string id;                                   // the node's id: prefixes its names
@@ -78,6 +88,14 @@ struct BuildContext {
     // An imported image / buffer named "<id>.<name>" whose contents the node supplies now.
     graph::ResourceId constant_image(const std::string& name, Image data, graph::Format format);
     graph::ResourceId constant_buffer(const std::string& name, std::vector<uint8_t> bytes);
+    // The frame constants buffer (BufferRead it; shared by every temporal node).
+    graph::ResourceId frame_constants();
+    // A history pair (graph::Graph::add_history) of images named "<id>.<name>.prev/.next",
+    // the frame's size: read prev, write next.
+    std::pair<graph::ResourceId, graph::ResourceId> history_image(const std::string& name,
+                                                                  graph::Format format);
+    std::pair<graph::ResourceId, graph::ResourceId> history_buffer(const std::string& name,
+                                                                   uint64_t bytes);
     // Adds a pass named "<id>" or "<id>.<suffix>".
     graph::PassId add_pass(graph::ComputePass pass, const std::string& suffix = "");
     // The common shape: one pointwise pass from input `src` to a new image `out`.

@@ -18,6 +18,7 @@ NodeType gamma_node();
 NodeType vignette_node();
 NodeType chromatic_aberration_node();
 NodeType film_grain_node();
+NodeType trail_node();
 NodeType fxaa_node();
 NodeType sharpen_node();
 
@@ -40,12 +41,11 @@ const char* param_type_name(ParamType t) {
 }
 
 const std::vector<NodeType>& node_types() {
-    static const std::vector<NodeType> types = {gbuffer_node(), exposure_node(), bloom_node(), glow_node(),
-                                                lens_flare_node(),
-                                                tonemap_node(), vignette_node(),
-                                                chromatic_aberration_node(), film_grain_node(),
-                                                color_grade_node(), gamma_node(), fxaa_node(),
-                                                sharpen_node()};
+    static const std::vector<NodeType> types = {
+        gbuffer_node(),    exposure_node(), bloom_node(),       glow_node(),
+        lens_flare_node(), tonemap_node(),  vignette_node(),    chromatic_aberration_node(),
+        film_grain_node(), trail_node(),    color_grade_node(), gamma_node(),
+        fxaa_node(),       sharpen_node()};
     return types;
 }
 
@@ -86,6 +86,31 @@ graph::ResourceId BuildContext::constant_buffer(const std::string& name,
     const graph::ResourceId r = graph.import_buffer(id + "." + name, bytes.size());
     constants->push_back({id + "." + name, {}, std::move(bytes)});
     return r;
+}
+
+graph::ResourceId BuildContext::frame_constants() {
+    const graph::ResourceId r = graph.find_resource(kFrameConstants);
+    return r != graph::kNoResource ? r
+                                   : graph.import_buffer(kFrameConstants, sizeof(FrameConstants));
+}
+
+std::pair<graph::ResourceId, graph::ResourceId> BuildContext::history_image(const std::string& name,
+                                                                            graph::Format format) {
+    graph::ImageDesc d;
+    d.format = format;
+    d.size = graph::SizeSpec::absolute(width, height);
+    const graph::ResourceId prev = graph.import_image(id + "." + name + ".prev", d);
+    const graph::ResourceId next = graph.create_image(id + "." + name + ".next", d);
+    graph.add_history(prev, next);
+    return {prev, next};
+}
+
+std::pair<graph::ResourceId, graph::ResourceId>
+BuildContext::history_buffer(const std::string& name, uint64_t bytes) {
+    const graph::ResourceId prev = graph.import_buffer(id + "." + name + ".prev", bytes);
+    const graph::ResourceId next = graph.create_buffer(id + "." + name + ".next", bytes);
+    graph.add_history(prev, next);
+    return {prev, next};
 }
 
 graph::PassId BuildContext::add_pass(graph::ComputePass pass, const std::string& suffix) {

@@ -31,9 +31,17 @@ layout(push_constant) uniform Params {
     float log2_key;            // log2(key) + compensation_ev
     float min_ev, max_ev;
     uint partial_count;
+    float speed_up, speed_down; // ADAPT
 } pc;
+#ifdef ADAPT
+// The adapted EV100: last frame's (history, zeros before the first frame) and this one's.
+layout(std430, binding = 2) readonly buffer Prev { float ev100; } prev;
+layout(std430, binding = 3) writeonly buffer Next { float ev100; } next;
+#define AG_FRAME_BINDING 4
+#include "frame.glsl"
+#endif
 
-// Temporal adaptation, for when the executor keeps state across frames: moves the current
+// Temporal adaptation (ADAPT; the adapted EV100 is a history buffer): moves the current
 // EV100 towards the metered one by the fraction 1 - 2^(-dt * speed) per frame, so n frames
 // of dt/n adapt exactly as far as one frame of dt (frame-rate independent); speed_up when
 // the scene gets brighter (target above current), speed_down when it gets darker, in
@@ -70,10 +78,18 @@ void main() {
     }
     if (total > 0.0) mean_log2 = sum / total * 1.4426950408889634; // ln → log2
 #endif
-    // No history yet: the converged value (dt = infinity would give the same).
     const float metered_ev = mean_log2 + 3.0; // log2(100 / 12.5)
     const float target_ev = min(max(metered_ev, pc.min_ev), pc.max_ev);
-    const float ev100 = ag_adapt_ev(target_ev, target_ev, 0.0, 1.0, 1.0);
+#ifdef ADAPT
+    // No history yet (the first frame, a single image): start converged.
+    const float ev100 = ag_frame.history_valid != 0u
+                            ? ag_adapt_ev(prev.ev100, target_ev, ag_frame.dt_s, pc.speed_up,
+                                          pc.speed_down)
+                            : target_ev;
+    next.ev100 = ev100;
+#else
+    const float ev100 = target_ev;
+#endif
     result.scale = exp2(pc.log2_key - (ev100 - 3.0));
     result.ev100 = ev100;
     result.metered_log2 = mean_log2;

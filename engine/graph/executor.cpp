@@ -52,6 +52,7 @@ struct Executor::Impl {
     VkDescriptorPool pool = VK_NULL_HANDLE;
     VkQueryPool queries = VK_NULL_HANDLE;
     bool timestamps = false;
+    uint64_t frames = 0; // frames run: history resources hold the last one's state after 1
 
     ~Impl() {
         if (!device) return;
@@ -306,6 +307,15 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
     Impl& m = *impl_;
     m.device = ctx.device();
     const Graph& g = plan_.graph;
+    for (auto [prev, next] : g.histories()) {
+        const Extent a = plan_.resources[prev].extent, b = plan_.resources[next].extent;
+        if (g.resource(prev).kind == ResourceKind::Image &&
+            (a.width != b.width || a.height != b.height))
+            fail_config("render graph: history '" + g.resource(prev).name + "' is " +
+                        std::to_string(a.width) + "x" + std::to_string(a.height) + " but '" +
+                        g.resource(next).name + "' is " + std::to_string(b.width) + "x" +
+                        std::to_string(b.height));
+    }
 
     // Physical resources.
     m.images.resize(plan_.physicals.size());
@@ -372,7 +382,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         if (res.imported)
             m.staging_in[r] =
                 make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
-        if (res.exported)
+        if (res.exported && !res.history)
             m.staging_out[r] =
                 make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
         if (res.imported) std::memset(m.staging_in[r].mem.mapped, 0, mip0_bytes(plan_, r));
@@ -637,8 +647,12 @@ void Executor::run() {
         // Uploads: the plan starts imported resources in import_access().
         std::vector<VkImageMemoryBarrier2> ib;
         std::vector<VkBufferMemoryBarrier2> bb;
+        // A history resource is uploaded (zeros) before the first frame only; after that it
+        // holds the previous frame's state, left by the copy at the end of that frame in the
+        // same state an upload leaves (import_access).
+        auto uploaded = [&](ResourceId r) { return !g.resource(r).history || m.frames == 0; };
         for (auto& [r, staging] : m.staging_in) {
-            if (g.resource(r).kind != ResourceKind::Image) continue;
+            if (g.resource(r).kind != ResourceKind::Image || !uploaded(r)) continue;
             Barrier b;
             b.resource = r;
             b.mip_count = g.resource(r).image.mips;
@@ -650,6 +664,7 @@ void Executor::run() {
         }
         emit(cmd, ib, bb);
         for (auto& [r, staging] : m.staging_in) {
+            if (!uploaded(r)) continue;
             const uint32_t phys = plan_.resources[r].physical;
             if (g.resource(r).kind == ResourceKind::Image) {
                 VkBufferImageCopy copy{};
@@ -700,6 +715,38 @@ void Executor::run() {
         for (const Barrier& b : plan_.final_barriers)
             to_vk(b, ib, bb);
         emit(cmd, ib, bb);
+        // History: next -> prev. The final barriers left both in export_access (transfer
+        // source); prev becomes a transfer destination after every command of the frame (a
+        // buffer read by a shader needs no final barrier, so its reads are ordered here), and
+        // after the copy it is as an upload leaves it.
+        ib.clear();
+        bb.clear();
+        for (auto [prev, next] : g.histories()) {
+            Barrier b;
+            b.resource = prev;
+            b.src_stage = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+            b.dst_stage = import_access().stage;
+            b.dst_access = import_access().access;
+            b.old_layout = export_access().layout;
+            b.new_layout = import_access().layout;
+            to_vk(b, ib, bb);
+        }
+        emit(cmd, ib, bb);
+        for (auto [prev, next] : g.histories()) {
+            const uint32_t from = plan_.resources[next].physical,
+                           to = plan_.resources[prev].physical;
+            if (g.resource(prev).kind == ResourceKind::Image) {
+                VkImageCopy copy{};
+                copy.srcSubresource = copy.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+                copy.extent = {plan_.resources[prev].extent.width,
+                               plan_.resources[prev].extent.height, 1};
+                vkCmdCopyImage(cmd, m.images[from].image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                               m.images[to].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
+            } else {
+                VkBufferCopy copy{0, 0, g.resource(prev).buffer_bytes};
+                vkCmdCopyBuffer(cmd, m.buffers[from].buffer, m.buffers[to].buffer, 1, &copy);
+            }
+        }
         // Readbacks: the plan leaves exported resources in export_access().
         for (auto& [r, staging] : m.staging_out) {
             const uint32_t phys = plan_.resources[r].physical;
@@ -726,6 +773,7 @@ void Executor::run() {
         emit(cmd, ib, bb, &host);
     });
 
+    ++m.frames;
     timings_.clear();
     frame_ms_ = 0;
     if (m.timestamps) {

@@ -60,19 +60,43 @@ const UsageInfo& info(Usage u) {
 
 } // namespace
 
-VkFormat vk_format(Format f) { return info(f).vk; }
-const char* glsl_format(Format f) { return info(f).glsl; }
-const char* format_name(Format f) { return info(f).name; }
-uint32_t format_channels(Format f) { return info(f).channels; }
-uint32_t format_bytes(Format f) { return info(f).bytes; }
-bool format_is_depth(Format f) { return f == Format::D32F; }
+VkFormat vk_format(Format f) {
+    return info(f).vk;
+}
+const char* glsl_format(Format f) {
+    return info(f).glsl;
+}
+const char* format_name(Format f) {
+    return info(f).name;
+}
+uint32_t format_channels(Format f) {
+    return info(f).channels;
+}
+uint32_t format_bytes(Format f) {
+    return info(f).bytes;
+}
+bool format_is_depth(Format f) {
+    return f == Format::D32F;
+}
 
-const char* usage_name(Usage u) { return info(u).name; }
-bool usage_writes(Usage u) { return info(u).writes; }
-bool usage_reads(Usage u) { return info(u).reads; }
-bool usage_write_only(Usage u) { return info(u).writes && !info(u).reads; }
-bool usage_is_image(Usage u) { return info(u).image; }
-bool usage_is_descriptor(Usage u) { return info(u).descriptor; }
+const char* usage_name(Usage u) {
+    return info(u).name;
+}
+bool usage_writes(Usage u) {
+    return info(u).writes;
+}
+bool usage_reads(Usage u) {
+    return info(u).reads;
+}
+bool usage_write_only(Usage u) {
+    return info(u).writes && !info(u).reads;
+}
+bool usage_is_image(Usage u) {
+    return info(u).image;
+}
+bool usage_is_descriptor(Usage u) {
+    return info(u).descriptor;
+}
 
 ResourceId Graph::add(Resource r) {
     if (r.name.empty()) fail_config("render graph: a resource needs a name");
@@ -118,6 +142,23 @@ ResourceId Graph::import_buffer(const std::string& name, uint64_t bytes) {
 
 void Graph::mark_output(ResourceId id) {
     resources_.at(id).exported = true;
+}
+
+void Graph::add_history(ResourceId prev, ResourceId next) {
+    Resource& a = resources_.at(prev);
+    Resource& b = resources_.at(next);
+    if (!a.imported || b.imported)
+        fail_config("render graph: history '" + a.name + "' -> '" + b.name +
+                    "': the previous frame's resource must be imported, the next one not");
+    if (a.kind != b.kind || (a.kind == ResourceKind::Buffer && a.buffer_bytes != b.buffer_bytes) ||
+        (a.kind == ResourceKind::Image &&
+         (a.image.format != b.image.format || a.image.mips != 1 || b.image.mips != 1)))
+        fail_config("render graph: history '" + a.name + "' -> '" + b.name +
+                    "': both must be the same kind, format and size (images: one mip)");
+    // Exported: never culled, never aliased, and left in the transfer state the copy wants.
+    a.exported = b.exported = true;
+    a.history = b.history = true;
+    histories_.emplace_back(prev, next);
 }
 
 PassId Graph::add_pass(ComputePass pass) {

@@ -50,6 +50,7 @@ struct Resource {
     uint64_t buffer_bytes = 0;
     bool imported = false; // contents supplied before the graph runs
     bool exported = false; // read back after the graph runs; never aliased
+    bool history = false;  // one half of a history pair (Graph::add_history); never read back
 };
 
 enum class Usage {
@@ -123,6 +124,14 @@ class Graph {
     ResourceId import_buffer(const std::string& name, uint64_t bytes);
     void mark_output(ResourceId id);
     PassId add_pass(ComputePass pass);
+    // State carried from one frame to the next (exposure adaptation, trails): `prev`, an
+    // imported resource, holds what `next` held at the end of the previous frame (zeros
+    // before the first frame); `next` is written this frame. Same kind, format and size.
+    // The executor copies next into prev after each frame; both stay out of aliasing and
+    // readback. A pass reads prev and writes next like any other resources, so the
+    // compiler orders and guards them as usual.
+    void add_history(ResourceId prev, ResourceId next);
+    const std::vector<std::pair<ResourceId, ResourceId>>& histories() const { return histories_; }
 
     const std::vector<Resource>& resources() const { return resources_; }
     const std::vector<ComputePass>& passes() const { return passes_; }
@@ -134,6 +143,7 @@ class Graph {
     ResourceId add(Resource r);
     std::vector<Resource> resources_;
     std::vector<ComputePass> passes_;
+    std::vector<std::pair<ResourceId, ResourceId>> histories_; // (prev, next)
 };
 
 // Helpers for pass authors: push constants from a trivially copyable struct.

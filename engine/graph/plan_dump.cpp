@@ -115,6 +115,7 @@ std::string dump_text(const Plan& plan) {
         o << "  " << res.name << ": " << resource_text(plan, r);
         if (res.imported) o << " imported";
         if (res.exported) o << " exported";
+        if (res.history) o << " history";
         if (!pr.used) {
             o << " unused\n";
             continue;
@@ -200,6 +201,7 @@ std::string dump_json(const Plan& plan) {
                   {"description", resource_text(plan, r)},
                   {"imported", g.resource(r).imported},
                   {"exported", g.resource(r).exported},
+                  {"history", g.resource(r).history},
                   {"used", pr.used}};
         if (pr.used) {
             e["physical"] = pr.physical;

@@ -2,6 +2,7 @@
 // the same (stored, sanitised) image, read back from the node's result buffer.
 #include "engine/error.h"
 #include "engine/scene/test_frame.h"
+#include "passes/exposure.h"
 #include "support/hdr_reference.h"
 #include "support/vulkan_test.h"
 
@@ -11,12 +12,6 @@
 #include <random>
 
 namespace ag {
-namespace nodes {
-// passes/exposure.cpp (no header: the only other user is the shader that mirrors it).
-double exposure_adapt_ev(double current_ev, double target_ev, double dt_s, double speed_up,
-                         double speed_down);
-} // namespace nodes
-
 namespace {
 
 struct Result {

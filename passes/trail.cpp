@@ -1,0 +1,49 @@
+// trail: the lecture's trailing / ghosting - each frame blends the new image into the
+// history, x += a (t - x), so moving bright things leave a fading trail. The history is
+// RGBA32F (an fp16 history stops converging once a * (t - x) falls below half an ulp of x:
+// with a = 0.05 that is 1% away from the target). Frame-rate independent: `alpha` is the
+// blend per 1/60 s, and a frame of dt seconds blends a = 1 - (1 - alpha)^(60 dt), so two
+// frames of dt/2 land where one frame of dt does. The first frame (no history) is the
+// input itself.
+#include "passes/node.h"
+
+namespace ag::nodes {
+
+NodeType trail_node() {
+    NodeType t;
+    t.name = "trail";
+    t.doc = "Trailing / ghosting: a temporal feedback blend of each frame into an fp32 history, "
+            "x += a (t - x), frame-rate independent.";
+    t.inputs = {{"color", "linear HDR colour"}};
+    t.outputs = {{"color", "the history after this frame's blend"}};
+    t.params = {
+        {"alpha",
+         ParamType::Number,
+         0.25,
+         "the share of the new frame blended in per 1/60 s (1 = no trail); a frame of dt s "
+         "blends 1 - (1 - alpha)^(60 dt)",
+         "",
+         1e-4,
+         1,
+         {}},
+    };
+    t.build = [](BuildContext& ctx) {
+        const graph::ResourceId src = ctx.input("color");
+        auto [prev, next] = ctx.history_image("history", graph::Format::RGBA32F);
+        const graph::ResourceId out = ctx.image_like("color", src);
+        graph::ComputePass p;
+        p.shader = "trail.comp";
+        p.uses = {{src, graph::Usage::StorageRead},
+                  {prev, graph::Usage::StorageRead},
+                  {next, graph::Usage::StorageWrite},
+                  {out, graph::Usage::StorageWrite},
+                  {ctx.frame_constants(), graph::Usage::BufferRead}};
+        p.push_constants = graph::push_bytes(float(ctx.params.number("alpha")));
+        p.dispatch.cover = out;
+        ctx.add_pass(std::move(p));
+        ctx.outputs["color"] = out;
+    };
+    return t;
+}
+
+} // namespace ag::nodes

@@ -1,0 +1,11 @@
+// The per-frame constants (passes/node.h FrameConstants), for temporal passes. Define
+// AG_FRAME_BINDING to the binding of the pass's BufferRead of ctx.frame_constants().
+#ifndef AG_FRAME_GLSL
+#define AG_FRAME_GLSL
+layout(std430, binding = AG_FRAME_BINDING) readonly buffer FrameConstants {
+    float dt_s;         // seconds since the previous frame
+    uint frame_index;   // frames run before this one
+    uint history_valid; // 0 on the first frame: history holds zeros, not a previous frame
+    uint unused_;
+} ag_frame;
+#endif
