@@ -20,6 +20,7 @@ NodeType chromatic_aberration_node();
 NodeType film_grain_node();
 NodeType fxaa_node();
 NodeType sharpen_node();
+NodeType depth_of_field_node();
 
 const char* param_type_name(ParamType t) {
     switch (t) {
@@ -42,7 +43,7 @@ const char* param_type_name(ParamType t) {
 const std::vector<NodeType>& node_types() {
     static const std::vector<NodeType> types = {gbuffer_node(), exposure_node(), bloom_node(), glow_node(),
                                                 lens_flare_node(),
-                                                tonemap_node(), vignette_node(),
+                                                tonemap_node(), depth_of_field_node(), vignette_node(),
                                                 chromatic_aberration_node(), film_grain_node(),
                                                 color_grade_node(), gamma_node(), fxaa_node(),
                                                 sharpen_node()};

@@ -1,0 +1,74 @@
+#version 460
+// depth_of_field (gather): full resolution composite. The background is the sharp input,
+// blended into the far field over CoC diameters IN_FOCUS .. 2 IN_FOCUS; the near field
+// (premultiplied) goes over it: out = near.rgb + (1 - near.a) * background. Both fields are
+// upsampled bilinearly; the far field only from texels where it was computed (a = 1).
+#extension GL_GOOGLE_include_directive : require
+#include "dof.glsl"
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(binding = 0, AG_FMT_0) uniform readonly image2D color_img;
+layout(binding = 1, AG_FMT_1) uniform readonly image2D depth_img;
+layout(binding = 2, AG_FMT_2) uniform readonly image2D near_img;
+layout(binding = 3, AG_FMT_3) uniform readonly image2D far_img;
+layout(binding = 4, AG_FMT_4) uniform writeonly image2D out_img;
+layout(push_constant) uniform Push {
+    float scale, inv_focus, max_coc, sharp, wide;
+} pc;
+
+// The pixel's own field at full resolution for the small CoCs the half-resolution field
+// cannot blur by (radius <= wide / 2 < 2 px, so a 5x5 footprint holds it), by the same
+// rule as the far field in dof_gather.comp: neighbours at its depth or behind, their radii
+// clamped to its own, weighted by coverage over disc area.
+vec3 small_field(ivec2 p, float coc, vec3 centre) {
+    ivec2 size = imageSize(color_img);
+    float rp = 0.5 * abs(coc);
+    vec3 sum = vec3(0.0);
+    float wsum = 0.0;
+    for (int j = -2; j <= 2; ++j)
+        for (int i = -2; i <= 2; ++i) {
+            float d = length(vec2(i, j));
+            if (d > rp + 0.5) continue;
+            ivec2 q = clamp(p + ivec2(i, j), ivec2(0), size - 1);
+            float cq = ag_dof_coc(imageLoad(depth_img, q).r, pc.scale, pc.inv_focus, pc.max_coc);
+            if (!(cq >= coc - 1.0)) continue;
+            float r = min(0.5 * abs(cq), rp);
+            float rr = max(r, 0.5);
+            float w = ag_dof_cover(r, d) / (rr * rr);
+            sum += w * imageLoad(color_img, q).rgb;
+            wsum += w;
+        }
+    return wsum > 0.0 ? sum / wsum : centre;
+}
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (ag_outside(p, imageSize(out_img))) return;
+    vec4 sharp = imageLoad(color_img, p);
+    float coc = ag_dof_coc(imageLoad(depth_img, p).r, pc.scale, pc.inv_focus, pc.max_coc);
+
+    ivec2 hsize = imageSize(near_img);
+    vec2 h = (vec2(p) + 0.5) * 0.5 - 0.5;
+    ivec2 i0 = ivec2(floor(h));
+    vec2 f = h - vec2(i0);
+    vec4 near = vec4(0.0), far = vec4(0.0);
+    for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+            ivec2 q = clamp(i0 + ivec2(i, j), ivec2(0), hsize - 1);
+            float w = (i == 0 ? 1.0 - f.x : f.x) * (j == 0 ? 1.0 - f.y : f.y);
+            near += w * imageLoad(near_img, q);
+            vec4 fv = imageLoad(far_img, q);
+            far += w * fv.a * vec4(fv.rgb, 1.0);
+        }
+    // Small CoCs: the full-resolution field; wide ones: the half-resolution field, whose
+    // gather radius is reduced so its 2x2 box and bilinear upsample make up the rest of
+    // the disc's variance; a one-pixel crossfade between them.
+    float ac = abs(coc);
+    vec3 bg = sharp.rgb;
+    if (ac > pc.sharp) {
+        float t = far.a > 0.0 ? clamp(ac - (pc.wide - 1.0), 0.0, 1.0) : 0.0;
+        vec3 small = t < 1.0 ? small_field(p, coc, sharp.rgb) : vec3(0.0);
+        bg = t > 0.0 ? mix(small, far.rgb / far.a, t) : small;
+    }
+    vec3 c = near.rgb + (1.0 - near.a) * bg;
+    imageStore(out_img, p, vec4(c, sharp.a));
+}

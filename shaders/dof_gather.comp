@@ -1,0 +1,107 @@
+#version 460
+// depth_of_field (gather): the near and far fields at half resolution, after Jimenez 2014
+// ("Next Generation Post Processing in Call of Duty: Advanced Warfare") and Sousa 2013
+// (CryENGINE 3): scatter as gather. Each sample q of a disc around the pixel contributes
+// what its own CoC disc would have scattered onto the pixel: coverage(r_q, distance) over
+// the disc's area pi r_q^2.
+//   near: samples well in front of the focus (CoC < -wide) within the 3x3 tiles' largest
+//         near radius; premultiplied colour and coverage alpha (the share of the lens the
+//         near field hides), so the composite lays it over the background.
+//   far:  the pixel's own field (its CoC beyond `sharp`, either side of the focus): samples
+//         within its radius at its depth or behind it, each radius clamped to the pixel's
+//         (Jimenez: a sample behind the pixel is hidden by it), normalised. Samples in front
+//         of it are left out, so a sharp foreground never bleeds into the blurred
+//         background behind it.
+// Samples lie on RINGS concentric rings of 8k samples (ring k), an even density over the
+// disc; distances are measured to the texel actually read.
+#extension GL_GOOGLE_include_directive : require
+#include "dof.glsl"
+#ifndef RINGS
+#define RINGS 3
+#endif
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(binding = 0, AG_FMT_0) uniform readonly image2D half_img; // rgb, a = signed CoC
+layout(binding = 1, AG_FMT_1) uniform readonly image2D tile_img; // r = near radius
+layout(binding = 2, AG_FMT_2) uniform writeonly image2D near_img;
+layout(binding = 3, AG_FMT_3) uniform writeonly image2D far_img;
+layout(push_constant) uniform Push {
+    float sharp; // CoC diameter (px) below which a pixel is left sharp
+    float wide;  // near samples with a CoC wider than this (px) form the near field
+    int tile;    // full-resolution pixels per tile
+} pc;
+
+const float PI = 3.14159265358979;
+const int N = 1 + 4 * RINGS * (RINGS + 1);
+
+// The disc radius to gather with so that, after the 2x2 box of the half-resolution image
+// and the bilinear upsample (together ~0.75 px^2 per axis), the blur has the variance of
+// the lens's disc of radius r (r^2 / 4 per axis).
+float gather_radius(float r) { return sqrt(max(r * r - 3.0, 0.0)); }
+
+ivec2 hsize;
+
+vec2 ring_offset(int k, int j) {
+    float a = 2.0 * PI * (float(j) + 0.5 * float(k & 1)) / float(8 * k);
+    return vec2(cos(a), sin(a)) * (float(k) / float(RINGS));
+}
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    hsize = imageSize(half_img);
+    if (ag_outside(p, hsize)) return;
+    vec2 P = (vec2(p) + 0.5) * 2.0; // the texel centre in full-resolution pixels
+    vec4 centre = imageLoad(half_img, p);
+
+    ivec2 tsize = imageSize(tile_img);
+    ivec2 t = ivec2(P) / pc.tile;
+    float near_r = 0.0;
+    for (int j = -1; j <= 1; ++j)
+        for (int i = -1; i <= 1; ++i) {
+            ivec2 u = clamp(t + ivec2(i, j), ivec2(0), tsize - 1);
+            near_r = max(near_r, imageLoad(tile_img, u).r);
+        }
+
+    vec4 near = vec4(0.0);
+    if (near_r > 0.5 * pc.wide) {
+        // The area each sample stands for: the disc out to half a ring beyond the last.
+        float reach = near_r * (float(RINGS) + 0.5) / float(RINGS);
+        float area = PI * reach * reach / float(N);
+        for (int k = 0; k <= RINGS; ++k)
+            for (int j = 0; j < max(1, 8 * k); ++j) {
+                vec2 o = k == 0 ? vec2(0.0) : ring_offset(k, j) * near_r;
+                ivec2 q = clamp(ivec2(floor((P + o) * 0.5)), ivec2(0), hsize - 1);
+                vec4 s = imageLoad(half_img, q);
+                if (!(s.a < -pc.wide)) continue;
+                float r = max(gather_radius(-0.5 * s.a), 0.5);
+                float d = length((vec2(q) + 0.5) * 2.0 - P);
+                float w = ag_dof_cover(r, d) * area / (PI * r * r);
+                near += vec4(s.rgb * w, w);
+            }
+        // More than full coverage is the estimate's noise: scale colour and alpha together,
+        // which keeps a flat field flat.
+        if (near.a > 1.0) near /= near.a;
+    }
+
+    vec4 far = vec4(0.0);
+    if (abs(centre.a) > pc.sharp) {
+        // The pixel's own field: samples at its depth or behind it (CoC no smaller than its
+        // own, less a pixel), radii clamped to its own.
+        float rp = gather_radius(0.5 * abs(centre.a));
+        vec4 acc = vec4(0.0);
+        for (int k = 0; k <= RINGS; ++k)
+            for (int j = 0; j < max(1, 8 * k); ++j) {
+                vec2 o = k == 0 ? vec2(0.0) : ring_offset(k, j) * rp;
+                ivec2 q = clamp(ivec2(floor((P + o) * 0.5)), ivec2(0), hsize - 1);
+                vec4 s = imageLoad(half_img, q);
+                if (!(s.a >= centre.a - 1.0)) continue;
+                float r = min(gather_radius(0.5 * abs(s.a)), rp);
+                float d = length((vec2(q) + 0.5) * 2.0 - P);
+                float rr = max(r, 0.5);
+                float w = ag_dof_cover(r, d) / (rr * rr);
+                acc += vec4(s.rgb * w, w);
+            }
+        if (acc.a > 0.0) far = vec4(acc.rgb / acc.a, 1.0);
+    }
+    imageStore(near_img, p, near);
+    imageStore(far_img, p, far);
+}

@@ -1,0 +1,29 @@
+#version 460
+// depth_of_field (gather): the largest near-field CoC radius (full-resolution pixels) in
+// each TILE x TILE block of the depth image. The gather reads the 3x3 tiles around a
+// pixel, and TILE >= the largest radius, so every near pixel whose disc reaches a pixel is
+// found (the tile-max dilation of Jimenez 2014).
+#extension GL_GOOGLE_include_directive : require
+#include "dof.glsl"
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(binding = 0, AG_FMT_0) uniform readonly image2D depth_img;
+layout(binding = 1, AG_FMT_1) uniform writeonly image2D tile_img;
+layout(push_constant) uniform Push {
+    float scale, inv_focus, max_coc;
+    int tile;
+} pc;
+
+void main() {
+    ivec2 t = ivec2(gl_GlobalInvocationID.xy);
+    if (ag_outside(t, imageSize(tile_img))) return;
+    ivec2 size = imageSize(depth_img);
+    ivec2 lo = t * pc.tile, hi = min(lo + pc.tile, size);
+    float r = 0.0;
+    for (int y = lo.y; y < hi.y; ++y)
+        for (int x = lo.x; x < hi.x; ++x) {
+            float c = ag_dof_coc(imageLoad(depth_img, ivec2(x, y)).r, pc.scale, pc.inv_focus,
+                                 pc.max_coc);
+            r = max(r, -0.5 * c);
+        }
+    imageStore(tile_img, t, vec4(r, 0.0, 0.0, 0.0));
+}
