@@ -24,8 +24,9 @@ vec3 small_field(ivec2 p, float coc, vec3 centre) {
     float rp = 0.5 * abs(coc);
     vec3 sum = vec3(0.0);
     float wsum = 0.0;
-    for (int j = -2; j <= 2; ++j)
-        for (int i = -2; i <= 2; ++i) {
+    int reach = min(int(rp + 0.5), 2);
+    for (int j = -reach; j <= reach; ++j)
+        for (int i = -reach; i <= reach; ++i) {
             float d = length(vec2(i, j));
             if (d > rp + 0.5) continue;
             ivec2 q = clamp(p + ivec2(i, j), ivec2(0), size - 1);

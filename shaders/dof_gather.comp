@@ -40,9 +40,16 @@ float gather_radius(float r) { return sqrt(max(r * r - 3.0, 0.0)); }
 
 ivec2 hsize;
 
-vec2 ring_offset(int k, int j) {
-    float a = 2.0 * PI * (float(j) + 0.5 * float(k & 1)) / float(8 * k);
+// The first sample of ring k (odd rings turned by half a step, so rings do not line up),
+// and the rotation from one sample of the ring to the next: one sin/cos pair per ring.
+vec2 ring_start(int k) {
+    float a = PI * float(k & 1) / float(8 * k);
     return vec2(cos(a), sin(a)) * (float(k) / float(RINGS));
+}
+mat2 ring_step(int k) {
+    float a = 2.0 * PI / float(8 * k);
+    float c = cos(a), s = sin(a);
+    return mat2(c, s, -s, c);
 }
 
 void main() {
@@ -66,9 +73,11 @@ void main() {
         // The area each sample stands for: the disc out to half a ring beyond the last.
         float reach = near_r * (float(RINGS) + 0.5) / float(RINGS);
         float area = PI * reach * reach / float(N);
-        for (int k = 0; k <= RINGS; ++k)
-            for (int j = 0; j < max(1, 8 * k); ++j) {
-                vec2 o = k == 0 ? vec2(0.0) : ring_offset(k, j) * near_r;
+        for (int k = 0; k <= RINGS; ++k) {
+            vec2 dir = k == 0 ? vec2(0.0) : ring_start(k);
+            mat2 rot = k == 0 ? mat2(1.0) : ring_step(k);
+            for (int j = 0; j < max(1, 8 * k); ++j, dir = rot * dir) {
+                vec2 o = dir * near_r;
                 ivec2 q = clamp(ivec2(floor((P + o) * 0.5)), ivec2(0), hsize - 1);
                 vec4 s = imageLoad(half_img, q);
                 if (!(s.a < -pc.wide)) continue;
@@ -77,6 +86,7 @@ void main() {
                 float w = ag_dof_cover(r, d) * area / (PI * r * r);
                 near += vec4(s.rgb * w, w);
             }
+        }
         // More than full coverage is the estimate's noise: scale colour and alpha together,
         // which keeps a flat field flat.
         if (near.a > 1.0) near /= near.a;
@@ -88,9 +98,11 @@ void main() {
         // own, less a pixel), radii clamped to its own.
         float rp = gather_radius(0.5 * abs(centre.a));
         vec4 acc = vec4(0.0);
-        for (int k = 0; k <= RINGS; ++k)
-            for (int j = 0; j < max(1, 8 * k); ++j) {
-                vec2 o = k == 0 ? vec2(0.0) : ring_offset(k, j) * rp;
+        for (int k = 0; k <= RINGS; ++k) {
+            vec2 dir = k == 0 ? vec2(0.0) : ring_start(k);
+            mat2 rot = k == 0 ? mat2(1.0) : ring_step(k);
+            for (int j = 0; j < max(1, 8 * k); ++j, dir = rot * dir) {
+                vec2 o = dir * rp;
                 ivec2 q = clamp(ivec2(floor((P + o) * 0.5)), ivec2(0), hsize - 1);
                 vec4 s = imageLoad(half_img, q);
                 if (!(s.a >= centre.a - 1.0)) continue;
@@ -100,6 +112,7 @@ void main() {
                 float w = ag_dof_cover(r, d) / (rr * rr);
                 acc += vec4(s.rgb * w, w);
             }
+        }
         if (acc.a > 0.0) far = vec4(acc.rgb / acc.a, 1.0);
     }
     imageStore(near_img, p, near);

@@ -30,29 +30,8 @@ std::string graph_json(const std::string& params, bool optional = false) {
            std::string(optional ? "" : R"(, "coc": "fx.coc")") + "}}";
 }
 
-// A box on a floor in a corner (two walls), emissive surfaces only (no lights), so every
-// colour is exact: a near box in front of the focus, a sphere at it, the walls behind.
-scene::Scene corner_scene() {
-    test::Builder b;
-    const int floor = b.material({0, 0, 0}, {0.3f, 0.3f, 0.35f});
-    const int wall_l = b.material({0, 0, 0}, {0.8f, 0.2f, 0.1f});
-    const int wall_b = b.material({0, 0, 0}, {0.1f, 0.3f, 0.9f});
-    const int box = b.material({0, 0, 0}, {2.0f, 1.8f, 0.5f});
-    const int ball = b.material({0, 0, 0}, {0.2f, 1.5f, 0.3f});
-    b.quad({-3, 0, 1}, {3, 0, 1}, {3, 0, -6}, {-3, 0, -6}, floor);
-    b.quad({-3, 0, -6}, {3, 0, -6}, {3, 4, -6}, {-3, 4, -6}, wall_b);
-    b.quad({-3, 0, 1}, {-3, 0, -6}, {-3, 4, -6}, {-3, 4, 1}, wall_l);
-    b.box({-1.2f, 0, -1.6f}, {-0.4f, 0.8f, -0.8f}, box);
-    b.sphere({0.8f, 0.6f, -3.0f}, 0.6f, 32, 16, ball);
-    b.s.camera = test::look_at({0.4, 1.4, 2.5}, {0.0, 0.6, -3.0}, 0.9);
-    return b.s;
-}
-
-// The demo camera with the focal length and sensor left to the node: the node derives
-// focal = 36 mm / (2 tan(xfov / 2)); the ray tracer needs it given.
-double derived_focal_mm(const scene::Camera& cam, uint32_t w, uint32_t h) {
-    return 18.0 / rt::CameraModel(cam, w, h).tan_half_x;
-}
+using dofref::corner_scene;
+using dofref::derived_focal_mm;
 
 struct Lens {
     double focal_mm, f_stop, focus_m;
