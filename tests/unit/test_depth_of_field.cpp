@@ -460,8 +460,9 @@ TEST_F(DepthOfField, GatherDoesNotBleedSharpForegroundIntoTheBackground) {
     // Gather: the background's colour up to fp16 (2^-10 of 0.15 per store, three stores).
     EXPECT_LT(gather.max, 0.002);
     // Blend: blurred copies of the whole frame spread the square (4.0) over the band, by
-    // 0.2 when this was written: 50x the gather's bound.
-    EXPECT_GT(blend.max, 0.1);
+    // 0.79 when this was written: 150x the gather's bound. (Removing both of the gather's
+    // guards, the depth order and the radius clamp, gives 1.54 and fails the check above.)
+    EXPECT_GT(blend.max, 0.3);
 }
 
 // An optional depth_of_field on a frame without depth is bypassed, the plan says so, and
