@@ -12,8 +12,8 @@
 //         (Jimenez: a sample behind the pixel is hidden by it), normalised. Samples in front
 //         of it are left out, so a sharp foreground never bleeds into the blurred
 //         background behind it.
-// Samples lie on RINGS concentric rings of 8k samples (ring k), an even density over the
-// disc; distances are measured to the texel actually read.
+// Samples lie on up to RINGS concentric rings of 8k samples (ring k), an even density over
+// the disc, fewer rings for small discs; distances are measured to the texel actually read.
 #extension GL_GOOGLE_include_directive : require
 #include "dof.glsl"
 #ifndef RINGS
@@ -31,7 +31,6 @@ layout(push_constant) uniform Push {
 } pc;
 
 const float PI = 3.14159265358979;
-const int N = 1 + 4 * RINGS * (RINGS + 1);
 
 // The disc radius to gather with so that, after the 2x2 box of the half-resolution image
 // and the bilinear upsample (together ~0.75 px^2 per axis), the blur has the variance of
@@ -42,10 +41,14 @@ ivec2 hsize;
 
 // The first sample of ring k (odd rings turned by half a step, so rings do not line up),
 // and the rotation from one sample of the ring to the next: one sin/cos pair per ring.
-vec2 ring_start(int k) {
+vec2 ring_start(int k, int rings) {
     float a = PI * float(k & 1) / float(8 * k);
-    return vec2(cos(a), sin(a)) * (float(k) / float(RINGS));
+    return vec2(cos(a), sin(a)) * (float(k) / float(rings));
 }
+
+// Rings for a disc of radius r (full-resolution px): rings closer than one half-resolution
+// texel (2 px) apart would read the same texels again.
+int rings_for(float r) { return clamp(int(ceil(0.5 * r)), 1, RINGS); }
 mat2 ring_step(int k) {
     float a = 2.0 * PI / float(8 * k);
     float c = cos(a), s = sin(a);
@@ -71,10 +74,11 @@ void main() {
     vec4 near = vec4(0.0);
     if (near_r > 0.5 * pc.wide) {
         // The area each sample stands for: the disc out to half a ring beyond the last.
-        float reach = near_r * (float(RINGS) + 0.5) / float(RINGS);
-        float area = PI * reach * reach / float(N);
-        for (int k = 0; k <= RINGS; ++k) {
-            vec2 dir = k == 0 ? vec2(0.0) : ring_start(k);
+        int rings = rings_for(near_r);
+        float reach = near_r * (float(rings) + 0.5) / float(rings);
+        float area = PI * reach * reach / float(1 + 4 * rings * (rings + 1));
+        for (int k = 0; k <= rings; ++k) {
+            vec2 dir = k == 0 ? vec2(0.0) : ring_start(k, rings);
             mat2 rot = k == 0 ? mat2(1.0) : ring_step(k);
             for (int j = 0; j < max(1, 8 * k); ++j, dir = rot * dir) {
                 vec2 o = dir * near_r;
@@ -98,8 +102,10 @@ void main() {
         // own, less a pixel), radii clamped to its own.
         float rp = gather_radius(0.5 * abs(centre.a));
         vec4 acc = vec4(0.0);
-        for (int k = 0; k <= RINGS; ++k) {
-            vec2 dir = k == 0 ? vec2(0.0) : ring_start(k);
+        // Within half a texel of the centre the disc reads only the centre texel.
+        int rings = rp < 0.5 ? 0 : rings_for(rp);
+        for (int k = 0; k <= rings; ++k) {
+            vec2 dir = k == 0 ? vec2(0.0) : ring_start(k, rings);
             mat2 rot = k == 0 ? mat2(1.0) : ring_step(k);
             for (int j = 0; j < max(1, 8 * k); ++j, dir = rot * dir) {
                 vec2 o = dir * rp;
