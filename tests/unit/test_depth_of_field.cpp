@@ -98,6 +98,8 @@ Image random_color(uint32_t w, uint32_t h, unsigned seed) {
 
 // The debug output is the ray tracer's coc_diameter_px exactly (up to fp32), signed, for
 // every pixel of a ray-traced depth image, the sky included (its limit at infinite depth).
+// (Seen to fail, with the lens test below, when the pass took pixels per tangent from the
+// image width instead of its height.)
 TEST_F(DepthOfField, CocMatchesTheThinLensModel) {
     const scene::Scene s = corner_scene();
     const uint32_t w = 96, h = 64;
@@ -238,6 +240,30 @@ TEST_F(DepthOfField, FocusAtThePixelDepthGivesTheInputBack) {
                 }
             }
         }
+}
+
+// max_coc_px 0 turns the blur off whatever the depths: the input comes back.
+TEST_F(DepthOfField, ZeroMaxCocIsTheIdentity) {
+    const uint32_t w = 29, h = 17;
+    FrameInputs in;
+    in.color = random_color(w, h, 11);
+    in.depth = Image(w, h, 1);
+    for (uint32_t i = 0; i < w * h; ++i)
+        in.depth->data[i] = i % 7 == 0 ? 1e10f : 0.5f + 0.37f * float(i % 23);
+    for (const char* method : {"blend", "gather"}) {
+        SCOPED_TRACE(method);
+        const Out out = run(std::string(R"({"method": ")") + method +
+                                R"(", "f_stop": 0.2, "focal_length_mm": 50,
+                                 "focus_distance_m": 2, "max_coc_px": 0})",
+                            frame_info(w, h), in);
+        for (size_t i = 0; i < in.color.pixel_count(); ++i) {
+            ASSERT_EQ(out.coc.data[i], 0.0f);
+            for (int c = 0; c < 3; ++c) {
+                const float a = in.color.data[i * 4 + c], b = out.color.data[i * 4 + c];
+                ASSERT_NEAR(b, a, a * kHalfStore + 1e-6f) << "pixel " << i;
+            }
+        }
+    }
 }
 
 // A flat colour stays flat whatever the depths: every field is normalised, and the near
