@@ -24,7 +24,8 @@ vec3 small_field(ivec2 p, float coc, vec3 centre) {
     float rp = 0.5 * abs(coc);
     vec3 sum = vec3(0.0);
     float wsum = 0.0;
-    int reach = min(int(rp + 0.5), 2);
+    int reach = min(int(rp + 0.5), 2); // taps beyond rp + 0.5 have no coverage
+    if (reach == 0) return centre;
     for (int j = -reach; j <= reach; ++j)
         for (int i = -reach; i <= reach; ++i) {
             float d = length(vec2(i, j));
@@ -51,19 +52,23 @@ void main() {
     vec2 h = (vec2(p) + 0.5) * 0.5 - 0.5;
     ivec2 i0 = ivec2(floor(h));
     vec2 f = h - vec2(i0);
+    float ac = abs(coc);
+    // The far field only where the crossfade to it has begun (loads are what costs here).
+    bool want_far = ac > pc.wide - 1.0;
     vec4 near = vec4(0.0), far = vec4(0.0);
     for (int j = 0; j < 2; ++j)
         for (int i = 0; i < 2; ++i) {
             ivec2 q = clamp(i0 + ivec2(i, j), ivec2(0), hsize - 1);
             float w = (i == 0 ? 1.0 - f.x : f.x) * (j == 0 ? 1.0 - f.y : f.y);
             near += w * imageLoad(near_img, q);
-            vec4 fv = imageLoad(far_img, q);
-            far += w * fv.a * vec4(fv.rgb, 1.0);
+            if (want_far) {
+                vec4 fv = imageLoad(far_img, q);
+                far += w * fv.a * vec4(fv.rgb, 1.0);
+            }
         }
     // Small CoCs: the full-resolution field; wide ones: the half-resolution field, whose
     // gather radius is reduced so its 2x2 box and bilinear upsample make up the rest of
     // the disc's variance; a one-pixel crossfade between them.
-    float ac = abs(coc);
     vec3 bg = sharp.rgb;
     if (ac > pc.sharp) {
         float t = far.a > 0.0 ? clamp(ac - (pc.wide - 1.0), 0.0, 1.0) : 0.0;
