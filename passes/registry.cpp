@@ -21,6 +21,7 @@ NodeType film_grain_node();
 NodeType trail_node();
 NodeType fxaa_node();
 NodeType sharpen_node();
+NodeType depth_of_field_node();
 
 const char* param_type_name(ParamType t) {
     switch (t) {
@@ -41,11 +42,26 @@ const char* param_type_name(ParamType t) {
 }
 
 const std::vector<NodeType>& node_types() {
+    // One per line, in documentation order (the lecture's pipeline order).
+    // clang-format off
     static const std::vector<NodeType> types = {
-        gbuffer_node(),    exposure_node(), bloom_node(),       glow_node(),
-        lens_flare_node(), tonemap_node(),  vignette_node(),    chromatic_aberration_node(),
-        film_grain_node(), trail_node(),    color_grade_node(), gamma_node(),
-        fxaa_node(),       sharpen_node()};
+        gbuffer_node(),
+        exposure_node(),
+        depth_of_field_node(),
+        bloom_node(),
+        glow_node(),
+        lens_flare_node(),
+        tonemap_node(),
+        vignette_node(),
+        chromatic_aberration_node(),
+        film_grain_node(),
+        trail_node(),
+        color_grade_node(),
+        gamma_node(),
+        fxaa_node(),
+        sharpen_node(),
+    };
+    // clang-format on
     return types;
 }
 
