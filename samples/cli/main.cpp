@@ -312,6 +312,11 @@ int cmd_validate(const Args& a) {
             scene.width = 64;
             scene.height = 64;
             scene.slots = {config::scene_slots().begin(), config::scene_slots().end()};
+            // Every input a scene can give, and a camera with a lens: validate checks the
+            // config, not whether some particular input suits it (run and plan do).
+            scene.camera = scene::Camera{};
+            scene.camera->f_stop = 2.8f;
+            scene.camera->focus_distance_m = 5.0f;
             std::vector<std::string> notes;
             const graph::Plan plan = plan_for(c, scene, {}, &notes);
             const auto problems = graph::verify(plan);

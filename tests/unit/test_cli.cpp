@@ -98,6 +98,17 @@ TEST_F(Cli, ValidateOk) {
     EXPECT_HAS(r.out, configs("minimal.json") + ": ok (1 pass, 1 output)");
 }
 
+// Every shipped config validates, those of the screen-space nodes (which need a camera and
+// depth) included.
+TEST_F(Cli, ValidateEveryShippedConfig) {
+    std::vector<std::string> args = {"validate"};
+    for (const auto& e : fs::directory_iterator(AG_SOURCE_CONFIG_DIR))
+        if (e.path().extension() == ".json") args.push_back(e.path().string());
+    ASSERT_GT(args.size(), 10u);
+    const Result r = cli(args);
+    EXPECT_EQ(r.status, 0) << r.out;
+}
+
 TEST_F(Cli, ValidateMalformedJsonGivesLineAndColumn) {
     write("bad.json", "{\n  \"version\": \"1.0\",\n  \"passes\": [,\n  ]\n}\n");
     const Result r = cli({"validate", file("bad.json")});
