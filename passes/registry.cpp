@@ -20,6 +20,7 @@ NodeType chromatic_aberration_node();
 NodeType film_grain_node();
 NodeType fxaa_node();
 NodeType sharpen_node();
+NodeType ssao_node();
 
 const char* param_type_name(ParamType t) {
     switch (t) {
@@ -40,7 +41,7 @@ const char* param_type_name(ParamType t) {
 }
 
 const std::vector<NodeType>& node_types() {
-    static const std::vector<NodeType> types = {gbuffer_node(), exposure_node(), bloom_node(), glow_node(),
+    static const std::vector<NodeType> types = {gbuffer_node(), ssao_node(), exposure_node(), bloom_node(), glow_node(),
                                                 lens_flare_node(),
                                                 tonemap_node(), vignette_node(),
                                                 chromatic_aberration_node(), film_grain_node(),

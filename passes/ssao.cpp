@@ -1,0 +1,284 @@
+// ssao: screen-space ambient occlusion, applied to the whole colour (the scene has no
+// separate ambient term), with the occlusion itself as a second output.
+//   hemisphere: the lecture's method (points around the view-space position, projected
+//               back and compared with the depth buffer, with a range check);
+//   horizon:    GTAO (Jimenez et al. 2016, "Practical Realtime Strategies for Accurate
+//               Indirect Occlusion"): horizon search per slice, closed-form cosine integral.
+// Both estimate what tests/support/raytracer.h render_ao computes (cosine-weighted, rays
+// limited to radius_m), so the bench can put a number on the difference. Then an optional
+// depth- and normal-aware bilateral filter; at half resolution, a joint bilateral
+// upsample. See shaders/ssao*.comp.
+#include "passes/ssao.h"
+
+#include "engine/error.h"
+
+#include <algorithm>
+
+namespace ag::nodes {
+
+namespace {
+
+using graph::Format;
+using graph::ResourceId;
+using graph::Usage;
+
+struct AoPush {
+    float tan_half[2], size[2];
+    float radius_m, bias_m, power, max_radius_px;
+    int32_t count, steps, scale;
+};
+struct FilterPush {
+    float tan_half[2], size[2];
+    float inv_two_sigma2, inv_depth_sigma, inv_normal_sigma;
+    int32_t radius, scale;
+};
+struct UpsamplePush {
+    float tan_half[2], size[2];
+    float inv_depth_sigma, inv_normal_sigma;
+};
+
+} // namespace
+
+ResourceId ssao_bilateral(BuildContext& ctx, const ViewProjection& v, ResourceId ao,
+                          ResourceId depth, ResourceId normal, int scale, const SsaoFilter& f,
+                          ResourceId color, ResourceId* color_out) {
+    FilterPush push{};
+    std::copy(v.tan_half, v.tan_half + 2, push.tan_half);
+    std::copy(v.size, v.size + 2, push.size);
+    // sigma = radius / 2: the outermost taps keep e^-2 of the centre's weight.
+    const double sigma = std::max(0.5, 0.5 * f.radius_px);
+    push.inv_two_sigma2 = float(1.0 / (2.0 * sigma * sigma));
+    push.inv_depth_sigma = float(1.0 / f.depth_sigma);
+    push.inv_normal_sigma = float(1.0 / f.normal_sigma);
+    push.radius = f.radius_px;
+    push.scale = scale;
+    const bool composite = color != graph::kNoResource && scale == 1;
+    ResourceId src = ao;
+    ResourceId out = graph::kNoResource;
+    for (int axis = 0; axis < 2; ++axis) {
+        const bool last = axis == 1;
+        out = ctx.image_like(last ? (composite ? "ao" : "ao.filtered") : "ao.filter_h", ao,
+                             Format::R16F);
+        graph::ComputePass p;
+        p.shader = "ssao_bilateral.comp";
+        p.defines = {"AXIS=" + std::to_string(axis)};
+        p.uses = {{src, Usage::StorageRead},
+                  {depth, Usage::StorageRead},
+                  {normal, Usage::StorageRead},
+                  {out, Usage::StorageWrite}};
+        if (last && composite) {
+            p.defines.push_back("COMPOSITE=1");
+            *color_out = ctx.image_like("color", color);
+            p.uses.push_back({color, Usage::StorageRead});
+            p.uses.push_back({*color_out, Usage::StorageWrite});
+        }
+        p.push_constants = graph::push_bytes(push);
+        p.dispatch.cover = out;
+        ctx.add_pass(std::move(p), axis == 0 ? "filter_h" : "filter_v");
+        src = out;
+    }
+    return out;
+}
+
+NodeType ssao_node() {
+    NodeType t;
+    t.name = "ssao";
+    t.doc = "Screen-space ambient occlusion from planar depth and view-space normals: the "
+            "lecture's hemisphere sampling or GTAO's horizon search (Jimenez et al. 2016), "
+            "both estimating the cosine-weighted fraction of the hemisphere open within "
+            "radius_m; then an optional depth- and normal-aware bilateral filter. The colour "
+            "is multiplied by the AO (the scene has no separate ambient term). Needs the "
+            "frame's camera.";
+    t.inputs = {
+        {"color", "linear HDR colour"},
+        {"depth", "planar view depth in metres (sky: >= 1e9, Inf, NaN or <= 0)"},
+        {"normal", "view-space unit normals; when not wired, reconstructed from depth", false}};
+    t.outputs = {{"color", "colour x AO"},
+                 {"ao", "the ambient occlusion term (r16f, 1 channel): 1 = open, exactly 1 on "
+                        "the sky"}};
+    t.params = {
+        {"method",
+         ParamType::Enum,
+         "horizon",
+         "horizon: GTAO's horizon search with the closed-form cosine integral (more accurate "
+         "per sample); hemisphere: the lecture's points in the normal's hemisphere compared "
+         "with the depth buffer",
+         "",
+         0,
+         0,
+         {"horizon", "hemisphere"}},
+        {"samples",
+         ParamType::Integer,
+         3,
+         "hemisphere: points per pixel; horizon: slices (directions through the view vector) "
+         "per pixel",
+         "",
+         1,
+         64,
+         {}},
+        {"steps",
+         ParamType::Integer,
+         6,
+         "horizon only: depth samples per side of each slice (hemisphere ignores it)",
+         "",
+         1,
+         32,
+         {}},
+        {"radius_m",
+         ParamType::Number,
+         1.0,
+         "occlusion radius in metres: surfaces farther than this from a point do not occlude "
+         "it (render_ao's ray length)",
+         "m",
+         0.001,
+         1000,
+         {}},
+        {"max_radius_px",
+         ParamType::Number,
+         256,
+         "the radius on screen is capped at this many frame pixels (near the camera): bounds "
+         "the cost of the horizon steps",
+         "px",
+         4,
+         4096,
+         {}},
+        {"bias_m",
+         ParamType::Number,
+         0.01,
+         "the sample origin is lifted this far along the normal, and hemisphere points must "
+         "lie this far behind the depth buffer: keeps tessellated surfaces from occluding "
+         "themselves",
+         "m",
+         0,
+         10,
+         {}},
+        {"power",
+         ParamType::Number,
+         1.0,
+         "AO is raised to this power before it is applied (1: the physical estimate, > 1 "
+         "darker)",
+         "",
+         0.1,
+         8,
+         {}},
+        {"resolution",
+         ParamType::Enum,
+         "half",
+         "full: one AO estimate per pixel; half: one per 2x2 pixels, brought back by a joint "
+         "bilateral upsample (about 4x fewer samples)",
+         "",
+         0,
+         0,
+         {"full", "half"}},
+        {"filter",
+         ParamType::Boolean,
+         true,
+         "a separable depth- and normal-aware bilateral filter over the AO (removes the "
+         "per-pixel rotation noise without blurring across edges)",
+         "",
+         0,
+         0,
+         {}},
+        {"filter_radius_px",
+         ParamType::Integer,
+         2,
+         "bilateral filter taps on each side, in AO texels (frame pixels at full resolution, "
+         "2 pixels at half); Gaussian sigma = radius / 2",
+         "px",
+         1,
+         16,
+         {}},
+        {"depth_sigma",
+         ParamType::Number,
+         0.02,
+         "bilateral filter: a tap's distance from the centre's tangent plane, as a fraction "
+         "of the centre's depth, that lowers its weight by e^-1 (unitless)",
+         "",
+         0.0001,
+         10,
+         {}},
+        {"normal_sigma",
+         ParamType::Number,
+         0.25,
+         "bilateral filter: the difference 1 - cos(angle between normals) that lowers a tap's "
+         "weight by e^-1 (unitless)",
+         "",
+         0.001,
+         2,
+         {}},
+    };
+    t.build = [](BuildContext& ctx) {
+        const Params& p = ctx.params;
+        const ViewProjection v = view_projection(ctx, "ssao");
+        const ResourceId color = ctx.input("color");
+        const ResourceId depth = ctx.input("depth");
+        const ResourceId normal =
+            ctx.inputs.count("normal") ? ctx.input("normal") : normals_from_depth(ctx, depth);
+        const bool hemisphere = p.text("method") == "hemisphere";
+        const bool half = p.text("resolution") == "half";
+        const bool filter = p.boolean("filter");
+        const int scale = half ? 2 : 1;
+
+        AoPush ap{};
+        std::copy(v.tan_half, v.tan_half + 2, ap.tan_half);
+        std::copy(v.size, v.size + 2, ap.size);
+        ap.radius_m = float(p.number("radius_m"));
+        ap.bias_m = float(p.number("bias_m"));
+        ap.power = float(p.number("power"));
+        ap.max_radius_px = float(p.number("max_radius_px"));
+        ap.count = p.integer("samples");
+        ap.steps = p.integer("steps");
+        ap.scale = scale;
+
+        // Full resolution without the filter: one pass writes the AO and the colour.
+        const bool fused = !half && !filter;
+        const ResourceId raw =
+            ctx.image_like(fused ? "ao" : "ao.raw", depth, Format::R16F, 1, uint32_t(scale));
+        graph::ComputePass ao;
+        ao.shader = "ssao.comp";
+        ao.defines = {hemisphere ? "METHOD=0" : "METHOD=1"};
+        ao.uses = {
+            {depth, Usage::StorageRead}, {normal, Usage::StorageRead}, {raw, Usage::StorageWrite}};
+        ResourceId color_out = graph::kNoResource, ao_out = raw;
+        if (fused) {
+            color_out = ctx.image_like("color", color);
+            ao.defines.push_back("FUSED=1");
+            ao.uses.push_back({color, Usage::StorageRead});
+            ao.uses.push_back({color_out, Usage::StorageWrite});
+        }
+        ao.push_constants = graph::push_bytes(ap);
+        ao.dispatch.cover = raw;
+        ctx.add_pass(std::move(ao));
+
+        SsaoFilter f;
+        f.radius_px = p.integer("filter_radius_px");
+        f.depth_sigma = p.number("depth_sigma");
+        f.normal_sigma = p.number("normal_sigma");
+        if (filter)
+            ao_out = ssao_bilateral(ctx, v, raw, depth, normal, scale, f,
+                                    half ? graph::kNoResource : color, &color_out);
+        if (half) {
+            UpsamplePush up{};
+            std::copy(v.tan_half, v.tan_half + 2, up.tan_half);
+            std::copy(v.size, v.size + 2, up.size);
+            up.inv_depth_sigma = float(1.0 / f.depth_sigma);
+            up.inv_normal_sigma = float(1.0 / f.normal_sigma);
+            const ResourceId full = ctx.image_like("ao", depth, Format::R16F);
+            color_out = ctx.image_like("color", color);
+            graph::ComputePass u;
+            u.shader = "ssao_upsample.comp";
+            u.uses = {{ao_out, Usage::StorageRead}, {depth, Usage::StorageRead},
+                      {normal, Usage::StorageRead}, {full, Usage::StorageWrite},
+                      {color, Usage::StorageRead},  {color_out, Usage::StorageWrite}};
+            u.push_constants = graph::push_bytes(up);
+            u.dispatch.cover = full;
+            ctx.add_pass(std::move(u), "upsample");
+            ao_out = full;
+        }
+        ctx.outputs["color"] = color_out;
+        ctx.outputs["ao"] = ao_out;
+    };
+    return t;
+}
+
+} // namespace ag::nodes

@@ -1,0 +1,167 @@
+#version 460
+// ssao: ambient occlusion from planar depth and view-space normals, estimated as the
+// ray tracer's render_ao defines it: the cosine-weighted fraction of the hemisphere around
+// the normal whose rays meet nothing within radius_m (1 = open).
+//   METHOD 0, hemisphere (the lecture's): `count` points around the view-space position Q,
+//     along cosine-weighted directions of the normal's hemisphere, are projected back to
+//     the image; a point lies in an occluder when the depth buffer there is in front of it
+//     by more than bias_m and that surface is within radius_m of Q (the range check).
+//   METHOD 1, horizon (Jimenez et al. 2016, "Practical Realtime Strategies for Accurate
+//     Indirect Occlusion", GTAO): `count` slices through the view vector; in each, `steps`
+//     depth samples per side find the highest horizon within radius_m, and the
+//     cosine-weighted visible arc between the two horizons (clamped to the normal's
+//     hemisphere) is integrated in closed form.
+// The result is raised to `power`. Sky pixels are exactly 1; sky samples never occlude.
+// SCALE 2: one AO texel per 2x2 frame pixels, evaluated at the top-left pixel's centre.
+// FUSED: also writes colour x AO (full resolution without the filter: one pass).
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "ssao.glsl"
+#ifndef METHOD
+#define METHOD 1
+#endif
+#ifndef FUSED
+#define FUSED 0
+#endif
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(binding = 0, AG_FMT_0) uniform readonly image2D depth_img;
+layout(binding = 1, AG_FMT_1) uniform readonly image2D normal_img;
+layout(binding = 2, AG_FMT_2) uniform writeonly image2D ao_img;
+#if FUSED
+layout(binding = 3, AG_FMT_3) uniform readonly image2D color_in;
+layout(binding = 4, AG_FMT_4) uniform writeonly image2D color_out;
+#endif
+layout(push_constant) uniform Push {
+    vec2 tan_half;
+    vec2 size; // the frame (depth image), pixels
+    float radius_m;
+    float bias_m;
+    float power;
+    float max_radius_px;
+    int count; // hemisphere: points; horizon: slices
+    int steps; // horizon: depth samples per side of a slice
+    int scale; // frame pixels per AO texel, per axis
+} pc;
+
+const float PI = 3.14159265358979;
+
+float depth_at(ivec2 p) { return imageLoad(depth_img, p).r; }
+bool inside(ivec2 p) { return all(greaterThanEqual(p, ivec2(0))) && all(lessThan(p, ivec2(pc.size))); }
+vec3 position_at(ivec2 p, float d) { return ag_view_position(vec2(p) + 0.5, d, pc.tan_half, pc.size); }
+
+#if METHOD == 0
+float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
+    // An orthonormal frame around N.
+    vec3 t = normalize(abs(N.z) < 0.999 ? cross(N, vec3(0, 0, 1)) : cross(N, vec3(1, 0, 0)));
+    vec3 b = cross(N, t);
+    vec3 origin = P + N * pc.bias_m;
+    int open = 0;
+    for (int k = 0; k < pc.count; ++k) {
+        // Malley: stratified radii and golden-angle turns on the disc, lifted to the
+        // hemisphere, give cosine-weighted directions; the pixel's noise turns the set.
+        float u = (float(k) + 0.5) / float(pc.count);
+        float phi = 2.0 * PI * fract(float(k) * 0.618034 + noise0);
+        float r = sqrt(u);
+        vec3 dir = t * (r * cos(phi)) + b * (r * sin(phi)) + N * sqrt(max(0.0, 1.0 - u));
+        // Points in the outer half of the radius: one past an occluder lies behind it in
+        // the depth buffer, so a blocked ray is seen wherever along it the blocker is.
+        float len = pc.radius_m * (0.5 + 0.5 * fract(float(k) * 0.754878 + noise1));
+        vec3 T = origin + dir * len;
+        if (!(T.z < 0.0)) { ++open; continue; } // behind the camera: nothing to compare
+        ivec2 s = ivec2(floor(ag_project(T, pc.tan_half, pc.size)));
+        if (!inside(s)) { ++open; continue; }
+        float ds = depth_at(s);
+        if (ag_is_sky(ds) || ds > -T.z - pc.bias_m) { ++open; continue; }
+        // The range check: the surface in front of T must lie within radius_m of Q in
+        // depth, or it is a foreground object far from Q, not an occluder of Q. (Depth
+        // only, not 3D distance: the surface point on T's pixel is not the point that
+        // blocks the ray Q -> T, and the 3D test rejected too many true occluders.)
+        if (abs(ds + P.z) > pc.radius_m) ++open;
+    }
+    return float(open) / float(pc.count);
+}
+#else
+// The cosine-weighted visible part of a slice between the view vector (angle 0) and a
+// horizon at angle h, for a projected normal at angle n: integral of cos(t - n) |sin t| dt.
+float arc(float h, float n) { return 0.25 * (-cos(2.0 * h - n) + cos(n) + 2.0 * h * sin(n)); }
+
+float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
+    vec3 V = normalize(-P);
+    vec3 origin = P + N * pc.bias_m;
+    // The radius in frame pixels at this depth (a sphere of radius_m seen face-on).
+    float ppt = 0.5 * pc.size.y / pc.tan_half.y;
+    float radius_px = min(pc.radius_m * ppt / -P.z, pc.max_radius_px);
+    if (radius_px < 1.0) return 1.0; // the radius is below a pixel: nothing resolvable
+    vec2 centre = vec2(q) + 0.5;
+    float r2 = pc.radius_m * pc.radius_m;
+    float visible = 0.0, open = 0.0;
+    for (int i = 0; i < pc.count; ++i) {
+        float phi = (float(i) + noise0) * PI / float(pc.count);
+        vec2 dir_px = vec2(cos(phi), sin(phi)); // image y grows downward
+        vec3 D = vec3(dir_px.x, -dir_px.y, 0.0);
+        vec3 ortho = D - V * dot(D, V); // the slice's in-plane axis, perpendicular to V
+        vec3 axis = normalize(cross(ortho, V));
+        vec3 np = N - axis * dot(N, axis); // the normal projected into the slice
+        float np_len = length(np);
+        if (np_len < 1e-6) continue;
+        float cos_n = clamp(dot(np, V) / np_len, -1.0, 1.0);
+        float n = (dot(ortho, np) < 0.0 ? -1.0 : 1.0) * acos(cos_n);
+        // Side +1 walks along +dir_px (positive angles, towards `ortho`), side -1 along -dir.
+        float cos_h[2] = float[2](-1.0, -1.0);
+        for (int side = 0; side < 2; ++side) {
+            float sgn = side == 0 ? 1.0 : -1.0;
+            for (int j = 0; j < pc.steps; ++j) {
+                // Quadratic spacing puts more samples close in, where contact occlusion
+                // is; at least one pixel per step so no step re-reads the centre.
+                float t = (float(j) + noise1) / float(pc.steps);
+                float off = max(radius_px * t * t, float(j + 1));
+                if (off > radius_px) break;
+                vec2 at = centre + sgn * dir_px * off;
+                ivec2 s = ivec2(floor(at));
+                if (!inside(s)) break;
+                float ds = depth_at(s);
+                if (ag_is_sky(ds)) continue; // the sky occludes nothing
+                // Reconstructed at the exact sample point, not the pixel centre: it then lies
+                // in the slice's plane, so an open plane's horizon is its tangent exactly.
+                vec3 H = ag_view_position(at, ds, pc.tan_half, pc.size) - origin;
+                float l2 = dot(H, H);
+                if (l2 > r2 || l2 < 1e-12) continue; // beyond the radius: render_ao ignores it
+                cos_h[side] = max(cos_h[side], dot(H, V) * inversesqrt(l2));
+            }
+        }
+        float h1 = acos(clamp(cos_h[0], -1.0, 1.0));
+        float h0 = -acos(clamp(cos_h[1], -1.0, 1.0));
+        // Nothing below the tangent plane counts: clamp to the normal's hemisphere.
+        h0 = n + max(h0 - n, -0.5 * PI);
+        h1 = n + min(h1 - n, 0.5 * PI);
+        visible += np_len * (arc(h0, n) + arc(h1, n));
+        open += np_len * (cos(n) + n * sin(n)); // the same slice without occluders
+    }
+    // GTAO divides by the slice count: exact only as the slices cover every direction (an
+    // open plane seen obliquely gives 0.92 with 3 slices). Dividing by the same slices'
+    // open value instead is exact on open surfaces for any count, and far less noisy (a
+    // ratio estimator: consistent as the slices grow).
+    return open > 0.0 ? clamp(visible / open, 0.0, 1.0) : 1.0;
+}
+#endif
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (ag_outside(p, imageSize(ao_img))) return;
+    ivec2 q = min(p * pc.scale, ivec2(pc.size) - 1);
+    float d = depth_at(q);
+    float ao = 1.0;
+    if (!ag_is_sky(d)) {
+        vec3 P = position_at(q, d);
+        vec3 N = ag_ssao_normal(imageLoad(normal_img, q).xyz, P);
+        // Two decorrelated noise values: the second from a shifted pixel.
+        float o = occlusion(q, P, N, ag_ign(vec2(q)), ag_ign(vec2(q) + vec2(47.0, 17.0)));
+        // NaN guard: a NaN estimate (degenerate input) must not reach the colour.
+        ao = isnan(o) ? 1.0 : pow(clamp(o, 0.0, 1.0), pc.power);
+    }
+    imageStore(ao_img, p, vec4(ao, 0.0, 0.0, 0.0));
+#if FUSED
+    vec4 c = imageLoad(color_in, p);
+    imageStore(color_out, p, vec4(c.rgb * ao, c.a));
+#endif
+}

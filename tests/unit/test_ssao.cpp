@@ -1,0 +1,396 @@
+// ssao against the ray-traced ground truth (render_ao: cosine-weighted, rays limited to
+// radius_m), its hard cases (sky at 1e10 / Inf / NaN / 0, odd and tiny sizes, missing
+// normals, a frame without depth), and its bilateral filter on a synthetic depth step.
+#include "engine/config/config.h"
+#include "engine/error.h"
+#include "engine/graph/compiler.h"
+#include "engine/graph/executor.h"
+#include "engine/pipeline.h"
+#include "engine/scene/demo_scene.h"
+#include "engine/scene/test_frame.h"
+#include "passes/ssao.h"
+#include "support/raytracer.h"
+#include "support/screen_space.h"
+#include "support/ssao_scenes.h"
+#include "support/vulkan_test.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+using namespace ag;
+
+namespace {
+
+// The node, then its two outputs. `params` is a JSON object's body.
+std::string graph_json(const std::string& params, bool optional = false, bool wire_normal = true) {
+    return std::string(R"({"version": "1.0", "passes": [{"id": "ao", "type": "ssao", )") +
+           (optional ? R"("optional": true, )" : "") +
+           R"("inputs": {"color": "scene.color", "depth": "scene.depth")" +
+           (wire_normal ? R"(, "normal": "scene.normal")" : "") + R"(}, "params": {)" + params +
+           R"(}}], "outputs": {"color": "ao.color", "ao": "ao.ao"}})";
+}
+
+struct Truth {
+    rt::PrimaryImages primary;
+    Image ao;
+    scene::Camera camera;
+};
+
+// The ray tracer's primary images and AO at radius 1 m. 256 rays per pixel: the truth's
+// own noise is sqrt(p (1 - p) / 256) <= 0.031 per pixel, so RMSE thresholds of 0.06 and up
+// measure the method, not the truth.
+Truth truth(const scene::Scene& s, uint32_t w, uint32_t h) {
+    const rt::Tracer tracer(s);
+    rt::RenderOptions o;
+    o.width = w;
+    o.height = h;
+    Truth t{rt::render_primary(tracer, s.camera, o), {}, s.camera};
+    t.ao = rt::render_ao(tracer, s.camera, o, {1.0, 256});
+    return t;
+}
+
+class Ssao : public test::VulkanTest {
+  protected:
+    struct Out {
+        Image color, ao;
+        std::vector<std::string> notes;
+    };
+    Out run(const std::string& params, const test::PrimaryInput& in, bool wire_normal = true) {
+        Pipeline p(*ctx, *shaders, config::parse(graph_json(params, false, wire_normal), "t"),
+                   in.info);
+        p.run(in.frame);
+        return {p.output("color"), p.output("ao"), p.notes()};
+    }
+    // A synthetic frame: colour 0.5 grey, the given depth and normals, a 60 deg camera.
+    test::PrimaryInput synthetic(const Image& depth, const Image& normal) {
+        test::PrimaryInput in;
+        in.info.width = depth.width;
+        in.info.height = depth.height;
+        in.info.slots = {"color", "depth", "normal"};
+        scene::Camera cam;
+        cam.yfov = 1.0472f;
+        in.info.camera = cam;
+        in.frame.color = Image(depth.width, depth.height, 4, 0.5f);
+        in.frame.depth = depth;
+        in.frame.normal = normal;
+        return in;
+    }
+};
+
+const char* kMethods[] = {R"("method": "horizon")", R"("method": "hemisphere")"};
+
+} // namespace
+
+// Both estimators against render_ao on two scenes, with and without the filter (128x72,
+// radius 1 m). Measured (demo / corner): horizon 4x8 filtered 0.084 / 0.046, raw 0.094 /
+// 0.053, defaults (3x6, half, filtered) 0.088 / 0.057; hemisphere 16 filtered 0.131 /
+// 0.091, raw 0.133 / 0.096; no AO at all (AO = 1) 0.186 / 0.195. The thresholds sit ~25 %
+// above those and well below "no AO"; the horizon estimator must also beat the hemisphere
+// one (the reason it is the default), and the filter must not make either worse.
+TEST_F(Ssao, EstimatorsMatchRayTracedAoOnTwoScenes) {
+    const scene::Scene demo = scene::demo_scene(), corner = test::corner_scene();
+    for (const scene::Scene* s : {&demo, &corner}) {
+        const Truth t = truth(*s, 128, 72);
+        const test::PrimaryInput in = test::primary_input(t.primary, t.camera);
+        const Image open(128, 72, 1, 1.0f);
+        const test::AoError none = test::ao_error(open, t.ao, t.primary.depth);
+        std::printf("[ssao] %s: no AO: rmse %.4f max %.4f\n", s->name.c_str(), none.rmse, none.max);
+        auto measure = [&](const std::string& params) {
+            const Out o = run(params, in);
+            const test::AoError e = test::ao_error(o.ao, t.ao, t.primary.depth);
+            std::printf("[ssao] %s {%s}: rmse %.4f max %.4f bias %+.4f\n", s->name.c_str(),
+                        params.c_str(), e.rmse, e.max, e.mean_signed);
+            return e.rmse;
+        };
+        const std::string horizon =
+            R"("method": "horizon", "samples": 4, "steps": 8, "resolution": "full")";
+        const std::string hemi = R"("method": "hemisphere", "samples": 16, "resolution": "full")";
+        const std::string raw = R"(, "filter": false)";
+        const double h_f = measure(horizon), h_r = measure(horizon + raw), h_d = measure("");
+        const double s_f = measure(hemi), s_r = measure(hemi + raw);
+        for (double e : {h_f, h_r, h_d}) {
+            EXPECT_LT(e, 0.12) << s->name;
+            EXPECT_LT(e, 0.65 * none.rmse) << s->name;
+        }
+        for (double e : {s_f, s_r}) {
+            EXPECT_LT(e, 0.17) << s->name;
+            EXPECT_LT(e, 0.85 * none.rmse) << s->name;
+        }
+        EXPECT_LT(h_f, s_f) << s->name;
+        EXPECT_LE(h_f, h_r) << s->name;
+        EXPECT_LE(s_f, s_r) << s->name;
+    }
+}
+
+// The G-buffer the engine renders itself (raster depth and normals, sky cleared to 1e10):
+// the node runs on it, the sky stays exactly open, and the AO is close to the ray-traced
+// truth of the same camera (raster and ray-traced primary hits differ at silhouettes only,
+// tests/unit/test_scene_truth.cpp).
+TEST_F(Ssao, RunsOnTheRenderedGBufferOfTheDemoScene) {
+    const scene::Scene s = scene::demo_scene();
+    const uint32_t w = 128, h = 72;
+    config::SceneInfo info;
+    info.width = w;
+    info.height = h;
+    info.scene = &s;
+    info.camera = s.camera;
+    std::string g = graph_json("");
+    g.insert(g.rfind('}') - 1, R"(, "depth": "scene.depth")");
+    Pipeline p(*ctx, *shaders, config::parse(g, "t"), info);
+    p.run({});
+    const Image ao = p.output("ao"), depth = p.output("depth");
+    size_t sky = 0;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const float a = ao.at(x, y)[0];
+            ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << x << "," << y;
+            if (depth.at(x, y)[0] >= 1e9f) {
+                ++sky;
+                ASSERT_EQ(a, 1.0f) << "sky at " << x << "," << y;
+            }
+        }
+    ASSERT_GT(sky, 0u);
+    const Truth t = truth(s, w, h);
+    const test::AoError e = test::ao_error(ao, t.ao, t.primary.depth);
+    std::printf("[ssao] demo G-buffer, defaults: rmse %.4f max %.4f bias %+.4f\n", e.rmse, e.max,
+                e.mean_signed);
+    EXPECT_LT(e.rmse, 0.12);
+}
+
+// Sky in each of its spellings (1e10, Inf, NaN, 0) in columns across a plane facing the
+// camera: the sky is exactly open (AO 1, colour untouched) and does not occlude the plane
+// beside it, which is open too (up to fp16: 2^-10).
+TEST_F(Ssao, SkyIsOpenAndOccludesNothing) {
+    const uint32_t w = 48, h = 24;
+    Image depth(w, h, 1, 3.0f), normal(w, h, 3, 0.0f);
+    const float sky_values[] = {1e10f, std::numeric_limits<float>::infinity(),
+                                std::numeric_limits<float>::quiet_NaN(), 0.0f};
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            normal.at(x, y)[2] = 1.0f;
+            if (x % 12 >= 9) {
+                depth.at(x, y)[0] = sky_values[x / 12];
+                normal.at(x, y)[2] = 0.0f;
+            }
+        }
+    const test::PrimaryInput in = synthetic(depth, normal);
+    for (const char* method : kMethods)
+        for (const char* res : {"full", "half"})
+            for (const char* filter : {"true", "false"}) {
+                const std::string params = std::string(method) + R"(, "resolution": ")" + res +
+                                           R"(", "filter": )" + filter + R"(, "radius_m": 2)";
+                SCOPED_TRACE(params);
+                const Out o = run(params, in);
+                for (uint32_t y = 0; y < h; ++y)
+                    for (uint32_t x = 0; x < w; ++x) {
+                        const float a = o.ao.at(x, y)[0];
+                        if (x % 12 >= 9) {
+                            ASSERT_EQ(a, 1.0f) << x << "," << y;
+                            ASSERT_EQ(o.color.at(x, y)[0], 0.5f) << x << "," << y;
+                        } else {
+                            ASSERT_GE(a, 1.0f - 1.0f / 1024) << x << "," << y;
+                        }
+                    }
+            }
+}
+
+// NaN depth inside geometry that does occlude (a box-like step): no NaN reaches the AO or
+// the colour, whatever the method, resolution or filter.
+TEST_F(Ssao, NanDepthPixelsDoNotProduceNan) {
+    const uint32_t w = 40, h = 30;
+    Image depth(w, h, 1, 4.0f), normal(w, h, 3, 0.0f);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            normal.at(x, y)[2] = 1.0f;
+            if (x > 20) depth.at(x, y)[0] = 3.5f; // a step 0.5 m nearer: occludes its foot
+            if ((x * 7 + y * 3) % 11 == 0) depth.at(x, y)[0] = std::nanf("");
+        }
+    Image bad_normal = normal;
+    bad_normal.at(5, 5)[0] = std::nanf("");
+    const test::PrimaryInput in = synthetic(depth, bad_normal);
+    for (const char* method : kMethods)
+        for (const char* res : {"full", "half"})
+            for (const char* filter : {"true", "false"}) {
+                const std::string params = std::string(method) + R"(, "resolution": ")" + res +
+                                           R"(", "filter": )" + filter;
+                SCOPED_TRACE(params);
+                const Out o = run(params, in);
+                float lowest = 1.0f;
+                for (uint32_t y = 0; y < h; ++y)
+                    for (uint32_t x = 0; x < w; ++x) {
+                        const float a = o.ao.at(x, y)[0];
+                        ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << x << "," << y << ": " << a;
+                        for (int c = 0; c < 4; ++c)
+                            ASSERT_TRUE(std::isfinite(o.color.at(x, y)[c])) << x << "," << y;
+                        lowest = std::min(lowest, a);
+                    }
+                // The step does occlude its foot: the check above is not on an all-open image.
+                EXPECT_LT(lowest, 0.95f);
+            }
+}
+
+// 1x1, 3x7, 7x3 and 17x5 frames (half resolution rounds up; filters clamp at borders):
+// every combination runs without validation messages and gives AO in [0, 1].
+TEST_F(Ssao, TinyAndOddSizesRunAndStayFinite) {
+    for (auto [w, h] : {std::pair{1u, 1u}, {3u, 7u}, {7u, 3u}, {17u, 5u}}) {
+        Image depth(w, h, 1), normal(w, h, 3, 0.0f);
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                depth.at(x, y)[0] = 1.0f + 0.37f * float((x * 5 + y * 3) % 4);
+                normal.at(x, y)[2] = 1.0f;
+            }
+        const test::PrimaryInput in = synthetic(depth, normal);
+        for (const char* method : kMethods)
+            for (const char* res : {"full", "half"})
+                for (const char* filter : {"true", "false"}) {
+                    const std::string params = std::string(method) + R"(, "resolution": ")" + res +
+                                               R"(", "filter": )" + filter;
+                    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " " + params);
+                    const Out o = run(params, in);
+                    ASSERT_EQ(o.ao.width, w);
+                    ASSERT_EQ(o.ao.height, h);
+                    for (size_t i = 0; i < o.ao.pixel_count(); ++i) {
+                        const float a = o.ao.data[i * size_t(o.ao.channels)];
+                        ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << i << ": " << a;
+                        ASSERT_TRUE(std::isfinite(o.color.data[i * size_t(o.color.channels)]));
+                    }
+                }
+    }
+}
+
+// Without a normal input: the builder reconstructs scene.normal from depth (and says so),
+// or, with the slot left unwired, the node does; the AO stays close to the truth. The
+// reconstruction is exact on planes and differs at silhouettes and on coarse tessellation,
+// so the threshold is the with-normals one plus 0.02.
+TEST_F(Ssao, MissingNormalsAreReconstructedAndStillWork) {
+    const scene::Scene s = test::corner_scene();
+    const Truth t = truth(s, 96, 64);
+    const test::PrimaryInput in = test::primary_input(t.primary, t.camera, false);
+    const Out built = run("", in);
+    bool noted = false;
+    for (const std::string& n : built.notes)
+        noted |= n.find("scene.normal reconstructed") != std::string::npos;
+    EXPECT_TRUE(noted);
+    const Out own = run("", in, false);
+    for (const Out* o : {&built, &own}) {
+        const test::AoError e = test::ao_error(o->ao, t.ao, t.primary.depth);
+        std::printf("[ssao] corner, normals from depth (%s): rmse %.4f max %.4f\n",
+                    o == &built ? "builder" : "node", e.rmse, e.max);
+        EXPECT_LT(e.rmse, 0.12);
+    }
+}
+
+// The plain test frame has no depth: an optional ssao is bypassed, the plan says so, and
+// its colour flows on unchanged; a required one is a config error naming pass and input.
+TEST_F(Ssao, OptionalSsaoWithoutDepthIsBypassed) {
+    const uint32_t w = 32, h = 16;
+    config::SceneInfo info;
+    info.width = w;
+    info.height = h;
+    const Image frame = make_test_frame(w, h);
+    const std::string g =
+        R"({"version": "1.0", "passes": [{"id": "ao", "type": "ssao", "optional": true,
+            "inputs": {"color": "scene.color", "depth": "scene.depth", "normal": "scene.normal"}}],
+            "outputs": {"color": "ao.color"}})";
+    Pipeline p(*ctx, *shaders, config::parse(g, "t"), info);
+    ASSERT_EQ(p.notes().size(), 1u);
+    EXPECT_NE(p.notes()[0].find("pass 'ao' bypassed"), std::string::npos) << p.notes()[0];
+    EXPECT_NE(p.notes()[0].find("depth"), std::string::npos) << p.notes()[0];
+    p.run({frame});
+    const Image out = p.output("color");
+    // The same frame through a graph with no pass at all: the bypass changes nothing.
+    Pipeline plain(*ctx, *shaders,
+                   config::parse(R"({"version": "1.0", "passes": [],
+                                     "outputs": {"color": "scene.color"}})",
+                                 "t"),
+                   info);
+    plain.run({frame});
+    EXPECT_EQ(out.data, plain.output("color").data);
+    std::string required = g;
+    required.erase(required.find(R"("optional": true,)"), 17);
+    try {
+        Pipeline q(*ctx, *shaders, config::parse(required, "t"), info);
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Config);
+        EXPECT_NE(std::string(e.what()).find("'ao'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("depth"), std::string::npos) << e.what();
+    }
+}
+
+// Depth without a camera (an EXR given no --camera): a clear config error, not a crash.
+TEST_F(Ssao, DepthWithoutACameraIsAClearError) {
+    config::SceneInfo info;
+    info.width = 8;
+    info.height = 8;
+    info.slots = {"color", "depth", "normal"};
+    try {
+        Pipeline p(*ctx, *shaders, config::parse(graph_json(""), "t"), info);
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Config);
+        EXPECT_NE(std::string(e.what()).find("camera"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("ssao"), std::string::npos) << e.what();
+    }
+}
+
+// The bilateral filter alone, on a synthetic depth step (2 m | 4 m, both facing the camera):
+// AO 1 on the far side, a 0.2 / 0.6 checker (mean 0.4) on the near side. No halo: every
+// far-side pixel stays 1 (up to fp16, 2^-10) right up to the edge (width 0 px), every
+// near-side pixel stays within the checker's range (no brightening from across the edge),
+// and the checker is smoothed (proof the filter filters: raw deviation 0.2).
+TEST_F(Ssao, BilateralFilterDoesNotBlurAcrossADepthStep) {
+    const uint32_t w = 48, h = 24, edge = 24;
+    Image ao(w, h, 1), depth(w, h, 1), normal(w, h, 3, 0.0f);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const bool near_side = x < edge;
+            depth.at(x, y)[0] = near_side ? 2.0f : 4.0f;
+            normal.at(x, y)[2] = 1.0f;
+            ao.at(x, y)[0] = near_side ? ((x + y) % 2 ? 0.6f : 0.2f) : 1.0f;
+        }
+    graph::Graph g;
+    nodes::BuildContext b{g, "f", {}, nodes::Params(), "", {}};
+    b.width = w;
+    b.height = h;
+    auto import = [&](const std::string& name, graph::Format f) {
+        graph::ImageDesc d;
+        d.format = f;
+        d.size = graph::SizeSpec::absolute(w, h);
+        return g.import_image(name, d);
+    };
+    const auto ao_id = import("ao", graph::Format::R16F);
+    const auto depth_id = import("depth", graph::Format::R32F);
+    const auto normal_id = import("normal", graph::Format::RGBA16F);
+    nodes::ViewProjection v;
+    v.tan_half[1] = std::tan(0.5f);
+    v.tan_half[0] = v.tan_half[1] * float(w) / float(h);
+    v.size[0] = float(w);
+    v.size[1] = float(h);
+    nodes::SsaoFilter f; // radius 3 texels, depth_sigma 0.02, normal_sigma 0.25
+    const auto out = nodes::ssao_bilateral(b, v, ao_id, depth_id, normal_id, 1, f);
+    g.mark_output(out);
+    graph::Executor ex(*ctx, *shaders, graph::compile(g));
+    ex.upload("ao", ao);
+    ex.upload("depth", depth);
+    ex.upload("normal", normal);
+    ex.run();
+    const Image r = ex.download(g.resource(out).name);
+    double dev = 0;
+    size_t n = 0;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const float a = r.at(x, y)[0];
+            if (x >= edge) {
+                ASSERT_GE(a, 1.0f - 1.0f / 1024) << "halo at " << x << "," << y;
+            } else {
+                ASSERT_GE(a, 0.2f - 1e-3f) << x << "," << y; // fp16 rounding
+                ASSERT_LE(a, 0.6f + 1e-3f) << "brightened across the edge at " << x << "," << y;
+                if (x >= 4 && x + 4 <= edge && y >= 4 && y + 4 <= h)
+                    dev = std::max(dev, std::abs(double(a) - 0.4)), ++n;
+            }
+        }
+    ASSERT_GT(n, 0u);
+    EXPECT_LT(dev, 0.05) << "the checker was not smoothed";
+}
