@@ -312,6 +312,9 @@ int cmd_validate(const Args& a) {
             scene.width = 64;
             scene.height = 64;
             scene.slots = {config::scene_slots().begin(), config::scene_slots().end()};
+            // A config check has no frame: the screen-space nodes (ssao, ...) get a default
+            // camera so their passes can be planned instead of failing for want of one.
+            scene.camera = scene::Camera{};
             std::vector<std::string> notes;
             const graph::Plan plan = plan_for(c, scene, {}, &notes);
             const auto problems = graph::verify(plan);

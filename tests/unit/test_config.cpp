@@ -107,6 +107,7 @@ config::SceneInfo full_scene(uint32_t w = 32, uint32_t h = 16) {
     s.width = w;
     s.height = h;
     s.slots = {config::scene_slots().begin(), config::scene_slots().end()};
+    s.camera = scene::Camera{}; // depth comes with a camera: the screen-space nodes need one
     return s;
 }
 

@@ -158,14 +158,15 @@ TEST_F(Ssao, RunsOnTheRenderedGBufferOfTheDemoScene) {
     EXPECT_LT(e.rmse, 0.12);
 }
 
-// Sky in each of its spellings (1e10, Inf, NaN, 0) in columns across a plane facing the
+// Sky in each of its spellings (1e10, Inf, NaN, 0, -1) in columns across a plane facing the
 // camera: the sky is exactly open (AO 1, colour untouched) and does not occlude the plane
-// beside it, which is open too (up to fp16: 2^-10).
+// beside it, which is open too (up to fp16: 2^-10). The radius (5 m) is wide enough that
+// a sky pixel taken for a surface (at 0 or -1 m, NaN) would pass the range checks.
 TEST_F(Ssao, SkyIsOpenAndOccludesNothing) {
-    const uint32_t w = 48, h = 24;
+    const uint32_t w = 60, h = 24;
     Image depth(w, h, 1, 3.0f), normal(w, h, 3, 0.0f);
     const float sky_values[] = {1e10f, std::numeric_limits<float>::infinity(),
-                                std::numeric_limits<float>::quiet_NaN(), 0.0f};
+                                std::numeric_limits<float>::quiet_NaN(), 0.0f, -1.0f};
     for (uint32_t y = 0; y < h; ++y)
         for (uint32_t x = 0; x < w; ++x) {
             normal.at(x, y)[2] = 1.0f;
@@ -179,7 +180,7 @@ TEST_F(Ssao, SkyIsOpenAndOccludesNothing) {
         for (const char* res : {"full", "half"})
             for (const char* filter : {"true", "false"}) {
                 const std::string params = std::string(method) + R"(, "resolution": ")" + res +
-                                           R"(", "filter": )" + filter + R"(, "radius_m": 2)";
+                                           R"(", "filter": )" + filter + R"(, "radius_m": 5)";
                 SCOPED_TRACE(params);
                 const Out o = run(params, in);
                 for (uint32_t y = 0; y < h; ++y)

@@ -1,0 +1,99 @@
+// Rows of the ssao node: both estimators at several sample counts, full and half
+// resolution, with and without the bilateral filter, on the demo scene and the corner scene
+// (tests/support/ssao_scenes.h). Inputs are the ray tracer's own primary images, so the
+// error (AO units, over the pixels that hit geometry) is the screen-space method's alone;
+// the truth is render_ao at the same radius (1 m), 256 rays per pixel.
+#include "rows.h"
+#include "support/raytracer.h"
+#include "support/ssao_scenes.h"
+
+#include "engine/scene/demo_scene.h"
+
+#include <map>
+#include <memory>
+
+namespace ag::bench {
+
+namespace {
+
+struct SceneData {
+    scene::Scene scene;
+    Row::SceneInput input;
+    Image truth, mask;
+};
+
+// Built on first use (the primary images are cheap; the AO truth is cached on disk).
+const SceneData& scene_data(const Settings& s, const std::string& name) {
+    static std::map<std::string, std::unique_ptr<SceneData>> cache;
+    auto& slot = cache[name];
+    if (slot) return *slot;
+    slot = std::make_unique<SceneData>();
+    SceneData& d = *slot;
+    d.scene = name == "demo" ? scene::demo_scene() : test::corner_scene();
+    const rt::Tracer tracer(d.scene);
+    rt::RenderOptions o;
+    o.width = s.scene_width;
+    o.height = s.scene_height;
+    o.threads = 0;
+    const rt::PrimaryImages p = rt::render_primary(tracer, d.scene.camera, o);
+    d.input.frame.color = p.color;
+    d.input.frame.depth = p.depth;
+    d.input.frame.normal = p.normal;
+    d.input.camera = d.scene.camera;
+    const std::string key = "ssao_" + name + "_" + std::to_string(o.width) + "x" +
+                            std::to_string(o.height) + "_r1m_256spp";
+    d.truth = cached_truth(s, key, [&] {
+        return rt::render_ao(tracer, d.scene.camera, o, {1.0, 256});
+    });
+    d.mask = Image(o.width, o.height, 1, 0.0f);
+    for (size_t i = 0; i < d.mask.pixel_count(); ++i)
+        d.mask.data[i] = p.depth.data[i] < 1e9f ? 1.0f : 0.0f;
+    return d;
+}
+
+} // namespace
+
+void ssao_rows(std::vector<Row>& r, const Settings& s) {
+    struct Config {
+        std::string setting, params;
+        bool is_default = false;
+    };
+    std::vector<Config> configs;
+    for (const std::string res : {"full", "half"})
+        for (bool filter : {true, false}) {
+            const std::string tail = std::string(", ") + res + (filter ? ", filtered" : ", raw");
+            const std::string common =
+                R"(,"resolution":")" + res + R"(","filter":)" + (filter ? "true" : "false");
+            for (auto [slices, steps] : {std::pair{2, 4}, {3, 6}, {4, 8}, {8, 12}})
+                configs.push_back(
+                    {"horizon " + std::to_string(slices) + "x" + std::to_string(steps) + tail,
+                     R"({"method":"horizon","samples":)" + std::to_string(slices) + R"(,"steps":)" +
+                         std::to_string(steps) + common + "}",
+                     slices == 3 && steps == 6 && res == "half" && filter});
+            for (int n : {8, 16, 32})
+                configs.push_back(
+                    {"hemisphere " + std::to_string(n) + tail,
+                     R"({"method":"hemisphere","samples":)" + std::to_string(n) + common + "}"});
+        }
+    for (const std::string name : {"demo", "corner"})
+        for (const Config& c : configs) {
+            Row row;
+            row.node = "ssao";
+            row.setting = name + ": " + c.setting;
+            row.pass_json = R"({"id":"fx","type":"ssao","inputs":{"color":"scene.color",)"
+                            R"("depth":"scene.depth","normal":"scene.normal"},"params":)" +
+                            c.params + "}";
+            row.is_default = c.is_default;
+            row.output = "fx.ao";
+            row.scene_input = [s, name]() -> const Row::SceneInput& {
+                return scene_data(s, name).input;
+            };
+            row.measure = [s, name](const Image& out) {
+                const SceneData& d = scene_data(s, name);
+                return std::vector<Measure>{compare("", out, d.truth, 1, &d.mask)};
+            };
+            r.push_back(std::move(row));
+        }
+}
+
+} // namespace ag::bench
