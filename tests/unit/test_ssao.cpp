@@ -78,7 +78,9 @@ class Ssao : public test::VulkanTest {
     }
 };
 
-const char* kMethods[] = {R"("method": "horizon")", R"("method": "hemisphere")"};
+// The horizon defaults, and the hemisphere with 16 points (its own default of 3 is the
+// horizon's slice count, too few points for the hemisphere to see the steps below).
+const char* kMethods[] = {R"("method": "horizon")", R"("method": "hemisphere", "samples": 16)"};
 
 } // namespace
 
@@ -394,4 +396,37 @@ TEST_F(Ssao, BilateralFilterDoesNotBlurAcrossADepthStep) {
         }
     ASSERT_GT(n, 0u);
     EXPECT_LT(dev, 0.05) << "the checker was not smoothed";
+}
+
+// The whole node on a depth step (near plane 2 m left of x = 25, far plane 3 m right of it:
+// an odd column, so half-resolution texels straddle the edge). The near plane is open (its
+// horizon over the step points away from the camera); the far plane right of the edge is
+// occluded by the step. No halo, in every method / resolution / filter combination: every
+// near-side pixel stays open (within fp16's 2^-10) right up to the edge (width 0 px), while
+// the far-side column next to the edge is dark (mean < 0.9), so a leak would show.
+TEST_F(Ssao, NoHaloAcrossADepthStepAfterFilteringAndUpsampling) {
+    const uint32_t w = 50, h = 20, edge = 25;
+    Image depth(w, h, 1), normal(w, h, 3, 0.0f);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            depth.at(x, y)[0] = x < edge ? 2.0f : 3.0f;
+            normal.at(x, y)[2] = 1.0f;
+        }
+    const test::PrimaryInput in = synthetic(depth, normal);
+    for (const char* method : kMethods)
+        for (const char* res : {"full", "half"})
+            for (const char* filter : {"true", "false"}) {
+                const std::string params = std::string(method) + R"(, "resolution": ")" + res +
+                                           R"(", "filter": )" + filter + R"(, "radius_m": 1.5)";
+                SCOPED_TRACE(params);
+                const Out o = run(params, in);
+                double far_mean = 0;
+                for (uint32_t y = 0; y < h; ++y) {
+                    for (uint32_t x = 0; x < edge; ++x)
+                        ASSERT_GE(o.ao.at(x, y)[0], 1.0f - 1.0f / 1024)
+                            << "halo at " << x << "," << y;
+                    far_mean += o.ao.at(edge, y)[0] / double(h);
+                }
+                EXPECT_LT(far_mean, 0.9) << "the step does not occlude the far side";
+            }
 }
