@@ -109,9 +109,9 @@ NodeType ssao_node() {
          {"horizon", "hemisphere"}},
         {"samples",
          ParamType::Integer,
-         3,
-         "hemisphere: points per pixel; horizon: slices (directions through the view vector) "
-         "per pixel",
+         nullptr,
+         "hemisphere: points per pixel (default 16); horizon: slices, directions through the "
+         "view vector, per pixel (default 3)",
          "",
          1,
          64,
@@ -226,7 +226,7 @@ NodeType ssao_node() {
         ap.bias_m = float(p.number("bias_m"));
         ap.power = float(p.number("power"));
         ap.max_radius_px = float(p.number("max_radius_px"));
-        ap.count = p.integer("samples");
+        ap.count = p.has("samples") ? p.integer("samples") : hemisphere ? 16 : 3;
         ap.steps = p.integer("steps");
         ap.scale = scale;
 

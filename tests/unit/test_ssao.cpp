@@ -78,9 +78,8 @@ class Ssao : public test::VulkanTest {
     }
 };
 
-// The horizon defaults, and the hemisphere with 16 points (its own default of 3 is the
-// horizon's slice count, too few points for the hemisphere to see the steps below).
-const char* kMethods[] = {R"("method": "horizon")", R"("method": "hemisphere", "samples": 16)"};
+// Both methods at their defaults (3 slices x 6 steps; 16 points).
+const char* kMethods[] = {R"("method": "horizon")", R"("method": "hemisphere")"};
 
 } // namespace
 
