@@ -96,6 +96,11 @@ NodeType ssao_node() {
     t.outputs = {{"color", "colour x AO"},
                  {"ao", "the ambient occlusion term (r16f, 1 channel): 1 = open, exactly 1 on "
                         "the sky"}};
+    // Defaults from afterglow-bench (480x270, lavapipe): horizon 3 slices x 6 steps at half
+    // resolution with the filter is the knee of the speed/error front (demo 11.0 ms, RMSE
+    // 0.078; 2x4: 8.8 ms, 0.083; 4x8: 13.9 ms, 0.074); every full-resolution row is beaten
+    // by a half-resolution one, and the hemisphere's error does not fall below 0.13 with
+    // more points (it is bias-limited).
     t.params = {
         {"method",
          ParamType::Enum,
