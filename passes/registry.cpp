@@ -22,6 +22,7 @@ NodeType trail_node();
 NodeType fxaa_node();
 NodeType sharpen_node();
 NodeType depth_of_field_node();
+NodeType ssao_node();
 
 const char* param_type_name(ParamType t) {
     switch (t) {
@@ -46,6 +47,7 @@ const std::vector<NodeType>& node_types() {
     // clang-format off
     static const std::vector<NodeType> types = {
         gbuffer_node(),
+        ssao_node(),
         exposure_node(),
         depth_of_field_node(),
         bloom_node(),

@@ -78,6 +78,7 @@ std::vector<Row> rows(const Settings& s) {
     camera_rows(r, s);
     grade_rows(r, s);
     dof_rows(r, s);
+    ssao_rows(r, s);
     return r;
 }
 
