@@ -8,6 +8,7 @@
 namespace ag::nodes {
 
 NodeType gbuffer_node();
+NodeType ssr_node();
 NodeType exposure_node();
 NodeType bloom_node();
 NodeType glow_node();
@@ -40,7 +41,7 @@ const char* param_type_name(ParamType t) {
 }
 
 const std::vector<NodeType>& node_types() {
-    static const std::vector<NodeType> types = {gbuffer_node(), exposure_node(), bloom_node(), glow_node(),
+    static const std::vector<NodeType> types = {gbuffer_node(), ssr_node(), exposure_node(), bloom_node(), glow_node(),
                                                 lens_flare_node(),
                                                 tonemap_node(), vignette_node(),
                                                 chromatic_aberration_node(), film_grain_node(),

@@ -76,6 +76,7 @@ std::vector<Row> rows(const Settings& s) {
     hdr_rows(r, s);
     camera_rows(r, s);
     grade_rows(r, s);
+    ssr_rows(r, s);
     return r;
 }
 

@@ -1,0 +1,174 @@
+// ssr: screen-space reflections. One mirror ray per pixel from the depth and normal buffers,
+// traced in screen space against the depth buffer, either by the lecture's march (equal
+// view-space steps) or by the perspective-correct DDA of McGuire & Mara 2014 ("Efficient GPU
+// Screen-Space Ray Tracing", JCGT 3(4)). See shaders/ssr.comp.
+#include "engine/error.h"
+#include "passes/node.h"
+#include "passes/view.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ag::nodes {
+
+namespace {
+
+// std430 push block of shaders/ssr.comp.
+struct Push {
+    float tan_half[2], size[2];
+    float stride_px;
+    int32_t max_steps;
+    float thickness_m, max_distance_m, near_m, edge_fade;
+    float roughness, fade_start, cutoff, intensity;
+    int32_t refine_steps;
+};
+static_assert(sizeof(Push) <= 128);
+
+} // namespace
+
+NodeType ssr_node() {
+    NodeType t;
+    t.name = "ssr";
+    t.doc =
+        "Screen-space reflections: a mirror ray per pixel, reflected about the normal and traced "
+        "against the depth buffer; the colour where it meets the depth buffer is the reflected "
+        "radiance. linear: the lecture's march in equal view-space steps; dda: McGuire & Mara "
+        "2014, a perspective-correct DDA in screen space. Hits fade near the image border, "
+        "near max_distance_m and with roughness. The colour output is an artistic composite: "
+        "input + intensity x confidence x reflection (no Fresnel, no metallic tint).";
+    t.inputs = {
+        {"color", "linear HDR colour (also the source of the reflected radiance)"},
+        {"depth", "planar view depth in metres"},
+        {"normal", "view-space unit normal (xyz)"},
+        {"material", "roughness in .r (optional: without it, the roughness parameter)", false}};
+    t.outputs = {{"color", "input + intensity x reflection.a x reflection.rgb"},
+                 {"reflection", "rgb: radiance from the input colour at the hit (0: none); "
+                                "a: confidence, the hit mask times the fades"}};
+    t.params = {
+        {"method",
+         ParamType::Enum,
+         "dda",
+         "linear: the lecture's march, equal view-space steps of stride_px pixels' footprint "
+         "at the origin; dda: McGuire & Mara 2014, stride_px pixels along the ray's screen "
+         "line with perspective-correct depth",
+         "",
+         0,
+         0,
+         {"linear", "dda"}},
+        {"max_steps", ParamType::Integer, 64, "steps per ray before it gives up", "", 1, 4096, {}},
+        {"stride_px",
+         ParamType::Number,
+         2.0,
+         "pixels per step (a hit is then refined by bisection to one pixel)",
+         "px",
+         1,
+         64,
+         {}},
+        {"thickness_m",
+         ParamType::Number,
+         0.5,
+         "how far behind the depth buffer's surface a ray still counts as hitting it",
+         "m",
+         0,
+         1e6,
+         {}},
+        {"max_distance_m",
+         ParamType::Number,
+         30.0,
+         "longest reflected ray, view space; hits fade over its last fifth",
+         "m",
+         1e-3,
+         1e6,
+         {}},
+        {"edge_fade",
+         ParamType::Number,
+         0.1,
+         "hits fade out within this fraction of the half image from its border (0: no fade)",
+         "",
+         0,
+         1,
+         {}},
+        {"roughness",
+         ParamType::Number,
+         0.0,
+         "the surfaces' roughness when there is no material input",
+         "",
+         0,
+         1,
+         {}},
+        {"roughness_fade_start",
+         ParamType::Number,
+         0.3,
+         "roughness from which reflections fade (linearly)",
+         "",
+         0,
+         1,
+         {}},
+        {"roughness_cutoff",
+         ParamType::Number,
+         0.6,
+         "roughness from which there is no reflection (no ray is traced); above "
+         "roughness_fade_start",
+         "",
+         0,
+         1,
+         {}},
+        {"intensity",
+         ParamType::Number,
+         1.0,
+         "weight of the reflection added to the colour output",
+         "",
+         0,
+         1e3,
+         {}},
+    };
+    t.build = [](BuildContext& ctx) {
+        const ViewProjection v = view_projection(ctx, "ssr");
+        const Params& pr = ctx.params;
+        Push push{};
+        std::copy(v.tan_half, v.tan_half + 2, push.tan_half);
+        std::copy(v.size, v.size + 2, push.size);
+        push.stride_px = float(pr.number("stride_px"));
+        push.max_steps = pr.integer("max_steps");
+        push.thickness_m = float(pr.number("thickness_m"));
+        push.max_distance_m = float(pr.number("max_distance_m"));
+        push.near_m = std::max(ctx.camera->znear, 1e-4f);
+        push.edge_fade = float(pr.number("edge_fade"));
+        push.roughness = float(pr.number("roughness"));
+        push.fade_start = float(pr.number("roughness_fade_start"));
+        push.cutoff = float(pr.number("roughness_cutoff"));
+        push.intensity = float(pr.number("intensity"));
+        if (!(push.fade_start < push.cutoff))
+            fail_config("pass '" + ctx.id + "' (ssr): roughness_fade_start (" +
+                        std::to_string(push.fade_start) + ") must be below roughness_cutoff (" +
+                        std::to_string(push.cutoff) + ")");
+        // Bisection down to about a pixel: log2(stride) halvings.
+        push.refine_steps = int32_t(std::ceil(std::log2(double(push.stride_px))));
+
+        const graph::ResourceId color = ctx.input("color");
+        const graph::ResourceId out = ctx.image_like("color", color);
+        const graph::ResourceId refl = ctx.image_like("reflection", color);
+        graph::ComputePass p;
+        p.shader = "ssr.comp";
+        p.defines = {std::string("MARCHER=") + (pr.text("method") == "dda" ? "1" : "0")};
+        p.uses = {{color, graph::Usage::StorageRead},
+                  {ctx.input("depth"), graph::Usage::StorageRead},
+                  {ctx.input("normal"), graph::Usage::StorageRead},
+                  {out, graph::Usage::StorageWrite},
+                  {refl, graph::Usage::StorageWrite}};
+        if (auto m = ctx.inputs.find("material"); m != ctx.inputs.end()) {
+            p.uses.push_back({m->second, graph::Usage::StorageRead});
+            p.defines.push_back("HAS_MATERIAL=1");
+        } else {
+            p.defines.push_back("HAS_MATERIAL=0");
+        }
+        p.push_constants = graph::push_bytes(push);
+        p.dispatch.cover = out;
+        ctx.add_pass(std::move(p));
+        ctx.outputs["color"] = out;
+        ctx.outputs["reflection"] = refl;
+    };
+    return t;
+}
+
+} // namespace ag::nodes

@@ -1,0 +1,110 @@
+// Rows of the ssr node: both marchers at several step counts and strides, on the demo scene
+// and the mirror-floor scene, fed the ray tracer's own primary images (colour, depth,
+// normals) and measured against its mirror reflection (render_reflection).
+#include "engine/scene/demo_scene.h"
+#include "rows.h"
+#include "support/raytracer.h"
+#include "support/ssr_reference.h"
+
+#include <cstdio>
+#include <map>
+#include <memory>
+
+namespace ag::bench {
+
+namespace {
+
+struct SsrScene {
+    std::string key;
+    scene::Scene scene;
+    Row::SceneInput input;
+    Image truth; // render_reflection radiance: rgb, a = hit mask
+};
+
+// The scene's primary images and ground truth, traced once per run (cached on disk).
+const SsrScene& ssr_scene(const Settings& s, const std::string& name) {
+    static std::map<std::string, std::unique_ptr<SsrScene>> scenes;
+    auto& slot = scenes[name];
+    if (slot) return *slot;
+    slot = std::make_unique<SsrScene>();
+    SsrScene& sc = *slot;
+    sc.scene = name == "demo" ? scene::demo_scene() : test::mirror_floor_scene();
+    const std::string key =
+        "ssr_" + name + "_" + std::to_string(s.scene_width) + "x" + std::to_string(s.scene_height);
+    rt::RenderOptions o;
+    o.width = s.scene_width;
+    o.height = s.scene_height;
+    o.threads = 0;
+    std::unique_ptr<rt::Tracer> tracer;
+    std::unique_ptr<rt::PrimaryImages> primary;
+    auto traced = [&]() -> const rt::PrimaryImages& {
+        if (!primary) {
+            tracer = std::make_unique<rt::Tracer>(sc.scene);
+            primary = std::make_unique<rt::PrimaryImages>(
+                rt::render_primary(*tracer, sc.scene.camera, o));
+        }
+        return *primary;
+    };
+    sc.input.camera = sc.scene.camera;
+    sc.input.frame.color = cached_truth(s, key + "_color", [&] { return traced().color; });
+    sc.input.frame.depth = cached_truth(s, key + "_depth", [&] { return traced().depth; });
+    sc.input.frame.normal = cached_truth(s, key + "_normal", [&] { return traced().normal; });
+    sc.truth = cached_truth(s, key + "_mirror", [&] {
+        if (!tracer) tracer = std::make_unique<rt::Tracer>(sc.scene);
+        return rt::render_reflection(*tracer, sc.scene.camera, o, {}).radiance;
+    });
+    return sc;
+}
+
+} // namespace
+
+void ssr_rows(std::vector<Row>& r, const Settings& s) {
+    struct Setting {
+        const char* method;
+        int steps;
+        double stride;
+        bool is_default;
+    };
+    const Setting settings[] = {
+        {"dda", 16, 1, false},    {"dda", 32, 1, false},     {"dda", 64, 1, false},
+        {"dda", 128, 1, false},   {"dda", 32, 2, false},     {"dda", 64, 2, true},
+        {"dda", 128, 2, false},   {"dda", 32, 4, false},     {"dda", 64, 4, false},
+        {"linear", 64, 1, false}, {"linear", 128, 1, false}, {"linear", 256, 1, false},
+        {"linear", 64, 2, false}, {"linear", 128, 2, false},
+    };
+    for (const char* name : {"demo", "mirror_floor"})
+        for (const Setting& st : settings) {
+            char setting[96], params[128];
+            std::snprintf(setting, sizeof setting, "%s, %d steps, stride %g px, %s", st.method,
+                          st.steps, st.stride, name);
+            std::snprintf(params, sizeof params, R"({"method":"%s","max_steps":%d,"stride_px":%g})",
+                          st.method, st.steps, st.stride);
+            Row row;
+            row.node = "ssr";
+            row.setting = setting;
+            row.pass_json = std::string(R"({"id":"fx","type":"ssr","inputs":{"color":)"
+                                        R"("scene.color","depth":"scene.depth","normal":)"
+                                        R"("scene.normal"},"params":)") +
+                            params + "}";
+            row.is_default = st.is_default;
+            row.output = "fx.reflection";
+            const std::string scene_name = name;
+            row.scene_input = [s, scene_name]() -> const Row::SceneInput& {
+                return ssr_scene(s, scene_name).input;
+            };
+            row.measure = [s, scene_name](const Image& out) {
+                const test::SsrScore sc =
+                    test::score_reflection(out, ssr_scene(s, scene_name).truth);
+                // The miss line: rmse = share of the true hits not found, max = share of
+                // the SSR's hits where the truth has none.
+                const double found = double(sc.found + sc.false_hits);
+                return std::vector<Measure>{{"radiance where both hit", sc.rmse, sc.max},
+                                            {"misses (rmse: true hits not found; max: false hits)",
+                                             1.0 - sc.hit_rate(),
+                                             found > 0 ? double(sc.false_hits) / found : 0.0}};
+            };
+            r.push_back(std::move(row));
+        }
+}
+
+} // namespace ag::bench
