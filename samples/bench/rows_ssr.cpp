@@ -18,7 +18,8 @@ struct SsrScene {
     std::string key;
     scene::Scene scene;
     Row::SceneInput input;
-    Image truth; // render_reflection radiance: rgb, a = hit mask
+    Image truth;   // render_reflection radiance: rgb, a = hit mask
+    Image visible; // the true hits whose hit point is visible (test::visible_hits)
 };
 
 // The scene's primary images and ground truth, traced once per run (cached on disk).
@@ -37,6 +38,7 @@ const SsrScene& ssr_scene(const Settings& s, const std::string& name) {
     o.threads = 0;
     std::unique_ptr<rt::Tracer> tracer;
     std::unique_ptr<rt::PrimaryImages> primary;
+    std::unique_ptr<rt::ReflectionImages> reflection;
     auto traced = [&]() -> const rt::PrimaryImages& {
         if (!primary) {
             tracer = std::make_unique<rt::Tracer>(sc.scene);
@@ -49,9 +51,17 @@ const SsrScene& ssr_scene(const Settings& s, const std::string& name) {
     sc.input.frame.color = cached_truth(s, key + "_color", [&] { return traced().color; });
     sc.input.frame.depth = cached_truth(s, key + "_depth", [&] { return traced().depth; });
     sc.input.frame.normal = cached_truth(s, key + "_normal", [&] { return traced().normal; });
-    sc.truth = cached_truth(s, key + "_mirror", [&] {
-        if (!tracer) tracer = std::make_unique<rt::Tracer>(sc.scene);
-        return rt::render_reflection(*tracer, sc.scene.camera, o, {}).radiance;
+    auto mirror = [&]() -> const rt::ReflectionImages& {
+        if (!reflection) {
+            if (!tracer) tracer = std::make_unique<rt::Tracer>(sc.scene);
+            reflection = std::make_unique<rt::ReflectionImages>(
+                rt::render_reflection(*tracer, sc.scene.camera, o, {}));
+        }
+        return *reflection;
+    };
+    sc.truth = cached_truth(s, key + "_mirror", [&] { return mirror().radiance; });
+    sc.visible = cached_truth(s, key + "_mirror_visible", [&] {
+        return test::visible_hits(traced(), mirror().distance, sc.scene.camera);
     });
     return sc;
 }
@@ -64,21 +74,25 @@ void ssr_rows(std::vector<Row>& r, const Settings& s) {
         int steps;
         double stride;
         bool is_default;
+        double thickness_m = 0.5;
     };
     const Setting settings[] = {
-        {"dda", 16, 1, false},    {"dda", 32, 1, false},     {"dda", 64, 1, false},
-        {"dda", 128, 1, false},   {"dda", 32, 2, false},     {"dda", 64, 2, true},
-        {"dda", 128, 2, false},   {"dda", 32, 4, false},     {"dda", 64, 4, false},
-        {"linear", 64, 1, false}, {"linear", 128, 1, false}, {"linear", 256, 1, false},
-        {"linear", 64, 2, false}, {"linear", 128, 2, false},
+        {"dda", 16, 1, false},       {"dda", 32, 1, false},       {"dda", 64, 1, false},
+        {"dda", 128, 1, false},      {"dda", 32, 2, false},       {"dda", 64, 2, false},
+        {"dda", 128, 2, false},      {"dda", 32, 4, false},       {"dda", 64, 4, false},
+        {"linear", 64, 1, false},    {"linear", 128, 1, false},   {"linear", 256, 1, false},
+        {"linear", 64, 2, false},    {"linear", 128, 2, false},   {"dda", 64, 2, false, 0.1},
+        {"dda", 64, 2, false, 2.0},  {"dda", 64, 4, true, 0.25}, {"dda", 128, 2, false, 0.25},
+        {"dda", 32, 8, false, 0.25}, {"dda", 64, 4, false, 0.1},
     };
     for (const char* name : {"demo", "mirror_floor"})
         for (const Setting& st : settings) {
-            char setting[96], params[128];
-            std::snprintf(setting, sizeof setting, "%s, %d steps, stride %g px, %s", st.method,
-                          st.steps, st.stride, name);
-            std::snprintf(params, sizeof params, R"({"method":"%s","max_steps":%d,"stride_px":%g})",
-                          st.method, st.steps, st.stride);
+            char setting[128], params[128];
+            std::snprintf(setting, sizeof setting, "%s, %d steps, stride %g px, thickness %g m, %s",
+                          st.method, st.steps, st.stride, st.thickness_m, name);
+            std::snprintf(params, sizeof params,
+                          R"({"method":"%s","max_steps":%d,"stride_px":%g,"thickness_m":%g})",
+                          st.method, st.steps, st.stride, st.thickness_m);
             Row row;
             row.node = "ssr";
             row.setting = setting;
@@ -93,15 +107,19 @@ void ssr_rows(std::vector<Row>& r, const Settings& s) {
                 return ssr_scene(s, scene_name).input;
             };
             row.measure = [s, scene_name](const Image& out) {
-                const test::SsrScore sc =
-                    test::score_reflection(out, ssr_scene(s, scene_name).truth);
+                const SsrScene& scn = ssr_scene(s, scene_name);
+                const test::SsrScore sc = test::score_reflection(out, scn.truth, &scn.visible);
                 // The miss line: rmse = share of the true hits not found, max = share of
                 // the SSR's hits where the truth has none.
                 const double found = double(sc.found + sc.false_hits);
+                // The visible line: rmse = share of the true hits whose hit point is on
+                // screen (what a screen-space method can find) not found.
                 return std::vector<Measure>{{"radiance where both hit", sc.rmse, sc.max},
                                             {"misses (rmse: true hits not found; max: false hits)",
                                              1.0 - sc.hit_rate(),
-                                             found > 0 ? double(sc.false_hits) / found : 0.0}};
+                                             found > 0 ? double(sc.false_hits) / found : 0.0},
+                                            {"on-screen misses (rmse: visible true hits not found)",
+                                             1.0 - sc.visible_hit_rate(), 0.0}};
             };
             r.push_back(std::move(row));
         }

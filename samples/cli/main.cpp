@@ -312,6 +312,9 @@ int cmd_validate(const Args& a) {
             scene.width = 64;
             scene.height = 64;
             scene.slots = {config::scene_slots().begin(), config::scene_slots().end()};
+            // And a camera: the screen-space nodes (ssr, ssao, depth_of_field) need one to
+            // build, and a config is valid whichever camera the frame brings.
+            scene.camera = scene::Camera{};
             std::vector<std::string> notes;
             const graph::Plan plan = plan_for(c, scene, {}, &notes);
             const auto problems = graph::verify(plan);

@@ -21,14 +21,50 @@ struct SsrScore {
     size_t found = 0;      // of those, the ones where the SSR reports a hit (a > 0)
     size_t false_hits = 0; // SSR hits where the truth has none
     double hit_rate() const { return truth_hits ? double(found) / double(truth_hits) : 1.0; }
+    size_t visible = 0, found_visible = 0; // the same for the visible true hits (if given)
+    double visible_hit_rate() const {
+        return visible ? double(found_visible) / double(visible) : 1.0;
+    }
     // Linear-light rgb error over the pixels where both hit.
     double rmse = 0, max = 0;
     bool finite = true; // every channel of the SSR output is finite
 };
 
+// 1 where the mirror ray's true hit point is itself visible in the image (it projects inside
+// the frame onto a pixel whose primary depth is within 2 % of the hit's depth): the hits a
+// screen-space method can find at all. From the primary position/normal images and the
+// reflection distance (all view space; the tracer's world distances are rigid-invariant).
+inline Image visible_hits(const rt::PrimaryImages& p, const Image& distance,
+                          const scene::Camera& camera) {
+    const rt::CameraModel cam(camera, p.depth.width, p.depth.height);
+    Image mask(p.depth.width, p.depth.height, 1, 0.0f);
+    for (uint32_t y = 0; y < mask.height; ++y)
+        for (uint32_t x = 0; x < mask.width; ++x) {
+            const float* pos = p.position.at(x, y);
+            const float* n = p.normal.at(x, y);
+            const double dist = distance.at(x, y)[0];
+            if (pos[3] == 0 || !(dist < 1e9)) continue;
+            const double len = std::sqrt(double(pos[0]) * pos[0] + double(pos[1]) * pos[1] +
+                                         double(pos[2]) * pos[2]);
+            const double v[3] = {pos[0] / len, pos[1] / len, pos[2] / len};
+            const double vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
+            double h[3];
+            for (int c = 0; c < 3; ++c)
+                h[c] = pos[c] + (v[c] - 2 * vn * n[c]) * dist;
+            if (!(h[2] < -1e-6)) continue;
+            const double qx = (h[0] / -h[2] / cam.tan_half_x * 0.5 + 0.5) * mask.width;
+            const double qy = (-h[1] / -h[2] / cam.tan_half_y * 0.5 + 0.5) * mask.height;
+            if (!(qx >= 0 && qy >= 0 && qx < mask.width && qy < mask.height)) continue;
+            const double d = p.depth.at(uint32_t(qx), uint32_t(qy))[0];
+            mask.at(x, y)[0] = std::abs(d + h[2]) <= 0.02 * d ? 1.0f : 0.0f;
+        }
+    return mask;
+}
+
 // `reflection`: the node's reflection slot (rgb radiance, a confidence); `truth`: the
 // radiance image of render_reflection (rgb, a = hit mask).
-inline SsrScore score_reflection(const Image& reflection, const Image& truth) {
+inline SsrScore score_reflection(const Image& reflection, const Image& truth,
+                                 const Image* visible = nullptr) {
     SsrScore s;
     double se = 0;
     size_t n = 0;
@@ -44,6 +80,9 @@ inline SsrScore score_reflection(const Image& reflection, const Image& truth) {
                 continue;
             }
             ++s.truth_hits;
+            const bool vis = visible && visible->at(x, y)[0] > 0.5f;
+            s.visible += vis;
+            s.found_visible += vis && ssr_hit;
             if (!ssr_hit) continue;
             ++s.found;
             for (int c = 0; c < 3; ++c) {

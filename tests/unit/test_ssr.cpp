@@ -47,7 +47,7 @@ class Ssr : public test::VulkanTest {
 
 struct Truth {
     rt::PrimaryImages primary;
-    Image reflection;
+    Image reflection, visible;
 };
 
 Truth trace(const scene::Scene& s, uint32_t w, uint32_t h) {
@@ -55,8 +55,11 @@ Truth trace(const scene::Scene& s, uint32_t w, uint32_t h) {
     rt::RenderOptions o;
     o.width = w;
     o.height = h;
-    return {rt::render_primary(tracer, s.camera, o),
-            rt::render_reflection(tracer, s.camera, o, {}).radiance};
+    Truth t{rt::render_primary(tracer, s.camera, o), {}, {}};
+    rt::ReflectionImages r = rt::render_reflection(tracer, s.camera, o, {});
+    t.reflection = std::move(r.radiance);
+    t.visible = test::visible_hits(t.primary, r.distance, s.camera);
+    return t;
 }
 
 const char* kMethods[] = {R"({"method": "dda"})", R"({"method": "linear"})"};
@@ -132,33 +135,55 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
     }
 }
 
-// Against the ray tracer: the hit rate and the radiance error where both hit, on the demo
-// scene and the mirror-floor scene, both marchers. Thresholds sit below/above the figures
-// measured at this size (see the report in the commit) with a margin for the next change.
+// Against the ray tracer: the share of the on-screen true hits found, the false hits and
+// the radiance error where both hit, on the demo scene and the mirror-floor scene.
+// Measured at these sizes (demo 128x72, mirror floor 128x96), defaults (dda, 64 steps,
+// stride 4 px, thickness 0.25 m):
+//   demo:         found 0.927 of 1442 on-screen hits, false 101 (4.7 % of 2149 true hits),
+//                 rmse 0.130 (the lamp's emission is 12: one wrong lamp pixel costs a lot)
+//   mirror floor: found 0.985 of 5415, false 44 (0.7 % of 6543), rmse 0.155
+// and on an equal budget of 24 one-pixel steps the DDA finds 1.7-1.9x the on-screen hits
+// of the linear march, whose equal view-space steps shrink on screen along receding rays
+// (the point of McGuire & Mara's method). Thresholds leave a margin of a few percent for later changes;
+// a marcher that skips or misplaces hits fails them.
 TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
     struct Case {
         const char* name;
         scene::Scene scene;
         uint32_t w, h;
-        double dda_hit_rate, linear_hit_rate, rmse;
+        double min_found, max_false, max_rmse;
     };
     const Case cases[] = {
-        {"demo", scene::demo_scene(), 128, 72, 0.0, 0.0, 1.0},
-        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.0, 0.0, 1.0},
+        {"demo", scene::demo_scene(), 128, 72, 0.88, 0.07, 0.2},
+        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.95, 0.02, 0.2},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
         const Truth t = trace(c.scene, c.w, c.h);
-        for (const char* params : kMethods) {
-            SCOPED_TRACE(params);
+        auto score = [&](const char* params) {
             const Out out = run(test::primary_input(t.primary, c.scene.camera), params);
-            const test::SsrScore s = test::score_reflection(out.reflection, t.reflection);
-            std::printf("%s %s: truth hits %zu, hit rate %.3f, false hits %zu, rmse %.4f, max "
-                        "%.3f\n",
-                        c.name, params, s.truth_hits, s.hit_rate(), s.false_hits, s.rmse, s.max);
+            const test::SsrScore s =
+                test::score_reflection(out.reflection, t.reflection, &t.visible);
+            std::printf("%s %s: truth hits %zu, hit rate %.3f, visible %zu, found %.3f, false "
+                        "hits %zu, rmse %.4f, max %.3f\n",
+                        c.name, params, s.truth_hits, s.hit_rate(), s.visible, s.visible_hit_rate(),
+                        s.false_hits, s.rmse, s.max);
             EXPECT_TRUE(s.finite);
-            ASSERT_GT(s.truth_hits, 200u);
-        }
+            return s;
+        };
+        const test::SsrScore d = score("{}");
+        ASSERT_GT(d.visible, 1000u);
+        EXPECT_GE(d.visible_hit_rate(), c.min_found);
+        EXPECT_LE(double(d.false_hits), c.max_false * double(d.truth_hits));
+        EXPECT_LE(d.rmse, c.max_rmse);
+        const test::SsrScore l = score(R"({"method": "linear"})");
+        EXPECT_GE(l.visible_hit_rate(), c.min_found - 0.05);
+        EXPECT_LE(l.rmse, c.max_rmse);
+        const test::SsrScore d24 = score(R"({"method": "dda", "max_steps": 24, "stride_px": 1})");
+        const test::SsrScore l24 =
+            score(R"({"method": "linear", "max_steps": 24, "stride_px": 1})");
+        // Measured: 0.753 against 0.391 (demo), 0.476 against 0.272 (mirror floor).
+        EXPECT_GT(double(d24.found_visible), 1.5 * double(l24.found_visible));
     }
 }
 
