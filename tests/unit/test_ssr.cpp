@@ -12,6 +12,7 @@
 #include "support/vulkan_test.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -130,6 +131,28 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
                 close += e <= 1.5;
             }
         ASSERT_GT(checked, 500u);
+        // Edge fade (default 0.1 of the half image): full confidence for hits more than
+        // 0.1 x 32 rows + 1 px from the border (the hit point is within a pixel of the
+        // hit pixel's centre), less for hits nearer to it. The wall is within 24 m: no
+        // distance fade.
+        size_t faded_near = 0, near = 0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                const float* r = out.reflection.at(x, y);
+                if (!(r[3] > 0)) continue;
+                const double ex = std::min<double>(r[0], w - r[0]) / (0.5 * w);
+                const double ey = std::min<double>(r[1], h - r[1]) / (0.5 * h);
+                const double e = std::min(ex - 1.0 / (0.5 * w), ey - 1.0 / (0.5 * h));
+                if (e >= 0.1) {
+                    EXPECT_GE(r[3], 1.0f - 1e-3f) << x << "," << y;
+                }
+                if (std::min(ex + 1.0 / (0.5 * w), ey + 1.0 / (0.5 * h)) < 0.1) {
+                    ++near;
+                    faded_near += r[3] < 1.0f;
+                }
+            }
+        EXPECT_GT(near, 20u);
+        EXPECT_EQ(faded_near, near);
         EXPECT_EQ(missed, 0u);
         EXPECT_EQ(close, checked - missed) << "worst " << worst << " px";
     }
@@ -144,8 +167,8 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
 //   mirror floor: found 0.985 of 5415, false 44 (0.7 % of 6543), rmse 0.155
 // and on an equal budget of 24 one-pixel steps the DDA finds 1.7-1.9x the on-screen hits
 // of the linear march, whose equal view-space steps shrink on screen along receding rays
-// (the point of McGuire & Mara's method). Thresholds leave a margin of a few percent for later changes;
-// a marcher that skips or misplaces hits fails them.
+// (the point of McGuire & Mara's method). Thresholds leave a margin of a few percent for later
+// changes; a marcher that skips or misplaces hits fails them.
 TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
     struct Case {
         const char* name;
@@ -318,11 +341,16 @@ TEST_F(Ssr, MissingNormalsAreReconstructedAndStillReflect) {
     for (const std::string& n : without.notes)
         noted = noted || n.find("reconstructed") != std::string::npos;
     EXPECT_TRUE(noted);
-    const test::SsrScore a = test::score_reflection(with.reflection, t.reflection);
-    const test::SsrScore b = test::score_reflection(without.reflection, t.reflection);
-    std::printf("hit rate with normals %.3f (rmse %.4f), reconstructed %.3f (rmse %.4f)\n",
-                a.hit_rate(), a.rmse, b.hit_rate(), b.rmse);
+    const test::SsrScore a = test::score_reflection(with.reflection, t.reflection, &t.visible);
+    const test::SsrScore b = test::score_reflection(without.reflection, t.reflection, &t.visible);
+    std::printf("on-screen hits found with normals %.3f (rmse %.4f), reconstructed %.3f "
+                "(rmse %.4f)\n",
+                a.visible_hit_rate(), a.rmse, b.visible_hit_rate(), b.rmse);
     EXPECT_TRUE(b.finite);
+    // Measured: 0.985 / 0.980 of the on-screen hits found, rmse 0.155 / 0.155. The
+    // reconstruction differs only at silhouettes, so allow 3 % fewer hits and +0.02 rmse.
+    EXPECT_GE(b.visible_hit_rate(), a.visible_hit_rate() - 0.03);
+    EXPECT_LE(b.rmse, a.rmse + 0.02);
 }
 
 // An optional ssr in a graph whose scene has only colour is bypassed and the plan says so;
@@ -419,4 +447,25 @@ TEST_F(Ssr, BadParameterCombinationsHaveAClearMessage) {
     // No camera: the screen-space maths cannot run.
     info.camera.reset();
     EXPECT_THROW(Pipeline(*ctx, *shaders, config::parse(ssr_graph("{}"), "ssr-test"), info), Error);
+}
+
+// The shipped graph-configs/ssr.json validates (the CLI's validate builds it for a scene
+// with every slot), and on the demo scene's G-buffer its ssr pass runs, not bypassed.
+TEST_F(Ssr, ShippedConfigValidatesAndRunsOnTheDemoScene) {
+    const std::string path = std::string(AG_SOURCE_CONFIG_DIR) + "/ssr.json";
+    EXPECT_EQ(
+        std::system((std::string(AG_CLI_PATH) + " validate " + path + " > /dev/null").c_str()), 0);
+    const scene::Scene s = scene::demo_scene();
+    config::SceneInfo info;
+    info.width = 64;
+    info.height = 36;
+    info.scene = &s;
+    info.camera = s.camera;
+    Pipeline p(*ctx, *shaders, config::load_file(path), info);
+    for (const std::string& n : p.notes())
+        EXPECT_EQ(n.find("bypassed"), std::string::npos) << n;
+    p.run({});
+    const Image out = p.output("final");
+    for (float v : out.data)
+        ASSERT_TRUE(std::isfinite(v));
 }
