@@ -97,6 +97,12 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
                 else
                     lo = mid;
             }
+            // The bisection ignores the thickness: if it ended behind something the ray
+            // passes (not within thickness_m of it), the coarse sample's hit stands.
+            vec3 ph = origin + g_dir * hi;
+            float ha = -(ph.z - g_dir.z * step_m / pc.stride_px), hb = -ph.z;
+            if (!hit_at(ivec2(ag_project(ph, pc.tan_half, pc.size)), min(ha, hb), max(ha, hb)))
+                hi = t;
             hit = ag_project(origin + g_dir * hi, pc.tan_half, pc.size);
             frac = hi / pc.max_distance_m;
             return true;
@@ -155,15 +161,25 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
             for (int r = 0; r < pc.refine_steps; ++r) {
                 // The ray's depth over the half pixel either side of the sample, as a
                 // stride-1 step sees it.
-                float mid = 0.5 * (lo + hi), half_px = 0.5 / pc.stride_px;
+                float mid = 0.5 * (lo + hi), h_px = 0.5 / pc.stride_px;
                 vec2 sm = p + dp * mid;
-                float da = 1.0 / (k + dk * (mid - half_px)), db = 1.0 / (k + dk * (mid + half_px));
+                float da = 1.0 / (k + dk * (mid - h_px)), db = 1.0 / (k + dk * (mid + h_px));
                 if (behind(ivec2(permute ? sm.yx : sm), max(da, db)))
                     hi = mid;
                 else
                     lo = mid;
             }
+            // The bisection ignores the thickness: if it ended behind something the ray
+            // passes (not within thickness_m of it), the coarse sample's hit stands; so
+            // does it without bisection (stride 1).
+            float half_px = 0.5 / pc.stride_px;
             vec2 sh = p + dp * hi;
+            float ha = 1.0 / (k + dk * (hi - half_px)), hb = 1.0 / (k + dk * (hi + half_px));
+            if (pc.refine_steps == 0 ||
+                !hit_at(ivec2(permute ? sh.yx : sh), min(ha, hb), max(ha, hb))) {
+                hi = 0.0;
+                sh = p;
+            }
             hit = permute ? sh.yx : sh;
             // The distance travelled: from the hit's depth, or along the screen for a ray
             // parallel to it (its depth is constant, so screen and view space are linear).

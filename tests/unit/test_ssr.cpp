@@ -163,8 +163,9 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
 // Measured at these sizes (demo 128x72, mirror floor 128x96), defaults (dda, 64 steps,
 // stride 4 px, thickness 0.25 m):
 //   demo:         found 0.927 of 1442 on-screen hits, false 101 (4.7 % of 2149 true hits),
-//                 rmse 0.130 (the lamp's emission is 12: one wrong lamp pixel costs a lot)
-//   mirror floor: found 0.985 of 5415, false 44 (0.7 % of 6543), rmse 0.155
+//                 rmse 0.137 (the lamp's emission is 12: one wrong lamp pixel costs a lot)
+//   mirror floor: found 0.985 of 5415, false 44 (0.7 % of 6543), rmse 0.137
+// (linear, 64 steps x 4 px: found 0.929 / 0.971, rmse 0.141 / 0.110),
 // and on an equal budget of 24 one-pixel steps the DDA finds 1.7-1.9x the on-screen hits
 // of the linear march, whose equal view-space steps shrink on screen along receding rays
 // (the point of McGuire & Mara's method). Thresholds leave a margin of a few percent for later
@@ -347,7 +348,7 @@ TEST_F(Ssr, MissingNormalsAreReconstructedAndStillReflect) {
                 "(rmse %.4f)\n",
                 a.visible_hit_rate(), a.rmse, b.visible_hit_rate(), b.rmse);
     EXPECT_TRUE(b.finite);
-    // Measured: 0.985 / 0.980 of the on-screen hits found, rmse 0.155 / 0.155. The
+    // Measured: 0.985 / 0.980 of the on-screen hits found, rmse 0.137 / 0.136. The
     // reconstruction differs only at silhouettes, so allow 3 % fewer hits and +0.02 rmse.
     EXPECT_GE(b.visible_hit_rate(), a.visible_hit_rate() - 0.03);
     EXPECT_LE(b.rmse, a.rmse + 0.02);
