@@ -58,11 +58,13 @@ NodeType ssr_node() {
         {"max_steps", ParamType::Integer, 64, "steps per ray before it gives up", "", 1, 4096, {}},
         {"stride_px",
          ParamType::Number,
-         4.0,
-         "pixels per step (a hit is then refined by bisection to one pixel)",
+         0.0,
+         "pixels per step (a hit is then refined by bisection to one pixel); 0: the image "
+         "height / max_steps, rounded, at least 1, so the steps can cross the image at any "
+         "resolution (4 px at 270 rows and 64 steps)",
          "px",
-         1,
-         64,
+         0,
+         256,
          {}},
         {"thickness_m",
          ParamType::Number,
@@ -128,8 +130,14 @@ NodeType ssr_node() {
         Push push{};
         std::copy(v.tan_half, v.tan_half + 2, push.tan_half);
         std::copy(v.size, v.size + 2, push.size);
-        push.stride_px = float(pr.number("stride_px"));
         push.max_steps = pr.integer("max_steps");
+        const double stride = pr.number("stride_px");
+        if (stride > 0 && stride < 1)
+            fail_config("pass '" + ctx.id + "' (ssr): stride_px " + std::to_string(stride) +
+                        " is below one pixel; use 0 (automatic) or at least 1");
+        push.stride_px =
+            stride > 0 ? float(stride)
+                       : float(std::max(1.0, std::round(double(ctx.height) / push.max_steps)));
         push.thickness_m = float(pr.number("thickness_m"));
         push.max_distance_m = float(pr.number("max_distance_m"));
         push.near_m = std::max(ctx.camera->znear, 1e-4f);

@@ -76,20 +76,29 @@ void ssr_rows(std::vector<Row>& r, const Settings& s) {
         bool is_default;
         double thickness_m = 0.5;
     };
+    // stride 0: automatic (the image height / steps).
     const Setting settings[] = {
-        {"dda", 16, 1, false},       {"dda", 32, 1, false},       {"dda", 64, 1, false},
-        {"dda", 128, 1, false},      {"dda", 32, 2, false},       {"dda", 64, 2, false},
-        {"dda", 128, 2, false},      {"dda", 32, 4, false},       {"dda", 64, 4, false},
-        {"linear", 64, 1, false},    {"linear", 128, 1, false},   {"linear", 256, 1, false},
-        {"linear", 64, 2, false},    {"linear", 128, 2, false},   {"dda", 64, 2, false, 0.1},
-        {"dda", 64, 2, false, 2.0},  {"dda", 64, 4, true, 0.25}, {"dda", 128, 2, false, 0.25},
-        {"dda", 32, 8, false, 0.25}, {"dda", 64, 4, false, 0.1},
+        {"dda", 16, 1, false},           {"dda", 32, 1, false},
+        {"dda", 64, 1, false},           {"dda", 128, 1, false},
+        {"dda", 32, 2, false},           {"dda", 64, 2, false},
+        {"dda", 128, 2, false},          {"dda", 32, 4, false},
+        {"dda", 64, 4, false},           {"linear", 64, 1, false},
+        {"linear", 128, 1, false},       {"linear", 256, 1, false},
+        {"linear", 64, 2, false},        {"linear", 128, 2, false},
+        {"dda", 64, 2, false, 0.1},      {"dda", 64, 2, false, 2.0},
+        {"dda", 64, 4, false, 0.25},     {"dda", 128, 2, false, 0.25},
+        {"dda", 32, 8, false, 0.25},     {"dda", 64, 4, false, 0.1},
+        {"dda", 32, 0, false, 0.25},     {"dda", 64, 0, true, 0.25},
+        {"dda", 128, 0, false, 0.25},    {"linear", 64, 0, false, 0.25},
+        {"linear", 128, 0, false, 0.25},
     };
     for (const char* name : {"demo", "mirror_floor"})
         for (const Setting& st : settings) {
             char setting[128], params[128];
-            std::snprintf(setting, sizeof setting, "%s, %d steps, stride %g px, thickness %g m, %s",
-                          st.method, st.steps, st.stride, st.thickness_m, name);
+            char stride[32];
+            std::snprintf(stride, sizeof stride, st.stride > 0 ? "%g px" : "auto", st.stride);
+            std::snprintf(setting, sizeof setting, "%s, %d steps, stride %s, thickness %g m, %s",
+                          st.method, st.steps, stride, st.thickness_m, name);
             std::snprintf(params, sizeof params,
                           R"({"method":"%s","max_steps":%d,"stride_px":%g,"thickness_m":%g})",
                           st.method, st.steps, st.stride, st.thickness_m);

@@ -25,8 +25,11 @@ struct SsrScore {
     double visible_hit_rate() const {
         return visible ? double(found_visible) / double(visible) : 1.0;
     }
-    // Linear-light rgb error over the pixels where both hit.
+    // Linear-light rgb error over the pixels where both hit, and how many of those are off
+    // by more than 0.1 in some channel (the wrong surface, or across a texture edge).
     double rmse = 0, max = 0;
+    size_t off = 0;
+    double off_share() const { return found ? double(off) / double(found) : 0.0; }
     bool finite = true; // every channel of the SSR output is finite
 };
 
@@ -85,12 +88,15 @@ inline SsrScore score_reflection(const Image& reflection, const Image& truth,
             s.found_visible += vis && ssr_hit;
             if (!ssr_hit) continue;
             ++s.found;
+            double worst = 0;
             for (int c = 0; c < 3; ++c) {
                 const double d = double(g[c]) - double(t[c]);
                 se += d * d;
-                s.max = std::max(s.max, std::abs(d));
+                worst = std::max(worst, std::abs(d));
                 ++n;
             }
+            s.max = std::max(s.max, worst);
+            s.off += worst > 0.1;
         }
     s.rmse = n ? std::sqrt(se / double(n)) : 0.0;
     return s;

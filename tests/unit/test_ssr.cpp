@@ -161,25 +161,29 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
 // Against the ray tracer: the share of the on-screen true hits found, the false hits and
 // the radiance error where both hit, on the demo scene and the mirror-floor scene.
 // Measured at these sizes (demo 128x72, mirror floor 128x96), defaults (dda, 64 steps,
-// stride 4 px, thickness 0.25 m):
-//   demo:         found 0.927 of 1442 on-screen hits, false 101 (4.7 % of 2149 true hits),
-//                 rmse 0.137 (the lamp's emission is 12: one wrong lamp pixel costs a lot)
-//   mirror floor: found 0.985 of 5415, false 44 (0.7 % of 6543), rmse 0.137
-// (linear, 64 steps x 4 px: found 0.929 / 0.971, rmse 0.141 / 0.110),
+// automatic stride: 1 and 2 px here, thickness 0.25 m):
+//   demo:         found 0.971 of 1442 on-screen hits, false 71 (3.3 % of 2149 true hits),
+//                 rmse 0.272, 9.0 % of the both-hit pixels off by > 0.1 (checker edges
+//                 at this size); the lamp's emission is 12, so one wrong lamp pixel alone
+//                 adds ~0.19 to the RMSE: hence the loose RMSE bound and the tighter one
+//                 on the share of pixels off
+//   mirror floor: found 0.997 of 5415, false 37 (0.6 % of 6543), rmse 0.104, 2.1 % off
+//   linear (same settings): found 0.745 / 0.752; rays toward the camera take view-space
+//                 steps that leap across the screen
 // and on an equal budget of 24 one-pixel steps the DDA finds 1.7-1.9x the on-screen hits
 // of the linear march, whose equal view-space steps shrink on screen along receding rays
-// (the point of McGuire & Mara's method). Thresholds leave a margin of a few percent for later
-// changes; a marcher that skips or misplaces hits fails them.
+// (the point of McGuire & Mara's method). Thresholds leave a margin of a few percent for
+// later changes; a marcher that skips or misplaces hits fails them.
 TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
     struct Case {
         const char* name;
         scene::Scene scene;
         uint32_t w, h;
-        double min_found, max_false, max_rmse;
+        double min_found, max_false, max_rmse, max_off;
     };
     const Case cases[] = {
-        {"demo", scene::demo_scene(), 128, 72, 0.88, 0.07, 0.2},
-        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.95, 0.02, 0.2},
+        {"demo", scene::demo_scene(), 128, 72, 0.94, 0.05, 0.35, 0.13},
+        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.97, 0.015, 0.15, 0.04},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
@@ -189,9 +193,9 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
             const test::SsrScore s =
                 test::score_reflection(out.reflection, t.reflection, &t.visible);
             std::printf("%s %s: truth hits %zu, hit rate %.3f, visible %zu, found %.3f, false "
-                        "hits %zu, rmse %.4f, max %.3f\n",
+                        "hits %zu, rmse %.4f, max %.3f, off by > 0.1 %.3f\n",
                         c.name, params, s.truth_hits, s.hit_rate(), s.visible, s.visible_hit_rate(),
-                        s.false_hits, s.rmse, s.max);
+                        s.false_hits, s.rmse, s.max, s.off_share());
             EXPECT_TRUE(s.finite);
             return s;
         };
@@ -200,9 +204,11 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
         EXPECT_GE(d.visible_hit_rate(), c.min_found);
         EXPECT_LE(double(d.false_hits), c.max_false * double(d.truth_hits));
         EXPECT_LE(d.rmse, c.max_rmse);
+        EXPECT_LE(d.off_share(), c.max_off);
         const test::SsrScore l = score(R"({"method": "linear"})");
-        EXPECT_GE(l.visible_hit_rate(), c.min_found - 0.05);
+        EXPECT_GE(l.visible_hit_rate(), 0.7);
         EXPECT_LE(l.rmse, c.max_rmse);
+        EXPECT_LE(l.off_share(), c.max_off);
         const test::SsrScore d24 = score(R"({"method": "dda", "max_steps": 24, "stride_px": 1})");
         const test::SsrScore l24 =
             score(R"({"method": "linear", "max_steps": 24, "stride_px": 1})");
@@ -348,7 +354,7 @@ TEST_F(Ssr, MissingNormalsAreReconstructedAndStillReflect) {
                 "(rmse %.4f)\n",
                 a.visible_hit_rate(), a.rmse, b.visible_hit_rate(), b.rmse);
     EXPECT_TRUE(b.finite);
-    // Measured: 0.985 / 0.980 of the on-screen hits found, rmse 0.137 / 0.136. The
+    // Measured: 0.997 / 0.991 of the on-screen hits found, rmse 0.104 / 0.104. The
     // reconstruction differs only at silhouettes, so allow 3 % fewer hits and +0.02 rmse.
     EXPECT_GE(b.visible_hit_rate(), a.visible_hit_rate() - 0.03);
     EXPECT_LE(b.rmse, a.rmse + 0.02);
@@ -444,6 +450,14 @@ TEST_F(Ssr, BadParameterCombinationsHaveAClearMessage) {
         EXPECT_EQ(e.kind(), ErrorKind::Config);
         EXPECT_NE(std::string(e.what()).find("roughness_fade_start"), std::string::npos)
             << e.what();
+    }
+    try {
+        Pipeline p(*ctx, *shaders, config::parse(ssr_graph(R"({"stride_px": 0.5})"), "ssr-test"),
+                   info);
+        ADD_FAILURE() << "a stride below one pixel must not build";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Config);
+        EXPECT_NE(std::string(e.what()).find("stride_px"), std::string::npos) << e.what();
     }
     // No camera: the screen-space maths cannot run.
     info.camera.reset();
