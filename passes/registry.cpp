@@ -8,6 +8,7 @@
 namespace ag::nodes {
 
 NodeType gbuffer_node();
+NodeType ssr_node();
 NodeType exposure_node();
 NodeType bloom_node();
 NodeType glow_node();
@@ -48,6 +49,7 @@ const std::vector<NodeType>& node_types() {
     static const std::vector<NodeType> types = {
         gbuffer_node(),
         ssao_node(),
+        ssr_node(),
         exposure_node(),
         depth_of_field_node(),
         bloom_node(),

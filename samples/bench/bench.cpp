@@ -79,6 +79,7 @@ std::vector<Row> rows(const Settings& s) {
     grade_rows(r, s);
     dof_rows(r, s);
     ssao_rows(r, s);
+    ssr_rows(r, s);
     return r;
 }
 
