@@ -113,8 +113,16 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         nodes::BuildContext ctx = context(n->id, nodes::Params(n->params));
         std::string missing, missing_slot;
         for (auto& [slot, ref] : n->inputs) {
+            const nodes::SlotSpec* spec = nullptr;
+            for (const nodes::SlotSpec& sl : type->inputs)
+                if (sl.name == slot) spec = &sl;
             if (auto it = available.find(ref); it != available.end()) {
                 ctx.inputs[slot] = it->second;
+            } else if (spec && !spec->required) {
+                // An optional slot whose source is absent is left unwired: the node runs
+                // without it (ssr without a material input uses its roughness parameter).
+                out.notes.push_back("pass '" + n->id + "': optional input '" + slot + "' (" + ref +
+                                    ") left out: " + unavailable[ref]);
             } else if (missing.empty()) {
                 missing = "input '" + slot + "' (" + ref + "): " + unavailable[ref];
                 missing_slot = slot;

@@ -579,6 +579,26 @@ TEST(ConfigScene, MissingSceneInputNamesThePass) {
     EXPECT_TRUE(graph::verify(plan).empty());
 }
 
+// An optional *slot* (ssr's material) whose source the scene lacks is left unwired, with a
+// note; the pass still runs. A required slot's absence is still an error.
+TEST(ConfigScene, AbsentSourceOfAnOptionalSlotIsLeftOut) {
+    const config::GraphConfig g = config::parse(R"({"version": "1.0", "passes": [
+        {"id": "r", "type": "ssr", "inputs": {"color": "scene.color", "depth": "scene.depth",
+                                              "normal": "scene.normal",
+                                              "material": "scene.material"}}],
+      "outputs": {"out": "r.color"}})",
+                                                kPath);
+    config::SceneInfo s = full_scene();
+    s.slots = {"color", "depth", "normal"};
+    config::BuiltGraph built = config::build_graph(g, s);
+    ASSERT_EQ(built.notes.size(), 1u);
+    EXPECT_EQ(built.notes[0], "pass 'r': optional input 'material' (scene.material) left out: "
+                              "the scene provides no material");
+    EXPECT_NE(pass_named(built.graph, "r"), nullptr);
+    s.slots = {"color", "normal"};
+    EXPECT_THROW(config::build_graph(g, s), Error);
+}
+
 TEST(ConfigScene, OptionalPassIsBypassedAndNoted) {
     const config::GraphConfig g = config::parse(depth_config(true).dump(), kPath);
     config::BuiltGraph built = config::build_graph(g, color_scene());
