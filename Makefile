@@ -23,7 +23,7 @@ test: build
 bench: build
 	@bash scripts/install-deps.sh --bench
 	$(BUILD)/bin/afterglow-bench --csv $(BUILD)/bench.csv
-	python3 scripts/plot_performance.py $(BUILD)/bench.csv docs/performance.md docs/images/performance.png
+	/usr/bin/python3 scripts/plot_performance.py $(BUILD)/bench.csv docs/performance.md docs/images/performance.png
 
 format:
 	@clang-format -i $$(git ls-files '*.cpp' '*.h')

@@ -23,22 +23,40 @@ for r in rows:
     r["rmse"] = float(r["rmse"])
     r["max"] = float(r["max_error"])
     r["group"] = r.get("group") or r["node"]
+    r["measure"] = r.get("measure") or ""
+    r["key"] = (r["group"], r["setting"])
 
-groups = OrderedDict()
+# One setting may carry several measures (silhouettes and interiors, radiance and misses):
+# the Pareto check compares its time against all of them together.
+settings = OrderedDict()
 for r in rows:
-    groups.setdefault(r["group"], []).append(r)
+    settings.setdefault(r["key"], {})[r["measure"]] = r
+groups = OrderedDict()
+for key in settings:
+    groups.setdefault(key[0], []).append(key)
 nodes = OrderedDict()
 for r in rows:
     nodes.setdefault(r["node"], []).append(r)
 
 
-def on_front(r):
-    """Not dominated: no other setting of its group is at least as fast and as accurate, and
-    better in one."""
-    for o in groups[r["group"]]:
-        if o is r:
+TIME_NOISE = 0.05
+
+
+def on_front(key):
+    """Not dominated: no other setting of its group is at least as fast and at least as
+    accurate in every measure, and better in one."""
+    mine = settings[key]
+    ms = next(iter(mine.values()))["ms"]
+    for other in groups[key[0]]:
+        if other == key or set(settings[other]) != set(mine):
             continue
-        if o["ms"] <= r["ms"] and o["rmse"] <= r["rmse"] and (o["ms"] < r["ms"] or o["rmse"] < r["rmse"]):
+        theirs = settings[other]
+        o_ms = next(iter(theirs.values()))["ms"]
+        # Times within TIME_NOISE of each other are a tie (the runs' min-max spread on a
+        # CPU device is a few percent).
+        le = o_ms <= ms * (1 + TIME_NOISE) and all(theirs[m]["rmse"] <= mine[m]["rmse"] for m in mine)
+        lt = o_ms < ms * (1 - TIME_NOISE) or any(theirs[m]["rmse"] < mine[m]["rmse"] for m in mine)
+        if le and lt:
             return False
     return True
 
@@ -63,7 +81,8 @@ if copy:
                "time in units of it (at the row's own size).")
     out.append("")
 out.append("Pareto: whether a setting is on the speed/error front of its group (settings that "
-           "approximate the same ground truth).")
+           "approximate the same ground truth), its time against all of its measures together; "
+           "times within 5 % count as a tie.")
 out.append("")
 notes = []
 for node, group in nodes.items():
@@ -72,16 +91,17 @@ for node, group in nodes.items():
     out.append("| setting | default | size | ms (min-max) | x copy | passes | RMSE | max | unit | Pareto |")
     out.append("|---|---|---|---|---|---|---|---|---|---|")
     for r in group:
-        front = on_front(r)
-        if r["default"] == "yes" and not front:
+        front = on_front(r["key"])
+        if r["default"] == "yes" and not front and r["measure"] == next(iter(settings[r["key"]])):
             why = r.get("note") or ""
-            notes.append(f"- {node}: the default ({r['setting']}) is not on the Pareto front of "
-                         f"its group" + (f": {why}." if why else "."))
+            notes.append(f"- {node}: the default ({r['setting']}) is not on the "
+                         f"Pareto front of its group" + (f": {why}." if why else "."))
         rel = ""
         if copy:
             scale = (int(r["width"]) * int(r["height"])) / (int(copy["width"]) * int(copy["height"]))
             rel = f"{r['ms'] / (copy['ms'] * scale):.2f}" if copy["ms"] > 0 else ""
-        out.append(f"| {r['setting']} | {r['default']} | {r['width']}x{r['height']} | "
+        label = r["setting"] + (f" [{r['measure']}]" if r["measure"] else "")
+        out.append(f"| {label} | {r['default']} | {r['width']}x{r['height']} | "
                    f"{r['ms']:.2f} ({float(r['node_ms_min']):.2f}-{float(r['node_ms_max']):.2f}) | "
                    f"{rel} | {r['passes']} | {r['rmse']:.3g} | {r['max']:.3g} | {r['error_unit']} | "
                    f"{'yes' if front else 'no'} |")
@@ -97,18 +117,21 @@ try:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
     multi = [n for n, g in nodes.items() if len(g) > 1 and n != "tonemap"]
     cols = 3
     rows_n = max(1, (len(multi) + cols - 1) // cols)
     fig, axes = plt.subplots(rows_n, cols, figsize=(11, 3.2 * rows_n), dpi=90, squeeze=False)
     for i, node in enumerate(multi):
         ax = axes[i // cols][i % cols]
-        for gname, g in groups.items():
+        for gname, keys in groups.items():
+            g = [settings[k][m] for k in keys for m in list(settings[k])[:1]]
             g = [r for r in g if r["node"] == node]
             if not g:
                 continue
+            first = next(iter(settings[keys[0]]))
             ax.scatter([r["ms"] for r in g], [max(r["rmse"], 1e-7) for r in g], s=14,
-                       label=gname[:28])
+                       label=(gname + (f" [{first}]" if first else ""))[:34])
             for r in g:
                 if r["default"] == "yes":
                     ax.scatter([r["ms"]], [max(r["rmse"], 1e-7)], s=60, facecolors="none",
@@ -117,8 +140,11 @@ try:
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.tick_params(labelsize=7)
+        # Minor tick labels of a narrow log axis overlap: keep the major ones only.
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("GPU ms", fontsize=7)
-        ax.set_ylabel(f"RMSE ({g[0]['error_unit'] if g else ''})", fontsize=7)
+        ax.set_ylabel(f"RMSE ({nodes[node][0]['error_unit']}, first measure)", fontsize=7)
         if len({r["group"] for r in nodes[node]}) <= 6:
             ax.legend(fontsize=5)
     for j in range(len(multi), rows_n * cols):

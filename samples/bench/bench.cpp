@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -113,6 +114,31 @@ std::vector<Measure> measure_image_row(const Row& row, const Image& input, const
     return {compare("", out, expected, 3, nullptr, row.display_encoded ? 255.0 : 1.0)};
 }
 
+// The row's scene and frame: a scene to render, given images with their camera, or an
+// image input (the test frame unless the row brings its own).
+void setup(const Row& row, const Settings& set, const Image& frame, config::SceneInfo& scene,
+           FrameInputs& in) {
+    if (row.scene) {
+        scene.width = set.scene_width;
+        scene.height = set.scene_height;
+        scene.scene = row.scene;
+        scene.camera = row.scene->camera;
+    } else if (row.scene_input) {
+        const Row::SceneInput& si = row.scene_input();
+        in = si.frame;
+        scene.width = in.color.width;
+        scene.height = in.color.height;
+        scene.camera = si.camera;
+        scene.slots = {"color"};
+        if (in.depth) scene.slots.insert("depth");
+        if (in.normal) scene.slots.insert("normal");
+    } else {
+        scene.width = set.width;
+        scene.height = set.height;
+        in.color = row.input ? row.input(set.width, set.height) : frame;
+    }
+}
+
 struct Args {
     Settings settings;
     int runs = 7;
@@ -172,69 +198,79 @@ int main(int argc, char** argv) {
                     set.scene_height, a.runs);
         std::ofstream csv(a.csv);
         csv << "node,setting,default,device,width,height,node_ms_median,node_ms_min,node_ms_max,"
-               "passes,frame_ms_median,rmse,max_error,error_unit,group,note\n";
+               "passes,frame_ms_median,rmse,max_error,error_unit,group,note,measure\n";
         std::printf("%-12s %-52s %9s %9s %11s %11s\n", "node", "setting", "ms", "frame ms", "rmse",
                     "max");
-        for (const Row& row : rows(set)) {
-            if (!a.filter.empty() && row.node != a.filter) continue;
-            const std::string text = R"({"version":"1.0","passes":[)" + row.pass_json +
-                                     R"(],"outputs":{"out":")" + row.output + R"("}})";
-            config::GraphConfig cfg = config::parse(text, "bench:" + row.node);
-            config::SceneInfo scene;
-            FrameInputs in;
-            if (row.scene) {
-                scene.width = set.scene_width;
-                scene.height = set.scene_height;
-                scene.scene = row.scene;
-                scene.camera = row.scene->camera;
-            } else if (row.scene_input) {
-                const Row::SceneInput& si = row.scene_input();
-                in = si.frame;
-                scene.width = in.color.width;
-                scene.height = in.color.height;
-                scene.camera = si.camera;
-                scene.slots = {"color"};
-                if (in.depth) scene.slots.insert("depth");
-                if (in.normal) scene.slots.insert("normal");
-            } else {
-                scene.width = set.width;
-                scene.height = set.height;
-                in.color = row.input ? row.input(set.width, set.height) : frame;
+        // Rows run node by node; within a node, round-robin (run 1 of every row, then run 2,
+        // ...), so a drift of the machine's speed during the benchmark (CPU devices drift by
+        // tens of percent over minutes) affects the rows it compares alike.
+        const std::vector<Row> all = rows(set);
+        for (size_t first = 0; first < all.size();) {
+            size_t last = first;
+            while (last < all.size() && all[last].node == all[first].node)
+                ++last;
+            struct Live {
+                const Row* row;
+                config::SceneInfo scene;
+                FrameInputs in;
+                std::unique_ptr<Pipeline> pipeline;
+                std::vector<double> node_ms, frame_ms;
+                size_t passes = 0;
+            };
+            std::vector<Live> live;
+            for (size_t i = first; i < last; ++i) {
+                const Row& row = all[i];
+                if (!a.filter.empty() && row.node != a.filter) continue;
+                Live l{&row, {}, {}, nullptr, {}, {}, 0};
+                setup(row, set, frame, l.scene, l.in);
+                const std::string text = R"({"version":"1.0","passes":[)" + row.pass_json +
+                                         R"(],"outputs":{"out":")" + row.output + R"("}})";
+                l.pipeline = std::make_unique<Pipeline>(
+                    ctx, shaders, config::parse(text, "bench:" + row.node), l.scene);
+                l.pipeline->run(l.in); // warm-up: first dispatches, caches
+                live.push_back(std::move(l));
             }
-            Pipeline p(ctx, shaders, cfg, scene);
-            p.run(in); // warm-up: first dispatches, caches
-            std::vector<double> node_ms, frame_ms;
-            size_t passes = 0;
-            const int runs = row.max_runs > 0 ? std::min(a.runs, row.max_runs) : a.runs;
-            for (int r = 0; r < runs; ++r) {
-                p.run(in);
-                double sum = 0;
-                passes = 0;
-                for (const auto& t : p.timings())
-                    if (t.name == "fx" || t.name.rfind("fx.", 0) == 0) sum += t.ms, ++passes;
-                node_ms.push_back(sum);
-                frame_ms.push_back(p.gpu_frame_ms());
+            for (int r = 0; r < a.runs; ++r)
+                for (Live& l : live) {
+                    if (l.row->max_runs > 0 && r >= l.row->max_runs) continue;
+                    l.pipeline->run(l.in);
+                    double sum = 0;
+                    l.passes = 0;
+                    for (const auto& t : l.pipeline->timings())
+                        if (t.name == "fx" || t.name.rfind("fx.", 0) == 0) sum += t.ms, ++l.passes;
+                    l.node_ms.push_back(sum);
+                    l.frame_ms.push_back(l.pipeline->gpu_frame_ms());
+                }
+            for (Live& l : live) {
+                const Row& row = *l.row;
+                const Image out = l.pipeline->output("out");
+                l.pipeline.reset();
+                const std::vector<Measure> measures =
+                    row.measure ? row.measure(out) : measure_image_row(row, l.in.color, out);
+                const double med = median(l.node_ms);
+                for (const Measure& m : measures) {
+                    const std::string unit = !m.unit.empty()       ? m.unit
+                                             : row.display_encoded ? "8-bit codes"
+                                                                   : "linear";
+                    // Rows of a group approximate the same truth; the Pareto check compares
+                    // their times against all their measures together.
+                    const std::string group = row.group.empty() ? row.node : row.group;
+                    const std::string setting =
+                        m.label.empty() ? row.setting : row.setting + " [" + m.label + "]";
+                    std::printf("%-12s %-52s %9.3f %9.3f %11.3g %11.3g %s\n", row.node.c_str(),
+                                setting.c_str(), med, median(l.frame_ms), m.rmse, m.max,
+                                unit.c_str());
+                    std::fflush(stdout);
+                    csv << row.node << ",\"" << row.setting << "\","
+                        << (row.is_default ? "yes" : "no") << ",\"" << ctx.device_description()
+                        << "\"," << l.scene.width << "," << l.scene.height << "," << med << ","
+                        << *std::min_element(l.node_ms.begin(), l.node_ms.end()) << ","
+                        << *std::max_element(l.node_ms.begin(), l.node_ms.end()) << "," << l.passes
+                        << "," << median(l.frame_ms) << "," << m.rmse << "," << m.max << "," << unit
+                        << ",\"" << group << "\",\"" << row.note << "\",\"" << m.label << "\"\n";
+                }
             }
-            const Image out = p.output("out");
-            const std::vector<Measure> measures =
-                row.measure ? row.measure(out) : measure_image_row(row, in.color, out);
-            const double med = median(node_ms);
-            const char* unit = row.display_encoded ? "8-bit codes" : "linear";
-            for (const Measure& m : measures) {
-                std::string group = row.group.empty() ? row.node : row.group;
-                if (!m.label.empty()) group += " [" + m.label + "]";
-                const std::string setting =
-                    m.label.empty() ? row.setting : row.setting + " [" + m.label + "]";
-                std::printf("%-12s %-52s %9.3f %9.3f %11.3g %11.3g %s\n", row.node.c_str(),
-                            setting.c_str(), med, median(frame_ms), m.rmse, m.max, unit);
-                csv << row.node << ",\"" << setting << "\"," << (row.is_default ? "yes" : "no")
-                    << ",\"" << ctx.device_description() << "\"," << scene.width << ","
-                    << scene.height << "," << med << ","
-                    << *std::min_element(node_ms.begin(), node_ms.end()) << ","
-                    << *std::max_element(node_ms.begin(), node_ms.end()) << "," << passes << ","
-                    << median(frame_ms) << "," << m.rmse << "," << m.max << "," << unit << ",\""
-                    << group << "\",\"" << row.note << "\"\n";
-            }
+            first = last;
         }
         std::printf("wrote %s\n", a.csv.c_str());
     } catch (const Error& e) {

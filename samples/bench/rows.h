@@ -20,6 +20,7 @@ using Reference = std::function<void(const double in[3], double out[3])>;
 struct Measure {
     std::string label;
     double rmse = 0, max = 0;
+    std::string unit = {}; // empty: the row's ("linear" or "8-bit codes")
 };
 
 struct Row {

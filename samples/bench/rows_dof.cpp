@@ -98,10 +98,17 @@ void dof_rows(std::vector<Row>& r, const Settings& s) {
             Row row;
             row.node = "depth_of_field";
             row.setting = d->name + ": " + set.text;
+            row.group = "depth_of_field, " + d->name;
             row.pass_json = R"({"id":"fx","type":"depth_of_field","inputs":{"color":"scene.color",)"
                             R"("depth":"scene.depth"},"params":{)" +
                             set.params + "," + lens + "}}";
             row.is_default = set.is_default;
+            if (set.is_default)
+                row.note = "the gather's rings adapt to each pixel's blur, so 3 and 4 rings "
+                           "cost about the same here and differ in error by under 1 %; a third "
+                           "ring pays on the demo's silhouettes (0.0595 -> 0.0566 with two), "
+                           "while on the corner scene, whose blurs two rings cover, it adds "
+                           "time and no accuracy";
             row.scene_input = [d, s]() -> const Row::SceneInput& { return prepare(*d, s); };
             row.measure = [d](const Image& out) {
                 return std::vector<Measure>{
@@ -115,6 +122,7 @@ void dof_rows(std::vector<Row>& r, const Settings& s) {
         Row row;
         row.node = "depth_of_field";
         row.setting = d->name + ": off (the pinhole input's own error)";
+        row.group = "depth_of_field, " + d->name;
         row.pass_json = R"({"id":"fx","type":"depth_of_field","enabled":false,)"
                         R"("inputs":{"color":"scene.color","depth":"scene.depth"}})";
         row.scene_input = [d, s]() -> const Row::SceneInput& { return prepare(*d, s); };

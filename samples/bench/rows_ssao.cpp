@@ -80,6 +80,7 @@ void ssao_rows(std::vector<Row>& r, const Settings& s) {
             Row row;
             row.node = "ssao";
             row.setting = name + ": " + c.setting;
+            row.group = std::string("ssao, ") + name;
             row.pass_json = R"({"id":"fx","type":"ssao","inputs":{"color":"scene.color",)"
                             R"("depth":"scene.depth","normal":"scene.normal"},"params":)" +
                             c.params + "}";

@@ -105,6 +105,7 @@ void ssr_rows(std::vector<Row>& r, const Settings& s) {
             Row row;
             row.node = "ssr";
             row.setting = setting;
+            row.group = std::string("ssr, ") + name;
             row.pass_json = std::string(R"({"id":"fx","type":"ssr","inputs":{"color":)"
                                         R"("scene.color","depth":"scene.depth","normal":)"
                                         R"("scene.normal"},"params":)") +
@@ -123,12 +124,12 @@ void ssr_rows(std::vector<Row>& r, const Settings& s) {
                 const double found = double(sc.found + sc.false_hits);
                 // The visible line: rmse = share of the true hits whose hit point is on
                 // screen (what a screen-space method can find) not found.
-                return std::vector<Measure>{{"radiance where both hit", sc.rmse, sc.max},
-                                            {"misses (rmse: true hits not found; max: false hits)",
-                                             1.0 - sc.hit_rate(),
-                                             found > 0 ? double(sc.false_hits) / found : 0.0},
-                                            {"on-screen misses (rmse: visible true hits not found)",
-                                             1.0 - sc.visible_hit_rate(), 0.0}};
+                return std::vector<Measure>{
+                    {"radiance where both hit", sc.rmse, sc.max},
+                    {"misses (rmse: true hits not found; max: false hits)", 1.0 - sc.hit_rate(),
+                     found > 0 ? double(sc.false_hits) / found : 0.0, "fraction"},
+                    {"on-screen misses (rmse: visible true hits not found)",
+                     1.0 - sc.visible_hit_rate(), 0.0, "fraction"}};
             };
             r.push_back(std::move(row));
         }
