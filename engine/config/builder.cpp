@@ -112,6 +112,7 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         const nodes::NodeType* type = nodes::find_node_type(n->type);
         nodes::BuildContext ctx = context(n->id, nodes::Params(n->params));
         std::string missing, missing_slot;
+        std::vector<std::string> left_out; // noted only if the pass runs
         for (auto& [slot, ref] : n->inputs) {
             const nodes::SlotSpec* spec = nullptr;
             for (const nodes::SlotSpec& sl : type->inputs)
@@ -121,8 +122,8 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
             } else if (spec && !spec->required) {
                 // An optional slot whose source is absent is left unwired: the node runs
                 // without it (ssr without a material input uses its roughness parameter).
-                out.notes.push_back("pass '" + n->id + "': optional input '" + slot + "' (" + ref +
-                                    ") left out: " + unavailable[ref]);
+                left_out.push_back("pass '" + n->id + "': optional input '" + slot + "' (" + ref +
+                                   ") left out: " + unavailable[ref]);
             } else if (missing.empty()) {
                 missing = "input '" + slot + "' (" + ref + "): " + unavailable[ref];
                 missing_slot = slot;
@@ -153,6 +154,7 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
             bypass(missing);
             continue;
         }
+        out.notes.insert(out.notes.end(), left_out.begin(), left_out.end());
         type->build(ctx);
         for (const nodes::SlotSpec& s : type->outputs) {
             auto it = ctx.outputs.find(s.name);

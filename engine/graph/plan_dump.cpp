@@ -2,6 +2,8 @@
 // golden-tested: change it only on purpose.
 #include "engine/graph/plan.h"
 
+#include <cstdio>
+
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -18,7 +20,11 @@ std::string flag_names(T flags, std::initializer_list<std::pair<T, const char*>>
             s += (s.empty() ? "" : "|") + std::string(n);
             flags &= ~bit;
         }
-    if (flags) s += (s.empty() ? "" : "|") + std::string("0x") + std::to_string(uint64_t(flags));
+    if (flags) {
+        char hex[24];
+        std::snprintf(hex, sizeof hex, "0x%llx", static_cast<unsigned long long>(flags));
+        s += (s.empty() ? "" : "|") + std::string(hex);
+    }
     return s;
 }
 
@@ -61,7 +67,11 @@ std::string stage_names(VkPipelineStageFlags2 s) {
             {VK_PIPELINE_STAGE_2_TRANSFER_BIT, "TRANSFER"},
             {VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, "FRAGMENT"},
             {VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, "COLOR_ATTACHMENT"},
+            {VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT, "EARLY_FRAGMENT_TESTS"},
             {VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT, "LATE_FRAGMENT_TESTS"},
+            {VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, "VERTEX"},
+            {VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, "VERTEX_ATTRIBUTE_INPUT"},
+            {VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, "INDEX_INPUT"},
             {VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, "ALL_COMMANDS"}});
 }
 
@@ -74,6 +84,10 @@ std::string access_names(VkAccessFlags2 a) {
             {VK_ACCESS_2_TRANSFER_READ_BIT, "TRANSFER_READ"},
             {VK_ACCESS_2_TRANSFER_WRITE_BIT, "TRANSFER_WRITE"},
             {VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, "COLOR_ATTACHMENT_WRITE"},
+            {VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT, "DEPTH_READ"},
+            {VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, "DEPTH_WRITE"},
+            {VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT, "VERTEX_ATTRIBUTE_READ"},
+            {VK_ACCESS_2_INDEX_READ_BIT, "INDEX_READ"},
             {VK_ACCESS_2_MEMORY_READ_BIT, "MEMORY_READ"},
             {VK_ACCESS_2_MEMORY_WRITE_BIT, "MEMORY_WRITE"}});
 }
@@ -197,12 +211,9 @@ std::string dump_json(const Plan& plan) {
     j["resources"] = json::array();
     for (ResourceId r = 0; r < g.resources().size(); ++r) {
         const PlannedResource& pr = plan.resources[r];
-        json e = {{"name", g.resource(r).name},
-                  {"description", resource_text(plan, r)},
-                  {"imported", g.resource(r).imported},
-                  {"exported", g.resource(r).exported},
-                  {"history", g.resource(r).history},
-                  {"used", pr.used}};
+        json e = {{"name", g.resource(r).name},         {"description", resource_text(plan, r)},
+                  {"imported", g.resource(r).imported}, {"exported", g.resource(r).exported},
+                  {"history", g.resource(r).history},   {"used", pr.used}};
         if (pr.used) {
             e["physical"] = pr.physical;
             e["first_step"] = pr.first_step;
