@@ -4,12 +4,83 @@
 #include "support/reference.h"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <tuple>
 #include <vector>
 
 namespace ag::bench {
+
+namespace {
+
+// lens_flare against the analytic ghost positions of a point light (the ground truth of
+// DESIGN.md): a 4x4 block of 1000 at full-resolution pixel (4i, 4j), exactly one texel of
+// the node's 1/4-resolution flare; each ghost's peak is found within 2 texels of where
+// ref::ghost_position puts it and refined to the centroid of its 3x3; the error is that
+// centroid's distance from the analytic position, in full-resolution pixels (RMSE and max
+// over the ghosts). Halo and chromatic offset off, so each ghost is one clean peak.
+void lens_flare_rows(std::vector<Row>& r) {
+    for (int ghosts : {3, 5, 8}) {
+        const double spacing = 0.4;
+        Row row;
+        row.node = "lens_flare";
+        row.setting = std::to_string(ghosts) + " ghosts, spacing 0.4 (halo and CA off)";
+        row.pass_json = R"({"id":"fx","type":"lens_flare","inputs":{"color":"scene.color"},)"
+                        R"("params":{"ghosts":)" +
+                        std::to_string(ghosts) +
+                        R"(,"ghost_spacing":0.4,"halo_intensity":0,"chromatic_offset_px":0,)"
+                        R"("intensity":1}})";
+        row.output = "fx.flare";
+        row.is_default = ghosts == 5;
+        row.group = "lens_flare " + std::to_string(ghosts) + " ghosts"; // different flares
+        const uint32_t li = 96, lj = 50; // a light up and left of the centre
+        row.input = [=](uint32_t w, uint32_t h) {
+            Image img(w, h, 4, 0.0f);
+            for (uint32_t y = 4 * lj; y < std::min(h, 4 * lj + 4); ++y)
+                for (uint32_t x = 4 * li; x < std::min(w, 4 * li + 4); ++x)
+                    for (int c = 0; c < 3; ++c)
+                        img.at(x, y)[c] = 1000.0f;
+            for (size_t p = 0; p < img.pixel_count(); ++p)
+                img.data[p * 4 + 3] = 1.0f;
+            return img;
+        };
+        row.measure = [=](const Image& flare) {
+            const int lw = int(flare.width), lh = int(flare.height);
+            const double lu = (li + 0.5) / lw, lv = (lj + 0.5) / lh;
+            double se = 0, worst = 0;
+            int n = 0;
+            for (double sc : ref::ghost_scales(ghosts, spacing)) {
+                const auto [gu, gv] = ref::ghost_position(lu, lv, sc);
+                const double ex = gu * lw - 0.5, ey = gv * lh - 0.5;
+                int bx = -1, by = -1;
+                float best = -1;
+                for (int y = int(std::lround(ey)) - 2; y <= int(std::lround(ey)) + 2; ++y)
+                    for (int x = int(std::lround(ex)) - 2; x <= int(std::lround(ex)) + 2; ++x)
+                        if (x >= 0 && y >= 0 && x < lw && y < lh &&
+                            flare.at(uint32_t(x), uint32_t(y))[1] > best)
+                            best = flare.at(uint32_t(x), uint32_t(y))[1], bx = x, by = y;
+                if (bx < 0) continue; // off the frame
+                double sx = 0, sy = 0, sw = 0;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int x = bx + dx, y = by + dy;
+                        if (x < 0 || y < 0 || x >= lw || y >= lh) continue;
+                        const double v = flare.at(uint32_t(x), uint32_t(y))[1];
+                        sx += v * x, sy += v * y, sw += v;
+                    }
+                const double d = sw > 0 ? 4.0 * std::hypot(sx / sw - ex, sy / sw - ey) : 8.0;
+                se += d * d;
+                worst = std::max(worst, d);
+                ++n;
+            }
+            return std::vector<Measure>{{"", n ? std::sqrt(se / n) : 0.0, worst, "px"}};
+        };
+        r.push_back(std::move(row));
+    }
+}
+
+} // namespace
 
 void hdr_rows(std::vector<Row>& r, const Settings&) {
     auto copy = [](const double in[3], double out[3]) {
@@ -98,6 +169,7 @@ void hdr_rows(std::vector<Row>& r, const Settings&) {
                          out[i] = ref::srgb_encode(in[i]);
                  },
                  true, true});
+    lens_flare_rows(r);
 }
 
 } // namespace ag::bench
