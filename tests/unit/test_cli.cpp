@@ -4,6 +4,8 @@
 #include "engine/config/config.h"
 #include "engine/io/exr.h"
 #include "passes/node.h"
+#include "support/run_command.h"
+#include "support/scratch_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +18,6 @@
 #include <string>
 #include <vector>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -26,33 +27,8 @@ using ag::write_exr_channels;
 
 namespace {
 
-struct Result {
-    int status = -1; // exit code; -1 if the process died of a signal
-    std::string out; // stdout and stderr together
-};
-
-std::string quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s)
-        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-Result cli(const std::vector<std::string>& args) {
-    std::string cmd = quote(AG_CLI_PATH);
-    for (const std::string& a : args)
-        cmd += " " + quote(a);
-    cmd += " 2>&1";
-    Result r;
-    FILE* f = ::popen(cmd.c_str(), "r");
-    if (!f) return r;
-    char buf[4096];
-    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;)
-        r.out.append(buf, n);
-    const int st = ::pclose(f);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return r;
-}
+using Result = ag::test::CommandResult;
+using ag::test::run_cli;
 
 std::string configs(const std::string& name) {
     return std::string(AG_SOURCE_CONFIG_DIR) + "/" + name;
@@ -62,37 +38,12 @@ std::string configs(const std::string& name) {
     EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                               \
         << "expected to find: " << (needle) << "\nin: " << (haystack)
 
-class Cli : public ::testing::Test {
-  protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() /
-               ("afterglow-test-cli-" + std::to_string(::getpid()) + "-" + info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string file(const std::string& name) const { return (dir_ / name).string(); }
-    void write(const std::string& name, const std::string& text) const {
-        std::ofstream(file(name), std::ios::binary) << text;
-    }
-    std::vector<std::string> listing() const {
-        std::vector<std::string> names;
-        for (const auto& e : fs::directory_iterator(dir_))
-            names.push_back(e.path().filename());
-        std::sort(names.begin(), names.end());
-        return names;
-    }
-    fs::path dir_;
-};
+class Cli : public ag::test::ScratchDir {};
 
 } // namespace
 
 TEST_F(Cli, ValidateOk) {
-    const Result r = cli({"validate", configs("default.json"), configs("minimal.json")});
+    const Result r = run_cli({"validate", configs("default.json"), configs("minimal.json")});
     EXPECT_EQ(r.status, 0) << r.out;
     EXPECT_HAS(r.out, configs("default.json") + ": ok (");
     EXPECT_HAS(r.out, configs("minimal.json") + ": ok (1 pass, 1 output)");
@@ -105,47 +56,47 @@ TEST_F(Cli, ValidateEveryShippedConfig) {
     for (const auto& e : fs::directory_iterator(AG_SOURCE_CONFIG_DIR))
         if (e.path().extension() == ".json") args.push_back(e.path().string());
     ASSERT_GT(args.size(), 10u);
-    const Result r = cli(args);
+    const Result r = run_cli(args);
     EXPECT_EQ(r.status, 0) << r.out;
 }
 
 TEST_F(Cli, ValidateMalformedJsonGivesLineAndColumn) {
     write("bad.json", "{\n  \"version\": \"1.0\",\n  \"passes\": [,\n  ]\n}\n");
-    const Result r = cli({"validate", file("bad.json")});
+    const Result r = run_cli({"validate", file("bad.json")});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "afterglow: error: " + file("bad.json") + ":3:14: JSON syntax error");
 }
 
 TEST_F(Cli, ValidateReportsEveryFileAndFailsIfAnyFails) {
     write("bad.json", R"({"version": "1.0", "passes": [], "outputs": {"final": "x.color"}})");
-    const Result r = cli({"validate", configs("minimal.json"), file("bad.json")});
+    const Result r = run_cli({"validate", configs("minimal.json"), file("bad.json")});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, configs("minimal.json") + ": ok");
     EXPECT_HAS(r.out, file("bad.json") + ": /outputs/final: dangling reference 'x.color'");
 }
 
 TEST_F(Cli, UnknownCommandAndOption) {
-    Result r = cli({"rnu"});
+    Result r = run_cli({"rnu"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "unknown command 'rnu'; did you mean 'run'?");
     EXPECT_HAS(r.out, "usage:");
-    r = cli({"plan", "--sise", "32x16"});
+    r = run_cli({"plan", "--sise", "32x16"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "unknown option --sise; did you mean '--size'?");
-    r = cli({});
+    r = run_cli({});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "no command given");
-    r = cli({"run", "--size", "32x16"});
+    r = run_cli({"run", "--size", "32x16"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "--output");
-    r = cli({"plan", "--size", "0x16"});
+    r = run_cli({"plan", "--size", "0x16"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "--size 0x16: expected WxH");
 }
 
 TEST_F(Cli, RunWithMissingInputIsBadInputData) {
-    const Result r = cli({"run", "--graph", configs("minimal.json"), "--input", file("absent.exr"),
-                          "--output", file("out.png")});
+    const Result r = run_cli({"run", "--graph", configs("minimal.json"), "--input",
+                              file("absent.exr"), "--output", file("out.png")});
     EXPECT_EQ(r.status, 3) << r.out;
     EXPECT_HAS(r.out, file("absent.exr") + ": file not found");
     EXPECT_FALSE(fs::exists(file("out.png")));
@@ -158,8 +109,8 @@ TEST_F(Cli, RunWithCorruptExrLeavesNoOutput) {
         junk += char(rng() & 0xff);
     write("corrupt.exr", junk);
     for (const char* out : {"out.png", "out.exr"}) {
-        const Result r = cli({"run", "--graph", configs("minimal.json"), "--input",
-                              file("corrupt.exr"), "--output", file(out)});
+        const Result r = run_cli({"run", "--graph", configs("minimal.json"), "--input",
+                                  file("corrupt.exr"), "--output", file(out)});
         EXPECT_EQ(r.status, 3) << r.out;
         EXPECT_HAS(r.out, "afterglow: error: " + file("corrupt.exr"));
     }
@@ -174,17 +125,17 @@ const char* kSmallGraph = R"({"version": "1.0", "passes": [
 
 TEST_F(Cli, BadSetIsABadConfig) {
     write("g.json", kSmallGraph);
-    Result r =
-        cli({"plan", "--graph", file("g.json"), "--size", "32x16", "--set", "tm.operator=acse"});
+    Result r = run_cli(
+        {"plan", "--graph", file("g.json"), "--size", "32x16", "--set", "tm.operator=acse"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "--set tm.operator=acse: " + file("g.json") +
                           ": /passes/0/params/operator: 'acse' is not a valid operator; did you "
                           "mean 'aces'?");
-    r = cli({"validate", file("g.json"), "--set", "tmm.white=2"});
+    r = run_cli({"validate", file("g.json"), "--set", "tmm.white=2"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "no pass with id 'tmm'; did you mean 'tm'?");
-    r = cli({"run", "--graph", file("g.json"), "--size", "32x16", "--output", file("out.png"),
-             "--set", "tm.white=0"});
+    r = run_cli({"run", "--graph", file("g.json"), "--size", "32x16", "--output", file("out.png"),
+                 "--set", "tm.white=0"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "/passes/0/params/white: value 0 is out of range [");
     EXPECT_EQ(listing(), std::vector<std::string>{"g.json"});
@@ -192,15 +143,15 @@ TEST_F(Cli, BadSetIsABadConfig) {
 
 TEST_F(Cli, RunWritesTheOutput) {
     write("g.json", kSmallGraph);
-    const Result r = cli({"run", "--graph", file("g.json"), "--size", "32x16", "--output",
-                          file("out.png"), "--set", "tm.operator=hable"});
+    const Result r = run_cli({"run", "--graph", file("g.json"), "--size", "32x16", "--output",
+                              file("out.png"), "--set", "tm.operator=hable"});
     EXPECT_EQ(r.status, 0) << r.out;
     EXPECT_HAS(r.out, "wrote " + file("out.png") + " (32x16)");
     EXPECT_EQ(listing(), (std::vector<std::string>{"g.json", "out.png"}));
 }
 
 TEST_F(Cli, PlanPrintsBarriersAndTheVerifierVerdict) {
-    const Result r = cli({"plan", "--graph", configs("default.json"), "--size", "32x16"});
+    const Result r = run_cli({"plan", "--graph", configs("default.json"), "--size", "32x16"});
     EXPECT_EQ(r.status, 0) << r.out;
     EXPECT_HAS(r.out, "graph: " + configs("default.json"));
     EXPECT_HAS(r.out, "      barrier ");
@@ -212,13 +163,13 @@ TEST_F(Cli, PlanReportsBypassedPasses) {
         {"id": "tm", "type": "tonemap", "inputs": {"color": "scene.color"}, "enabled": false},
         {"id": "out", "type": "gamma", "inputs": {"color": "tm.color"}}],
       "outputs": {"final": "out.color"}})");
-    const Result r = cli({"plan", "--graph", file("g.json"), "--size", "32x16"});
+    const Result r = run_cli({"plan", "--graph", file("g.json"), "--size", "32x16"});
     EXPECT_EQ(r.status, 0) << r.out;
     EXPECT_HAS(r.out, "note: pass 'tm' bypassed: disabled");
 }
 
 TEST_F(Cli, PassesListsEveryRegisteredType) {
-    const Result r = cli({"passes"});
+    const Result r = run_cli({"passes"});
     EXPECT_EQ(r.status, 0) << r.out;
     for (const ag::nodes::NodeType& t : ag::nodes::node_types()) {
         EXPECT_TRUE(r.out.rfind(t.name + ": ", 0) == 0 ||
@@ -234,18 +185,18 @@ TEST_F(Cli, PassesListsEveryRegisteredType) {
 }
 
 TEST_F(Cli, GeneratedReferencesMatchTheLibrary) {
-    Result r = cli({"passes", "--format", "markdown"});
+    Result r = run_cli({"passes", "--format", "markdown"});
     EXPECT_EQ(r.status, 0);
     EXPECT_EQ(r.out, ag::config::passes_markdown());
-    r = cli({"schema"});
+    r = run_cli({"schema"});
     EXPECT_EQ(r.status, 0);
     EXPECT_EQ(r.out, ag::config::json_schema_text());
-    r = cli({"passes", "--format", "html"});
+    r = run_cli({"passes", "--format", "html"});
     EXPECT_EQ(r.status, 2) << r.out;
 }
 
 TEST_F(Cli, HelpExitsZero) {
-    const Result r = cli({"--help"});
+    const Result r = run_cli({"--help"});
     EXPECT_EQ(r.status, 0);
     EXPECT_HAS(r.out, "afterglow validate");
 }
@@ -261,8 +212,8 @@ TEST_F(Cli, ExrDepthWithACameraGetsReconstructedNormals) {
     write_exr_channels(file("frame.exr"), w, h, ch, false);
     write("cam.json", R"({"yfov": 0.8, "znear": 0.1})");
     write("g.json", R"({"version": "1.0", "passes": [], "outputs": {"n": "scene.normal"}})");
-    Result r = cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--camera",
-                    file("cam.json"), "--output", file("n.exr")});
+    Result r = run_cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--camera",
+                        file("cam.json"), "--output", file("n.exr")});
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_HAS(r.out, "note: scene.normal reconstructed from scene.depth");
     EXPECT_HAS(r.out, "Z");
@@ -271,15 +222,15 @@ TEST_F(Cli, ExrDepthWithACameraGetsReconstructedNormals) {
     EXPECT_NEAR(n.channels.at("B")[w * h / 2 + w / 2], 1.0f, 1e-3f);
     EXPECT_NEAR(n.channels.at("R")[w * h / 2 + w / 2], 0.0f, 1e-3f);
 
-    r = cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--output",
-             file("n2.exr")});
+    r = run_cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--output",
+                 file("n2.exr")});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "without a camera (--camera)");
     EXPECT_FALSE(fs::exists(file("n2.exr")));
 
     write("bad-cam.json", R"({"yfov": 4})");
-    r = cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--camera",
-             file("bad-cam.json"), "--output", file("n3.exr")});
+    r = run_cli({"run", "--graph", file("g.json"), "--input", file("frame.exr"), "--camera",
+                 file("bad-cam.json"), "--output", file("n3.exr")});
     EXPECT_EQ(r.status, 3) << r.out;
     EXPECT_HAS(r.out, file("bad-cam.json"));
 }
@@ -302,8 +253,8 @@ TEST_F(Cli, BlenderWorldNormalsAreTurnedIntoViewSpace) {
     write("cam.json", R"({"yfov": 0.8, "znear": 0.1,
         "matrix": [0, 0, -1, 0,  0, 1, 0, 0,  1, 0, 0, 0,  5, 1, 0, 1]})");
     write("g.json", R"({"version": "1.0", "passes": [], "outputs": {"n": "scene.normal"}})");
-    Result r = cli({"run", "--graph", file("g.json"), "--input", file("blender.exr"), "--camera",
-                    file("cam.json"), "--output", file("n.exr")});
+    Result r = run_cli({"run", "--graph", file("g.json"), "--input", file("blender.exr"),
+                        "--camera", file("cam.json"), "--output", file("n.exr")});
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_HAS(r.out, "world-space normals turned into view space");
     const ExrFrame n = read_exr(file("n.exr"));
@@ -313,8 +264,8 @@ TEST_F(Cli, BlenderWorldNormalsAreTurnedIntoViewSpace) {
 
     // Without a camera they cannot be turned: they are left out, and the log says so.
     write("c.json", R"({"version": "1.0", "passes": [], "outputs": {"c": "scene.color"}})");
-    r = cli({"run", "--graph", file("c.json"), "--input", file("blender.exr"), "--output",
-             file("c.exr")});
+    r = run_cli({"run", "--graph", file("c.json"), "--input", file("blender.exr"), "--output",
+                 file("c.exr")});
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_HAS(r.out, "world-space normals ignored");
 }

@@ -17,6 +17,8 @@
 #include "engine/pipeline.h"
 #include "engine/scene/test_frame.h"
 #include "support/grade_reference.h"
+#include "support/run_command.h"
+#include "support/scratch_dir.h"
 #include "support/vulkan_test.h"
 
 #include <gtest/gtest.h>
@@ -31,7 +33,6 @@
 #include <string>
 #include <vector>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -606,17 +607,11 @@ TEST_F(ColorGrade, ShippedConfigRuns) {
 
 // ---- build-time errors (no device) ---------------------------------------------------------
 
-class ColorGradeBuild : public ::testing::Test {
+class ColorGradeBuild : public test::ScratchDir {
   protected:
-    void SetUp() override { dir_ = temp_dir("build"); }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string path(const std::string& name) const { return (dir_ / name).string(); }
     // Builds a one-node graph whose config file sits in the temp dir.
     void build(const std::string& params) const {
-        const config::GraphConfig cfg = config::parse(one_pass(params), path("g.json"));
+        const config::GraphConfig cfg = config::parse(one_pass(params), file("g.json"));
         config::SceneInfo scene;
         scene.width = 8;
         scene.height = 8;
@@ -632,17 +627,16 @@ class ColorGradeBuild : public ::testing::Test {
         ADD_FAILURE() << "no error for " << params;
         return {};
     }
-    fs::path dir_;
 };
 
 TEST_F(ColorGradeBuild, LutPathsAreRelativeToTheConfig) {
     fs::create_directories(dir_ / "looks");
-    write_cube(path("looks/a.cube"), identity_cube(2));
+    write_cube(file("looks/a.cube"), identity_cube(2));
     EXPECT_NO_THROW(build(R"({"lut": "looks/a.cube"})"));
-    EXPECT_NO_THROW(build(R"({"lut": ")" + path("looks/a.cube") + "\"}"));
+    EXPECT_NO_THROW(build(R"({"lut": ")" + file("looks/a.cube") + "\"}"));
     // The table becomes node-supplied data for an imported buffer.
     const config::GraphConfig cfg =
-        config::parse(one_pass(R"({"lut": "looks/a.cube"})"), path("g.json"));
+        config::parse(one_pass(R"({"lut": "looks/a.cube"})"), file("g.json"));
     config::SceneInfo scene;
     scene.width = scene.height = 4;
     const config::BuiltGraph built = config::build_graph(cfg, scene);
@@ -654,12 +648,12 @@ TEST_F(ColorGradeBuild, LutPathsAreRelativeToTheConfig) {
 
 TEST_F(ColorGradeBuild, BadLutsAreInputErrorsNamingFileAndLine) {
     EXPECT_HAS(error(R"({"lut": "absent.cube"})", ErrorKind::InputData),
-               "pass 'g', lut: " + path("absent.cube") + ": no such .cube file");
-    std::ofstream(path("bad.cube")) << "LUT_3D_SIZE 2\n0 0 0\n0 nan 0\n";
+               "pass 'g', lut: " + file("absent.cube") + ": no such .cube file");
+    std::ofstream(file("bad.cube")) << "LUT_3D_SIZE 2\n0 0 0\n0 nan 0\n";
     EXPECT_HAS(error(R"({"lut": "bad.cube"})", ErrorKind::InputData),
-               path("bad.cube") + ":3: green value: 'nan' is not a finite number");
+               file("bad.cube") + ":3: green value: 'nan' is not a finite number");
     EXPECT_HAS(error(R"({"lut": "."})", ErrorKind::InputData), "not a regular file");
-    write_cube(path("a.cube"), identity_cube(2));
+    write_cube(file("a.cube"), identity_cube(2));
     EXPECT_HAS(error(R"({"lut": "a.cube", "shaper": "log2", "shaper_min_ev": 2, )"
                      R"("shaper_max_ev": 2})",
                      ErrorKind::Config),
@@ -685,42 +679,18 @@ TEST_F(ColorGradeBuild, ShippedLutIsTheLook) {
 
 // ---- the colour-cube workflow through the CLI ----------------------------------------------
 
-struct Result {
-    int status = -1;
-    std::string out;
-};
-
-Result cli(const std::vector<std::string>& args) {
-    auto quote = [](const std::string& s) {
-        std::string q = "'";
-        for (char c : s)
-            q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-        return q + "'";
-    };
-    std::string cmd = quote(AG_CLI_PATH);
-    for (const std::string& a : args)
-        cmd += " " + quote(a);
-    cmd += " 2>&1";
-    Result r;
-    FILE* f = ::popen(cmd.c_str(), "r");
-    if (!f) return r;
-    char buf[4096];
-    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;)
-        r.out.append(buf, n);
-    const int st = ::pclose(f);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return r;
-}
+using Result = test::CommandResult;
+using test::run_cli;
 
 class LutWorkflow : public ColorGradeBuild {};
 
 TEST_F(LutWorkflow, UngradedRoundTripIsTheIdentity) {
     for (uint32_t n : {16u, 32u}) {
-        const std::string strip = path("strip.png"), cube = path("grade.cube");
-        Result r = cli({"lut", "embed", "--size", "1100x60", "--output", strip, "--lut-size",
-                        std::to_string(n)});
+        const std::string strip = file("strip.png"), cube = file("grade.cube");
+        Result r = run_cli({"lut", "embed", "--size", "1100x60", "--output", strip, "--lut-size",
+                            std::to_string(n)});
         ASSERT_EQ(r.status, 0) << r.out;
-        r = cli({"lut", "extract", "--input", strip, "--output", cube});
+        r = run_cli({"lut", "extract", "--input", strip, "--output", cube});
         ASSERT_EQ(r.status, 0) << r.out;
         const CubeLut lut = read_cube(cube);
         ASSERT_EQ(lut.size, n);
@@ -750,13 +720,13 @@ TEST_F(LutWorkflow, GradedStripBecomesTheGrade) {
         for (int c = 0; c < 3; ++c)
             shot.data[4 * i + c] =
                 float(ref::grade::srgb_encode_ext(std::min(1.0, double(frame.data[4 * i + c]))));
-    write_png(path("shot.png"), shot);
+    write_png(file("shot.png"), shot);
     const Result r1 =
-        cli({"lut", "embed", "--input", path("shot.png"), "--output", path("strip.png")});
+        run_cli({"lut", "embed", "--input", file("shot.png"), "--output", file("strip.png")});
     ASSERT_EQ(r1.status, 0) << r1.out;
     // The embed leaves the rest of the picture alone.
-    const Image before = read_png(path("shot.png"));
-    const Image strip = read_png(path("strip.png"));
+    const Image before = read_png(file("shot.png"));
+    const Image strip = read_png(file("strip.png"));
     size_t changed = 0;
     for (uint32_t y = 0; y < strip.height; ++y)
         for (uint32_t x = 0; x < strip.width; ++x)
@@ -773,11 +743,11 @@ TEST_F(LutWorkflow, GradedStripBecomesTheGrade) {
         for (int c = 0; c < 3; ++c)
             graded.data[4 * i + c] = float(y[c]);
     }
-    write_png(path("graded.png"), graded);
+    write_png(file("graded.png"), graded);
     const Result r2 =
-        cli({"lut", "extract", "--input", path("graded.png"), "--output", path("look.cube")});
+        run_cli({"lut", "extract", "--input", file("graded.png"), "--output", file("look.cube")});
     ASSERT_EQ(r2.status, 0) << r2.out;
-    const CubeLut lut = read_cube(path("look.cube"));
+    const CubeLut lut = read_cube(file("look.cube"));
     ASSERT_EQ(lut.size, 16u);
     double worst = 0;
     for (uint32_t b = 0; b < 16; ++b)
@@ -792,48 +762,49 @@ TEST_F(LutWorkflow, GradedStripBecomesTheGrade) {
     EXPECT_LE(worst, 0.5 / 255 + 1e-6);
 
     // The extracted LUT drives color_grade through `afterglow run`.
-    std::ofstream(path("grade.json"))
+    std::ofstream(file("grade.json"))
         << R"({"version": "1.0", "passes": [)"
            R"({"id": "tm", "type": "tonemap", "inputs": {"color": "scene.color"}},)"
            R"({"id": "g", "type": "color_grade", "inputs": {"color": "tm.color"}, )"
            R"("params": {"lut": "look.cube"}},)"
            R"({"id": "out", "type": "gamma", "inputs": {"color": "g.color"}}], )"
            R"("outputs": {"final": "out.color"}})";
-    const Result r3 = cli({"run", "--graph", path("grade.json"), "--test-frame", "--size", "32x18",
-                           "--output", path("out.png")});
+    const Result r3 = run_cli({"run", "--graph", file("grade.json"), "--test-frame", "--size",
+                               "32x18", "--output", file("out.png")});
     EXPECT_EQ(r3.status, 0) << r3.out;
-    EXPECT_TRUE(fs::exists(path("out.png")));
+    EXPECT_TRUE(fs::exists(file("out.png")));
 }
 
 TEST_F(LutWorkflow, BadInputIsExit3AndBadArgumentsExit2) {
     Image grey(400, 100, 4, 0.5f);
-    write_png(path("grey.png"), grey);
-    Result r = cli({"lut", "extract", "--input", path("grey.png"), "--output", path("x.cube")});
+    write_png(file("grey.png"), grey);
+    Result r = run_cli({"lut", "extract", "--input", file("grey.png"), "--output", file("x.cube")});
     EXPECT_EQ(r.status, 3) << r.out;
-    EXPECT_HAS(r.out, path("grey.png") + ": no colour-cube strip in the top-left corner");
-    EXPECT_FALSE(fs::exists(path("x.cube")));
+    EXPECT_HAS(r.out, file("grey.png") + ": no colour-cube strip in the top-left corner");
+    EXPECT_FALSE(fs::exists(file("x.cube")));
 
-    write_png(path("tiny.png"), Image(10, 10, 4, 0.5f));
-    r = cli({"lut", "extract", "--input", path("tiny.png"), "--output", path("x.cube")});
+    write_png(file("tiny.png"), Image(10, 10, 4, 0.5f));
+    r = run_cli({"lut", "extract", "--input", file("tiny.png"), "--output", file("x.cube")});
     EXPECT_EQ(r.status, 3) << r.out;
     EXPECT_HAS(r.out, "is 10x10: too small to hold a colour-cube strip");
 
-    r = cli({"lut", "embed", "--input", path("tiny.png"), "--output", path("y.png")});
+    r = run_cli({"lut", "embed", "--input", file("tiny.png"), "--output", file("y.png")});
     EXPECT_EQ(r.status, 3) << r.out;
     EXPECT_HAS(r.out, "is 10x10: a 16-entry colour cube strip needs at least 256x17 pixels");
-    EXPECT_FALSE(fs::exists(path("y.png")));
+    EXPECT_FALSE(fs::exists(file("y.png")));
 
     // A 32^3 strip cropped to 600 pixels: the marker survives, the strip does not.
-    r = cli({"lut", "embed", "--size", "1024x40", "--lut-size", "32", "--output", path("s32.png")});
+    r = run_cli(
+        {"lut", "embed", "--size", "1024x40", "--lut-size", "32", "--output", file("s32.png")});
     ASSERT_EQ(r.status, 0) << r.out;
-    const Image full = read_png(path("s32.png"));
+    const Image full = read_png(file("s32.png"));
     Image cropped(600, 40, 4);
     for (uint32_t y = 0; y < 40; ++y)
         for (uint32_t x = 0; x < 600; ++x)
             for (int c = 0; c < 4; ++c)
                 cropped.at(x, y)[c] = full.at(x, y)[c];
-    write_png(path("cropped.png"), cropped);
-    r = cli({"lut", "extract", "--input", path("cropped.png"), "--output", path("x.cube")});
+    write_png(file("cropped.png"), cropped);
+    r = run_cli({"lut", "extract", "--input", file("cropped.png"), "--output", file("x.cube")});
     EXPECT_EQ(r.status, 3) << r.out;
     EXPECT_HAS(r.out, "its marker announces a 32-entry strip, which needs 1024x33 pixels");
 
@@ -841,27 +812,27 @@ TEST_F(LutWorkflow, BadInputIsExit3AndBadArgumentsExit2) {
     Image broken = full;
     for (int c = 0; c < 3; ++c)
         broken.at(500, 0)[c] = 1.0f - broken.at(500, 0)[c];
-    write_png(path("broken.png"), broken);
-    r = cli({"lut", "extract", "--input", path("broken.png"), "--output", path("x.cube")});
+    write_png(file("broken.png"), broken);
+    r = run_cli({"lut", "extract", "--input", file("broken.png"), "--output", file("x.cube")});
     EXPECT_EQ(r.status, 3) << r.out;
     EXPECT_HAS(r.out, "marker pixel 500 of row 0 is wrong");
 
-    r = cli({"lut", "extract", "--input", path("absent.png"), "--output", path("x.cube")});
+    r = run_cli({"lut", "extract", "--input", file("absent.png"), "--output", file("x.cube")});
     EXPECT_EQ(r.status, 3) << r.out;
 
-    r = cli({"lut", "embed", "--size", "300x40", "--lut-size", "5", "--output", path("z.png")});
+    r = run_cli({"lut", "embed", "--size", "300x40", "--lut-size", "5", "--output", file("z.png")});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "--lut-size 5: expected an integer 8..64");
-    r = cli({"lut", "embed", "--size", "300x40"});
+    r = run_cli({"lut", "embed", "--size", "300x40"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "--output is required");
-    r = cli({"lut", "embed", "--size", "300x40", "--input", path("grey.png"), "--output",
-             path("z.png")});
+    r = run_cli({"lut", "embed", "--size", "300x40", "--input", file("grey.png"), "--output",
+                 file("z.png")});
     EXPECT_EQ(r.status, 2) << r.out;
-    r = cli({"lut", "extract", "--input", path("s32.png"), "--output", path("x.txt")});
+    r = run_cli({"lut", "extract", "--input", file("s32.png"), "--output", file("x.txt")});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "expected a .cube file");
-    r = cli({"lut", "shrink"});
+    r = run_cli({"lut", "shrink"});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_HAS(r.out, "unknown subcommand 'shrink'");
 }

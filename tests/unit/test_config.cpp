@@ -11,6 +11,8 @@
 #include "engine/scene/test_frame.h"
 #include "fuzz/fuzz_config_body.h"
 #include "passes/node.h"
+#include "support/run_command.h"
+#include "support/scratch_dir.h"
 #include "support/vulkan_test.h"
 
 #include <gtest/gtest.h>
@@ -24,7 +26,6 @@
 #include <string>
 #include <vector>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -150,40 +151,7 @@ std::string registry_number(double v) {
     return o.str();
 }
 
-struct CommandResult {
-    int status = -1;
-    std::string output;
-};
-
-CommandResult run_command(const std::string& command) {
-    CommandResult r;
-    FILE* f = ::popen((command + " 2>&1").c_str(), "r");
-    if (!f) return r;
-    char buf[4096];
-    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;)
-        r.output.append(buf, n);
-    const int st = ::pclose(f);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return r;
-}
-
-// A scratch directory per test.
-class ConfigFiles : public ::testing::Test {
-  protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() /
-               ("afterglow-test-config-" + std::to_string(::getpid()) + "-" + info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string file(const std::string& name) const { return (dir_ / name).string(); }
-    fs::path dir_;
-};
+class ConfigFiles : public test::ScratchDir {};
 
 } // namespace
 
@@ -1060,7 +1028,7 @@ sys.exit(status)
 
 std::string python_with_jsonschema() {
     for (const char* py : {"/usr/bin/python3", "python3"})
-        if (run_command(std::string(py) + " -c 'import jsonschema'").status == 0) return py;
+        if (test::run_command(std::string(py) + " -c 'import jsonschema'").status == 0) return py;
     return "";
 }
 
@@ -1147,14 +1115,14 @@ TEST_F(ConfigFiles, SchemaAcceptsShippedConfigsAndRejectsBrokenOnes) {
         EXPECT_THROW(config::parse(cfg.dump(), f), Error) << name << ": the loader accepts it";
     }
 
-    const CommandResult r = run_command(python + " '" + file("validate.py") + "' '" + schema +
-                                        "' --valid" + valid + " --invalid" + invalid);
-    EXPECT_EQ(r.status, 0) << r.output;
+    const test::CommandResult r =
+        test::run_command(python + " '" + file("validate.py") + "' '" + schema + "' --valid" +
+                          valid + " --invalid" + invalid);
+    EXPECT_EQ(r.status, 0) << r.out;
     size_t oks = 0;
-    for (size_t at = r.output.find("ok "); at != std::string::npos;
-         at = r.output.find("ok ", at + 1))
-        if (at == 0 || r.output[at - 1] == '\n') ++oks;
-    EXPECT_EQ(oks, size_t(n_valid + n_invalid)) << r.output;
+    for (size_t at = r.out.find("ok "); at != std::string::npos; at = r.out.find("ok ", at + 1))
+        if (at == 0 || r.out[at - 1] == '\n') ++oks;
+    EXPECT_EQ(oks, size_t(n_valid + n_invalid)) << r.out;
 }
 
 // ---- fuzz regressions ----------------------------------------------------------------------

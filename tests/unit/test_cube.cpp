@@ -2,6 +2,7 @@
 // file must give an ag::Error (InputData) whose message names the file and the line.
 #include "engine/error.h"
 #include "engine/io/cube.h"
+#include "support/scratch_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -19,24 +20,8 @@ namespace fs = std::filesystem;
 namespace ag {
 namespace {
 
-class CubeFiles : public ::testing::Test {
+class CubeFiles : public test::ScratchDir {
   protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() /
-               ("afterglow-test-cube-" + std::to_string(::getpid()) + "-" + info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string write(const std::string& name, const std::string& text) const {
-        const std::string p = (dir_ / name).string();
-        std::ofstream(p, std::ios::binary) << text;
-        return p;
-    }
     // Reads a broken file and returns the message, which must start "<path>:<line>: ".
     std::string broken(const std::string& text, int line) const {
         const std::string p = write("broken.cube", text);
@@ -52,7 +37,6 @@ class CubeFiles : public ::testing::Test {
         ADD_FAILURE() << "no error for:\n" << text.substr(0, 400);
         return {};
     }
-    fs::path dir_;
 };
 
 #define EXPECT_HAS(haystack, needle)                                                               \

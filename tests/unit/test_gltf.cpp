@@ -6,6 +6,7 @@
 #include "engine/io/png.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/gltf.h"
+#include "support/scratch_dir.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -154,29 +155,8 @@ Doc quad_doc() {
     return d;
 }
 
-class Gltf : public ::testing::Test {
+class Gltf : public test::ScratchDir {
   protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() /
-               ("afterglow-test-gltf-" + std::to_string(::getpid()) + "-" + info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string file(const std::string& name) const { return (dir_ / name).string(); }
-    std::string write(const std::string& name, const std::string& text) const {
-        std::ofstream(file(name), std::ios::binary) << text;
-        return file(name);
-    }
-    std::string write(const std::string& name, const std::vector<uint8_t>& bytes) const {
-        std::ofstream(file(name), std::ios::binary)
-            .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        return file(name);
-    }
     Scene load(const Doc& d, const std::string& name = "scene.gltf") const {
         return load_gltf(write(name, d.gltf()));
     }
@@ -186,7 +166,6 @@ class Gltf : public ::testing::Test {
         EXPECT_TRUE(contains(msg, path)) << "the message must name the file: " << msg;
         return msg;
     }
-    fs::path dir_;
 };
 
 void expect_near3(const Vec3& got, const Vec3& want, float tol, const std::string& what) {

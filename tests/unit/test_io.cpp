@@ -4,6 +4,7 @@
 #include "engine/io/exr.h"
 #include "engine/io/png.h"
 #include "engine/scene/test_frame.h"
+#include "support/scratch_dir.h"
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -33,30 +34,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Each test gets its own directory, so parallel runs and leftovers cannot interfere, and
-// "no file left behind" can be checked by listing it.
-class IoFiles : public ::testing::Test {
-  protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() /
-               ("afterglow-test-io-" + std::to_string(::getpid()) + "-" + info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(dir_, ec);
-    }
-    std::string file(const std::string& name) const { return (dir_ / name).string(); }
-    std::vector<std::string> listing() const {
-        std::vector<std::string> names;
-        for (const auto& e : fs::directory_iterator(dir_))
-            names.push_back(e.path().filename());
-        return names;
-    }
-    fs::path dir_;
-};
+class IoFiles : public ag::test::ScratchDir {};
 
 bool contains(const std::string& s, const std::string& part) {
     return s.find(part) != std::string::npos;
