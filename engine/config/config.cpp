@@ -1,5 +1,6 @@
 #include "engine/config/config.h"
 
+#include "engine/config/json_messages.h"
 #include "engine/error.h"
 #include "passes/node.h"
 
@@ -76,16 +77,6 @@ struct Ctx {
 // hostile input (a megabyte of '[') off the stack.
 constexpr int kMaxDepth = 64;
 
-template <class J> std::string type_of(const J& j) {
-    if (j.is_null()) return "null";
-    if (j.is_boolean()) return "a boolean";
-    if (j.is_number_integer() || j.is_number_unsigned()) return "an integer";
-    if (j.is_number()) return "a number";
-    if (j.is_string()) return "a string";
-    if (j.is_array()) return "an array";
-    return "an object";
-}
-
 // A value for a message: scalars as written (shortened), containers by their type.
 template <class J> std::string describe(const J& j) {
     if (j.is_structured()) return type_of(j);
@@ -113,15 +104,6 @@ void check_keys(const Ctx& c, const J& obj, const std::string& pointer,
         if (std::find(allowed.begin(), allowed.end(), k) == allowed.end())
             c.fail(pointer + "/" + escape_pointer(k),
                    "unknown key " + quote_word(k) + nearest(k, allowed));
-}
-
-std::string number_text(double v) {
-    if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
-    if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(int64_t(v));
-    std::ostringstream o;
-    o.precision(10);
-    o << v;
-    return o.str();
 }
 
 // Integer parameters reach the nodes as int: the range is never wider than int's.
@@ -223,17 +205,6 @@ void check_ref(const Ctx& c, const GraphConfig& g, const std::string& ref,
     if (std::find(outs.begin(), outs.end(), slot) == outs.end())
         c.fail(pointer, "dangling reference " + quote_word(ref) + ": pass '" + node + "' (" +
                             n->type + ") has no output " + quote_word(slot) + nearest(slot, outs));
-}
-
-std::string line_column(const std::string& text, size_t offset) {
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i < offset && i < text.size(); ++i) {
-        if (text[i] == '\n')
-            ++line, col = 1;
-        else
-            ++col;
-    }
-    return std::to_string(line) + ":" + std::to_string(col);
 }
 
 // Fails at the first bracket nested deeper than kMaxDepth (strings and comments skipped as

@@ -1,5 +1,6 @@
 #include "engine/scene/camera_file.h"
 
+#include "engine/config/json_messages.h"
 #include "engine/error.h"
 #include "engine/scene/camera_math.h"
 
@@ -16,6 +17,9 @@ namespace ag::scene {
 
 namespace {
 
+using config::line_column;
+using config::number_text;
+using config::type_of;
 using nlohmann::json;
 
 // A camera file is a few hundred bytes; the cap keeps a hostile file (a megabyte of '[')
@@ -35,33 +39,6 @@ struct Ctx {
         fail_input(path + ": " + pointer + ": " + what);
     }
 };
-
-std::string type_of(const json& j) {
-    if (j.is_null()) return "null";
-    if (j.is_boolean()) return "a boolean";
-    if (j.is_number()) return "a number";
-    if (j.is_string()) return "a string";
-    if (j.is_array()) return "an array";
-    return "an object";
-}
-
-std::string number_text(double v) {
-    std::ostringstream o;
-    o.precision(8);
-    o << v;
-    return o.str();
-}
-
-std::string line_column(const std::string& text, size_t offset) {
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i < offset && i < text.size(); ++i) {
-        if (text[i] == '\n')
-            ++line, col = 1;
-        else
-            ++col;
-    }
-    return std::to_string(line) + ":" + std::to_string(col);
-}
 
 json parse(const std::string& text, const std::string& path) {
     if (text.size() > kMaxBytes)

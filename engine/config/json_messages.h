@@ -1,0 +1,44 @@
+#pragma once
+// Pieces of the messages about JSON files (graph configs, camera files): what a value is,
+// a number as a user wrote it, and the line:column of a byte offset.
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <string>
+
+namespace ag::config {
+
+// "a number", "an array", ... for "expected X, got <type_of(v)>".
+template <class J> std::string type_of(const J& j) {
+    if (j.is_null()) return "null";
+    if (j.is_boolean()) return "a boolean";
+    if (j.is_number_integer() || j.is_number_unsigned()) return "an integer";
+    if (j.is_number()) return "a number";
+    if (j.is_string()) return "a string";
+    if (j.is_array()) return "an array";
+    return "an object";
+}
+
+// Integers without a fraction, others to 10 significant digits, infinities by name.
+inline std::string number_text(double v) {
+    if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
+    if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(int64_t(v));
+    std::ostringstream o;
+    o.precision(10);
+    o << v;
+    return o.str();
+}
+
+// 1-based "line:column" of byte `offset` in `text`.
+inline std::string line_column(const std::string& text, size_t offset) {
+    size_t line = 1, col = 1;
+    for (size_t i = 0; i < offset && i < text.size(); ++i) {
+        if (text[i] == '\n')
+            ++line, col = 1;
+        else
+            ++col;
+    }
+    return std::to_string(line) + ":" + std::to_string(col);
+}
+
+} // namespace ag::config
