@@ -81,6 +81,17 @@ class Ssao : public test::VulkanTest {
 // Both methods at their defaults (3 slices x 6 steps; 16 points).
 const char* kMethods[] = {R"("method": "horizon")", R"("method": "hemisphere")"};
 
+// Every method x resolution x filter combination, as params (plus `extra`, ", ..." or "").
+std::vector<std::string> every_variant(const std::string& extra = "") {
+    std::vector<std::string> out;
+    for (const char* method : kMethods)
+        for (const char* res : {"full", "half"})
+            for (const char* filter : {"true", "false"})
+                out.push_back(std::string(method) + R"(, "resolution": ")" + res +
+                              R"(", "filter": )" + filter + extra);
+    return out;
+}
+
 } // namespace
 
 // Both estimators against render_ao on two scenes, with and without the filter (128x72,
@@ -177,24 +188,20 @@ TEST_F(Ssao, SkyIsOpenAndOccludesNothing) {
             }
         }
     const test::PrimaryInput in = synthetic(depth, normal);
-    for (const char* method : kMethods)
-        for (const char* res : {"full", "half"})
-            for (const char* filter : {"true", "false"}) {
-                const std::string params = std::string(method) + R"(, "resolution": ")" + res +
-                                           R"(", "filter": )" + filter + R"(, "radius_m": 5)";
-                SCOPED_TRACE(params);
-                const Out o = run(params, in);
-                for (uint32_t y = 0; y < h; ++y)
-                    for (uint32_t x = 0; x < w; ++x) {
-                        const float a = o.ao.at(x, y)[0];
-                        if (x % 12 >= 9) {
-                            ASSERT_EQ(a, 1.0f) << x << "," << y;
-                            ASSERT_EQ(o.color.at(x, y)[0], 0.5f) << x << "," << y;
-                        } else {
-                            ASSERT_GE(a, 1.0f - 1.0f / 1024) << x << "," << y;
-                        }
-                    }
+    for (const std::string& params : every_variant(R"(, "radius_m": 5)")) {
+        SCOPED_TRACE(params);
+        const Out o = run(params, in);
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                const float a = o.ao.at(x, y)[0];
+                if (x % 12 >= 9) {
+                    ASSERT_EQ(a, 1.0f) << x << "," << y;
+                    ASSERT_EQ(o.color.at(x, y)[0], 0.5f) << x << "," << y;
+                } else {
+                    ASSERT_GE(a, 1.0f - 1.0f / 1024) << x << "," << y;
+                }
             }
+    }
 }
 
 // NaN depth inside geometry that does occlude (a box-like step): no NaN reaches the AO or
@@ -211,25 +218,21 @@ TEST_F(Ssao, NanDepthPixelsDoNotProduceNan) {
     Image bad_normal = normal;
     bad_normal.at(5, 5)[0] = std::nanf("");
     const test::PrimaryInput in = synthetic(depth, bad_normal);
-    for (const char* method : kMethods)
-        for (const char* res : {"full", "half"})
-            for (const char* filter : {"true", "false"}) {
-                const std::string params = std::string(method) + R"(, "resolution": ")" + res +
-                                           R"(", "filter": )" + filter;
-                SCOPED_TRACE(params);
-                const Out o = run(params, in);
-                float lowest = 1.0f;
-                for (uint32_t y = 0; y < h; ++y)
-                    for (uint32_t x = 0; x < w; ++x) {
-                        const float a = o.ao.at(x, y)[0];
-                        ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << x << "," << y << ": " << a;
-                        for (int c = 0; c < 4; ++c)
-                            ASSERT_TRUE(std::isfinite(o.color.at(x, y)[c])) << x << "," << y;
-                        lowest = std::min(lowest, a);
-                    }
-                // The step does occlude its foot: the check above is not on an all-open image.
-                EXPECT_LT(lowest, 0.95f);
+    for (const std::string& params : every_variant()) {
+        SCOPED_TRACE(params);
+        const Out o = run(params, in);
+        float lowest = 1.0f;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                const float a = o.ao.at(x, y)[0];
+                ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << x << "," << y << ": " << a;
+                for (int c = 0; c < 4; ++c)
+                    ASSERT_TRUE(std::isfinite(o.color.at(x, y)[c])) << x << "," << y;
+                lowest = std::min(lowest, a);
             }
+        // The step does occlude its foot: the check above is not on an all-open image.
+        EXPECT_LT(lowest, 0.95f);
+    }
 }
 
 // 1x1, 3x7, 7x3 and 17x5 frames (half resolution rounds up; filters clamp at borders):
@@ -243,21 +246,17 @@ TEST_F(Ssao, TinyAndOddSizesRunAndStayFinite) {
                 normal.at(x, y)[2] = 1.0f;
             }
         const test::PrimaryInput in = synthetic(depth, normal);
-        for (const char* method : kMethods)
-            for (const char* res : {"full", "half"})
-                for (const char* filter : {"true", "false"}) {
-                    const std::string params = std::string(method) + R"(, "resolution": ")" + res +
-                                               R"(", "filter": )" + filter;
-                    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " " + params);
-                    const Out o = run(params, in);
-                    ASSERT_EQ(o.ao.width, w);
-                    ASSERT_EQ(o.ao.height, h);
-                    for (size_t i = 0; i < o.ao.pixel_count(); ++i) {
-                        const float a = o.ao.data[i * size_t(o.ao.channels)];
-                        ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << i << ": " << a;
-                        ASSERT_TRUE(std::isfinite(o.color.data[i * size_t(o.color.channels)]));
-                    }
-                }
+        for (const std::string& params : every_variant()) {
+            SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " " + params);
+            const Out o = run(params, in);
+            ASSERT_EQ(o.ao.width, w);
+            ASSERT_EQ(o.ao.height, h);
+            for (size_t i = 0; i < o.ao.pixel_count(); ++i) {
+                const float a = o.ao.data[i * size_t(o.ao.channels)];
+                ASSERT_TRUE(a >= 0.0f && a <= 1.0f) << i << ": " << a;
+                ASSERT_TRUE(std::isfinite(o.color.data[i * size_t(o.color.channels)]));
+            }
+        }
     }
 }
 
@@ -412,20 +411,15 @@ TEST_F(Ssao, NoHaloAcrossADepthStepAfterFilteringAndUpsampling) {
             normal.at(x, y)[2] = 1.0f;
         }
     const test::PrimaryInput in = synthetic(depth, normal);
-    for (const char* method : kMethods)
-        for (const char* res : {"full", "half"})
-            for (const char* filter : {"true", "false"}) {
-                const std::string params = std::string(method) + R"(, "resolution": ")" + res +
-                                           R"(", "filter": )" + filter + R"(, "radius_m": 1.5)";
-                SCOPED_TRACE(params);
-                const Out o = run(params, in);
-                double far_mean = 0;
-                for (uint32_t y = 0; y < h; ++y) {
-                    for (uint32_t x = 0; x < edge; ++x)
-                        ASSERT_GE(o.ao.at(x, y)[0], 1.0f - 1.0f / 1024)
-                            << "halo at " << x << "," << y;
-                    far_mean += o.ao.at(edge, y)[0] / double(h);
-                }
-                EXPECT_LT(far_mean, 0.9) << "the step does not occlude the far side";
-            }
+    for (const std::string& params : every_variant(R"(, "radius_m": 1.5)")) {
+        SCOPED_TRACE(params);
+        const Out o = run(params, in);
+        double far_mean = 0;
+        for (uint32_t y = 0; y < h; ++y) {
+            for (uint32_t x = 0; x < edge; ++x)
+                ASSERT_GE(o.ao.at(x, y)[0], 1.0f - 1.0f / 1024) << "halo at " << x << "," << y;
+            far_mean += o.ao.at(edge, y)[0] / double(h);
+        }
+        EXPECT_LT(far_mean, 0.9) << "the step does not occlude the far side";
+    }
 }
