@@ -142,7 +142,7 @@ TEST_F(SceneTruth, NormalsReconstructedFromDepthMatchTheTrueOnesOnPlanesAndSpher
     EXPECT_NE(p.notes()[0].find("reconstructed from scene.depth"), std::string::npos);
 
     const Image mask = interior_mask(truth.depth);
-    std::vector<double> errors;
+    std::vector<double> errors, edge_errors;
     size_t sky_bad = 0;
     for (uint32_t y = 0; y < h; ++y)
         for (uint32_t x = 0; x < w; ++x) {
@@ -152,15 +152,22 @@ TEST_F(SceneTruth, NormalsReconstructedFromDepthMatchTheTrueOnesOnPlanesAndSpher
                 sky_bad += n.at(x, y)[0] != 0 || n.at(x, y)[1] != 0 || n.at(x, y)[2] != 0;
                 continue;
             }
+            const double e = angle_deg(n.at(x, y), truth.normal.at(x, y));
             if (mask.at(x, y)[0] > 0.5f)
-                errors.push_back(angle_deg(n.at(x, y), truth.normal.at(x, y)));
+                errors.push_back(e);
+            else if (x > 1 && y > 1 && x + 2 < w && y + 2 < h)
+                edge_errors.push_back(e); // next to a depth edge: the side choice matters
         }
     ASSERT_GT(errors.size(), size_t(w * h / 3));
     std::sort(errors.begin(), errors.end());
     const double median = errors[errors.size() / 2], p95 = errors[errors.size() * 95 / 100];
+    std::sort(edge_errors.begin(), edge_errors.end());
+    const double edge_median = edge_errors[edge_errors.size() / 2];
+    const double edge_p95 = edge_errors[edge_errors.size() * 95 / 100];
     std::printf("normals from depth: %zu interior px, median %.3f deg, 95th %.3f deg, worst "
-                "%.2f deg\n",
-                errors.size(), median, p95, errors.back());
+                "%.2f deg; %zu px next to depth edges, median %.3f deg, 95th %.3f deg\n",
+                errors.size(), median, p95, errors.back(), edge_errors.size(), edge_median,
+                edge_p95);
     EXPECT_EQ(sky_bad, 0u);
     // Within a facet, positions rebuilt from fp32 depth give the facet's plane to ~0.01
     // degree (and the fp16 output adds ~0.06): the median. A pixel whose chosen neighbour
@@ -168,6 +175,11 @@ TEST_F(SceneTruth, NormalsReconstructedFromDepthMatchTheTrueOnesOnPlanesAndSpher
     // one facet turn (3.75 degrees here); those and the box creases make the tail.
     EXPECT_LT(median, 0.2);
     EXPECT_LT(p95, 3.75);
+    // Next to depth edges (silhouettes, creases, the grazing floor) the neighbour must be
+    // taken from the pixel's own side: measured 2.97 degrees at the 95th percentile; always
+    // taking the right/lower neighbour gives 36, so 5 (a facet turn and a margin) tells them
+    // apart.
+    EXPECT_LT(edge_p95, 5.0);
 }
 
 TEST_F(SceneTruth, NormalsFromDepthNeedACamera) {
