@@ -80,6 +80,14 @@ void dof_rows(std::vector<Row>& r, const Settings& s) {
         std::string text, params;
         bool is_default;
     };
+    // The error on silhouettes and on interiors, separately (the issue's split).
+    auto split_measure = [](auto d) {
+        return [d](const Image& out) {
+            return std::vector<Measure>{
+                compare("silhouettes", out, d->truth, 3, &d->split.silhouettes),
+                compare("interiors", out, d->truth, 3, &d->split.interiors)};
+        };
+    };
     const Setting settings[] = {
         {"blend, max_coc 16", R"("method":"blend","max_coc_px":16)", false},
         {"blend, max_coc 24", R"("method":"blend","max_coc_px":24)", false},
@@ -110,11 +118,7 @@ void dof_rows(std::vector<Row>& r, const Settings& s) {
                            "while on the corner scene, whose blurs two rings cover, it adds "
                            "time and no accuracy";
             row.scene_input = [d, s]() -> const Row::SceneInput& { return prepare(*d, s); };
-            row.measure = [d](const Image& out) {
-                return std::vector<Measure>{
-                    compare("silhouettes", out, d->truth, 3, &d->split.silhouettes),
-                    compare("interiors", out, d->truth, 3, &d->split.interiors)};
-            };
+            row.measure = split_measure(d);
             r.push_back(std::move(row));
         }
     // The input itself (no depth of field) as the baseline each method must beat.
@@ -126,11 +130,7 @@ void dof_rows(std::vector<Row>& r, const Settings& s) {
         row.pass_json = R"({"id":"fx","type":"depth_of_field","enabled":false,)"
                         R"("inputs":{"color":"scene.color","depth":"scene.depth"}})";
         row.scene_input = [d, s]() -> const Row::SceneInput& { return prepare(*d, s); };
-        row.measure = [d](const Image& out) {
-            return std::vector<Measure>{
-                compare("silhouettes", out, d->truth, 3, &d->split.silhouettes),
-                compare("interiors", out, d->truth, 3, &d->split.interiors)};
-        };
+        row.measure = split_measure(d);
         r.push_back(std::move(row));
     }
 }
