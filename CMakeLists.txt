@@ -65,7 +65,8 @@ add_custom_target(afterglow_shader_check ALL DEPENDS ${AG_SPV_STAMPS})
 add_dependencies(afterglow_engine afterglow_shader_check)
 
 # ---- the CLI ----------------------------------------------------------------------
-add_executable(afterglow samples/cli/main.cpp samples/cli/lut_commands.cpp)
+file(GLOB AG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/samples/cli/*.cpp)
+add_executable(afterglow ${AG_CLI_SOURCES})
 target_compile_options(afterglow PRIVATE ${AG_WARNINGS})
 target_link_libraries(afterglow PRIVATE afterglow::engine)
 
