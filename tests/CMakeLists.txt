@@ -40,3 +40,14 @@ elseif(NOT AFTERGLOW_FUZZ)
         ENVIRONMENT "AG_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
   endif()
 endif()
+
+# ---- CLI sequence arithmetic (issue 14): the sources under test are the CLI's own ------
+target_sources(afterglow_tests PRIVATE ${CMAKE_SOURCE_DIR}/samples/cli/frame_range.cpp
+               ${CMAKE_SOURCE_DIR}/samples/cli/warmup.cpp)
+target_include_directories(afterglow_tests PRIVATE ${CMAKE_SOURCE_DIR})
+# The farm test: the same shot as a Slurm job array on a single-node Slurm the script
+# starts and stops itself (root, slurm-wlm + munge). `ctest -L farm` runs only it.
+add_test(NAME farm_slurm_array
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/slurm_array.sh $<TARGET_FILE:afterglow>)
+set_tests_properties(farm_slurm_array PROPERTIES LABELS farm TIMEOUT 600 RUN_SERIAL TRUE
+                     ENVIRONMENT "${AG_TEST_ENV}")
