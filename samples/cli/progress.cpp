@@ -44,7 +44,8 @@ void Progress::message(const std::string& line) {
     std::fprintf(stderr, "%s\n", line.c_str());
 }
 
-void Progress::frame_done(int64_t frame, const std::vector<std::string>& written, double gpu_ms) {
+void Progress::frame_done(int64_t frame, const std::vector<std::string>& written, double gpu_ms,
+                          const std::string& detail) {
     ++done_;
     const auto now = Clock::now();
     const double frame_s = std::chrono::duration<double>(now - last_).count();
@@ -54,19 +55,19 @@ void Progress::frame_done(int64_t frame, const std::vector<std::string>& written
     const double fps = elapsed > 0 ? double(done_) / elapsed : 0;
     const double eta = fps > 0 ? double(total_ - done_) / fps : 0;
     if (terminal_) {
-        std::fprintf(stderr, "\r\033[Kframe %lld (%zu/%zu)  %.2f frames/s  ETA %s  GPU %.1f ms",
+        std::fprintf(stderr, "\r\033[Kframe %lld (%zu/%zu)  %.2f frames/s  ETA %s  GPU %.1f ms%s",
                      static_cast<long long>(frame), done_, total_, fps, clock_text(eta).c_str(),
-                     gpu_ms);
+                     gpu_ms, detail.empty() ? "" : ("  " + detail).c_str());
         live_ = true;
         if (done_ == total_) end_line();
     } else {
         std::string files;
         for (const std::string& w : written)
             files += (files.empty() ? "" : ", ") + w;
-        std::fprintf(stderr,
-                     "frame %lld (%zu/%zu) %.2f s, GPU %.1f ms, %.2f frames/s, ETA %s: %s\n",
-                     static_cast<long long>(frame), done_, total_, frame_s, gpu_ms, fps,
-                     clock_text(eta).c_str(), files.c_str());
+        std::fprintf(
+            stderr, "frame %lld (%zu/%zu) %.2f s, GPU %.1f ms, %.2f frames/s, ETA %s: %s%s\n",
+            static_cast<long long>(frame), done_, total_, frame_s, gpu_ms, fps,
+            clock_text(eta).c_str(), files.c_str(), detail.empty() ? "" : ("; " + detail).c_str());
     }
     std::fflush(stderr);
 }

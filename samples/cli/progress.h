@@ -19,7 +19,9 @@ class Progress {
         total_ = total;
         start_ = last_ = Clock::now();
     }
-    void frame_done(int64_t frame, const std::vector<std::string>& written, double gpu_ms);
+    // detail: appended to the line (the slowest passes, with --timings), may be empty.
+    void frame_done(int64_t frame, const std::vector<std::string>& written, double gpu_ms,
+                    const std::string& detail = "");
     void frame_failed(int64_t frame, const std::string& why);
     void message(const std::string& line); // a line that stays (notes, warnings)
     void finish() { end_line(); }          // ends a live line, if one is on screen

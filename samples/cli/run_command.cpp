@@ -81,6 +81,19 @@ void print_timings(const vk::Context& ctx, const Pipeline& pipeline) {
     std::printf("%-28s %10.3f\n", "frame", pipeline.gpu_frame_ms());
 }
 
+// "slowest: ssr 41.2, bloom.down1 9.8, tm 3.1 ms", for the per-frame progress line.
+std::string slowest_passes(const Pipeline& pipeline, size_t count) {
+    std::vector<graph::PassTiming> t = pipeline.timings();
+    std::sort(t.begin(), t.end(), [](const auto& x, const auto& y) { return x.ms > y.ms; });
+    std::string s;
+    char ms[32];
+    for (size_t i = 0; i < std::min(count, t.size()); ++i) {
+        std::snprintf(ms, sizeof ms, " %.1f", t[i].ms);
+        s += (s.empty() ? "slowest: " : ", ") + t[i].name + ms;
+    }
+    return s.empty() ? s : s + " ms";
+}
+
 std::map<std::string, Image> read_outputs(const Pipeline& pipeline) {
     std::map<std::string, Image> images;
     for (const auto& [name, id] : pipeline.outputs())
@@ -137,6 +150,16 @@ int run_single(const Args& a, Progress& progress) {
 // "frame N: " before a message about a frame of a sequence; nothing for a single file.
 std::string frame_label(const SequenceInput& seq, size_t index) {
     return seq.numbered ? "frame " + std::to_string(seq.frames[index]) + ": " : "";
+}
+
+// --keep-going's summary: every frame that failed, and exit 3.
+int report_failures(const std::vector<std::pair<int64_t, std::string>>& failed, size_t total) {
+    std::string list;
+    for (const auto& [f, why] : failed)
+        list += "\n  " + why;
+    std::cerr << "afterglow: error: " << failed.size() << " of " << total
+              << " frames failed:" << list << "\n";
+    return 3;
 }
 
 struct FrameRead {
@@ -202,18 +225,25 @@ int cmd_run(const Args& a) {
                  ")";
     if (steps.empty()) {
         std::cout << "nothing to render (" << where << ")\n";
-        return failed.empty() ? 0 : 3;
+        return failed.empty() ? 0 : report_failures(failed, missing_writes);
     }
 
     const ChannelOverrides channels = channel_overrides(a);
     progress.stage("reading frame " + std::to_string(seq.frames[steps.front().index]));
+    // The first frame that reads sets the size the graph is built for.
     ExrInput first;
-    try {
-        first = read_exr_input(seq.paths[steps.front().index], channels);
-    } catch (const Error& e) {
-        // The first frame sets the size the graph is built for: it must read.
-        if (e.kind() != ErrorKind::InputData) throw;
-        fail_input(frame_label(seq, steps.front().index) + e.what());
+    for (;;) {
+        try {
+            first = read_exr_input(seq.paths[steps.front().index], channels);
+            break;
+        } catch (const Error& e) {
+            if (e.kind() != ErrorKind::InputData) throw;
+            const std::string why = frame_label(seq, steps.front().index) + e.what();
+            if (!keep_going) fail_input(why);
+            if (steps.front().write) failed.push_back({seq.frames[steps.front().index], why});
+            steps.erase(steps.begin());
+            if (steps.empty()) return report_failures(failed, to_write + missing_writes);
+        }
     }
     const std::optional<scene::Camera> camera =
         camera_for(a, float(first.scene.width) / float(first.scene.height));
@@ -267,11 +297,12 @@ int cmd_run(const Args& a) {
     std::future<std::vector<std::string>> writing;
     int64_t writing_frame = 0;
     double writing_gpu_ms = 0;
+    std::string writing_detail;
     std::vector<double> gpu_ms;
     auto finish_write = [&] {
         if (!writing.valid()) return;
         const std::vector<std::string> written = writing.get();
-        progress.frame_done(writing_frame, written, writing_gpu_ms);
+        progress.frame_done(writing_frame, written, writing_gpu_ms, writing_detail);
     };
     std::optional<int64_t> previous; // the last frame run, for dt
     try {
@@ -300,6 +331,7 @@ int cmd_run(const Args& a) {
             gpu_ms.push_back(pipeline.gpu_frame_ms());
             writing_frame = frame;
             writing_gpu_ms = pipeline.gpu_frame_ms();
+            if (a.has("--timings")) writing_detail = slowest_passes(pipeline, 3);
             writing = std::async(std::launch::async, [&files, frame, images = std::move(images)] {
                 return write_outputs(files, frame, images);
             });
@@ -331,14 +363,7 @@ int cmd_run(const Args& a) {
     for (const std::string& n : pipeline.notes())
         std::cout << "note: " << n << "\n";
     if (a.has("--timings")) print_timings(ctx, pipeline);
-    if (!failed.empty()) {
-        std::string list;
-        for (const auto& [f, why] : failed)
-            list += "\n  " + why;
-        std::cerr << "afterglow: error: " << failed.size() << " of " << to_write + missing_writes
-                  << " frames failed:" << list << "\n";
-        return 3;
-    }
+    if (!failed.empty()) return report_failures(failed, to_write + missing_writes);
     return validation_status(ctx);
 }
 

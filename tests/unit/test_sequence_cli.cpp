@@ -140,8 +140,9 @@ TEST_F(Sequence, DirectoryInputAndSteppedRange) {
     for (int k = 1; k <= 5; ++k)
         write_flat(frame("shot/f", k, ".exr"), 16, 16, float(k));
     const Result r = run_cli({"run", "--graph", file("g.json"), "--input", file("shot"), "--frames",
-                              "1-5x2", "--output", file("o/f.####.exr")});
+                              "1-5x2", "--output", file("o/f.####.exr"), "--timings"});
     ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "; slowest: trail"); // --timings: the slowest passes on each line
     EXPECT_TRUE(fs::exists(frame("o/f", 1, ".exr")));
     EXPECT_TRUE(fs::exists(frame("o/f", 3, ".exr")));
     EXPECT_TRUE(fs::exists(frame("o/f", 5, ".exr")));
@@ -276,6 +277,15 @@ TEST_F(Sequence, KeepGoingAndResume) {
     for (int k = 1; k <= 8; ++k)
         EXPECT_EQ(code_difference(frame("o/s", k, ".png"), frame("full/s", k, ".png")), 0)
             << "frame " << k;
+
+    // A corrupt first frame: --keep-going builds the graph from the next one that reads.
+    write("in/s.0001.exr", "not an EXR");
+    r = run_cli({"run", "--graph", file("g.json"), "--input", file("in/s.####.exr"), "--frames",
+                 "1-3", "--output", file("k/s.####.png"), "--keep-going"});
+    EXPECT_EQ(r.status, 3) << r.out;
+    EXPECT_HAS(r.out, "1 of 3 frames failed:\n  frame 1: " + frame("in/s", 1, ".exr"));
+    EXPECT_TRUE(fs::exists(frame("k/s", 2, ".png")));
+    EXPECT_TRUE(fs::exists(frame("k/s", 3, ".png")));
 }
 
 // The test: 4 shards of a 24-frame shot through exposure adaptation, a trail and
