@@ -1,15 +1,23 @@
 cmake_minimum_required(VERSION 3.25)
 project(afterglow VERSION 0.1.0 LANGUAGES CXX)
 
+# Paths are PROJECT_*/CMAKE_CURRENT_*, never CMAKE_SOURCE_DIR, so that another project can
+# add_subdirectory() this one. Settings that would leak into a parent project apply only
+# when this is the top-level project.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  if(NOT CMAKE_BUILD_TYPE)
+    set(CMAKE_BUILD_TYPE RelWithDebInfo)
+  endif()
 endif()
 
-option(AFTERGLOW_BUILD_TESTS "Build the tests" ON)
+option(AFTERGLOW_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(AFTERGLOW_BUILD_TOOLS "Build the CLI and the benchmark" ${PROJECT_IS_TOP_LEVEL})
+option(AFTERGLOW_INSTALL "Install the library, headers and CMake package" ${PROJECT_IS_TOP_LEVEL})
+include(GNUInstallDirs)
 
 find_package(Vulkan REQUIRED)
 find_package(glslang REQUIRED)
@@ -24,26 +32,52 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 set(AG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers)
 
 # ---- engine library ---------------------------------------------------------------
+set(AG_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
+set(AG_CONFIG_DIR ${PROJECT_SOURCE_DIR}/graph-configs)
+file(GLOB AG_SHADERS CONFIGURE_DEPENDS ${AG_SHADER_DIR}/*.comp ${AG_SHADER_DIR}/*.vert
+     ${AG_SHADER_DIR}/*.frag)
+file(GLOB AG_SHADER_INCLUDES CONFIGURE_DEPENDS ${AG_SHADER_DIR}/include/*.glsl)
+file(GLOB AG_CONFIGS CONFIGURE_DEPENDS ${AG_CONFIG_DIR}/*.json)
+
+# Shaders and shipped configs built into the library (engine/shipped/shipped.h).
+function(ag_embed out function base)
+  set(names)
+  foreach(f ${ARGN})
+    file(RELATIVE_PATH rel ${base} ${f})
+    list(APPEND names ${rel})
+  endforeach()
+  string(REPLACE ";" "\\;" names_arg "${names}")
+  add_custom_command(OUTPUT ${out}
+      COMMAND ${CMAKE_COMMAND} -DOUTPUT=${out} -DBASE=${base} -DFUNCTION=${function}
+              "-DFILES=${names}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+      DEPENDS ${ARGN} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+      COMMENT "Embedding ${function} from ${base}" VERBATIM)
+endfunction()
+set(AG_GENERATED ${PROJECT_BINARY_DIR}/generated)
+ag_embed(${AG_GENERATED}/shipped_shaders.cpp shaders ${AG_SHADER_DIR} ${AG_SHADERS}
+         ${AG_SHADER_INCLUDES})
+ag_embed(${AG_GENERATED}/shipped_configs.cpp configs ${AG_CONFIG_DIR} ${AG_CONFIGS})
+
 file(GLOB AG_ENGINE_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_SOURCE_DIR}/engine/*.cpp ${CMAKE_SOURCE_DIR}/engine/*/*.cpp
-     ${CMAKE_SOURCE_DIR}/passes/*.cpp)
-add_library(afterglow_engine STATIC ${AG_ENGINE_SOURCES})
+     ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/*/*.cpp
+     ${PROJECT_SOURCE_DIR}/passes/*.cpp)
+add_library(afterglow_engine STATIC ${AG_ENGINE_SOURCES} ${AG_GENERATED}/shipped_shaders.cpp
+            ${AG_GENERATED}/shipped_configs.cpp)
 add_library(afterglow::engine ALIAS afterglow_engine)
+set_target_properties(afterglow_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME afterglow)
 target_include_directories(afterglow_engine PUBLIC
-    $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include/afterglow>)
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/afterglow>)
 target_include_directories(afterglow_engine SYSTEM PRIVATE /usr/include/stb)
 target_compile_options(afterglow_engine PRIVATE ${AG_WARNINGS})
-target_compile_definitions(afterglow_engine PUBLIC
-    AG_SOURCE_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders"
-    AG_SOURCE_CONFIG_DIR="${CMAKE_SOURCE_DIR}/graph-configs")
+# The source tree's configs, for the tests and tools of this build only (never installed:
+# an installed program uses the shipped copies).
+set(AG_SOURCE_DIR_DEFINES AG_SOURCE_SHADER_DIR="${AG_SHADER_DIR}"
+    AG_SOURCE_CONFIG_DIR="${AG_CONFIG_DIR}")
 target_link_libraries(afterglow_engine PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json
     PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
             OpenEXR::OpenEXR Threads::Threads TinyGLTF::TinyGLTF)
 
 # ---- build-time shader check: every shipped shader must compile -------------------
-file(GLOB AG_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp
-     ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag)
-file(GLOB AG_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/include/*.glsl)
 set(AG_SPV_STAMPS)
 # The executor defines AG_FMT_<binding> per image binding; check with a plausible format.
 set(AG_FMT_DEFINES)
@@ -52,11 +86,11 @@ foreach(i RANGE 0 11)
 endforeach()
 foreach(src ${AG_SHADERS})
   get_filename_component(name ${src} NAME)
-  set(out ${CMAKE_BINARY_DIR}/shader-check/${name}.spv)
+  set(out ${PROJECT_BINARY_DIR}/shader-check/${name}.spv)
   add_custom_command(OUTPUT ${out}
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/shader-check
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/shader-check
       COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env vulkan1.3
-              -I${CMAKE_SOURCE_DIR}/shaders/include ${AG_FMT_DEFINES} -o ${out} ${src}
+              -I${AG_SHADER_DIR}/include ${AG_FMT_DEFINES} -o ${out} ${src}
       DEPENDS ${src} ${AG_SHADER_INCLUDES}
       COMMENT "Checking shader ${name}" VERBATIM)
   list(APPEND AG_SPV_STAMPS ${out})
@@ -64,19 +98,29 @@ endforeach()
 add_custom_target(afterglow_shader_check ALL DEPENDS ${AG_SPV_STAMPS})
 add_dependencies(afterglow_engine afterglow_shader_check)
 
-# ---- the CLI ----------------------------------------------------------------------
-add_executable(afterglow samples/cli/main.cpp samples/cli/lut_commands.cpp)
-target_compile_options(afterglow PRIVATE ${AG_WARNINGS})
-target_link_libraries(afterglow PRIVATE afterglow::engine)
+if(AFTERGLOW_BUILD_TOOLS OR AFTERGLOW_BUILD_TESTS)
+  # ---- the CLI --------------------------------------------------------------------
+  add_executable(afterglow samples/cli/main.cpp samples/cli/lut_commands.cpp)
+  target_compile_options(afterglow PRIVATE ${AG_WARNINGS})
+  target_compile_definitions(afterglow PRIVATE ${AG_SOURCE_DIR_DEFINES})
+  target_link_libraries(afterglow PRIVATE afterglow::engine)
+endif()
 
 if(AFTERGLOW_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
 
-# ---- the speed-against-error benchmark (a program, not a test) ---------------------
-file(GLOB AG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/samples/bench/*.cpp)
-add_executable(afterglow-bench ${AG_BENCH_SOURCES} tests/support/raytracer.cpp)
-target_compile_options(afterglow-bench PRIVATE ${AG_WARNINGS})
-target_include_directories(afterglow-bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-target_link_libraries(afterglow-bench PRIVATE afterglow::engine)
+if(AFTERGLOW_BUILD_TOOLS)
+  # ---- the speed-against-error benchmark (a program, not a test) -------------------
+  file(GLOB AG_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/samples/bench/*.cpp)
+  add_executable(afterglow-bench ${AG_BENCH_SOURCES} tests/support/raytracer.cpp)
+  target_compile_options(afterglow-bench PRIVATE ${AG_WARNINGS})
+  target_compile_definitions(afterglow-bench PRIVATE ${AG_SOURCE_DIR_DEFINES})
+  target_include_directories(afterglow-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(afterglow-bench PRIVATE afterglow::engine)
+endif()
+
+if(AFTERGLOW_INSTALL)
+  include(cmake/install.cmake)
+endif()

@@ -8,7 +8,7 @@ target_compile_options(afterglow_tests PRIVATE ${AG_WARNINGS})
 target_include_directories(afterglow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afterglow_tests PRIVATE afterglow::engine GTest::gtest GTest::gtest_main
                       OpenEXR::OpenEXR)
-target_compile_definitions(afterglow_tests PRIVATE
+target_compile_definitions(afterglow_tests PRIVATE ${AG_SOURCE_DIR_DEFINES}
     AG_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     AG_CLI_PATH="$<TARGET_FILE:afterglow>")
 add_dependencies(afterglow_tests afterglow)
@@ -19,7 +19,7 @@ set(AG_TEST_ENV
     "AFTERGLOW_VALIDATION=1"
     "VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT:VALIDATION_CHECK_ENABLE_SYNCHRONIZATION_VALIDATION_QUEUE_SUBMIT"
     "LP_NUM_THREADS=2"
-    "AFTERGLOW_SHADER_CACHE=${CMAKE_BINARY_DIR}/shader-cache")
+    "AFTERGLOW_SHADER_CACHE=${PROJECT_BINARY_DIR}/shader-cache")
 gtest_discover_tests(afterglow_tests PROPERTIES ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 300
                      DISCOVERY_TIMEOUT 60)
 
@@ -37,6 +37,6 @@ elseif(NOT AFTERGLOW_FUZZ)
   if(AG_CLANGXX)
     add_test(NAME fuzz_config COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh 20)
     set_tests_properties(fuzz_config PROPERTIES LABELS fuzz TIMEOUT 900
-        ENVIRONMENT "AG_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
+        ENVIRONMENT "AG_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
   endif()
 endif()

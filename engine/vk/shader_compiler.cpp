@@ -1,6 +1,7 @@
 #include "engine/vk/shader_compiler.h"
 
 #include "engine/error.h"
+#include "engine/shipped/shipped.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -35,9 +36,23 @@ bool read_text(const fs::path& p, std::string& out) {
     return true;
 }
 
+// Source text of `name` (relative to the shader directory): from disk when a directory is
+// given, else from the shaders built into the library.
+bool read_shader(const std::string& dir, const std::string& name, std::string& out) {
+    if (!dir.empty()) return read_text(fs::path(dir) / name, out);
+    const auto text = shipped::shader(name);
+    if (!text) return false;
+    out.assign(text->begin(), text->end());
+    return true;
+}
+
+std::string shader_location(const std::string& dir, const std::string& name) {
+    return dir.empty() ? "afterglow:shaders/" + name : (fs::path(dir) / name).string();
+}
+
 class Includer : public glslang::TShader::Includer {
   public:
-    explicit Includer(fs::path dir) : dir_(std::move(dir)) {}
+    explicit Includer(std::string dir) : dir_(std::move(dir)) {}
     IncludeResult* includeLocal(const char* header, const char*, size_t) override {
         return load(header);
     }
@@ -53,14 +68,14 @@ class Includer : public glslang::TShader::Includer {
   private:
     IncludeResult* load(const char* header) {
         auto* text = new std::string;
-        const fs::path p = dir_ / "include" / header;
-        if (!read_text(p, *text)) {
+        const std::string name = std::string("include/") + header;
+        if (!read_shader(dir_, name, *text)) {
             delete text;
             return nullptr;
         }
-        return new IncludeResult(p.string(), text->data(), text->size(), text);
+        return new IncludeResult(shader_location(dir_, name), text->data(), text->size(), text);
     }
-    fs::path dir_;
+    std::string dir_;
 };
 
 // Part of the cache key: SPIR-V cached for another target must not be reused.
@@ -80,7 +95,7 @@ std::string default_cache_dir() {
 
 std::string default_shader_dir() {
     if (const char* d = std::getenv("AFTERGLOW_SHADER_DIR")) return d;
-    return AG_SOURCE_SHADER_DIR;
+    return "";
 }
 
 } // namespace
@@ -91,26 +106,39 @@ ShaderCompiler::ShaderCompiler(std::string shader_dir, std::string cache_dir)
     : shader_dir_(std::move(shader_dir)), cache_dir_(std::move(cache_dir)) {
     static GlslangProcess process;
     // Any include may be used by any shader: hash them all (a handful of small files).
-    std::vector<fs::path> includes;
-    std::error_code ec;
-    for (auto& e : fs::directory_iterator(fs::path(shader_dir_) / "include", ec))
-        includes.push_back(e.path());
+    std::vector<std::pair<std::string, std::string>> includes; // name, text
+    if (shader_dir_.empty()) {
+        for (const shipped::File& f : shipped::shaders())
+            if (std::string_view(f.name).starts_with("include/"))
+                includes.emplace_back(std::string(f.name).substr(8), std::string(f.text));
+    } else {
+        std::error_code ec;
+        for (auto& e : fs::directory_iterator(fs::path(shader_dir_) / "include", ec)) {
+            std::string text;
+            read_text(e.path(), text);
+            includes.emplace_back(e.path().filename().string(), std::move(text));
+        }
+    }
     std::sort(includes.begin(), includes.end());
     include_hash_ = fnv1a("glslang " + std::to_string(GLSLANG_VERSION_MAJOR) + "." +
                           std::to_string(GLSLANG_VERSION_MINOR) + "." +
                           std::to_string(GLSLANG_VERSION_PATCH) + kTargetDescription);
-    for (auto& p : includes) {
-        std::string text;
-        read_text(p, text);
-        include_hash_ = fnv1a(p.filename().string() + "\n" + text, include_hash_);
-    }
+    for (auto& [name, text] : includes)
+        include_hash_ = fnv1a(name + "\n" + text, include_hash_);
 }
 
 std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
                                               const std::vector<std::string>& defines) {
-    const fs::path path = fs::path(shader_dir_) / file;
     std::string source;
-    if (!read_text(path, source)) fail_runtime("shader " + path.string() + " cannot be read");
+    if (!read_shader(shader_dir_, file, source))
+        fail_runtime("shader " + shader_location(shader_dir_, file) + " cannot be read");
+    return compile_source(file, source, defines);
+}
+
+std::vector<uint32_t> ShaderCompiler::compile_source(const std::string& file,
+                                                     const std::string& source,
+                                                     const std::vector<std::string>& defines) {
+    const std::string location = shader_location(shader_dir_, file);
     std::string preamble;
     for (const std::string& d : defines) {
         const size_t eq = d.find('=');
@@ -140,12 +168,13 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
     }
 
     // The stage follows the file name: .vert, .frag, else compute.
-    const std::string ext = path.extension().string();
-    const EShLanguage stage = ext == ".vert" ? EShLangVertex : ext == ".frag" ? EShLangFragment
-                                                                             : EShLangCompute;
+    const std::string ext = fs::path(file).extension().string();
+    const EShLanguage stage = ext == ".vert"   ? EShLangVertex
+                              : ext == ".frag" ? EShLangFragment
+                                               : EShLangCompute;
     glslang::TShader shader(stage);
     const char* text = source.c_str();
-    const char* name = path.c_str();
+    const char* name = location.c_str();
     shader.setStringsWithLengthsAndNames(&text, nullptr, &name, 1);
     shader.setPreamble(preamble.c_str());
     shader.setEnvInput(glslang::EShSourceGlsl, stage, glslang::EShClientVulkan, 100);
@@ -154,11 +183,11 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
     Includer includer(shader_dir_);
     const auto messages = static_cast<EShMessages>(EShMsgSpvRules | EShMsgVulkanRules);
     if (!shader.parse(GetDefaultResources(), 460, false, messages, includer))
-        fail_runtime("shader " + path.string() + " does not compile:\n" + shader.getInfoLog());
+        fail_runtime("shader " + location + " does not compile:\n" + shader.getInfoLog());
     glslang::TProgram program;
     program.addShader(&shader);
     if (!program.link(messages))
-        fail_runtime("shader " + path.string() + " does not link:\n" + program.getInfoLog());
+        fail_runtime("shader " + location + " does not link:\n" + program.getInfoLog());
     std::vector<uint32_t> spirv;
     glslang::SpvOptions options;
     options.validate = false;

@@ -1,7 +1,9 @@
 #pragma once
-// GLSL compute shaders from shaders/, compiled at run time with the glslang library.
-// `#include "x.glsl"` resolves against shaders/include/. SPIR-V is cached on disk by a
-// hash of the source, the defines, every include file and the glslang version.
+// GLSL shaders compiled at run time with the glslang library. The sources are those of
+// shaders/ built into the library (engine/shipped), or, with a shader directory given (or
+// AFTERGLOW_SHADER_DIR set), the files of that directory. `#include "x.glsl"` resolves
+// against include/ of the same place. SPIR-V is cached on disk by a hash of the source, the
+// defines, every include file and the glslang version.
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -12,7 +14,7 @@ namespace ag::vk {
 
 class ShaderCompiler {
   public:
-    // shader_dir: AFTERGLOW_SHADER_DIR, else the source tree's shaders/.
+    // shader_dir: AFTERGLOW_SHADER_DIR, else empty: the shaders built into the library.
     // cache_dir: AFTERGLOW_SHADER_CACHE, else $XDG_CACHE_HOME or ~/.cache /afterglow/shaders;
     // an empty string disables the disk cache.
     ShaderCompiler();
@@ -20,7 +22,12 @@ class ShaderCompiler {
 
     // Throws ag::Error (Runtime) with glslang's log, naming the file, when compilation fails.
     std::vector<uint32_t> compile(const std::string& file, const std::vector<std::string>& defines);
+    // GLSL given directly (e.g. generated); `name` names it in messages and its extension
+    // (.vert, .frag, else compute) gives the stage. Cached like a file.
+    std::vector<uint32_t> compile_source(const std::string& name, const std::string& glsl,
+                                         const std::vector<std::string>& defines);
 
+    // Empty when the shaders come from the library.
     const std::string& shader_dir() const { return shader_dir_; }
     size_t disk_hits() const { return disk_hits_; }
     size_t compiles() const { return compiles_; }

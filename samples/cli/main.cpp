@@ -11,6 +11,7 @@
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/gltf.h"
 #include "engine/scene/test_frame.h"
+#include "engine/shipped/shipped.h"
 #include "passes/node.h"
 #include "samples/cli/lut_commands.h"
 
@@ -91,10 +92,11 @@ Args parse_args(int argc, char** argv) {
     return a;
 }
 
-std::string default_graph() {
+// Without --graph: AFTERGLOW_CONFIG_DIR/default.json, else the copy built into the library.
+config::GraphConfig default_graph() {
     if (const char* d = std::getenv("AFTERGLOW_CONFIG_DIR"))
-        return std::string(d) + "/default.json";
-    return std::string(AG_SOURCE_CONFIG_DIR) + "/default.json";
+        return config::load_file(std::string(d) + "/default.json");
+    return shipped::load_config("default.json");
 }
 
 void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
@@ -118,7 +120,7 @@ struct Loaded {
 Loaded load(const Args& a, bool need_pixels) {
     Loaded l;
     if (a.has("--scene") && a.has("--input")) fail_config("--scene and --input: give one of them");
-    l.config = config::load_file(a.get("--graph", default_graph()));
+    l.config = a.has("--graph") ? config::load_file(a.get("--graph")) : default_graph();
     for (const std::string& s : a.sets)
         config::apply_override(l.config, s);
     if (a.has("--input")) {

@@ -1,0 +1,30 @@
+# `cmake --install`: the engine library, its headers, the CLI (when built), the shipped graph
+# configs with their LUTs (the library carries its own copies of the configs and shaders; these
+# are for reading and for configs that name a LUT file), and the CMake package
+# afterglowConfig.cmake + afterglowConfigVersion.cmake exporting afterglow::engine.
+include(CMakePackageConfigHelpers)
+
+set(AG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/afterglow)
+
+install(TARGETS afterglow_engine EXPORT afterglowTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# The public headers keep their layout: #include "engine/pipeline.h" etc.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/passes
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/afterglow
+        FILES_MATCHING PATTERN "*.h" PATTERN "*_impl.h" EXCLUDE)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/graph-configs/
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/afterglow/graph-configs)
+if(TARGET afterglow)
+  install(TARGETS afterglow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+install(EXPORT afterglowTargets NAMESPACE afterglow:: FILE afterglowTargets.cmake
+        DESTINATION ${AG_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/afterglowConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/afterglowConfig.cmake INSTALL_DESTINATION ${AG_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/afterglowConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/afterglowConfig.cmake
+              ${PROJECT_BINARY_DIR}/afterglowConfigVersion.cmake
+        DESTINATION ${AG_CMAKE_DIR})
