@@ -82,9 +82,31 @@ Context::Context(const ContextOptions& options) : validation_(options.validation
     create_instance();
     pick_device(options.device);
     create_device();
+    create_command_pool();
+}
+
+Context::Context(const HostDevice& host) : owns_(false) {
+    if (!host.instance || !host.physical_device || !host.device)
+        fail_runtime("host device: instance, physical device and device must all be given");
+    instance_ = host.instance;
+    physical_ = host.physical_device;
+    load_properties();
+    check_host(host);
+    device_ = host.device;
+    queue_family_ = host.queue_family;
+    vkGetDeviceQueue(device_, queue_family_, host.queue_index, &queue_);
+    debug_utils_ = host.debug_utils;
+    load_debug_utils();
+    create_command_pool();
 }
 
 Context::~Context() {
+    if (!owns_) {
+        // Every submit_and_wait has waited for its own fence: nothing of ours is in flight
+        // but what the host submitted, which the host waits for before destroying us.
+        if (device_) vkDestroyCommandPool(device_, command_pool_, nullptr);
+        return;
+    }
     if (device_) {
         vkDeviceWaitIdle(device_);
         vkDestroyCommandPool(device_, command_pool_, nullptr);
@@ -180,14 +202,7 @@ void Context::create_instance() {
         fail_runtime("no Vulkan driver found (install mesa-vulkan-drivers for lavapipe)");
     check(r, "vkCreateInstance");
 
-    if (debug_utils_) {
-        set_name_fn_ = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(
-            vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
-        begin_label_fn_ = reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(
-            vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
-        end_label_fn_ = reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(
-            vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
-    }
+    load_debug_utils();
     if (validation_) {
         auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
             vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
@@ -231,7 +246,21 @@ void Context::pick_device(const std::string& wanted) {
         fail_runtime(std::string("device ") + props[chosen].deviceName +
                      " does not support Vulkan 1.3");
     physical_ = devices[chosen];
-    properties_ = props[chosen];
+    load_properties();
+}
+
+void Context::load_debug_utils() {
+    if (!debug_utils_) return;
+    set_name_fn_ = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(
+        vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
+    begin_label_fn_ = reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(
+        vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
+    end_label_fn_ = reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(
+        vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
+}
+
+void Context::load_properties() {
+    vkGetPhysicalDeviceProperties(physical_, &properties_);
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_properties_);
 
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
@@ -292,7 +321,9 @@ void Context::create_device() {
     info.pQueueCreateInfos = &queue_info;
     check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+}
 
+void Context::create_command_pool() {
     VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pool.queueFamilyIndex = queue_family_;

@@ -1,5 +1,7 @@
 #pragma once
-// The Vulkan instance, one physical device, one compute queue. Headless: no surface.
+// The Vulkan instance, one physical device, one compute queue: either created here
+// (headless, no surface: the CLI and the tests) or the host application's own, adopted
+// without taking ownership (embedding; docs/embedding.md).
 #include <functional>
 #include <mutex>
 #include <string>
@@ -18,9 +20,34 @@ struct ContextOptions {
     static ContextOptions from_environment();
 };
 
+// A host's Vulkan objects. afterglow records into the host's command buffers and allocates
+// its own images, buffers and pipelines on the device, and never destroys what it adopts.
+struct HostDevice {
+    VkInstance instance = VK_NULL_HANDLE;
+    VkPhysicalDevice physical_device = VK_NULL_HANDLE;
+    VkDevice device = VK_NULL_HANDLE;
+    uint32_t queue_family = 0; // the queue afterglow's command buffers are submitted to
+    uint32_t queue_index = 0;
+    // VkApplicationInfo::apiVersion the instance was created with (at least 1.3).
+    uint32_t api_version = 0;
+    // The VkDeviceCreateInfo::pNext chain the device was created with (a
+    // VkPhysicalDeviceFeatures2 and/or VkPhysicalDeviceVulkan13Features, or the
+    // synchronization2 / dynamic-rendering feature structs): Vulkan cannot be asked what a
+    // device has enabled, so the host says. Only read during the constructor.
+    const void* enabled_features = nullptr;
+    // VK_EXT_debug_utils is enabled on the instance: pass names and labels are then set
+    // (validation messages stay with the host's own messenger).
+    bool debug_utils = false;
+};
+
 class Context {
   public:
     explicit Context(const ContextOptions& options = ContextOptions::from_environment());
+    // Adopts the host's objects after checking what afterglow needs (Vulkan 1.3 instance and
+    // device, synchronization2, dynamic rendering, a compute queue, storage-image support
+    // for the formats every graph uses); throws one ag::Error (Runtime) naming the first
+    // thing missing.
+    explicit Context(const HostDevice& host);
     ~Context();
     Context(const Context&) = delete;
     Context& operator=(const Context&) = delete;
@@ -35,6 +62,9 @@ class Context {
     // "llvmpipe (LLVM 15.0.6, 256 bits)" etc., plus the driver version string.
     std::string device_description() const;
     bool validation_enabled() const { return validation_; }
+    // False for an adopted host device: the destructor then destroys only afterglow's own
+    // command pool.
+    bool owns_device() const { return owns_; }
 
     // Validation messages of VALIDATION type at WARNING or above since the last clear.
     size_t validation_error_count() const;
@@ -42,7 +72,8 @@ class Context {
     void clear_validation_messages();
 
     uint32_t find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags flags) const;
-    // Records one command buffer, submits it and waits for the queue to finish.
+    // Records one command buffer, submits it and waits for its fence (the CPU-image path;
+    // with a host device this uses the host's queue, which the host must not use meanwhile).
     void submit_and_wait(const std::function<void(VkCommandBuffer)>& record);
 
     // Debug names and labels; no-ops without VK_EXT_debug_utils.
@@ -58,8 +89,13 @@ class Context {
     void create_instance();
     void pick_device(const std::string& wanted);
     void create_device();
+    void load_properties();
+    void load_debug_utils();
+    void create_command_pool();
+    void check_host(const HostDevice& host) const;
 
     bool validation_ = false;
+    bool owns_ = true;
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;
