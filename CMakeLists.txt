@@ -104,6 +104,8 @@ if(AFTERGLOW_BUILD_TOOLS OR AFTERGLOW_BUILD_TESTS)
   target_compile_options(afterglow PRIVATE ${AG_WARNINGS})
   target_compile_definitions(afterglow PRIVATE ${AG_SOURCE_DIR_DEFINES})
   target_link_libraries(afterglow PRIVATE afterglow::engine)
+  # ---- the embedding sample (a host program; samples/embed) -----------------------
+  add_subdirectory(samples/embed)
 endif()
 
 if(AFTERGLOW_BUILD_TESTS)

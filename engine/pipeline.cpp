@@ -4,6 +4,7 @@
 #include "engine/graph/verifier.h"
 
 #include <cmath>
+#include <cstring>
 #include <string>
 
 namespace ag {
@@ -18,10 +19,52 @@ graph::Plan plan_for(const config::GraphConfig& config, const config::SceneInfo&
 Pipeline::Pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, config::GraphConfig config,
                    const config::SceneInfo& scene, const graph::CompileOptions& options)
     : ctx_(ctx), shaders_(shaders), config_(std::move(config)), scene_(scene), options_(options) {
-    built_ = config::build_graph(config_, scene_);
-    executor_ =
-        std::make_unique<graph::Executor>(ctx_, shaders_, graph::compile(built_.graph, options_));
-    upload_constants(*executor_, built_);
+    executor_ = make_executor(config_, scene_, built_);
+}
+
+Pipeline::Pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, config::GraphConfig config,
+                   const config::SceneInfo& scene, const EmbedOptions& embed,
+                   const graph::CompileOptions& options)
+    : ctx_(ctx), shaders_(shaders), config_(std::move(config)), scene_(scene), options_(options),
+      embed_(embed) {
+    if (embed.frames_in_flight < 1 || embed.frames_in_flight > 3)
+        fail_config("frames_in_flight must be 1..3, got " + std::to_string(embed.frames_in_flight));
+    executor_ = make_executor(config_, scene_, built_);
+}
+
+graph::ResourceId Pipeline::bound_resource(const config::BuiltGraph& built,
+                                           const std::string& name) const {
+    for (auto& [n, id] : built.outputs)
+        if (n == name) return id;
+    const graph::ResourceId r = built.graph.find_resource(name);
+    if (r != graph::kNoResource && built.graph.resource(r).imported && name.rfind("scene.", 0) == 0)
+        return r;
+    std::string known;
+    for (auto& [n, id] : built.outputs)
+        known += " " + n;
+    for (const std::string& slot : scene_.slots)
+        known += " " + config::scene_resource(slot);
+    fail_config("host image '" + name +
+                "': not an output or scene input of the graph (have:" + known + ")");
+}
+
+std::unique_ptr<graph::Executor> Pipeline::make_executor(const config::GraphConfig& config,
+                                                         const config::SceneInfo& scene,
+                                                         config::BuiltGraph& built) const {
+    config::BuiltGraph next = config::build_graph(config, scene);
+    graph::CompileOptions options = options_;
+    graph::ExecutorOptions exec;
+    if (embed_) {
+        exec.frames_in_flight = embed_->frames_in_flight;
+        for (const HostBinding& b : embed_->images)
+            options.host.push_back({bound_resource(next, b.name), b.before, b.after});
+    }
+    auto executor = std::make_unique<graph::Executor>(ctx_, shaders_,
+                                                      graph::compile(next.graph, options), exec);
+    upload_constants(*executor, next);
+    if (embed_) executor->seal_for_recording();
+    built = std::move(next);
+    return executor;
 }
 
 // Node-supplied data stays in the executor's staging memory and is copied every frame.
@@ -31,6 +74,56 @@ void Pipeline::upload_constants(graph::Executor& executor, const config::BuiltGr
             executor.upload(c.resource, c.image);
         else
             executor.upload_buffer(c.resource, c.bytes.data(), c.bytes.size());
+    }
+}
+
+void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
+                      const std::map<std::string, graph::HostImage>& images, float dt_s) {
+    if (!embed_) fail_runtime("record: this pipeline was built for the CPU path (run)");
+    if (!(dt_s >= 0.0f) || !std::isfinite(dt_s))
+        fail_input("frame time dt_s must be finite and >= 0, got " + std::to_string(dt_s));
+    graph::RecordInputs in;
+    for (auto& [name, image] : images)
+        in.images[built_.graph.resource(bound_resource(built_, name)).name] = image;
+    if (built_.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
+        const nodes::FrameConstants c{dt_s, frames_, frames_ > 0 ? 1u : 0u, 0u};
+        auto& bytes = in.buffers[nodes::kFrameConstants];
+        bytes.resize(sizeof c);
+        std::memcpy(bytes.data(), &c, sizeof c);
+    }
+    executor_->record(cmd, frame, in);
+    ++frames_;
+}
+
+std::vector<graph::PassTiming> Pipeline::frame_timings(uint64_t frame) const {
+    return executor_->frame_timings(frame);
+}
+
+VkFormat Pipeline::host_format(const std::string& name) const {
+    return graph::vk_format(built_.graph.resource(bound_resource(built_, name)).image.format);
+}
+
+std::string Pipeline::resize(uint32_t width, uint32_t height) {
+    config::SceneInfo scene = scene_;
+    scene.width = width;
+    scene.height = height;
+    return replace([&] { return config_; }, scene);
+}
+
+std::string Pipeline::replace(const std::function<config::GraphConfig()>& config,
+                              const config::SceneInfo& scene) {
+    try {
+        config::GraphConfig next = config();
+        config::BuiltGraph built;
+        auto executor = make_executor(next, scene, built);
+        config_ = std::move(next);
+        scene_ = scene;
+        built_ = std::move(built);
+        executor_ = std::move(executor);
+        frames_ = 0;
+        return "";
+    } catch (const Error& e) {
+        return e.what();
     }
 }
 
@@ -67,20 +160,7 @@ Image Pipeline::output(const std::string& name) const {
 }
 
 std::string Pipeline::reload(const std::string& path) {
-    try {
-        config::GraphConfig next = config::load_file(path);
-        config::BuiltGraph built = config::build_graph(next, scene_);
-        auto executor = std::make_unique<graph::Executor>(ctx_, shaders_,
-                                                          graph::compile(built.graph, options_));
-        upload_constants(*executor, built);
-        config_ = std::move(next);
-        built_ = std::move(built);
-        executor_ = std::move(executor);
-        frames_ = 0;
-        return "";
-    } catch (const Error& e) {
-        return e.what();
-    }
+    return replace([&] { return config::load_file(path); }, scene_);
 }
 
 } // namespace ag

@@ -1,6 +1,14 @@
 #pragma once
 // The embedding API: a graph config compiled for one scene, ready to run frames.
 //
+// The GPU path (docs/embedding.md): the host's device, images and command buffers.
+//   ag::vk::Context ctx(host_device);          // adopts, never destroys
+//   ag::EmbedOptions embed;                    // frames in flight, host images + states
+//   embed.images = {{"scene.color", before, after}, {"final", before, after}};
+//   ag::Pipeline p(ctx, shaders, ag::shipped::load_config("default.json"), {w, h}, embed);
+//   p.record(cmd, frame, {{"scene.color", {img, view}}, {"final", {out, out_view}}});
+//
+// The CPU path, layered on the same executor:
 //   ag::vk::Context ctx;                       // device, validation from the environment
 //   ag::vk::ShaderCompiler shaders;
 //   ag::Pipeline p(ctx, shaders, ag::config::load_file("default.json"), {1920, 1080});
@@ -10,6 +18,8 @@
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 
+#include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -22,10 +32,43 @@ struct FrameInputs {
     float dt_s = 1.0f / 60.0f;   // time since the previous frame (temporal nodes)
 };
 
+// A scene input ("scene.color", "scene.depth", "scene.normal") or a graph output (its
+// config name, e.g. "final") bound to one of the host's images.
+struct HostBinding {
+    std::string name;
+    // The image's layout, and the stages/accesses that last touched it, before the graph
+    // (the graph waits for them); and what it must be in after (later host work waits on
+    // the graph's last access through these). `write` is not used.
+    graph::Access before, after;
+};
+
+struct EmbedOptions {
+    uint32_t frames_in_flight = 2; // 1..3 (descriptor sets and timestamps per frame)
+    std::vector<HostBinding> images;
+};
+
 class Pipeline {
   public:
     Pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, config::GraphConfig config,
              const config::SceneInfo& scene, const graph::CompileOptions& options = {});
+    // The GPU path: records into the host's command buffers (record()); run() and
+    // output() are refused.
+    Pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, config::GraphConfig config,
+             const config::SceneInfo& scene, const EmbedOptions& embed,
+             const graph::CompileOptions& options = {});
+
+    // Records frame `frame` (the host's counter, +1 per frame) into cmd: no submit, no wait,
+    // no host-visible memory. images: one per EmbedOptions::images name. Before recording
+    // frame n the host must have seen frame n - frames_in_flight finish (its fence).
+    void record(VkCommandBuffer cmd, uint64_t frame,
+                const std::map<std::string, graph::HostImage>& images, float dt_s = 1.0f / 60.0f);
+    // Per-pass GPU timings of a recorded frame the host knows has finished (else empty).
+    std::vector<graph::PassTiming> frame_timings(uint64_t frame) const;
+    // The Vulkan format a host image bound to `name` must have.
+    VkFormat host_format(const std::string& name) const;
+    // A new extent: rebuilds the graph (history starts afresh). The host must have waited
+    // for every frame it recorded. On error keeps the old graph and returns the message.
+    std::string resize(uint32_t width, uint32_t height);
 
     void run(const FrameInputs& frame);
     Image output(const std::string& name) const;
@@ -42,14 +85,26 @@ class Pipeline {
     const std::vector<graph::PassTiming>& timings() const { return executor_->timings(); }
     double gpu_frame_ms() const { return executor_->gpu_frame_ms(); }
     const config::GraphConfig& config() const { return config_; }
+    uint64_t host_visible_bytes() const { return executor_->host_visible_bytes(); }
 
   private:
     static void upload_constants(graph::Executor& executor, const config::BuiltGraph& built);
+    // Builds, compiles and prepares an executor for (config, scene) with this pipeline's
+    // options; throws on error and leaves the pipeline as it was.
+    std::unique_ptr<graph::Executor> make_executor(const config::GraphConfig& config,
+                                                   const config::SceneInfo& scene,
+                                                   config::BuiltGraph& built) const;
+    // Builds the replacement first: on any error the old graph stays and the message returns.
+    std::string replace(const std::function<config::GraphConfig()>& config,
+                        const config::SceneInfo& scene);
+    graph::ResourceId bound_resource(const config::BuiltGraph& built,
+                                     const std::string& name) const;
     vk::Context& ctx_;
     vk::ShaderCompiler& shaders_;
     config::GraphConfig config_;
     config::SceneInfo scene_;
     graph::CompileOptions options_;
+    std::optional<EmbedOptions> embed_; // the GPU path
     config::BuiltGraph built_;
     std::unique_ptr<graph::Executor> executor_;
     uint32_t frames_ = 0; // frames run by this executor (a reload starts history afresh)

@@ -10,8 +10,9 @@ target_link_libraries(afterglow_tests PRIVATE afterglow::engine GTest::gtest GTe
                       OpenEXR::OpenEXR)
 target_compile_definitions(afterglow_tests PRIVATE ${AG_SOURCE_DIR_DEFINES}
     AG_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    AG_CLI_PATH="$<TARGET_FILE:afterglow>")
-add_dependencies(afterglow_tests afterglow)
+    AG_CLI_PATH="$<TARGET_FILE:afterglow>"
+    AG_EMBED_SAMPLE_PATH="$<TARGET_FILE:afterglow-embed>")
+add_dependencies(afterglow_tests afterglow afterglow-embed)
 
 # Every Vulkan test runs on lavapipe with validation and synchronisation validation.
 set(AG_TEST_ENV
@@ -22,6 +23,17 @@ set(AG_TEST_ENV
     "AFTERGLOW_SHADER_CACHE=${PROJECT_BINARY_DIR}/shader-cache")
 gtest_discover_tests(afterglow_tests PROPERTIES ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 300
                      DISCOVERY_TIMEOUT 60)
+
+# ---- the package (tests/embed): the embedding sample built against `cmake --install` of
+# this build (find_package), and a project that add_subdirectory()s afterglow configured.
+add_test(NAME embed_find_package
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/embed/find_package.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+add_test(NAME embed_add_subdirectory
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/embed/add_subdirectory.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(embed_find_package embed_add_subdirectory PROPERTIES
+    ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 900 LABELS package)
 
 # ---- fuzzing (tests/fuzz) ---------------------------------------------------------
 # The libFuzzer target needs clang. In a clang build made with -DAFTERGLOW_FUZZ=ON (what

@@ -518,17 +518,31 @@ Plan compile(const Graph& g, const CompileOptions& options) {
 
     // Barriers: replay the order with the state of every physical subresource.
     std::map<std::pair<uint32_t, uint32_t>, SubState> state;
+    plan.host = options.host;
+    for (HostBoundary& h : plan.host) { // the host's states write when their accesses do
+        h.before.write = (h.before.access & kWriteBits) != 0;
+        h.after.write = (h.after.access & kWriteBits) != 0;
+    }
+    for (const HostBoundary& h : plan.host)
+        if (h.resource >= nr || g.resource(h.resource).kind != ResourceKind::Image ||
+            !(g.resource(h.resource).imported || g.resource(h.resource).exported))
+            fail_config("render graph: a host image can only be an imported or exported image");
     for (ResourceId r = 0; r < nr; ++r) {
         const Resource& res = g.resource(r);
-        if (!res.imported || !plan.resources[r].used) continue;
-        const Access a = import_access();
+        const HostBoundary* host = plan.host_boundary(r);
+        // A host image starts as the host left it; an output bound to one too.
+        if (!(res.imported || host) || !plan.resources[r].used) continue;
+        const Access a = host ? host->before : import_access();
         const uint32_t mips = res.kind == ResourceKind::Image ? res.image.mips : 1;
         for (uint32_t m = 0; m < mips; ++m) {
             SubState& s = state[{plan.resources[r].physical, m}];
-            s.resident = r;
+            // A host output holds nothing the graph wants: its first use discards it, after
+            // the host's last access.
+            s.resident = res.imported ? r : kNoResource;
             s.layout = res.kind == ResourceKind::Image ? a.layout : VK_IMAGE_LAYOUT_UNDEFINED;
-            s.write_stage = a.stage;
-            s.write_access = a.access;
+            s.write_stage = a.write || res.imported ? a.stage : 0;
+            s.write_access = a.write || res.imported ? a.access : 0;
+            s.read_stages = a.write || res.imported ? 0 : a.stage;
         }
     }
     for (Step& step : plan.steps) {
@@ -548,7 +562,8 @@ Plan compile(const Graph& g, const CompileOptions& options) {
     }
     for (ResourceId r = 0; r < nr; ++r) {
         const Resource& res = g.resource(r);
-        if (!res.exported) continue;
+        // Host images leave the graph as the host asked, inputs included.
+        if (!res.exported && !(plan.host_boundary(r) && plan.resources[r].used)) continue;
         const bool image = res.kind == ResourceKind::Image;
         const uint32_t mips = image ? res.image.mips : 1;
         for (uint32_t m = 0; m < mips; ++m) {
@@ -558,10 +573,18 @@ Plan compile(const Graph& g, const CompileOptions& options) {
             Barrier b;
             b.resource = r;
             b.base_mip = m;
-            if (plan_access(s, r, export_access(), image, b)) push_merged(plan.final_barriers, b);
+            const HostBoundary* host = plan.host_boundary(r);
+            if (plan_access(s, r, host ? host->after : export_access(), image, b))
+                push_merged(plan.final_barriers, b);
         }
     }
     return plan;
+}
+
+const HostBoundary* Plan::host_boundary(ResourceId r) const {
+    for (const HostBoundary& h : host)
+        if (h.resource == r) return &h;
+    return nullptr;
 }
 
 uint64_t Plan::transient_bytes() const {

@@ -7,6 +7,8 @@ namespace ag::graph {
 
 struct CompileOptions {
     bool aliasing = true;
+    // Host images at the boundary: their first and last barriers go from / to these states.
+    std::vector<HostBoundary> host;
 };
 
 // Throws ag::Error (Config) with a message naming the passes and resources involved.

@@ -2,6 +2,9 @@
 // Records and runs a compiled plan: physical images and buffers, descriptor sets,
 // pipelines, the plan's barriers (exactly those, no others inside the graph), per-pass
 // GPU timestamps, and the upload/readback of imported and exported resources.
+// Two ways to run it: run() (the CPU path: uploads from staging, the graph, readbacks,
+// submitted and waited for) and record() (the GPU path: the graph recorded into the host's
+// command buffer with the host's images bound at the boundary; docs/embedding.md).
 #include "engine/graph/plan.h"
 #include "engine/io/image.h"
 #include "engine/vk/context.h"
@@ -23,6 +26,22 @@ struct ExecutorOptions {
     // Run the hazard verifier on the plan first (tests switch it off to prove that
     // validation catches what a broken plan does).
     bool verify = true;
+    // Frames the host records before waiting for the oldest (record()): descriptor sets and
+    // timestamp queries are kept once per frame slot. 1 for the CPU path.
+    uint32_t frames_in_flight = 1;
+};
+
+// One of the host's images, bound to a resource of Plan::host for one recorded frame.
+struct HostImage {
+    VkImage image = VK_NULL_HANDLE;
+    VkImageView view = VK_NULL_HANDLE; // 2D, mip 0, layer 0, the resource's format
+};
+
+struct RecordInputs {
+    std::map<std::string, HostImage> images; // every resource of Plan::host, by name
+    // Small imported buffers (frame constants) written into the command buffer itself
+    // (vkCmdUpdateBuffer, at most 65536 bytes each), by name.
+    std::map<std::string, std::vector<uint8_t>> buffers;
 };
 
 class Executor {
@@ -38,6 +57,22 @@ class Executor {
     void upload_buffer(const std::string& resource, const void* data, size_t bytes);
     // Records, submits and waits for: uploads, every step, readbacks.
     void run();
+
+    // The GPU path. seal_for_recording() copies what upload()/upload_buffer() left in
+    // staging into device-local memory once (one submit and wait) and frees every
+    // host-visible buffer; after it run() and download() are refused.
+    void seal_for_recording();
+    // Records the whole graph into the host's command buffer: no submit, no wait, no
+    // host-visible memory. `frame` is the host's frame counter; frame slot
+    // frame % frames_in_flight is reused, so the host must know frame - frames_in_flight
+    // finished before calling this (its fence). The host submits cmd on Context::queue()'s
+    // family.
+    void record(VkCommandBuffer cmd, uint64_t frame, const RecordInputs& inputs);
+    // Per-pass GPU timings of a recorded frame that the host knows has finished; empty
+    // when the device has no timestamps or the slot has since been reused.
+    std::vector<PassTiming> frame_timings(uint64_t frame) const;
+    // Bytes of host-visible memory the executor holds (0 once sealed).
+    uint64_t host_visible_bytes() const;
     Image download(const std::string& resource) const;
     std::vector<uint8_t> download_buffer(const std::string& resource) const;
 
@@ -45,9 +80,11 @@ class Executor {
     const std::vector<PassTiming>& timings() const { return timings_; }
     double gpu_frame_ms() const { return frame_ms_; }
 
-    struct Impl; // Vulkan objects, defined in executor.cpp
+    struct Impl; // Vulkan objects and the executor's steps, in executor_impl.h
 
   private:
+    void read_timings(); // of the frame just finished
+    bool read_slot_timings(uint32_t slot, std::vector<PassTiming>& out, double* frame_ms) const;
     vk::Context& ctx_;
     Plan plan_;
     std::unique_ptr<Impl> impl_;

@@ -20,6 +20,14 @@ Access access_for(Usage u, PassKind kind = PassKind::Compute);
 Access import_access();
 Access export_access();
 
+// A resource bound to one of the host's own images (embedding, docs/embedding.md): the
+// state the host leaves it in before the graph and wants it in after, used instead of
+// import_access() / export_access() at the graph's boundary.
+struct HostBoundary {
+    ResourceId resource = kNoResource; // an imported or exported image
+    Access before, after;
+};
+
 struct Barrier {
     ResourceId resource = kNoResource; // virtual resource the barrier is for
     uint32_t base_mip = 0, mip_count = 1;
@@ -62,6 +70,9 @@ struct Plan {
     std::vector<PlannedResource> resources; // indexed by ResourceId
     std::vector<Physical> physicals;
     bool aliasing = true;
+    std::vector<HostBoundary> host; // from CompileOptions::host
+
+    const HostBoundary* host_boundary(ResourceId r) const;
 
     uint64_t transient_bytes() const; // memory of all physical images/buffers
     uint64_t unaliased_bytes() const; // what it would be without aliasing

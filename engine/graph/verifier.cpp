@@ -90,7 +90,8 @@ class Verifier {
     std::vector<std::string> run() {
         const int n = int(plan.steps.size());
         for (ResourceId r = 0; r < g.resources().size(); ++r)
-            if (g.resource(r).imported && plan.resources[r].used) import(r);
+            if ((g.resource(r).imported || plan.host_boundary(r)) && plan.resources[r].used)
+                import(r);
         for (int k = 0; k <= n; ++k) {
             const std::vector<Barrier>& batch =
                 k < n ? plan.steps[k].barriers : plan.final_barriers;
@@ -106,9 +107,12 @@ class Verifier {
             }
         }
         for (ResourceId r = 0; r < g.resources().size(); ++r)
-            if (g.resource(r).exported)
-                for (uint32_t m = 0; m < mips_of(r); ++m)
-                    on_access(n, r, m, export_access(), true, is_image(r), "the readback");
+            if (g.resource(r).exported || (plan.host_boundary(r) && plan.resources[r].used))
+                for (uint32_t m = 0; m < mips_of(r); ++m) {
+                    const HostBoundary* host = plan.host_boundary(r);
+                    on_access(n, r, m, host ? host->after : export_access(), true, is_image(r),
+                              host ? "the host after the graph" : "the readback");
+                }
         check_lifetimes();
         return problems;
     }
@@ -129,12 +133,24 @@ class Verifier {
     SubTrack& track(ResourceId r, uint32_t m) { return tracks[{plan.resources[r].physical, m}]; }
 
     void import(ResourceId r) {
-        const Access a = import_access();
+        const HostBoundary* host = plan.host_boundary(r);
+        const Access a = host ? host->before : import_access();
         for (uint32_t m = 0; m < mips_of(r); ++m) {
             SubTrack& t = track(r, m);
             t.layout = is_image(r) ? a.layout : VK_IMAGE_LAYOUT_UNDEFINED;
+            if (host && !g.resource(r).imported) {
+                // A host output: nothing of it is wanted, but the host's last access to the
+                // memory must come before the graph's.
+                const Event e{-1, nullptr, a.stage, a.access, a.write, "the host"};
+                if (a.write)
+                    t.last_write = e;
+                else if (a.stage != VK_PIPELINE_STAGE_2_NONE)
+                    t.reads_since.push_back(e);
+                continue;
+            }
             t.content = r;
-            t.last_write = Event{-1, nullptr, a.stage, a.access, true, "the upload"};
+            t.last_write =
+                Event{-1, nullptr, a.stage, a.access, true, host ? "the host" : "the upload"};
         }
     }
 

@@ -1,0 +1,229 @@
+// Allocation: the physical images and buffers of the plan, staging for the CPU path,
+// image views, samplers and the timestamp query pool.
+#include "engine/error.h"
+#include "engine/graph/executor_impl.h"
+#include "engine/vk/check.h"
+
+#include <cstring>
+
+namespace ag::graph {
+
+using vk::check;
+
+Executor::Impl::~Impl() {
+    if (!device) return;
+    for (auto& s : steps) {
+        vkDestroyPipeline(device, s.pipeline, nullptr);
+        vkDestroyPipelineLayout(device, s.layout, nullptr);
+        vkDestroyDescriptorSetLayout(device, s.set_layout, nullptr);
+    }
+    vkDestroyDescriptorPool(device, pool, nullptr);
+    for (VkQueryPool q : queries)
+        vkDestroyQueryPool(device, q, nullptr);
+    for (auto& [k, v] : views)
+        vkDestroyImageView(device, v, nullptr);
+    vkDestroySampler(device, linear, nullptr);
+    vkDestroySampler(device, nearest, nullptr);
+    for (auto& i : images) {
+        vkDestroyImage(device, i.image, nullptr);
+        vkFreeMemory(device, i.mem.memory, nullptr);
+    }
+    auto free_buffer = [&](Buffer& b) {
+        vkDestroyBuffer(device, b.buffer, nullptr);
+        vkFreeMemory(device, b.mem.memory, nullptr);
+    };
+    for (auto& b : buffers)
+        free_buffer(b);
+    for (auto& [k, b] : staging_in)
+        free_buffer(b);
+    for (auto& [k, b] : staging_out)
+        free_buffer(b);
+    for (auto& [k, b] : resident_in)
+        free_buffer(b);
+}
+
+namespace detail {
+
+Executor::Impl::Buffer make_buffer(vk::Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage,
+                                   bool host) {
+    Executor::Impl::Buffer b;
+    b.bytes = bytes;
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = bytes;
+    info.usage = usage;
+    check(vkCreateBuffer(ctx.device(), &info, nullptr, &b.buffer), "vkCreateBuffer");
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(ctx.device(), b.buffer, &req);
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex =
+        ctx.find_memory_type(req.memoryTypeBits, host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                                            VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                                      : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    check(vkAllocateMemory(ctx.device(), &alloc, nullptr, &b.mem.memory), "vkAllocateMemory");
+    check(vkBindBufferMemory(ctx.device(), b.buffer, b.mem.memory, 0), "vkBindBufferMemory");
+    if (host)
+        check(vkMapMemory(ctx.device(), b.mem.memory, 0, bytes, 0, &b.mem.mapped), "vkMapMemory");
+    return b;
+}
+
+VkImageAspectFlags aspect_of(Format f) {
+    return format_is_depth(f) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+}
+
+uint64_t mip0_bytes(const Plan& plan, ResourceId r) {
+    const Resource& res = plan.graph.resource(r);
+    if (res.kind == ResourceKind::Buffer) return res.buffer_bytes;
+    const Extent e = plan.resources[r].extent;
+    return uint64_t(e.width) * e.height * format_bytes(res.image.format);
+}
+
+} // namespace detail
+
+using detail::aspect_of;
+using detail::make_buffer;
+using detail::mip0_bytes;
+
+void Executor::Impl::allocate_physicals(vk::Context& ctx, const Plan& plan) {
+    Impl& m = *this;
+    const Plan& plan_ = plan;
+    const Graph& g = plan.graph;
+
+    // Physical resources.
+    m.images.resize(plan_.physicals.size());
+    m.buffers.resize(plan_.physicals.size());
+    m.bound.assign(plan_.physicals.size(), VK_NULL_HANDLE);
+    m.host_of.assign(plan_.physicals.size(), -1);
+    // Imported and exported resources never share memory, so a host image is a physical of
+    // its own: the host's image takes its place.
+    for (size_t h = 0; h < plan.host.size(); ++h) {
+        const ResourceId r = plan.host[h].resource;
+        if (!plan.resources[r].used) continue;
+        if (g.resource(r).image.mips != 1 || g.resource(r).history)
+            fail_config("render graph: '" + g.resource(r).name +
+                        "' cannot be a host image (it has mips or is a history resource)");
+        m.host_of[plan.resources[r].physical] = int(h);
+    }
+    for (size_t i = 0; i < plan_.physicals.size(); ++i) {
+        const Physical& p = plan_.physicals[i];
+        if (m.host_of[i] >= 0) continue;
+        std::string names;
+        for (ResourceId r : p.residents)
+            names += (names.empty() ? "" : "+") + g.resource(r).name;
+        if (p.kind == ResourceKind::Buffer) {
+            m.buffers[i] = make_buffer(
+                ctx, p.bytes,
+                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
+                    VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                    VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                false);
+            ctx.set_name(uint64_t(m.buffers[i].buffer), VK_OBJECT_TYPE_BUFFER, names);
+            continue;
+        }
+        const VkFormat format = vk_format(p.format);
+        const bool depth = format_is_depth(p.format);
+        VkFormatProperties fp;
+        vkGetPhysicalDeviceFormatProperties(ctx.physical_device(), format, &fp);
+        const VkFormatFeatureFlags need = depth ? VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT
+                                                : VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
+        if (!(fp.optimalTilingFeatures & need))
+            fail_runtime(ctx.device_name() + " cannot use " + format_name(p.format) + " as " +
+                         (depth ? "a depth attachment" : "a storage image") + " (needed by " +
+                         names + ")");
+        const bool attachment =
+            !depth && (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT);
+        VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+        info.imageType = VK_IMAGE_TYPE_2D;
+        info.format = format;
+        info.extent = {p.extent.width, p.extent.height, 1};
+        info.mipLevels = p.mips;
+        info.arrayLayers = 1;
+        info.samples = VK_SAMPLE_COUNT_1_BIT;
+        info.tiling = VK_IMAGE_TILING_OPTIMAL;
+        info.usage =
+            VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+            VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+            (depth ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT : VK_IMAGE_USAGE_STORAGE_BIT) |
+            (attachment ? VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT : 0);
+        info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+        check(vkCreateImage(m.device, &info, nullptr, &m.images[i].image), "vkCreateImage");
+        VkMemoryRequirements req;
+        vkGetImageMemoryRequirements(m.device, m.images[i].image, &req);
+        VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+        alloc.allocationSize = req.size;
+        alloc.memoryTypeIndex =
+            ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+        check(vkAllocateMemory(m.device, &alloc, nullptr, &m.images[i].mem.memory),
+              "vkAllocateMemory");
+        check(vkBindImageMemory(m.device, m.images[i].image, m.images[i].mem.memory, 0),
+              "vkBindImageMemory");
+        ctx.set_name(uint64_t(m.images[i].image), VK_OBJECT_TYPE_IMAGE, names);
+        m.bound[i] = m.images[i].image;
+    }
+}
+
+// Staging for uploads and readbacks.
+void Executor::Impl::allocate_staging(vk::Context& ctx, const Plan& plan) {
+    const Plan& plan_ = plan;
+    const Graph& g = plan.graph;
+    Impl& m = *this;
+    for (ResourceId r = 0; r < g.resources().size(); ++r) {
+        const Resource& res = g.resource(r);
+        if (!plan_.resources[r].used || plan.host_boundary(r)) continue;
+        if (res.imported)
+            m.staging_in[r] =
+                make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+        if (res.exported && !res.history)
+            m.staging_out[r] =
+                make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+        if (res.imported) std::memset(m.staging_in[r].mem.mapped, 0, mip0_bytes(plan_, r));
+    }
+}
+
+void Executor::Impl::create_samplers() {
+    Impl& m = *this;
+    VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    sampler.magFilter = sampler.minFilter = VK_FILTER_LINEAR;
+    sampler.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    sampler.addressModeU = sampler.addressModeV = sampler.addressModeW =
+        VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    sampler.maxLod = VK_LOD_CLAMP_NONE;
+    check(vkCreateSampler(m.device, &sampler, nullptr, &m.linear), "vkCreateSampler");
+    sampler.magFilter = sampler.minFilter = VK_FILTER_NEAREST;
+    check(vkCreateSampler(m.device, &sampler, nullptr, &m.nearest), "vkCreateSampler");
+}
+
+VkImageView Executor::Impl::view_of(const Plan& plan, ResourceId r, uint32_t base, uint32_t count) {
+    const uint32_t phys = plan.resources[r].physical;
+    if (host_of[phys] >= 0)
+        fail_config("render graph: host image '" + plan.graph.resource(r).name +
+                    "' is used as an attachment or by mip; only as a whole storage or "
+                    "sampled image");
+    auto key = std::make_tuple(phys, base, count);
+    if (auto it = views.find(key); it != views.end()) return it->second;
+    VkImageViewCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    info.image = images[phys].image;
+    info.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    info.format = vk_format(plan.physicals[phys].format);
+    info.subresourceRange = {aspect_of(plan.physicals[phys].format), base, count, 0, 1};
+    VkImageView v;
+    check(vkCreateImageView(device, &info, nullptr, &v), "vkCreateImageView");
+    return views[key] = v;
+}
+
+void Executor::Impl::create_timestamp_queries(vk::Context& ctx, const Plan& plan) {
+    Impl& m = *this;
+    const Plan& plan_ = plan;
+
+    m.timestamps = ctx.properties().limits.timestampComputeAndGraphics && !plan_.steps.empty();
+    if (m.timestamps) {
+        VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+        q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+        q.queryCount = uint32_t(plan_.steps.size() * 2);
+        m.queries.assign(m.slots, VK_NULL_HANDLE);
+        for (VkQueryPool& slot_pool : m.queries)
+            check(vkCreateQueryPool(m.device, &q, nullptr, &slot_pool), "vkCreateQueryPool");
+    }
+}
+
+} // namespace ag::graph

@@ -1,0 +1,328 @@
+// Pipelines and descriptors: one set layout, pipeline layout, pipeline and descriptor set per
+// step, the descriptor writes that point each set at the step's physical resources, and the
+// attachments (raster) or workgroup counts (compute) of each step.
+#include "engine/graph/executor_impl.h"
+#include "engine/vk/check.h"
+
+#include <cstring>
+#include <functional>
+
+namespace ag::graph {
+
+using vk::check;
+
+namespace detail {
+
+VkDescriptorType descriptor_type(Usage u) {
+    switch (u) {
+    case Usage::Sampled:
+        return VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    case Usage::StorageRead:
+    case Usage::StorageWrite:
+    case Usage::ReadWrite:
+        return VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    case Usage::Uniform:
+        return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    default:
+        return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    }
+}
+
+} // namespace detail
+
+namespace {
+
+using detail::descriptor_type;
+
+VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv) {
+    VkShaderModuleCreateInfo sm{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    sm.codeSize = spirv.size() * 4;
+    sm.pCode = spirv.data();
+    VkShaderModule module;
+    check(vkCreateShaderModule(ctx.device(), &sm, nullptr, &module), "vkCreateShaderModule");
+    return module;
+}
+
+VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
+                                 const std::string& shader, const std::vector<std::string>& defines,
+                                 VkPipelineLayout layout) {
+    VkShaderModule module = make_module(ctx, shaders.compile(shader, defines));
+    VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    cp.stage.module = module;
+    cp.stage.pName = "main";
+    cp.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &cp, nullptr, &pipeline);
+    vkDestroyShaderModule(ctx.device(), module, nullptr);
+    check(r, "vkCreateComputePipelines");
+    return pipeline;
+}
+
+// Dynamic rendering, the fixed vertex layout of RasterDraw, viewport and scissor dynamic.
+VkPipeline make_raster_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
+                                const ComputePass& pass, const std::vector<std::string>& defines,
+                                VkPipelineLayout layout) {
+    VkShaderModule vert = make_module(ctx, shaders.compile(pass.raster.vertex_shader, defines));
+    VkShaderModule frag = make_module(ctx, shaders.compile(pass.raster.fragment_shader, defines));
+    VkPipelineShaderStageCreateInfo stages[2] = {
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
+    stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+    stages[0].module = vert;
+    stages[0].pName = "main";
+    stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+    stages[1].module = frag;
+    stages[1].pName = "main";
+
+    VkVertexInputBindingDescription binding{0, 36, VK_VERTEX_INPUT_RATE_VERTEX};
+    VkVertexInputAttributeDescription attributes[4] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                                                       {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 12},
+                                                       {2, 0, VK_FORMAT_R32G32_SFLOAT, 24},
+                                                       {3, 0, VK_FORMAT_R32_UINT, 32}};
+    VkPipelineVertexInputStateCreateInfo vi{
+        VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vi.vertexBindingDescriptionCount = 1;
+    vi.pVertexBindingDescriptions = &binding;
+    vi.vertexAttributeDescriptionCount = 4;
+    vi.pVertexAttributeDescriptions = attributes;
+    VkPipelineInputAssemblyStateCreateInfo ia{
+        VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    vp.viewportCount = vp.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo rs{
+        VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.polygonMode = VK_POLYGON_MODE_FILL;
+    rs.cullMode = pass.raster.cull_back_faces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
+    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    rs.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo ms{
+        VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+
+    std::vector<VkFormat> color_formats;
+    VkFormat depth_format = VK_FORMAT_UNDEFINED;
+    for (const Use& u : pass.uses) {
+        if (u.usage == Usage::ColorAttachment)
+            color_formats.push_back(vk_format(g.resource(u.resource).image.format));
+        if (u.usage == Usage::DepthAttachment)
+            depth_format = vk_format(g.resource(u.resource).image.format);
+    }
+    VkPipelineDepthStencilStateCreateInfo ds{
+        VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    ds.depthTestEnable = ds.depthWriteEnable = depth_format != VK_FORMAT_UNDEFINED;
+    ds.depthCompareOp = VK_COMPARE_OP_LESS;
+    std::vector<VkPipelineColorBlendAttachmentState> blend(color_formats.size());
+    for (auto& b : blend)
+        b.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+                           VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+    VkPipelineColorBlendStateCreateInfo cb{
+        VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = uint32_t(blend.size());
+    cb.pAttachments = blend.data();
+    VkDynamicState dynamic[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dyn{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dyn.dynamicStateCount = 2;
+    dyn.pDynamicStates = dynamic;
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = uint32_t(color_formats.size());
+    rendering.pColorAttachmentFormats = color_formats.data();
+    rendering.depthAttachmentFormat = depth_format;
+
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+    info.pNext = &rendering;
+    info.stageCount = 2;
+    info.pStages = stages;
+    info.pVertexInputState = &vi;
+    info.pInputAssemblyState = &ia;
+    info.pViewportState = &vp;
+    info.pRasterizationState = &rs;
+    info.pMultisampleState = &ms;
+    info.pDepthStencilState = &ds;
+    info.pColorBlendState = &cb;
+    info.pDynamicState = &dyn;
+    info.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkResult r =
+        vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+    vkDestroyShaderModule(ctx.device(), vert, nullptr);
+    vkDestroyShaderModule(ctx.device(), frag, nullptr);
+    check(r, "vkCreateGraphicsPipelines");
+    return pipeline;
+}
+
+VkShaderStageFlags stages_of(const ComputePass& pass) {
+    return pass.kind == PassKind::Raster ? VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT
+                                         : VK_SHADER_STAGE_COMPUTE_BIT;
+}
+
+} // namespace
+
+// Sized for every step.
+void Executor::Impl::create_descriptor_pool(const Plan& plan) {
+    const Graph& g = plan.graph;
+    std::map<VkDescriptorType, uint32_t> counts;
+    for (const Step& s : plan.steps)
+        for (const Use& u : g.passes()[s.pass].uses)
+            if (usage_is_descriptor(u.usage)) counts[descriptor_type(u.usage)] += slots;
+    std::vector<VkDescriptorPoolSize> sizes;
+    for (auto& [t, n] : counts)
+        sizes.push_back({t, n});
+    VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool_info.maxSets = uint32_t(std::max<size_t>(1, plan.steps.size() * slots));
+    pool_info.poolSizeCount = uint32_t(sizes.size());
+    pool_info.pPoolSizes = sizes.data();
+    if (!sizes.empty())
+        check(vkCreateDescriptorPool(device, &pool_info, nullptr, &pool), "vkCreateDescriptorPool");
+}
+
+void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
+                                          const Plan& plan, size_t i) {
+    const Graph& g = plan.graph;
+    const ComputePass& pass = g.passes()[plan.steps[i].pass];
+    StepObjects& so = steps[i];
+    std::vector<VkDescriptorSetLayoutBinding> bindings;
+    std::vector<std::string> defines = pass.defines;
+    const bool raster = pass.kind == PassKind::Raster;
+    const VkShaderStageFlags stages = stages_of(pass);
+    so.stages = stages;
+    for (uint32_t b = 0; b < pass.uses.size(); ++b) {
+        const Use& u = pass.uses[b];
+        if (!usage_is_descriptor(u.usage)) continue; // attachments, vertex input
+        bindings.push_back({b, descriptor_type(u.usage), 1, stages, nullptr});
+        if (usage_is_image(u.usage))
+            defines.push_back("AG_FMT_" + std::to_string(b) + "=" +
+                              glsl_format(g.resource(u.resource).image.format));
+    }
+    VkDescriptorSetLayoutCreateInfo dsl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    dsl.bindingCount = uint32_t(bindings.size());
+    dsl.pBindings = bindings.data();
+    check(vkCreateDescriptorSetLayout(device, &dsl, nullptr, &so.set_layout),
+          "vkCreateDescriptorSetLayout");
+    VkPushConstantRange range{stages, 0, uint32_t(pass.push_constants.size())};
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pl.setLayoutCount = 1;
+    pl.pSetLayouts = &so.set_layout;
+    pl.pushConstantRangeCount = pass.push_constants.empty() ? 0 : 1;
+    pl.pPushConstantRanges = &range;
+    check(vkCreatePipelineLayout(device, &pl, nullptr, &so.layout), "vkCreatePipelineLayout");
+
+    if (raster)
+        so.pipeline = make_raster_pipeline(ctx, shaders, g, pass, defines, so.layout);
+    else
+        so.pipeline = make_compute_pipeline(ctx, shaders, pass.shader, defines, so.layout);
+    ctx.set_name(uint64_t(so.pipeline), VK_OBJECT_TYPE_PIPELINE, pass.name);
+}
+
+namespace {
+
+bool host_use(const Executor::Impl& m, const Plan& plan, const Use& u) {
+    return m.host_of[plan.resources[u.resource].physical] >= 0;
+}
+
+} // namespace
+
+void Executor::Impl::write_step_descriptors(const Plan& plan, size_t i) {
+    const ComputePass& pass = plan.graph.passes()[plan.steps[i].pass];
+    StepObjects& so = steps[i];
+    bool any = false;
+    for (const Use& u : pass.uses)
+        any = any || usage_is_descriptor(u.usage);
+    if (!any) return;
+    so.sets.assign(slots, VK_NULL_HANDLE);
+    for (VkDescriptorSet& set : so.sets) {
+        VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+        alloc.descriptorPool = pool;
+        alloc.descriptorSetCount = 1;
+        alloc.pSetLayouts = &so.set_layout;
+        check(vkAllocateDescriptorSets(device, &alloc, &set), "vkAllocateDescriptorSets");
+    }
+    write_descriptors(
+        plan, i, [&](const Use& u) { return !host_use(*this, plan, u); },
+        [&](const Use& u) { return view_of(plan, u.resource, u.base_mip, u.mip_count); }, 0, slots);
+}
+
+void Executor::Impl::write_host_descriptors(const Plan& plan, uint32_t slot, uint32_t phys,
+                                            VkImageView view) {
+    for (size_t i = 0; i < steps.size(); ++i)
+        write_descriptors(
+            plan, i, [&](const Use& u) { return plan.resources[u.resource].physical == phys; },
+            [&](const Use&) { return view; }, slot, slot + 1);
+}
+
+void Executor::Impl::write_descriptors(const Plan& plan, size_t i,
+                                       const std::function<bool(const Use&)>& which,
+                                       const std::function<VkImageView(const Use&)>& view,
+                                       uint32_t first_slot, uint32_t end_slot) {
+    const Graph& g = plan.graph;
+    const ComputePass& pass = g.passes()[plan.steps[i].pass];
+    const StepObjects& so = steps[i];
+    if (so.sets.empty()) return;
+    std::vector<VkDescriptorImageInfo> image_infos(pass.uses.size());
+    std::vector<VkDescriptorBufferInfo> buffer_infos(pass.uses.size());
+    std::vector<VkWriteDescriptorSet> writes;
+    for (uint32_t b = 0; b < pass.uses.size(); ++b) {
+        const Use& u = pass.uses[b];
+        if (!usage_is_descriptor(u.usage) || !which(u)) continue;
+        VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        w.dstBinding = b;
+        w.descriptorCount = 1;
+        w.descriptorType = descriptor_type(u.usage);
+        if (usage_is_image(u.usage)) {
+            image_infos[b].imageView = view(u);
+            image_infos[b].imageLayout = access_for(u.usage, pass.kind).layout;
+            image_infos[b].sampler = u.filter == Filter::Linear ? linear : nearest;
+            w.pImageInfo = &image_infos[b];
+        } else {
+            buffer_infos[b].buffer = buffers[plan.resources[u.resource].physical].buffer;
+            buffer_infos[b].range = g.resource(u.resource).buffer_bytes;
+            w.pBufferInfo = &buffer_infos[b];
+        }
+        for (uint32_t slot = first_slot; slot < end_slot; ++slot) {
+            w.dstSet = so.sets[slot];
+            writes.push_back(w);
+        }
+    }
+    if (!writes.empty())
+        vkUpdateDescriptorSets(device, uint32_t(writes.size()), writes.data(), 0, nullptr);
+}
+
+void Executor::Impl::bind_step_targets(const Plan& plan, size_t i) {
+    const ComputePass& pass = plan.graph.passes()[plan.steps[i].pass];
+    StepObjects& so = steps[i];
+    if (pass.kind == PassKind::Raster) {
+        for (const Use& u : pass.uses) {
+            const PlannedResource& pr = plan.resources[u.resource];
+            if (u.usage == Usage::ColorAttachment) {
+                so.color_views.push_back(view_of(plan, u.resource, 0, 1));
+                VkClearColorValue c;
+                std::memcpy(c.float32, u.clear, sizeof u.clear);
+                so.clears.push_back(c);
+                so.extent = {pr.extent.width, pr.extent.height};
+            } else if (u.usage == Usage::DepthAttachment) {
+                so.depth_view = view_of(plan, u.resource, 0, 1);
+                so.extent = {pr.extent.width, pr.extent.height};
+            } else if (u.usage == Usage::VertexBuffer) {
+                so.vertices = buffers[pr.physical].buffer;
+            } else if (u.usage == Usage::IndexBuffer) {
+                so.indices = buffers[pr.physical].buffer;
+            }
+        }
+    }
+    const Dispatch& d = pass.dispatch;
+    if (d.cover != kNoResource) {
+        const Extent e = plan.resources[d.cover].extent;
+        const uint32_t w = std::max(1u, e.width >> d.mip), h = std::max(1u, e.height >> d.mip);
+        so.groups[0] = (w + d.local_x - 1) / d.local_x;
+        so.groups[1] = (h + d.local_y - 1) / d.local_y;
+        so.groups[2] = 1;
+    } else {
+        so.groups[0] = d.groups_x;
+        so.groups[1] = d.groups_y;
+        so.groups[2] = d.groups_z;
+    }
+}
+
+} // namespace ag::graph

@@ -1,0 +1,30 @@
+#!/bin/sh
+# The embedding sample built the way another project would: against `cmake --install` of
+# this build (no source tree, no build tree on its include or link line), then run from a
+# directory of its own with validation on. Costs one small compile: the prefix is this
+# build's, not a second build of the engine.
+#   find_package.sh <afterglow build dir> <afterglow source dir>
+set -eu
+build=$1
+src=$2
+work=$build/package-test
+rm -rf "$work"
+mkdir -p "$work"
+cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
+test -f "$work/prefix/lib/cmake/afterglow/afterglowConfig.cmake"
+test -f "$work/prefix/lib/cmake/afterglow/afterglowConfigVersion.cmake"
+test -f "$work/prefix/include/afterglow/engine/pipeline.h"
+# The sample's sources, copied out of the checkout: only the prefix supplies afterglow.
+mkdir -p "$work/sample"
+cp "$src/samples/embed/CMakeLists.txt" "$src/samples/embed/main.cpp" "$src/samples/embed/host.h" "$work/sample/"
+cmake -S "$work/sample" -B "$work/sample-build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log"
+cmake --build "$work/sample-build" -j2 > "$work/build.log"
+if grep -q "$src/engine" "$work/sample-build/CMakeFiles/afterglow-embed.dir/flags.make"; then
+  echo "the installed package points into the source tree" >&2
+  exit 1
+fi
+mkdir -p "$work/run"
+cd "$work/run"
+"$work/sample-build/afterglow-embed" --out "$work/run" --size 64x48 --frames 3
+test -s "$work/run/embed.png"
