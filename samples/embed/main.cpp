@@ -4,7 +4,9 @@
 // straight into its own output images, and checks the result. It writes the first frame's
 // input (frame.exr) and output (embed.png), which the tests compare with the CLI's.
 //
-//   afterglow-embed [--out DIR] [--size WxH] [--frames N]
+//   afterglow-embed [--out DIR] [--size WxH] [--frames N] [--measure N]
+// --measure N: after the frames, N rounds of (recorded frame, CPU-path frame on the same
+// input, one image copy of the HDR frame), each submitted and waited for; prints medians.
 //
 // Exit 0: ok; 1: a check failed (or a validation message with AFTERGLOW_VALIDATION=1);
 // 4: afterglow or Vulkan refused (the message names why).
@@ -16,6 +18,8 @@
 #include "engine/shipped/shipped.h"
 #include "host.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -235,7 +239,7 @@ ag::Image to_image(const host::Buffer& b, VkFormat format, uint32_t w, uint32_t 
 int run(int argc, char** argv) {
     std::string out_dir = ".";
     uint32_t w = 96, h = 64;
-    int frames = 4;
+    int frames = 4, measure = 0;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
         if (a == "--out")
@@ -244,6 +248,8 @@ int run(int argc, char** argv) {
             std::sscanf(argv[i + 1], "%ux%u", &w, &h);
         else if (a == "--frames")
             frames = std::max(1, std::atoi(argv[i + 1]));
+        else if (a == "--measure")
+            measure = std::max(0, std::atoi(argv[i + 1]));
     }
 
     HostVulkan hv;
@@ -394,6 +400,85 @@ int run(int argc, char** argv) {
         if (hi - lo < 0.1f) {
             std::fprintf(stderr, "afterglow-embed: the output is flat (%g .. %g)\n", lo, hi);
             status = 1;
+        }
+        if (measure > 0) {
+            // Wall time of a whole frame, submit to fence, for the two paths and a copy.
+            using clock = std::chrono::steady_clock;
+            auto timed = [&](const auto& body) {
+                const auto t = clock::now();
+                body();
+                return std::chrono::duration<double, std::milli>(clock::now() - t).count();
+            };
+            auto submit_wait = [&](const auto& rec) {
+                vkResetFences(hv.device, 1, &fences[0]);
+                vkResetCommandBuffer(cmds[0], 0);
+                VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+                host::check(vkBeginCommandBuffer(cmds[0], &begin), "begin");
+                rec(cmds[0]);
+                host::check(vkEndCommandBuffer(cmds[0]), "end");
+                VkCommandBufferSubmitInfo ci{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
+                ci.commandBuffer = cmds[0];
+                VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+                submit.commandBufferInfoCount = 1;
+                submit.pCommandBufferInfos = &ci;
+                host::check(vkQueueSubmit2(hv.queue, 1, &submit, fences[0]), "submit");
+                host::check(vkWaitForFences(hv.device, 1, &fences[0], VK_TRUE, UINT64_MAX), "wait");
+            };
+            const ag::Image frame0 = to_image(hdr, in_format, w, h);
+            ag::Pipeline cpu(ctx, shaders, ag::shipped::load_config("default.json"), scene);
+            host::Image copy =
+                host::make_image(hv.physical, hv.device, in_format, w, h,
+                                 VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_SAMPLED_BIT);
+            std::vector<double> recorded, cpu_path, copies;
+            uint64_t next = uint64_t(frames);
+            for (int i = 0; i < measure; ++i) {
+                recorded.push_back(timed([&] {
+                    submit_wait([&](VkCommandBuffer cmd) {
+                        const uint64_t f = next++;
+                        pipeline.record(cmd, f,
+                                        {{"scene.color", {color.image, color.view}},
+                                         {"final", {out[f % 2].image, out[f % 2].view}}});
+                    });
+                }));
+                cpu_path.push_back(timed([&] {
+                    cpu.run({.color = frame0});
+                    (void)cpu.output("final");
+                }));
+                copies.push_back(timed([&] {
+                    submit_wait([&](VkCommandBuffer cmd) {
+                        host::barrier(cmd, copy.image, VK_IMAGE_LAYOUT_UNDEFINED,
+                                      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                      VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                      VK_ACCESS_2_TRANSFER_WRITE_BIT);
+                        host::barrier(cmd, color.image, VK_IMAGE_LAYOUT_GENERAL,
+                                      VK_IMAGE_LAYOUT_GENERAL,
+                                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+                        VkImageCopy region{};
+                        region.srcSubresource =
+                            region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+                        region.extent = {w, h, 1};
+                        vkCmdCopyImage(cmd, color.image, VK_IMAGE_LAYOUT_GENERAL, copy.image,
+                                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+                        host::barrier(cmd, color.image, VK_IMAGE_LAYOUT_GENERAL,
+                                      VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_2_COPY_BIT, 0,
+                                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                      VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+                    });
+                }));
+            }
+            auto median = [](std::vector<double> v) {
+                std::sort(v.begin(), v.end());
+                return v[v.size() / 2];
+            };
+            const double r = median(recorded), c = median(cpu_path), k = median(copies);
+            std::printf(
+                "measure %ux%u, median of %d: recorded path %.1f ms (%.1f copies), CPU-image "
+                "path %.1f ms (%.1f copies), one %s image copy %.2f ms\n",
+                w, h, measure, r, r / k, c, c / k,
+                in_format == VK_FORMAT_R32G32B32A32_SFLOAT ? "rgba32f" : "rgba16f", k);
+            host::destroy(hv.device, copy);
         }
         // A new extent rebuilds the graph (after the host's frames are done).
         const std::string resized = pipeline.resize(w / 2, h / 2);
