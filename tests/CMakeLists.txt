@@ -8,10 +8,11 @@ target_compile_options(afterglow_tests PRIVATE ${AG_WARNINGS})
 target_include_directories(afterglow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(afterglow_tests PRIVATE afterglow::engine GTest::gtest GTest::gtest_main
                       OpenEXR::OpenEXR)
-target_compile_definitions(afterglow_tests PRIVATE
+target_compile_definitions(afterglow_tests PRIVATE ${AG_SOURCE_DIR_DEFINES}
     AG_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    AG_CLI_PATH="$<TARGET_FILE:afterglow>")
-add_dependencies(afterglow_tests afterglow)
+    AG_CLI_PATH="$<TARGET_FILE:afterglow>"
+    AG_EMBED_SAMPLE_PATH="$<TARGET_FILE:afterglow-embed>")
+add_dependencies(afterglow_tests afterglow afterglow-embed)
 
 # Every Vulkan test runs on lavapipe with validation and synchronisation validation.
 set(AG_TEST_ENV
@@ -19,9 +20,20 @@ set(AG_TEST_ENV
     "AFTERGLOW_VALIDATION=1"
     "VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT:VALIDATION_CHECK_ENABLE_SYNCHRONIZATION_VALIDATION_QUEUE_SUBMIT"
     "LP_NUM_THREADS=2"
-    "AFTERGLOW_SHADER_CACHE=${CMAKE_BINARY_DIR}/shader-cache")
+    "AFTERGLOW_SHADER_CACHE=${PROJECT_BINARY_DIR}/shader-cache")
 gtest_discover_tests(afterglow_tests PROPERTIES ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 300
                      DISCOVERY_TIMEOUT 60)
+
+# ---- the package (tests/embed): the embedding sample built against `cmake --install` of
+# this build (find_package), and a project that add_subdirectory()s afterglow configured.
+add_test(NAME embed_find_package
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/embed/find_package.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+add_test(NAME embed_add_subdirectory
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/embed/add_subdirectory.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(embed_find_package embed_add_subdirectory PROPERTIES
+    ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 900 LABELS package)
 
 # ---- fuzzing (tests/fuzz) ---------------------------------------------------------
 # The libFuzzer target needs clang. In a clang build made with -DAFTERGLOW_FUZZ=ON (what
@@ -37,14 +49,14 @@ elseif(NOT AFTERGLOW_FUZZ)
   if(AG_CLANGXX)
     add_test(NAME fuzz_config COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh 20)
     set_tests_properties(fuzz_config PROPERTIES LABELS fuzz TIMEOUT 900
-        ENVIRONMENT "AG_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
+        ENVIRONMENT "AG_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
   endif()
 endif()
 
 # ---- CLI sequence arithmetic (issue 14): the sources under test are the CLI's own ------
-target_sources(afterglow_tests PRIVATE ${CMAKE_SOURCE_DIR}/samples/cli/frame_range.cpp
-               ${CMAKE_SOURCE_DIR}/samples/cli/warmup.cpp)
-target_include_directories(afterglow_tests PRIVATE ${CMAKE_SOURCE_DIR})
+target_sources(afterglow_tests PRIVATE ${PROJECT_SOURCE_DIR}/samples/cli/frame_range.cpp
+               ${PROJECT_SOURCE_DIR}/samples/cli/warmup.cpp)
+target_include_directories(afterglow_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # The farm test: the same shot as a Slurm job array on a single-node Slurm the script
 # starts and stops itself (root, slurm-wlm + munge). `ctest -L farm` runs only it.
 add_test(NAME farm_slurm_array

@@ -6,6 +6,7 @@
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/gltf.h"
 #include "engine/scene/test_frame.h"
+#include "engine/shipped/shipped.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -13,10 +14,11 @@
 
 namespace ag::cli {
 
-std::string default_graph() {
+// Without --graph: AFTERGLOW_CONFIG_DIR/default.json, else the copy built into the library.
+config::GraphConfig default_graph() {
     if (const char* d = std::getenv("AFTERGLOW_CONFIG_DIR"))
-        return std::string(d) + "/default.json";
-    return std::string(AG_SOURCE_CONFIG_DIR) + "/default.json";
+        return config::load_file(std::string(d) + "/default.json");
+    return shipped::load_config("default.json");
 }
 
 void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
@@ -30,7 +32,7 @@ void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
 }
 
 config::GraphConfig load_graph(const Args& a) {
-    config::GraphConfig c = config::load_file(a.get("--graph", default_graph()));
+    config::GraphConfig c = a.has("--graph") ? config::load_file(a.get("--graph")) : default_graph();
     for (const std::string& s : a.sets)
         config::apply_override(c, s);
     return c;

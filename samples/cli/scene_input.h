@@ -12,7 +12,7 @@
 
 namespace ag::cli {
 
-std::string default_graph();
+config::GraphConfig default_graph();
 void parse_size(const std::string& s, uint32_t& w, uint32_t& h);
 
 struct Loaded {
