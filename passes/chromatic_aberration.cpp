@@ -68,6 +68,7 @@ NodeType chromatic_aberration_node() {
                      {out, graph::Usage::StorageWrite}};
         pass.push_constants = graph::push_bytes(push);
         pass.dispatch.cover = out;
+        pass.pointwise = "head_chromatic_aberration"; // a gather: it may begin a fused chain
         ctx.add_pass(std::move(pass));
         ctx.outputs["color"] = out;
     };

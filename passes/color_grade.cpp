@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <filesystem>
 
@@ -26,7 +27,7 @@ const std::vector<std::string> kInterpolations = {"trilinear", "tetrahedral"};
 const std::vector<std::string> kShapers = {"none", "srgb", "log2"};
 const std::vector<std::string> kStorage = {"auto", "fp32", "fp16"};
 
-// Mirrors the push-constant block of shaders/color_grade.comp.
+// Mirrors AG_PW_PARAMS of shaders/include/pw_color_grade.glsl (the LUT fields with a LUT).
 struct GradePush {
     float slope[3], saturation;
     float offset[3], contrast;
@@ -190,6 +191,12 @@ NodeType color_grade_node() {
         }
         pass.defines = std::move(defines);
         pass.push_constants = graph::push_bytes(push);
+        if (!p.has("lut")) {
+            // Without a LUT the body reads the CDL vectors only (shaders/include/pw_
+            // color_grade.glsl), which leaves room for its neighbours' push constants.
+            pass.push_constants.resize(offsetof(GradePush, domain_min));
+            pass.pointwise = "color_grade";
+        }
         pass.dispatch.cover = out;
         ctx.add_pass(std::move(pass));
         ctx.outputs["color"] = out;

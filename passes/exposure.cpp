@@ -201,7 +201,8 @@ NodeType exposure_node() {
             if (p.has("ev100")) scale /= 1.2 * std::exp2(p.number("ev100"));
             const float s = float(scale);
             ctx.outputs["color"] =
-                ctx.pointwise("exposure_apply.comp", src, {}, graph::push_bytes(s));
+                ctx.pointwise("exposure_apply.comp", src, {}, graph::push_bytes(s),
+                              graph::Format::RGBA16F, "exposure");
             return;
         }
         auto fail = [&](const std::string& what) {
@@ -282,9 +283,11 @@ NodeType exposure_node() {
         apply.shader = "exposure_apply.comp";
         apply.defines = {"AUTO"};
         apply.uses = {{src, graph::Usage::StorageRead},
-                      {result, graph::Usage::BufferRead},
-                      {out, graph::Usage::StorageWrite}};
+                      {out, graph::Usage::StorageWrite},
+                      {result, graph::Usage::BufferRead}};
+        apply.push_constants = graph::push_bytes(1.0f); // unused: the scale is in `result`
         apply.dispatch.cover = out;
+        apply.pointwise = "exposure"; // the apply step fuses with what follows
         ctx.add_pass(std::move(apply));
         ctx.outputs["color"] = out;
     };

@@ -56,7 +56,8 @@ NodeType film_grain_node() {
                              float(p.number("response")), uint32_t(p.integer("frame")),
                              uint32_t(p.integer("seed"))};
         ctx.outputs["color"] =
-            ctx.pointwise("film_grain.comp", ctx.input("color"), {}, graph::push_bytes(push));
+            ctx.pointwise("film_grain.comp", ctx.input("color"), {}, graph::push_bytes(push),
+                          graph::Format::RGBA16F, "film_grain");
     };
     return t;
 }

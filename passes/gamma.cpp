@@ -36,7 +36,7 @@ NodeType gamma_node() {
         const float gamma = float(ctx.params.number("gamma"));
         ctx.outputs["color"] =
             ctx.pointwise("gamma.comp", ctx.input("color"), defines, graph::push_bytes(gamma),
-                          decode ? graph::Format::RGBA16F : graph::Format::RGBA32F);
+                          decode ? graph::Format::RGBA16F : graph::Format::RGBA32F, "gamma");
     };
     return t;
 }

@@ -98,10 +98,12 @@ struct BuildContext {
                                                                    uint64_t bytes);
     // Adds a pass named "<id>" or "<id>.<suffix>".
     graph::PassId add_pass(graph::ComputePass pass, const std::string& suffix = "");
-    // The common shape: one pointwise pass from input `src` to a new image `out`.
+    // The common shape: one pointwise pass from input `src` to a new image `out`; `body`
+    // names its fusable body, shaders/include/pw_<body>.glsl (graph::ComputePass::pointwise).
     graph::ResourceId pointwise(const std::string& shader, graph::ResourceId src,
                                 std::vector<std::string> defines, std::vector<uint8_t> push,
-                                graph::Format out_format = graph::Format::RGBA16F);
+                                graph::Format out_format = graph::Format::RGBA16F,
+                                const std::string& body = "");
 };
 
 struct NodeType {

@@ -140,7 +140,8 @@ graph::PassId BuildContext::add_pass(graph::ComputePass pass, const std::string&
 
 graph::ResourceId BuildContext::pointwise(const std::string& shader, graph::ResourceId src,
                                           std::vector<std::string> defines,
-                                          std::vector<uint8_t> push, graph::Format out_format) {
+                                          std::vector<uint8_t> push, graph::Format out_format,
+                                          const std::string& body) {
     const graph::ResourceId out = image_like("color", src, out_format);
     graph::ComputePass p;
     p.shader = shader;
@@ -148,6 +149,7 @@ graph::ResourceId BuildContext::pointwise(const std::string& shader, graph::Reso
     p.uses = {{src, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
     p.push_constants = std::move(push);
     p.dispatch.cover = out;
+    p.pointwise = body;
     add_pass(std::move(p));
     return out;
 }

@@ -38,7 +38,7 @@ NodeType tonemap_node() {
         const float white = float(ctx.params.number("white"));
         ctx.outputs["color"] =
             ctx.pointwise("tonemap.comp", ctx.input("color"), {"OPERATOR=" + std::to_string(index)},
-                          graph::push_bytes(white));
+                          graph::push_bytes(white), graph::Format::RGBA16F, "tonemap");
     };
     return t;
 }

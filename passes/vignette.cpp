@@ -72,9 +72,9 @@ NodeType vignette_node() {
         push.rounded = p.boolean("rounded") ? 1.0f : 0.0f;
         push.tan_half_fov_y =
             float(std::tan(p.number("fov_y_deg") * 3.14159265358979323846 / 360.0));
-        ctx.outputs["color"] =
-            ctx.pointwise("vignette.comp", ctx.input("color"),
-                          {std::string("MODE=") + (physical ? "1" : "0")}, graph::push_bytes(push));
+        ctx.outputs["color"] = ctx.pointwise(
+            "vignette.comp", ctx.input("color"), {std::string("MODE=") + (physical ? "1" : "0")},
+            graph::push_bytes(push), graph::Format::RGBA16F, "vignette");
     };
     return t;
 }

@@ -1,5 +1,6 @@
 #pragma once
-// Graph → Plan: validation, topological order (Kahn), culling from the outputs, lifetimes,
+// Graph → Plan: validation, topological order (Kahn), culling from the outputs, fusion of
+// pointwise chains, lifetimes,
 // aliasing of transient images with disjoint lifetimes, and barrier placement (sync2).
 #include "engine/graph/plan.h"
 
@@ -7,6 +8,7 @@ namespace ag::graph {
 
 struct CompileOptions {
     bool aliasing = true;
+    bool fusion = true; // fuse chains of pointwise passes into one kernel (--no-fusion)
 };
 
 // Throws ag::Error (Config) with a message naming the passes and resources involved.

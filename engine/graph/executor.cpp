@@ -145,9 +145,12 @@ VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv)
 }
 
 VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
-                                 const std::string& shader, const std::vector<std::string>& defines,
+                                 const ComputePass& pass, const std::vector<std::string>& defines,
                                  VkPipelineLayout layout) {
-    VkShaderModule module = make_module(ctx, shaders.compile(shader, defines));
+    // A fused pass brings its generated GLSL (engine/graph/fusion.cpp).
+    VkShaderModule module = make_module(
+        ctx, pass.source.empty() ? shaders.compile(pass.shader, defines)
+                                 : shaders.compile_source(pass.shader, pass.source, defines));
     VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -464,7 +467,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
         if (raster)
             so.pipeline = make_raster_pipeline(ctx, shaders, g, pass, defines, so.layout);
         else
-            so.pipeline = make_compute_pipeline(ctx, shaders, pass.shader, defines, so.layout);
+            so.pipeline = make_compute_pipeline(ctx, shaders, pass, defines, so.layout);
         ctx.set_name(uint64_t(so.pipeline), VK_OBJECT_TYPE_PIPELINE, pass.name);
 
         if (!bindings.empty()) {

@@ -114,6 +114,15 @@ struct ComputePass {
     bool never_cull = false;
     PassKind kind = PassKind::Compute;
     RasterDraw raster; // for PassKind::Raster (`shader` then names the pass in plans)
+    // Fusion (engine/graph/fusion.cpp). A per-pixel pass names its body,
+    // shaders/include/pw_<name>.glsl that defines vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size,
+    // AG_PW_PARAMS prm) over the push constants; uses[0] is its colour in (StorageRead),
+    // uses[1] its colour out (StorageWrite), later uses (buffers, samplers) are the body's.
+    // Empty: never fused.
+    std::string pointwise;
+    // A fused pass carries its generated GLSL here; the executor compiles it instead of
+    // reading `shader` (which then only names the kind of pass in plans).
+    std::string source;
 };
 
 class Graph {

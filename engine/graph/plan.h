@@ -54,6 +54,13 @@ struct Physical {
     std::vector<ResourceId> residents; // virtual resources in order of lifetime
 };
 
+// Pointwise passes the compiler fused into one generated kernel (engine/graph/fusion.h).
+struct FusedGroup {
+    PassId pass = 0;                       // the generated pass, appended to Plan::graph
+    std::vector<PassId> members;           // the passes it replaces, in chain order
+    std::vector<ResourceId> intermediates; // images between members: never allocated
+};
+
 struct Plan {
     Graph graph;
     std::vector<Step> steps;
@@ -62,6 +69,8 @@ struct Plan {
     std::vector<PlannedResource> resources; // indexed by ResourceId
     std::vector<Physical> physicals;
     bool aliasing = true;
+    bool fusion = true;
+    std::vector<FusedGroup> fused;
 
     uint64_t transient_bytes() const; // memory of all physical images/buffers
     uint64_t unaliased_bytes() const; // what it would be without aliasing

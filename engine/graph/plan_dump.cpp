@@ -2,6 +2,7 @@
 // golden-tested: change it only on purpose.
 #include "engine/graph/plan.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -113,6 +114,13 @@ std::string layout_name(VkImageLayout l) {
     }
 }
 
+static bool fused_away(const Plan& plan, ResourceId r) {
+    for (const FusedGroup& f : plan.fused)
+        if (std::find(f.intermediates.begin(), f.intermediates.end(), r) != f.intermediates.end())
+            return true;
+    return false;
+}
+
 std::string dump_text(const Plan& plan) {
     const Graph& g = plan.graph;
     std::ostringstream o;
@@ -122,6 +130,16 @@ std::string dump_text(const Plan& plan) {
     if (plan.culled.empty()) o << " none";
     for (PassId p : plan.culled)
         o << " " << g.passes()[p].name;
+    // Printed only where something was fused, so plans without pointwise chains read as
+    // before fusion existed.
+    for (const FusedGroup& f : plan.fused) {
+        o << "\nfused: " << g.passes()[f.pass].name << " =";
+        for (PassId m : f.members)
+            o << " " << g.passes()[m].name;
+        o << "; intermediates not allocated:";
+        for (ResourceId r : f.intermediates)
+            o << " " << g.resource(r).name;
+    }
     o << "\nresources:\n";
     for (ResourceId r = 0; r < g.resources().size(); ++r) {
         const Resource& res = g.resource(r);
@@ -131,7 +149,7 @@ std::string dump_text(const Plan& plan) {
         if (res.exported) o << " exported";
         if (res.history) o << " history";
         if (!pr.used) {
-            o << " unused\n";
+            o << (fused_away(plan, r) ? " fused away\n" : " unused\n");
             continue;
         }
         o << ", physical " << pr.physical << ", steps " << pr.first_step << ".." << pr.last_step
@@ -176,6 +194,17 @@ std::string dump_json(const Plan& plan) {
     const Graph& g = plan.graph;
     json j;
     j["aliasing"] = plan.aliasing;
+    j["fusion"] = plan.fusion;
+    j["fused"] = json::array();
+    for (const FusedGroup& f : plan.fused) {
+        json members = json::array(), mids = json::array();
+        for (PassId m : f.members)
+            members.push_back(g.passes()[m].name);
+        for (ResourceId r : f.intermediates)
+            mids.push_back(g.resource(r).name);
+        j["fused"].push_back(
+            {{"pass", g.passes()[f.pass].name}, {"members", members}, {"intermediates", mids}});
+    }
     auto barriers = [&](const std::vector<Barrier>& list) {
         json a = json::array();
         for (const Barrier& b : list)
@@ -213,7 +242,8 @@ std::string dump_json(const Plan& plan) {
         const PlannedResource& pr = plan.resources[r];
         json e = {{"name", g.resource(r).name},         {"description", resource_text(plan, r)},
                   {"imported", g.resource(r).imported}, {"exported", g.resource(r).exported},
-                  {"history", g.resource(r).history},   {"used", pr.used}};
+                  {"history", g.resource(r).history},   {"used", pr.used},
+                  {"fused_away", fused_away(plan, r)}};
         if (pr.used) {
             e["physical"] = pr.physical;
             e["first_step"] = pr.first_step;
@@ -243,8 +273,17 @@ std::string dump_dot(const Plan& plan) {
           << resource_text(plan, r) << "\"];\n";
     }
     auto pass_node = [&](PassId p, bool culled) {
+        const FusedGroup* group = nullptr;
+        for (const FusedGroup& f : plan.fused)
+            if (f.pass == p) group = &f;
+        std::string label = g.passes()[p].name;
+        if (group) { // a fused kernel: one box listing its members
+            label = "fused:";
+            for (PassId m : group->members)
+                label += "\\n" + g.passes()[m].name;
+        }
         o << "  p" << p << " [shape=box,style=" << (culled ? "dashed" : "filled")
-          << ",fillcolor=lightblue,label=\"" << g.passes()[p].name << "\"];\n";
+          << ",fillcolor=" << (group ? "gold" : "lightblue") << ",label=\"" << label << "\"];\n";
     };
     for (const Step& s : plan.steps)
         pass_node(s.pass, false);

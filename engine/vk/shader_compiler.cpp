@@ -111,6 +111,13 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
     const fs::path path = fs::path(shader_dir_) / file;
     std::string source;
     if (!read_text(path, source)) fail_runtime("shader " + path.string() + " cannot be read");
+    return compile_source(file, source, defines);
+}
+
+std::vector<uint32_t> ShaderCompiler::compile_source(const std::string& file,
+                                                     const std::string& source,
+                                                     const std::vector<std::string>& defines) {
+    const fs::path path = fs::path(shader_dir_) / file;
     std::string preamble;
     for (const std::string& d : defines) {
         const size_t eq = d.find('=');
@@ -141,8 +148,9 @@ std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
 
     // The stage follows the file name: .vert, .frag, else compute.
     const std::string ext = path.extension().string();
-    const EShLanguage stage = ext == ".vert" ? EShLangVertex : ext == ".frag" ? EShLangFragment
-                                                                             : EShLangCompute;
+    const EShLanguage stage = ext == ".vert"   ? EShLangVertex
+                              : ext == ".frag" ? EShLangFragment
+                                               : EShLangCompute;
     glslang::TShader shader(stage);
     const char* text = source.c_str();
     const char* name = path.c_str();

@@ -20,6 +20,10 @@ class ShaderCompiler {
 
     // Throws ag::Error (Runtime) with glslang's log, naming the file, when compilation fails.
     std::vector<uint32_t> compile(const std::string& file, const std::vector<std::string>& defines);
+    // The same for GLSL made at run time (the compiler's fused kernels); `name` picks the
+    // stage by its extension and names it in messages.
+    std::vector<uint32_t> compile_source(const std::string& name, const std::string& source,
+                                         const std::vector<std::string>& defines);
 
     const std::string& shader_dir() const { return shader_dir_; }
     size_t disk_hits() const { return disk_hits_; }

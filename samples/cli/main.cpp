@@ -31,11 +31,12 @@ const char* kUsage = R"(usage:
   afterglow run   [--graph G.json] [--input frame.exr | --scene scene.glb | --test-frame]
                   --output out.png|out.exr
                   [--set pass.param=value ...] [--timings] [--size WxH] [--no-aliasing]
+                  [--no-fusion]
                   [--channels R,G,B[,A]] [--camera cam.json] [--device NAME|INDEX]
                   [--validation]
   afterglow plan  [--graph G.json] [--input frame.exr | --scene scene.glb | --test-frame]
                   [--format text|json|dot] [--size WxH] [--camera cam.json]
-                  [--no-aliasing] [--set pass.param=value ...]
+                  [--no-aliasing] [--no-fusion] [--set pass.param=value ...]
   afterglow passes [--format text|markdown]
   afterglow schema            the JSON Schema of graph configs, from the node registry
   afterglow validate G.json [G2.json ...] [--set pass.param=value ...]
@@ -65,8 +66,8 @@ Args parse_args(int argc, char** argv) {
     Args a;
     if (argc < 2) fail_config(std::string("no command given\n") + kUsage);
     a.command = argv[1];
-    const std::vector<std::string> flags = {"--timings", "--no-aliasing", "--validation", "--help",
-                                            "--test-frame"};
+    const std::vector<std::string> flags = {"--timings",    "--no-aliasing", "--no-fusion",
+                                            "--validation", "--help",        "--test-frame"};
     const std::vector<std::string> options = {"--graph",  "--input",  "--output",   "--format",
                                               "--size",   "--device", "--channels", "--scene",
                                               "--camera", "--set"};
@@ -203,6 +204,7 @@ int cmd_run(const Args& a) {
     vk::ShaderCompiler shaders;
     graph::CompileOptions opts;
     opts.aliasing = !a.has("--no-aliasing");
+    opts.fusion = !a.has("--no-fusion");
     Pipeline pipeline(ctx, shaders, l.config, l.scene, opts);
     pipeline.run(l.frame);
     Image img = pipeline.output(pipeline.outputs().front().first);
@@ -232,6 +234,7 @@ int cmd_plan(const Args& a) {
     Loaded l = load(a, false);
     graph::CompileOptions opts;
     opts.aliasing = !a.has("--no-aliasing");
+    opts.fusion = !a.has("--no-fusion");
     std::vector<std::string> notes;
     graph::Plan plan = plan_for(l.config, l.scene, opts, &notes);
     const auto problems = graph::verify(plan);

@@ -275,18 +275,24 @@ TEST(Compiler, MipChainsGetPerMipBarriers) {
 }
 
 TEST(Compiler, GoldenPlan) {
-    config::GraphConfig c = config::load_file(std::string(AG_TEST_DATA_DIR) + "/golden/plan_graph.json");
+    config::GraphConfig c =
+        config::load_file(std::string(AG_TEST_DATA_DIR) + "/golden/plan_graph.json");
     config::SceneInfo scene;
     scene.width = 64;
     scene.height = 32;
-    const std::string text = dump_text(plan_for(c, scene));
-    const std::string path = std::string(AG_TEST_DATA_DIR) + "/golden/plan_64x32.txt";
-    if (std::getenv("AG_UPDATE_GOLDEN")) std::ofstream(path) << text;
-    std::ifstream in(path);
-    ASSERT_TRUE(in) << "missing " << path << " (run with AG_UPDATE_GOLDEN=1 to create it)";
-    std::stringstream golden;
-    golden << in.rdbuf();
-    EXPECT_EQ(text, golden.str()) << "plan changed; if on purpose, rerun with AG_UPDATE_GOLDEN=1";
+    // Unfused (as before fusion existed) and fused: the whole tail is one kernel.
+    for (const bool fusion : {false, true}) {
+        const std::string text = dump_text(plan_for(c, scene, {.fusion = fusion}));
+        const std::string path = std::string(AG_TEST_DATA_DIR) + "/golden/plan_64x32" +
+                                 (fusion ? "_fused" : "") + ".txt";
+        if (std::getenv("AG_UPDATE_GOLDEN")) std::ofstream(path) << text;
+        std::ifstream in(path);
+        ASSERT_TRUE(in) << "missing " << path << " (run with AG_UPDATE_GOLDEN=1 to create it)";
+        std::stringstream golden;
+        golden << in.rdbuf();
+        EXPECT_EQ(text, golden.str())
+            << "plan changed; if on purpose, rerun with AG_UPDATE_GOLDEN=1";
+    }
 }
 
 TEST(Compiler, PlanDumpsAreDeterministicAndParse) {

@@ -1,0 +1,34 @@
+#pragma once
+// Fusion of pointwise chains: the compiler phase between culling and lifetimes.
+//
+// A chain is a run of passes that declare a pointwise body (ComputePass::pointwise) where
+// each member's colour in is the previous member's colour out, all of one extent, and
+// every intermediate image is read by the next member only (no other step, not an output,
+// not a history). Each maximal chain of two or more becomes one generated compute pass:
+// load once, call every body in order, store once. Its intermediates are never written,
+// so they get no memory; the members leave the plan's steps (Plan::fused lists them).
+//
+// A body named "head_<name>" is a gather (chromatic aberration): its function is
+// vec4 AG_PW_FN(ivec2 p, ivec2 size, AG_PW_PARAMS prm) and reads the source `ag_pw_src`
+// itself (a storage image, or a sampler2D when its first use is Sampled), so it may only
+// begin a chain.
+#include "engine/graph/plan.h"
+
+#include <string>
+#include <vector>
+
+namespace ag::graph {
+
+// Push constants of all members, each at a 16-byte aligned offset, must fit this.
+constexpr size_t kMaxFusedPushBytes = 128;
+
+// `plan` has its graph, steps and culled passes; `extents` are the graph's image sizes.
+// Appends the generated passes to plan.graph, rewrites plan.steps, fills plan.fused.
+void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents);
+
+// The GLSL of the fused kernel for `members` (in chain order) of `g`; `push_offsets` are
+// each member's offset in the fused push constants. Exposed for tests and plan dumps.
+std::string fused_source(const Graph& g, const std::vector<PassId>& members,
+                         const std::vector<size_t>& push_offsets);
+
+} // namespace ag::graph

@@ -1,0 +1,41 @@
+// Pointwise body of film_grain (see film_grain.comp for the method and its sources).
+struct AG_PW_PARAMS {
+    float intensity;
+    float grain_size_px;
+    float response;
+    uint frame;
+    uint seed;
+};
+
+uint AG_PW_ID(pcg_hash)(uint v) {
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+float AG_PW_ID(lattice)(ivec2 q, uint base) {
+    uint h1 = AG_PW_ID(pcg_hash)(uint(q.x) + AG_PW_ID(pcg_hash)(uint(q.y) + base));
+    uint h2 = AG_PW_ID(pcg_hash)(h1);
+    vec4 u = (vec4(uvec4(h1 & 0xffffu, h1 >> 16, h2 & 0xffffu, h2 >> 16)) + 0.5) / 65536.0;
+    return (u.x + u.y + u.z + u.w - 2.0) * sqrt(3.0);
+}
+
+vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
+    vec3 rgb = max(ag_sanitize(c.rgb), vec3(0.0));
+    uint base = AG_PW_ID(pcg_hash)(prm.frame + AG_PW_ID(pcg_hash)(prm.seed));
+    vec2 s = (vec2(p) + 0.5) / prm.grain_size_px - 0.5;
+    vec2 i0 = floor(s);
+    vec2 f = s - i0;
+    f = f * f * (3.0 - 2.0 * f);
+    ivec2 q = ivec2(i0);
+    vec4 w = vec4((1.0 - f.x) * (1.0 - f.y), f.x * (1.0 - f.y), (1.0 - f.x) * f.y, f.x * f.y);
+    float n = w.x * AG_PW_ID(lattice)(q, base) + w.y * AG_PW_ID(lattice)(q + ivec2(1, 0), base) +
+              w.z * AG_PW_ID(lattice)(q + ivec2(0, 1), base) +
+              w.w * AG_PW_ID(lattice)(q + ivec2(1, 1), base);
+    // |w| >= 1/2 (the weights sum to 1): never a division by zero.
+    n /= sqrt(dot(w, w));
+    float l = ag_luminance(rgb);
+    float r = 1.0 - prm.response * sqrt(min(l, 1.0));
+    vec3 y = rgb * (1.0 + prm.intensity * r * n);
+    return vec4(min(y, vec3(AG_HALF_MAX)), c.a);
+}
