@@ -1,15 +1,27 @@
 #!/usr/bin/env python3
 """Turns afterglow-bench's CSV into docs/performance.md (tables, Pareto check) and a plot.
 
-usage: plot_performance.py [bench.csv] [performance.md] [performance.png]
+usage: plot_performance.py [bench.csv] [performance.md] [performance.png] [bench_graph.csv]
+       plot_performance.py --graph bench_graph.csv performance.md performance_graph.png
+
+The second form rewrites only the "Whole graph" section of an existing performance.md (from
+afterglow-bench --whole-graph-only), leaving the per-node rows as they are.
 
 Rows are compared for the Pareto front only within their group (the CSV's `group` column):
 settings that approximate the same ground truth. Operators that are different looks (the
 tone-mapping curves) each form their own group.
 """
 import csv
+import os
 import sys
 from collections import OrderedDict
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import whole_graph_report  # noqa: E402
+
+if len(sys.argv) > 1 and sys.argv[1] == "--graph":
+    whole_graph_report.replace_section(sys.argv[2], sys.argv[3], sys.argv[4])
+    sys.exit(0)
 
 src = sys.argv[1] if len(sys.argv) > 1 else "build/bench.csv"
 md_path = sys.argv[2] if len(sys.argv) > 2 else "docs/performance.md"
@@ -155,5 +167,14 @@ try:
 except ImportError:
     out.append("(matplotlib is not installed: no plot was drawn)\n")
 
-open(md_path, "w").write("\n".join(out) + "\n")
+graph_csv = sys.argv[4] if len(sys.argv) > 4 else os.path.join(os.path.dirname(src), "bench_graph.csv")
+text = "\n".join(out) + "\n"
+if os.path.exists(graph_csv):
+    graph_png = png_path.replace(".png", "_graph.png")
+    text = text.replace("# Performance: speed against error\n", "# Performance: speed against error\n\n"
+                        + whole_graph_report.MARK_BEGIN + "\n" + whole_graph_report.MARK_END + "\n", 1)
+    open(md_path, "w").write(text)
+    whole_graph_report.replace_section(graph_csv, md_path, graph_png)
+else:
+    open(md_path, "w").write(text)
 print("wrote", md_path, "and", png_path)

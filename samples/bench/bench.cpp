@@ -10,6 +10,7 @@
 #include "engine/scene/test_frame.h"
 #include "rows.h"
 #include "support/reference.h"
+#include "whole_graph.h"
 
 #include <algorithm>
 #include <cmath>
@@ -144,6 +145,13 @@ struct Args {
     int runs = 7;
     std::string csv = "build/bench.csv";
     std::string filter;
+    std::string graph_csv = "build/bench_graph.csv";
+#ifdef AG_SOURCE_CONFIG_DIR
+    std::string configs = AG_SOURCE_CONFIG_DIR; // the source tree's graph-configs/
+#else
+    std::string configs = "graph-configs";
+#endif
+    bool nodes = true, whole_graph = true, quick = false;
 };
 
 bool parse_size(const std::string& v, uint32_t& w, uint32_t& h) {
@@ -181,9 +189,19 @@ int main(int argc, char** argv) {
             a.settings.cache_dir = next();
         } else if (s == "--filter") {
             a.filter = next();
+            a.whole_graph = false;
+        } else if (s == "--graph-csv") {
+            a.graph_csv = next();
+        } else if (s == "--configs") {
+            a.configs = next();
+        } else if (s == "--whole-graph-only") {
+            a.nodes = false;
+        } else if (s == "--quick") {
+            a.quick = true;
         } else {
             std::cerr << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
-                         "[--csv out.csv] [--cache dir] [--filter node]\n";
+                         "[--csv out.csv] [--cache dir] [--filter node] [--graph-csv out.csv] "
+                         "[--configs dir] [--whole-graph-only] [--quick]\n";
             return 2;
         }
     }
@@ -196,7 +214,8 @@ int main(int argc, char** argv) {
                     "passes\n",
                     ctx.device_description().c_str(), set.width, set.height, set.scene_width,
                     set.scene_height, a.runs);
-        std::ofstream csv(a.csv);
+        std::ofstream csv; // not opened for --whole-graph-only: bench.csv stays as it was
+        if (a.nodes) csv.open(a.csv);
         csv << "node,setting,default,device,width,height,node_ms_median,node_ms_min,node_ms_max,"
                "passes,frame_ms_median,rmse,max_error,error_unit,group,note,measure\n";
         std::printf("%-12s %-52s %9s %9s %11s %11s\n", "node", "setting", "ms", "frame ms", "rmse",
@@ -204,7 +223,7 @@ int main(int argc, char** argv) {
         // Rows run node by node; within a node, round-robin (run 1 of every row, then run 2,
         // ...), so a drift of the machine's speed during the benchmark (CPU devices drift by
         // tens of percent over minutes) affects the rows it compares alike.
-        const std::vector<Row> all = rows(set);
+        const std::vector<Row> all = a.nodes ? rows(set) : std::vector<Row>{};
         for (size_t first = 0; first < all.size();) {
             size_t last = first;
             while (last < all.size() && all[last].node == all[first].node)
@@ -225,8 +244,11 @@ int main(int argc, char** argv) {
                 setup(row, set, frame, l.scene, l.in);
                 const std::string text = R"({"version":"1.0","passes":[)" + row.pass_json +
                                          R"(],"outputs":{"out":")" + row.output + R"("}})";
+                // Unfused: a row times its node's own passes ("fx", "fx.*"), which fusion
+                // would merge with their neighbours (the whole-graph section shows fusion).
                 l.pipeline = std::make_unique<Pipeline>(
-                    ctx, shaders, config::parse(text, "bench:" + row.node), l.scene);
+                    ctx, shaders, config::parse(text, "bench:" + row.node), l.scene,
+                    graph::CompileOptions{.fusion = false});
                 l.pipeline->run(l.in); // warm-up: first dispatches, caches
                 live.push_back(std::move(l));
             }
@@ -272,7 +294,11 @@ int main(int argc, char** argv) {
             }
             first = last;
         }
-        std::printf("wrote %s\n", a.csv.c_str());
+        if (a.nodes) std::printf("wrote %s\n", a.csv.c_str());
+        if (a.whole_graph) {
+            whole_graph_section(ctx, shaders, a.graph_csv, a.configs, a.runs, a.quick);
+            std::printf("wrote %s\n", a.graph_csv.c_str());
+        }
     } catch (const Error& e) {
         std::cerr << "afterglow-bench: error: " << e.what() << "\n";
         return e.exit_code();

@@ -120,8 +120,9 @@ TEST_F(EndToEnd, AliasingOnAndOffGiveIdenticalPixels) {
     scene.width = in.width;
     scene.height = in.height;
     config::GraphConfig c = config::load_file(kGraph);
-    Pipeline on(*ctx, *shaders, c, scene, {.aliasing = true});
-    Pipeline off(*ctx, *shaders, c, scene, {.aliasing = false});
+    // Unfused, so that the graph has intermediates to alias.
+    Pipeline on(*ctx, *shaders, c, scene, {.aliasing = true, .fusion = false});
+    Pipeline off(*ctx, *shaders, c, scene, {.aliasing = false, .fusion = false});
     ASSERT_LT(on.plan().physicals.size(), off.plan().physicals.size()); // aliasing did something
     on.run({in, {}, {}});
     off.run({in, {}, {}});

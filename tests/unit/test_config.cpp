@@ -125,9 +125,13 @@ const graph::ComputePass* pass_named(const graph::Graph& g, const std::string& n
     return nullptr;
 }
 
+// A pass runs on its own or as a member of a fused kernel (engine/graph/fusion.h).
 bool plan_runs(const graph::Plan& plan, const std::string& pass) {
     for (const graph::Step& s : plan.steps)
         if (plan.graph.passes()[s.pass].name == pass) return true;
+    for (const graph::FusedGroup& f : plan.fused)
+        for (graph::PassId m : f.members)
+            if (plan.graph.passes()[m].name == pass) return true;
     return false;
 }
 

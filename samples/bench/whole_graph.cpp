@@ -1,0 +1,292 @@
+// The whole-graph section of the benchmark: whole frames of the shipped graphs, fused and
+// unfused side by side in one run, each also in units of a copy pass measured in the same
+// run at the same size; how time grows with the pixel count; the compile time of a
+// generated 1,000-node graph; and a warm start (shader cache on disk filled) to the first
+// frame. Writes its own CSV (scripts/plot_performance.py --graph turns it into the
+// "Whole graph" section of docs/performance.md).
+#include "whole_graph.h"
+
+#include "engine/config/config.h"
+#include "engine/graph/compiler.h"
+#include "engine/scene/test_frame.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+namespace ag::bench {
+
+namespace {
+
+double median_of(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double now_ms() {
+    using namespace std::chrono;
+    return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// The test frame with a depth and normals to go with it (the screen-space nodes need them): a
+// ground plane receding from 1.5 m at the bottom to 40 m at the horizon, a sky at 1 km, and a box
+// at 3 m in front of the ramp, so there are depth edges for DoF and SSAO to find.
+FrameInputs frame_with_depth(uint32_t w, uint32_t h) {
+    FrameInputs f;
+    f.color = make_test_frame(w, h);
+    Image depth(w, h, 1, 0.0f);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const double v = (double(y) + 0.5) / h; // 0 top
+            double d = v < 0.45 ? 1000.0 : 1.5 / std::max(1e-3, (v - 0.45) / 0.55);
+            d = std::min(d, 1000.0);
+            const double u = (double(x) + 0.5) / w;
+            if (u > 0.3 && u < 0.5 && v > 0.5 && v < 0.8) d = 3.0;
+            depth.at(x, y)[0] = float(d);
+        }
+    f.depth = depth;
+    // View-space normals to match (the camera looks down -z): the ground faces up, the box
+    // and the sky face the camera.
+    Image normal(w, h, 4, 1.0f);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const bool ground = depth.at(x, y)[0] < 999.0f && depth.at(x, y)[0] != 3.0f;
+            normal.at(x, y)[0] = 0.0f;
+            normal.at(x, y)[1] = ground ? 1.0f : 0.0f;
+            normal.at(x, y)[2] = ground ? 0.0f : 1.0f;
+        }
+    f.normal = normal;
+    return f;
+}
+
+config::SceneInfo scene_for(uint32_t w, uint32_t h, bool depth) {
+    config::SceneInfo s;
+    s.width = w;
+    s.height = h;
+    if (depth) s.slots.insert({"depth", "normal"});
+    // A 50 mm f/2.8 lens focused on the box, for depth of field.
+    scene::Camera cam;
+    cam.focal_length_mm = 50.0f;
+    cam.sensor_width_mm = 36.0f;
+    cam.f_stop = 2.8f;
+    cam.focus_distance_m = 3.0f;
+    s.camera = cam;
+    return s;
+}
+
+// The pointwise tail of the issue: exposure → tonemap → color_grade → vignette →
+// film_grain → gamma, on the test frame.
+const char* kTail = R"({"version": "1.0", "passes": [
+  {"id": "ex", "type": "exposure", "inputs": {"color": "scene.color"}, "params": {"mode": "fixed"}},
+  {"id": "tm", "type": "tonemap", "inputs": {"color": "ex.color"}},
+  {"id": "cg", "type": "color_grade", "inputs": {"color": "tm.color"}, "params": {"saturation": 1.1}},
+  {"id": "vg", "type": "vignette", "inputs": {"color": "cg.color"}},
+  {"id": "fg", "type": "film_grain", "inputs": {"color": "vg.color"}},
+  {"id": "gm", "type": "gamma", "inputs": {"color": "fg.color"}}],
+  "outputs": {"final": "gm.color"}})";
+
+// The copy unit: one pass that loads, scales by 1 and stores an RGBA16F image.
+const char* kCopy = R"({"version": "1.0", "passes": [
+  {"id": "copy", "type": "exposure", "inputs": {"color": "scene.color"},
+   "params": {"mode": "fixed", "compensation_ev": 0}}],
+  "outputs": {"final": "copy.color"}})";
+
+struct Case {
+    std::string graph, label; // graph: a label; label: "fused" / "unfused"
+    config::GraphConfig config;
+    bool fusion = true, depth = false;
+};
+
+struct Result {
+    double first_ms = 0, steady_ms = 0, steady_min = 0, copy_ms = 0;
+    size_t passes = 0, fused_groups = 0;
+    uint64_t memory = 0;
+    std::vector<std::pair<std::string, double>> pass_ms; // median per pass (steady)
+};
+
+// Runs the cases round-robin (a drifting CPU device affects them alike): the first
+// frame's GPU time, then the median of `runs` steady frames.
+std::vector<Result> run_cases(vk::Context& ctx, vk::ShaderCompiler& shaders,
+                              const std::vector<Case>& cases, uint32_t w, uint32_t h, int runs) {
+    const FrameInputs with_depth = frame_with_depth(w, h);
+    FrameInputs colour_only;
+    colour_only.color = with_depth.color;
+    std::vector<std::unique_ptr<Pipeline>> ps;
+    std::vector<Result> out(cases.size());
+    std::vector<std::vector<double>> frames(cases.size());
+    std::vector<std::map<std::string, std::vector<double>>> per_pass(cases.size());
+    for (size_t i = 0; i < cases.size(); ++i) {
+        ps.push_back(std::make_unique<Pipeline>(ctx, shaders, cases[i].config,
+                                                scene_for(w, h, cases[i].depth),
+                                                graph::CompileOptions{.fusion = cases[i].fusion}));
+        ps.back()->run(cases[i].depth ? with_depth : colour_only);
+        out[i].first_ms = ps.back()->gpu_frame_ms();
+        out[i].passes = ps.back()->plan().steps.size();
+        out[i].fused_groups = ps.back()->plan().fused.size();
+        out[i].memory = ps.back()->plan().transient_bytes();
+    }
+    for (int r = 0; r < runs; ++r)
+        for (size_t i = 0; i < cases.size(); ++i) {
+            ps[i]->run(cases[i].depth ? with_depth : colour_only);
+            frames[i].push_back(ps[i]->gpu_frame_ms());
+            for (const auto& t : ps[i]->timings())
+                per_pass[i][t.name].push_back(t.ms);
+        }
+    for (size_t i = 0; i < cases.size(); ++i) {
+        out[i].steady_ms = median_of(frames[i]);
+        out[i].steady_min = *std::min_element(frames[i].begin(), frames[i].end());
+        for (const auto& t : ps[i]->timings())
+            out[i].pass_ms.emplace_back(t.name, median_of(per_pass[i][t.name]));
+    }
+    return out;
+}
+
+// A generated graph of `n` nodes: pointwise and gather nodes in a random order, with
+// occasional branches to the frame and extra outputs, so every phase has work.
+std::string generated_graph(int n) {
+    const char* types[] = {"tonemap", "vignette", "film_grain",           "color_grade",
+                           "fxaa",    "sharpen",  "chromatic_aberration", "exposure"};
+    std::string passes, outputs;
+    uint32_t seed = 12345;
+    auto rnd = [&]() { return seed = seed * 1664525u + 1013904223u, seed >> 8; };
+    std::string prev = "scene.color";
+    for (int i = 0; i < n; ++i) {
+        const std::string id = "n" + std::to_string(i);
+        const std::string from = (rnd() % 50 == 0) ? "scene.color" : prev;
+        passes += std::string(i ? ",\n" : "") + R"({"id": ")" + id + R"(", "type": ")" +
+                  types[rnd() % 8] + R"(", "inputs": {"color": ")" + from + R"("}})";
+        if (rnd() % 100 == 0) outputs += "\"o" + std::to_string(i) + "\": \"" + id + ".color\", ";
+        prev = id + ".color";
+    }
+    outputs += "\"final\": \"" + prev + "\"";
+    return R"({"version": "1.0", "passes": [)" + passes + "], \"outputs\": {" + outputs + "}}";
+}
+
+} // namespace
+
+void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& csv_path,
+                         const std::string& config_dir, int runs, bool quick) {
+    std::ofstream csv(csv_path);
+    csv << "section,graph,mode,device,width,height,first_ms,steady_ms,steady_min_ms,copy_ms,"
+           "steady_copies,first_copies,passes,fused_groups,memory_bytes,value,unit\n";
+    const std::string device = ctx.device_description();
+    const config::GraphConfig def = config::load_file(config_dir + "/default.json");
+    const config::GraphConfig lecture = config::load_file(config_dir + "/lecture.json");
+    const config::GraphConfig tail = config::parse(kTail, "bench:tail");
+    const config::GraphConfig copy = config::parse(kCopy, "bench:copy");
+    runs = std::max(runs, 7);
+    std::printf("\nwhole graph (device: %s, %d steady runs, median)\n", device.c_str(), runs);
+    std::printf("%-10s %-8s %-8s %10s %10s %9s %9s %7s %12s\n", "graph", "mode", "size", "first ms",
+                "steady ms", "copies", "1st cop.", "passes", "memory MiB");
+
+    auto row = [&](const std::string& section, const Case& c, const Result& r, uint32_t w,
+                   uint32_t h) {
+        const double steady_c = r.steady_ms / r.copy_ms, first_c = r.first_ms / r.copy_ms;
+        std::printf("%-10s %-8s %4ux%-4u %10.1f %10.1f %9.2f %9.2f %7zu %12.1f\n", c.graph.c_str(),
+                    c.label.c_str(), w, h, r.first_ms, r.steady_ms, steady_c, first_c, r.passes,
+                    double(r.memory) / (1 << 20));
+        std::fflush(stdout);
+        csv << section << "," << c.graph << "," << c.label << ",\"" << device << "\"," << w << ","
+            << h << "," << r.first_ms << "," << r.steady_ms << "," << r.steady_min << ","
+            << r.copy_ms << "," << steady_c << "," << first_c << "," << r.passes << ","
+            << r.fused_groups << "," << r.memory << ",,\n";
+    };
+
+    const std::vector<std::pair<uint32_t, uint32_t>> sizes =
+        quick ? std::vector<std::pair<uint32_t, uint32_t>>{{960, 540}}
+              : std::vector<std::pair<uint32_t, uint32_t>>{{960, 540}, {1920, 1080}};
+    for (auto [w, h] : sizes) {
+        std::vector<Case> cases = {
+            {"copy", "unfused", copy, false, false},   {"tail", "unfused", tail, false, false},
+            {"tail", "fused", tail, true, false},      {"default", "unfused", def, false, true},
+            {"default", "fused", def, true, true},     {"lecture", "unfused", lecture, false, true},
+            {"lecture", "fused", lecture, true, true},
+        };
+        std::vector<Result> res = run_cases(ctx, shaders, cases, w, h, runs);
+        // The copy unit is the copy pass's own timestamp (the frame adds the sanitize pass).
+        double copy_ms = 0;
+        for (const auto& [name, ms] : res[0].pass_ms)
+            if (name == "copy") copy_ms = ms;
+        for (size_t i = 0; i < cases.size(); ++i) {
+            res[i].copy_ms = copy_ms;
+            row("frame", cases[i], res[i], w, h);
+        }
+        // The lecture graph's passes, for the cost outliers.
+        for (size_t i = 5; i < 7; ++i)
+            for (const auto& [name, ms] : res[i].pass_ms)
+                csv << "pass,lecture," << cases[i].label << ",\"" << device << "\"," << w << ","
+                    << h << ",,,," << copy_ms << "," << ms / copy_ms << ",,,,," << ms << ",\""
+                    << name << "\"\n";
+    }
+
+    // Growth: the lecture graph, fused, at growing sizes: ms per megapixel should stay flat.
+    const std::vector<std::pair<uint32_t, uint32_t>> growth =
+        quick ? std::vector<std::pair<uint32_t, uint32_t>>{{256, 256}, {512, 512}}
+              : std::vector<std::pair<uint32_t, uint32_t>>{
+                    {256, 256}, {512, 512}, {1920, 1080}, {3840, 2160}};
+    for (auto [w, h] : growth) {
+        const std::vector<Case> cases = {{"copy", "unfused", copy, false, false},
+                                         {"lecture", "fused", lecture, true, true}};
+        std::vector<Result> res = run_cases(ctx, shaders, cases, w, h, w >= 3840 ? 3 : runs);
+        double copy_ms = 0;
+        for (const auto& [name, ms] : res[0].pass_ms)
+            if (name == "copy") copy_ms = ms;
+        res[1].copy_ms = copy_ms;
+        row("growth", cases[1], res[1], w, h);
+        const double mpix = double(w) * h / 1e6;
+        csv << "growth_per_mpix,lecture,fused,\"" << device << "\"," << w << "," << h << ",,,,"
+            << copy_ms << ",,,,,," << res[1].steady_ms / mpix << ",ms per megapixel\n";
+    }
+
+    // Compile time of a generated 1,000-node graph: building the render graph from the
+    // config, and compiling it (the compiler's phases), median of `runs`.
+    {
+        const config::GraphConfig big = config::parse(generated_graph(1000), "bench:1000");
+        const config::SceneInfo scene = scene_for(1920, 1080, false);
+        std::vector<double> build_ms, compile_ms;
+        size_t steps = 0, groups = 0;
+        for (int r = 0; r < runs; ++r) {
+            const double t0 = now_ms();
+            const config::BuiltGraph built = config::build_graph(big, scene);
+            const double t1 = now_ms();
+            const graph::Plan plan = graph::compile(built.graph);
+            const double t2 = now_ms();
+            build_ms.push_back(t1 - t0);
+            compile_ms.push_back(t2 - t1);
+            steps = plan.steps.size();
+            groups = plan.fused.size();
+        }
+        std::printf("1,000-node graph: build %.2f ms, compile %.2f ms (%zu steps, %zu fused)\n",
+                    median_of(build_ms), median_of(compile_ms), steps, groups);
+        csv << "compile,generated-1000,build,\"" << device << "\",1920,1080,,,,,,," << steps << ","
+            << groups << ",," << median_of(build_ms) << ",ms\n";
+        csv << "compile,generated-1000,compile,\"" << device << "\",1920,1080,,,,,,," << steps
+            << "," << groups << ",," << median_of(compile_ms) << ",ms\n";
+    }
+
+    // Warm start: a new shader compiler (its memory cache empty, the disk cache filled by
+    // the runs above), the default graph's pipeline at 1080p, and its first frame read back.
+    {
+        const uint32_t w = quick ? 960 : 1920, h = quick ? 540 : 1080;
+        const FrameInputs in = frame_with_depth(w, h);
+        std::vector<double> ms;
+        for (int r = 0; r < 3; ++r) {
+            const double t0 = now_ms();
+            vk::ShaderCompiler fresh;
+            Pipeline p(ctx, fresh, def, scene_for(w, h, true));
+            p.run(in);
+            const Image out = p.output("final");
+            ms.push_back(now_ms() - t0);
+        }
+        std::printf("warm start to the first frame (default graph, %ux%u): %.1f ms\n", w, h,
+                    median_of(ms));
+        csv << "warm_start,default,fused,\"" << device << "\"," << w << "," << h << ",,,,,,,,,,"
+            << median_of(ms) << ",ms\n";
+    }
+}
+
+} // namespace ag::bench
