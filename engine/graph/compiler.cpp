@@ -1,6 +1,7 @@
 #include "engine/graph/compiler.h"
 
 #include "engine/error.h"
+#include "engine/graph/fusion.h"
 
 #include <algorithm>
 #include <functional>
@@ -321,19 +322,33 @@ bool plan_access(SubState& s, ResourceId resident, const Access& a, bool image, 
     return need;
 }
 
-} // namespace
+// Everything the phases share: the graph, the options, what each phase found, and the plan
+// being built. Each phase reads what the ones before it filled in.
+struct CompileState {
+    const Graph& g;
+    const CompileOptions& options;
+    size_t np = 0, nr = 0;
+    // versions
+    std::vector<std::set<PassId>> data_deps, order_deps, users;
+    std::map<ResourceId, std::set<PassId>> final_writers; // of the versions outputs see
+    // order, cull
+    std::vector<PassId> order;
+    std::vector<bool> needed;
+    std::vector<Extent> extents; // of every resource
+    Plan plan;
 
-Plan compile(const Graph& g, const CompileOptions& options) {
-    validate_uses(g);
-    const size_t np = g.passes().size();
-    const size_t nr = g.resources().size();
+    CompileState(const Graph& graph, const CompileOptions& opts)
+        : g(graph), options(opts), np(graph.passes().size()), nr(graph.resources().size()) {}
+};
 
-    // Versions: the pass that StorageWrites a subresource (or the upload of an imported
-    // one) creates its base version, wherever it is declared; each ReadWrite derives the
-    // next version, in declaration order; a read sees the version current at its place in
-    // declaration order (the base version if it comes first). Data dependencies (RAW) drive
-    // culling; WAR order (readers of a version before the pass that replaces it) only
-    // constrains the order.
+// Versions: the pass that StorageWrites a subresource (or the upload of an imported one)
+// creates its base version, wherever it is declared; each ReadWrite derives the next
+// version, in declaration order; a read sees the version current at its place in
+// declaration order (the base version if it comes first). Data dependencies (RAW) drive
+// culling; WAR order (readers of a version before the pass that replaces it) only
+// constrains the order.
+void find_versions(CompileState& st) {
+    const Graph& g = st.g;
     struct Version {
         PassId writer = ~0u; // ~0u: the upload of an imported resource
         std::vector<PassId> readers;
@@ -342,14 +357,14 @@ Plan compile(const Graph& g, const CompileOptions& options) {
     auto writer_name = [&](PassId w) {
         return w == ~0u ? std::string("the upload") : "pass '" + g.passes()[w].name + "'";
     };
-    for (ResourceId r = 0; r < nr; ++r)
+    for (ResourceId r = 0; r < st.nr; ++r)
         if (g.resource(r).imported) {
             const uint32_t mips =
                 g.resource(r).kind == ResourceKind::Image ? g.resource(r).image.mips : 1;
             for (uint32_t m = 0; m < mips; ++m)
                 current[{r, m}] = Version{};
         }
-    for (PassId p = 0; p < np; ++p)
+    for (PassId p = 0; p < st.np; ++p)
         for (const Use& u : g.passes()[p].uses)
             if (usage_write_only(u.usage))
                 for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
@@ -360,9 +375,9 @@ Plan compile(const Graph& g, const CompileOptions& options) {
                                     " and pass '" + g.passes()[p].name + "' both write " +
                                     sub_name(g, s) + " (declare read_write to update it)");
                 }
-    std::vector<std::set<PassId>> data_deps(np), order_deps(np);
-    std::map<ResourceId, std::set<PassId>> final_writers; // of the versions outputs see
-    for (PassId p = 0; p < np; ++p)
+    st.data_deps.assign(st.np, {});
+    st.order_deps.assign(st.np, {});
+    for (PassId p = 0; p < st.np; ++p)
         for (const Use& u : g.passes()[p].uses) {
             if (usage_write_only(u.usage)) continue;
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
@@ -373,12 +388,12 @@ Plan compile(const Graph& g, const CompileOptions& options) {
                                 "' reads " + sub_name(g, s) + ", but no pass writes it");
                 Version& v = it->second;
                 if (v.writer != ~0u && v.writer != p) {
-                    data_deps[p].insert(v.writer);
-                    order_deps[p].insert(v.writer);
+                    st.data_deps[p].insert(v.writer);
+                    st.order_deps[p].insert(v.writer);
                 }
                 if (usage_writes(u.usage)) { // ReadWrite: a new version
                     for (PassId q : v.readers)
-                        if (q != p) order_deps[p].insert(q);
+                        if (q != p) st.order_deps[p].insert(q);
                     v = Version{p, {}};
                 } else {
                     v.readers.push_back(p);
@@ -387,69 +402,84 @@ Plan compile(const Graph& g, const CompileOptions& options) {
         }
     for (auto& [s, v] : current)
         if (g.resource(s.resource).exported && v.writer != ~0u)
-            final_writers[s.resource].insert(v.writer);
-    std::vector<std::set<PassId>> users(np);
-    for (PassId p = 0; p < np; ++p)
-        for (PassId d : order_deps[p])
-            users[d].insert(p);
+            st.final_writers[s.resource].insert(v.writer);
+    st.users.assign(st.np, {});
+    for (PassId p = 0; p < st.np; ++p)
+        for (PassId d : st.order_deps[p])
+            st.users[d].insert(p);
+}
 
-    // Kahn's algorithm; ties go to declaration order so plans are deterministic.
-    std::vector<size_t> indegree(np);
-    for (PassId p = 0; p < np; ++p)
-        indegree[p] = order_deps[p].size();
+// Kahn's algorithm; ties go to declaration order so plans are deterministic.
+void order_passes(CompileState& st) {
+    std::vector<size_t> indegree(st.np);
+    for (PassId p = 0; p < st.np; ++p)
+        indegree[p] = st.order_deps[p].size();
     std::priority_queue<PassId, std::vector<PassId>, std::greater<>> ready;
-    for (PassId p = 0; p < np; ++p)
+    for (PassId p = 0; p < st.np; ++p)
         if (indegree[p] == 0) ready.push(p);
-    std::vector<PassId> order;
     while (!ready.empty()) {
         PassId p = ready.top();
         ready.pop();
-        order.push_back(p);
-        for (PassId q : users[p])
+        st.order.push_back(p);
+        for (PassId q : st.users[p])
             if (--indegree[q] == 0) ready.push(q);
     }
-    if (order.size() != np) {
+    if (st.order.size() != st.np) {
         std::string left;
-        for (PassId p = 0; p < np; ++p)
-            if (indegree[p] > 0) left += (left.empty() ? "'" : ", '") + g.passes()[p].name + "'";
+        for (PassId p = 0; p < st.np; ++p)
+            if (indegree[p] > 0) left += (left.empty() ? "'" : ", '") + st.g.passes()[p].name + "'";
         fail_config("render graph: cycle among passes " + left);
     }
+}
 
-    // Cull backwards from the outputs and the never-cull passes.
-    std::vector<bool> needed(np, false);
+// Cull backwards from the outputs and the never-cull passes; the plan's steps follow.
+void cull(CompileState& st) {
+    const Graph& g = st.g;
+    st.needed.assign(st.np, false);
     std::vector<PassId> work;
     bool has_output = false;
-    for (ResourceId r = 0; r < nr; ++r)
+    for (ResourceId r = 0; r < st.nr; ++r)
         if (g.resource(r).exported) {
             has_output = true;
-            for (PassId p : final_writers[r])
-                if (!needed[p]) needed[p] = true, work.push_back(p);
+            for (PassId p : st.final_writers[r])
+                if (!st.needed[p]) st.needed[p] = true, work.push_back(p);
         }
-    for (PassId p = 0; p < np; ++p)
-        if (g.passes()[p].never_cull && !needed[p]) needed[p] = true, work.push_back(p);
+    for (PassId p = 0; p < st.np; ++p)
+        if (g.passes()[p].never_cull && !st.needed[p]) st.needed[p] = true, work.push_back(p);
     if (!has_output) fail_config("render graph: no output is marked; nothing would run");
     while (!work.empty()) {
         PassId p = work.back();
         work.pop_back();
-        for (PassId d : data_deps[p])
-            if (!needed[d]) needed[d] = true, work.push_back(d);
+        for (PassId d : st.data_deps[p])
+            if (!st.needed[d]) st.needed[d] = true, work.push_back(d);
     }
 
-    Plan plan;
+    Plan& plan = st.plan;
     plan.graph = g;
-    plan.aliasing = options.aliasing;
-    for (PassId p : order) {
-        if (needed[p])
+    plan.aliasing = st.options.aliasing;
+    plan.fusion = st.options.fusion;
+    for (PassId p : st.order) {
+        if (st.needed[p])
             plan.steps.push_back({p, {}});
         else
             plan.culled.push_back(p);
     }
     std::sort(plan.culled.begin(), plan.culled.end());
+}
 
-    // Sizes and lifetimes.
-    const std::vector<Extent> extents = resolve_extents(g);
-    plan.resources.resize(nr);
-    for (ResourceId r = 0; r < nr; ++r)
+// Pointwise chains become one generated pass each (engine/graph/fusion.cpp).
+void fuse(CompileState& st) {
+    st.extents = resolve_extents(st.g);
+    if (st.options.fusion) fuse_pointwise(st.plan, st.extents);
+}
+
+// Sizes and lifetimes in steps (fusion adds passes, never resources).
+void lifetimes(CompileState& st) {
+    Plan& plan = st.plan;
+    const Graph& g = plan.graph;
+    const std::vector<Extent>& extents = st.extents;
+    plan.resources.resize(g.resources().size());
+    for (ResourceId r = 0; r < plan.resources.size(); ++r)
         plan.resources[r].extent = extents[r];
     const int last = int(plan.steps.size()) - 1;
     for (int i = 0; i <= last; ++i) {
@@ -464,7 +494,7 @@ Plan compile(const Graph& g, const CompileOptions& options) {
             touch(u.resource);
         if (pass.dispatch.cover != kNoResource) touch(pass.dispatch.cover);
     }
-    for (ResourceId r = 0; r < nr; ++r) {
+    for (ResourceId r = 0; r < plan.resources.size(); ++r) {
         PlannedResource& pr = plan.resources[r];
         if (g.resource(r).exported) {
             if (!pr.used) pr.first_step = last + 1;
@@ -473,10 +503,14 @@ Plan compile(const Graph& g, const CompileOptions& options) {
         }
         if (g.resource(r).imported && pr.used) pr.first_step = -1; // lives from the upload
     }
+}
 
-    // Physical memory: reuse an image of the same description whose residents are done.
+// Physical memory: reuse an image of the same description whose residents are done.
+void alias(CompileState& st) {
+    Plan& plan = st.plan;
+    const Graph& g = plan.graph;
     std::vector<ResourceId> by_birth;
-    for (ResourceId r = 0; r < nr; ++r)
+    for (ResourceId r = 0; r < plan.resources.size(); ++r)
         if (plan.resources[r].used) by_birth.push_back(r);
     std::stable_sort(by_birth.begin(), by_birth.end(), [&](ResourceId a, ResourceId b) {
         return plan.resources[a].first_step < plan.resources[b].first_step;
@@ -492,7 +526,7 @@ Plan compile(const Graph& g, const CompileOptions& options) {
         want.mips = res.kind == ResourceKind::Image ? res.image.mips : 1;
         want.bytes = res.buffer_bytes;
         uint32_t chosen = ~0u;
-        if (options.aliasing && !io)
+        if (st.options.aliasing && !io)
             for (uint32_t i = 0; i < plan.physicals.size() && chosen == ~0u; ++i) {
                 const Physical& p = plan.physicals[i];
                 const PlannedResource& tail = plan.resources[p.residents.back()];
@@ -515,10 +549,15 @@ Plan compile(const Graph& g, const CompileOptions& options) {
         plan.physicals[chosen].residents.push_back(r);
         pr.physical = chosen;
     }
+}
 
-    // Barriers: replay the order with the state of every physical subresource.
+// Barriers: replay the order with the state of every physical subresource.
+void place_barriers(CompileState& st) {
+    Plan& plan = st.plan;
+    const Graph& g = plan.graph;
     std::map<std::pair<uint32_t, uint32_t>, SubState> state;
-    plan.host = options.host;
+    plan.host = st.options.host;
+    const size_t nr = plan.resources.size();
     for (HostBoundary& h : plan.host) { // the host's states write when their accesses do
         h.before.write = (h.before.access & kWriteBits) != 0;
         h.after.write = (h.after.access & kWriteBits) != 0;
@@ -560,7 +599,7 @@ Plan compile(const Graph& g, const CompileOptions& options) {
             }
         }
     }
-    for (ResourceId r = 0; r < nr; ++r) {
+    for (ResourceId r = 0; r < plan.resources.size(); ++r) {
         const Resource& res = g.resource(r);
         // Host images leave the graph as the host asked, inputs included.
         if (!res.exported && !(plan.host_boundary(r) && plan.resources[r].used)) continue;
@@ -578,7 +617,21 @@ Plan compile(const Graph& g, const CompileOptions& options) {
                 push_merged(plan.final_barriers, b);
         }
     }
-    return plan;
+}
+
+} // namespace
+
+Plan compile(const Graph& g, const CompileOptions& options) {
+    CompileState st(g, options);
+    validate_uses(g);
+    find_versions(st);
+    order_passes(st);
+    cull(st);
+    fuse(st);
+    lifetimes(st);
+    alias(st);
+    place_barriers(st);
+    return std::move(st.plan);
 }
 
 const HostBoundary* Plan::host_boundary(ResourceId r) const {

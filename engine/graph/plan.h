@@ -62,6 +62,13 @@ struct Physical {
     std::vector<ResourceId> residents; // virtual resources in order of lifetime
 };
 
+// Pointwise passes the compiler fused into one generated kernel (engine/graph/fusion.h).
+struct FusedGroup {
+    PassId pass = 0;                       // the generated pass, appended to Plan::graph
+    std::vector<PassId> members;           // the passes it replaces, in chain order
+    std::vector<ResourceId> intermediates; // images between members: never allocated
+};
+
 struct Plan {
     Graph graph;
     std::vector<Step> steps;
@@ -73,6 +80,8 @@ struct Plan {
     std::vector<HostBoundary> host; // from CompileOptions::host
 
     const HostBoundary* host_boundary(ResourceId r) const;
+    bool fusion = true;
+    std::vector<FusedGroup> fused;
 
     uint64_t transient_bytes() const; // memory of all physical images/buffers
     uint64_t unaliased_bytes() const; // what it would be without aliasing

@@ -18,6 +18,7 @@ int cmd_plan(const Args& a) {
     Loaded l = load(a, false);
     graph::CompileOptions opts;
     opts.aliasing = !a.has("--no-aliasing");
+    opts.fusion = !a.has("--no-fusion");
     std::vector<std::string> notes;
     graph::Plan plan = plan_for(l.config, l.scene, opts, &notes);
     const auto problems = graph::verify(plan);

@@ -130,6 +130,7 @@ int run_single(const Args& a, Progress& progress) {
     vk::ShaderCompiler shaders;
     graph::CompileOptions opts;
     opts.aliasing = !a.has("--no-aliasing");
+    opts.fusion = !a.has("--no-fusion");
     Pipeline pipeline(ctx, shaders, l.config, l.scene, opts);
     progress.stage("rendering");
     pipeline.run(l.frame);
@@ -289,6 +290,7 @@ int cmd_run(const Args& a) {
     vk::ShaderCompiler shaders;
     graph::CompileOptions opts;
     opts.aliasing = !a.has("--no-aliasing");
+    opts.fusion = !a.has("--no-fusion");
     Pipeline pipeline(ctx, shaders, graph, scene, opts);
     progress.message("afterglow: " + where);
     progress.start(to_write);
