@@ -69,6 +69,9 @@ add_executable(afterglow samples/cli/main.cpp samples/cli/lut_commands.cpp)
 target_compile_options(afterglow PRIVATE ${AG_WARNINGS})
 target_link_libraries(afterglow PRIVATE afterglow::engine)
 
+# ---- the sample viewer (a window; GLFW + Dear ImGui) --------------------------------
+add_subdirectory(samples/viewer)
+
 if(AFTERGLOW_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

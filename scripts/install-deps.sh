@@ -6,7 +6,8 @@ pkgs=(build-essential cmake pkg-config
       mesa-vulkan-drivers libvulkan-dev vulkan-validationlayers
       glslang-dev glslang-tools spirv-tools
       libglfw3-dev libglm-dev libtinygltf-dev libopenexr-dev nlohmann-json3-dev
-      libstb-dev libgtest-dev python3 python3-jsonschema)
+      libstb-dev libgtest-dev python3 python3-jsonschema
+      libimgui-dev xvfb xauth) # the viewer: Dear ImGui; its tests run under Xvfb
 # The benchmark's plot also needs matplotlib.
 if [ "${1:-}" = "--bench" ]; then pkgs+=(python3-matplotlib); fi
 missing=()

@@ -40,3 +40,6 @@ elseif(NOT AFTERGLOW_FUZZ)
         ENVIRONMENT "AG_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
   endif()
 endif()
+
+# ---- the sample viewer, under Xvfb (tests/viewer) -----------------------------------
+add_subdirectory(viewer)

@@ -1,0 +1,158 @@
+#include "samples/viewer/graph_session.h"
+
+#include "engine/error.h"
+#include "engine/io/atomic_file.h"
+#include "passes/node.h"
+
+#include <iostream>
+#include <system_error>
+
+namespace fs = std::filesystem;
+
+namespace viewer {
+
+GraphSession::GraphSession(ag::vk::Context& ctx, std::string graph_path, SceneSource source)
+    : ctx_(ctx), shaders_(std::make_unique<ag::vk::ShaderCompiler>()),
+      graph_path_(std::move(graph_path)), source_(std::move(source)) {}
+
+void GraphSession::start(uint32_t width, uint32_t height) {
+    width_ = width;
+    height_ = height;
+    config_ = ag::config::load_file(graph_path_);
+    if (!build(config_)) throw ag::Error(ag::ErrorKind::Config, last_error_);
+    watched_ = watched_now();
+}
+
+// The graph file, every Path parameter of its nodes (LUTs), and the shader sources.
+std::map<std::string, fs::file_time_type> GraphSession::watched_now() const {
+    std::map<std::string, fs::file_time_type> files;
+    auto add = [&](const fs::path& p) {
+        std::error_code ec;
+        const auto t = fs::last_write_time(p, ec);
+        files[p.string()] = ec ? fs::file_time_type::min() : t;
+    };
+    add(graph_path_);
+    for (const ag::config::NodeDesc& n : config_.nodes) {
+        const ag::nodes::NodeType* type = ag::nodes::find_node_type(n.type);
+        if (!type) continue;
+        for (const ag::nodes::ParamSpec& p : type->params)
+            if (p.type == ag::nodes::ParamType::Path && n.params.contains(p.name) &&
+                n.params[p.name].is_string()) {
+                const fs::path v = n.params[p.name].get<std::string>();
+                add(v.is_absolute() ? v : fs::path(config_.dir) / v);
+            }
+    }
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(shaders_->shader_dir(), ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+        if (it->is_regular_file()) add(it->path());
+    return files;
+}
+
+bool GraphSession::poll_files() {
+    auto now = watched_now();
+    if (now == watched_) return false;
+    bool shaders_changed = false;
+    for (auto& [path, t] : now) {
+        auto it = watched_.find(path);
+        if (it != watched_.end() && it->second == t) continue;
+        if (path.rfind(shaders_->shader_dir(), 0) == 0) shaders_changed = true;
+    }
+    watched_ = std::move(now);
+    // A changed shader: a fresh compiler (its memory cache is by file name; the disk cache
+    // is by source hash, so only the changed shader is compiled again).
+    if (shaders_changed) shaders_ = std::make_unique<ag::vk::ShaderCompiler>();
+    try {
+        ag::config::GraphConfig next = ag::config::load_file(graph_path_);
+        const bool ok = build(std::move(next));
+        if (ok) watched_ = watched_now(); // the new graph may name other LUT files
+        std::cerr << (ok ? "afterglow-view: reloaded " + graph_path_
+                         : "afterglow-view: error: " + last_error_ +
+                               " (keeping the last good graph)")
+                  << std::endl;
+    } catch (const ag::Error& e) {
+        last_error_ = e.what();
+        std::cerr << "afterglow-view: error: " << last_error_ << " (keeping the last good graph)"
+                  << std::endl;
+    }
+    return true;
+}
+
+ag::config::SceneInfo GraphSession::scene_info() const {
+    ag::config::SceneInfo info;
+    info.width = width_;
+    info.height = height_;
+    info.slots = source_.slots;
+    info.scene = source_.rendered.get();
+    info.camera = source_.camera;
+    return info;
+}
+
+ag::Pipeline* GraphSession::raw_pipeline() {
+    if (raw_ || raw_failed_) return raw_.get();
+    ag::config::GraphConfig raw = config_;
+    for (ag::config::NodeDesc& n : raw.nodes)
+        if (n.type != "gamma" && n.type != "gbuffer") n.enabled = false;
+    try {
+        raw_ = std::make_unique<ag::Pipeline>(ctx_, *shaders_, raw, scene_info());
+    } catch (const ag::Error& e) {
+        raw_failed_ = true;
+        std::cerr << "afterglow-view: error: the raw view: " << e.what() << std::endl;
+    }
+    return raw_.get();
+}
+
+bool GraphSession::build(ag::config::GraphConfig next) {
+    try {
+        const ag::config::SceneInfo info = scene_info();
+        auto p = std::make_unique<ag::Pipeline>(ctx_, *shaders_, next, info);
+        ag::graph::CompileOptions no_alias;
+        no_alias.aliasing = false;
+        unaliased_bytes_ = ag::plan_for(next, info, no_alias).transient_bytes();
+        // Drop the old executor's device objects only after the new one exists.
+        pipeline_ = std::move(p);
+        raw_.reset();
+        raw_failed_ = false;
+        config_ = std::move(next);
+        last_error_.clear();
+        ++generation_;
+        return true;
+    } catch (const ag::Error& e) {
+        last_error_ = e.what();
+        return false;
+    }
+}
+
+bool GraphSession::rebuild() {
+    // Through the JSON text and the loader again, so an edit is validated exactly as a
+    // file would be (and `params` gets its defaults filled in).
+    try {
+        ag::config::GraphConfig next =
+            ag::config::parse(ag::config::to_json(config_).dump(2), config_.path);
+        return build(std::move(next));
+    } catch (const ag::Error& e) {
+        last_error_ = e.what();
+        return false;
+    }
+}
+
+void GraphSession::set_size(uint32_t width, uint32_t height) {
+    if (width == width_ && height == height_) return;
+    if (!is_scene()) return; // an EXR frame has its own size; the presenter letterboxes
+    width_ = width;
+    height_ = height;
+    if (!build(config_)) std::cerr << "afterglow-view: error: " << last_error_ << std::endl;
+}
+
+void GraphSession::set_camera(const ag::scene::Camera& camera) {
+    source_.camera = camera;
+    // The G-buffer pass bakes the camera into its constants at build time.
+    if (!build(config_)) std::cerr << "afterglow-view: error: " << last_error_ << std::endl;
+}
+
+void GraphSession::save(const std::string& path) const {
+    const std::string text = ag::config::to_json(config_).dump(2) + "\n";
+    ag::write_file_atomic(path, text.data(), text.size());
+}
+
+} // namespace viewer

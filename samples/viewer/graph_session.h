@@ -1,0 +1,86 @@
+#pragma once
+// The graph the viewer runs: its config (editable live), the scene it runs on, the files it
+// came from (watched for hot reload) and the compiled ag::Pipeline. Every change (a file
+// on disk, a widget, a toggle, a camera move, a new window size) goes through rebuild(),
+// which keeps the last good pipeline on any error and reports the message.
+#include "engine/config/config.h"
+#include "engine/pipeline.h"
+#include "engine/scene/scene.h"
+#include "engine/vk/context.h"
+#include "engine/vk/shader_compiler.h"
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace viewer {
+
+// What the graph runs on: a rendered scene (demo or glTF) or a fixed EXR frame.
+struct SceneSource {
+    std::unique_ptr<ag::scene::Scene> rendered; // null for an EXR input
+    ag::FrameInputs frame;                      // EXR pixels (unused for a rendered scene)
+    std::set<std::string> slots = {"color"};
+    std::optional<ag::scene::Camera> camera;
+    uint32_t width = 0, height = 0; // the EXR's size (a scene takes the window's)
+    std::string description;
+};
+
+class GraphSession {
+  public:
+    GraphSession(ag::vk::Context& ctx, std::string graph_path, SceneSource source);
+
+    // Loads the graph file and builds for this size; throws ag::Error when the first build
+    // fails (there is no last good graph yet).
+    void start(uint32_t width, uint32_t height);
+
+    // Rebuilds if a watched file changed (graph JSON, files its params name, shaders).
+    // Returns true if it tried; the result is in last_error().
+    bool poll_files();
+    // Rebuild from the current (edited) config, for this size and camera.
+    bool rebuild();
+    void set_size(uint32_t width, uint32_t height);
+    void set_camera(const ag::scene::Camera& camera);
+
+    ag::Pipeline& pipeline() { return *pipeline_; }
+    const ag::Pipeline& pipeline() const { return *pipeline_; }
+    ag::config::GraphConfig& config() { return config_; } // edit, then rebuild()
+    const SceneSource& source() const { return source_; }
+    const std::string& graph_path() const { return graph_path_; }
+    const std::string& last_error() const { return last_error_; }
+    uint32_t width() const { return width_; }
+    uint32_t height() const { return height_; }
+    uint64_t unaliased_bytes() const { return unaliased_bytes_; }
+    bool is_scene() const { return source_.rendered != nullptr; }
+    uint32_t generation() const { return generation_; } // successful builds so far
+
+    // The raw scene colour for the A/B view and the graph toggle: the same config with
+    // every node bypassed except gamma (so it is display-encoded too). Built on first use
+    // after each rebuild; null if that fails.
+    ag::Pipeline* raw_pipeline();
+
+    // The current config as graph JSON, written atomically to `path`.
+    void save(const std::string& path) const;
+
+  private:
+    ag::config::SceneInfo scene_info() const;
+    std::map<std::string, std::filesystem::file_time_type> watched_now() const;
+    bool build(ag::config::GraphConfig next);
+
+    ag::vk::Context& ctx_;
+    std::unique_ptr<ag::vk::ShaderCompiler> shaders_;
+    std::string graph_path_;
+    SceneSource source_;
+    ag::config::GraphConfig config_;
+    std::unique_ptr<ag::Pipeline> pipeline_;
+    std::unique_ptr<ag::Pipeline> raw_;
+    bool raw_failed_ = false;
+    std::map<std::string, std::filesystem::file_time_type> watched_;
+    std::string last_error_;
+    uint32_t width_ = 0, height_ = 0;
+    uint64_t unaliased_bytes_ = 0;
+    uint32_t generation_ = 0;
+};
+
+} // namespace viewer

@@ -1,0 +1,242 @@
+// afterglow-view: a window on the render graph. See docs/viewer.md.
+// Exit codes as the CLI's: 0 done, 2 bad config or arguments, 3 bad input data, 4 no
+// display, no device, a Vulkan/runtime failure or validation messages.
+#include "engine/error.h"
+#include "engine/io/png.h"
+#include "samples/viewer/camera_control.h"
+#include "samples/viewer/frame_source.h"
+#include "samples/viewer/graph_session.h"
+#include "samples/viewer/overlay.h"
+#include "samples/viewer/presenter.h"
+#include "samples/viewer/viewer_args.h"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <unistd.h>
+
+using namespace viewer;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) {
+    g_stop = 1;
+}
+
+// Keys and wheel arrive through GLFW callbacks (the overlay's backend chains to these).
+std::vector<int> g_keys;
+float g_scroll = 0;
+void on_key(GLFWwindow*, int key, int, int action, int) {
+    if (action == GLFW_PRESS) g_keys.push_back(key);
+}
+void on_scroll(GLFWwindow*, double, double y) {
+    g_scroll += float(y);
+}
+
+void write_screenshot(const std::string& path, const Pixels& p) {
+    ag::Image img(p.width, p.height, 3);
+    for (size_t i = 0; i < img.pixel_count(); ++i)
+        for (int c = 0; c < 3; ++c)
+            img.data[i * 3 + size_t(c)] = float(p.rgba[i * 4 + size_t(c)]) / 255.0f;
+    ag::write_png(path, img);
+}
+
+// Left of the divider: the raw scene colour; right: the graph's output.
+void split(Pixels& out, const Pixels& raw, float divider) {
+    if (raw.width != out.width || raw.height != out.height) return;
+    const uint32_t cut = uint32_t(std::clamp(divider, 0.0f, 1.0f) * float(out.width));
+    for (uint32_t y = 0; y < out.height; ++y)
+        std::copy_n(&raw.rgba[size_t(y) * raw.width * 4], size_t(cut) * 4,
+                    &out.rgba[size_t(y) * out.width * 4]);
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+int run(const ViewerArgs& args) {
+    SceneSource source = load_source(args);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    ag::vk::ContextOptions co = ag::vk::ContextOptions::from_environment();
+    if (!args.device.empty()) co.device = args.device;
+    if (args.validation) co.validation = true;
+    ag::vk::Context ctx(co);
+
+    PresenterOptions po;
+    po.width = source.rendered ? args.width : source.width;
+    po.height = source.rendered ? args.height : source.height;
+    po.mode = args.present_mode;
+    po.validation = co.validation;
+    Presenter presenter(po);
+    GLFWwindow* window = presenter.window();
+    glfwSetKeyCallback(window, on_key);
+    glfwSetScrollCallback(window, on_scroll);
+
+    GraphSession session(ctx, args.graph, std::move(source));
+    session.start(po.width, po.height);
+    std::cout << "afterglow-view: pid " << ::getpid() << ", " << session.source().description
+              << ", graph " << args.graph << "\n  engine device: " << ctx.device_description()
+              << "\n  present device: " << presenter.device_name() << std::endl;
+
+    std::unique_ptr<Overlay> overlay;
+    if (args.overlay) overlay = std::make_unique<Overlay>(presenter);
+    std::optional<CameraControl> camera;
+    if (session.is_scene()) camera.emplace(*session.source().camera);
+
+    ViewState view;
+    view.split = args.split;
+    std::vector<double> present_ms, source_ms;
+    Clock::time_point last_present{};
+    Clock::time_point last_frame = Clock::now();
+    Clock::time_point last_poll = Clock::now();
+    bool save_shot = false;
+    uint64_t frame = 0, shots = 0;
+    for (;;) {
+        glfwPollEvents();
+        // The last frame: the count is reached, or a signal / the window asks to stop (it is
+        // still drawn, so --screenshot gets it).
+        const bool last =
+            (args.frames && frame + 1 >= args.frames) || g_stop || presenter.should_close();
+        if (args.resize_at && frame == args.resize_at)
+            glfwSetWindowSize(window, int(args.resize_width), int(args.resize_height));
+        const Clock::time_point now = Clock::now();
+        const float dt = std::chrono::duration<float>(now - last_frame).count();
+        last_frame = now;
+
+        // Keys (unless a text field of the overlay has them).
+        const bool keys_free = !overlay || !overlay->wants_keyboard();
+        for (int key : g_keys) {
+            if (!keys_free) break;
+            const bool flying = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
+            if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(window, GLFW_TRUE);
+            if (key == GLFW_KEY_G) view.graph_on = !view.graph_on;
+            if (key == GLFW_KEY_B) view.split = !view.split;
+            if (key == GLFW_KEY_F12 || key == GLFW_KEY_P) save_shot = true;
+            if (key == GLFW_KEY_S && !flying) {
+                try {
+                    session.save(args.save_path);
+                    view.status = "saved the parameters to " + args.save_path;
+                } catch (const ag::Error& e) {
+                    view.status = std::string("save failed: ") + e.what();
+                }
+                std::cerr << "afterglow-view: " << view.status << std::endl;
+            }
+        }
+        g_keys.clear();
+
+        // Files on disk: often enough to feel live, rarely enough to cost nothing.
+        if (args.frames || now - last_poll > std::chrono::milliseconds(250)) {
+            session.poll_files();
+            last_poll = now;
+        }
+        session.set_size(presenter.width(), presenter.height());
+        if (camera) {
+            const bool mouse_free = (!overlay || !overlay->wants_mouse()) && !view.dragging_divider;
+            camera->scroll(g_scroll);
+            if (camera->update(window, dt, mouse_free, keys_free))
+                session.set_camera(camera->camera());
+        }
+        g_scroll = 0;
+
+        ag::FrameInputs inputs = session.source().frame;
+        inputs.dt_s = frame == 0 ? 1.0f / 60.0f : dt;
+        const Clock::time_point s0 = Clock::now();
+        ag::Pipeline* raw = (!view.graph_on || view.split) ? session.raw_pipeline() : nullptr;
+        Pixels pixels;
+        if (!view.graph_on && raw) {
+            pixels = produce_frame(*raw, inputs);
+        } else {
+            pixels = produce_frame(session.pipeline(), inputs);
+            if (view.split && raw) split(pixels, produce_frame(*raw, inputs), view.divider);
+        }
+        source_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - s0).count());
+        view.source_ms = source_ms.back();
+
+        if (overlay && overlay->build(session, view) && !session.rebuild())
+            std::cerr << "afterglow-view: error: " << session.last_error() << std::endl;
+
+        const bool capture = save_shot || (last && !args.screenshot.empty());
+        Pixels shot;
+        const bool shown =
+            presenter.present(pixels,
+                              overlay ? std::function<void(VkCommandBuffer)>(
+                                            [&](VkCommandBuffer cmd) { overlay->record(cmd); })
+                                      : std::function<void(VkCommandBuffer)>(),
+                              capture ? &shot : nullptr);
+        if (!shown) continue; // swapchain recreated or minimised: the frame is drawn again
+        const Clock::time_point presented = Clock::now();
+        if (last_present != Clock::time_point{}) {
+            present_ms.push_back(
+                std::chrono::duration<double, std::milli>(presented - last_present).count());
+            view.present_ms = present_ms.back();
+        }
+        last_present = presented;
+        if (capture) {
+            std::string path = args.screenshot;
+            if (save_shot && (path.empty() || !last))
+                path = path.empty() ? "afterglow-view-" + std::to_string(++shots) + ".png" : path;
+            write_screenshot(path, shot);
+            view.status = "wrote " + path;
+            std::cout << "afterglow-view: wrote " << path << " (" << shot.width << "x"
+                      << shot.height << ")" << std::endl;
+            save_shot = false;
+        }
+        if (args.verbose)
+            std::cout << "afterglow-view: frame " << frame << " presented, graph "
+                      << session.generation() << std::endl;
+        ++frame;
+        if (last) break;
+    }
+    presenter.wait_idle();
+    overlay.reset();
+
+    std::printf("afterglow-view: %llu frames at %ux%u; present-to-present median %.3f ms, "
+                "graph run + readback median %.3f ms, last GPU frame %.3f ms\n",
+                static_cast<unsigned long long>(frame), presenter.width(), presenter.height(),
+                median(present_ms), median(source_ms), session.pipeline().gpu_frame_ms());
+    const size_t messages = ctx.validation_error_count() + presenter.validation_message_count();
+    if (co.validation && messages > 0) {
+        for (const std::string& m : ctx.validation_messages())
+            std::cerr << "validation: " << m << "\n";
+        for (const std::string& m : presenter.validation_messages())
+            std::cerr << "validation (present): " << m << "\n";
+        std::cerr << "afterglow-view: error: " << messages << " validation messages\n";
+        return 4;
+    }
+    if (co.validation) std::cout << "afterglow-view: validation: 0 messages\n";
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    try {
+        const ViewerArgs args = parse_viewer_args(argc, argv);
+        if (args.help) {
+            std::cout << kViewerUsage;
+            return 0;
+        }
+        return run(args);
+    } catch (const ag::Error& e) {
+        std::cerr << "afterglow-view: error: " << e.what() << "\n";
+        return e.exit_code();
+    } catch (const std::exception& e) {
+        std::cerr << "afterglow-view: internal error: " << e.what() << "\n";
+        return 4;
+    }
+}

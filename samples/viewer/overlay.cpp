@@ -1,0 +1,233 @@
+#include "samples/viewer/overlay.h"
+
+#include "engine/error.h"
+#include "engine/vk/check.h"
+#include "passes/node.h"
+
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_vulkan.h>
+#include <imgui.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace viewer {
+
+namespace {
+void check_vk(VkResult r) {
+    if (r != VK_SUCCESS)
+        ag::fail_runtime("Dear ImGui's Vulkan backend: VkResult " + std::to_string(int(r)));
+}
+std::string mib(uint64_t bytes) {
+    char s[32];
+    std::snprintf(s, sizeof s, "%.2f MiB", double(bytes) / (1024.0 * 1024.0));
+    return s;
+}
+} // namespace
+
+Overlay::Overlay(Presenter& presenter) : presenter_(presenter) {
+    VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16}};
+    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+    pi.maxSets = 16;
+    pi.poolSizeCount = 1;
+    pi.pPoolSizes = sizes;
+    VK_CHECK(vkCreateDescriptorPool(presenter.device(), &pi, nullptr, &pool_));
+
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr; // no imgui.ini left in the working directory
+    ImGui::StyleColorsDark();
+    ImGui::GetStyle().Alpha = 0.92f;
+    ImGui_ImplGlfw_InitForVulkan(presenter.window(), true);
+    ImGui_ImplVulkan_InitInfo info{};
+    info.Instance = presenter.instance();
+    info.PhysicalDevice = presenter.physical_device();
+    info.Device = presenter.device();
+    info.QueueFamily = presenter.queue_family();
+    info.Queue = presenter.queue();
+    info.DescriptorPool = pool_;
+    info.MinImageCount = 2;
+    image_count_ = std::max(2u, presenter.image_count());
+    info.ImageCount = image_count_;
+    info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+    info.CheckVkResultFn = check_vk;
+    ImGui_ImplVulkan_Init(&info, presenter.render_pass());
+    presenter.submit_once([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+    ImGui_ImplVulkan_DestroyFontUploadObjects();
+}
+
+Overlay::~Overlay() {
+    presenter_.wait_idle();
+    ImGui_ImplVulkan_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    vkDestroyDescriptorPool(presenter_.device(), pool_, nullptr);
+}
+
+void Overlay::set_image_count(uint32_t n) {
+    (void)n; // the backend keeps one vertex buffer per image it was told of at Init; its
+             // MinImageCount only matters for its own swapchain helpers, which we don't use
+}
+
+bool Overlay::wants_mouse() const {
+    return ImGui::GetIO().WantCaptureMouse;
+}
+bool Overlay::wants_keyboard() const {
+    return ImGui::GetIO().WantCaptureKeyboard;
+}
+
+// One widget per parameter of the node's type, from its ParamSpec: the range, the unit,
+// the choices. Writes into written_params (what a save writes) and params alike.
+static bool param_widget(ag::config::NodeDesc& node, const ag::nodes::ParamSpec& p) {
+    using ag::nodes::ParamType;
+    nlohmann::json& v = node.params[p.name];
+    const std::string label = p.name + "##" + node.id;
+    bool changed = false;
+    const bool bounded = std::isfinite(p.min) && std::isfinite(p.max);
+    const std::string fmt_f = "%.3f" + (p.unit.empty() ? "" : " " + p.unit);
+    const std::string fmt_i = "%d" + (p.unit.empty() ? "" : " " + p.unit);
+    switch (p.type) {
+    case ParamType::Number: {
+        float f = v.is_number() ? v.get<float>() : 0.0f;
+        changed =
+            bounded
+                ? ImGui::SliderFloat(label.c_str(), &f, float(p.min), float(p.max), fmt_f.c_str())
+                : ImGui::DragFloat(label.c_str(), &f, 0.01f,
+                                   std::isfinite(p.min) ? float(p.min) : -1e9f,
+                                   std::isfinite(p.max) ? float(p.max) : 1e9f, fmt_f.c_str());
+        if (changed) v = double(f);
+        break;
+    }
+    case ParamType::Integer: {
+        int i = v.is_number() ? v.get<int>() : 0;
+        changed = bounded && p.max - p.min <= 4096
+                      ? ImGui::SliderInt(label.c_str(), &i, int(p.min), int(p.max), fmt_i.c_str())
+                      : ImGui::DragInt(label.c_str(), &i, 1.0f,
+                                       std::isfinite(p.min) ? int(p.min) : -1000000,
+                                       std::isfinite(p.max) ? int(p.max) : 1000000, fmt_i.c_str());
+        if (changed) v = i;
+        break;
+    }
+    case ParamType::Boolean: {
+        bool b = v.is_boolean() && v.get<bool>();
+        changed = ImGui::Checkbox(label.c_str(), &b);
+        if (changed) v = b;
+        break;
+    }
+    case ParamType::Enum: {
+        const std::string cur = v.is_string() ? v.get<std::string>() : "";
+        if (ImGui::BeginCombo(label.c_str(), cur.c_str())) {
+            for (const std::string& c : p.choices)
+                if (ImGui::Selectable(c.c_str(), c == cur) && c != cur) {
+                    v = c;
+                    changed = true;
+                }
+            ImGui::EndCombo();
+        }
+        break;
+    }
+    case ParamType::String:
+    case ParamType::Path:
+        ImGui::Text("%s: %s", p.name.c_str(), v.is_null() ? "(none)" : v.dump().c_str());
+        break;
+    }
+    if (!p.doc.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", p.doc.c_str());
+    if (changed) node.written_params[p.name] = v;
+    return changed;
+}
+
+bool Overlay::node_widgets(GraphSession& session) {
+    bool changed = false;
+    for (ag::config::NodeDesc& node : session.config().nodes) {
+        const ag::nodes::NodeType* type = ag::nodes::find_node_type(node.type);
+        ImGui::PushID(node.id.c_str());
+        changed |= ImGui::Checkbox("##enabled", &node.enabled);
+        ImGui::SameLine();
+        const std::string header = node.id + " (" + node.type + ")";
+        if (ImGui::TreeNode(header.c_str())) {
+            if (type)
+                for (const ag::nodes::ParamSpec& p : type->params)
+                    changed |= param_widget(node, p);
+            ImGui::TreePop();
+        }
+        ImGui::PopID();
+    }
+    return changed;
+}
+
+void Overlay::timings(const GraphSession& session, const ViewState& view) {
+    const auto& t = session.pipeline().timings();
+    std::vector<float> ms;
+    float top = 0;
+    for (const auto& p : t) {
+        ms.push_back(float(p.ms));
+        top = std::max(top, float(p.ms));
+    }
+    const double fps = view.present_ms > 0 ? 1000.0 / view.present_ms : 0.0;
+    ImGui::Text("GPU %.2f ms   frame %.2f ms (%.1f fps)   graph+readback %.2f ms",
+                session.pipeline().gpu_frame_ms(), view.present_ms, fps, view.source_ms);
+    if (!ms.empty())
+        ImGui::PlotHistogram("##passes", ms.data(), int(ms.size()), 0, "per-pass GPU ms", 0.0f,
+                             top * 1.1f, ImVec2(0, 80));
+    for (const auto& p : t)
+        ImGui::Text("%-24s %8.3f ms", p.name.c_str(), p.ms);
+}
+
+void Overlay::plan(const GraphSession& session) {
+    const ag::graph::Plan& plan = session.pipeline().plan();
+    ImGui::Text("%zu passes, %zu culled", plan.steps.size(), plan.culled.size());
+    for (ag::graph::PassId c : plan.culled)
+        ImGui::BulletText("culled: %s", plan.graph.passes()[c].name.c_str());
+    ImGui::Text("image memory: %s aliased, %s without aliasing",
+                mib(plan.transient_bytes()).c_str(), mib(session.unaliased_bytes()).c_str());
+    for (const std::string& n : session.pipeline().notes())
+        ImGui::TextWrapped("note: %s", n.c_str());
+}
+
+bool Overlay::build(GraphSession& session, ViewState& view) {
+    ImGui_ImplVulkan_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    bool changed = false;
+    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(380, 0), ImGuiCond_FirstUseEver);
+    ImGui::Begin("afterglow");
+    ImGui::TextWrapped("%s", session.graph_path().c_str());
+    ImGui::Checkbox("graph on (G)", &view.graph_on);
+    ImGui::SameLine();
+    ImGui::Checkbox("A/B split (B)", &view.split);
+    if (!session.last_error().empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+        ImGui::TextWrapped("error: %s", session.last_error().c_str());
+        ImGui::PopStyleColor();
+    }
+    if (!view.status.empty()) ImGui::TextWrapped("%s", view.status.c_str());
+    if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) timings(session, view);
+    if (ImGui::CollapsingHeader("Nodes", ImGuiTreeNodeFlags_DefaultOpen))
+        changed = node_widgets(session);
+    if (ImGui::CollapsingHeader("Plan")) plan(session);
+    ImGui::End();
+    if (view.split) {
+        // The divider: a thin draggable handle across the whole height.
+        const ImVec2 size = ImGui::GetIO().DisplaySize;
+        const float x = view.divider * size.x;
+        ImGui::GetForegroundDrawList()->AddLine(ImVec2(x, 0), ImVec2(x, size.y),
+                                                IM_COL32(255, 255, 255, 200), 2.0f);
+        const ImVec2 mouse = ImGui::GetIO().MousePos;
+        if (ImGui::IsMouseClicked(0) && std::fabs(mouse.x - x) < 6 &&
+            !ImGui::GetIO().WantCaptureMouse)
+            view.dragging_divider = true;
+        if (!ImGui::IsMouseDown(0)) view.dragging_divider = false;
+        if (view.dragging_divider && size.x > 0)
+            view.divider = std::clamp(mouse.x / size.x, 0.0f, 1.0f);
+    }
+    ImGui::Render();
+    return changed;
+}
+
+void Overlay::record(VkCommandBuffer cmd) {
+    ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
+}
+
+} // namespace viewer

@@ -1,0 +1,50 @@
+#pragma once
+// The Dear ImGui overlay (Debian's libimgui 1.86: GLFW + Vulkan backends; drawn inside the
+// presenter's render pass, over the frame). Everything in it is generated from the graph
+// config and the node registry's parameter tables: an enable toggle per node, a widget per
+// parameter (finite ranges: sliders with the unit; enums: combo boxes; booleans:
+// checkboxes), the per-pass GPU times, the plan and the last error.
+#include "samples/viewer/graph_session.h"
+#include "samples/viewer/presenter.h"
+
+#include <string>
+#include <vector>
+
+namespace viewer {
+
+// What the overlay shows and lets the user change besides the graph itself.
+struct ViewState {
+    bool graph_on = true; // off: the raw scene colour (every node bypassed but gamma)
+    bool split = false;   // A/B: raw scene colour left of the divider, the graph right
+    float divider = 0.5f; // of the window's width
+    bool dragging_divider = false;
+    double present_ms = 0; // present-to-present, smoothed
+    double source_ms = 0;  // the graph's run + readback on the CPU side, smoothed
+    std::string status;    // the last save / screenshot message
+};
+
+class Overlay {
+  public:
+    Overlay(Presenter& presenter);
+    ~Overlay();
+    Overlay(const Overlay&) = delete;
+    Overlay& operator=(const Overlay&) = delete;
+
+    // Builds this frame's UI; returns true when the user changed the graph (rebuild it).
+    bool build(GraphSession& session, ViewState& view);
+    // Records the UI built last into the presenter's render pass.
+    void record(VkCommandBuffer cmd);
+    bool wants_mouse() const;
+    bool wants_keyboard() const;
+    void set_image_count(uint32_t n);
+
+  private:
+    bool node_widgets(GraphSession& session);
+    void timings(const GraphSession& session, const ViewState& view);
+    void plan(const GraphSession& session);
+    Presenter& presenter_;
+    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    uint32_t image_count_ = 0;
+};
+
+} // namespace viewer

@@ -1,0 +1,125 @@
+#pragma once
+// The window and its swapchain: a GLFW window, a VkSurfaceKHR, a swapchain in B8G8R8A8 or
+// R8G8B8A8 (UNORM preferred), 2 frames in flight, resize by recreation. Each frame takes
+// display-encoded 8-bit pixels (the graph's output, already through its gamma node),
+// copies them into the acquired image, lets the overlay draw on top in a render pass, and
+// presents. Its own instance and device: afterglow's headless context has no surface
+// extensions (see frame_source.h for where the pixels come from).
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+#include <vulkan/vulkan.h>
+
+struct GLFWwindow;
+
+namespace viewer {
+
+enum class PresentMode { Fifo, Mailbox, Immediate };
+
+struct PresenterOptions {
+    uint32_t width = 960, height = 540;
+    PresentMode mode = PresentMode::Fifo;
+    bool validation = false;
+    std::string title = "afterglow-view";
+};
+
+// 8-bit RGBA, display-encoded, top row first.
+struct Pixels {
+    uint32_t width = 0, height = 0;
+    std::vector<uint8_t> rgba;
+};
+
+class Presenter {
+  public:
+    static constexpr uint32_t kFramesInFlight = 2;
+
+    // Throws ag::Error (Runtime) when there is no display or no device can present.
+    explicit Presenter(const PresenterOptions& options);
+    ~Presenter();
+    Presenter(const Presenter&) = delete;
+    Presenter& operator=(const Presenter&) = delete;
+
+    GLFWwindow* window() const { return window_; }
+    // The size the swapchain has now (what the graph should render at).
+    uint32_t width() const { return extent_.width; }
+    uint32_t height() const { return extent_.height; }
+    bool should_close() const;
+
+    // Draws `pixels` (any size; the part that fits, the rest black), then `overlay` records
+    // into the render pass, then presents. With `capture`, the presented image is read back
+    // into *capture (RGBA, after the overlay). Returns false if the frame was skipped (the
+    // swapchain was out of date or the window minimised; it is recreated).
+    bool present(const Pixels& pixels, const std::function<void(VkCommandBuffer)>& overlay,
+                 Pixels* capture = nullptr);
+
+    // For the overlay (Dear ImGui's Vulkan backend).
+    VkInstance instance() const { return instance_; }
+    VkPhysicalDevice physical_device() const { return physical_; }
+    VkDevice device() const { return device_; }
+    VkQueue queue() const { return queue_; }
+    uint32_t queue_family() const { return family_; }
+    VkRenderPass render_pass() const { return render_pass_; }
+    uint32_t image_count() const { return uint32_t(images_.size()); }
+    VkFormat format() const { return format_; }
+    std::string device_name() const { return device_name_; }
+    // Runs `record` in a one-off command buffer and waits (font upload).
+    void submit_once(const std::function<void(VkCommandBuffer)>& record);
+
+    // Validation messages of the presenter's instance (WARNING or above).
+    size_t validation_message_count() const { return messages_.size(); }
+    const std::vector<std::string>& validation_messages() const { return messages_; }
+    void on_message(const char* message);
+    void wait_idle();
+
+  private:
+    struct Frame {
+        VkCommandBuffer cmd = VK_NULL_HANDLE;
+        VkFence fence = VK_NULL_HANDLE;
+        VkSemaphore acquired = VK_NULL_HANDLE;
+        VkBuffer staging = VK_NULL_HANDLE;
+        VkDeviceMemory staging_memory = VK_NULL_HANDLE;
+        void* staging_map = nullptr;
+        VkDeviceSize staging_size = 0;
+        VkBuffer readback = VK_NULL_HANDLE;
+        VkDeviceMemory readback_memory = VK_NULL_HANDLE;
+        void* readback_map = nullptr;
+        VkDeviceSize readback_size = 0;
+    };
+    void create_instance();
+    void pick_device();
+    void create_swapchain();
+    void destroy_swapchain_objects();
+    void recreate_swapchain();
+    void ensure_buffer(VkBuffer& buffer, VkDeviceMemory& memory, void*& map, VkDeviceSize& size,
+                       VkDeviceSize wanted, VkBufferUsageFlags usage);
+    void record(Frame& f, uint32_t image, const Pixels& pixels,
+                const std::function<void(VkCommandBuffer)>& overlay, bool capture);
+
+    PresenterOptions options_;
+    GLFWwindow* window_ = nullptr;
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkSurfaceKHR surface_ = VK_NULL_HANDLE;
+    VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+    VkPhysicalDeviceMemoryProperties memory_props_{};
+    std::string device_name_;
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkQueue queue_ = VK_NULL_HANDLE;
+    uint32_t family_ = 0;
+    VkCommandPool pool_ = VK_NULL_HANDLE;
+    VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
+    VkFormat format_ = VK_FORMAT_UNDEFINED;
+    VkExtent2D extent_{};
+    VkRenderPass render_pass_ = VK_NULL_HANDLE;
+    std::vector<VkImage> images_;
+    std::vector<VkImageView> views_;
+    std::vector<VkFramebuffer> framebuffers_;
+    std::vector<VkSemaphore> rendered_; // per swapchain image: presentation waits on it
+    Frame frames_[kFramesInFlight];
+    uint32_t frame_ = 0;
+    bool resized_ = false;
+    std::vector<std::string> messages_;
+};
+
+} // namespace viewer

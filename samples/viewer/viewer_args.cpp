@@ -1,0 +1,165 @@
+#include "samples/viewer/viewer_args.h"
+
+#include "engine/config/config.h"
+#include "engine/error.h"
+#include "engine/io/exr.h"
+#include "engine/scene/camera_file.h"
+#include "engine/scene/demo_scene.h"
+#include "engine/scene/gltf.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+namespace viewer {
+
+const char* const kViewerUsage = R"(usage:
+  afterglow-view [--graph G.json] [--scene scene.glb | --input frame.exr [--camera cam.json]]
+                 [--size WxH] [--present fifo|mailbox|immediate] [--frames N]
+                 [--screenshot out.png] [--save tuned.json] [--no-overlay] [--split]
+                 [--device NAME|INDEX] [--validation] [--verbose] [--resize-at N:WxH]
+
+With no --graph: graph-configs/default.json; with neither --scene nor --input: the
+built-in demo scene. --size: the window (default 960x540; an EXR input takes its own size).
+--frames N: run N frames and exit; --screenshot: write the last presented frame (with
+--frames) or where F12/P write. --resize-at N:WxH: resize the window before frame N (tests).
+Keys: G graph on/off, B A/B split, S save parameters (to --save, default <graph>.saved.json),
+F12/P screenshot, Esc quit. Mouse: left drag orbit, right drag look (+WASDQE fly), wheel dolly.
+Exit codes: 0 done, 2 bad config or arguments, 3 bad input data, 4 no display, no device,
+a Vulkan failure or validation messages.
+)";
+
+namespace {
+
+void parse_size(const std::string& flag, const std::string& s, uint32_t& w, uint32_t& h) {
+    unsigned long a = 0, b = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%lu%c%lu%c", &a, &x, &b, &extra) != 3 || x != 'x' || a == 0 ||
+        b == 0 || a > 16384 || b > 16384)
+        ag::fail_config(flag + " " + s + ": expected WxH with each side 1..16384");
+    w = uint32_t(a);
+    h = uint32_t(b);
+}
+
+uint64_t parse_count(const std::string& flag, const std::string& s) {
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(s.c_str(), &end, 10);
+    if (s.empty() || *end || s[0] == '-') ag::fail_config(flag + " " + s + ": expected a count");
+    return v;
+}
+
+std::string default_graph() {
+    if (const char* d = std::getenv("AFTERGLOW_CONFIG_DIR"))
+        return std::string(d) + "/default.json";
+    return std::string(AG_SOURCE_CONFIG_DIR) + "/default.json";
+}
+
+} // namespace
+
+ViewerArgs parse_viewer_args(int argc, char** argv) {
+    ViewerArgs a;
+    const std::vector<std::string> flags = {"--no-overlay", "--validation", "--split", "--verbose",
+                                            "--help"};
+    const std::vector<std::string> options = {"--graph", "--scene",   "--input",    "--camera",
+                                              "--size",  "--present", "--frames",   "--screenshot",
+                                              "--save",  "--device",  "--resize-at"};
+    for (int i = 1; i < argc; ++i) {
+        const std::string s = argv[i];
+        if (s == "--no-overlay")
+            a.overlay = false;
+        else if (s == "--validation")
+            a.validation = true;
+        else if (s == "--split")
+            a.split = true;
+        else if (s == "--verbose")
+            a.verbose = true;
+        else if (s == "--help" || s == "-h")
+            a.help = true;
+        else if (std::find(options.begin(), options.end(), s) != options.end()) {
+            if (i + 1 >= argc) ag::fail_config(s + " needs a value");
+            const std::string v = argv[++i];
+            if (s == "--graph")
+                a.graph = v;
+            else if (s == "--scene")
+                a.scene = v;
+            else if (s == "--input")
+                a.input = v;
+            else if (s == "--camera")
+                a.camera = v;
+            else if (s == "--device")
+                a.device = v;
+            else if (s == "--screenshot")
+                a.screenshot = v;
+            else if (s == "--save")
+                a.save_path = v;
+            else if (s == "--size")
+                parse_size(s, v, a.width, a.height);
+            else if (s == "--frames")
+                a.frames = parse_count(s, v);
+            else if (s == "--present") {
+                if (v == "fifo")
+                    a.present_mode = PresentMode::Fifo;
+                else if (v == "mailbox")
+                    a.present_mode = PresentMode::Mailbox;
+                else if (v == "immediate")
+                    a.present_mode = PresentMode::Immediate;
+                else
+                    ag::fail_config("--present " + v + ": expected fifo, mailbox or immediate");
+            } else if (s == "--resize-at") {
+                const size_t colon = v.find(':');
+                if (colon == std::string::npos)
+                    ag::fail_config("--resize-at " + v + ": expected N:WxH");
+                a.resize_at = parse_count(s, v.substr(0, colon));
+                parse_size(s, v.substr(colon + 1), a.resize_width, a.resize_height);
+            }
+        } else {
+            std::vector<std::string> all = flags;
+            all.insert(all.end(), options.begin(), options.end());
+            ag::fail_config("unknown argument " + s + ag::config::nearest(s, all) + "\n" +
+                            kViewerUsage);
+        }
+    }
+    if (!a.scene.empty() && !a.input.empty())
+        ag::fail_config("--scene and --input: give one of them");
+    if (a.graph.empty()) a.graph = default_graph();
+    if (a.save_path.empty())
+        a.save_path = (std::filesystem::path(a.graph).parent_path() /
+                       (std::filesystem::path(a.graph).stem().string() + ".saved.json"))
+                          .string();
+    if (!a.screenshot.empty() && std::filesystem::path(a.screenshot).extension() != ".png")
+        ag::fail_config("--screenshot " + a.screenshot + ": expected a .png file");
+    return a;
+}
+
+SceneSource load_source(const ViewerArgs& a) {
+    SceneSource s;
+    if (!a.input.empty()) {
+        ag::SceneFrame sf = ag::map_exr_channels(ag::read_exr(a.input), a.input, {});
+        s.width = sf.color.width;
+        s.height = sf.color.height;
+        s.description = a.input + " (" + sf.mapping + ")";
+        if (!a.camera.empty())
+            s.camera = ag::scene::load_camera_file(a.camera, float(s.width) / float(s.height));
+        // World-space normals are not turned into view space here (`afterglow run` does);
+        // the screen-space nodes reconstruct normals from depth instead.
+        if (sf.normal && sf.normals_world_space) {
+            sf.normal.reset();
+            s.description += "; world-space normals ignored";
+        }
+        if (sf.depth) s.slots.insert("depth");
+        if (sf.normal) s.slots.insert("normal");
+        s.frame.color = std::move(sf.color);
+        s.frame.depth = std::move(sf.depth);
+        s.frame.normal = std::move(sf.normal);
+        return s;
+    }
+    s.rendered = std::make_unique<ag::scene::Scene>(
+        a.scene.empty() ? ag::scene::demo_scene() : ag::scene::load_gltf(a.scene));
+    s.camera = s.rendered->camera;
+    if (!a.camera.empty())
+        s.camera = ag::scene::load_camera_file(a.camera, float(a.width) / float(a.height));
+    s.description = a.scene.empty() ? "built-in demo scene" : a.scene;
+    return s;
+}
+
+} // namespace viewer

@@ -1,0 +1,195 @@
+// afterglow-view under Xvfb (xvfb-run -a): presents with zero validation messages, its
+// screenshot equals `afterglow run` of the same graph and scene, hot reload swaps a good
+// edit in and keeps the last good graph on a broken one, and a resize mid-run is clean.
+// These tests do not skip: without xvfb-run they fail (CI installs xvfb, see
+// scripts/install-deps.sh).
+#include "engine/io/png.h"
+#include "support/run_command.h"
+#include "support/scratch_dir.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+using ag::test::run_cli;
+using ag::test::run_command;
+using ag::test::shell_quote;
+
+// The tone-mapping graph with a chosen operator: no temporal node, so every frame is the
+// same and a screenshot after any number of frames can be compared with one CLI frame.
+std::string tonemap_graph(const std::string& op) {
+    return R"({ "version": "1.0", "passes": [
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "scene.color" },
+        "params": { "operator": ")" +
+           op + R"(" } },
+      { "id": "out", "type": "gamma", "inputs": { "color": "tm.color" } } ],
+      "outputs": { "final": "out.color" } })";
+}
+
+std::string viewer_command(const std::vector<std::string>& args) {
+    // --validation: on whatever the environment says (it also turns on synchronisation
+    // validation on both of the viewer's instances).
+    std::string cmd =
+        shell_quote(AG_XVFB_RUN) + " -a " + shell_quote(AG_VIEWER_PATH) + " --validation";
+    for (const std::string& a : args)
+        cmd += " " + shell_quote(a);
+    return cmd;
+}
+
+// Largest difference of any channel, in 8-bit codes (sizes must match).
+int max_code_difference(const ag::Image& a, const ag::Image& b) {
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    if (a.width != b.width || a.height != b.height) return 255;
+    int worst = 0;
+    for (size_t i = 0; i < a.pixel_count(); ++i)
+        for (int c = 0; c < 3; ++c)
+            worst = std::max(worst, int(std::lround(std::fabs(a.data[i * 4 + size_t(c)] -
+                                                              b.data[i * 4 + size_t(c)]) *
+                                                    255.0f)));
+    return worst;
+}
+
+class Viewer : public ag::test::ScratchDir {
+  protected:
+    void SetUp() override {
+        ScratchDir::SetUp();
+        ::setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);
+        ::setenv("LP_NUM_THREADS", "2", 0);
+        ASSERT_TRUE(std::string(AG_XVFB_RUN).size() > 0 && std::filesystem::exists(AG_XVFB_RUN))
+            << "xvfb-run is required for the viewer tests (apt-get install xvfb xauth)";
+    }
+    // Atomically, as an editor that saves by rename does (a half-written file is a
+    // different test: the viewer would just report it and try again).
+    void replace(const std::string& name, const std::string& text) {
+        write(name + ".tmp", text);
+        std::filesystem::rename(file(name + ".tmp"), file(name));
+    }
+};
+
+// The swapchain is B8G8R8A8_UNORM (or R8G8B8A8_UNORM): the graph's display-encoded output
+// goes in as round(clamp(v) * 255) without any conversion but the channel order, and the
+// screenshot reads it back swizzled to RGB, so it must equal the CLI's PNG (same rounding)
+// to the code; 1 code is allowed for a driver's copy path.
+TEST_F(Viewer, DemoSceneFewFramesValidationCleanAndMatchesCli) {
+    const std::string shot = file("view.png"), ref = file("ref.png");
+    const auto v = run_command(viewer_command(
+        {"--size", "128x72", "--frames", "3", "--no-overlay", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    const auto c = run_cli({"run", "--size", "128x72", "--validation", "--output", ref});
+    ASSERT_EQ(c.status, 0) << c.out;
+    EXPECT_LE(max_code_difference(ag::read_png(shot), ag::read_png(ref)), 1);
+}
+
+// The overlay (Dear ImGui through its Vulkan backend) also draws with zero messages, and
+// it really is drawn: the screenshot differs from the bare frame.
+TEST_F(Viewer, OverlayDrawsWithoutValidationMessages) {
+    const std::string shot = file("view.png"), bare = file("bare.png");
+    const auto v =
+        run_command(viewer_command({"--size", "320x200", "--frames", "3", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    const auto b = run_command(viewer_command(
+        {"--size", "320x200", "--frames", "1", "--no-overlay", "--screenshot", bare}));
+    ASSERT_EQ(b.status, 0) << b.out;
+    EXPECT_GT(max_code_difference(ag::read_png(shot), ag::read_png(bare)), 32);
+}
+
+// Edits the graph file while the viewer runs: a new tone-mapping operator shows in the
+// next frames; a broken edit is reported (file and place) and the last good graph keeps
+// running. The final screenshot must be the CLI's image of the good edit, which differs
+// from the first graph's.
+TEST_F(Viewer, HotReloadSwapsGoodEditsAndKeepsLastGoodGraph) {
+    const std::string graph = write("g.json", tonemap_graph("reinhard"));
+    const std::string shot = file("view.png");
+    // --frames: a cap, so a viewer that never reloads ends the test instead of hanging it.
+    FILE* p = ::popen((viewer_command({"--graph", graph, "--size", "96x64", "--no-overlay",
+                                       "--verbose", "--frames", "3000", "--screenshot", shot}) +
+                       " 2>&1")
+                          .c_str(),
+                      "r");
+    ASSERT_NE(p, nullptr);
+    std::string log, line;
+    long pid = 0;
+    int stage = 0; // 0 first graph, 1 good edit written, 2 broken edit written, 3 stopping
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p)) {
+        line = buf;
+        log += line;
+        if (!pid && std::sscanf(line.c_str(), "afterglow-view: pid %ld", &pid) == 1) continue;
+        if (stage == 0 && line.find("frame 2 presented") != std::string::npos) {
+            replace("g.json", tonemap_graph("aces"));
+            stage = 1;
+        } else if (stage == 1 && line.find("reloaded") != std::string::npos) {
+            replace("g.json", "{ \"version\": \"1.0\", \"passes\": [ oops ] }");
+            stage = 2;
+        } else if (stage == 2 && line.find("keeping the last good graph") != std::string::npos) {
+            stage = 3;
+            if (pid > 0) ::kill(pid_t(pid), SIGTERM); // finish the frame, screenshot, exit 0
+        }
+    }
+    const int status = ::pclose(p);
+    ASSERT_EQ(stage, 3) << log;
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log;
+    EXPECT_NE(log.find("g.json"), std::string::npos);
+    EXPECT_NE(log.find("validation: 0 messages"), std::string::npos) << log;
+    // The broken file's message names the file and the place (line:column).
+    EXPECT_NE(log.find("g.json:1:"), std::string::npos) << log;
+
+    const std::string aces = write("aces.json", tonemap_graph("aces"));
+    const std::string reinhard = write("reinhard.json", tonemap_graph("reinhard"));
+    ASSERT_EQ(
+        run_cli({"run", "--graph", aces, "--size", "96x64", "--output", file("a.png")}).status, 0);
+    ASSERT_EQ(
+        run_cli({"run", "--graph", reinhard, "--size", "96x64", "--output", file("r.png")}).status,
+        0);
+    const ag::Image view = ag::read_png(shot);
+    EXPECT_LE(max_code_difference(view, ag::read_png(file("a.png"))), 1);
+    EXPECT_GT(max_code_difference(view, ag::read_png(file("r.png"))), 8);
+}
+
+// A resize before frame 3: the swapchain and the graph are rebuilt, no validation
+// message, and the last frame is the CLI's image at the new size.
+TEST_F(Viewer, ResizeMidRunIsClean) {
+    const std::string graph = write("g.json", tonemap_graph("hable"));
+    const std::string shot = file("view.png"), ref = file("ref.png");
+    const auto v = run_command(
+        viewer_command({"--graph", graph, "--size", "128x72", "--frames", "8", "--resize-at",
+                        "3:80x48", "--no-overlay", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    const auto c = run_cli({"run", "--graph", graph, "--size", "80x48", "--output", ref});
+    ASSERT_EQ(c.status, 0) << c.out;
+    EXPECT_LE(max_code_difference(ag::read_png(shot), ag::read_png(ref)), 1);
+}
+
+TEST_F(Viewer, ExitCodesAsTheCli) {
+    // No display: a clear message, exit 4 (not under xvfb-run, DISPLAY removed).
+    const auto nd = run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + shell_quote(AG_VIEWER_PATH) +
+                                " --frames 1");
+    EXPECT_EQ(nd.status, 4) << nd.out;
+    EXPECT_NE(nd.out.find("no display"), std::string::npos) << nd.out;
+    // Bad arguments and bad config: 2, naming the problem, before any window opens.
+    const auto bad = run_command(shell_quote(AG_VIEWER_PATH) + " --frames many");
+    EXPECT_EQ(bad.status, 2) << bad.out;
+    const std::string broken = write("broken.json", "{ \"passes\": [ }");
+    const auto cfg = run_command(viewer_command({"--graph", broken, "--frames", "1"}));
+    EXPECT_EQ(cfg.status, 2) << cfg.out;
+    EXPECT_NE(cfg.out.find("broken.json"), std::string::npos) << cfg.out;
+    // Bad input data: 3.
+    const std::string exr = write("bad.exr", "not an exr");
+    const auto in = run_command(viewer_command({"--input", exr, "--frames", "1"}));
+    EXPECT_EQ(in.status, 3) << in.out;
+}
+
+} // namespace
