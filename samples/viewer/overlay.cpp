@@ -165,13 +165,18 @@ void Overlay::timings(const GraphSession& session, const ViewState& view) {
         top = std::max(top, float(p.ms));
     }
     const double fps = view.present_ms > 0 ? 1000.0 / view.present_ms : 0.0;
-    ImGui::Text("GPU %.2f ms   frame %.2f ms (%.1f fps)   graph+readback %.2f ms",
-                session.pipeline().gpu_frame_ms(), view.present_ms, fps, view.source_ms);
+    ImGui::TextWrapped("GPU %.2f ms, frame %.2f ms (%.1f fps), graph + readback %.2f ms",
+                       session.pipeline().gpu_frame_ms(), view.present_ms, fps, view.source_ms);
     if (!ms.empty())
         ImGui::PlotHistogram("##passes", ms.data(), int(ms.size()), 0, "per-pass GPU ms", 0.0f,
                              top * 1.1f, ImVec2(0, 80));
-    for (const auto& p : t)
-        ImGui::Text("%-24s %8.3f ms", p.name.c_str(), p.ms);
+    if (ImGui::TreeNode("per pass")) {
+        for (const auto& p : t)
+            ImGui::Text("%-24s %8.3f ms", p.name.c_str(), p.ms);
+        ImGui::TreePop();
+    } else if (ImGui::IsItemHovered() || ImGui::IsItemFocused()) {
+        ImGui::SetTooltip("the bars, in plan order");
+    }
 }
 
 void Overlay::plan(const GraphSession& session) {
@@ -191,7 +196,7 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
     ImGui::NewFrame();
     bool changed = false;
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(380, 0), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(340, 0), ImGuiCond_FirstUseEver);
     ImGui::Begin("afterglow");
     ImGui::TextWrapped("%s", session.graph_path().c_str());
     ImGui::Checkbox("graph on (G)", &view.graph_on);
