@@ -26,11 +26,12 @@ using ag::test::shell_quote;
 
 // The tone-mapping graph with a chosen operator: no temporal node, so every frame is the
 // same and a screenshot after any number of frames can be compared with one CLI frame.
-std::string tonemap_graph(const std::string& op) {
+std::string tonemap_graph(const std::string& op, bool tonemap_enabled = true) {
     return R"({ "version": "1.0", "passes": [
       { "id": "tm", "type": "tonemap", "inputs": { "color": "scene.color" },
-        "params": { "operator": ")" +
-           op + R"(" } },
+        "enabled": )" +
+           std::string(tonemap_enabled ? "true" : "false") + R"(, "params": { "operator": ")" + op +
+           R"(" } },
       { "id": "out", "type": "gamma", "inputs": { "color": "tm.color" } } ],
       "outputs": { "final": "out.color" } })";
 }
@@ -38,8 +39,11 @@ std::string tonemap_graph(const std::string& op) {
 std::string viewer_command(const std::vector<std::string>& args) {
     // --validation: on whatever the environment says (it also turns on synchronisation
     // validation on both of the viewer's instances).
-    std::string cmd =
-        shell_quote(AG_XVFB_RUN) + " -a " + shell_quote(AG_VIEWER_PATH) + " --validation";
+    // -n: where -a starts looking for a free display, apart per process, so tests that run
+    // in parallel do not race for the same one.
+    std::string cmd = shell_quote(AG_XVFB_RUN) + " -a -n " +
+                      std::to_string(100 + ::getpid() % 800) + " " + shell_quote(AG_VIEWER_PATH) +
+                      " --validation";
     for (const std::string& a : args)
         cmd += " " + shell_quote(a);
     return cmd;
@@ -171,6 +175,31 @@ TEST_F(Viewer, ResizeMidRunIsClean) {
     const auto c = run_cli({"run", "--graph", graph, "--size", "80x48", "--output", ref});
     ASSERT_EQ(c.status, 0) << c.out;
     EXPECT_LE(max_code_difference(ag::read_png(shot), ag::read_png(ref)), 1);
+}
+
+// The A/B split: left of the divider the raw scene colour (every node bypassed but
+// gamma), right of it the graph; each half equals the CLI's image of that graph.
+TEST_F(Viewer, SplitViewShowsRawLeftAndGraphRight) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    const std::string raw = write("raw.json", tonemap_graph("aces", false));
+    const std::string shot = file("view.png");
+    const auto v = run_command(viewer_command({"--graph", graph, "--size", "96x64", "--frames", "2",
+                                               "--split", "--no-overlay", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    ASSERT_EQ(
+        run_cli({"run", "--graph", graph, "--size", "96x64", "--output", file("g.png")}).status, 0);
+    ASSERT_EQ(run_cli({"run", "--graph", raw, "--size", "96x64", "--output", file("r.png")}).status,
+              0);
+    const ag::Image view = ag::read_png(shot), g = ag::read_png(file("g.png")),
+                    r = ag::read_png(file("r.png"));
+    // Splice the expectation: columns [0, 48) from the raw image, the rest from the graph.
+    ag::Image expected = g;
+    for (uint32_t y = 0; y < g.height; ++y)
+        for (uint32_t x = 0; x < 48; ++x)
+            std::copy_n(r.at(x, y), 4, expected.at(x, y));
+    EXPECT_LE(max_code_difference(view, expected), 1);
+    EXPECT_GT(max_code_difference(g, r), 8); // the halves differ: the check can fail
 }
 
 TEST_F(Viewer, ExitCodesAsTheCli) {
