@@ -12,11 +12,17 @@ if(NOT glfw3_FOUND OR NOT AG_IMGUI_FOUND)
   return()
 endif()
 
-file(GLOB AG_VIEWER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(afterglow-view ${AG_VIEWER_SOURCES})
+# The window-free part (the graph session: config edits, hot reload, save; the frame
+# source), a library of its own so tests/viewer can drive it in process.
+add_library(afterglow_viewer_core STATIC graph_session.cpp frame_source.cpp)
+target_compile_options(afterglow_viewer_core PRIVATE ${AG_WARNINGS})
+target_include_directories(afterglow_viewer_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(afterglow_viewer_core PUBLIC afterglow::engine)
+
+add_executable(afterglow-view main.cpp presenter.cpp overlay.cpp camera_control.cpp
+               viewer_args.cpp)
 target_compile_options(afterglow-view PRIVATE ${AG_WARNINGS})
-target_include_directories(afterglow-view PRIVATE ${PROJECT_SOURCE_DIR})
 # <imgui.h> and <backends/imgui_impl_*.h> from the imgui include dir (pkg-config).
-target_link_libraries(afterglow-view PRIVATE afterglow::engine glfw PkgConfig::AG_IMGUI)
+target_link_libraries(afterglow-view PRIVATE afterglow_viewer_core glfw PkgConfig::AG_IMGUI)
 set_target_properties(afterglow-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                       ${CMAKE_BINARY_DIR}/bin)

@@ -9,10 +9,10 @@ if(NOT AG_XVFB_RUN)
   message(WARNING "xvfb-run not found: the viewer tests will fail (apt-get install xvfb xauth)")
   set(AG_XVFB_RUN "")
 endif()
-add_executable(afterglow_viewer_tests test_viewer.cpp)
+add_executable(afterglow_viewer_tests test_viewer.cpp test_graph_session.cpp)
 target_compile_options(afterglow_viewer_tests PRIVATE ${AG_WARNINGS})
 target_include_directories(afterglow_viewer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(afterglow_viewer_tests PRIVATE afterglow::engine GTest::gtest
+target_link_libraries(afterglow_viewer_tests PRIVATE afterglow_viewer_core GTest::gtest
                       GTest::gtest_main)
 target_compile_definitions(afterglow_viewer_tests PRIVATE
     AG_CLI_PATH="$<TARGET_FILE:afterglow>" AG_VIEWER_PATH="$<TARGET_FILE:afterglow-view>"
