@@ -88,11 +88,34 @@ ag::config::SceneInfo GraphSession::scene_info() const {
     return info;
 }
 
-ag::Pipeline* GraphSession::raw_pipeline() {
+// `node` and every node that reads from it, directly or not ("pass.slot" inputs).
+static std::set<std::string> downstream(const ag::config::GraphConfig& c, const std::string& node) {
+    std::set<std::string> out = {node};
+    for (bool grew = true; grew;) {
+        grew = false;
+        for (const ag::config::NodeDesc& n : c.nodes)
+            for (const auto& [slot, ref] : n.inputs)
+                if (!out.count(n.id) && out.count(ref.substr(0, ref.find('.')))) {
+                    out.insert(n.id);
+                    grew = true;
+                }
+    }
+    return out;
+}
+
+ag::Pipeline* GraphSession::compare_pipeline(const std::string& node) {
+    if (node != raw_node_) {
+        raw_.reset();
+        raw_failed_ = false;
+        raw_node_ = node;
+    }
     if (raw_ || raw_failed_) return raw_.get();
     ag::config::GraphConfig raw = config_;
+    const std::set<std::string> off =
+        node.empty() ? std::set<std::string>{} : downstream(raw, node);
     for (ag::config::NodeDesc& n : raw.nodes)
-        if (n.type != "gamma" && n.type != "gbuffer") n.enabled = false;
+        if (n.type != "gamma" && n.type != "gbuffer" && (node.empty() || off.count(n.id)))
+            n.enabled = false;
     try {
         raw_ = std::make_unique<ag::Pipeline>(ctx_, *shaders_, raw, scene_info());
     } catch (const ag::Error& e) {

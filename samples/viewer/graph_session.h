@@ -55,10 +55,11 @@ class GraphSession {
     bool is_scene() const { return source_.rendered != nullptr; }
     uint32_t generation() const { return generation_; } // successful builds so far
 
-    // The raw scene colour for the A/B view and the graph toggle: the same config with
-    // every node bypassed except gamma (so it is display-encoded too). Built on first use
-    // after each rebuild; null if that fails.
-    ag::Pipeline* raw_pipeline();
+    // The B side of the A/B view and the graph toggle: the same config with nodes bypassed
+    // (gamma is kept, so B is display-encoded too). With an empty `node`, every node: the
+    // raw scene colour; else that node and everything downstream of it: the node's input.
+    // Built on first use after each rebuild or change of node; null if that fails.
+    ag::Pipeline* compare_pipeline(const std::string& node = "");
 
     // The current config as graph JSON, written atomically to `path`.
     void save(const std::string& path) const;
@@ -75,6 +76,7 @@ class GraphSession {
     ag::config::GraphConfig config_;
     std::unique_ptr<ag::Pipeline> pipeline_;
     std::unique_ptr<ag::Pipeline> raw_;
+    std::string raw_node_;
     bool raw_failed_ = false;
     std::map<std::string, std::filesystem::file_time_type> watched_;
     std::string last_error_;

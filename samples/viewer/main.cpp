@@ -1,6 +1,7 @@
 // afterglow-view: a window on the render graph. See docs/viewer.md.
 // Exit codes as the CLI's: 0 done, 2 bad config or arguments, 3 bad input data, 4 no
 // display, no device, a Vulkan/runtime failure or validation messages.
+#include "engine/config/config.h"
 #include "engine/error.h"
 #include "engine/io/png.h"
 #include "samples/viewer/camera_control.h"
@@ -52,7 +53,7 @@ void write_screenshot(const std::string& path, const Pixels& p) {
     ag::write_png(path, img);
 }
 
-// Left of the divider: the raw scene colour; right: the graph's output.
+// Left of the divider: the raw scene colour or a chosen node's input; right: the output.
 void split(Pixels& out, const Pixels& raw, float divider) {
     if (raw.width != out.width || raw.height != out.height) return;
     const uint32_t cut = uint32_t(std::clamp(divider, 0.0f, 1.0f) * float(out.width));
@@ -69,6 +70,11 @@ double median(std::vector<double> v) {
 
 int run(const ViewerArgs& args) {
     SceneSource source = load_source(args);
+    // The graph and the arguments that name its nodes are checked before any window opens,
+    // so a bad config is exit 2 with or without a display.
+    const ag::config::GraphConfig probe = ag::config::load_file(args.graph);
+    if (!args.compare.empty() && !probe.find(args.compare))
+        ag::fail_config("--compare " + args.compare + ": the graph has no node of that id");
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
@@ -100,6 +106,7 @@ int run(const ViewerArgs& args) {
 
     ViewState view;
     view.split = args.split;
+    view.compare_node = args.compare;
     std::vector<double> present_ms, source_ms;
     Clock::time_point last_present{};
     Clock::time_point last_frame = Clock::now();
@@ -156,7 +163,9 @@ int run(const ViewerArgs& args) {
         ag::FrameInputs inputs = session.source().frame;
         inputs.dt_s = frame == 0 ? 1.0f / 60.0f : dt;
         const Clock::time_point s0 = Clock::now();
-        ag::Pipeline* raw = (!view.graph_on || view.split) ? session.raw_pipeline() : nullptr;
+        ag::Pipeline* raw = (!view.graph_on || view.split)
+                                ? session.compare_pipeline(view.graph_on ? view.compare_node : "")
+                                : nullptr;
         Pixels pixels;
         if (!view.graph_on && raw) {
             pixels = produce_frame(*raw, inputs);

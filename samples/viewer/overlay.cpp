@@ -202,6 +202,19 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
     ImGui::Checkbox("graph on (G)", &view.graph_on);
     ImGui::SameLine();
     ImGui::Checkbox("A/B split (B)", &view.split);
+    if (view.split) {
+        const std::string shown =
+            view.compare_node.empty() ? "raw scene colour" : view.compare_node + "'s input";
+        if (ImGui::BeginCombo("left side", shown.c_str())) {
+            if (ImGui::Selectable("raw scene colour", view.compare_node.empty()))
+                view.compare_node.clear();
+            for (const ag::config::NodeDesc& n : session.config().nodes)
+                if (n.type != "gamma" &&
+                    ImGui::Selectable((n.id + "'s input").c_str(), view.compare_node == n.id))
+                    view.compare_node = n.id;
+            ImGui::EndCombo();
+        }
+    }
     if (!session.last_error().empty()) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
         ImGui::TextWrapped("error: %s", session.last_error().c_str());

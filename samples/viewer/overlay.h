@@ -14,9 +14,10 @@ namespace viewer {
 
 // What the overlay shows and lets the user change besides the graph itself.
 struct ViewState {
-    bool graph_on = true; // off: the raw scene colour (every node bypassed but gamma)
-    bool split = false;   // A/B: raw scene colour left of the divider, the graph right
-    float divider = 0.5f; // of the window's width
+    bool graph_on = true;     // off: the raw scene colour (every node bypassed but gamma)
+    bool split = false;       // A/B: B left of the divider, the graph's output right
+    std::string compare_node; // B: this node's input; empty: the raw scene colour
+    float divider = 0.5f;     // of the window's width
     bool dragging_divider = false;
     double present_ms = 0; // present-to-present, smoothed
     double source_ms = 0;  // the graph's run + readback on the CPU side, smoothed

@@ -16,8 +16,8 @@ namespace viewer {
 const char* const kViewerUsage = R"(usage:
   afterglow-view [--graph G.json] [--scene scene.glb | --input frame.exr [--camera cam.json]]
                  [--size WxH] [--present fifo|mailbox|immediate] [--frames N]
-                 [--screenshot out.png] [--save tuned.json] [--no-overlay] [--split]
-                 [--device NAME|INDEX] [--validation] [--verbose] [--resize-at N:WxH]
+                 [--screenshot out.png] [--save tuned.json] [--no-overlay]
+                 [--split [--compare NODE]] [--device NAME|INDEX] [--validation] [--verbose] [--resize-at N:WxH]
 
 With no --graph: graph-configs/default.json; with neither --scene nor --input: the
 built-in demo scene. --size: the window (default 960x540; an EXR input takes its own size).
@@ -60,9 +60,9 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
     ViewerArgs a;
     const std::vector<std::string> flags = {"--no-overlay", "--validation", "--split", "--verbose",
                                             "--help"};
-    const std::vector<std::string> options = {"--graph", "--scene",   "--input",    "--camera",
-                                              "--size",  "--present", "--frames",   "--screenshot",
-                                              "--save",  "--device",  "--resize-at"};
+    const std::vector<std::string> options = {"--graph", "--scene",   "--input",     "--camera",
+                                              "--size",  "--present", "--frames",    "--screenshot",
+                                              "--save",  "--device",  "--resize-at", "--compare"};
     for (int i = 1; i < argc; ++i) {
         const std::string s = argv[i];
         if (s == "--no-overlay")
@@ -90,6 +90,8 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
                 a.device = v;
             else if (s == "--screenshot")
                 a.screenshot = v;
+            else if (s == "--compare")
+                a.compare = v;
             else if (s == "--save")
                 a.save_path = v;
             else if (s == "--size")

@@ -12,6 +12,7 @@ extern const char* const kViewerUsage;
 
 struct ViewerArgs {
     std::string graph, scene, input, camera, device, screenshot, save_path;
+    std::string compare; // --compare NODE: the A/B view's left side is NODE's input
     uint32_t width = 960, height = 540;
     PresentMode present_mode = PresentMode::Fifo;
     uint64_t frames = 0; // 0: until the window closes

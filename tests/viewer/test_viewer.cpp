@@ -36,19 +36,6 @@ std::string tonemap_graph(const std::string& op, bool tonemap_enabled = true) {
       "outputs": { "final": "out.color" } })";
 }
 
-std::string viewer_command(const std::vector<std::string>& args) {
-    // --validation: on whatever the environment says (it also turns on synchronisation
-    // validation on both of the viewer's instances).
-    // -n: where -a starts looking for a free display, apart per process, so tests that run
-    // in parallel do not race for the same one.
-    std::string cmd = shell_quote(AG_XVFB_RUN) + " -a -n " +
-                      std::to_string(100 + ::getpid() % 800) + " " + shell_quote(AG_VIEWER_PATH) +
-                      " --validation";
-    for (const std::string& a : args)
-        cmd += " " + shell_quote(a);
-    return cmd;
-}
-
 // Largest difference of any channel, in 8-bit codes (sizes must match).
 int max_code_difference(const ag::Image& a, const ag::Image& b) {
     EXPECT_EQ(a.width, b.width);
@@ -63,6 +50,16 @@ int max_code_difference(const ag::Image& a, const ag::Image& b) {
     return worst;
 }
 
+// What the split view at its default divider must show: `left`'s columns [0, width/2),
+// `right`'s after.
+ag::Image split_at_half(const ag::Image& left, const ag::Image& right) {
+    ag::Image out = right;
+    for (uint32_t y = 0; y < out.height; ++y)
+        for (uint32_t x = 0; x < out.width / 2; ++x)
+            std::copy_n(left.at(x, y), out.channels, out.at(x, y));
+    return out;
+}
+
 class Viewer : public ag::test::ScratchDir {
   protected:
     void SetUp() override {
@@ -71,6 +68,39 @@ class Viewer : public ag::test::ScratchDir {
         ::setenv("LP_NUM_THREADS", "2", 0);
         ASSERT_TRUE(std::string(AG_XVFB_RUN).size() > 0 && std::filesystem::exists(AG_XVFB_RUN))
             << "xvfb-run is required for the viewer tests (apt-get install xvfb xauth)";
+    }
+    // -f: an auth file in the scratch directory; without it xvfb-run makes a temporary
+    // directory whose clean-up races with the exiting server now and then ("problem while
+    // cleaning up temporary directory", exit 5 instead of the viewer's code).
+    std::string viewer_command(const std::vector<std::string>& args) const {
+        // -n: where -a starts looking for a free display, apart per process, so tests that
+        // run in parallel do not race for the same one. --validation: on whatever the
+        // environment says (it turns on synchronisation validation on both instances).
+        std::string cmd =
+            shell_quote(AG_XVFB_RUN) + " -a -n " + std::to_string(100 + ::getpid() % 800) + " -f " +
+            shell_quote(file("Xauthority")) + " " + shell_quote(AG_VIEWER_PATH) + " --validation";
+        for (const std::string& a : args)
+            cmd += " " + shell_quote(a);
+        return cmd;
+    }
+    // The viewer's --split screenshot of `graph` is the CLI's image of `left_graph` left of
+    // the middle and of `graph` right of it (and the two differ, so the check can fail).
+    void expect_split(const std::string& graph, const std::string& left_graph,
+                      std::vector<std::string> extra) {
+        const std::string shot = file("view.png");
+        std::vector<std::string> args = {"--graph",      graph, "--size",  "96x64",
+                                         "--frames",     "2",   "--split", "--no-overlay",
+                                         "--screenshot", shot};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const auto v = run_command(viewer_command(args));
+        ASSERT_EQ(v.status, 0) << v.out;
+        EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+        for (const auto& [g, out] : {std::pair{graph, "g.png"}, std::pair{left_graph, "l.png"}})
+            ASSERT_EQ(
+                run_cli({"run", "--graph", g, "--size", "96x64", "--output", file(out)}).status, 0);
+        const ag::Image right = ag::read_png(file("g.png")), left = ag::read_png(file("l.png"));
+        EXPECT_LE(max_code_difference(ag::read_png(shot), split_at_half(left, right)), 1);
+        EXPECT_GT(max_code_difference(left, right), 8);
     }
     // Atomically, as an editor that saves by rename does (a half-written file is a
     // different test: the viewer would just report it and try again).
@@ -182,24 +212,30 @@ TEST_F(Viewer, ResizeMidRunIsClean) {
 TEST_F(Viewer, SplitViewShowsRawLeftAndGraphRight) {
     const std::string graph = write("g.json", tonemap_graph("aces"));
     const std::string raw = write("raw.json", tonemap_graph("aces", false));
-    const std::string shot = file("view.png");
-    const auto v = run_command(viewer_command({"--graph", graph, "--size", "96x64", "--frames", "2",
-                                               "--split", "--no-overlay", "--screenshot", shot}));
-    ASSERT_EQ(v.status, 0) << v.out;
-    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
-    ASSERT_EQ(
-        run_cli({"run", "--graph", graph, "--size", "96x64", "--output", file("g.png")}).status, 0);
-    ASSERT_EQ(run_cli({"run", "--graph", raw, "--size", "96x64", "--output", file("r.png")}).status,
-              0);
-    const ag::Image view = ag::read_png(shot), g = ag::read_png(file("g.png")),
-                    r = ag::read_png(file("r.png"));
-    // Splice the expectation: columns [0, 48) from the raw image, the rest from the graph.
-    ag::Image expected = g;
-    for (uint32_t y = 0; y < g.height; ++y)
-        for (uint32_t x = 0; x < 48; ++x)
-            std::copy_n(r.at(x, y), 4, expected.at(x, y));
-    EXPECT_LE(max_code_difference(view, expected), 1);
-    EXPECT_GT(max_code_difference(g, r), 8); // the halves differ: the check can fail
+    expect_split(graph, raw, {});
+}
+
+// --compare NODE: the left side is that node's input (it and everything after it bypassed
+// but gamma): here the exposed, not yet tone-mapped colour.
+TEST_F(Viewer, SplitViewComparesAChosenNodesInput) {
+    const std::string exposure = R"({ "version": "1.0", "passes": [
+      { "id": "expose", "type": "exposure", "inputs": { "color": "scene.color" },
+        "params": { "mode": "fixed", "compensation_ev": 1.0 } },
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "expose.color" }ENABLED },
+      { "id": "out", "type": "gamma", "inputs": { "color": "tm.color" } } ],
+      "outputs": { "final": "out.color" } })";
+    auto with = [&](const std::string& enabled) {
+        std::string t = exposure;
+        t.replace(t.find("ENABLED"), 7, enabled);
+        return t;
+    };
+    const std::string graph = write("g.json", with(""));
+    const std::string b = write("b.json", with(R"(, "enabled": false)"));
+    expect_split(graph, b, {"--compare", "tm"});
+    // An id the graph lacks is a config error.
+    const auto bad = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --graph " +
+                                 shell_quote(graph) + " --compare nope --split --frames 1");
+    EXPECT_EQ(bad.status, 2) << bad.out;
 }
 
 TEST_F(Viewer, ExitCodesAsTheCli) {
@@ -212,12 +248,15 @@ TEST_F(Viewer, ExitCodesAsTheCli) {
     const auto bad = run_command(shell_quote(AG_VIEWER_PATH) + " --frames many");
     EXPECT_EQ(bad.status, 2) << bad.out;
     const std::string broken = write("broken.json", "{ \"passes\": [ }");
-    const auto cfg = run_command(viewer_command({"--graph", broken, "--frames", "1"}));
+    // Config and input errors come before any window: no display needed.
+    const auto cfg = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --graph " +
+                                 shell_quote(broken) + " --frames 1");
     EXPECT_EQ(cfg.status, 2) << cfg.out;
     EXPECT_NE(cfg.out.find("broken.json"), std::string::npos) << cfg.out;
     // Bad input data: 3.
     const std::string exr = write("bad.exr", "not an exr");
-    const auto in = run_command(viewer_command({"--input", exr, "--frames", "1"}));
+    const auto in = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --input " +
+                                shell_quote(exr) + " --frames 1");
     EXPECT_EQ(in.status, 3) << in.out;
 }
 
