@@ -68,7 +68,7 @@ bool CameraControl::update(GLFWwindow* window, float dt_s, bool mouse_free, bool
         moved = true;
     }
     pending_scroll_ = 0;
-    if (keys_free) {
+    if (keys_free && right) { // fly only while looking: S alone is the save key
         const Vec3 f = forward_of(yaw_, pitch_);
         const Vec3 r = ag::scene::normalize(ag::scene::cross(f, {0, 1, 0}));
         const float speed = 3.0f * dt_s; // metres per second

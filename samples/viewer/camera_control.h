@@ -1,7 +1,7 @@
 #pragma once
 // Orbit / fly camera for rendered scenes. Left drag orbits around a target in front of the
-// camera (at its focus distance), right drag looks around in place, W/A/S/D/Q/E fly, the
-// wheel dollies. The camera is the scene's own until the first input moves it, so a
+// camera (at its focus distance), right drag looks around in place, W/A/S/D/Q/E fly while
+// the right button is held (S alone is the save key), the wheel dollies. The camera is the scene's own until the first input moves it, so a
 // scripted run renders exactly what `afterglow run` does.
 #include "engine/scene/scene.h"
 
