@@ -1,8 +1,9 @@
 #pragma once
 // Orbit / fly camera for rendered scenes. Left drag orbits around a target in front of the
 // camera (at its focus distance), right drag looks around in place, W/A/S/D/Q/E fly while
-// the right button is held (S alone is the save key), the wheel dollies. The camera is the scene's own until the first input moves it, so a
-// scripted run renders exactly what `afterglow run` does.
+// the right button is held (S alone is the save key), the wheel dollies. The camera is the
+// scene's own until the first input moves it, so a scripted run renders exactly what
+// `afterglow run` does.
 #include "engine/scene/scene.h"
 
 struct GLFWwindow;
