@@ -16,7 +16,7 @@ target_link_libraries(afterglow_viewer_tests PRIVATE afterglow_viewer_core GTest
                       GTest::gtest_main)
 target_compile_definitions(afterglow_viewer_tests PRIVATE
     AG_CLI_PATH="$<TARGET_FILE:afterglow>" AG_VIEWER_PATH="$<TARGET_FILE:afterglow-view>"
-    AG_XVFB_RUN="${AG_XVFB_RUN}")
+    AG_XVFB_RUN="${AG_XVFB_RUN}" AG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(afterglow_viewer_tests afterglow afterglow-view)
 # With CMake 3.25, gtest_discover_tests passes only the first entry of AG_TEST_ENV on as
 # ENVIRONMENT (the rest become stray property words), so the tests also pass --validation

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 
 namespace {
@@ -102,6 +103,39 @@ class Viewer : public ag::test::ScratchDir {
         EXPECT_LE(max_code_difference(ag::read_png(shot), split_at_half(left, right)), 1);
         EXPECT_GT(max_code_difference(left, right), 8);
     }
+    // Runs the viewer at 96x64 with `args`; each time its output shows the next step's
+    // text, does that step's edit; after the last, SIGTERM (the viewer finishes the frame,
+    // writes --screenshot and exits 0). Returns everything it printed.
+    struct Step {
+        std::string wait_for;
+        std::function<void()> then;
+    };
+    std::string run_with_edits(std::vector<std::string> args, const std::vector<Step>& steps) {
+        // --frames: a cap, so a viewer that never reloads ends the test instead of hanging it.
+        args.insert(args.end(),
+                    {"--size", "96x64", "--no-overlay", "--verbose", "--frames", "3000"});
+        FILE* p = ::popen((viewer_command(args) + " 2>&1").c_str(), "r");
+        EXPECT_NE(p, nullptr);
+        if (!p) return "";
+        std::string log;
+        long pid = 0;
+        size_t next = 0;
+        char buf[4096];
+        while (std::fgets(buf, sizeof buf, p)) {
+            const std::string line = buf;
+            log += line;
+            if (!pid && std::sscanf(line.c_str(), "afterglow-view: pid %ld", &pid) == 1) continue;
+            if (next < steps.size() && line.find(steps[next].wait_for) != std::string::npos) {
+                steps[next++].then();
+                if (next == steps.size() && pid > 0) ::kill(pid_t(pid), SIGTERM);
+            }
+        }
+        const int status = ::pclose(p);
+        EXPECT_EQ(next, steps.size()) << "stopped before step " << next << ":\n" << log;
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log;
+        EXPECT_NE(log.find("validation: 0 messages"), std::string::npos) << log;
+        return log;
+    }
     // Atomically, as an editor that saves by rename does (a half-written file is a
     // different test: the viewer would just report it and try again).
     void replace(const std::string& name, const std::string& text) {
@@ -146,37 +180,13 @@ TEST_F(Viewer, OverlayDrawsWithoutValidationMessages) {
 TEST_F(Viewer, HotReloadSwapsGoodEditsAndKeepsLastGoodGraph) {
     const std::string graph = write("g.json", tonemap_graph("reinhard"));
     const std::string shot = file("view.png");
-    // --frames: a cap, so a viewer that never reloads ends the test instead of hanging it.
-    FILE* p = ::popen((viewer_command({"--graph", graph, "--size", "96x64", "--no-overlay",
-                                       "--verbose", "--frames", "3000", "--screenshot", shot}) +
-                       " 2>&1")
-                          .c_str(),
-                      "r");
-    ASSERT_NE(p, nullptr);
-    std::string log, line;
-    long pid = 0;
-    int stage = 0; // 0 first graph, 1 good edit written, 2 broken edit written, 3 stopping
-    char buf[4096];
-    while (std::fgets(buf, sizeof buf, p)) {
-        line = buf;
-        log += line;
-        if (!pid && std::sscanf(line.c_str(), "afterglow-view: pid %ld", &pid) == 1) continue;
-        if (stage == 0 && line.find("frame 2 presented") != std::string::npos) {
-            replace("g.json", tonemap_graph("aces"));
-            stage = 1;
-        } else if (stage == 1 && line.find("reloaded") != std::string::npos) {
-            replace("g.json", "{ \"version\": \"1.0\", \"passes\": [ oops ] }");
-            stage = 2;
-        } else if (stage == 2 && line.find("keeping the last good graph") != std::string::npos) {
-            stage = 3;
-            if (pid > 0) ::kill(pid_t(pid), SIGTERM); // finish the frame, screenshot, exit 0
-        }
-    }
-    const int status = ::pclose(p);
-    ASSERT_EQ(stage, 3) << log;
-    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log;
+    const std::string log = run_with_edits(
+        {"--graph", graph, "--screenshot", shot},
+        {{"frame 2 presented", [&] { replace("g.json", tonemap_graph("aces")); }},
+         {"reloaded", [&] { replace("g.json", "{ \"version\": \"1.0\", \"passes\": [ oops ] }"); }},
+         {"keeping the last good graph", [] {}}});
+    if (HasFatalFailure()) return;
     EXPECT_NE(log.find("g.json"), std::string::npos);
-    EXPECT_NE(log.find("validation: 0 messages"), std::string::npos) << log;
     // The broken file's message names the file and the place (line:column).
     EXPECT_NE(log.find("g.json:1:"), std::string::npos) << log;
 
@@ -190,6 +200,33 @@ TEST_F(Viewer, HotReloadSwapsGoodEditsAndKeepsLastGoodGraph) {
     const ag::Image view = ag::read_png(shot);
     EXPECT_LE(max_code_difference(view, ag::read_png(file("a.png"))), 1);
     EXPECT_GT(max_code_difference(view, ag::read_png(file("r.png"))), 8);
+}
+
+// A LUT the graph uses changes on disk: the graph is rebuilt with the new LUT.
+TEST_F(Viewer, HotReloadFollowsTheLutFile) {
+    std::filesystem::copy_file(
+        std::string(AG_SOURCE_DIR) + "/graph-configs/luts/warm_contrast.cube", file("lut.cube"));
+    const std::string graph = write("g.json", R"({ "version": "1.0", "passes": [
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "scene.color" } },
+      { "id": "grade", "type": "color_grade", "inputs": { "color": "tm.color" },
+        "params": { "lut": "lut.cube" } },
+      { "id": "out", "type": "gamma", "inputs": { "color": "grade.color" } } ],
+      "outputs": { "final": "out.color" } })");
+    const std::string warm = file("warm.png");
+    ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--output", warm}).status, 0);
+    // The identity as a 2^3 .cube (red fastest).
+    const std::string identity = "LUT_3D_SIZE 2\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n"
+                                 "0 0 1\n1 0 1\n0 1 1\n1 1 1\n";
+    const std::string shot = file("view.png");
+    const std::string log = run_with_edits(
+        {"--graph", graph, "--screenshot", shot},
+        {{"frame 2 presented", [&] { replace("lut.cube", identity); }}, {"reloaded", [] {}}});
+    if (HasFatalFailure()) return;
+    const std::string ident = file("ident.png");
+    ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--output", ident}).status, 0);
+    const ag::Image view = ag::read_png(shot);
+    EXPECT_LE(max_code_difference(view, ag::read_png(ident)), 1);
+    EXPECT_GT(max_code_difference(view, ag::read_png(warm)), 8) << log;
 }
 
 // A resize before frame 3: the swapchain and the graph are rebuilt, no validation
