@@ -187,7 +187,14 @@ int run(const ViewerArgs& args) {
                                             [&](VkCommandBuffer cmd) { overlay->record(cmd); })
                                       : std::function<void(VkCommandBuffer)>(),
                               capture ? &shot : nullptr);
-        if (!shown) continue; // swapchain recreated or minimised: the frame is drawn again
+        if (!shown) {
+            // Swapchain recreated (the frame is drawn again) or minimised: wait for events
+            // rather than spin.
+            int w = 0, h = 0;
+            glfwGetFramebufferSize(window, &w, &h);
+            if (w == 0 || h == 0) glfwWaitEventsTimeout(0.1);
+            continue;
+        }
         const Clock::time_point presented = Clock::now();
         if (last_present != Clock::time_point{}) {
             present_ms.push_back(
