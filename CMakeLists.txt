@@ -109,6 +109,9 @@ if(AFTERGLOW_BUILD_TOOLS OR AFTERGLOW_BUILD_TESTS)
   add_subdirectory(samples/embed)
 endif()
 
+# ---- the sample viewer (a window; GLFW + Dear ImGui) --------------------------------
+add_subdirectory(samples/viewer)
+
 if(AFTERGLOW_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -63,3 +63,5 @@ add_test(NAME farm_slurm_array
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/farm/slurm_array.sh $<TARGET_FILE:afterglow>)
 set_tests_properties(farm_slurm_array PROPERTIES LABELS farm TIMEOUT 600 RUN_SERIAL TRUE
                      ENVIRONMENT "${AG_TEST_ENV}")
+# ---- the sample viewer, under Xvfb (tests/viewer) -----------------------------------
+add_subdirectory(viewer)

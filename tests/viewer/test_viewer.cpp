@@ -1,0 +1,300 @@
+// afterglow-view under Xvfb (xvfb-run -a): presents with zero validation messages, its
+// screenshot equals `afterglow run` of the same graph and scene, hot reload swaps a good
+// edit in and keeps the last good graph on a broken one, and a resize mid-run is clean.
+// These tests do not skip: without xvfb-run they fail (CI installs xvfb, see
+// scripts/install-deps.sh).
+#include "engine/io/png.h"
+#include "support/run_command.h"
+#include "support/scratch_dir.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+namespace {
+
+using ag::test::run_cli;
+using ag::test::run_command;
+using ag::test::shell_quote;
+
+// The tone-mapping graph with a chosen operator: no temporal node, so every frame is the
+// same and a screenshot after any number of frames can be compared with one CLI frame.
+std::string tonemap_graph(const std::string& op, bool tonemap_enabled = true) {
+    return R"({ "version": "1.0", "passes": [
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "scene.color" },
+        "enabled": )" +
+           std::string(tonemap_enabled ? "true" : "false") + R"(, "params": { "operator": ")" + op +
+           R"(" } },
+      { "id": "out", "type": "gamma", "inputs": { "color": "tm.color" } } ],
+      "outputs": { "final": "out.color" } })";
+}
+
+// Largest difference of any channel, in 8-bit codes (sizes must match).
+int max_code_difference(const ag::Image& a, const ag::Image& b) {
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    if (a.width != b.width || a.height != b.height) return 255;
+    int worst = 0;
+    for (size_t i = 0; i < a.pixel_count(); ++i)
+        for (int c = 0; c < 3; ++c)
+            worst = std::max(worst, int(std::lround(std::fabs(a.data[i * 4 + size_t(c)] -
+                                                              b.data[i * 4 + size_t(c)]) *
+                                                    255.0f)));
+    return worst;
+}
+
+// What the split view at its default divider must show: `left`'s columns [0, width/2),
+// `right`'s after.
+ag::Image split_at_half(const ag::Image& left, const ag::Image& right) {
+    ag::Image out = right;
+    for (uint32_t y = 0; y < out.height; ++y)
+        for (uint32_t x = 0; x < out.width / 2; ++x)
+            std::copy_n(left.at(x, y), out.channels, out.at(x, y));
+    return out;
+}
+
+class Viewer : public ag::test::ScratchDir {
+  protected:
+    void SetUp() override {
+        ScratchDir::SetUp();
+        ::setenv("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json", 0);
+        ::setenv("LP_NUM_THREADS", "2", 0);
+        ASSERT_TRUE(std::string(AG_XVFB_RUN).size() > 0 && std::filesystem::exists(AG_XVFB_RUN))
+            << "xvfb-run is required for the viewer tests (apt-get install xvfb xauth)";
+    }
+    // -f: an auth file in the scratch directory; without it xvfb-run makes a temporary
+    // directory whose clean-up races with the exiting server now and then ("problem while
+    // cleaning up temporary directory", exit 5 instead of the viewer's code).
+    std::string viewer_command(const std::vector<std::string>& args) const {
+        // -n: where -a starts looking for a free display, apart per process, so tests that
+        // run in parallel do not race for the same one. --validation: on whatever the
+        // environment says (it turns on synchronisation validation on both instances).
+        std::string cmd =
+            shell_quote(AG_XVFB_RUN) + " -a -n " + std::to_string(100 + ::getpid() % 800) + " -f " +
+            shell_quote(file("Xauthority")) + " " + shell_quote(AG_VIEWER_PATH) + " --validation";
+        for (const std::string& a : args)
+            cmd += " " + shell_quote(a);
+        return cmd;
+    }
+    // The viewer's --split screenshot of `graph` is the CLI's image of `left_graph` left of
+    // the middle and of `graph` right of it (and the two differ, so the check can fail).
+    void expect_split(const std::string& graph, const std::string& left_graph,
+                      std::vector<std::string> extra) {
+        const std::string shot = file("view.png");
+        std::vector<std::string> args = {"--graph",      graph, "--size",  "96x64",
+                                         "--frames",     "2",   "--split", "--no-overlay",
+                                         "--screenshot", shot};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const auto v = run_command(viewer_command(args));
+        ASSERT_EQ(v.status, 0) << v.out;
+        EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+        for (const auto& [g, out] : {std::pair{graph, "g.png"}, std::pair{left_graph, "l.png"}})
+            ASSERT_EQ(
+                run_cli({"run", "--graph", g, "--size", "96x64", "--output", file(out)}).status, 0);
+        const ag::Image right = ag::read_png(file("g.png")), left = ag::read_png(file("l.png"));
+        EXPECT_LE(max_code_difference(ag::read_png(shot), split_at_half(left, right)), 1);
+        EXPECT_GT(max_code_difference(left, right), 8);
+    }
+    // Runs the viewer at 96x64 with `args`; each time its output shows the next step's
+    // text, does that step's edit; after the last, SIGTERM (the viewer finishes the frame,
+    // writes --screenshot and exits 0). Returns everything it printed.
+    struct Step {
+        std::string wait_for;
+        std::function<void()> then;
+    };
+    std::string run_with_edits(std::vector<std::string> args, const std::vector<Step>& steps) {
+        // --frames: a cap, so a viewer that never reloads ends the test instead of hanging it.
+        args.insert(args.end(),
+                    {"--size", "96x64", "--no-overlay", "--verbose", "--frames", "3000"});
+        FILE* p = ::popen((viewer_command(args) + " 2>&1").c_str(), "r");
+        EXPECT_NE(p, nullptr);
+        if (!p) return "";
+        std::string log;
+        long pid = 0;
+        size_t next = 0;
+        char buf[4096];
+        while (std::fgets(buf, sizeof buf, p)) {
+            const std::string line = buf;
+            log += line;
+            if (!pid && std::sscanf(line.c_str(), "afterglow-view: pid %ld", &pid) == 1) continue;
+            if (next < steps.size() && line.find(steps[next].wait_for) != std::string::npos) {
+                steps[next++].then();
+                if (next == steps.size() && pid > 0) ::kill(pid_t(pid), SIGTERM);
+            }
+        }
+        const int status = ::pclose(p);
+        EXPECT_EQ(next, steps.size()) << "stopped before step " << next << ":\n" << log;
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log;
+        EXPECT_NE(log.find("validation: 0 messages"), std::string::npos) << log;
+        return log;
+    }
+    // Atomically, as an editor that saves by rename does (a half-written file is a
+    // different test: the viewer would just report it and try again).
+    void replace(const std::string& name, const std::string& text) {
+        write(name + ".tmp", text);
+        std::filesystem::rename(file(name + ".tmp"), file(name));
+    }
+};
+
+// The swapchain is B8G8R8A8_UNORM (or R8G8B8A8_UNORM): the graph's display-encoded output
+// goes in as round(clamp(v) * 255) without any conversion but the channel order, and the
+// screenshot reads it back swizzled to RGB, so it must equal the CLI's PNG (same rounding)
+// to the code; 1 code is allowed for a driver's copy path.
+TEST_F(Viewer, DemoSceneFewFramesValidationCleanAndMatchesCli) {
+    const std::string shot = file("view.png"), ref = file("ref.png");
+    const auto v = run_command(viewer_command(
+        {"--size", "128x72", "--frames", "3", "--no-overlay", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    const auto c = run_cli({"run", "--size", "128x72", "--validation", "--output", ref});
+    ASSERT_EQ(c.status, 0) << c.out;
+    EXPECT_LE(max_code_difference(ag::read_png(shot), ag::read_png(ref)), 1);
+}
+
+// The overlay (Dear ImGui through its Vulkan backend) also draws with zero messages, and
+// it really is drawn: the screenshot differs from the bare frame.
+TEST_F(Viewer, OverlayDrawsWithoutValidationMessages) {
+    const std::string shot = file("view.png"), bare = file("bare.png");
+    const auto v =
+        run_command(viewer_command({"--size", "320x200", "--frames", "3", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    const auto b = run_command(viewer_command(
+        {"--size", "320x200", "--frames", "1", "--no-overlay", "--screenshot", bare}));
+    ASSERT_EQ(b.status, 0) << b.out;
+    EXPECT_GT(max_code_difference(ag::read_png(shot), ag::read_png(bare)), 32);
+}
+
+// Edits the graph file while the viewer runs: a new tone-mapping operator shows in the
+// next frames; a broken edit is reported (file and place) and the last good graph keeps
+// running. The final screenshot must be the CLI's image of the good edit, which differs
+// from the first graph's.
+TEST_F(Viewer, HotReloadSwapsGoodEditsAndKeepsLastGoodGraph) {
+    const std::string graph = write("g.json", tonemap_graph("reinhard"));
+    const std::string shot = file("view.png");
+    const std::string log = run_with_edits(
+        {"--graph", graph, "--screenshot", shot},
+        {{"frame 2 presented", [&] { replace("g.json", tonemap_graph("aces")); }},
+         {"reloaded", [&] { replace("g.json", "{ \"version\": \"1.0\", \"passes\": [ oops ] }"); }},
+         {"keeping the last good graph", [] {}}});
+    if (HasFatalFailure()) return;
+    EXPECT_NE(log.find("g.json"), std::string::npos);
+    // The broken file's message names the file and the place (line:column).
+    EXPECT_NE(log.find("g.json:1:"), std::string::npos) << log;
+
+    const std::string aces = write("aces.json", tonemap_graph("aces"));
+    const std::string reinhard = write("reinhard.json", tonemap_graph("reinhard"));
+    ASSERT_EQ(
+        run_cli({"run", "--graph", aces, "--size", "96x64", "--output", file("a.png")}).status, 0);
+    ASSERT_EQ(
+        run_cli({"run", "--graph", reinhard, "--size", "96x64", "--output", file("r.png")}).status,
+        0);
+    const ag::Image view = ag::read_png(shot);
+    EXPECT_LE(max_code_difference(view, ag::read_png(file("a.png"))), 1);
+    EXPECT_GT(max_code_difference(view, ag::read_png(file("r.png"))), 8);
+}
+
+// A LUT the graph uses changes on disk: the graph is rebuilt with the new LUT.
+TEST_F(Viewer, HotReloadFollowsTheLutFile) {
+    std::filesystem::copy_file(
+        std::string(AG_SOURCE_DIR) + "/graph-configs/luts/warm_contrast.cube", file("lut.cube"));
+    const std::string graph = write("g.json", R"({ "version": "1.0", "passes": [
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "scene.color" } },
+      { "id": "grade", "type": "color_grade", "inputs": { "color": "tm.color" },
+        "params": { "lut": "lut.cube" } },
+      { "id": "out", "type": "gamma", "inputs": { "color": "grade.color" } } ],
+      "outputs": { "final": "out.color" } })");
+    const std::string warm = file("warm.png");
+    ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--output", warm}).status, 0);
+    // The identity as a 2^3 .cube (red fastest).
+    const std::string identity = "LUT_3D_SIZE 2\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n"
+                                 "0 0 1\n1 0 1\n0 1 1\n1 1 1\n";
+    const std::string shot = file("view.png");
+    const std::string log = run_with_edits(
+        {"--graph", graph, "--screenshot", shot},
+        {{"frame 2 presented", [&] { replace("lut.cube", identity); }}, {"reloaded", [] {}}});
+    if (HasFatalFailure()) return;
+    const std::string ident = file("ident.png");
+    ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--output", ident}).status, 0);
+    const ag::Image view = ag::read_png(shot);
+    EXPECT_LE(max_code_difference(view, ag::read_png(ident)), 1);
+    EXPECT_GT(max_code_difference(view, ag::read_png(warm)), 8) << log;
+}
+
+// A resize before frame 3: the swapchain and the graph are rebuilt, no validation
+// message, and the last frame is the CLI's image at the new size.
+TEST_F(Viewer, ResizeMidRunIsClean) {
+    const std::string graph = write("g.json", tonemap_graph("hable"));
+    const std::string shot = file("view.png"), ref = file("ref.png");
+    const auto v = run_command(
+        viewer_command({"--graph", graph, "--size", "128x72", "--frames", "8", "--resize-at",
+                        "3:80x48", "--no-overlay", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    const auto c = run_cli({"run", "--graph", graph, "--size", "80x48", "--output", ref});
+    ASSERT_EQ(c.status, 0) << c.out;
+    EXPECT_LE(max_code_difference(ag::read_png(shot), ag::read_png(ref)), 1);
+}
+
+// The A/B split: left of the divider the raw scene colour (every node bypassed but
+// gamma), right of it the graph; each half equals the CLI's image of that graph.
+TEST_F(Viewer, SplitViewShowsRawLeftAndGraphRight) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    const std::string raw = write("raw.json", tonemap_graph("aces", false));
+    expect_split(graph, raw, {});
+}
+
+// --compare NODE: the left side is that node's input (it and everything after it bypassed
+// but gamma): here the exposed, not yet tone-mapped colour.
+TEST_F(Viewer, SplitViewComparesAChosenNodesInput) {
+    const std::string exposure = R"({ "version": "1.0", "passes": [
+      { "id": "expose", "type": "exposure", "inputs": { "color": "scene.color" },
+        "params": { "mode": "fixed", "compensation_ev": 1.0 } },
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "expose.color" }ENABLED },
+      { "id": "out", "type": "gamma", "inputs": { "color": "tm.color" } } ],
+      "outputs": { "final": "out.color" } })";
+    auto with = [&](const std::string& enabled) {
+        std::string t = exposure;
+        t.replace(t.find("ENABLED"), 7, enabled);
+        return t;
+    };
+    const std::string graph = write("g.json", with(""));
+    const std::string b = write("b.json", with(R"(, "enabled": false)"));
+    expect_split(graph, b, {"--compare", "tm"});
+    // An id the graph lacks is a config error.
+    const auto bad = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --graph " +
+                                 shell_quote(graph) + " --compare nope --split --frames 1");
+    EXPECT_EQ(bad.status, 2) << bad.out;
+}
+
+TEST_F(Viewer, ExitCodesAsTheCli) {
+    // No display: a clear message, exit 4 (not under xvfb-run, DISPLAY removed).
+    const auto nd = run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + shell_quote(AG_VIEWER_PATH) +
+                                " --frames 1");
+    EXPECT_EQ(nd.status, 4) << nd.out;
+    EXPECT_NE(nd.out.find("no display"), std::string::npos) << nd.out;
+    // Bad arguments and bad config: 2, naming the problem, before any window opens.
+    const auto bad = run_command(shell_quote(AG_VIEWER_PATH) + " --frames many");
+    EXPECT_EQ(bad.status, 2) << bad.out;
+    const std::string broken = write("broken.json", "{ \"passes\": [ }");
+    // Config and input errors come before any window: no display needed.
+    const auto cfg = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --graph " +
+                                 shell_quote(broken) + " --frames 1");
+    EXPECT_EQ(cfg.status, 2) << cfg.out;
+    EXPECT_NE(cfg.out.find("broken.json"), std::string::npos) << cfg.out;
+    // Bad input data: 3.
+    const std::string exr = write("bad.exr", "not an exr");
+    const auto in = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --input " +
+                                shell_quote(exr) + " --frames 1");
+    EXPECT_EQ(in.status, 3) << in.out;
+}
+
+} // namespace
