@@ -17,15 +17,14 @@ class EmbedSample : public test::ScratchDir {};
 } // namespace
 
 TEST_F(EmbedSample, FirstFrameMatchesTheCliWithinOneCode) {
-    const auto sample =
-        test::run_command(test::shell_quote(AG_EMBED_SAMPLE_PATH) + " --out " +
-                          test::shell_quote(file("")) + " --size 96x64 --frames 4");
+    const auto sample = test::run_command(test::shell_quote(AG_EMBED_SAMPLE_PATH) + " --out " +
+                                          test::shell_quote(file("")) + " --size 96x64 --frames 4");
     ASSERT_EQ(sample.status, 0) << sample.out;
     EXPECT_NE(sample.out.find("afterglow-embed: ok"), std::string::npos) << sample.out;
     EXPECT_EQ(sample.out.find("[validation]"), std::string::npos) << sample.out;
 
-    const auto cli = test::run_cli({"run", "--input", file("frame.exr"), "--output",
-                                    file("cli.png")});
+    const auto cli =
+        test::run_cli({"run", "--input", file("frame.exr"), "--output", file("cli.png")});
     ASSERT_EQ(cli.status, 0) << cli.out;
     const Image a = read_png(file("embed.png")), b = read_png(file("cli.png"));
     ASSERT_EQ(a.width, b.width);
