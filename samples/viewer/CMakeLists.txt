@@ -22,6 +22,8 @@ target_link_libraries(afterglow_viewer_core PUBLIC afterglow::engine)
 add_executable(afterglow-view main.cpp presenter.cpp overlay.cpp camera_control.cpp
                viewer_args.cpp)
 target_compile_options(afterglow-view PRIVATE ${AG_WARNINGS})
+# Without --graph the viewer watches the source tree's default.json (hot reload needs a file).
+target_compile_definitions(afterglow-view PRIVATE ${AG_SOURCE_DIR_DEFINES})
 # <imgui.h> and <backends/imgui_impl_*.h> from the imgui include dir (pkg-config).
 target_link_libraries(afterglow-view PRIVATE afterglow_viewer_core glfw PkgConfig::AG_IMGUI)
 set_target_properties(afterglow-view PROPERTIES RUNTIME_OUTPUT_DIRECTORY
