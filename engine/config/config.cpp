@@ -1,11 +1,14 @@
 #include "engine/config/config.h"
 
+#include "engine/config/echo.h"
 #include "engine/config/json_messages.h"
 #include "engine/error.h"
+#include "engine/io/read_capped.h"
 #include "passes/node.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -13,6 +16,7 @@
 #include <queue>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 namespace ag::config {
 
@@ -27,9 +31,23 @@ const std::vector<std::string>& scene_slots() {
 }
 
 const NodeDesc* GraphConfig::find(const std::string& id) const {
-    for (const NodeDesc& n : nodes)
-        if (n.id == id) return &n;
-    return nullptr;
+    // Indexed as nodes are appended (parse calls this once per pass), so loading n passes
+    // costs O(n) instead of the O(n^2) of a scan each time: with unique ids (parse allows
+    // no other) the index holds exactly nodes[0, index_.size()). Nodes removed, or replaced
+    // so that a hit names another id, rebuild it once (ids are not renamed in place).
+    const auto extend = [&] {
+        for (size_t i = index_.size(); i < nodes.size(); ++i)
+            index_.emplace(nodes[i].id, i);
+    };
+    if (index_.size() > nodes.size()) index_.clear();
+    extend();
+    auto it = index_.find(id);
+    if (it != index_.end() && (it->second >= nodes.size() || nodes[it->second].id != id)) {
+        index_.clear();
+        extend();
+        it = index_.find(id);
+    }
+    return it == index_.end() ? nullptr : &nodes[it->second];
 }
 
 static size_t edit_distance(const std::string& a, const std::string& b) {
@@ -69,7 +87,7 @@ namespace {
 struct Ctx {
     std::string path;
     [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
-        fail_config(path + ": " + (pointer.empty() ? "/" : pointer) + ": " + what);
+        fail_config(echo(path) + ": " + (pointer.empty() ? "/" : echo(pointer)) + ": " + what);
     }
 };
 
@@ -93,8 +111,10 @@ std::string escape_pointer(const std::string& key) {
 }
 
 // A word from the user, quoted and shortened for a message.
+// Control characters are escaped and long words cut (echo.h), so hostile ids and keys
+// cannot drive the terminal or blow up the message.
 std::string quote_word(const std::string& s) {
-    return "'" + (s.size() > 60 ? s.substr(0, 57) + "..." : s) + "'";
+    return "'" + echo(s, 60) + "'";
 }
 
 template <class J>
@@ -127,6 +147,30 @@ bool valid_id(const std::string& id) {
     if (id.empty() || !alpha(id[0])) return false;
     return std::all_of(id.begin(), id.end(),
                        [&](char ch) { return alpha(ch) || (ch >= '0' && ch <= '9') || ch == '-'; });
+}
+
+// The path policy (docs/graph-format.md): a file a config names (a LUT) is relative to
+// the config and stays inside its directory, so a config from elsewhere cannot make
+// afterglow read /etc/passwd or ../../secret and echo its first token in a parse error.
+// AFTERGLOW_ALLOW_OUTSIDE_PATHS=1 lifts it for configs one trusts. (Lexical: a symlink
+// inside the directory is followed.)
+bool outside_paths_allowed() {
+    const char* e = std::getenv("AFTERGLOW_ALLOW_OUTSIDE_PATHS");
+    return e && std::string(e) == "1";
+}
+
+void check_path(const Ctx& c, const std::string& s, const std::string& pointer) {
+    if (outside_paths_allowed()) return;
+    const std::filesystem::path p(s);
+    const char* why = nullptr;
+    if (p.is_absolute() || p.has_root_name() || p.has_root_directory())
+        why = " is an absolute path";
+    else if (const auto n = p.lexically_normal(); !n.empty() && *n.begin() == "..")
+        why = " climbs out of the config's directory";
+    if (why)
+        c.fail(pointer, quote_word(s) + why +
+                            "; paths in a config are relative to it and stay inside its "
+                            "directory (AFTERGLOW_ALLOW_OUTSIDE_PATHS=1 allows others)");
 }
 
 json check_param(const Ctx& c, const nodes::ParamSpec& spec, const json& v,
@@ -162,8 +206,11 @@ json check_param(const Ctx& c, const nodes::ParamSpec& spec, const json& v,
         return v;
     }
     case ParamType::String:
+        if (!v.is_string()) c.fail(pointer, "expected a string, got " + type_of(v));
+        return v;
     case ParamType::Path:
         if (!v.is_string()) c.fail(pointer, "expected a string, got " + type_of(v));
+        check_path(c, v.get<std::string>(), pointer);
         return v;
     }
     return v;
@@ -207,33 +254,76 @@ void check_ref(const Ctx& c, const GraphConfig& g, const std::string& ref,
                             n->type + ") has no output " + quote_word(slot) + nearest(slot, outs));
 }
 
-// Fails at the first bracket nested deeper than kMaxDepth (strings and comments skipped as
-// the parser skips them; anything malformed is left to the parser).
-void check_depth(const std::string& text, const std::string& path) {
-    int depth = 0;
-    for (size_t i = 0; i < text.size(); ++i) {
+// Skips whitespace and comments from i; returns the index of the next other character.
+size_t skip_blank(const std::string& text, size_t i) {
+    while (i < text.size()) {
         const char ch = text[i];
-        if (ch == '"') {
-            for (++i; i < text.size() && text[i] != '"'; ++i)
-                if (text[i] == '\\') ++i;
+        if (ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {
+            ++i;
         } else if (ch == '/' && i + 1 < text.size() && text[i + 1] == '/') {
             while (i < text.size() && text[i] != '\n')
                 ++i;
         } else if (ch == '/' && i + 1 < text.size() && text[i + 1] == '*') {
             const size_t end = text.find("*/", i + 2);
-            i = end == std::string::npos ? text.size() : end + 1;
+            i = end == std::string::npos ? text.size() : end + 2;
+        } else {
+            break;
+        }
+    }
+    return i;
+}
+
+// One pass over the text before the parser sees it: fails at the first bracket nested
+// deeper than kMaxDepth, and at the second use of a key in one object (nlohmann keeps the
+// last silently; a config that says a thing twice is a mistake, so both places are named).
+// Strings and comments are skipped as the parser skips them; anything malformed is left to
+// the parser. Used for --set values too (no duplicates possible there that matter).
+void check_structure(const std::string& text, const std::string& path) {
+    struct Level {
+        bool object;
+        std::unordered_map<std::string, size_t> keys; // key as written -> offset
+    };
+    std::vector<Level> stack;
+    for (size_t i = 0; i < text.size(); ++i) {
+        const char ch = text[i];
+        if (ch == '"') {
+            const size_t start = i;
+            for (++i; i < text.size() && text[i] != '"'; ++i)
+                if (text[i] == '\\') ++i;
+            if (stack.empty() || !stack.back().object) continue;
+            const size_t after = skip_blank(text, i + 1);
+            if (after >= text.size() || text[after] != ':') continue;
+            std::string key = text.substr(start, std::min(i, text.size() - 1) - start + 1);
+            if (key.find('\\') != std::string::npos) {
+                // "\u0061" and "a" are the same key: compare decoded names.
+                try {
+                    key = json::parse(key).get<std::string>();
+                } catch (const json::exception&) {
+                    continue; // a bad escape: the parser reports it
+                }
+            } else {
+                key = key.substr(1, key.size() - 2);
+            }
+            const auto [it, fresh] = stack.back().keys.emplace(key, start);
+            if (!fresh)
+                fail_config(echo(path) + ":" + line_column(text, start) + ": duplicate key " +
+                            quote_word(key) + " (first at " + line_column(text, it->second) +
+                            "); each key may appear once in an object");
+        } else if (ch == '/' && i + 1 < text.size() && (text[i + 1] == '/' || text[i + 1] == '*')) {
+            i = skip_blank(text, i) - 1;
         } else if (ch == '[' || ch == '{') {
-            if (++depth > kMaxDepth)
-                fail_config(path + ":" + line_column(text, i) + ": JSON nested deeper than " +
+            if (stack.size() >= size_t(kMaxDepth))
+                fail_config(echo(path) + ":" + line_column(text, i) + ": JSON nested deeper than " +
                             std::to_string(kMaxDepth) + " levels");
+            stack.push_back({ch == '{', {}});
         } else if (ch == ']' || ch == '}') {
-            --depth;
+            if (!stack.empty()) stack.pop_back();
         }
     }
 }
 
 ojson parse_json(const std::string& text, const std::string& path) {
-    check_depth(text, path);
+    check_structure(text, path);
     try {
         return ojson::parse(text, nullptr, true, /*ignore_comments=*/true);
     } catch (const json::parse_error& e) {
@@ -388,14 +478,7 @@ GraphConfig parse(const std::string& text, const std::string& path) {
 }
 
 GraphConfig load_file(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec))
-        fail_config(path + ": is a directory, not a graph config");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail_config(path + ": cannot open the graph config");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return parse(ss.str(), path);
+    return parse(read_file_capped(path, kMaxConfigBytes, "graph config", ErrorKind::Config), path);
 }
 
 std::vector<const NodeDesc*> dependency_order(const GraphConfig& g) {
@@ -524,7 +607,7 @@ void apply_override(GraphConfig& g, const std::string& assignment) {
         }
     } else {
         try {
-            check_depth(text, head);
+            check_structure(text, head);
             v = json::parse(text);
         } catch (const json::exception&) {
             v = text; // not JSON: a bare word, reported as a string of the wrong type

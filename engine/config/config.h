@@ -3,6 +3,7 @@
 // overrides. Every error names the file and the JSON pointer (line:column for syntax).
 #include <nlohmann/json.hpp>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -33,6 +34,9 @@ struct GraphConfig {
     std::vector<std::pair<std::string, std::string>> outputs; // in file order
 
     const NodeDesc* find(const std::string& id) const;
+
+  private:
+    mutable std::unordered_map<std::string, size_t> index_; // id -> nodes[i], built by find
 };
 
 // Throw ag::Error (Config) on any problem.

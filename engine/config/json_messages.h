@@ -1,6 +1,7 @@
 #pragma once
 // Pieces of the messages about JSON files (graph configs, camera files): what a value is,
 // a number as a user wrote it, and the line:column of a byte offset.
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <sstream>
@@ -19,14 +20,15 @@ template <class J> std::string type_of(const J& j) {
     return "an object";
 }
 
-// Integers without a fraction, others to 10 significant digits, infinities by name.
+// Integers without a fraction, others in the fewest digits that read back as the same
+// double (so 1000.0000001 is never shown as "1000" beside a bound of 1000), infinities by
+// name.
 inline std::string number_text(double v) {
     if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
     if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(int64_t(v));
-    std::ostringstream o;
-    o.precision(10);
-    o << v;
-    return o.str();
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
 }
 
 // 1-based "line:column" of byte `offset` in `text`.

@@ -100,7 +100,7 @@ bool usage_is_descriptor(Usage u) {
 
 ResourceId Graph::add(Resource r) {
     if (r.name.empty()) fail_config("render graph: a resource needs a name");
-    if (find_resource(r.name) != kNoResource)
+    if (!resource_index_.emplace(r.name, ResourceId(resources_.size())).second)
         fail_config("render graph: two resources are named '" + r.name + "'");
     resources_.push_back(std::move(r));
     return ResourceId(resources_.size() - 1);
@@ -162,17 +162,15 @@ void Graph::add_history(ResourceId prev, ResourceId next) {
 }
 
 PassId Graph::add_pass(ComputePass pass) {
-    for (auto& p : passes_)
-        if (p.name == pass.name)
-            fail_config("render graph: two passes are named '" + pass.name + "'");
+    if (!pass_names_.insert(pass.name).second)
+        fail_config("render graph: two passes are named '" + pass.name + "'");
     passes_.push_back(std::move(pass));
     return PassId(passes_.size() - 1);
 }
 
 ResourceId Graph::find_resource(const std::string& name) const {
-    for (size_t i = 0; i < resources_.size(); ++i)
-        if (resources_[i].name == name) return ResourceId(i);
-    return kNoResource;
+    const auto it = resource_index_.find(name);
+    return it == resource_index_.end() ? kNoResource : it->second;
 }
 
 } // namespace ag::graph

@@ -7,6 +7,8 @@
 // written before the graph runs (upload) and are never written by a pass.
 #include <cstdint>
 #include <string>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 #include <vulkan/vulkan.h>
 
@@ -142,6 +144,10 @@ class Graph {
   private:
     ResourceId add(Resource r);
     std::vector<Resource> resources_;
+    // By name, so building a graph of n passes costs O(n), not O(n^2). Names are fixed once
+    // added (passes() hands out the passes for their shaders and uses, not their names).
+    std::unordered_map<std::string, ResourceId> resource_index_;
+    std::unordered_set<std::string> pass_names_;
     std::vector<ComputePass> passes_;
     std::vector<std::pair<ResourceId, ResourceId>> histories_; // (prev, next)
 };

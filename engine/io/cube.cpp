@@ -1,5 +1,6 @@
 #include "engine/io/cube.h"
 
+#include "engine/config/echo.h"
 #include "engine/error.h"
 #include "engine/io/atomic_file.h"
 
@@ -70,7 +71,10 @@ class Parser {
 
   private:
     [[noreturn]] void fail(size_t line, const std::string& what) const {
-        fail_input(name_ + ":" + std::to_string(line) + ": " + what);
+        // Tokens from the file are in `what`: escaped and capped (echo.h), so a file that is
+        // not a LUT cannot drive the terminal or fill the screen.
+        fail_input(config::echo(name_) + ":" + std::to_string(line) + ": " +
+                   config::echo(what, 300));
     }
 
     // One line without its terminator (\n, \r\n or a lone \r at the end).

@@ -1,5 +1,6 @@
 #include "samples/cli/lut_commands.h"
 
+#include "engine/config/cli_values.h"
 #include "engine/error.h"
 #include "engine/io/cube.h"
 #include "engine/io/png.h"
@@ -78,7 +79,7 @@ LutArgs parse(int argc, char** argv) {
 }
 
 void expect_extension(const std::string& path, const std::string& ext, const std::string& what) {
-    if (std::filesystem::path(path).extension().string() != ext)
+    if (config::lower_extension(path) != ext)
         fail_config(what + " " + path + ": expected a " + ext + " file");
 }
 
@@ -103,13 +104,9 @@ int embed(const LutArgs& a) {
         from = a.get("--input");
         img = read_png(from);
     } else {
-        unsigned long w = 0, h = 0;
-        char x = 0, extra = 0;
-        const std::string s = a.get("--size");
-        if (std::sscanf(s.c_str(), "%lu%c%lu%c", &w, &x, &h, &extra) != 3 || x != 'x' || !w || !h ||
-            w > 16384 || h > 16384)
-            fail_config("--size " + s + ": expected WxH with each side 1..16384");
-        img = Image(uint32_t(w), uint32_t(h), 4, 0.5f);
+        uint32_t w = 0, h = 0;
+        config::parse_size_value(a.get("--size"), w, h);
+        img = Image(w, h, 4, 0.5f);
         for (size_t i = 3; i < img.data.size(); i += 4)
             img.data[i] = 1.0f;
         from = "a new " + size_text(img.width, img.height) + " image";

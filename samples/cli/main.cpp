@@ -1,5 +1,6 @@
 // afterglow: the command-line front end. See DESIGN.md "The CLI" for the contract:
 // exit 0 done, 2 bad config or arguments, 3 bad input data, 4 no device or runtime failure.
+#include "engine/config/cli_values.h"
 #include "engine/config/config.h"
 #include "engine/error.h"
 #include "engine/graph/verifier.h"
@@ -98,13 +99,7 @@ std::string default_graph() {
 }
 
 void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
-    unsigned long a = 0, b = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(s.c_str(), "%lu%c%lu%c", &a, &x, &b, &extra) != 3 || x != 'x' || a == 0 ||
-        b == 0 || a > 16384 || b > 16384)
-        fail_config("--size " + s + ": expected WxH with each side 1..16384");
-    w = uint32_t(a);
-    h = uint32_t(b);
+    config::parse_size_value(s, w, h);
 }
 
 struct Loaded {
@@ -174,6 +169,9 @@ Loaded load(const Args& a, bool need_pixels) {
         const std::string path = a.get("--scene");
         l.rendered = std::make_unique<scene::Scene>(path.empty() ? scene::demo_scene()
                                                                  : scene::load_gltf(path));
+        for (const std::string& w : l.rendered->warnings) // the loader's notes reach the user
+            std::cerr << "afterglow: warning: " << config::echo(path) << ": "
+                      << config::echo(w, 400) << "\n";
         uint32_t w = 960, h = 540;
         if (a.has("--size")) parse_size(a.get("--size"), w, h);
         l.scene.width = w;
@@ -192,7 +190,7 @@ Loaded load(const Args& a, bool need_pixels) {
 int cmd_run(const Args& a) {
     if (!a.has("--output")) fail_config("run: --output out.png|out.exr is required");
     const std::string output = a.get("--output");
-    const std::string ext = fs::path(output).extension().string();
+    const std::string ext = config::lower_extension(output);
     if (ext != ".png" && ext != ".exr")
         fail_config("--output " + output + ": expected a .png or .exr file");
     Loaded l = load(a, true);
@@ -361,10 +359,10 @@ int main(int argc, char** argv) {
             config::nearest(a.command, {"run", "plan", "passes", "schema", "validate", "lut"}) +
             "\n" + kUsage);
     } catch (const Error& e) {
-        std::cerr << "afterglow: error: " << e.what() << "\n";
+        std::cerr << "afterglow: error: " << config::printable_message(e.what()) << "\n";
         return e.exit_code();
     } catch (const std::exception& e) {
-        std::cerr << "afterglow: internal error: " << e.what() << "\n";
+        std::cerr << "afterglow: internal error: " << config::printable_message(e.what()) << "\n";
         return 4;
     }
 }

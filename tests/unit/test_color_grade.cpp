@@ -633,7 +633,12 @@ TEST_F(ColorGradeBuild, LutPathsAreRelativeToTheConfig) {
     fs::create_directories(dir_ / "looks");
     write_cube(file("looks/a.cube"), identity_cube(2));
     EXPECT_NO_THROW(build(R"({"lut": "looks/a.cube"})"));
+    // Absolute paths and ../ are refused unless allowed (config.cpp check_path).
+    EXPECT_THROW(build(R"({"lut": ")" + file("looks/a.cube") + "\"}"), Error);
+    EXPECT_THROW(build(R"({"lut": "looks/../../a.cube"})"), Error);
+    ::setenv("AFTERGLOW_ALLOW_OUTSIDE_PATHS", "1", 1);
     EXPECT_NO_THROW(build(R"({"lut": ")" + file("looks/a.cube") + "\"}"));
+    ::unsetenv("AFTERGLOW_ALLOW_OUTSIDE_PATHS");
     // The table becomes node-supplied data for an imported buffer.
     const config::GraphConfig cfg =
         config::parse(one_pass(R"({"lut": "looks/a.cube"})"), file("g.json"));

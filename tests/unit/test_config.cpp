@@ -4,6 +4,8 @@
 // schema and pass reference are current and agree with the loader.
 #include "engine/config/builder.h"
 #include "engine/config/config.h"
+#include "engine/config/echo.h"
+#include "engine/config/json_messages.h"
 #include "engine/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
@@ -499,7 +501,9 @@ TEST(ConfigErrors, LoadFileNamesTheFile) {
         FAIL() << "no error";
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::Config);
-        EXPECT_EQ(std::string(e.what()), "/nonexistent/graph.json: cannot open the graph config");
+        EXPECT_EQ(
+            std::string(e.what()),
+            "/nonexistent/graph.json: cannot open the graph config: No such file or directory");
     }
     try {
         config::load_file(fs::temp_directory_path().string());
@@ -1147,3 +1151,117 @@ TEST(ConfigFuzz, RegressionsAndSeedsReplay) {
     }
     EXPECT_GE(n, 3);
 }
+
+// ---- hostile input (issue 15) -----------------------------------------------------------
+
+namespace {
+
+// nlohmann keeps the last of two equal keys silently: the first "operator" was lost.
+TEST(ConfigHostile, DuplicateKeyNamesBothPlaces) {
+    const std::string text =
+        "{\n  \"version\": \"1.0\",\n  \"passes\": [\n"
+        "    { \"id\": \"tm\", \"type\": \"tonemap\",\n"
+        "      \"inputs\": { \"color\": \"scene.color\" },\n"
+        "      \"params\": { \"operator\": \"aces\", \"operator\": \"reinhard\" } }\n"
+        "  ],\n  \"outputs\": { \"final\": \"tm.color\" }\n}\n";
+    const std::string e = error_of_text(text);
+    EXPECT_HAS(e, kPath + ":6:39: duplicate key 'operator' (first at 6:19)");
+    // Escapes name the same key; equal keys in different objects are fine.
+    EXPECT_HAS(error_of_text(R"({"version": "1.0", "vers\u0069on": "1.0"})"),
+               "duplicate key 'version' (first at 1:2)");
+    EXPECT_NO_THROW(config::parse(base_config().dump(), kPath));
+}
+
+// "1000.0000001 is out of range [0, 1000]" read as nonsense: the value is shown in full.
+TEST(ConfigHostile, RangeMessagesShowEnoughDigits) {
+    json j = base_config();
+    j["passes"].push_back(
+        {{"id", "bloom"}, {"type", "bloom"}, {"inputs", {{"color", "tm.color"}}}});
+    config::GraphConfig g = config::parse(j.dump(), kPath);
+    try {
+        config::apply_override(g, "bloom.intensity=1000.0000001");
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_HAS(e.what(), "value 1000.0000001 is out of range [0, 1000]");
+    }
+    EXPECT_EQ(config::number_text(0.1), "0.1");
+    EXPECT_EQ(config::number_text(2.5), "2.5");
+}
+
+// Ids, keys and paths are echoed escaped and capped: an escape sequence in an id reached
+// the terminal, a NUL cut the message, a long word made a long message.
+TEST(ConfigHostile, EchoedTextIsEscapedAndCapped) {
+    json j = base_config();
+    j["passes"][0]["id"] = "ev\x1b[31mil\nx";
+    const std::string e = error_of(j);
+    EXPECT_HAS(e, "'ev\\x1b[31mil\\nx'");
+    EXPECT_EQ(e.find('\x1b'), std::string::npos) << e;
+    j["passes"][0]["id"] = std::string("a\0b", 3);
+    EXPECT_HAS(error_of(j), "'a\\0b'");
+    j["passes"][0]["id"] = std::string(100000, 'x') + "!";
+    const std::string longer = error_of(j);
+    EXPECT_LT(longer.size(), 1000u) << longer.size();
+    EXPECT_HAS(longer, "(100001 bytes)");
+    EXPECT_EQ(config::echo("caf\xc3\xa9 \xe2\x80\xa6"), "caf\xc3\xa9 \xe2\x80\xa6"); // UTF-8 kept
+    EXPECT_EQ(config::echo("\xc2\x9b"
+                           "2J"),
+              "\\xc2\\x9b2J"); // C1 CSI
+    EXPECT_EQ(config::echo("\xff"), "\\xff");
+}
+
+// `afterglow validate /dev/zero` grew to 2 GB and ended in "internal error: std::bad_alloc"
+// (exit 4); a graph config is capped at 64 MiB and refused as a config error.
+TEST(ConfigHostile, EndlessConfigIsCapped) {
+    try {
+        config::load_file("/dev/zero");
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Config);
+        EXPECT_HAS(e.what(), "/dev/zero: larger than the 64 MiB a graph config may have");
+    }
+}
+
+// GraphConfig::find and Graph::find_resource scanned linearly: a 40k-pass chain took
+// 8-15 s. Here 20k passes load, build and compile; the time is in the benchmark notes,
+// this only checks the chain is handled (ids found by the index, in order).
+TEST(ConfigHostile, LongChainsLoadThroughTheIndex) {
+    json j = {{"version", "1.0"}, {"passes", json::array()}};
+    std::string prev = "scene.color";
+    for (int i = 0; i < 20000; ++i) {
+        const std::string id = "p" + std::to_string(i);
+        j["passes"].push_back({{"id", id}, {"type", "gamma"}, {"inputs", {{"color", prev}}}});
+        prev = id + ".color";
+    }
+    j["outputs"] = {{"final", prev}};
+    const config::GraphConfig g = config::parse(j.dump(), kPath);
+    ASSERT_EQ(g.nodes.size(), 20000u);
+    EXPECT_EQ(g.find("p12345"), &g.nodes[12345]);
+    EXPECT_EQ(g.find("p20000"), nullptr);
+    const graph::Plan plan = plan_for(g, full_scene(8, 8), {}, nullptr);
+    EXPECT_EQ(plan.steps.size(), 20001u); // and the input sanitiser
+}
+
+// A LUT named by a config from elsewhere could be /etc/passwd or ../../secret, and its
+// first token was echoed in the parse error: paths stay inside the config's directory.
+TEST(ConfigHostile, PathsStayInsideTheConfigDirectory) {
+    json j = base_config();
+    j["passes"].push_back(
+        {{"id", "g"}, {"type", "color_grade"}, {"inputs", {{"color", "tm.color"}}}});
+    for (const char* bad : {"/etc/passwd", "../x.cube", "luts/../../x.cube"}) {
+        j["passes"][3]["params"] = {{"lut", bad}};
+        const std::string e = error_of(j);
+        EXPECT_HAS(e, kPath + ": /passes/3/params/lut: '" + bad + "'");
+        EXPECT_HAS(e, "stay inside its directory");
+    }
+    j["passes"][3]["params"] = {{"lut", "luts/./a/../x.cube"}};
+    EXPECT_NO_THROW(config::parse(j.dump(), kPath));
+    config::GraphConfig g = config::parse(j.dump(), kPath);
+    try {
+        config::apply_override(g, "g.lut=/etc/passwd");
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_HAS(e.what(), "is an absolute path");
+    }
+}
+
+} // namespace
