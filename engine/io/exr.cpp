@@ -2,6 +2,7 @@
 
 #include "engine/error.h"
 #include "engine/io/atomic_file.h"
+#include "engine/io/image_limits.h"
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -60,6 +61,17 @@ ExrFrame read_exr_unchecked(const std::string& path) {
     // A file whose chunk table has holes is truncated or damaged; refuse it rather than
     // hand back the fill value where pixels are missing.
     if (!file.isComplete()) fail_input(path + ": the file is incomplete (truncated?)");
+    // Before any pixel buffer exists: the header's claim against the stated limit and the
+    // file's size (image_limits.h); every channel counts, since every one is read.
+    {
+        uint64_t n = 0;
+        for (auto it = hdr.channels().begin(); it != hdr.channels().end(); ++it)
+            ++n;
+        std::error_code ec;
+        const uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+        check_claimed_size(path, "the header", uint64_t(w), uint64_t(h), n,
+                           ec ? 0 : uint64_t(file_bytes));
+    }
 
     ExrFrame f;
     f.width = uint32_t(w);

@@ -2,6 +2,7 @@
 
 #include "engine/error.h"
 #include "engine/io/atomic_file.h"
+#include "engine/io/image_limits.h"
 
 #include <algorithm>
 #include <cmath>
@@ -108,6 +109,8 @@ Image read_png(const std::string& path) {
     if (w <= 0 || h <= 0 || w > kMaxSide || h > kMaxSide)
         fail_input(path + ": unsupported PNG size " + std::to_string(w) + "x" + std::to_string(h) +
                    " (at most " + std::to_string(kMaxSide) + " per side)");
+    check_8bit_image(path, "the PNG header", uint64_t(w), uint64_t(h),
+                     uint64_t(std::filesystem::file_size(path, ec)));
 
     // 16-bit files keep their precision; 8-bit files divide by 255 so a written value q
     // reads back as exactly q / 255.

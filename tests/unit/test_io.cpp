@@ -557,27 +557,138 @@ TEST_F(IoFiles, PngWriteFailureIsARuntimeError) {
     EXPECT_TRUE(listing().empty());
 }
 
+// ---- header claims (issue 15) -----------------------------------------------------
+
+namespace {
+
+// A scanline EXR header claiming w x h with `channels` half channels, ZIP (16 lines per
+// chunk), and an offset table whose every entry points at one tiny chunk: complete by
+// OpenEXR's test, a few KB on disk, and gigabytes once decoded.
+std::vector<uint8_t> forged_exr(int32_t w, int32_t h, int channels) {
+    std::vector<uint8_t> b = {0x76, 0x2f, 0x31, 0x01, 2, 0, 0, 0};
+    auto i32 = [&](int32_t v) {
+        for (int k = 0; k < 4; ++k)
+            b.push_back(uint8_t(uint32_t(v) >> (8 * k)));
+    };
+    auto text = [&](const std::string& t) {
+        b.insert(b.end(), t.begin(), t.end());
+        b.push_back(0);
+    };
+    auto attr = [&](const std::string& name, const std::string& type, int32_t size) {
+        text(name);
+        text(type);
+        i32(size);
+    };
+    std::vector<std::string> names;
+    for (int c = 0; c < channels; ++c)
+        names.push_back("c" + std::string(c < 10 ? "0" : "") + std::to_string(c));
+    int32_t list = 1;
+    for (const auto& n : names)
+        list += int32_t(n.size()) + 1 + 16;
+    attr("channels", "chlist", list);
+    for (const auto& n : names) {
+        text(n);
+        i32(1); // HALF
+        i32(0); // pLinear + reserved
+        i32(1);
+        i32(1);
+    }
+    b.push_back(0);
+    attr("compression", "compression", 1);
+    b.push_back(3); // ZIP
+    for (const char* win : {"dataWindow", "displayWindow"}) {
+        attr(win, "box2i", 16);
+        i32(0), i32(0), i32(w - 1), i32(h - 1);
+    }
+    attr("lineOrder", "lineOrder", 1);
+    b.push_back(0);
+    attr("pixelAspectRatio", "float", 4);
+    i32(0x3f800000);
+    attr("screenWindowCenter", "v2f", 8);
+    i32(0), i32(0);
+    attr("screenWindowWidth", "float", 4);
+    i32(0x3f800000);
+    b.push_back(0);
+    const size_t chunks = size_t(h + 15) / 16;
+    const uint64_t chunk_at = b.size() + chunks * 8;
+    for (size_t c = 0; c < chunks; ++c)
+        for (int k = 0; k < 8; ++k)
+            b.push_back(uint8_t(chunk_at >> (8 * k)));
+    i32(0); // y
+    i32(8); // bytes
+    for (int k = 0; k < 8; ++k)
+        b.push_back(0);
+    return b;
+}
+
+// IHDR only: what stbi_info needs to report a size.
+std::vector<uint8_t> forged_png(uint32_t w, uint32_t h) {
+    std::vector<uint8_t> b = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n',
+                              0,    0,   0,   13,  'I',  'H',  'D',  'R'};
+    for (uint32_t v : {w, h})
+        for (int k = 3; k >= 0; --k)
+            b.push_back(uint8_t(v >> (8 * k)));
+    for (uint8_t v : {8, 6, 0, 0, 0, 0, 0, 0, 0})
+        b.push_back(v);
+    return b;
+}
+
+} // namespace
+
+// Before: a 67 KB file claiming 16384^2 x 64 channels made the reader allocate ~19 GB.
+TEST_F(IoFiles, ExrHeaderClaimOverTheLimitIsRefusedBeforeAllocating) {
+    const std::string path = write("huge.exr", forged_exr(16384, 16384, 64));
+    const std::string msg = error_of([&] { ag::read_exr(path); }, ag::ErrorKind::InputData);
+    EXPECT_TRUE(contains(msg, path + ": the header claims 16384x16384 with 64 channels")) << msg;
+    EXPECT_TRUE(contains(msg, "over the limit of 4 GiB per image")) << msg;
+}
+
+// Under the limit but far more than a file of its size can hold (512 MiB decoded from a
+// 5 KB file): before, the reader allocated all of it, then failed in readPixels.
+TEST_F(IoFiles, ExrHeaderClaimBeyondTheFileSizeIsRefusedBeforeAllocating) {
+    const std::vector<uint8_t> bytes = forged_exr(8192, 8192, 2);
+    const std::string path = write("forged.exr", bytes);
+    const std::string msg = error_of([&] { ag::read_exr(path); }, ag::ErrorKind::InputData);
+    EXPECT_TRUE(contains(msg, "claims 8192x8192 with 2 channels (536870912 bytes decoded)")) << msg;
+    EXPECT_TRUE(
+        contains(msg, "more than a file of " + std::to_string(bytes.size()) + " bytes can hold"))
+        << msg;
+}
+
+TEST_F(IoFiles, PngHeaderClaimsAreCheckedBeforeDecoding) {
+    const std::string big = write("big.png", forged_png(16384, 16384));
+    EXPECT_TRUE(contains(error_of([&] { ag::read_png(big); }, ag::ErrorKind::InputData),
+                         "claims 16384x16384 pixels, over the limit of 67108864 (8192 x 8192)"));
+    const std::string dense = write("dense.png", forged_png(8192, 8192));
+    EXPECT_TRUE(contains(error_of([&] { ag::read_png(dense); }, ag::ErrorKind::InputData),
+                         "bytes can hold"));
+}
+
 // ---- atomic output ----------------------------------------------------------------
+
+namespace {
+void put(int fd, const std::string& s) {
+    ASSERT_EQ(::write(fd, s.data(), s.size()), ssize_t(s.size()));
+}
+} // namespace
 
 TEST_F(IoFiles, AtomicWriteThatThrowsLeavesNoFileAndNoTemp) {
     const std::string path = file("out.bin");
-    std::string seen_tmp;
     EXPECT_THROW(ag::write_file_atomic(path,
-                                       [&](const std::string& tmp) {
-                                           seen_tmp = tmp;
-                                           std::ofstream(tmp) << "half a file";
+                                       [&](int fd) {
+                                           put(fd, "half a file");
+                                           // The temporary file sits beside the target.
+                                           EXPECT_EQ(listing().size(), 1u);
                                            throw std::runtime_error("writer failed");
                                        }),
                  std::runtime_error);
-    EXPECT_EQ(fs::path(seen_tmp).parent_path(), dir_); // the temp sits beside the target
-    EXPECT_NE(seen_tmp, path);
     EXPECT_TRUE(listing().empty());
 
     // An existing file survives a failed rewrite untouched.
     write_bytes(path, {'o', 'l', 'd'});
     EXPECT_THROW(ag::write_file_atomic(path,
-                                       [&](const std::string& tmp) {
-                                           std::ofstream(tmp) << "new";
+                                       [&](int fd) {
+                                           put(fd, "new");
                                            ag::fail_runtime("disk full");
                                        }),
                  ag::Error);
@@ -588,9 +699,8 @@ TEST_F(IoFiles, AtomicWriteThatThrowsLeavesNoFileAndNoTemp) {
 TEST_F(IoFiles, AtomicWriteReplacesTheTargetWhole) {
     const std::string path = file("out.bin");
     write_bytes(path, {'o', 'l', 'd'});
-    ag::write_file_atomic(path, [&](const std::string& tmp) {
-        EXPECT_FALSE(fs::exists(tmp));
-        std::ofstream(tmp) << "new contents";
+    ag::write_file_atomic(path, [&](int fd) {
+        put(fd, "new contents");
         EXPECT_EQ(read_bytes(path), (std::vector<char>{'o', 'l', 'd'})); // not yet replaced
     });
     const std::vector<char> got = read_bytes(path);
@@ -602,15 +712,57 @@ TEST_F(IoFiles, AtomicWriteReplacesTheTargetWhole) {
     EXPECT_EQ(read_bytes(path), (std::vector<char>{1, 2, 3}));
 }
 
+// Before: the temporary name was OUT.tmp-PID-N, so names over ~244 bytes failed with
+// "File name too long" although the file system takes 255.
+TEST_F(IoFiles, AtomicWriteTakesAnyValidNameLength) {
+    const std::string path = file(std::string(251, 'n') + ".bin");
+    const char bytes[] = {7};
+    ag::write_file_atomic(path, bytes, sizeof(bytes));
+    EXPECT_EQ(read_bytes(path), (std::vector<char>{7}));
+    EXPECT_EQ(listing().size(), 1u);
+}
+
+// The temporary file is new (O_EXCL) and short: whatever else is in the directory, even
+// a symlink to a file outside it, is never opened.
+TEST_F(IoFiles, AtomicWriteNeverWritesThroughALink) {
+    const std::string victim = file("victim.txt");
+    write_bytes(victim, {'v'});
+    // A symlink given as the output is replaced by a plain file; its target is untouched.
+    const std::string link = file("link.bin");
+    fs::create_symlink(victim, link);
+    const char bytes[] = {1, 2};
+    ag::write_file_atomic(link, bytes, sizeof(bytes));
+    EXPECT_FALSE(fs::is_symlink(link));
+    EXPECT_EQ(read_bytes(link), (std::vector<char>{1, 2}));
+    EXPECT_EQ(read_bytes(victim), (std::vector<char>{'v'}));
+    ag::write_file_atomic(file("out.bin"), [&](int fd) {
+        put(fd, "x");
+        for (const std::string& n : listing())
+            if (n != "victim.txt" && n != "link.bin") {
+                EXPECT_LE(n.size(), 12u) << n;
+            }
+    });
+}
+
+// A device or FIFO as the output would be replaced by the rename (as root, /dev/null
+// itself): refused before anything is written.
+TEST_F(IoFiles, AtomicWriteRefusesADeviceOrFifoOutput) {
+    const std::string fifo = file("pipe");
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const char bytes[] = {1};
+    const std::string msg = error_of([&] { ag::write_file_atomic(fifo, bytes, sizeof(bytes)); },
+                                     ag::ErrorKind::Runtime);
+    EXPECT_TRUE(contains(msg, "not a regular file")) << msg;
+    EXPECT_TRUE(fs::is_fifo(fifo));
+    EXPECT_EQ(listing(), std::vector<std::string>{"pipe"});
+}
+
 TEST_F(IoFiles, AtomicRenameFailureIsARuntimeErrorNamingThePath) {
     const std::string target = file("a-directory");
     fs::create_directories(fs::path(target) / "child");
-    const std::string msg = error_of(
-        [&] {
-            ag::write_file_atomic(target,
-                                  [](const std::string& tmp) { std::ofstream(tmp) << "x"; });
-        },
-        ag::ErrorKind::Runtime);
+    const std::string msg =
+        error_of([&] { ag::write_file_atomic(target, [](int fd) { put(fd, "x"); }); },
+                 ag::ErrorKind::Runtime);
     EXPECT_TRUE(contains(msg, target)) << msg;
     EXPECT_EQ(listing(), std::vector<std::string>{"a-directory"});
 }
