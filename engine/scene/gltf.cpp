@@ -1,7 +1,11 @@
 #include "engine/scene/gltf.h"
 
+#include "engine/config/echo.h"
 #include "engine/error.h"
+#include "engine/io/image_limits.h"
+#include "engine/io/read_capped.h"
 #include "engine/scene/camera_math.h"
+#include "engine/scene/gltf_check.h"
 
 #include <nlohmann/json.hpp>
 
@@ -293,15 +297,11 @@ struct Loader {
     void load_file() {
         namespace fs = std::filesystem;
         std::error_code ec;
-        if (!fs::exists(path, ec)) fail_input(path + ": file not found");
-        if (fs::is_directory(path, ec)) fail_input(path + ": is a directory, not a glTF file");
-        std::ifstream in(path, std::ios::binary);
-        if (!in) fail_input(path + ": cannot open file");
-        std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                         std::istreambuf_iterator<char>());
-        if (in.bad()) fail_input(path + ": cannot read file");
-        if (bytes.size() > std::numeric_limits<uint32_t>::max())
-            fail_input(path + ": larger than 4 GiB, which glTF (and tinygltf) cannot address");
+        if (!fs::exists(path, ec)) fail_input(config::echo(path) + ": file not found");
+        // Capped (read_capped.h), so /dev/zero or a FIFO ends with a message.
+        const std::string text =
+            read_file_capped(path, kMaxSceneBytes, "glTF scene", ErrorKind::InputData);
+        const std::vector<unsigned char> bytes(text.begin(), text.end());
 
         std::string ext = fs::path(path).extension().string();
         for (char& c : ext)
@@ -342,7 +342,7 @@ struct Loader {
     // tinygltf reports a missing .bin as "File not found : x.bin" without the element: look
     // for buffers whose file is missing first (the JSON is parsed once more for this, which
     // costs little beside loading).
-    void check_external_buffers(const std::vector<unsigned char>& bytes, bool binary) const {
+    void check_external_buffers(const std::vector<unsigned char>& bytes, bool binary) {
         const char* begin = reinterpret_cast<const char*>(bytes.data());
         size_t size = bytes.size();
         if (binary) {
@@ -351,7 +351,15 @@ struct Loader {
             begin += 20;
             size = len;
         }
+        // tinygltf recurses into nested values (extras): 20,000 nested arrays overflowed the
+        // stack. Checked before anything parses the JSON.
+        check_gltf_depth(std::string_view(begin, size), path);
         const nlohmann::json j = nlohmann::json::parse(begin, begin + size, nullptr, false);
+        if (j.is_discarded()) return; // a syntax error: tinygltf's message says where
+        std::vector<std::string> field_warnings;
+        check_gltf_fields(j, path, field_warnings);
+        for (const std::string& w : field_warnings)
+            scene.warnings.push_back(w);
         if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return;
         const std::filesystem::path dir = std::filesystem::path(path).parent_path();
         for (size_t i = 0; i < j["buffers"].size(); ++i) {
@@ -548,6 +556,9 @@ struct Loader {
             const std::string w = one_line(tinygltf_warnings);
             fail(iw, "image could not be loaded (missing file?)" + (w.empty() ? "" : ": " + w));
         }
+        // The header's size first: a small file may claim a huge image (image_limits.h).
+        if (const auto hd = peek_image_header(img.image.data(), img.image.size()))
+            check_8bit_image(path, iw, hd->width, hd->height, img.image.size());
         // Decode the kept bytes now (stb through tinygltf), expanded to RGBA.
         tg::Image decoded;
         decoded.name = img.name;

@@ -940,3 +940,104 @@ TEST_F(Gltf, DamagedFilesNeverCrash) {
 }
 
 } // namespace
+
+// ---- hostile input (issue 15) -----------------------------------------------------------
+
+namespace {
+
+// Twenty thousand nested arrays in extras: tinygltf recursed into them and overflowed the
+// stack (SIGSEGV) before the depth check.
+TEST_F(Gltf, DeeplyNestedExtrasAreRefusedBeforeTinygltf) {
+    std::string text = quad_doc().gltf();
+    const std::string deep = std::string(20000, '[') + std::string(20000, ']');
+    text.insert(text.rfind('}'), ", \"extras\": " + deep);
+    const std::string path = write("deep.gltf", text);
+    const std::string msg = input_error([&] { load_gltf(path); });
+    EXPECT_TRUE(contains(msg, path + ":")) << msg;
+    EXPECT_TRUE(contains(msg, "nested deeper than 128 levels")) << msg;
+    // A GLB's JSON chunk is checked the same way.
+    Doc d = quad_doc();
+    d.j["extras"] = json::array();
+    json* at = &d.j["extras"];
+    for (int i = 0; i < 200; ++i) {
+        at->push_back(json::array());
+        at = &(*at)[0];
+    }
+    const std::string glb = write("deep.glb", d.glb());
+    EXPECT_TRUE(contains(input_error([&] { load_gltf(glb); }), "nested deeper")) << glb;
+}
+
+// /dev/zero grew to 2 GB and ended in "internal error: std::bad_alloc".
+TEST_F(Gltf, EndlessInputIsCappedWithAMessage) {
+    const std::string msg = input_error([&] { load_gltf("/dev/zero"); });
+    EXPECT_TRUE(contains(msg, "/dev/zero: larger than the 1 GiB a glTF scene may have")) << msg;
+}
+
+// Fields the loader reads, of the wrong type: tinygltf took its defaults silently (a grey
+// material, texture -1 meaning none, 0.5 as a string meaning 1).
+TEST_F(Gltf, TypeErrorsInReadFieldsNameTheJsonPointer) {
+    struct Case {
+        const char* what;
+        std::function<void(json&)> edit;
+        const char* pointer;
+        const char* expected;
+    };
+    const Case cases[] = {
+        {"pbr not an object",
+         [](json& j) { j["materials"][0]["pbrMetallicRoughness"] = json::array(); },
+         "/materials/0/pbrMetallicRoughness", "expected an object, got an array"},
+        {"negative texture index",
+         [](json& j) {
+             j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", -1}};
+         },
+         "/materials/0/pbrMetallicRoughness/baseColorTexture/index",
+         "expected an index (an integer >= 0), got an integer (-1)"},
+        {"number as a string",
+         [](json& j) { j["materials"][0]["pbrMetallicRoughness"]["metallicFactor"] = "0.5"; },
+         "/materials/0/pbrMetallicRoughness/metallicFactor", "expected a number, got a string"},
+        {"short translation",
+         [](json& j) {
+             j["nodes"][0]["translation"] = {1, 2};
+         },
+         "/nodes/0/translation", "expected 3 numbers, got 2"},
+        {"mesh index as a float", [](json& j) { j["nodes"][0]["mesh"] = 0.5; }, "/nodes/0/mesh",
+         "expected an index"},
+    };
+    for (const Case& c : cases) {
+        Doc d = quad_doc();
+        d.j["materials"] = json::array({{{"pbrMetallicRoughness", json::object()}}});
+        d.j["meshes"][0]["primitives"][0]["material"] = 0;
+        c.edit(d.j);
+        const std::string msg = load_error(d);
+        EXPECT_TRUE(contains(msg, std::string(c.pointer) + ": " + c.expected))
+            << c.what << ": " << msg;
+    }
+}
+
+TEST_F(Gltf, UnknownFieldsAreWarnings) {
+    Doc d = quad_doc();
+    d.j["nodes"][0]["meshh"] = 0;
+    const Scene s = load(d);
+    EXPECT_NE(
+        std::find(s.warnings.begin(), s.warnings.end(), "/nodes/0/meshh: unknown field, ignored"),
+        s.warnings.end());
+}
+
+// A few hundred bytes of PNG claiming 16384^2: the header is checked before the decoder
+// allocates (it cost 5 GB and rendered).
+TEST_F(Gltf, TextureHeaderClaimsAreCheckedBeforeDecoding) {
+    std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0,
+                                13,   'I', 'H', 'D', 'R',  0,    0,    0x40, 0, 0, 0,
+                                0x40, 0,   8,   6,   0,    0,    0,    0,    0, 0, 0};
+    Doc d = quad_doc();
+    d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64(png)}}});
+    d.j["textures"] = json::array({{{"source", 0}}});
+    d.j["materials"] =
+        json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+    d.j["meshes"][0]["primitives"][0]["material"] = 0;
+    const std::string msg = load_error(d);
+    EXPECT_TRUE(contains(msg, "images[0]")) << msg;
+    EXPECT_TRUE(contains(msg, "16384x16384 pixels, over the limit")) << msg;
+}
+
+} // namespace
