@@ -1,6 +1,7 @@
 #include "engine/graph/executor.h"
 
 #include "engine/error.h"
+#include "engine/graph/device_fit.h"
 #include "engine/graph/verifier.h"
 #include "engine/io/half.h"
 #include "engine/vk/check.h"
@@ -317,6 +318,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
                         std::to_string(b.height));
     }
 
+    check_fits_device(plan_, device_limits(ctx)); // before anything is created
     // Physical resources.
     m.images.resize(plan_.physicals.size());
     m.buffers.resize(plan_.physicals.size());
