@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 BUILD_TYPE ?= RelWithDebInfo
 
-.PHONY: deps build demo test bench clean format
+.PHONY: deps build demo test test-sanitize bench clean format
 
 deps:
 	@bash scripts/install-deps.sh
@@ -18,6 +18,24 @@ demo: build
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The unit tests built with AddressSanitizer + UndefinedBehaviorSanitizer (any report fails
+# the test). A bounded subset: the suites that read hostile input and plan graphs on the
+# CPU (configs, EXR/PNG/.cube/glTF/camera readers, compiler, verifier, the fuzz replays),
+# where the sanitizers find what the normal build cannot; the GPU image tests run on
+# lavapipe, which is not instrumented, and would add ~10 minutes of CI for little.
+# SANITIZE_TESTS overrides the ctest -R pattern ('.' for all).
+SAN_BUILD ?= build-sanitize
+SANITIZE_TESTS ?= ^(Config|ConfigErrors|ConfigHostile|ConfigFuzz|Cube|Io|IoFiles|IoTestFrame|Gltf|CameraFile|Compiler|Verifier|Hostile|CliValues|DeviceFit|InputFuzz)[A-Za-z]*\.
+test-sanitize: deps
+	@cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAFTERGLOW_SANITIZE=ON \
+		-DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+		> /dev/null
+	@cmake --build $(SAN_BUILD) -j $(JOBS) --target afterglow_tests
+	@cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+		LSAN_OPTIONS=suppressions=$(CURDIR)/tests/support/lsan.supp \
+		UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+		ctest --output-on-failure -j $(JOBS) -LE fuzz -R '$(SANITIZE_TESTS)'
 
 # Speed against error at 1920x1080 on the current device; regenerates docs/performance.md.
 bench: build

@@ -13,6 +13,14 @@ target_compile_definitions(afterglow_tests PRIVATE
     AG_CLI_PATH="$<TARGET_FILE:afterglow>")
 add_dependencies(afterglow_tests afterglow)
 
+# `make test-sanitize` (AFTERGLOW_SANITIZE=ON with -fsanitize=address,undefined in the
+# flags): glslang is built without RTTI, so UBSan's vptr check cannot read its type info
+# in the one file that uses it.
+if(AFTERGLOW_SANITIZE)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/engine/vk/shader_compiler.cpp
+      DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
+
 # Every Vulkan test runs on lavapipe with validation and synchronisation validation.
 set(AG_TEST_ENV
     "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json"
@@ -26,8 +34,8 @@ gtest_discover_tests(afterglow_tests PROPERTIES ENVIRONMENT "${AG_TEST_ENV}" TIM
 # ---- fuzzing (tests/fuzz) ---------------------------------------------------------
 # The libFuzzer target needs clang. In a clang build made with -DAFTERGLOW_FUZZ=ON (what
 # tests/fuzz/run.sh configures) it is a target of its own; in any other build with
-# clang++ on the PATH, the ctest `fuzz_config` (label `fuzz`) builds it in a separate
-# directory and runs it for 20 s. `ctest -L fuzz` runs only that; `ctest -LE fuzz` skips it.
+# clang++ on the PATH, the ctests `fuzz_<kind>` (label `fuzz`) build them in a separate
+# directory and run each briefly. `ctest -L fuzz` runs only that; `ctest -LE fuzz` skips it.
 # Crashing inputs go to tests/data/fuzz-regressions/, which the gtest
 # ConfigFuzz.RegressionsAndSeedsReplay replays in every build.
 if(AFTERGLOW_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -35,8 +43,16 @@ if(AFTERGLOW_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 elseif(NOT AFTERGLOW_FUZZ)
   find_program(AG_CLANGXX NAMES clang++ clang++-14)
   if(AG_CLANGXX)
-    add_test(NAME fuzz_config COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh 20)
-    set_tests_properties(fuzz_config PROPERTIES LABELS fuzz TIMEOUT 900
-        ENVIRONMENT "AG_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
+    # config 20 s, the input readers 10 s each; the first one builds the clang tree (the
+    # others wait for it through RESOURCE_LOCK and then only link their own main).
+    foreach(kind config exr cube gltf camera)
+      set(seconds 10)
+      if(kind STREQUAL "config")
+        set(seconds 20)
+      endif()
+      add_test(NAME fuzz_${kind} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${seconds} ${kind})
+      set_tests_properties(fuzz_${kind} PROPERTIES LABELS fuzz TIMEOUT 900 RESOURCE_LOCK fuzz_build
+          ENVIRONMENT "AG_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-clang;AG_FUZZ_CXX=${AG_CLANGXX}")
+    endforeach()
   endif()
 endif()
