@@ -27,7 +27,7 @@ inline std::string number_text(double v) {
     if (std::isinf(v)) return v < 0 ? "-inf" : "inf";
     if (v == std::floor(v) && std::fabs(v) < 1e15) return std::to_string(int64_t(v));
     char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
     return std::string(buf, r.ptr);
 }
 

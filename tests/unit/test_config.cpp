@@ -1186,6 +1186,7 @@ TEST(ConfigHostile, RangeMessagesShowEnoughDigits) {
     }
     EXPECT_EQ(config::number_text(0.1), "0.1");
     EXPECT_EQ(config::number_text(2.5), "2.5");
+    EXPECT_EQ(config::number_text(0.0001), "0.0001"); // as docs/passes.md writes it
 }
 
 // Ids, keys and paths are echoed escaped and capped: an escape sequence in an id reached
