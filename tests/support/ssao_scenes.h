@@ -57,4 +57,20 @@ inline AoError ao_error(const Image& got, const Image& truth, const Image& depth
     return e;
 }
 
+// The best any constant answer can do on this truth: AO = the mean of the truth over the
+// surface pixels, whose rmse is the truth's standard deviation. An estimator that cannot
+// beat it by a clear margin has not found the occlusion, whatever its absolute error.
+inline AoError best_constant_error(const Image& truth, const Image& depth) {
+    double sum = 0;
+    size_t n = 0;
+    for (uint32_t y = 0; y < truth.height; ++y)
+        for (uint32_t x = 0; x < truth.width; ++x)
+            if (depth.at(x, y)[0] < 1e9f) {
+                sum += truth.at(x, y)[0];
+                ++n;
+            }
+    const Image constant(truth.width, truth.height, 1, n ? float(sum / double(n)) : 1.0f);
+    return ao_error(constant, truth, depth);
+}
+
 } // namespace ag::test

@@ -17,6 +17,8 @@
 #include <cstdlib>
 #include <limits>
 #include <random>
+#include <utility>
+#include <vector>
 
 using namespace ag;
 
@@ -349,6 +351,9 @@ Truth ray_trace(const scene::Scene& s, uint32_t w, uint32_t h, const Lens& lens,
 // Measured at 160x90 / 128x96 (RMSE, linear): demo blend 0.074 / 0.011, gather 0.069 /
 // 0.010, pinhole 0.079 / 0.013; corner blend 0.076 / 0.020, gather 0.058 / 0.017,
 // pinhole 0.109 / 0.026 (silhouettes / interiors).
+// Bounds "measured + 10 %": they catch a change in the figures, they claim no accuracy.
+constexpr double kRegressionGuard = 1.1;
+
 TEST_F(DepthOfField, BothMethodsApproachTheThinLensRender) {
     struct Case {
         const char* name;
@@ -436,10 +441,13 @@ TEST_F(DepthOfField, BothMethodsApproachTheThinLensRender) {
             // (the truth's own noise, from a second seed, is 0.003 / 0.001 RMSE).
             EXPECT_LT(sil[m].rmse, 0.95 * pin_s.rmse) << methods[m];
             EXPECT_LT(inr[m].rmse, 0.95 * pin_i.rmse) << methods[m];
-            // Regression bounds: the figures measured when the thresholds were set
-            // (blend / gather, silhouettes / interiors), plus 10 %.
-            EXPECT_LT(sil[m].rmse, 1.1 * c.bound[m][0]) << methods[m];
-            EXPECT_LT(inr[m].rmse, 1.1 * c.bound[m][1]) << methods[m];
+            // Regression guards, not accuracy claims: the figures measured when the
+            // thresholds were set (blend / gather, silhouettes / interiors), plus 10 %. The
+            // accuracy claim is the pinhole comparison above (truth: the thin-lens render).
+            EXPECT_LT(sil[m].rmse, kRegressionGuard * c.bound[m][0])
+                << methods[m] << " (regression guard)";
+            EXPECT_LT(inr[m].rmse, kRegressionGuard * c.bound[m][1])
+                << methods[m] << " (regression guard)";
         }
         // The point of the gather: better at silhouettes, and no worse inside.
         EXPECT_LT(sil[1].rmse, sil[0].rmse);
@@ -550,3 +558,90 @@ TEST_F(DepthOfField, RunsOnTheRenderedGBuffer) {
         EXPECT_GT(changed / (3.0 * w * h), 0.001);
     }
 }
+
+namespace {
+
+// The hard case of issue 15: an in-focus HDR highlight (a small emissive sphere at 40x
+// white, exactly at the focus distance) in front of a far, strongly blurred background.
+// The thin lens keeps it sharp: no lens ray through a point beside it meets it, so the
+// background around it is the background's own blur. Measured in two places against the
+// ray-traced truth: the energy in a window a few pixels around the highlight (gained or
+// lost, relative to the highlight's own energy), and the halo: the largest excess over the
+// truth on background pixels outside that window, as far as the background's CoC radius.
+TEST_F(DepthOfField, InFocusHighlightStaysSharpWithoutAHalo) {
+    test::Builder b;
+    // Vertical stripes 1.5 m wide (~4 px at 30 m), so the background's blur differs from
+    // its pinhole image and an error near the highlight shows.
+    const int dim = b.material({0, 0, 0}, {0.1f, 0.12f, 0.15f});
+    const int lit = b.material({0, 0, 0}, {0.4f, 0.45f, 0.5f});
+    const int hot = b.material({0, 0, 0}, {40.0f, 40.0f, 40.0f});
+    for (int i = -27; i < 27; ++i) {
+        const float x0 = 1.5f * float(i), x1 = x0 + 1.5f;
+        b.quad({x0, -40, -30}, {x1, -40, -30}, {x1, 40, -30}, {x0, 40, -30}, i % 2 ? dim : lit);
+    }
+    b.sphere({0.1f, 0.05f, -3.0f}, 0.06f, 24, 12, hot);
+    b.s.camera = test::look_at({0, 0, 0}, {0, 0, -1}, 0.8);
+    const uint32_t w = 128, h = 96;
+    const Lens lens{50.0, 0.1, 3.0};
+    const Truth t = ray_trace(b.s, w, h, lens, 64);
+    const test::PrimaryInput in = test::primary_input(t.prim, b.s.camera, false);
+    // The highlight's pixels, the window (within 3 px of them) and the halo ring beyond.
+    const int near_px = 3;
+    Image window(w, h, 1, 0.0f), ring(w, h, 1, 0.0f);
+    const rt::CameraModel cam(b.s.camera, w, h);
+    const double r_bg =
+        0.5 * rt::coc_diameter_px(rt::resolve_lens(b.s.camera, lens.settings(1)), cam, 30.0);
+    std::vector<std::pair<double, double>> hot_px;
+    for (uint32_t v = 0; v < h; ++v)
+        for (uint32_t u = 0; u < w; ++u)
+            if (t.prim.depth.at(u, v)[0] < 10) hot_px.emplace_back(u, v);
+    ASSERT_GT(hot_px.size(), 4u);
+    double hot_energy = 0;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            double dmin = 1e9;
+            for (auto [u, v] : hot_px)
+                dmin = std::min(dmin, std::hypot(u - x, v - y));
+            if (dmin <= near_px)
+                window.at(x, y)[0] = 1.0f;
+            else if (dmin <= r_bg)
+                ring.at(x, y)[0] = 1.0f;
+            if (dmin == 0) hot_energy += t.prim.color.at(x, y)[0];
+        }
+    ASSERT_GT(hot_energy, 40.0 * 4);
+    auto energy = [&](const Image& img, const Image& mask) {
+        double e = 0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x)
+                if (mask.at(x, y)[0] > 0.5f)
+                    for (int c = 0; c < 3; ++c)
+                        e += img.at(x, y)[c];
+        return e / 3.0;
+    };
+    auto halo = [&](const Image& img) {
+        double worst = 0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x)
+                if (ring.at(x, y)[0] > 0.5f)
+                    worst = std::max(worst, double(img.at(x, y)[0]) - t.thin_lens.at(x, y)[0]);
+        return worst;
+    };
+    const double truth_window = energy(t.thin_lens, window);
+    const double pin_gain = (energy(t.prim.color, window) - truth_window) / hot_energy;
+    const Image out = run(lens.params("gather"), in.info, in.frame).color;
+    const double gain = (energy(out, window) - truth_window) / hot_energy;
+    std::printf("[dof] highlight: window energy %+.2f %% (pinhole %+.2f %%), halo %.4f "
+                "(pinhole %.4f), background %.2f, CoC radius %.1f px\n",
+                100 * gain, 100 * pin_gain, halo(out), halo(t.prim.color), 0.25, r_bg);
+    // The issue's bounds: at most 1 % of the highlight's energy gained or lost near it and
+    // no worse than the pinhole image there; the halo well under the pinhole's (whose
+    // sharp stripes differ from the blurred truth). Measured: gain +0.01 % (pinhole
+    // +0.54 %), halo 0.036 (pinhole 0.183; the truth's 64 lens samples on 0.3-contrast
+    // stripes are noisy at that level). 0.05 is a regression guard over the 0.036.
+    EXPECT_LE(std::fabs(gain), 0.01);
+    EXPECT_LE(std::fabs(gain), std::fabs(pin_gain) + 0.002);
+    EXPECT_LT(halo(out), 0.3 * halo(t.prim.color));
+    EXPECT_LT(halo(out), 0.05) << "regression guard";
+}
+
+} // namespace

@@ -100,6 +100,11 @@ std::vector<std::string> every_variant(const std::string& extra = "") {
 // 0.091, raw 0.133 / 0.096; no AO at all (AO = 1) 0.186 / 0.195. The thresholds sit ~25 %
 // above those and well below "no AO"; the horizon estimator must also beat the hemisphere
 // one (the reason it is the default), and the filter must not make either worse.
+// How far under the best constant answer's rmse each estimator must stay.
+// Measured worst ratios (rmse / best constant's, demo | corner): horizon 0.58 | 0.35,
+// hemisphere 0.81 | 0.59; a constant answer scores 1.0 and fails both by 10 % or more.
+constexpr double kBeatConstantHorizon = 0.7, kBeatConstantHemisphere = 0.9;
+
 TEST_F(Ssao, EstimatorsMatchRayTracedAoOnTwoScenes) {
     const scene::Scene demo = scene::demo_scene(), corner = test::corner_scene();
     for (const scene::Scene* s : {&demo, &corner}) {
@@ -107,7 +112,9 @@ TEST_F(Ssao, EstimatorsMatchRayTracedAoOnTwoScenes) {
         const test::PrimaryInput in = test::primary_input(t.primary, t.camera);
         const Image open(128, 72, 1, 1.0f);
         const test::AoError none = test::ao_error(open, t.ao, t.primary.depth);
-        std::printf("[ssao] %s: no AO: rmse %.4f max %.4f\n", s->name.c_str(), none.rmse, none.max);
+        const test::AoError flat = test::best_constant_error(t.ao, t.primary.depth);
+        std::printf("[ssao] %s: no AO: rmse %.4f max %.4f; best constant: rmse %.4f\n",
+                    s->name.c_str(), none.rmse, none.max, flat.rmse);
         auto measure = [&](const std::string& params) {
             const Out o = run(params, in);
             const test::AoError e = test::ao_error(o.ao, t.ao, t.primary.depth);
@@ -121,13 +128,18 @@ TEST_F(Ssao, EstimatorsMatchRayTracedAoOnTwoScenes) {
         const std::string raw = R"(, "filter": false)";
         const double h_f = measure(horizon), h_r = measure(horizon + raw), h_d = measure("");
         const double s_f = measure(hemi), s_r = measure(hemi + raw);
+        // Regression guards (measured + ~25 %), and the accuracy claim proper: each estimator
+        // beats the best constant answer (a constant 0.913 passed the old hemisphere gate on
+        // the corner scene) by the margin below.
         for (double e : {h_f, h_r, h_d}) {
-            EXPECT_LT(e, 0.12) << s->name;
+            EXPECT_LT(e, 0.12) << s->name << " (regression guard)";
             EXPECT_LT(e, 0.65 * none.rmse) << s->name;
+            EXPECT_LT(e, kBeatConstantHorizon * flat.rmse) << s->name << " vs a constant";
         }
         for (double e : {s_f, s_r}) {
-            EXPECT_LT(e, 0.17) << s->name;
+            EXPECT_LT(e, 0.17) << s->name << " (regression guard)";
             EXPECT_LT(e, 0.85 * none.rmse) << s->name;
+            EXPECT_LT(e, kBeatConstantHemisphere * flat.rmse) << s->name << " vs a constant";
         }
         EXPECT_LT(h_f, s_f) << s->name;
         EXPECT_LE(h_f, h_r) << s->name;
