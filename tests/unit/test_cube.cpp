@@ -241,8 +241,7 @@ TEST_F(CubeFiles, NotACubeFile) {
 // A file that is not a LUT (a terminal escape, a line of /etc/passwd) is quoted escaped
 // and capped: the raw bytes reached the terminal before.
 TEST_F(CubeFiles, EchoedTokensAreEscapedAndCapped) {
-    const std::string m =
-        broken("LUT_3D_SIZE 2\n\x1b[2J" + std::string(2000, 'a') + " 1 2\n", 2);
+    const std::string m = broken("LUT_3D_SIZE 2\n\x1b[2J" + std::string(2000, 'a') + " 1 2\n", 2);
     EXPECT_EQ(m.find('\x1b'), std::string::npos) << m;
     EXPECT_NE(m.find("\\x1b[2J"), std::string::npos) << m;
     EXPECT_LT(m.size(), 700u) << m;
