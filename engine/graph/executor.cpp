@@ -2,6 +2,7 @@
 #include "engine/graph/executor.h"
 
 #include "engine/error.h"
+#include "engine/graph/device_fit.h"
 #include "engine/graph/executor_impl.h"
 #include "engine/graph/verifier.h"
 
@@ -39,6 +40,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
                    const ExecutorOptions& options)
     : ctx_(ctx), plan_(std::move(plan)), impl_(std::make_unique<Impl>()) {
     check_plan(plan_, options);
+    check_fits_device(plan_, device_limits(ctx)); // before anything is created
     Impl& m = *impl_;
     m.device = ctx.device();
     m.slots = std::max(1u, options.frames_in_flight);

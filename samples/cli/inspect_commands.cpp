@@ -1,5 +1,6 @@
 // The commands that look at graphs without running them: plan, passes, schema, validate.
 #include "engine/config/config.h"
+#include "engine/config/cli_values.h"
 #include "engine/error.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
@@ -127,7 +128,7 @@ int cmd_validate(const Args& a) {
                 std::cout << "note: " << n << "\n";
         } catch (const Error& e) {
             if (e.kind() != ErrorKind::Config) throw;
-            std::cerr << "afterglow: error: " << e.what() << "\n";
+            std::cerr << "afterglow: error: " << config::printable_message(e.what()) << "\n";
             status = 2;
         }
     }

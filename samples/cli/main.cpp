@@ -2,6 +2,7 @@
 // exit 0 done, 2 bad config or arguments, 3 bad input data, 4 no device or runtime failure.
 // One file per idea: args (parsing, usage), scene_input (what a command runs on),
 // run_command, inspect_commands (plan, passes, schema, validate), lut_commands.
+#include "engine/config/cli_values.h"
 #include "engine/error.h"
 #include "samples/cli/args.h"
 #include "samples/cli/commands.h"
@@ -37,10 +38,10 @@ int main(int argc, char** argv) {
         if (a.command == "validate") return cli::cmd_validate(a);
         return cli::cmd_schema(a);
     } catch (const Error& e) {
-        std::cerr << "afterglow: error: " << e.what() << "\n";
+        std::cerr << "afterglow: error: " << config::printable_message(e.what()) << "\n";
         return e.exit_code();
     } catch (const std::exception& e) {
-        std::cerr << "afterglow: internal error: " << e.what() << "\n";
+        std::cerr << "afterglow: internal error: " << config::printable_message(e.what()) << "\n";
         return 4;
     }
 }

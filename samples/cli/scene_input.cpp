@@ -1,5 +1,6 @@
 #include "samples/cli/scene_input.h"
 
+#include "engine/config/cli_values.h"
 #include "engine/error.h"
 #include "engine/scene/camera_file.h"
 #include "engine/scene/camera_math.h"
@@ -9,6 +10,7 @@
 #include "engine/shipped/shipped.h"
 
 #include <cstdio>
+#include <iostream>
 #include <cstdlib>
 #include <sstream>
 
@@ -22,13 +24,7 @@ config::GraphConfig default_graph() {
 }
 
 void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
-    unsigned long a = 0, b = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(s.c_str(), "%lu%c%lu%c", &a, &x, &b, &extra) != 3 || x != 'x' || a == 0 ||
-        b == 0 || a > 16384 || b > 16384)
-        fail_config("--size " + s + ": expected WxH with each side 1..16384");
-    w = uint32_t(a);
-    h = uint32_t(b);
+    config::parse_size_value(s, w, h);
 }
 
 config::GraphConfig load_graph(const Args& a) {
@@ -118,6 +114,9 @@ Loaded load(const Args& a, bool need_pixels) {
         const std::string path = a.get("--scene");
         l.rendered = std::make_unique<scene::Scene>(path.empty() ? scene::demo_scene()
                                                                  : scene::load_gltf(path));
+        for (const std::string& w : l.rendered->warnings) // the loader's notes reach the user
+            std::cerr << "afterglow: warning: " << config::echo(path) << ": "
+                      << config::echo(w, 400) << "\n";
         uint32_t w = 960, h = 540;
         if (a.has("--size")) parse_size(a.get("--size"), w, h);
         l.scene.width = w;

@@ -18,8 +18,7 @@ target_compile_definitions(afterglow_viewer_tests PRIVATE
     AG_CLI_PATH="$<TARGET_FILE:afterglow>" AG_VIEWER_PATH="$<TARGET_FILE:afterglow-view>"
     AG_XVFB_RUN="${AG_XVFB_RUN}" AG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(afterglow_viewer_tests afterglow afterglow-view)
-# With CMake 3.25, gtest_discover_tests passes only the first entry of AG_TEST_ENV on as
-# ENVIRONMENT (the rest become stray property words), so the tests also pass --validation
-# (which turns on synchronisation validation itself) and set LP_NUM_THREADS.
-gtest_discover_tests(afterglow_viewer_tests PROPERTIES ENVIRONMENT "${AG_TEST_ENV}"
-                     TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+# The environment goes in front of the command (tests/CMakeLists.txt says why); the tests
+# also pass --validation to the viewer themselves.
+set_target_properties(afterglow_viewer_tests PROPERTIES CROSSCOMPILING_EMULATOR "${AG_TEST_LAUNCHER}")
+gtest_discover_tests(afterglow_viewer_tests PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
