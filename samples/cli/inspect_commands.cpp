@@ -1,6 +1,6 @@
 // The commands that look at graphs without running them: plan, passes, schema, validate.
-#include "engine/config/config.h"
 #include "engine/config/cli_values.h"
+#include "engine/config/config.h"
 #include "engine/error.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
@@ -17,9 +17,7 @@ namespace ag::cli {
 
 int cmd_plan(const Args& a) {
     Loaded l = load(a, false);
-    graph::CompileOptions opts;
-    opts.aliasing = !a.has("--no-aliasing");
-    opts.fusion = !a.has("--no-fusion");
+    const graph::CompileOptions opts = compile_options(a);
     std::vector<std::string> notes;
     graph::Plan plan = plan_for(l.config, l.scene, opts, &notes);
     const auto problems = graph::verify(plan);

@@ -128,9 +128,7 @@ int run_single(const Args& a, Progress& progress) {
     progress.stage("building the graph and compiling shaders");
     vk::Context ctx(context_options(a));
     vk::ShaderCompiler shaders;
-    graph::CompileOptions opts;
-    opts.aliasing = !a.has("--no-aliasing");
-    opts.fusion = !a.has("--no-fusion");
+    const graph::CompileOptions opts = compile_options(a);
     Pipeline pipeline(ctx, shaders, l.config, l.scene, opts);
     progress.stage("rendering");
     pipeline.run(l.frame);
@@ -288,9 +286,7 @@ int cmd_run(const Args& a) {
     progress.stage("building the graph and compiling shaders");
     vk::Context ctx(context_options(a));
     vk::ShaderCompiler shaders;
-    graph::CompileOptions opts;
-    opts.aliasing = !a.has("--no-aliasing");
-    opts.fusion = !a.has("--no-fusion");
+    const graph::CompileOptions opts = compile_options(a);
     Pipeline pipeline(ctx, shaders, graph, scene, opts);
     progress.message("afterglow: " + where);
     progress.start(to_write);

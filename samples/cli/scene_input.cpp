@@ -10,8 +10,8 @@
 #include "engine/shipped/shipped.h"
 
 #include <cstdio>
-#include <iostream>
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
 
 namespace ag::cli {
@@ -23,12 +23,20 @@ config::GraphConfig default_graph() {
     return shipped::load_config("default.json");
 }
 
+graph::CompileOptions compile_options(const Args& a) {
+    graph::CompileOptions opts;
+    opts.aliasing = !a.has("--no-aliasing");
+    opts.fusion = !a.has("--no-fusion");
+    return opts;
+}
+
 void parse_size(const std::string& s, uint32_t& w, uint32_t& h) {
     config::parse_size_value(s, w, h);
 }
 
 config::GraphConfig load_graph(const Args& a) {
-    config::GraphConfig c = a.has("--graph") ? config::load_file(a.get("--graph")) : default_graph();
+    config::GraphConfig c =
+        a.has("--graph") ? config::load_file(a.get("--graph")) : default_graph();
     for (const std::string& s : a.sets)
         config::apply_override(c, s);
     return c;
