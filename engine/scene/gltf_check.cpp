@@ -96,7 +96,10 @@ struct Checker {
     };
     void fields(const json& obj, const std::string& ptr, std::initializer_list<Field> known) const {
         need(obj, ptr, Kind::Object);
-        for (auto& [k, v] : obj.items()) {
+        for (const auto& item : obj.items()) {
+            // Named copies, not a structured binding: clang 14 cannot capture one in a lambda.
+            const std::string& k = item.key();
+            const json& v = item.value();
             const std::string p = ptr + "/" + pointer_key(k);
             const auto it = std::find_if(known.begin(), known.end(),
                                          [&](const Field& f) { return k == f.key; });

@@ -1242,7 +1242,9 @@ TEST(ConfigHostile, LongChainsLoadThroughTheIndex) {
     ASSERT_EQ(g.nodes.size(), 20000u);
     EXPECT_EQ(g.find("p12345"), &g.nodes[12345]);
     EXPECT_EQ(g.find("p20000"), nullptr);
-    const graph::Plan plan = plan_for(g, full_scene(8, 8), {}, nullptr);
+    graph::CompileOptions unfused; // one step per pass (fused, the chain is 1/8 as many)
+    unfused.fusion = false;
+    const graph::Plan plan = plan_for(g, full_scene(8, 8), unfused, nullptr);
     EXPECT_EQ(plan.steps.size(), 20001u); // and the input sanitiser
 }
 

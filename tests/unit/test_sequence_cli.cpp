@@ -142,7 +142,13 @@ TEST_F(Sequence, DirectoryInputAndSteppedRange) {
     const Result r = run_cli({"run", "--graph", file("g.json"), "--input", file("shot"), "--frames",
                               "1-5x2", "--output", file("o/f.####.exr"), "--timings"});
     ASSERT_EQ(r.status, 0) << r.out;
-    EXPECT_HAS(r.out, "; slowest: trail"); // --timings: the slowest passes on each line
+    // --timings: the slowest passes on each line (their order is the machine's: trail and
+    // the sanitiser take about the same time here).
+    const size_t slowest = r.out.find("; slowest: ");
+    ASSERT_NE(slowest, std::string::npos) << r.out;
+    EXPECT_NE(r.out.substr(slowest, r.out.find('\n', slowest) - slowest).find("trail "),
+              std::string::npos)
+        << r.out;
     EXPECT_TRUE(fs::exists(frame("o/f", 1, ".exr")));
     EXPECT_TRUE(fs::exists(frame("o/f", 3, ".exr")));
     EXPECT_TRUE(fs::exists(frame("o/f", 5, ".exr")));
