@@ -19,7 +19,7 @@ target_compile_options(afterglow_viewer_core PRIVATE ${AG_WARNINGS})
 target_include_directories(afterglow_viewer_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(afterglow_viewer_core PUBLIC afterglow::engine)
 
-add_executable(afterglow-view main.cpp presenter.cpp overlay.cpp camera_control.cpp
+add_executable(afterglow-view main.cpp presenter.cpp record_frames.cpp overlay.cpp camera_control.cpp
                viewer_args.cpp)
 target_compile_options(afterglow-view PRIVATE ${AG_WARNINGS})
 # Without --graph the viewer watches the source tree's default.json (hot reload needs a file).

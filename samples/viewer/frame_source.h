@@ -1,12 +1,7 @@
 #pragma once
-// Where the presented pixels come from: the ONE place that runs the graph for a frame.
-//
-// Today this is afterglow's CPU-image path (ag::Pipeline::run, then output() reads the
-// result back to host memory) on the engine's own headless device; the presenter uploads
-// the bytes into the swapchain image on its own device. When the embedding API's
-// record(VkCommandBuffer) path lands (issue 11), this becomes: adopt the presenter's
-// device, record the graph into the presenter's command buffer with the swapchain image
-// (or a blit source) as the graph's output, and drop the readback.
+// The CPU-image path (ag::Pipeline::run, then output() reads the result back to host
+// memory), for the window-free, in-process GraphSession tests only. The window itself
+// records the graph on the GPU path: record_frames.h.
 #include "engine/pipeline.h"
 #include "samples/viewer/presenter.h"
 

@@ -15,6 +15,52 @@ GraphSession::GraphSession(ag::vk::Context& ctx, std::string graph_path, SceneSo
     : ctx_(ctx), shaders_(std::make_unique<ag::vk::ShaderCompiler>()),
       graph_path_(std::move(graph_path)), source_(std::move(source)) {}
 
+void GraphSession::use_record_path(uint32_t frames_in_flight, std::function<void()> wait_idle) {
+    frames_in_flight_ = frames_in_flight;
+    wait_idle_ = std::move(wait_idle);
+}
+
+std::unique_ptr<ag::Pipeline> GraphSession::make_pipeline(const ag::config::GraphConfig& c) {
+    if (!record_path()) return std::make_unique<ag::Pipeline>(ctx_, *shaders_, c, scene_info());
+    if (c.outputs.empty()) ag::fail_config(c.path + ": the graph has no output");
+    ag::EmbedOptions embed;
+    embed.frames_in_flight = frames_in_flight_;
+    // The EXR's slots: uploaded once, read by the graph's first passes every frame.
+    const ag::graph::Access read{VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                                 VK_ACCESS_2_SHADER_READ_BIT, VK_IMAGE_LAYOUT_GENERAL};
+    if (!is_scene())
+        for (const std::string& slot : source_.slots)
+            embed.images.push_back({"scene." + slot, read, read});
+    // The output: its old contents discarded; left for the presenter's blit.
+    embed.images.push_back(
+        {c.outputs.front().first,
+         {VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED},
+         {VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+          VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL}});
+    return std::make_unique<ag::Pipeline>(ctx_, *shaders_, c, scene_info(), embed);
+}
+
+void GraphSession::retire(std::unique_ptr<ag::Pipeline>& p) {
+    if (p && wait_idle_) wait_idle_();
+    p.reset();
+}
+
+uint64_t GraphSession::next_frame(const ag::Pipeline& p) {
+    return &p == pipeline_.get() ? frames_++ : raw_frames_++;
+}
+
+const std::vector<ag::graph::PassTiming>& GraphSession::timings() const {
+    return record_path() ? timings_ : pipeline_->timings();
+}
+
+double GraphSession::gpu_frame_ms() const {
+    if (!record_path()) return pipeline_->gpu_frame_ms();
+    double ms = 0;
+    for (const ag::graph::PassTiming& t : timings_)
+        ms += t.ms;
+    return ms;
+}
+
 void GraphSession::start(uint32_t width, uint32_t height) {
     width_ = width;
     height_ = height;
@@ -105,7 +151,7 @@ static std::set<std::string> downstream(const ag::config::GraphConfig& c, const 
 
 ag::Pipeline* GraphSession::compare_pipeline(const std::string& node) {
     if (node != raw_node_) {
-        raw_.reset();
+        retire(raw_);
         raw_failed_ = false;
         raw_node_ = node;
     }
@@ -117,7 +163,8 @@ ag::Pipeline* GraphSession::compare_pipeline(const std::string& node) {
         if (n.type != "gamma" && n.type != "gbuffer" && (node.empty() || off.count(n.id)))
             n.enabled = false;
     try {
-        raw_ = std::make_unique<ag::Pipeline>(ctx_, *shaders_, raw, scene_info());
+        raw_ = make_pipeline(raw);
+        raw_frames_ = 0;
     } catch (const ag::Error& e) {
         raw_failed_ = true;
         std::cerr << "afterglow-view: error: the raw view: " << e.what() << std::endl;
@@ -128,13 +175,17 @@ ag::Pipeline* GraphSession::compare_pipeline(const std::string& node) {
 bool GraphSession::build(ag::config::GraphConfig next) {
     try {
         const ag::config::SceneInfo info = scene_info();
-        auto p = std::make_unique<ag::Pipeline>(ctx_, *shaders_, next, info);
+        auto p = make_pipeline(next);
         ag::graph::CompileOptions no_alias;
         no_alias.aliasing = false;
         unaliased_bytes_ = ag::plan_for(next, info, no_alias).transient_bytes();
         // Drop the old executor's device objects only after the new one exists.
+        retire(pipeline_);
+        retire(raw_);
         pipeline_ = std::move(p);
-        raw_.reset();
+        frames_ = 0;
+        timings_.clear();
+        output_name_ = next.outputs.empty() ? "" : next.outputs.front().first;
         raw_failed_ = false;
         config_ = std::move(next);
         last_error_.clear();

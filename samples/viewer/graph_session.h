@@ -10,6 +10,7 @@
 #include "engine/vk/shader_compiler.h"
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -30,6 +31,22 @@ struct SceneSource {
 class GraphSession {
   public:
     GraphSession(ag::vk::Context& ctx, std::string graph_path, SceneSource source);
+
+    // The recorded GPU path (the window's): every pipeline is built with EmbedOptions
+    // (`frames_in_flight`, the config's first output and, for an EXR, its scene slots as
+    // host images), and `wait_idle` runs before a pipeline with frames in flight is
+    // destroyed. Call before start(). Without it: the CPU-image path (in-process tests).
+    void use_record_path(uint32_t frames_in_flight, std::function<void()> wait_idle);
+    bool record_path() const { return frames_in_flight_ > 0; }
+    // The host image name of the graph's output ("final" in the shipped configs).
+    const std::string& output_name() const { return output_name_; }
+    // The frame counter to record `p` with next (+1 per call; a new pipeline starts at 0).
+    uint64_t next_frame(const ag::Pipeline& p);
+    // Per-pass GPU times of the last finished frame (record path: set by the frame source
+    // from Pipeline::frame_timings; CPU path: the pipeline's last run) and their sum.
+    void set_timings(std::vector<ag::graph::PassTiming> t) { timings_ = std::move(t); }
+    const std::vector<ag::graph::PassTiming>& timings() const;
+    double gpu_frame_ms() const;
 
     // Loads the graph file and builds for this size; throws ag::Error when the first build
     // fails (there is no last good graph yet).
@@ -66,6 +83,8 @@ class GraphSession {
 
   private:
     ag::config::SceneInfo scene_info() const;
+    std::unique_ptr<ag::Pipeline> make_pipeline(const ag::config::GraphConfig& c);
+    void retire(std::unique_ptr<ag::Pipeline>& p); // waits for its frames, then destroys
     std::map<std::string, std::filesystem::file_time_type> watched_now() const;
     bool build(ag::config::GraphConfig next);
 
@@ -83,6 +102,11 @@ class GraphSession {
     uint32_t width_ = 0, height_ = 0;
     uint64_t unaliased_bytes_ = 0;
     uint32_t generation_ = 0;
+    uint32_t frames_in_flight_ = 0; // 0: the CPU-image path
+    std::function<void()> wait_idle_;
+    std::string output_name_;
+    uint64_t frames_ = 0, raw_frames_ = 0;
+    std::vector<ag::graph::PassTiming> timings_;
 };
 
 } // namespace viewer

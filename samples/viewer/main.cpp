@@ -5,10 +5,10 @@
 #include "engine/error.h"
 #include "engine/io/png.h"
 #include "samples/viewer/camera_control.h"
-#include "samples/viewer/frame_source.h"
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/overlay.h"
 #include "samples/viewer/presenter.h"
+#include "samples/viewer/record_frames.h"
 #include "samples/viewer/viewer_args.h"
 
 #define GLFW_INCLUDE_NONE
@@ -53,15 +53,6 @@ void write_screenshot(const std::string& path, const Pixels& p) {
     ag::write_png(path, img);
 }
 
-// Left of the divider: the raw scene colour or a chosen node's input; right: the output.
-void split(Pixels& out, const Pixels& raw, float divider) {
-    if (raw.width != out.width || raw.height != out.height) return;
-    const uint32_t cut = uint32_t(std::clamp(divider, 0.0f, 1.0f) * float(out.width));
-    for (uint32_t y = 0; y < out.height; ++y)
-        std::copy_n(&raw.rgba[size_t(y) * raw.width * 4], size_t(cut) * 4,
-                    &out.rgba[size_t(y) * out.width * 4]);
-}
-
 double median(std::vector<double> v) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
@@ -78,10 +69,10 @@ int run(const ViewerArgs& args) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
+    // Only the validation switch of the headless context's options applies: afterglow
+    // adopts the presenter's device (the one that can present to the window).
     ag::vk::ContextOptions co = ag::vk::ContextOptions::from_environment();
-    if (!args.device.empty()) co.device = args.device;
     if (args.validation) co.validation = true;
-    ag::vk::Context ctx(co);
 
     PresenterOptions po;
     po.width = source.rendered ? args.width : source.width;
@@ -93,11 +84,24 @@ int run(const ViewerArgs& args) {
     glfwSetKeyCallback(window, on_key);
     glfwSetScrollCallback(window, on_scroll);
 
+    ag::vk::HostDevice hd;
+    hd.instance = presenter.instance();
+    hd.physical_device = presenter.physical_device();
+    hd.device = presenter.device();
+    hd.queue_family = presenter.queue_family();
+    hd.api_version = VK_API_VERSION_1_3;
+    hd.enabled_features = presenter.enabled_features();
+    hd.debug_utils = presenter.debug_utils();
+    ag::vk::Context ctx(hd);
+
     GraphSession session(ctx, args.graph, std::move(source));
+    session.use_record_path(Presenter::kFramesInFlight, [&] { presenter.wait_idle(); });
     session.start(po.width, po.height);
+    RecordedFrames frames(presenter, session);
     std::cout << "afterglow-view: pid " << ::getpid() << ", " << session.source().description
-              << ", graph " << args.graph << "\n  engine device: " << ctx.device_description()
-              << "\n  present device: " << presenter.device_name() << std::endl;
+              << ", graph " << args.graph << "\n  device: " << ctx.device_description()
+              << " (adopted from the presenter; frames recorded into its command buffers)"
+              << std::endl;
 
     std::unique_ptr<Overlay> overlay;
     if (args.overlay) overlay = std::make_unique<Overlay>(presenter);
@@ -160,29 +164,29 @@ int run(const ViewerArgs& args) {
         }
         g_scroll = 0;
 
-        ag::FrameInputs inputs = session.source().frame;
-        inputs.dt_s = frame == 0 ? 1.0f / 60.0f : dt;
-        const Clock::time_point s0 = Clock::now();
+        const float dt_s = frame == 0 ? 1.0f / 60.0f : dt;
+        if (overlay && overlay->build(session, view) && !session.rebuild())
+            std::cerr << "afterglow-view: error: " << session.last_error() << std::endl;
+        // The B side (built here, outside the frame's recording, when first needed).
         ag::Pipeline* raw = (!view.graph_on || view.split)
                                 ? session.compare_pipeline(view.graph_on ? view.compare_node : "")
                                 : nullptr;
-        Pixels pixels;
-        if (!view.graph_on && raw) {
-            pixels = produce_frame(*raw, inputs);
-        } else {
-            pixels = produce_frame(session.pipeline(), inputs);
-            if (view.split && raw) split(pixels, produce_frame(*raw, inputs), view.divider);
-        }
-        source_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - s0).count());
-        view.source_ms = source_ms.back();
-
-        if (overlay && overlay->build(session, view) && !session.rebuild())
-            std::cerr << "afterglow-view: error: " << session.last_error() << std::endl;
+        // Graph off: B alone (if it built); split: B left of the divider, the graph right.
+        ag::Pipeline* main_graph = (!view.graph_on && raw) ? nullptr : &session.pipeline();
+        if (main_graph && !(view.split && view.graph_on)) raw = nullptr;
+        const FrameRecorder record_graphs = [&](VkCommandBuffer cmd) {
+            const Clock::time_point s0 = Clock::now();
+            std::vector<Blit> blits = frames.record(cmd, main_graph, raw, view.divider, dt_s);
+            source_ms.push_back(
+                std::chrono::duration<double, std::milli>(Clock::now() - s0).count());
+            view.source_ms = source_ms.back();
+            return blits;
+        };
 
         const bool capture = save_shot || (last && !args.screenshot.empty());
         Pixels shot;
         const bool shown =
-            presenter.present(pixels,
+            presenter.present(record_graphs,
                               overlay ? std::function<void(VkCommandBuffer)>(
                                             [&](VkCommandBuffer cmd) { overlay->record(cmd); })
                                       : std::function<void(VkCommandBuffer)>(),
@@ -220,11 +224,23 @@ int run(const ViewerArgs& args) {
     }
     presenter.wait_idle();
     overlay.reset();
+    // Every frame has finished: the last one's timings are readable now.
+    if (frame > 0) {
+        std::vector<ag::graph::PassTiming> t =
+            session.pipeline().frame_timings(session.next_frame(session.pipeline()) - 1);
+        if (!t.empty()) session.set_timings(std::move(t));
+    }
 
     std::printf("afterglow-view: %llu frames at %ux%u; present-to-present median %.3f ms, "
-                "graph run + readback median %.3f ms, last GPU frame %.3f ms\n",
+                "CPU record median %.3f ms, last GPU frame %.3f ms\n",
                 static_cast<unsigned long long>(frame), presenter.width(), presenter.height(),
-                median(present_ms), median(source_ms), session.pipeline().gpu_frame_ms());
+                median(present_ms), median(source_ms), session.gpu_frame_ms());
+    // What proves the record path (tests/viewer checks it): graphs recorded, and the
+    // pipeline holds no host-visible memory (the CPU-image path's staging would be > 0).
+    std::printf("afterglow-view: frame source: record path, %llu graphs recorded, pipeline "
+                "host-visible bytes %llu\n",
+                static_cast<unsigned long long>(frames.frames_recorded()),
+                static_cast<unsigned long long>(session.pipeline().host_visible_bytes()));
     const size_t messages = ctx.validation_error_count() + presenter.validation_message_count();
     if (co.validation && messages > 0) {
         for (const std::string& m : ctx.validation_messages())

@@ -157,7 +157,7 @@ bool Overlay::node_widgets(GraphSession& session) {
 }
 
 void Overlay::timings(const GraphSession& session, const ViewState& view) {
-    const auto& t = session.pipeline().timings();
+    const auto& t = session.timings();
     std::vector<float> ms;
     float top = 0;
     for (const auto& p : t) {
@@ -165,8 +165,8 @@ void Overlay::timings(const GraphSession& session, const ViewState& view) {
         top = std::max(top, float(p.ms));
     }
     const double fps = view.present_ms > 0 ? 1000.0 / view.present_ms : 0.0;
-    ImGui::TextWrapped("GPU %.2f ms, frame %.2f ms (%.1f fps), graph + readback %.2f ms",
-                       session.pipeline().gpu_frame_ms(), view.present_ms, fps, view.source_ms);
+    ImGui::TextWrapped("GPU %.2f ms, frame %.2f ms (%.1f fps), CPU record %.2f ms",
+                       session.gpu_frame_ms(), view.present_ms, fps, view.source_ms);
     if (!ms.empty())
         ImGui::PlotHistogram("##passes", ms.data(), int(ms.size()), 0, "per-pass GPU ms", 0.0f,
                              top * 1.1f, ImVec2(0, 80));

@@ -20,7 +20,7 @@ struct ViewState {
     float divider = 0.5f;     // of the window's width
     bool dragging_divider = false;
     double present_ms = 0; // present-to-present, smoothed
-    double source_ms = 0;  // the graph's run + readback on the CPU side, smoothed
+    double source_ms = 0;  // recording the graph(s) on the CPU, last frame
     std::string status;    // the last save / screenshot message
 };
 

@@ -63,11 +63,19 @@ Presenter::Presenter(const PresenterOptions& options) : options_(options) {
     q.queueFamilyIndex = family_;
     q.queueCount = 1;
     q.pQueuePriorities = &priority;
-    VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    f13.synchronization2 = VK_TRUE;
+    // What afterglow checks for when it adopts this device (docs/embedding.md).
+    VkPhysicalDeviceFeatures supported{};
+    vkGetPhysicalDeviceFeatures(physical_, &supported);
+    features13_ = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    features13_.synchronization2 = VK_TRUE;
+    features13_.dynamicRendering = VK_TRUE;
+    features2_ = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    features2_.pNext = &features13_;
+    features2_.features.shaderStorageImageExtendedFormats =
+        supported.shaderStorageImageExtendedFormats;
     const char* exts[] = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
     VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-    di.pNext = &f13;
+    di.pNext = &features2_;
     di.queueCreateInfoCount = 1;
     di.pQueueCreateInfos = &q;
     di.enabledExtensionCount = 1;
@@ -103,11 +111,8 @@ Presenter::~Presenter() {
         for (Frame& f : frames_) {
             vkDestroyFence(device_, f.fence, nullptr);
             vkDestroySemaphore(device_, f.acquired, nullptr);
-            for (auto [b, m] : {std::pair{f.staging, f.staging_memory},
-                                std::pair{f.readback, f.readback_memory}}) {
-                if (b) vkDestroyBuffer(device_, b, nullptr);
-                if (m) vkFreeMemory(device_, m, nullptr);
-            }
+            if (f.readback) vkDestroyBuffer(device_, f.readback, nullptr);
+            if (f.readback_memory) vkFreeMemory(device_, f.readback_memory, nullptr);
         }
         vkDestroyCommandPool(device_, pool_, nullptr);
         vkDestroyDevice(device_, nullptr);
@@ -374,19 +379,10 @@ void Presenter::ensure_buffer(VkBuffer& buffer, VkDeviceMemory& memory, void*& m
     VK_CHECK(vkCreateBuffer(device_, &bi, nullptr, &buffer));
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(device_, buffer, &req);
-    const VkMemoryPropertyFlags want =
-        VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-    uint32_t type = UINT32_MAX;
-    for (uint32_t i = 0; i < memory_props_.memoryTypeCount; ++i)
-        if ((req.memoryTypeBits & (1u << i)) &&
-            (memory_props_.memoryTypes[i].propertyFlags & want) == want) {
-            type = i;
-            break;
-        }
-    if (type == UINT32_MAX) fail_runtime("no host-visible coherent memory for the staging buffer");
     VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     ai.allocationSize = req.size;
-    ai.memoryTypeIndex = type;
+    ai.memoryTypeIndex = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                                             VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     VK_CHECK(vkAllocateMemory(device_, &ai, nullptr, &memory));
     VK_CHECK(vkBindBufferMemory(device_, buffer, memory, 0));
     VK_CHECK(vkMapMemory(device_, memory, 0, VK_WHOLE_SIZE, 0, &map));
@@ -418,37 +414,28 @@ bool is_bgra(VkFormat f) {
 }
 } // namespace
 
-void Presenter::record(Frame& f, uint32_t index, const Pixels& pixels,
+uint32_t Presenter::memory_type(uint32_t bits, VkMemoryPropertyFlags flags) const {
+    for (uint32_t i = 0; i < memory_props_.memoryTypeCount; ++i)
+        if ((bits & (1u << i)) && (memory_props_.memoryTypes[i].propertyFlags & flags) == flags)
+            return i;
+    fail_runtime("no memory type for an image or buffer of the viewer");
+}
+
+void Presenter::record(Frame& f, uint32_t index, const FrameRecorder& source,
                        const std::function<void(VkCommandBuffer)>& overlay, bool capture) {
     const VkImage image = images_[index];
-    const uint32_t w = std::min(pixels.width, extent_.width);
-    const uint32_t h = std::min(pixels.height, extent_.height);
-    const bool bgra = is_bgra(format_);
-    // Staging: the part of the frame that fits, rows of the swapchain's width, in its
-    // byte order.
-    ensure_buffer(f.staging, f.staging_memory, f.staging_map, f.staging_size,
-                  std::max<VkDeviceSize>(VkDeviceSize(w) * h * 4, 4),
-                  VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
-    auto* dst = static_cast<uint8_t*>(f.staging_map);
-    for (uint32_t y = 0; y < h; ++y) {
-        const uint8_t* src = &pixels.rgba[(size_t(y) * pixels.width) * 4];
-        uint8_t* out = dst + size_t(y) * w * 4;
-        for (uint32_t x = 0; x < w; ++x, src += 4, out += 4) {
-            out[0] = bgra ? src[2] : src[0];
-            out[1] = src[1];
-            out[2] = bgra ? src[0] : src[2];
-            out[3] = 255;
-        }
-    }
-
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VK_CHECK(vkBeginCommandBuffer(f.cmd, &bi));
+    const std::vector<Blit> blits = source(f.cmd);
+    bool covered = !blits.empty();
+    for (const Blit& b : blits)
+        covered &= b.width >= extent_.width && b.height >= extent_.height;
     // The acquire semaphore is waited on at the transfer stage; this barrier chains to it.
     image_barrier(f.cmd, image, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
                   VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                   VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-    if (w < extent_.width || h < extent_.height) {
+    if (!covered) {
         // A frame smaller than the window (the graph is being rebuilt for a new size).
         VkClearColorValue black{};
         VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
@@ -458,12 +445,19 @@ void Presenter::record(Frame& f, uint32_t index, const Pixels& pixels,
                       VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
     }
-    if (w && h) {
-        VkBufferImageCopy region{};
-        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        region.imageExtent = {w, h, 1};
-        vkCmdCopyBufferToImage(f.cmd, f.staging, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
-                               &region);
+    // A blit, not a copy: the graph's output format (rgba8 or float) becomes the swapchain's
+    // (B8G8R8A8 swaps channels; float -> UNORM rounds to nearest), texel for texel (NEAREST,
+    // same offsets), so the presented codes are the CLI's PNG codes (within 1 for float).
+    for (const Blit& b : blits) {
+        const uint32_t x1 = std::min({b.x_end, b.width, extent_.width});
+        const uint32_t y1 = std::min(b.height, extent_.height);
+        if (b.x_begin >= x1 || y1 == 0) continue;
+        VkImageBlit region{};
+        region.srcSubresource = region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.srcOffsets[0] = region.dstOffsets[0] = {int32_t(b.x_begin), 0, 0};
+        region.srcOffsets[1] = region.dstOffsets[1] = {int32_t(x1), int32_t(y1), 1};
+        vkCmdBlitImage(f.cmd, b.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
+                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region, VK_FILTER_NEAREST);
     }
     image_barrier(f.cmd, image, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
@@ -511,8 +505,8 @@ void Presenter::record(Frame& f, uint32_t index, const Pixels& pixels,
     VK_CHECK(vkEndCommandBuffer(f.cmd));
 }
 
-bool Presenter::present(const Pixels& pixels, const std::function<void(VkCommandBuffer)>& overlay,
-                        Pixels* capture) {
+bool Presenter::present(const FrameRecorder& source,
+                        const std::function<void(VkCommandBuffer)>& overlay, Pixels* capture) {
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window_, &fw, &fh);
     if (fw == 0 || fh == 0) return false; // minimised
@@ -533,7 +527,7 @@ bool Presenter::present(const Pixels& pixels, const std::function<void(VkCommand
     }
     if (r != VK_SUBOPTIMAL_KHR) VK_CHECK(r);
     VK_CHECK(vkResetFences(device_, 1, &f.fence));
-    record(f, index, pixels, overlay, capture != nullptr);
+    record(f, index, source, overlay, capture != nullptr);
 
     VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
     wait.semaphore = f.acquired;

@@ -1,10 +1,10 @@
 #pragma once
 // The window and its swapchain: a GLFW window, a VkSurfaceKHR, a swapchain in B8G8R8A8 or
-// R8G8B8A8 (UNORM preferred), 2 frames in flight, resize by recreation. Each frame takes
-// display-encoded 8-bit pixels (the graph's output, already through its gamma node),
-// copies them into the acquired image, lets the overlay draw on top in a render pass, and
-// presents. Its own instance and device: afterglow's headless context has no surface
-// extensions (see frame_source.h for where the pixels come from).
+// R8G8B8A8 (UNORM preferred), 2 frames in flight, resize by recreation. Each frame records
+// its producers (the graph, through record_frames.h) into the frame's command buffer,
+// blits their output images (already display-encoded by the gamma node) into the acquired
+// image, lets the overlay draw on top in a render pass, and presents. Its instance and
+// device are the ones afterglow adopts (ag::vk::HostDevice), with the features it needs.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -30,6 +30,17 @@ struct Pixels {
     std::vector<uint8_t> rgba;
 };
 
+// A part of the frame: columns [x_begin, x_end) of the window come from `image` (same
+// coordinates), which the recorded graph left in TRANSFER_SRC_OPTIMAL for the BLIT stage.
+struct Blit {
+    VkImage image = VK_NULL_HANDLE;
+    uint32_t width = 0, height = 0;
+    uint32_t x_begin = 0, x_end = UINT32_MAX;
+};
+// Records the frame's producers (the graph) into the frame's command buffer, after its
+// fence was waited on, and returns what to blit into the swapchain image.
+using FrameRecorder = std::function<std::vector<Blit>(VkCommandBuffer)>;
+
 class Presenter {
   public:
     static constexpr uint32_t kFramesInFlight = 2;
@@ -50,8 +61,16 @@ class Presenter {
     // into the render pass, then presents. With `capture`, the presented image is read back
     // into *capture (RGBA, after the overlay). Returns false if the frame was skipped (the
     // swapchain was out of date or the window minimised; it is recreated).
-    bool present(const Pixels& pixels, const std::function<void(VkCommandBuffer)>& overlay,
+    bool present(const FrameRecorder& source, const std::function<void(VkCommandBuffer)>& overlay,
                  Pixels* capture = nullptr);
+    // The device's enabled features (the VkDeviceCreateInfo::pNext chain), for
+    // ag::vk::HostDevice; and a memory type of `bits` with `flags`.
+    const void* enabled_features() const { return &features2_; }
+    uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags flags) const;
+    bool debug_utils() const { return options_.validation; }
+    // A host-visible, coherent, mapped buffer of at least `wanted` bytes (recreated if smaller).
+    void ensure_buffer(VkBuffer& buffer, VkDeviceMemory& memory, void*& map, VkDeviceSize& size,
+                       VkDeviceSize wanted, VkBufferUsageFlags usage);
 
     // For the overlay (Dear ImGui's Vulkan backend).
     VkInstance instance() const { return instance_; }
@@ -77,10 +96,6 @@ class Presenter {
         VkCommandBuffer cmd = VK_NULL_HANDLE;
         VkFence fence = VK_NULL_HANDLE;
         VkSemaphore acquired = VK_NULL_HANDLE;
-        VkBuffer staging = VK_NULL_HANDLE;
-        VkDeviceMemory staging_memory = VK_NULL_HANDLE;
-        void* staging_map = nullptr;
-        VkDeviceSize staging_size = 0;
         VkBuffer readback = VK_NULL_HANDLE;
         VkDeviceMemory readback_memory = VK_NULL_HANDLE;
         void* readback_map = nullptr;
@@ -91,9 +106,7 @@ class Presenter {
     void create_swapchain();
     void destroy_swapchain_objects();
     void recreate_swapchain();
-    void ensure_buffer(VkBuffer& buffer, VkDeviceMemory& memory, void*& map, VkDeviceSize& size,
-                       VkDeviceSize wanted, VkBufferUsageFlags usage);
-    void record(Frame& f, uint32_t image, const Pixels& pixels,
+    void record(Frame& f, uint32_t image, const FrameRecorder& source,
                 const std::function<void(VkCommandBuffer)>& overlay, bool capture);
 
     PresenterOptions options_;
@@ -120,6 +133,8 @@ class Presenter {
     uint32_t frame_ = 0;
     bool resized_ = false;
     std::vector<std::string> messages_;
+    VkPhysicalDeviceVulkan13Features features13_{};
+    VkPhysicalDeviceFeatures2 features2_{};
 };
 
 } // namespace viewer

@@ -84,6 +84,15 @@ class Viewer : public ag::test::ScratchDir {
             cmd += " " + shell_quote(a);
         return cmd;
     }
+    // The frames came from the recorded GPU path (Pipeline::record into the viewer's own
+    // command buffers), not the CPU-image path: `graphs` graphs were recorded, and the
+    // pipeline holds no host-visible memory (a CPU-path pipeline's staging is > 0).
+    static void expect_record_path(const std::string& out, int graphs) {
+        EXPECT_NE(out.find("frame source: record path, " + std::to_string(graphs) +
+                           " graphs recorded, pipeline host-visible bytes 0\n"),
+                  std::string::npos)
+            << out;
+    }
     // The viewer's --split screenshot of `graph` is the CLI's image of `left_graph` left of
     // the middle and of `graph` right of it (and the two differ, so the check can fail).
     void expect_split(const std::string& graph, const std::string& left_graph,
@@ -96,6 +105,7 @@ class Viewer : public ag::test::ScratchDir {
         const auto v = run_command(viewer_command(args));
         ASSERT_EQ(v.status, 0) << v.out;
         EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+        expect_record_path(v.out, 4); // 2 frames, each the graph and its B side
         for (const auto& [g, out] : {std::pair{graph, "g.png"}, std::pair{left_graph, "l.png"}})
             ASSERT_EQ(
                 run_cli({"run", "--graph", g, "--size", "96x64", "--output", file(out)}).status, 0);
@@ -145,15 +155,17 @@ class Viewer : public ag::test::ScratchDir {
 };
 
 // The swapchain is B8G8R8A8_UNORM (or R8G8B8A8_UNORM): the graph's display-encoded output
-// goes in as round(clamp(v) * 255) without any conversion but the channel order, and the
-// screenshot reads it back swizzled to RGB, so it must equal the CLI's PNG (same rounding)
-// to the code; 1 code is allowed for a driver's copy path.
+// image is blitted into it (NEAREST, same size: the channel order swapped, a float output
+// rounded to nearest UNORM as write_png does), and the screenshot reads it back swizzled to
+// RGB, so it must equal the CLI's PNG; 1 code is allowed for the driver's float->UNORM
+// rounding (the spec leaves ties to the implementation).
 TEST_F(Viewer, DemoSceneFewFramesValidationCleanAndMatchesCli) {
     const std::string shot = file("view.png"), ref = file("ref.png");
     const auto v = run_command(viewer_command(
         {"--size", "128x72", "--frames", "3", "--no-overlay", "--screenshot", shot}));
     ASSERT_EQ(v.status, 0) << v.out;
     EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    expect_record_path(v.out, 3);
     const auto c = run_cli({"run", "--size", "128x72", "--validation", "--output", ref});
     ASSERT_EQ(c.status, 0) << c.out;
     EXPECT_LE(max_code_difference(ag::read_png(shot), ag::read_png(ref)), 1);

@@ -1,0 +1,170 @@
+#include "samples/viewer/record_frames.h"
+
+#include "engine/error.h"
+#include "engine/vk/check.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace viewer {
+
+RecordedFrames::RecordedFrames(Presenter& presenter, GraphSession& session)
+    : presenter_(presenter), session_(session) {
+    if (!session_.is_scene()) upload_inputs();
+}
+
+RecordedFrames::~RecordedFrames() {
+    presenter_.wait_idle();
+    destroy(out_main_);
+    destroy(out_b_);
+    for (auto& [name, t] : in_)
+        destroy(t);
+}
+
+void RecordedFrames::make(Target& t, uint32_t w, uint32_t h, VkFormat format,
+                          VkImageUsageFlags usage) {
+    const VkDevice dev = presenter_.device();
+    VkImageCreateInfo ii{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    ii.imageType = VK_IMAGE_TYPE_2D;
+    ii.format = format;
+    ii.extent = {w, h, 1};
+    ii.mipLevels = ii.arrayLayers = 1;
+    ii.samples = VK_SAMPLE_COUNT_1_BIT;
+    ii.tiling = VK_IMAGE_TILING_OPTIMAL;
+    ii.usage = usage | VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+    ii.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    VK_CHECK(vkCreateImage(dev, &ii, nullptr, &t.image));
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(dev, t.image, &req);
+    VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    ai.allocationSize = req.size;
+    ai.memoryTypeIndex =
+        presenter_.memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    VK_CHECK(vkAllocateMemory(dev, &ai, nullptr, &t.memory));
+    VK_CHECK(vkBindImageMemory(dev, t.image, t.memory, 0));
+    VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    vi.image = t.image;
+    vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    vi.format = format;
+    vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    VK_CHECK(vkCreateImageView(dev, &vi, nullptr, &t.view));
+    t.width = w;
+    t.height = h;
+    t.format = format;
+}
+
+void RecordedFrames::destroy(Target& t) {
+    const VkDevice dev = presenter_.device();
+    if (t.view) vkDestroyImageView(dev, t.view, nullptr);
+    if (t.image) vkDestroyImage(dev, t.image, nullptr);
+    if (t.memory) vkFreeMemory(dev, t.memory, nullptr);
+    t = Target{};
+}
+
+// The EXR's colour (and depth / normal) into device-local images in the graph's formats,
+// once, through one staging buffer; left in GENERAL, as the bindings say.
+void RecordedFrames::upload_inputs() {
+    const ag::FrameInputs& f = session_.source().frame;
+    const ag::Pipeline& p = session_.pipeline();
+    VkBuffer staging = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    void* map = nullptr;
+    VkDeviceSize size = 0;
+    for (const std::string& slot : session_.source().slots) {
+        const ag::Image& img = slot == "color" ? f.color : slot == "depth" ? *f.depth : *f.normal;
+        const std::string name = "scene." + slot;
+        const VkFormat format = p.host_format(name);
+        const uint32_t channels = format == VK_FORMAT_R32_SFLOAT            ? 1
+                                  : format == VK_FORMAT_R32G32B32A32_SFLOAT ? 4
+                                                                            : 0;
+        if (!channels)
+            ag::fail_runtime("afterglow-view: " + name + " in format " + std::to_string(format) +
+                             " cannot be uploaded (only r32f and rgba32f)");
+        std::vector<float> texels(img.pixel_count() * channels, 1.0f);
+        for (size_t i = 0; i < img.pixel_count(); ++i)
+            for (uint32_t c = 0; c < std::min(channels, img.channels); ++c)
+                texels[i * channels + c] = img.data[i * img.channels + c];
+        presenter_.ensure_buffer(staging, memory, map, size, texels.size() * sizeof(float),
+                                 VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+        std::memcpy(map, texels.data(), texels.size() * sizeof(float));
+        Target& t = in_[name];
+        make(t, img.width, img.height, format, VK_IMAGE_USAGE_TRANSFER_DST_BIT);
+        presenter_.submit_once([&](VkCommandBuffer cmd) {
+            VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+            b.dstStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+            b.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+            b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+            b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+            b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+            b.image = t.image;
+            b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+            VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+            d.imageMemoryBarrierCount = 1;
+            d.pImageMemoryBarriers = &b;
+            vkCmdPipelineBarrier2(cmd, &d);
+            VkBufferImageCopy region{};
+            region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            region.imageExtent = {img.width, img.height, 1};
+            vkCmdCopyBufferToImage(cmd, staging, t.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                                   &region);
+            b.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+            b.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+            b.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+            b.dstAccessMask = VK_ACCESS_2_SHADER_READ_BIT;
+            b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+            b.newLayout = VK_IMAGE_LAYOUT_GENERAL;
+            vkCmdPipelineBarrier2(cmd, &d);
+        });
+    }
+    // submit_once waited for the queue: the staging buffer is free.
+    if (staging) vkDestroyBuffer(presenter_.device(), staging, nullptr);
+    if (memory) vkFreeMemory(presenter_.device(), memory, nullptr);
+}
+
+Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out, float dt_s) {
+    const std::string& name = session_.output_name();
+    const VkFormat format = p.host_format(name);
+    const uint32_t w = session_.width(), h = session_.height();
+    if (out.width != w || out.height != h || out.format != format) {
+        // Only after a rebuild, which already waited for the device.
+        presenter_.wait_idle();
+        destroy(out);
+        VkFormatProperties fp;
+        vkGetPhysicalDeviceFormatProperties(presenter_.physical_device(), format, &fp);
+        if (!(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_BLIT_SRC_BIT))
+            ag::fail_runtime("afterglow-view: the graph's output format " + std::to_string(format) +
+                             " cannot be blitted on this device");
+        make(out, w, h, format, VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    }
+    const uint64_t n = session_.next_frame(p);
+    // Frame n - 2 used the slot frame n takes; the presenter has waited for its fence.
+    if (&p == &session_.pipeline() && n >= 2) {
+        std::vector<ag::graph::PassTiming> t = p.frame_timings(n - 2);
+        if (!t.empty()) session_.set_timings(std::move(t));
+    }
+    std::map<std::string, ag::graph::HostImage> images = {{name, {out.image, out.view}}};
+    for (const auto& [slot, t] : in_)
+        images[slot] = {t.image, t.view};
+    p.record(cmd, n, images, dt_s);
+    ++recorded_;
+    return {out.image, w, h, 0, UINT32_MAX};
+}
+
+std::vector<Blit> RecordedFrames::record(VkCommandBuffer cmd, ag::Pipeline* main, ag::Pipeline* b,
+                                         float divider, float dt_s) {
+    std::vector<Blit> blits;
+    if (main) blits.push_back(record_one(cmd, *main, out_main_, dt_s));
+    if (b) {
+        Blit left = record_one(cmd, *b, out_b_, dt_s);
+        if (main) {
+            const uint32_t cut =
+                uint32_t(std::clamp(divider, 0.0f, 1.0f) * float(presenter_.width()));
+            left.x_end = cut;
+            blits.front().x_begin = cut;
+        }
+        blits.push_back(left);
+    }
+    return blits;
+}
+
+} // namespace viewer
