@@ -256,6 +256,20 @@ TEST_F(Viewer, ResizeMidRunIsClean) {
     EXPECT_LE(max_code_difference(ag::read_png(shot), ag::read_png(ref)), 1);
 }
 
+// An EXR input goes in as a host image (scene.color, uploaded once) of the recorded graph:
+// the default graph on it equals `afterglow run --input` on the same file.
+TEST_F(Viewer, ExrInputIsAHostImageAndMatchesCli) {
+    const std::string exr = file("in.exr"), shot = file("view.png"), ref = file("ref.png");
+    ASSERT_EQ(run_cli({"run", "--size", "96x64", "--output", exr}).status, 0);
+    const auto v = run_command(
+        viewer_command({"--input", exr, "--frames", "3", "--no-overlay", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    expect_record_path(v.out, 3);
+    ASSERT_EQ(run_cli({"run", "--input", exr, "--output", ref}).status, 0);
+    EXPECT_LE(max_code_difference(ag::read_png(shot), ag::read_png(ref)), 1);
+}
+
 // The A/B split: left of the divider the raw scene colour (every node bypassed but
 // gamma), right of it the graph; each half equals the CLI's image of that graph.
 TEST_F(Viewer, SplitViewShowsRawLeftAndGraphRight) {
