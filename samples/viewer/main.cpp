@@ -69,9 +69,10 @@ int run(const ViewerArgs& args) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
-    // Only the validation switch of the headless context's options applies: afterglow
-    // adopts the presenter's device (the one that can present to the window).
+    // Validation and the device choice as the CLI's (environment, then flags); the
+    // presenter picks the device and afterglow adopts it.
     ag::vk::ContextOptions co = ag::vk::ContextOptions::from_environment();
+    if (!args.device.empty()) co.device = args.device;
     if (args.validation) co.validation = true;
 
     PresenterOptions po;
@@ -79,6 +80,7 @@ int run(const ViewerArgs& args) {
     po.height = source.rendered ? args.height : source.height;
     po.mode = args.present_mode;
     po.validation = co.validation;
+    po.device = co.device;
     Presenter presenter(po);
     GLFWwindow* window = presenter.window();
     glfwSetKeyCallback(window, on_key);

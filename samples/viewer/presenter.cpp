@@ -191,10 +191,14 @@ void Presenter::pick_device() {
     // A Vulkan 1.3 device with a graphics queue that can present to the window; a discrete
     // GPU first (what ag::vk::Context picks by default too).
     int best = -1;
-    for (VkPhysicalDevice d : devices) {
+    for (size_t k = 0; k < devices.size(); ++k) {
+        const VkPhysicalDevice d = devices[k];
         VkPhysicalDeviceProperties props;
         vkGetPhysicalDeviceProperties(d, &props);
         if (props.apiVersion < VK_API_VERSION_1_3) continue;
+        if (!options_.device.empty() && options_.device != std::to_string(k) &&
+            std::string(props.deviceName).find(options_.device) == std::string::npos)
+            continue;
         uint32_t n = 0;
         vkGetPhysicalDeviceQueueFamilyProperties(d, &n, nullptr);
         std::vector<VkQueueFamilyProperties> families(n);
@@ -213,7 +217,12 @@ void Presenter::pick_device() {
             break;
         }
     }
-    if (!physical_) fail_runtime("no Vulkan 1.3 device can present to this window");
+    if (!physical_)
+        fail_runtime(options_.device.empty()
+                         ? "no Vulkan 1.3 device can present to this window"
+                         : "device '" + options_.device +
+                               "': no Vulkan 1.3 device of that index or name can present to "
+                               "this window");
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_props_);
 }
 

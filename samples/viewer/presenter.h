@@ -21,6 +21,7 @@ struct PresenterOptions {
     uint32_t width = 960, height = 540;
     PresentMode mode = PresentMode::Fifo;
     bool validation = false;
+    std::string device; // a device index or part of its name (--device, AFTERGLOW_DEVICE)
     std::string title = "afterglow-view";
 };
 
