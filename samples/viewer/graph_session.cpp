@@ -49,6 +49,10 @@ uint64_t GraphSession::next_frame(const ag::Pipeline& p) {
     return &p == pipeline_.get() ? frames_++ : raw_frames_++;
 }
 
+uint64_t GraphSession::frames_recorded(const ag::Pipeline& p) const {
+    return &p == pipeline_.get() ? frames_ : raw_frames_;
+}
+
 const std::vector<ag::graph::PassTiming>& GraphSession::timings() const {
     return record_path() ? timings_ : pipeline_->timings();
 }

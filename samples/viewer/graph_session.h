@@ -42,6 +42,8 @@ class GraphSession {
     const std::string& output_name() const { return output_name_; }
     // The frame counter to record `p` with next (+1 per call; a new pipeline starts at 0).
     uint64_t next_frame(const ag::Pipeline& p);
+    // How many frames `p` has been recorded for (the next one's counter).
+    uint64_t frames_recorded(const ag::Pipeline& p) const;
     // Per-pass GPU times of the last finished frame (record path: set by the frame source
     // from Pipeline::frame_timings; CPU path: the pipeline's last run) and their sum.
     void set_timings(std::vector<ag::graph::PassTiming> t) { timings_ = std::move(t); }

@@ -227,9 +227,8 @@ int run(const ViewerArgs& args) {
     presenter.wait_idle();
     overlay.reset();
     // Every frame has finished: the last one's timings are readable now.
-    if (frame > 0) {
-        std::vector<ag::graph::PassTiming> t =
-            session.pipeline().frame_timings(session.next_frame(session.pipeline()) - 1);
+    if (const uint64_t n = session.frames_recorded(session.pipeline()); n > 0) {
+        std::vector<ag::graph::PassTiming> t = session.pipeline().frame_timings(n - 1);
         if (!t.empty()) session.set_timings(std::move(t));
     }
 
