@@ -78,7 +78,8 @@ void Pipeline::upload_constants(graph::Executor& executor, const config::BuiltGr
 }
 
 void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
-                      const std::map<std::string, graph::HostImage>& images, float dt_s) {
+                      const std::map<std::string, graph::HostImage>& images, float dt_s,
+                      uint32_t shot_frame) {
     if (!embed_) fail_runtime("record: this pipeline was built for the CPU path (run)");
     if (!(dt_s >= 0.0f) || !std::isfinite(dt_s))
         fail_input("frame time dt_s must be finite and >= 0, got " + std::to_string(dt_s));
@@ -86,7 +87,7 @@ void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
     for (auto& [name, image] : images)
         in.images[built_.graph.resource(bound_resource(built_, name)).name] = image;
     if (built_.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
-        const nodes::FrameConstants c{dt_s, frames_, frames_ > 0 ? 1u : 0u, 0u};
+        const nodes::FrameConstants c{dt_s, frames_, frames_ > 0 ? 1u : 0u, shot_frame};
         auto& bytes = in.buffers[nodes::kFrameConstants];
         bytes.resize(sizeof c);
         std::memcpy(bytes.data(), &c, sizeof c);
@@ -146,7 +147,7 @@ void Pipeline::run(const FrameInputs& frame) {
         if (!(frame.dt_s >= 0.0f) || !std::isfinite(frame.dt_s))
             fail_input("frame time dt_s must be finite and >= 0, got " +
                        std::to_string(frame.dt_s));
-        const nodes::FrameConstants c{frame.dt_s, frames_, frames_ > 0 ? 1u : 0u, 0u};
+        const nodes::FrameConstants c{frame.dt_s, frames_, frames_ > 0 ? 1u : 0u, frame.shot_frame};
         executor_->upload_buffer(nodes::kFrameConstants, &c, sizeof c);
     }
     executor_->run();

@@ -30,6 +30,10 @@ struct FrameInputs {
     std::optional<Image> depth;  // 1 channel, view-space metres
     std::optional<Image> normal; // 3 or 4 channels
     float dt_s = 1.0f / 60.0f;   // time since the previous frame (temporal nodes)
+    // The frame's absolute number in its shot (1001 for beauty.1001.exr; 0 for a single
+    // image): per-frame noise (film_grain) is seeded by it, so a shard renders what one
+    // run does. Unlike the pipeline's own frame count it does not depend on where a run began.
+    uint32_t shot_frame = 0;
 };
 
 // A scene input ("scene.color", "scene.depth", "scene.normal") or a graph output (its
@@ -61,7 +65,8 @@ class Pipeline {
     // no host-visible memory. images: one per EmbedOptions::images name. Before recording
     // frame n the host must have seen frame n - frames_in_flight finish (its fence).
     void record(VkCommandBuffer cmd, uint64_t frame,
-                const std::map<std::string, graph::HostImage>& images, float dt_s = 1.0f / 60.0f);
+                const std::map<std::string, graph::HostImage>& images, float dt_s = 1.0f / 60.0f,
+                uint32_t shot_frame = 0); // FrameInputs::shot_frame
     // Per-pass GPU timings of a recorded frame the host knows has finished (else empty).
     std::vector<graph::PassTiming> frame_timings(uint64_t frame) const;
     // The Vulkan format a host image bound to `name` must have.

@@ -1,4 +1,6 @@
-// film_grain: seeded per-frame grain with a luminance response; mean-preserving.
+// film_grain: seeded per-frame grain with a luminance response; mean-preserving. The frame
+// is the shot's (FrameInputs::shot_frame, read from the frame constants each frame) plus
+// the `frame` parameter, so a sequence's grain moves and every shard agrees with one run.
 #include "passes/node.h"
 
 #include <cstdint>
@@ -16,7 +18,9 @@ NodeType film_grain_node() {
     NodeType t;
     t.name = "film_grain";
     t.doc = "Film grain: zero-mean multiplicative noise from an integer hash of (seed, frame, "
-            "pixel), identical on every run and device; less grain in highlights.";
+            "pixel), identical on every run and device; less grain in highlights. The frame is "
+            "the shot's frame number (a sequence's absolute frame, 0 for a single image) plus "
+            "the frame parameter: a new pattern every frame.";
     t.inputs = {{"color", "linear colour, normally display-referred (after tonemap)"}};
     t.outputs = {{"color", "colour with grain; its local mean is the input's"}};
     t.params = {
@@ -43,7 +47,8 @@ NodeType film_grain_node() {
         {"frame",
          ParamType::Integer,
          0,
-         "frame index: a new grain pattern per frame",
+         "offset added to the shot's frame number (the frame the noise is seeded by); a "
+         "single image is frame 0 of its shot",
          "",
          0,
          2147483647.0,
@@ -55,9 +60,20 @@ NodeType film_grain_node() {
         const GrainPush push{float(p.number("intensity")), float(p.number("grain_size_px")),
                              float(p.number("response")), uint32_t(p.integer("frame")),
                              uint32_t(p.integer("seed"))};
-        ctx.outputs["color"] =
-            ctx.pointwise("film_grain.comp", ctx.input("color"), {}, graph::push_bytes(push),
-                          graph::Format::RGBA16F, "film_grain");
+        // ctx.pointwise's pass plus the frame constants as the body's third use (its
+        // AG_PW_B2 read, which the fusion contract allows), so the grain still fuses.
+        const graph::ResourceId src = ctx.input("color");
+        const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
+        graph::ComputePass pass;
+        pass.shader = "film_grain.comp";
+        pass.uses = {{src, graph::Usage::StorageRead},
+                     {out, graph::Usage::StorageWrite},
+                     {ctx.frame_constants(), graph::Usage::BufferRead}};
+        pass.push_constants = graph::push_bytes(push);
+        pass.dispatch.cover = out;
+        pass.pointwise = "film_grain";
+        ctx.add_pass(std::move(pass));
+        ctx.outputs["color"] = out;
     };
     return t;
 }

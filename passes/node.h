@@ -64,7 +64,7 @@ struct FrameConstants {
     float dt_s;             // time since the previous frame, seconds
     uint32_t frame_index;   // frames run before this one by this pipeline
     uint32_t history_valid; // 0 on the first frame: history resources hold zeros
-    uint32_t unused;
+    uint32_t shot_frame;    // the frame's absolute number in the shot (FrameInputs)
 };
 
 struct BuildContext {

@@ -323,6 +323,9 @@ int cmd_run(const Args& a) {
                 continue;
             }
             in.input.frame.dt_s = previous ? float(double(frame - *previous) / fps) : dt;
+            // The absolute frame (warm-up frames too): film grain is seeded by it, so a
+            // shard's frames are one run's. Wraps modulo 2^32 like the hash it feeds.
+            in.input.frame.shot_frame = uint32_t(frame);
             if (step.write && progress.done() == 0 && to_write == 1)
                 progress.stage("rendering frame " + std::to_string(frame));
             pipeline.run(in.input.frame);

@@ -6,6 +6,6 @@ layout(std430, binding = AG_FRAME_BINDING) readonly buffer FrameConstants {
     float dt_s;         // seconds since the previous frame
     uint frame_index;   // frames run before this one
     uint history_valid; // 0 on the first frame: history holds zeros, not a previous frame
-    uint unused_;
+    uint shot_frame;    // the frame's absolute number in the shot (per-frame noise)
 } ag_frame;
 #endif

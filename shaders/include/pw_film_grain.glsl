@@ -1,4 +1,7 @@
-// Pointwise body of film_grain (see film_grain.comp for the method and its sources).
+// Pointwise body of film_grain (see film_grain.comp for the method and its sources). The
+// frame constants (passes/node.h FrameConstants) are its buffer at binding AG_PW_B2: the
+// noise's frame is their shot_frame plus the frame parameter. Named per stage (AG_PW_ID),
+// not frame.glsl's block, so two grains fuse into one kernel.
 struct AG_PW_PARAMS {
     float intensity;
     float grain_size_px;
@@ -6,6 +9,13 @@ struct AG_PW_PARAMS {
     uint frame;
     uint seed;
 };
+layout(std430, binding = AG_PW_B2) readonly buffer AG_PW_ID(FrameConstants) {
+    float dt_s;
+    uint frame_index;
+    uint history_valid;
+    uint shot_frame;
+}
+AG_PW_ID(frame_constants);
 
 uint AG_PW_ID(pcg_hash)(uint v) {
     uint state = v * 747796405u + 2891336453u;
@@ -22,7 +32,8 @@ float AG_PW_ID(lattice)(ivec2 q, uint base) {
 
 vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
     vec3 rgb = max(ag_sanitize(c.rgb), vec3(0.0));
-    uint base = AG_PW_ID(pcg_hash)(prm.frame + AG_PW_ID(pcg_hash)(prm.seed));
+    uint frame = AG_PW_ID(frame_constants).shot_frame + prm.frame; // wraps like the CPU replica
+    uint base = AG_PW_ID(pcg_hash)(frame + AG_PW_ID(pcg_hash)(prm.seed));
     vec2 s = (vec2(p) + 0.5) / prm.grain_size_px - 0.5;
     vec2 i0 = floor(s);
     vec2 f = s - i0;

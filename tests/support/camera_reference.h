@@ -12,6 +12,7 @@
 #include "engine/io/image.h"
 #include "engine/vk/context.h"
 #include "engine/vk/shader_compiler.h"
+#include "passes/node.h"
 
 #include <algorithm>
 #include <array>
@@ -345,8 +346,10 @@ inline std::string one_pass(const std::string& type, const std::string& params) 
 struct Run {
     Image out, stored;
 };
+// shot_frame: the frame constants' absolute frame number (what Pipeline::run uploads from
+// FrameInputs::shot_frame), for the nodes that read them.
 inline Run run(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& json,
-               const Image& input) {
+               const Image& input, uint32_t shot_frame = 0) {
     const config::GraphConfig cfg = config::parse(json, "test.json");
     config::SceneInfo scene;
     scene.width = input.width;
@@ -356,6 +359,10 @@ inline Run run(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string&
     built.graph.mark_output(built.graph.find_resource(sanitized));
     graph::Executor exec(ctx, shaders, graph::compile(built.graph));
     exec.upload(config::scene_resource("color"), input);
+    if (built.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
+        const nodes::FrameConstants c{1.0f / 60.0f, 0, 0, shot_frame};
+        exec.upload_buffer(nodes::kFrameConstants, &c, sizeof c);
+    }
     exec.run();
     Run r;
     r.out = exec.download(built.graph.resource(built.outputs.at(0).second).name);
