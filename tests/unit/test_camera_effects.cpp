@@ -2,6 +2,7 @@
 // the fp64 references and closed forms in tests/support/camera_reference.h: vignette (closed
 // forms), chromatic_aberration (ring offsets, fixed centre, uniform in → uniform out),
 // film_grain (determinism, the hash replicated on the CPU, statistics), sharpen (CAS).
+#include "engine/pipeline.h"
 #include "support/camera_reference.h"
 #include "support/vulkan_test.h"
 
@@ -483,6 +484,55 @@ TEST_F(FilmGrain, FramesAreDecorrelatedAndGrainSizeCorrelatesNeighbours) {
     std::printf("[ grain    ] correlation frame 0/1 %+.4f, lag-1 px %+.4f (allowed %.4f); size 4 "
                 "px: lag-1 %.3f, frames %+.4f\n",
                 frames, lag1, 4.0 / n, big_lag1, big_frames);
+}
+
+TEST_F(FilmGrain, ASequenceGetsNewGrainEveryFrameFromTheShotFrame) {
+    // One pipeline runs shot frames 1001, 1002 and 1001 again, as the CLI's sequence runner
+    // does (FrameInputs::shot_frame). Consecutive frames: the correlation of the grain
+    // residuals is within 4 standard errors (1 / sqrt(N), N = 256^2) of 0; the same frame
+    // rendered again, after another: bit-identical (the grain depends on the shot frame,
+    // not on how many frames the pipeline ran, so a shard agrees with one run). Each frame
+    // is the CPU replica's for noise frame shot + the frame parameter (7), within the
+    // replica test's tolerance.
+    const uint32_t n = 256;
+    const Image in = flat(n, n, {0.3, 0.3, 0.3});
+    const std::string params = grain_params(0.2, 1.0, 0.0, 7, 3);
+    const std::string json = one_pass("film_grain", params);
+    const Image stored = camtest::run(*ctx, *shaders, json, in).stored; // what the node reads
+    const double c = stored.at(0, 0)[1];
+    config::SceneInfo scene;
+    scene.width = n;
+    scene.height = n;
+    Pipeline p(*ctx, *shaders, config::parse(json, "grain.json"), scene);
+    auto render = [&](uint32_t shot) {
+        FrameInputs f;
+        f.color = in;
+        f.shot_frame = shot;
+        p.run(f);
+        return p.output("final");
+    };
+    const Image a = render(1001), b = render(1002), again = render(1001);
+    EXPECT_EQ(a.data, again.data) << "frame 1001 rendered twice differs";
+    const double rho = correlation(a, b, c);
+    EXPECT_LT(std::abs(rho), 4.0 / n) << "frames 1001 and 1002 share their grain";
+    for (auto [shot, got] : {std::pair{1001u, &a}, std::pair{1002u, &b}}) {
+        camref::Grain g;
+        g.intensity = 0.2;
+        g.grain_size_px = 1.0;
+        g.response = 0.0;
+        g.frame = shot + 7;
+        g.seed = 3;
+        const Image want = camref::film_grain(stored, g);
+        for (size_t i = 0; i < in.pixel_count(); ++i)
+            for (int ch = 0; ch < 3; ++ch) {
+                const double w = want.data[i * 4 + ch], v = got->data[i * 4 + ch];
+                ASSERT_LE(std::abs(v - w), half_ulp(w) + 2e-6 * c)
+                    << "shot frame " << shot << " pixel " << i;
+            }
+    }
+    std::printf("[ grain    ] sequence: correlation frame 1001/1002 %+.4f (allowed %.4f), "
+                "1001 re-rendered identical\n",
+                rho, 4.0 / n);
 }
 
 TEST_F(FilmGrain, BlackStaysBlackAndTheTopOfHalfStaysFinite) {

@@ -3,6 +3,7 @@
 // shaders, same device: any difference is the boundary's), under validation and
 // synchronisation validation (the fixture fails on any message), with no host-visible
 // memory left in the executor.
+#include "engine/config/config.h"
 #include "engine/error.h"
 #include "engine/io/half.h"
 #include "engine/pipeline.h"
@@ -17,7 +18,12 @@ using namespace ag;
 
 namespace {
 
-class EmbeddingTest : public test::VulkanTest {};
+class EmbeddingTest : public test::VulkanTest {
+  protected:
+    // Records four frames of `config` and runs them on the CPU path; the frames are shot
+    // frames first_shot, first_shot + 1, ...; returns the largest difference.
+    float recorded_vs_cpu(const config::GraphConfig& config, uint32_t first_shot);
+};
 
 // An HDR frame with a range of values (0 .. ~12) and structure for bloom and exposure.
 Image hdr_frame(uint32_t w, uint32_t h, int frame) {
@@ -75,7 +81,7 @@ size_t texel_bytes(VkFormat f) {
 
 } // namespace
 
-TEST_F(EmbeddingTest, RecordedFramesMatchTheCpuPathWithNoHostVisibleMemory) {
+float EmbeddingTest::recorded_vs_cpu(const config::GraphConfig& config, uint32_t first_shot) {
     const uint32_t w = 64, h = 48;
     const int frames = 4;
     config::SceneInfo scene;
@@ -94,8 +100,8 @@ TEST_F(EmbeddingTest, RecordedFramesMatchTheCpuPathWithNoHostVisibleMemory) {
                      {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED},
                      {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
                       VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL}}};
-    Pipeline gpu(*ctx, *shaders, shipped::load_config("default.json"), scene, embed);
-    Pipeline cpu(*ctx, *shaders, shipped::load_config("default.json"), scene);
+    Pipeline gpu(*ctx, *shaders, config, scene, embed);
+    Pipeline cpu(*ctx, *shaders, config, scene);
     EXPECT_EQ(gpu.host_visible_bytes(), 0u) << "the recorded path keeps staging memory";
     EXPECT_GT(cpu.host_visible_bytes(), 0u);
 
@@ -120,11 +126,13 @@ TEST_F(EmbeddingTest, RecordedFramesMatchTheCpuPathWithNoHostVisibleMemory) {
     for (int k = 0; k < frames; ++k) {
         const Image frame = hdr_frame(w, h, k);
         const float dt = 1.0f / (30.0f + 10.0f * k);
-        cpu.run({.color = frame, .dt_s = dt});
+        const uint32_t shot = first_shot + uint32_t(k);
+        cpu.run({.color = frame, .dt_s = dt, .shot_frame = shot});
         const Image want = cpu.output("final");
 
         const std::vector<uint8_t> bytes = texels(frame, in_format);
-        ASSERT_EQ(bytes.size(), upload.bytes);
+        EXPECT_EQ(bytes.size(), upload.bytes);
+        if (bytes.size() != upload.bytes) break;
         std::memcpy(upload.mapped, bytes.data(), bytes.size());
         host::Image& target = out[k % 2];
         ctx->submit_and_wait([&](VkCommandBuffer cmd) {
@@ -136,10 +144,11 @@ TEST_F(EmbeddingTest, RecordedFramesMatchTheCpuPathWithNoHostVisibleMemory) {
             gpu.record(cmd, uint64_t(k),
                        {{"scene.color", {color.image, color.view}},
                         {"final", {target.image, target.view}}},
-                       dt);
+                       dt, shot);
             host::copy_to_buffer(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback);
         });
-        ASSERT_EQ(want.data.size(), size_t(w) * h * 4);
+        EXPECT_EQ(want.data.size(), size_t(w) * h * 4);
+        if (want.data.size() != size_t(w) * h * 4) break;
         const auto* got = static_cast<const uint8_t*>(readback.mapped);
         for (size_t i = 0; i < want.data.size(); ++i)
             worst = std::max(worst, std::abs(texel(got, out_format, i) - want.data[i]));
@@ -149,15 +158,33 @@ TEST_F(EmbeddingTest, RecordedFramesMatchTheCpuPathWithNoHostVisibleMemory) {
             EXPECT_TRUE(gpu.frame_timings(uint64_t(k + 1)).empty());
         }
     }
-    // Same shaders on the same device and the same input bytes: the paths differ only at
-    // the boundary, so the result may differ by at most one code in 8 bits.
-    EXPECT_LE(worst * 255.0f, 1.0f) << "largest difference " << worst;
-
     host::destroy(d, color);
     for (auto& o : out)
         host::destroy(d, o);
     host::destroy(d, upload);
     host::destroy(d, readback);
+    return worst;
+}
+
+TEST_F(EmbeddingTest, RecordedFramesMatchTheCpuPathWithNoHostVisibleMemory) {
+    // Same shaders on the same device and the same input bytes: the paths differ only at
+    // the boundary, so the result may differ by at most one code in 8 bits.
+    const float worst = recorded_vs_cpu(shipped::load_config("default.json"), 0);
+    EXPECT_LE(worst * 255.0f, 1.0f) << "largest difference " << worst;
+}
+
+TEST_F(EmbeddingTest, RecordedFilmGrainFollowsTheShotFrameAsTheCpuPathDoes) {
+    // record() writes the shot frame into the inline frame constants as run() uploads it:
+    // the same grain on both paths for shot frames 1001..1004. Same shaders and input bytes,
+    // so the paths should agree exactly; allowed: one fp16 ulp of the largest output
+    // (12 (1 + 0.2 * 2 sqrt 3) < 32: 2^-6). Recorded without the shot frame, the grain
+    // (intensity 0.2) differs by about 0.2 of the colour and this fails (checked).
+    const char* json = R"({"version": "1.0", "passes": [
+        {"id": "grain", "type": "film_grain", "inputs": {"color": "scene.color"},
+         "params": {"intensity": 0.2, "grain_size_px": 1}}],
+      "outputs": {"final": "grain.color"}})";
+    const float worst = recorded_vs_cpu(config::parse(json, "grain.json"), 1001);
+    EXPECT_LE(worst, std::exp2(-6.0f)) << "largest difference " << worst;
 }
 
 TEST_F(EmbeddingTest, RecordRefusesAMissingHostImageAndTheCpuPath) {

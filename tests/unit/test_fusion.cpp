@@ -85,7 +85,9 @@ class Fusion : public test::VulkanTest {
     // an error by at most its derivative, under 2 for these bodies (contrast 1.3, sRGB's
     // 1/2.4 power), and the final store may land one ulp (2^-10) apart: the allowance is
     // (2 * stages * 2^-11 + 2^-10) m + 2^-14 (fp16's smallest normal, for values near 0).
-    void expect_fused_equal(const std::vector<std::vector<size_t>>& chains, size_t min_groups) {
+    // shot_frame: the frames' FrameInputs::shot_frame (film grain's noise frame).
+    void expect_fused_equal(const std::vector<std::vector<size_t>>& chains, size_t min_groups,
+                            uint32_t shot_frame = 0) {
         const config::GraphConfig cfg = config::parse(chains_config(chains), "chains.json");
         const Image in = hdr_input(64, 48);
         Pipeline fused(*ctx, *shaders, cfg, scene_of(in), {.fusion = true});
@@ -100,8 +102,10 @@ class Fusion : public test::VulkanTest {
         EXPECT_LT(fused.plan().steps.size(), plain.plan().steps.size());
         EXPECT_TRUE(graph::verify(fused.plan()).empty());
         EXPECT_LT(fused.plan().transient_bytes(), plain.plan().transient_bytes() + 1);
-        fused.run({in, {}, {}});
-        plain.run({in, {}, {}});
+        FrameInputs frame{in, {}, {}};
+        frame.shot_frame = shot_frame;
+        fused.run(frame);
+        plain.run(frame);
         double worst = 0; // of error / allowance
         for (size_t c = 0; c < chains.size(); ++c) {
             const std::string o = "o" + std::to_string(c);
@@ -151,6 +155,34 @@ TEST_F(Fusion, RandomChainsOfUpToEightMatchTheUnfusedPlan) {
         chains.push_back(chain);
     }
     expect_fused_equal(chains, chains.size() / 2);
+}
+
+// Film grain reads the shot frame from the frame constants (its third use): fused, each
+// grain stage gets the buffer at its own binding and computes the unfused plan's grain,
+// also with two grains in one kernel; and the fused kernel's grain moves with the frame.
+TEST_F(Fusion, FilmGrainFusedGetsTheShotFrame) {
+    const size_t tonemap = 2, grain = 4, gamma = 6;
+    ASSERT_EQ(kinds()[grain].type, "film_grain");
+    const std::vector<std::vector<size_t>> chains = {{grain, gamma}, {tonemap, grain, grain}};
+    expect_fused_equal(chains, 2, 1001);
+    const config::GraphConfig cfg = config::parse(chains_config(chains), "chains.json");
+    const Image in = hdr_input(64, 48);
+    Pipeline fused(*ctx, *shaders, cfg, scene_of(in), {.fusion = true});
+    ASSERT_EQ(fused.plan().fused.size(), 2u);
+    auto render = [&](uint32_t shot) {
+        FrameInputs f{in, {}, {}};
+        f.shot_frame = shot;
+        fused.run(f);
+        return fused.output("o1"); // tonemapped: no clipping hides the grain
+    };
+    const Image a = render(1001), b = render(1002);
+    size_t changed = 0, lit = 0;
+    for (size_t i = 0; i < a.pixel_count(); ++i) {
+        if (in.data[i * 4] == 0.0f) continue; // black stays black under grain
+        ++lit;
+        changed += a.data[i * 4 + 1] != b.data[i * 4 + 1];
+    }
+    EXPECT_GT(double(changed), 0.5 * double(lit)) << "the fused grain ignores the shot frame";
 }
 
 // Plans only (no device).

@@ -5,6 +5,7 @@
 #include "engine/io/exr.h"
 #include "engine/io/exr_layers.h"
 #include "engine/io/png.h"
+#include "support/camera_reference.h"
 #include "support/run_command.h"
 #include "support/scratch_dir.h"
 
@@ -293,7 +294,10 @@ TEST_F(Sequence, KeepGoingAndResume) {
 // to half a code at 24 halvings/s, 24 fps); shards 1 and 2 warm up from frame 1 and must
 // be bit-identical; shard 3 warms up from frame 7 and is allowed 1 code (its exposure and
 // trail history differ by under half a code each, by construction of the warm-up count).
-// Without warm-up shard 3 differs by tens of codes (checked by setting it to 0).
+// Without warm-up shard 3 differs by tens of codes (checked by setting it to 0). The grain
+// is seeded by each frame's absolute number, so it moves from frame to frame and the
+// shards (which start with warm-up frames) must still agree: seeded by the pipeline's own
+// frame count instead, shard 3 (warm-up from frame 7) differs by 14-20 codes (checked).
 TEST_F(Sequence, ShardsEqualOneRun) {
     write("g.json", kTemporalGraph);
     const int n = 24;
@@ -322,6 +326,58 @@ TEST_F(Sequence, ShardsEqualOneRun) {
         differing += d != 0;
     }
     std::printf("shards vs one run: %d of %d frames differ, by at most 1 code\n", differing, n);
+}
+
+// Film grain in a sequence is seeded by each frame's absolute number: frames 1001 and 1002
+// get independent grain (the correlation of their grain residuals is within 4 standard
+// errors, 1 / sqrt(N), N = 128^2, of 0), a run starting at 1002 renders 1002 bit for bit as
+// the whole run does, and that frame is the fp64 CPU replica's (tests/support/
+// camera_reference.h) for noise frame 1002, within one fp16 ulp plus fp32 evaluation (the
+// grain replica test's tolerance).
+TEST_F(Sequence, FilmGrainIsSeededByTheAbsoluteFrame) {
+    write("g.json", R"({"version": "1.0", "passes": [
+        {"id": "grain", "type": "film_grain", "inputs": {"color": "scene.color"},
+         "params": {"intensity": 0.2, "grain_size_px": 1, "response": 0, "seed": 3}}],
+      "outputs": {"final": "grain.color"}})");
+    const uint32_t n = 128;
+    for (int k = 1001; k <= 1003; ++k)
+        write_flat(frame("in/g", k, ".exr"), n, n, 0.6f); // G = 0.3
+    Result r = run_cli({"run", "--graph", file("g.json"), "--input", file("in/g.####.exr"),
+                        "--output", file("all/g.####.exr")});
+    ASSERT_EQ(r.status, 0) << r.out;
+    r = run_cli({"run", "--graph", file("g.json"), "--input", file("in/g.####.exr"), "--output",
+                 file("late/g.####.exr"), "--frames", "1002-1003"});
+    ASSERT_EQ(r.status, 0) << r.out;
+    auto green = [](const std::string& path) { return ag::read_exr(path).channels.at("G"); };
+    const std::vector<float> a = green(frame("all/g", 1001, ".exr")),
+                             b = green(frame("all/g", 1002, ".exr")),
+                             late = green(frame("late/g", 1002, ".exr"));
+    EXPECT_EQ(b, late) << "frame 1002 depends on where the run began";
+    // What the node reads: the input as the sanitiser stored it (the device's own rounding
+    // to RGBA16F), which the same graph without grain (intensity 0) writes out unchanged.
+    write("flat.json", R"({"version": "1.0", "passes": [
+        {"id": "grain", "type": "film_grain", "inputs": {"color": "scene.color"},
+         "params": {"intensity": 0}}], "outputs": {"final": "grain.color"}})");
+    r = run_cli({"run", "--graph", file("flat.json"), "--input", frame("in/g", 1001, ".exr"),
+                 "--output", file("flat.exr")});
+    ASSERT_EQ(r.status, 0) << r.out;
+    const double c = green(file("flat.exr"))[0];
+    double sab = 0, saa = 0, sbb = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        sab += (a[i] - c) * (b[i] - c);
+        saa += (a[i] - c) * (a[i] - c);
+        sbb += (b[i] - c) * (b[i] - c);
+    }
+    const double rho = sab / std::sqrt(saa * sbb);
+    EXPECT_LT(std::abs(rho), 4.0 / n) << "frames 1001 and 1002 share their grain";
+    for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+            const double want = c * (1.0 + 0.2 * ag::camref::grain_noise(x, y, 1.0, 1002, 3));
+            ASSERT_LE(std::abs(b[size_t(y) * n + x] - want), ag::camtest::half_ulp(want) + 2e-6 * c)
+                << "frame 1002 pixel " << x << "," << y;
+        }
+    std::printf("grain in a sequence: correlation of frames 1001/1002 %+.4f (allowed %.4f)\n", rho,
+                4.0 / n);
 }
 
 // A Slurm array's variables pick the shard when --shard is absent.
