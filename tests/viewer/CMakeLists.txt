@@ -19,6 +19,13 @@ target_compile_definitions(afterglow_viewer_tests PRIVATE
     AG_XVFB_RUN="${AG_XVFB_RUN}" AG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(afterglow_viewer_tests afterglow afterglow-view)
 # The environment goes in front of the command (tests/CMakeLists.txt says why); the tests
-# also pass --validation to the viewer themselves.
-set_target_properties(afterglow_viewer_tests PROPERTIES CROSSCOMPILING_EMULATOR "${AG_TEST_LAUNCHER}")
+# also pass --validation to the viewer, which turns synchronisation validation on itself.
+# Without the submit-time part: validation layers 1.3.239 crash inside vkDeviceWaitIdle of
+# the presenting device when VALIDATION_CHECK_ENABLE_SYNCHRONIZATION_VALIDATION_QUEUE_SUBMIT
+# is on (seen 2026-12-17, SIGSEGV in libVkLayer_khronos_validation.so; the same run
+# without it is clean).
+set(AG_VIEWER_TEST_ENV ${AG_TEST_ENV})
+list(FILTER AG_VIEWER_TEST_ENV EXCLUDE REGEX "^VK_LAYER_ENABLES=")
+set_target_properties(afterglow_viewer_tests PROPERTIES CROSSCOMPILING_EMULATOR
+                      "/usr/bin/env;${AG_VIEWER_TEST_ENV}")
 gtest_discover_tests(afterglow_viewer_tests PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
