@@ -191,9 +191,14 @@ NodeType lens_flare_node() {
         const graph::ResourceId out = ctx.image_like("color", src);
         graph::ComputePass composite;
         composite.shader = "lens_flare_composite.comp";
+        // A pointwise body (colour in, colour out, then the flare it samples): it fuses with
+        // the pointwise nodes after it.
+        composite.pointwise = "lens_flare_composite";
         composite.uses = {{src, graph::Usage::StorageRead},
-                          {flare, graph::Usage::Sampled},
-                          {out, graph::Usage::StorageWrite}};
+                          {out, graph::Usage::StorageWrite},
+                          {flare, graph::Usage::Sampled}};
+        const float max_value = 65504.0f; // RGBA16F's largest finite value
+        composite.push_constants = graph::push_bytes(max_value);
         composite.dispatch.cover = out;
         ctx.add_pass(std::move(composite));
         ctx.outputs["color"] = out;

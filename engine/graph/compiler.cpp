@@ -471,9 +471,11 @@ void cull(CompileState& st) {
 void fuse(CompileState& st) {
     st.extents = resolve_extents(st.g);
     if (st.options.fusion) fuse_pointwise(st.plan, st.extents);
+    // Fusion may import parameter buffers (FusedGroup::params): they have no extent.
+    st.extents.resize(st.plan.graph.resources().size());
 }
 
-// Sizes and lifetimes in steps (fusion adds passes, never resources).
+// Sizes and lifetimes in steps (fusion adds passes, and parameter buffers of long chains).
 void lifetimes(CompileState& st) {
     Plan& plan = st.plan;
     const Graph& g = plan.graph;

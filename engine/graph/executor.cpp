@@ -49,6 +49,11 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
     // Allocation.
     m.allocate_physicals(ctx, plan_);
     m.allocate_staging(ctx, plan_);
+    // The parameters of long fused chains are the plan's own constants (fusion.h).
+    for (const FusedGroup& f : plan_.fused)
+        if (f.params != kNoResource)
+            upload_buffer(plan_.graph.resource(f.params).name, f.param_bytes.data(),
+                          f.param_bytes.size());
     m.create_samplers();
     // Pipelines and descriptor writes, one set per step.
     m.create_descriptor_pool(plan_);

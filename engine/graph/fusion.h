@@ -19,16 +19,24 @@
 
 namespace ag::graph {
 
-// Push constants of all members, each at a 16-byte aligned offset, must fit this.
+// The members' parameters, each at a 16-byte aligned offset, go in push constants when
+// they fit this (Vulkan's guaranteed minimum, lavapipe's limit); a longer chain reads them
+// from a storage buffer of the same std430 layout (FusedGroup::params), so the budget no
+// longer splits a chain.
 constexpr size_t kMaxFusedPushBytes = 128;
+// A chain's parameters beyond this stop it (far beyond any real chain; a bound on the
+// buffer the executor uploads each frame).
+constexpr size_t kMaxFusedParamBytes = 16384;
 
 // `plan` has its graph, steps and culled passes; `extents` are the graph's image sizes.
 // Appends the generated passes to plan.graph, rewrites plan.steps, fills plan.fused.
 void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents);
 
 // The GLSL of the fused kernel for `members` (in chain order) of `g`; `push_offsets` are
-// each member's offset in the fused push constants. Exposed for tests and plan dumps.
+// each member's offset in the fused parameter block, which is the push constants, or with
+// `params_binding` >= 0 a readonly storage buffer at that binding. Exposed for tests and
+// plan dumps.
 std::string fused_source(const Graph& g, const std::vector<PassId>& members,
-                         const std::vector<size_t>& push_offsets);
+                         const std::vector<size_t>& push_offsets, int params_binding = -1);
 
 } // namespace ag::graph

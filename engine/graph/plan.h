@@ -67,6 +67,11 @@ struct FusedGroup {
     PassId pass = 0;                       // the generated pass, appended to Plan::graph
     std::vector<PassId> members;           // the passes it replaces, in chain order
     std::vector<ResourceId> intermediates; // images between members: never allocated
+    // When the members' parameters exceed the push-constant budget they travel in this
+    // imported storage buffer instead (the fused pass's last use), uploaded by the executor
+    // from `param_bytes`; kNoResource when they fit in push constants.
+    ResourceId params = kNoResource;
+    std::vector<uint8_t> param_bytes;
 };
 
 struct Plan {

@@ -3,6 +3,7 @@
 // pointwise node types and for random chains of up to eight.
 #include "engine/config/config.h"
 #include "engine/graph/compiler.h"
+#include "engine/graph/fusion.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
 #include "support/vulkan_test.h"
@@ -31,6 +32,8 @@ const std::vector<Kind>& kinds() {
         {"gamma", R"({"curve": "srgb"})"},
         // A gather: it may only head a chain.
         {"chromatic_aberration", R"({"strength": 0.01})"},
+        // Multi-pass, ending in a pointwise composite that samples the flare image.
+        {"lens_flare", R"({"threshold": 0.5, "intensity": 0.5})"},
     };
     return k;
 }
@@ -101,7 +104,11 @@ class Fusion : public test::VulkanTest {
         EXPECT_TRUE(plain.plan().fused.empty());
         EXPECT_LT(fused.plan().steps.size(), plain.plan().steps.size());
         EXPECT_TRUE(graph::verify(fused.plan()).empty());
-        EXPECT_LT(fused.plan().transient_bytes(), plain.plan().transient_bytes() + 1);
+        // Fusion never adds image memory; long chains add their parameter buffers.
+        uint64_t param_bytes = 0;
+        for (const graph::FusedGroup& f : fused.plan().fused)
+            param_bytes += f.param_bytes.size();
+        EXPECT_LE(fused.plan().transient_bytes(), plain.plan().transient_bytes() + param_bytes);
         FrameInputs frame{in, {}, {}};
         frame.shot_frame = shot_frame;
         fused.run(frame);
@@ -139,10 +146,10 @@ TEST_F(Fusion, EveryPairOfPointwiseTypesMatchesTheUnfusedPlan) {
     for (size_t a = 0; a < kinds().size(); ++a)
         for (size_t b = 0; b < kinds().size(); ++b)
             pairs.push_back({a, b});
-    // Every pair fits the push-constant budget, so every pair is one kernel, except where
-    // the second is the gather (it reads its neighbours, so it cannot follow in a chain) or
-    // automatic exposure (its metering passes read the first one's output too).
-    expect_fused_equal(pairs, pairs.size() - 2 * kinds().size());
+    // Every pair is one kernel, except where the second is the gather (it reads its
+    // neighbours, so it cannot follow in a chain), automatic exposure or the lens flare
+    // (their metering and threshold passes read the first one's output too).
+    expect_fused_equal(pairs, pairs.size() - 3 * kinds().size());
 }
 
 TEST_F(Fusion, RandomChainsOfUpToEightMatchTheUnfusedPlan) {
@@ -155,6 +162,25 @@ TEST_F(Fusion, RandomChainsOfUpToEightMatchTheUnfusedPlan) {
         chains.push_back(chain);
     }
     expect_fused_equal(chains, chains.size() / 2);
+}
+
+// The lecture's whole pointwise tail: its parameters (exposure, ACES, the CDL grade, the
+// vignette, the grain, sRGB) exceed the 128 push-constant bytes, so they travel in a
+// storage buffer and the six stages are still one kernel, computing the unfused plan.
+TEST_F(Fusion, ATailBeyondThePushConstantBudgetIsStillOneKernel) {
+    const std::vector<std::vector<size_t>> tail = {{0, 2, 5, 3, 4, 6}};
+    expect_fused_equal(tail, 1);
+    const config::GraphConfig cfg = config::parse(chains_config(tail), "chains.json");
+    Pipeline fused(*ctx, *shaders, cfg, scene_of(hdr_input(64, 48)), {.fusion = true});
+    const graph::Plan& p = fused.plan();
+    ASSERT_EQ(p.fused.size(), 1u);
+    EXPECT_EQ(p.fused[0].members.size(), 6u);
+    ASSERT_NE(p.fused[0].params, graph::kNoResource);
+    EXPECT_GT(p.fused[0].param_bytes.size(), graph::kMaxFusedPushBytes);
+    const graph::ComputePass& k = p.graph.passes()[p.fused[0].pass];
+    EXPECT_TRUE(k.push_constants.empty());
+    EXPECT_EQ(k.uses.back().resource, p.fused[0].params);
+    EXPECT_NE(k.source.find("readonly buffer AgFusedParams"), std::string::npos) << k.source;
 }
 
 // Film grain reads the shot frame from the frame constants (its third use): fused, each
