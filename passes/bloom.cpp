@@ -261,6 +261,8 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
                   {down[size_t(k)], graph::Usage::StorageWrite}};
         p.push_constants = graph::push_bytes(push);
         p.dispatch.cover = down[size_t(k)];
+        // The first level: 2x2 texels per invocation (bloom_down.comp's down_first_block).
+        if (first) p.dispatch.local_x = p.dispatch.local_y = 16;
         ctx.add_pass(std::move(p), "down" + std::to_string(k));
     }
 
@@ -312,6 +314,8 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
         read_use(acc, linear), {in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
     p.push_constants = graph::push_bytes(push);
     p.dispatch.cover = out;
+    // Each invocation composites 2x2 pixels (bloom_up.comp's light_block).
+    p.dispatch.local_x = p.dispatch.local_y = 16;
     ctx.add_pass(std::move(p), "composite");
     return out;
 }

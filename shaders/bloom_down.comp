@@ -5,7 +5,7 @@
 // the four corner boxes 1/8 each. Every tap sits on a texel corner, so each is the exact
 // mean of a 2x2 block and the whole filter is a fixed 6x6 kernel on the source texels.
 //   FIRST 1         reads the node input (sanitise, threshold per pixel) through the stretch
-//                   onto the pyramid's domain `domain` (see below)
+//                   onto the pyramid's domain `domain` (see below); 2x2 texels an invocation
 //   KARIS 1         (FIRST only) weight each box by 1 / (1 + luma) (Karis' average): a lone
 //                   firefly can no longer dominate the pyramid
 //   KERNEL_LINEAR 1 the 13 bilinear taps away from the borders (the method as published);
@@ -70,36 +70,17 @@ float box_weight(float x, float t0, float inv_s) {
     return max(0.0, min(x + 1.0, (t0 + 4.0) * inv_s) - max(x, t0 * inv_s)) * 0.25 / inv_s;
 }
 
-vec3 down_first(ivec2 d) {
-    vec2 inv_s = vec2(pc.size) / vec2(pc.domain);
-    ivec2 first = ivec2(floor(vec2(2 * d - 2) * inv_s));
-    // Per axis: the centred box starts at domain texel 2d-1, the shifted ones at 2d-2, 2d.
-    float xc[SPAN_X], xm[SPAN_X], xp[SPAN_X];
-    int xs[SPAN_X];
-    for (int i = 0; i < SPAN_X; ++i) {
-        float x = float(first.x + i);
-        xc[i] = box_weight(x, float(2 * d.x - 1), inv_s.x);
-        xm[i] = box_weight(x, float(2 * d.x - 2), inv_s.x);
-        xp[i] = box_weight(x, float(2 * d.x), inv_s.x);
-        xs[i] = bloom_reflect(first.x + i, pc.size.x);
-    }
-    vec3 c0 = vec3(0.0), mm = vec3(0.0), pm = vec3(0.0), mp = vec3(0.0), pp = vec3(0.0);
-    for (int j = 0; j < SPAN_Y; ++j) {
-        float y = float(first.y + j);
-        float yc = box_weight(y, float(2 * d.y - 1), inv_s.y);
-        float ym = box_weight(y, float(2 * d.y - 2), inv_s.y);
-        float yp = box_weight(y, float(2 * d.y), inv_s.y);
-        int row = bloom_reflect(first.y + j, pc.size.y);
-        for (int i = 0; i < SPAN_X; ++i) {
-            vec3 v = bloom_prefilter(bloom_clean(load_src(ivec2(xs[i], row))), pc.threshold,
-                                     pc.knee);
-            c0 += (xc[i] * yc) * v;
-            mm += (xm[i] * ym) * v;
-            pm += (xp[i] * ym) * v;
-            mp += (xm[i] * yp) * v;
-            pp += (xp[i] * yp) * v;
-        }
-    }
+// The first level runs 2x2 destination texels per invocation (the node dispatches a quarter
+// of the invocations): their footprints overlap, so each frame pixel is loaded and
+// prefiltered once for the block, not once per texel (the loads and the threshold per
+// load are what this pass costs on lavapipe). Per axis the two footprints start at most
+// two frame pixels apart (2 / s <= 2), so SPAN + 2 pixels from the first one's cover both;
+// box_weight is exact everywhere (0 outside a box). Separable: each row is first summed
+// with the x weights of both texels' three boxes, then the rows with the y weights.
+#define BX (SPAN_X + 2)
+#define BY (SPAN_Y + 2)
+
+vec3 karis_mix(vec3 c0, vec3 mm, vec3 pm, vec3 mp, vec3 pp) {
 #if KARIS
     float w0 = 0.5 / (1.0 + ag_luminance(c0));
     float w1 = 0.125 / (1.0 + ag_luminance(mm)), w2 = 0.125 / (1.0 + ag_luminance(pm));
@@ -108,6 +89,68 @@ vec3 down_first(ivec2 d) {
 #else
     return 0.5 * c0 + 0.125 * (mm + pm + mp + pp);
 #endif
+}
+
+// Box sums of one destination texel: the centred box, then (x, y) shifted by (-,-), (+,-),
+// (-,+), (+,+).
+struct Boxes {
+    vec3 c0, mm, pm, mp, pp;
+};
+
+void add_row(inout Boxes o, float yc, float ym, float yp, vec3 rc, vec3 rm, vec3 rp) {
+    o.c0 += yc * rc;
+    o.mm += ym * rm;
+    o.pm += ym * rp;
+    o.mp += yp * rm;
+    o.pp += yp * rp;
+}
+
+void down_first_block(ivec2 d0, out vec3 v00, out vec3 v10, out vec3 v01, out vec3 v11) {
+    vec2 inv_s = vec2(pc.size) / vec2(pc.domain);
+    ivec2 first = ivec2(floor(vec2(2 * d0 - 2) * inv_s));
+    // Per axis and texel a of the block: the centred box starts at domain texel 2d-1, the
+    // shifted ones at 2d-2, 2d.
+    float xc0[BX], xm0[BX], xp0[BX], xc1[BX], xp1[BX]; // texel x+1's "-" box is xp0
+    int xs[BX];
+    for (int i = 0; i < BX; ++i) {
+        float x = float(first.x + i);
+        xc0[i] = box_weight(x, float(2 * d0.x - 1), inv_s.x);
+        xm0[i] = box_weight(x, float(2 * d0.x - 2), inv_s.x);
+        xp0[i] = box_weight(x, float(2 * d0.x), inv_s.x);
+        xc1[i] = box_weight(x, float(2 * d0.x + 1), inv_s.x);
+        xp1[i] = box_weight(x, float(2 * d0.x + 2), inv_s.x);
+        xs[i] = bloom_reflect(first.x + i, pc.size.x);
+    }
+    Boxes b00 = Boxes(vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0));
+    Boxes b10 = b00, b01 = b00, b11 = b00;
+    for (int j = 0; j < BY; ++j) {
+        float y = float(first.y + j);
+        int row = bloom_reflect(first.y + j, pc.size.y);
+        vec3 rc0 = vec3(0.0), rm0 = vec3(0.0), rp0 = vec3(0.0);
+        vec3 rc1 = vec3(0.0), rp1 = vec3(0.0);
+        for (int i = 0; i < BX; ++i) {
+            vec3 v = bloom_prefilter(bloom_clean(load_src(ivec2(xs[i], row))), pc.threshold,
+                                     pc.knee);
+            rc0 += xc0[i] * v;
+            rm0 += xm0[i] * v;
+            rp0 += xp0[i] * v;
+            rc1 += xc1[i] * v;
+            rp1 += xp1[i] * v;
+        }
+        float yc0 = box_weight(y, float(2 * d0.y - 1), inv_s.y);
+        float ym0 = box_weight(y, float(2 * d0.y - 2), inv_s.y);
+        float yp0 = box_weight(y, float(2 * d0.y), inv_s.y);
+        float yc1 = box_weight(y, float(2 * d0.y + 1), inv_s.y);
+        float yp1 = box_weight(y, float(2 * d0.y + 2), inv_s.y);
+        add_row(b00, yc0, ym0, yp0, rc0, rm0, rp0);
+        add_row(b10, yc0, ym0, yp0, rc1, rp0, rp1);
+        add_row(b01, yc1, yp0, yp1, rc0, rm0, rp0); // texel y+1: its "-" box starts at 2d
+        add_row(b11, yc1, yp0, yp1, rc1, rp0, rp1);
+    }
+    v00 = karis_mix(b00.c0, b00.mm, b00.pm, b00.mp, b00.pp);
+    v10 = karis_mix(b10.c0, b10.mm, b10.pm, b10.mp, b10.pp);
+    v01 = karis_mix(b01.c0, b01.mm, b01.pm, b01.mp, b01.pp);
+    v11 = karis_mix(b11.c0, b11.mm, b11.pm, b11.mp, b11.pp);
 }
 #endif
 
@@ -125,13 +168,25 @@ vec3 down_load(ivec2 d) {
     return sum;
 }
 
+void store_if_inside(ivec2 d, vec3 v) {
+    if (!ag_outside(d, imageSize(dst))) imageStore(dst, d, bloom_store_value(v, 1.0));
+}
+
 void main() {
+#if FIRST
+    ivec2 d0 = 2 * ivec2(gl_GlobalInvocationID.xy);
+    if (ag_outside(d0, imageSize(dst))) return;
+    vec3 v00, v10, v01, v11;
+    down_first_block(d0, v00, v10, v01, v11);
+    store_if_inside(d0, v00);
+    store_if_inside(d0 + ivec2(1, 0), v10);
+    store_if_inside(d0 + ivec2(0, 1), v01);
+    store_if_inside(d0 + ivec2(1, 1), v11);
+#else
     ivec2 d = ivec2(gl_GlobalInvocationID.xy);
     if (ag_outside(d, imageSize(dst))) return;
     vec3 v;
-#if FIRST
-    v = down_first(d);
-#elif KERNEL_LINEAR
+#if KERNEL_LINEAR
     ivec2 origin = 2 * d - 2;
     if (all(greaterThanEqual(origin, ivec2(0))) && all(lessThan(origin + 5, pc.size))) {
         vec2 inv = 1.0 / vec2(pc.size), c = vec2(2 * d + 1);
@@ -154,4 +209,5 @@ void main() {
     v = down_load(d);
 #endif
     imageStore(dst, d, bloom_store_value(v, 1.0));
+#endif
 }

@@ -5,7 +5,8 @@
 //   dst = a * mix + b * up(low)          (a = w_k / S_k, b = S_k+1 / S_k)
 //   COMPOSITE 1: dst = blend(base, b * light) at full resolution, where the light is the
 //   upsample onto the pyramid's stretched domain (`domain`, see bloom_down.comp) resampled
-//   back onto the frame: pixel x = mean of the domain over [x s, (x+1) s), s = domain / frame.
+//   back onto the frame: pixel x = mean of the domain over [x s, (x+1) s), s = domain / frame;
+//   one invocation per 2x2 frame pixels (light_block).
 //   KERNEL_LINEAR 1: the 9 bilinear taps away from the borders (the published method);
 //   otherwise the same filter as 4x4 imageLoads (separable weights [1 5 7 3] / 16 for even
 //   and [3 7 5 1] / 16 for odd texels), several times faster on lavapipe.
@@ -106,36 +107,60 @@ float pixel_weight(int q, int j0, float lo, float hi, float inv_s) {
     return w;
 }
 
-vec3 light_at(ivec2 p) {
+// The composite runs 2x2 frame pixels per invocation (the node dispatches a quarter of the
+// invocations): neighbouring pixels share most of their low texels, so each low texel is
+// loaded once for the block instead of once per pixel (imageLoad dominates this pass on
+// lavapipe). Per axis the block's two pixels start their spans at most one low texel apart
+// (j0 grows by at most 2 per pixel since s < 2), so SPAN + 1 texels from the first pixel's
+// first cover both; a texel outside one pixel's reach has weight exactly 0 there, so each
+// pixel's sum is the single-pixel gather's, term for term, with exact zeros between.
+void light_block(ivec2 p0, out vec3 l00, out vec3 l10, out vec3 l01, out vec3 l11) {
     vec2 s = vec2(pc.domain) / vec2(pc.size), inv_s = 1.0 / s;
-    vec2 lo = vec2(p) * s, hi = lo + s;
-    ivec2 j0 = ivec2(floor(lo));
-    ivec2 first = (j0 - 3) >> 1; // the first low texel any covered domain texel reaches
-    float wx[SPAN_X];
-    int xs[SPAN_X];
-    for (int i = 0; i < SPAN_X; ++i) {
-        wx[i] = pixel_weight(first.x + i, j0.x, lo.x, hi.x, inv_s.x);
+    vec2 lo0 = vec2(p0) * s, lo1 = vec2(p0 + 1) * s;
+    ivec2 j00 = ivec2(floor(lo0)), j01 = ivec2(floor(lo1));
+    ivec2 first = (j00 - 3) >> 1;
+    float wx0[SPAN_X + 1], wx1[SPAN_X + 1];
+    int xs[SPAN_X + 1];
+    for (int i = 0; i <= SPAN_X; ++i) {
+        wx0[i] = pixel_weight(first.x + i, j00.x, lo0.x, lo0.x + s.x, inv_s.x);
+        wx1[i] = pixel_weight(first.x + i, j01.x, lo1.x, lo1.x + s.x, inv_s.x);
         xs[i] = bloom_reflect(first.x + i, pc.low_size.x);
     }
-    vec3 sum = vec3(0.0);
-    for (int j = 0; j < SPAN_Y; ++j) {
-        float wy = pixel_weight(first.y + j, j0.y, lo.y, hi.y, inv_s.y);
+    l00 = l10 = l01 = l11 = vec3(0.0);
+    for (int j = 0; j <= SPAN_Y; ++j) {
+        float wy0 = pixel_weight(first.y + j, j00.y, lo0.y, lo0.y + s.y, inv_s.y);
+        float wy1 = pixel_weight(first.y + j, j01.y, lo1.y, lo1.y + s.y, inv_s.y);
         int row = bloom_reflect(first.y + j, pc.low_size.y);
-        for (int i = 0; i < SPAN_X; ++i)
-            sum += (wx[i] * wy) * load_low(ivec2(xs[i], row));
+        for (int i = 0; i <= SPAN_X; ++i) {
+            vec3 v = load_low(ivec2(xs[i], row));
+            l00 += (wx0[i] * wy0) * v;
+            l10 += (wx1[i] * wy0) * v;
+            l01 += (wx0[i] * wy1) * v;
+            l11 += (wx1[i] * wy1) * v;
+        }
     }
-    return sum;
+}
+
+void composite_store(ivec2 p, vec3 light) {
+    if (ag_outside(p, pc.size)) return;
+    vec4 c = imageLoad(other, p);
+    imageStore(dst, p, vec4(bloom_blend(bloom_clean(c.rgb), pc.b * light), bloom_clean_alpha(c.a)));
 }
 #endif
 
 void main() {
+#if COMPOSITE
+    ivec2 p = 2 * ivec2(gl_GlobalInvocationID.xy);
+    if (ag_outside(p, pc.size)) return;
+    vec3 l00, l10, l01, l11;
+    light_block(p, l00, l10, l01, l11);
+    composite_store(p, l00);
+    composite_store(p + ivec2(1, 0), l10);
+    composite_store(p + ivec2(0, 1), l01);
+    composite_store(p + ivec2(1, 1), l11);
+#else
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (ag_outside(p, pc.size)) return;
-#if COMPOSITE
-    vec4 c = imageLoad(other, p);
-    imageStore(dst, p,
-               vec4(bloom_blend(bloom_clean(c.rgb), pc.b * light_at(p)), bloom_clean_alpha(c.a)));
-#else
     imageStore(dst, p, bloom_store_value(pc.a * imageLoad(other, p).rgb + pc.b * up(p), 1.0));
 #endif
 }
