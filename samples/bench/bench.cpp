@@ -152,6 +152,7 @@ struct Args {
     std::string configs = "graph-configs";
 #endif
     bool nodes = true, whole_graph = true, quick = false;
+    std::string profile; // --profile G.json: only that graph's per-pass costs
 };
 
 bool parse_size(const std::string& v, uint32_t& w, uint32_t& h) {
@@ -198,10 +199,12 @@ int main(int argc, char** argv) {
             a.nodes = false;
         } else if (s == "--quick") {
             a.quick = true;
+        } else if (s == "--profile") {
+            a.profile = next();
         } else {
             std::cerr << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
                          "[--csv out.csv] [--cache dir] [--filter node] [--graph-csv out.csv] "
-                         "[--configs dir] [--whole-graph-only] [--quick]\n";
+                         "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json]\n";
             return 2;
         }
     }
@@ -209,6 +212,10 @@ int main(int argc, char** argv) {
         vk::Context ctx;
         vk::ShaderCompiler shaders;
         const Settings& set = a.settings;
+        if (!a.profile.empty()) {
+            profile_graph(ctx, shaders, a.profile, set.width, set.height, a.runs);
+            return 0;
+        }
         const Image frame = make_test_frame(set.width, set.height);
         std::printf("device: %s\nsize: %ux%u (scene rows %ux%u), %d runs, median of the node's "
                     "passes\n",

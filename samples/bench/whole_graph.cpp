@@ -273,20 +273,50 @@ void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const st
     {
         const uint32_t w = quick ? 960 : 1920, h = quick ? 540 : 1080;
         const FrameInputs in = frame_with_depth(w, h);
-        std::vector<double> ms;
+        std::vector<double> ms, setup_ms, gpu_ms;
         for (int r = 0; r < 3; ++r) {
             const double t0 = now_ms();
             vk::ShaderCompiler fresh;
             Pipeline p(ctx, fresh, def, scene_for(w, h, true));
+            const double t1 = now_ms();
             p.run(in);
             const Image out = p.output("final");
             ms.push_back(now_ms() - t0);
+            // Where it goes: building (shaders from the disk cache, pipelines, memory), and
+            // the first frame's own GPU time.
+            setup_ms.push_back(t1 - t0);
+            gpu_ms.push_back(p.gpu_frame_ms());
         }
-        std::printf("warm start to the first frame (default graph, %ux%u): %.1f ms\n", w, h,
-                    median_of(ms));
+        std::printf("warm start to the first frame (default graph, %ux%u): %.1f ms (setup %.1f ms, "
+                    "first frame's GPU time %.1f ms)\n",
+                    w, h, median_of(ms), median_of(setup_ms), median_of(gpu_ms));
         csv << "warm_start,default,fused,\"" << device << "\"," << w << "," << h << ",,,,,,,,,,"
             << median_of(ms) << ",ms\n";
+        csv << "warm_start_setup,default,fused,\"" << device << "\"," << w << "," << h
+            << ",,,,,,,,,," << median_of(setup_ms) << ",ms\n";
+        csv << "warm_start_gpu,default,fused,\"" << device << "\"," << w << "," << h << ",,,,,,,,,,"
+            << median_of(gpu_ms) << ",ms\n";
     }
+}
+
+void profile_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& graph_path,
+                   uint32_t w, uint32_t h, int runs) {
+    const config::GraphConfig copy = config::parse(kCopy, "bench:copy");
+    const config::GraphConfig g = config::load_file(graph_path);
+    const std::vector<Case> cases = {{"copy", "unfused", copy, false, false},
+                                     {graph_path, "fused", g, true, true}};
+    std::vector<Result> res = run_cases(ctx, shaders, cases, w, h, runs);
+    double copy_ms = 0;
+    for (const auto& [name, ms] : res[0].pass_ms)
+        if (name == "copy") copy_ms = ms;
+    std::printf("profile of %s at %ux%u (device: %s, %d runs, median), copy pass %.2f ms\n",
+                graph_path.c_str(), w, h, ctx.device_description().c_str(), runs, copy_ms);
+    std::printf("frame: %.1f ms = %.2f copies\n", res[1].steady_ms, res[1].steady_ms / copy_ms);
+    std::vector<std::pair<std::string, double>> by_cost = res[1].pass_ms;
+    std::stable_sort(by_cost.begin(), by_cost.end(),
+                     [](const auto& a, const auto& b) { return a.second > b.second; });
+    for (const auto& [name, ms] : by_cost)
+        std::printf("  %-32s %9.2f ms %7.2f copies\n", name.c_str(), ms, ms / copy_ms);
 }
 
 } // namespace ag::bench
