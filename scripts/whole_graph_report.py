@@ -9,18 +9,27 @@ MARK_END = "<!-- /whole-graph -->"
 
 # Targets of issue 13 (lavapipe, 1920x1080, steady state), and why a miss is a miss.
 WHY = {
-    "tail": "on lavapipe these bodies are ALU-bound (ACES, the grade's pow, the grain's hashes, "
-            "sRGB's pow), not bound by the loads and stores fusion removes; and the 128-byte "
-            "push-constant budget splits the six-stage tail into two kernels (exposure+tonemap+"
-            "grade+vignette = 128 bytes, then grain+gamma)",
-    "lecture": "the lecture graph is mostly multi-pass gathers (ssao, ssr, depth of field, bloom, "
-               "glow, lens flare, fxaa, sharpen), which fusion cannot merge; the per-pass rows "
-               "below show where the copies go",
-    "bloom": "the bloom pyramid's passes are gathers at falling sizes; its composite is not yet "
-             "a fusable tail",
+    "tail": "the bodies are ALU-bound on lavapipe (ACES, the grade's pow, the grain's hashes, "
+            "sRGB's pow): fusion removes the five intermediate loads and stores (about one copy "
+            "each) and the barriers between them, not the arithmetic; the six stages are one "
+            "kernel now (their 144 bytes of parameters travel in a storage buffer, not push "
+            "constants)",
+    "lecture": "the lecture graph is mostly multi-pass gathers (ssr, ssao, depth of field, bloom, "
+               "glow, lens flare, fxaa, sharpen), which fusion cannot merge; on lavapipe each "
+               "imageLoad per full-resolution pixel costs roughly half a copy, and ssr alone "
+               "marches up to 64 dependent depth loads per pixel at full resolution; the per-pass "
+               "rows below show where the copies go",
+    "bloom": "the pyramid's first downsample (a 6x6-texel footprint of thresholded frame "
+             "pixels per half-resolution texel) and its full-resolution composite (a 4x5 tent "
+             "gather per pixel) are gathers; both now work on 2x2 outputs per invocation, which "
+             "loads each shared texel once, but at 1080p they still read the frame once and "
+             "write it once each, plus the levels",
     "compile": "",
-    "warm": "the disk cache holds SPIR-V only: lavapipe still compiles every pipeline to machine "
-            "code (LLVM) at start, and the first 1080p frame itself costs what a steady one does",
+    "warm": "most of it is the first 1080p frame itself (its GPU time, listed beside it), "
+            "which costs what a steady one does on lavapipe; the rest is setup: the SPIR-V "
+            "comes from the disk cache, and a persisted VkPipelineCache cannot cut lavapipe's "
+            "pipeline creation because Mesa 22.3's lavapipe stores nothing in it "
+            "(vkGetPipelineCacheData returns a 32-byte header only)",
 }
 
 
@@ -49,7 +58,8 @@ def section(rows, png_name):
     out.append("On a CPU device shared with other work the absolute times drift by tens of percent "
                "within a run (the copy pass below is several times its quiet figure in the per-node "
                "section): the fused/unfused pairs run round-robin, so their ratio and the copy units "
-               "are the comparable figures.")
+               "are the comparable figures. The default graph's fused and unfused plans differ by one "
+               "fused pair (tonemap + gamma, about one copy): its ratio is within that drift.")
     out.append("")
     frame = [r for r in rows if r["section"] == "frame" and r["graph"] != "copy"]
     copies = OrderedDict()
@@ -96,6 +106,12 @@ def section(rows, png_name):
         out.append(f"Warm start (disk shader cache filled; a new shader compiler, the default graph's "
                    f"pipeline at {w['width']}x{w['height']}, its first frame read back): "
                    f"**{f(w['value']):.1f} ms**, median of 3 (device context already open).")
+        setup = [r for r in rows if r["section"] == "warm_start_setup"]
+        gpu = [r for r in rows if r["section"] == "warm_start_gpu"]
+        if setup and gpu:
+            out[-1] += (f" Of it: building the pipeline (shaders from the disk cache, pipelines, "
+                        f"memory) **{f(setup[0]['value']):.1f} ms**, the first frame's GPU time "
+                        f"**{f(gpu[0]['value']):.1f} ms**, the rest the upload and readback.")
         out.append("")
 
     # Targets at the largest frame size measured.
