@@ -57,7 +57,7 @@ std::unique_ptr<graph::Executor> Pipeline::make_executor(const config::GraphConf
     if (embed_) {
         exec.frames_in_flight = embed_->frames_in_flight;
         for (const HostBinding& b : embed_->images)
-            options.host.push_back({bound_resource(next, b.name), b.before, b.after});
+            options.host.push_back({bound_resource(next, b.name), b.before, b.after, b.format});
     }
     auto executor = std::make_unique<graph::Executor>(ctx_, shaders_,
                                                       graph::compile(next.graph, options), exec);
@@ -85,7 +85,7 @@ void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
         fail_input("frame time dt_s must be finite and >= 0, got " + std::to_string(dt_s));
     graph::RecordInputs in;
     for (auto& [name, image] : images)
-        in.images[built_.graph.resource(bound_resource(built_, name)).name] = image;
+        in.images[host_resource(name)] = image;
     if (built_.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
         const nodes::FrameConstants c{dt_s, frames_, frames_ > 0 ? 1u : 0u, shot_frame};
         auto& bytes = in.buffers[nodes::kFrameConstants];
@@ -100,8 +100,22 @@ std::vector<graph::PassTiming> Pipeline::frame_timings(uint64_t frame) const {
     return executor_->frame_timings(frame);
 }
 
+std::string Pipeline::host_resource(const std::string& name) const {
+    const graph::ResourceId r = bound_resource(built_, name); // throws for an unknown name
+    // make_executor appended the bindings after options_.host, in order.
+    const std::vector<graph::HostBoundary>& host = executor_->plan().host;
+    for (size_t i = 0; embed_ && i < embed_->images.size(); ++i)
+        if (embed_->images[i].name == name && options_.host.size() + i < host.size())
+            return executor_->plan().graph.resource(host[options_.host.size() + i].resource).name;
+    return built_.graph.resource(r).name;
+}
+
 VkFormat Pipeline::host_format(const std::string& name) const {
-    return graph::vk_format(built_.graph.resource(bound_resource(built_, name)).image.format);
+    const graph::ResourceId r = bound_resource(built_, name);
+    if (embed_)
+        for (const HostBinding& b : embed_->images)
+            if (b.name == name && b.format != VK_FORMAT_UNDEFINED) return b.format;
+    return graph::vk_format(built_.graph.resource(r).image.format);
 }
 
 std::string Pipeline::resize(uint32_t width, uint32_t height) {

@@ -44,6 +44,10 @@ struct HostBinding {
     // (the graph waits for them); and what it must be in after (later host work waits on
     // the graph's last access through these). `write` is not used.
     graph::Access before, after;
+    // The host image's format; VK_FORMAT_UNDEFINED: the graph resource's (host_format()).
+    // An output may be R8G8B8A8_UNORM, R8G8B8A8_SRGB, B8G8R8A8_UNORM, B8G8R8A8_SRGB,
+    // R16G16B16A16_SFLOAT or R32G32B32A32_SFLOAT (docs/embedding.md, "Output formats").
+    VkFormat format = VK_FORMAT_UNDEFINED;
 };
 
 struct EmbedOptions {
@@ -69,7 +73,8 @@ class Pipeline {
                 uint32_t shot_frame = 0); // FrameInputs::shot_frame
     // Per-pass GPU timings of a recorded frame the host knows has finished (else empty).
     std::vector<graph::PassTiming> frame_timings(uint64_t frame) const;
-    // The Vulkan format a host image bound to `name` must have.
+    // The Vulkan format a host image bound to `name` must have: its binding's format if it
+    // names one, else the graph resource's.
     VkFormat host_format(const std::string& name) const;
     // A new extent: rebuilds the graph (history starts afresh). The host must have waited
     // for every frame it recorded. On error keeps the old graph and returns the message.
@@ -110,6 +115,9 @@ class Pipeline {
     config::SceneInfo scene_;
     graph::CompileOptions options_;
     std::optional<EmbedOptions> embed_; // the GPU path
+    // The plan resource record() binds a host image name to (the host phase may have moved
+    // an output onto a copy of it).
+    std::string host_resource(const std::string& name) const;
     config::BuiltGraph built_;
     std::unique_ptr<graph::Executor> executor_;
     uint32_t frames_ = 0; // frames run by this executor (a reload starts history afresh)

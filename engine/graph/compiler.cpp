@@ -2,6 +2,7 @@
 
 #include "engine/error.h"
 #include "engine/graph/fusion.h"
+#include "engine/graph/host_targets.h"
 
 #include <algorithm>
 #include <functional>
@@ -54,6 +55,12 @@ Access access_for(Usage u, PassKind kind) {
                 VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT, none, false};
     case Usage::IndexBuffer:
         return {VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT, none, false};
+    case Usage::CopySource:
+        return {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, false};
+    case Usage::CopyDest:
+        return {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, true};
     }
     return {};
 }
@@ -90,8 +97,26 @@ std::string sub_name(const Graph& g, Sub s) {
     return "'" + r.name + "' mip " + std::to_string(s.mip);
 }
 
+// A copy pass (the host phase's): one whole single-mip image into another of its size class.
+void validate_copy(const Graph& g, const ComputePass& p, const std::string& where) {
+    const size_t n = g.resources().size();
+    if (p.uses.size() != 2 || p.uses[0].usage != Usage::CopySource ||
+        p.uses[1].usage != Usage::CopyDest || p.uses[0].resource >= n || p.uses[1].resource >= n)
+        fail_config(where + " is a copy pass: it needs one copy_source and then one copy_dest");
+    const Resource& src = g.resource(p.uses[0].resource);
+    const Resource& dst = g.resource(p.uses[1].resource);
+    for (const Resource* r : {&src, &dst})
+        if (r->kind != ResourceKind::Image || r->image.mips != 1 ||
+            format_is_depth(r->image.format))
+            fail_config(where + " copies '" + r->name + "', which is not a one-mip colour image");
+    if (format_bytes(src.image.format) != format_bytes(dst.image.format))
+        fail_config(where + " copies " + format_name(src.image.format) + " into " +
+                    format_name(dst.image.format) + " (texel sizes differ)");
+}
+
 void validate_raster(const Graph& g, const ComputePass& p, const std::string& where) {
-    int color = 0, depth = 0, vertices = 0, indices = 0;
+    if (p.kind == PassKind::Copy) return validate_copy(g, p, where);
+    int color = 0, depth = 0, vertices = 0, indices = 0, copies = 0;
     for (const Use& u : p.uses) {
         if (u.resource >= g.resources().size()) continue; // reported by the caller
         const bool is_depth = format_is_depth(g.resource(u.resource).image.format);
@@ -114,6 +139,10 @@ void validate_raster(const Graph& g, const ComputePass& p, const std::string& wh
         case Usage::IndexBuffer:
             ++indices;
             break;
+        case Usage::CopySource:
+        case Usage::CopyDest:
+            ++copies;
+            break;
         default:
             if (g.resource(u.resource).kind == ResourceKind::Image &&
                 format_is_depth(g.resource(u.resource).image.format) && u.usage != Usage::Sampled)
@@ -121,6 +150,7 @@ void validate_raster(const Graph& g, const ComputePass& p, const std::string& wh
                             usage_name(u.usage) + " (only sampling or a depth attachment)");
         }
     }
+    if (copies) fail_config(where + " declares copy uses but is not a copy pass");
     if (p.kind == PassKind::Compute) {
         if (color || depth || vertices || indices)
             fail_config(where + " is a compute pass but declares attachments or vertex input");
@@ -621,7 +651,9 @@ void place_barriers(CompileState& st) {
 
 } // namespace
 
-Plan compile(const Graph& g, const CompileOptions& options) {
+namespace {
+
+Plan compile_graph(const Graph& g, const CompileOptions& options) {
     CompileState st(g, options);
     validate_uses(g);
     find_versions(st);
@@ -632,6 +664,18 @@ Plan compile(const Graph& g, const CompileOptions& options) {
     alias(st);
     place_barriers(st);
     return std::move(st.plan);
+}
+
+} // namespace
+
+Plan compile(const Graph& g, const CompileOptions& options) {
+    // The host phase: host outputs in formats of their own change the graph first (a copy,
+    // so the caller's graph stays as built).
+    if (!host_targets_differ(g, options.host)) return compile_graph(g, options);
+    Graph retargeted = g;
+    CompileOptions opts = options;
+    retarget_host_outputs(retargeted, opts.host);
+    return compile_graph(retargeted, opts);
 }
 
 const HostBoundary* Plan::host_boundary(ResourceId r) const {

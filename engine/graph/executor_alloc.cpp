@@ -2,6 +2,7 @@
 // image views, samplers and the timestamp query pool.
 #include "engine/error.h"
 #include "engine/graph/executor_impl.h"
+#include "engine/graph/host_targets.h"
 #include "engine/vk/check.h"
 
 #include <cstring>
@@ -84,6 +85,35 @@ using detail::aspect_of;
 using detail::make_buffer;
 using detail::mip0_bytes;
 
+namespace {
+
+// The host image's format must allow what the plan does with it on this device (the
+// compiler's host phase chose a copy where no shader can write the format at all).
+void check_host_format(vk::Context& ctx, const Plan& plan, const HostBoundary& h) {
+    const Resource& res = plan.graph.resource(h.resource);
+    const VkFormat format =
+        h.format != VK_FORMAT_UNDEFINED ? h.format : vk_format(res.image.format);
+    VkFormatProperties fp;
+    vkGetPhysicalDeviceFormatProperties(ctx.physical_device(), format, &fp);
+    for (const Step& step : plan.steps)
+        for (const Use& u : plan.graph.passes()[step.pass].uses) {
+            if (u.resource != h.resource) continue;
+            const bool copy = u.usage == Usage::CopyDest || u.usage == Usage::CopySource;
+            const VkFormatFeatureFlags need =
+                u.usage == Usage::CopyDest     ? VK_FORMAT_FEATURE_TRANSFER_DST_BIT
+                : u.usage == Usage::CopySource ? VK_FORMAT_FEATURE_TRANSFER_SRC_BIT
+                : u.usage == Usage::Sampled    ? VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT
+                                               : VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT;
+            if (!(fp.optimalTilingFeatures & need))
+                fail_runtime(ctx.device_name() + " cannot use " + vk_format_name(format) +
+                             " as a " + (copy ? "copy" : usage_name(u.usage)) +
+                             " image, which host image '" + res.name + "' needs" +
+                             (copy ? "" : "; bind another format (docs/embedding.md)"));
+        }
+}
+
+} // namespace
+
 void Executor::Impl::allocate_physicals(vk::Context& ctx, const Plan& plan) {
     Impl& m = *this;
     const Plan& plan_ = plan;
@@ -103,6 +133,7 @@ void Executor::Impl::allocate_physicals(vk::Context& ctx, const Plan& plan) {
             fail_config("render graph: '" + g.resource(r).name +
                         "' cannot be a host image (it has mips or is a history resource)");
         m.host_of[plan.resources[r].physical] = int(h);
+        check_host_format(ctx, plan, plan.host[h]);
     }
     for (size_t i = 0; i < plan_.physicals.size(); ++i) {
         const Physical& p = plan_.physicals[i];

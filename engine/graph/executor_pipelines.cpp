@@ -186,6 +186,7 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     const Graph& g = plan.graph;
     const ComputePass& pass = g.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
+    if (pass.kind == PassKind::Copy) return; // recorded as vkCmdCopyImage: nothing to bind
     std::vector<VkDescriptorSetLayoutBinding> bindings;
     std::vector<std::string> defines = pass.defines;
     const bool raster = pass.kind == PassKind::Raster;

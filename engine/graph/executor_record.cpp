@@ -157,6 +157,37 @@ void record_uploads(const Impl& m, const Plan& plan, VkCommandBuffer cmd,
     }
 }
 
+// A compute dispatch or a raster draw, with the step's pipeline, set and push constants.
+void record_pass(VkCommandBuffer cmd, const ComputePass& pass, const Impl::StepObjects& so,
+                 uint32_t slot) {
+    const bool raster = pass.kind == PassKind::Raster;
+    const VkPipelineBindPoint point =
+        raster ? VK_PIPELINE_BIND_POINT_GRAPHICS : VK_PIPELINE_BIND_POINT_COMPUTE;
+    vkCmdBindPipeline(cmd, point, so.pipeline);
+    if (!so.sets.empty())
+        vkCmdBindDescriptorSets(cmd, point, so.layout, 0, 1, &so.sets[slot], 0, nullptr);
+    if (!pass.push_constants.empty())
+        vkCmdPushConstants(cmd, so.layout, so.stages, 0, uint32_t(pass.push_constants.size()),
+                           pass.push_constants.data());
+    if (raster)
+        record_draw(cmd, so, pass.raster.index_count);
+    else
+        vkCmdDispatch(cmd, so.groups[0], so.groups[1], so.groups[2]);
+}
+
+// The host phase's copy into a host image of another format: texel bytes unchanged
+// (engine/graph/host_targets.h); the plan's barriers left source and destination in the
+// transfer layouts.
+void record_copy(const Impl& m, const Plan& plan, VkCommandBuffer cmd, const ComputePass& pass) {
+    const ResourceId src = pass.uses[0].resource, dst = pass.uses[1].resource;
+    VkImageCopy copy{};
+    copy.srcSubresource = copy.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.extent = {plan.resources[dst].extent.width, plan.resources[dst].extent.height, 1};
+    vkCmdCopyImage(cmd, m.bound[plan.resources[src].physical], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                   m.bound[plan.resources[dst].physical], VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                   &copy);
+}
+
 // The graph: exactly the plan's barriers, then the final ones.
 void record_steps(const Impl& m, const vk::Context& ctx, const Plan& plan, VkCommandBuffer cmd,
                   const Impl::FrameSource& source) {
@@ -173,19 +204,10 @@ void record_steps(const Impl& m, const vk::Context& ctx, const Plan& plan, VkCom
                                  uint32_t(2 * i));
         batch.add(step.barriers);
         batch.emit(cmd);
-        const bool raster = pass.kind == PassKind::Raster;
-        const VkPipelineBindPoint point =
-            raster ? VK_PIPELINE_BIND_POINT_GRAPHICS : VK_PIPELINE_BIND_POINT_COMPUTE;
-        vkCmdBindPipeline(cmd, point, so.pipeline);
-        if (!so.sets.empty())
-            vkCmdBindDescriptorSets(cmd, point, so.layout, 0, 1, &so.sets[slot], 0, nullptr);
-        if (!pass.push_constants.empty())
-            vkCmdPushConstants(cmd, so.layout, so.stages, 0, uint32_t(pass.push_constants.size()),
-                               pass.push_constants.data());
-        if (raster)
-            record_draw(cmd, so, pass.raster.index_count);
+        if (pass.kind == PassKind::Copy)
+            record_copy(m, plan, cmd, pass);
         else
-            vkCmdDispatch(cmd, so.groups[0], so.groups[1], so.groups[2]);
+            record_pass(cmd, pass, so, slot);
         if (m.timestamps)
             vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_BOTTOM_OF_PIPE_BIT, m.queries[slot],
                                  uint32_t(2 * i + 1));

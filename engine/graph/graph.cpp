@@ -50,6 +50,8 @@ constexpr UsageInfo kUsages[] = {
     {Usage::DepthAttachment, "depth_attachment", false, true, true, false},
     {Usage::VertexBuffer, "vertex_buffer", true, false, false, false},
     {Usage::IndexBuffer, "index_buffer", true, false, false, false},
+    {Usage::CopySource, "copy_source", true, false, true, false},
+    {Usage::CopyDest, "copy_dest", false, true, true, false},
 };
 
 const UsageInfo& info(Usage u) {
@@ -142,6 +144,14 @@ ResourceId Graph::import_buffer(const std::string& name, uint64_t bytes) {
 
 void Graph::mark_output(ResourceId id) {
     resources_.at(id).exported = true;
+}
+
+void Graph::set_image_format(ResourceId id, Format format) {
+    resources_.at(id).image.format = format;
+}
+
+void Graph::unmark_output(ResourceId id) {
+    resources_.at(id).exported = false;
 }
 
 void Graph::add_history(ResourceId prev, ResourceId next) {

@@ -68,6 +68,8 @@ enum class Usage {
     DepthAttachment, // raster passes: cleared to 1, depth-tested and written
     VertexBuffer,    // raster passes: the interleaved vertices
     IndexBuffer,     // raster passes: 32-bit indices
+    CopySource,      // copy passes: the image vkCmdCopyImage reads
+    CopyDest,        // copy passes: the image it writes whole (creates a version)
 };
 const char* usage_name(Usage u);
 bool usage_writes(Usage u);
@@ -95,7 +97,10 @@ struct Dispatch {
     uint32_t groups_x = 1, groups_y = 1, groups_z = 1; // used when cover is kNoResource
 };
 
-enum class PassKind { Compute, Raster };
+// Copy: vkCmdCopyImage of uses[0] (CopySource) into uses[1] (CopyDest), one mip, same
+// extent, formats of one size class. Only the compiler's host phase makes one (a host
+// output in a format no shader can write, docs/embedding.md); it has no shader.
+enum class PassKind { Compute, Raster, Copy };
 
 // A raster pass draws one indexed triangle list with dynamic rendering into its
 // attachments. Vertices are interleaved: vec3 position, vec3 normal, vec2 uv, uint
@@ -134,6 +139,10 @@ class Graph {
     ResourceId create_buffer(const std::string& name, uint64_t bytes);
     ResourceId import_buffer(const std::string& name, uint64_t bytes);
     void mark_output(ResourceId id);
+    // For the compiler's host phase (a host output in a format of its own): retypes an image,
+    // or moves the output mark to the copy that feeds the host image.
+    void set_image_format(ResourceId id, Format format);
+    void unmark_output(ResourceId id);
     PassId add_pass(ComputePass pass);
     // State carried from one frame to the next (exposure adaptation, trails): `prev`, an
     // imported resource, holds what `next` held at the end of the previous frame (zeros

@@ -23,9 +23,14 @@ Access export_access();
 // A resource bound to one of the host's own images (embedding, docs/embedding.md): the
 // state the host leaves it in before the graph and wants it in after, used instead of
 // import_access() / export_access() at the graph's boundary.
+// `format`: the host image's own format (VK_FORMAT_UNDEFINED: the resource's). An output in
+// another format is retyped so its last pass writes straight into the host image, or, where
+// no shader can write that format (sRGB, BGRA), fed by a copy pass the compiler adds; the
+// plan's entry then names the copy's destination.
 struct HostBoundary {
     ResourceId resource = kNoResource; // an imported or exported image
     Access before, after;
+    VkFormat format = VK_FORMAT_UNDEFINED;
 };
 
 struct Barrier {

@@ -5,6 +5,12 @@
 // input (frame.exr) and output (embed.png), which the tests compare with the CLI's.
 //
 //   afterglow-embed [--out DIR] [--size WxH] [--frames N] [--measure N]
+//                   [--out-format rgba32f|rgba16f|rgba8|srgb|bgra8|bgra8_srgb]
+//   afterglow-embed --compare A.png B.png
+// --compare: the largest difference of two PNGs in 8-bit codes (the package tests compare the
+// sample's embed.png with the CLI's); exit 1 if over one code or the sizes differ.
+// --out-format: the host's output image format (default: the graph's, rgba32f); afterglow
+// writes it directly or through a copy it adds (docs/embedding.md, "Output formats").
 // --measure N: after the frames, N rounds of (recorded frame, CPU-path frame on the same
 // input, one image copy of the HDR frame), each submitted and waited for; prints medians.
 //
@@ -213,8 +219,22 @@ void destroy_fill(VkDevice d, FillPass& f) {
     vkDestroyDescriptorSetLayout(d, f.set_layout, nullptr);
 }
 
+bool bgra(VkFormat f) {
+    return f == VK_FORMAT_B8G8R8A8_UNORM || f == VK_FORMAT_B8G8R8A8_SRGB;
+}
+
+bool eight_bit(VkFormat f) {
+    return bgra(f) || f == VK_FORMAT_R8G8B8A8_UNORM || f == VK_FORMAT_R8G8B8A8_SRGB;
+}
+
+// Texel i (RGBA order) of a host image's bytes. 8-bit sRGB formats hold the display-encoded
+// values the graph's gamma node wrote, as their UNORM twins do.
 float texel(const uint8_t* p, VkFormat format, size_t i) {
-    if (format == VK_FORMAT_R8G8B8A8_UNORM) return p[i] / 255.0f;
+    if (bgra(format)) {
+        static constexpr size_t kFromRgba[4] = {2, 1, 0, 3};
+        return p[i / 4 * 4 + kFromRgba[i % 4]] / 255.0f;
+    }
+    if (eight_bit(format)) return p[i] / 255.0f;
     if (format == VK_FORMAT_R16G16B16A16_SFLOAT) {
         uint16_t h;
         std::memcpy(&h, p + 2 * i, 2);
@@ -226,7 +246,18 @@ float texel(const uint8_t* p, VkFormat format, size_t i) {
 }
 
 size_t texel_bytes(VkFormat f) {
-    return f == VK_FORMAT_R8G8B8A8_UNORM ? 4 : f == VK_FORMAT_R16G16B16A16_SFLOAT ? 8 : 16;
+    return eight_bit(f) ? 4 : f == VK_FORMAT_R16G16B16A16_SFLOAT ? 8 : 16;
+}
+
+VkFormat parse_out_format(const std::string& s) {
+    if (s == "rgba32f") return VK_FORMAT_R32G32B32A32_SFLOAT;
+    if (s == "rgba16f") return VK_FORMAT_R16G16B16A16_SFLOAT;
+    if (s == "rgba8") return VK_FORMAT_R8G8B8A8_UNORM;
+    if (s == "srgb") return VK_FORMAT_R8G8B8A8_SRGB;
+    if (s == "bgra8") return VK_FORMAT_B8G8R8A8_UNORM;
+    if (s == "bgra8_srgb") return VK_FORMAT_B8G8R8A8_SRGB;
+    throw std::runtime_error("--out-format " + s +
+                             ": expected rgba32f, rgba16f, rgba8, srgb, bgra8 or bgra8_srgb");
 }
 
 ag::Image to_image(const host::Buffer& b, VkFormat format, uint32_t w, uint32_t h) {
@@ -236,10 +267,26 @@ ag::Image to_image(const host::Buffer& b, VkFormat format, uint32_t w, uint32_t 
     return img;
 }
 
+int compare(const std::string& a_path, const std::string& b_path) {
+    const ag::Image a = ag::read_png(a_path), b = ag::read_png(b_path);
+    if (a.width != b.width || a.height != b.height || a.channels != b.channels) {
+        std::fprintf(stderr, "afterglow-embed: %s and %s differ in size\n", a_path.c_str(),
+                     b_path.c_str());
+        return 1;
+    }
+    float worst = 0;
+    for (size_t i = 0; i < a.data.size(); ++i)
+        worst = std::max(worst, std::abs(a.data[i] - b.data[i]) * 255.0f);
+    std::printf("afterglow-embed: largest difference %.2f codes in 8 bits\n", worst);
+    return worst <= 1.0f ? 0 : 1;
+}
+
 int run(int argc, char** argv) {
+    if (argc == 4 && std::string(argv[1]) == "--compare") return compare(argv[2], argv[3]);
     std::string out_dir = ".";
     uint32_t w = 96, h = 64;
     int frames = 4, measure = 0;
+    VkFormat requested_out = VK_FORMAT_UNDEFINED; // the graph's
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
         if (a == "--out")
@@ -250,6 +297,8 @@ int run(int argc, char** argv) {
             frames = std::max(1, std::atoi(argv[i + 1]));
         else if (a == "--measure")
             measure = std::max(0, std::atoi(argv[i + 1]));
+        else if (a == "--out-format")
+            requested_out = parse_out_format(argv[i + 1]);
     }
 
     HostVulkan hv;
@@ -280,7 +329,8 @@ int run(int argc, char** argv) {
             {"final",
              {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED},
              {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
-              VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL}}};
+              VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL},
+             requested_out}};
         ag::config::SceneInfo scene;
         scene.width = w;
         scene.height = h;
@@ -295,10 +345,17 @@ int run(int argc, char** argv) {
                                  VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
         host::Image out[2];
         host::Buffer readback[2];
+        // A storage format is written by the graph's last pass, any other by its copy.
+        VkFormatProperties out_props;
+        vkGetPhysicalDeviceFormatProperties(hv.physical, out_format, &out_props);
+        const VkImageUsageFlags out_usage =
+            VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+            VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+            (out_props.optimalTilingFeatures & VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT
+                 ? VK_IMAGE_USAGE_STORAGE_BIT
+                 : 0);
         for (int i = 0; i < 2; ++i) {
-            out[i] = host::make_image(hv.physical, hv.device, out_format, w, h,
-                                      VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
-                                          VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+            out[i] = host::make_image(hv.physical, hv.device, out_format, w, h, out_usage);
             readback[i] = host::make_host_buffer(hv.physical, hv.device,
                                                  size_t(w) * h * texel_bytes(out_format),
                                                  VK_BUFFER_USAGE_TRANSFER_DST_BIT);

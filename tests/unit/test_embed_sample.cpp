@@ -13,12 +13,18 @@
 using namespace ag;
 
 namespace {
-class EmbedSample : public test::ScratchDir {};
+class EmbedSample : public test::ScratchDir {
+  protected:
+    // The sample with its output image in `out_format` (empty: the graph's, rgba32f) against
+    // the CLI on the sample's first frame.
+    void matches_the_cli(const std::string& out_format);
+};
 } // namespace
 
-TEST_F(EmbedSample, FirstFrameMatchesTheCliWithinOneCode) {
-    const auto sample = test::run_command(test::shell_quote(AG_EMBED_SAMPLE_PATH) + " --out " +
-                                          test::shell_quote(file("")) + " --size 96x64 --frames 4");
+void EmbedSample::matches_the_cli(const std::string& out_format) {
+    const auto sample = test::run_command(
+        test::shell_quote(AG_EMBED_SAMPLE_PATH) + " --out " + test::shell_quote(file("")) +
+        " --size 96x64 --frames 4" + (out_format.empty() ? "" : " --out-format " + out_format));
     ASSERT_EQ(sample.status, 0) << sample.out;
     EXPECT_NE(sample.out.find("afterglow-embed: ok"), std::string::npos) << sample.out;
     EXPECT_EQ(sample.out.find("[validation]"), std::string::npos) << sample.out;
@@ -42,4 +48,24 @@ TEST_F(EmbedSample, FirstFrameMatchesTheCliWithinOneCode) {
         hi = std::max(hi, v);
     }
     EXPECT_GT(hi - lo, 0.3f);
+}
+
+TEST_F(EmbedSample, FirstFrameMatchesTheCliWithinOneCode) {
+    matches_the_cli("");
+}
+
+// Host outputs in the host's own formats: RGBA8 UNORM is written by the graph's last pass
+// directly; sRGB and BGRA8 cannot be storage images, so the compiler adds a copy (and, for
+// BGRA, a swizzle fused into the last chain). The 8-bit image holds the gamma node's
+// display-encoded values, as the CLI's PNG does: one code of rounding at most.
+TEST_F(EmbedSample, Rgba8HostOutputMatchesTheCli) {
+    matches_the_cli("rgba8");
+}
+
+TEST_F(EmbedSample, SrgbHostOutputMatchesTheCli) {
+    matches_the_cli("srgb");
+}
+
+TEST_F(EmbedSample, Bgra8SrgbHostOutputMatchesTheCli) {
+    matches_the_cli("bgra8_srgb");
 }

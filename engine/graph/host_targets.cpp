@@ -1,0 +1,134 @@
+#include "engine/graph/host_targets.h"
+
+#include "engine/error.h"
+
+namespace ag::graph {
+
+namespace {
+
+enum class Route { Direct, Copy, SwizzleCopy };
+
+struct HostFormat {
+    VkFormat vk;
+    const char* name;
+    Route route;
+    Format format; // the graph format the last pass writes
+};
+
+constexpr HostFormat kHostFormats[] = {
+    {VK_FORMAT_R8G8B8A8_UNORM, "VK_FORMAT_R8G8B8A8_UNORM", Route::Direct, Format::RGBA8},
+    {VK_FORMAT_R8G8B8A8_SRGB, "VK_FORMAT_R8G8B8A8_SRGB", Route::Copy, Format::RGBA8},
+    {VK_FORMAT_B8G8R8A8_UNORM, "VK_FORMAT_B8G8R8A8_UNORM", Route::SwizzleCopy, Format::RGBA8},
+    {VK_FORMAT_B8G8R8A8_SRGB, "VK_FORMAT_B8G8R8A8_SRGB", Route::SwizzleCopy, Format::RGBA8},
+    {VK_FORMAT_R16G16B16A16_SFLOAT, "VK_FORMAT_R16G16B16A16_SFLOAT", Route::Direct,
+     Format::RGBA16F},
+    {VK_FORMAT_R32G32B32A32_SFLOAT, "VK_FORMAT_R32G32B32A32_SFLOAT", Route::Direct,
+     Format::RGBA32F},
+};
+
+constexpr std::pair<VkFormat, const char*> kOtherNames[] = {
+    {VK_FORMAT_R32_SFLOAT, "VK_FORMAT_R32_SFLOAT"},
+    {VK_FORMAT_R16_SFLOAT, "VK_FORMAT_R16_SFLOAT"},
+    {VK_FORMAT_R16G16_SFLOAT, "VK_FORMAT_R16G16_SFLOAT"},
+    {VK_FORMAT_D32_SFLOAT, "VK_FORMAT_D32_SFLOAT"},
+};
+
+const HostFormat* host_format(VkFormat f) {
+    for (const HostFormat& h : kHostFormats)
+        if (h.vk == f) return &h;
+    return nullptr;
+}
+
+bool differs(const Graph& g, const HostBoundary& h) {
+    return h.format != VK_FORMAT_UNDEFINED && h.resource < g.resources().size() &&
+           h.format != vk_format(g.resource(h.resource).image.format);
+}
+
+std::string supported_list() {
+    std::string s;
+    for (const HostFormat& h : kHostFormats)
+        s += std::string(s.empty() ? "" : ", ") + h.name;
+    return s;
+}
+
+// Retyping or replacing an output changes what other passes would read: refuse that.
+void require_no_readers(const Graph& g, ResourceId r, const std::string& what) {
+    for (const ComputePass& p : g.passes())
+        for (const Use& u : p.uses)
+            if (u.resource == r && u.usage != Usage::StorageWrite &&
+                u.usage != Usage::ColorAttachment)
+                fail_config(what + ": pass '" + p.name + "' also uses it (" + usage_name(u.usage) +
+                            "); only an image no pass reads can take the " +
+                            "host's format. Bind it as " +
+                            vk_format_name(vk_format(g.resource(r).image.format)));
+}
+
+ResourceId add_swizzle(Graph& g, ResourceId src) {
+    const std::string name = g.resource(src).name;
+    const ResourceId out = g.create_image(name + "@bgra", {Format::RGBA8, SizeSpec::like(src), 1});
+    ComputePass p;
+    p.name = "host_swizzle." + name;
+    p.shader = "host_swizzle.comp";
+    p.uses = {{src, Usage::StorageRead}, {out, Usage::StorageWrite}};
+    p.push_constants = push_bytes(0.0f); // the body's parameter block is never empty
+    p.dispatch.cover = out;
+    p.pointwise = "host_swizzle";
+    g.add_pass(std::move(p));
+    return out;
+}
+
+ResourceId add_copy(Graph& g, ResourceId src, const std::string& output) {
+    const ResourceId dst =
+        g.create_image(output + "@host", {Format::RGBA8, SizeSpec::like(src), 1});
+    ComputePass p;
+    p.name = "host_copy." + output;
+    p.shader = "vkCmdCopyImage";
+    p.kind = PassKind::Copy;
+    p.uses = {{src, Usage::CopySource}, {dst, Usage::CopyDest}};
+    g.add_pass(std::move(p));
+    return dst;
+}
+
+} // namespace
+
+std::string vk_format_name(VkFormat f) {
+    if (const HostFormat* h = host_format(f)) return h->name;
+    for (auto& [vk, name] : kOtherNames)
+        if (vk == f) return name;
+    return "VkFormat " + std::to_string(int(f));
+}
+
+bool host_targets_differ(const Graph& g, const std::vector<HostBoundary>& host) {
+    for (const HostBoundary& h : host)
+        if (differs(g, h)) return true;
+    return false;
+}
+
+void retarget_host_outputs(Graph& g, std::vector<HostBoundary>& host) {
+    for (HostBoundary& h : host) {
+        if (!differs(g, h)) continue;
+        const Resource res = g.resource(h.resource); // a copy: g grows below
+        const std::string what = "host image '" + res.name + "' in " + vk_format_name(h.format);
+        if (res.kind != ResourceKind::Image || !res.exported || res.imported || res.history)
+            fail_config(what + ": an input is read in its graph format; bind it as " +
+                        vk_format_name(vk_format(res.image.format)));
+        const HostFormat* f = host_format(h.format);
+        if (!f)
+            fail_config(what + ": afterglow cannot write that format; use one of " +
+                        supported_list());
+        if (f->route == Route::SwizzleCopy) {
+            g.unmark_output(h.resource);
+            h.resource = add_copy(g, add_swizzle(g, h.resource), res.name);
+        } else {
+            require_no_readers(g, h.resource, what);
+            g.set_image_format(h.resource, f->format);
+            if (f->route == Route::Copy) {
+                g.unmark_output(h.resource);
+                h.resource = add_copy(g, h.resource, res.name);
+            }
+        }
+        g.mark_output(h.resource);
+    }
+}
+
+} // namespace ag::graph
