@@ -36,13 +36,14 @@ set_target_properties(afterglow_tests PROPERTIES CROSSCOMPILING_EMULATOR "${AG_T
 gtest_discover_tests(afterglow_tests PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 
 # ---- the package (tests/embed): the embedding sample built against `cmake --install` of
-# this build (find_package), and a project that add_subdirectory()s afterglow configured.
+# this build (find_package), and a project that add_subdirectory()s afterglow, built; both
+# run the sample and compare its frame with the CLI's.
 add_test(NAME embed_find_package
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/embed/find_package.sh ${PROJECT_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR})
 add_test(NAME embed_add_subdirectory
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/embed/add_subdirectory.sh ${PROJECT_BINARY_DIR}
-                 ${PROJECT_SOURCE_DIR})
+                 ${PROJECT_SOURCE_DIR} "${CMAKE_BUILD_TYPE}" "${CMAKE_CXX_COMPILER_LAUNCHER}")
 set_tests_properties(embed_find_package embed_add_subdirectory PROPERTIES
     ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 900 LABELS package)
 

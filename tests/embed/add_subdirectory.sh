@@ -1,15 +1,37 @@
 #!/bin/sh
-# A project that add_subdirectory()s afterglow and then the sample, configured (not built:
-# building the engine a second time would cost minutes of CI for what configuring already
-# proves, that the engine's CMake works below another project's).
-#   add_subdirectory.sh <afterglow build dir> <afterglow source dir>
+# A project that add_subdirectory()s afterglow and then the embedding sample, built and run
+# the way another project would: the sample's first frame must match this build's CLI on the
+# same frame within one code in 8 bits, with validation on (the sample fails on any message).
+#   add_subdirectory.sh <afterglow build dir> <afterglow source dir> <build type> [launcher]
+# Cost: the consumer compiles the engine once more. To let a compiler cache (the build's
+# CMAKE_CXX_COMPILER_LAUNCHER, e.g. ccache with CCACHE_BASEDIR above the checkout) find
+# every object of this build, the engine's binary dir sits beside this build dir (same depth
+# below the source, so the same relative paths) and the build type is this build's. Without
+# a cache it is a full engine build.
 set -eu
-build=$1
-src=$2
+build=$(cd "$1" && pwd)
+src=$(cd "$2" && pwd)
+type=$3
+launcher=${4:-}
 work=$build/subdirectory-test
+engine=$(dirname "$build")/$(basename "$build")-subdirectory-engine
 rm -rf "$work"
-cmake -S "$src/tests/embed/consumer" -B "$work" -DAFTERGLOW_SOURCE="$src" > "$work.log" 2>&1 ||
-  { cat "$work.log"; exit 1; }
-grep -q "afterglow-embed" "$work/Makefile" || grep -rq "afterglow-embed" "$work/CMakeFiles/Makefile2"
-# The engine's targets live under the consumer's build tree, not at its top.
-test -d "$work/afterglow"
+mkdir -p "$work"
+set -- -DCMAKE_BUILD_TYPE="$type"
+if [ -n "$launcher" ]; then
+  set -- "$@" -DCMAKE_CXX_COMPILER_LAUNCHER="$launcher" -DCMAKE_C_COMPILER_LAUNCHER="$launcher"
+fi
+cmake -S "$src/tests/embed/consumer" -B "$work/build" -DAFTERGLOW_SOURCE="$src" \
+      -DAFTERGLOW_BINARY="$engine" "$@" > "$work/configure.log" 2>&1 ||
+  { cat "$work/configure.log"; exit 1; }
+# The engine's targets live where the consumer put them, not in this build.
+test -f "$engine/Makefile" || test -f "$engine/build.ninja"
+cmake --build "$work/build" --target afterglow-embed -j2 > "$work/build.log" 2>&1 ||
+  { tail -50 "$work/build.log"; exit 1; }
+sample=$work/build/embed/afterglow-embed
+mkdir -p "$work/run"
+cd "$work/run"
+"$sample" --out "$work/run" --size 64x48 --frames 3 > sample.log 2>&1 || { cat sample.log; exit 1; }
+grep -q "afterglow-embed: ok" sample.log
+"$build/bin/afterglow" run --quiet --input "$work/run/frame.exr" --output "$work/run/cli.png"
+"$sample" --compare "$work/run/embed.png" "$work/run/cli.png"

@@ -1,8 +1,9 @@
 #!/bin/sh
 # The embedding sample built the way another project would: against `cmake --install` of
 # this build (no source tree, no build tree on its include or link line), then run from a
-# directory of its own with validation on. Costs one small compile: the prefix is this
-# build's, not a second build of the engine.
+# directory of its own with validation on, and its first frame compared with this build's
+# CLI on the same frame. Costs one small compile: the prefix is this build's, not a second
+# build of the engine.
 #   find_package.sh <afterglow build dir> <afterglow source dir>
 set -eu
 build=$1
@@ -28,3 +29,6 @@ mkdir -p "$work/run"
 cd "$work/run"
 "$work/sample-build/afterglow-embed" --out "$work/run" --size 64x48 --frames 3
 test -s "$work/run/embed.png"
+# Its first frame against this build's CLI on the same frame: one code in 8 bits at most.
+"$build/bin/afterglow" run --quiet --input "$work/run/frame.exr" --output "$work/run/cli.png"
+"$work/sample-build/afterglow-embed" --compare "$work/run/embed.png" "$work/run/cli.png"
