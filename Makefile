@@ -42,6 +42,7 @@ bench: build
 	@bash scripts/install-deps.sh --bench
 	$(BUILD)/bin/afterglow-bench --csv $(BUILD)/bench.csv
 	/usr/bin/python3 scripts/plot_performance.py $(BUILD)/bench.csv docs/performance.md docs/images/performance.png
+	$(BUILD)/bin/afterglow-bench --embedding --runs 5 --md docs/performance.md
 
 format:
 	@clang-format -i $$(git ls-files '*.cpp' '*.h')

@@ -4,6 +4,7 @@
 // for the screen-space nodes, against the ray-traced ground truth of the same scene.
 // Writes a CSV (and prints a table); scripts/plot_performance.py turns the CSV into
 // docs/performance.md and a plot. A benchmark measures: nothing here asserts a time.
+#include "embedding.h"
 #include "engine/config/config.h"
 #include "engine/error.h"
 #include "engine/io/exr.h"
@@ -152,6 +153,9 @@ struct Args {
     std::string configs = "graph-configs";
 #endif
     bool nodes = true, whole_graph = true, quick = false;
+    bool embedding = false; // --embedding: only the embedding section (embedding.cpp)
+    std::string md;         // --md: the performance.md whose embedding section it rewrites
+    uint32_t embed_width = 1920, embed_height = 1080;
 };
 
 bool parse_size(const std::string& v, uint32_t& w, uint32_t& h) {
@@ -198,16 +202,35 @@ int main(int argc, char** argv) {
             a.nodes = false;
         } else if (s == "--quick") {
             a.quick = true;
+        } else if (s == "--embedding") {
+            a.embedding = true;
+        } else if (s == "--embedding-size") {
+            if (!parse_size(next(), a.embed_width, a.embed_height)) {
+                std::cerr << "--embedding-size: expected WxH\n";
+                return 2;
+            }
+        } else if (s == "--md") {
+            a.md = next();
         } else {
             std::cerr << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
                          "[--csv out.csv] [--cache dir] [--filter node] [--graph-csv out.csv] "
-                         "[--configs dir] [--whole-graph-only] [--quick]\n";
+                         "[--configs dir] [--whole-graph-only] [--quick] "
+                         "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
         }
     }
     try {
         vk::Context ctx;
         vk::ShaderCompiler shaders;
+        if (a.embedding) {
+            // The CLI beside this binary runs the sequence rows.
+            std::error_code ec;
+            const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+            const std::string cli = ec ? "" : (self.parent_path() / "afterglow").string();
+            std::printf("device: %s\n", ctx.device_description().c_str());
+            embedding_section(ctx, shaders, a.embed_width, a.embed_height, a.runs, cli, a.md);
+            return 0;
+        }
         const Settings& set = a.settings;
         const Image frame = make_test_frame(set.width, set.height);
         std::printf("device: %s\nsize: %ux%u (scene rows %ux%u), %d runs, median of the node's "
