@@ -2,7 +2,9 @@
 
 #include "engine/error.h"
 #include "engine/graph/verifier.h"
+#include "engine/scene/camera_math.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -77,17 +79,32 @@ void Pipeline::upload_constants(graph::Executor& executor, const config::BuiltGr
     }
 }
 
-void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
-                      const std::map<std::string, graph::HostImage>& images, float dt_s,
-                      uint32_t shot_frame) {
-    if (!embed_) fail_runtime("record: this pipeline was built for the CPU path (run)");
+nodes::FrameConstants Pipeline::frame_constants(float dt_s, uint32_t shot_frame,
+                                                const std::optional<scene::Mat4>& pose) const {
     if (!(dt_s >= 0.0f) || !std::isfinite(dt_s))
         fail_input("frame time dt_s must be finite and >= 0, got " + std::to_string(dt_s));
+    nodes::FrameConstants c{dt_s, frames_, frames_ > 0 ? 1u : 0u, shot_frame};
+    const std::optional<scene::Mat4> world_from_camera =
+        pose            ? pose
+        : scene_.camera ? std::optional(scene_.camera->world_from_camera)
+                        : std::nullopt;
+    if (world_from_camera) {
+        const std::optional<scene::Mat4> view = scene::invert(*world_from_camera);
+        if (!view) fail_input("camera pose: the matrix is singular or not finite");
+        std::copy(view->begin(), view->end(), c.view_from_world);
+    }
+    return c;
+}
+
+void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
+                      const std::map<std::string, graph::HostImage>& images, float dt_s,
+                      uint32_t shot_frame, const std::optional<scene::Mat4>& camera_pose) {
+    if (!embed_) fail_runtime("record: this pipeline was built for the CPU path (run)");
+    const nodes::FrameConstants c = frame_constants(dt_s, shot_frame, camera_pose);
     graph::RecordInputs in;
     for (auto& [name, image] : images)
         in.images[built_.graph.resource(bound_resource(built_, name)).name] = image;
     if (built_.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
-        const nodes::FrameConstants c{dt_s, frames_, frames_ > 0 ? 1u : 0u, shot_frame};
         auto& bytes = in.buffers[nodes::kFrameConstants];
         bytes.resize(sizeof c);
         std::memcpy(bytes.data(), &c, sizeof c);
@@ -142,12 +159,9 @@ void Pipeline::run(const FrameInputs& frame) {
     upload("color", frame.color);
     if (frame.depth) upload("depth", *frame.depth);
     if (frame.normal) upload("normal", *frame.normal);
-    const graph::ResourceId fc = built_.graph.find_resource(nodes::kFrameConstants);
-    if (fc != graph::kNoResource) {
-        if (!(frame.dt_s >= 0.0f) || !std::isfinite(frame.dt_s))
-            fail_input("frame time dt_s must be finite and >= 0, got " +
-                       std::to_string(frame.dt_s));
-        const nodes::FrameConstants c{frame.dt_s, frames_, frames_ > 0 ? 1u : 0u, frame.shot_frame};
+    if (built_.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
+        const nodes::FrameConstants c =
+            frame_constants(frame.dt_s, frame.shot_frame, frame.camera_pose);
         executor_->upload_buffer(nodes::kFrameConstants, &c, sizeof c);
     }
     executor_->run();

@@ -34,6 +34,11 @@ struct FrameInputs {
     // image): per-frame noise (film_grain) is seeded by it, so a shard renders what one
     // run does. Unlike the pipeline's own frame count it does not depend on where a run began.
     uint32_t shot_frame = 0;
+    // The camera's pose for this frame (world-from-camera, column-major, rigid), replacing
+    // the scene camera's: a rendered scene's G-buffer reads it per frame, so moving the
+    // camera needs no rebuild. The projection (field of view, near/far, lens) stays the
+    // built one: changing it is a rebuild (SceneInfo::camera). Ignored without a scene.
+    std::optional<scene::Mat4> camera_pose;
 };
 
 // A scene input ("scene.color", "scene.depth", "scene.normal") or a graph output (its
@@ -66,7 +71,8 @@ class Pipeline {
     // frame n the host must have seen frame n - frames_in_flight finish (its fence).
     void record(VkCommandBuffer cmd, uint64_t frame,
                 const std::map<std::string, graph::HostImage>& images, float dt_s = 1.0f / 60.0f,
-                uint32_t shot_frame = 0); // FrameInputs::shot_frame
+                uint32_t shot_frame = 0, // FrameInputs::shot_frame
+                const std::optional<scene::Mat4>& camera_pose = std::nullopt); // and its pose
     // Per-pass GPU timings of a recorded frame the host knows has finished (else empty).
     std::vector<graph::PassTiming> frame_timings(uint64_t frame) const;
     // The Vulkan format a host image bound to `name` must have.
@@ -93,6 +99,9 @@ class Pipeline {
     uint64_t host_visible_bytes() const { return executor_->host_visible_bytes(); }
 
   private:
+    // This frame's constants; throws ag::Error (InputData) for a bad dt_s or pose.
+    nodes::FrameConstants frame_constants(float dt_s, uint32_t shot_frame,
+                                          const std::optional<scene::Mat4>& camera_pose) const;
     static void upload_constants(graph::Executor& executor, const config::BuiltGraph& built);
     // Builds, compiles and prepares an executor for (config, scene) with this pipeline's
     // options; throws on error and leaves the pipeline as it was.

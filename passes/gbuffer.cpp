@@ -2,6 +2,10 @@
 // slots the graph reads — colour (linear HDR: direct PBR lighting, ambient, emissive),
 // depth (planar view depth in metres, 1e10 where nothing was hit, Blender's convention),
 // normal (view space) and material (roughness, metallic) — plus a depth buffer.
+// The camera's pose is not baked in: the shaders read the view matrix from the frame
+// constants (FrameConstants::view_from_world, set per frame by the pipeline), so a moving
+// camera records the next frame without a rebuild. The projection (field of view,
+// near/far) is a push constant of the build, like the screen-space nodes' tan_half.
 #include "engine/error.h"
 #include "engine/scene/camera_math.h"
 #include "passes/node.h"
@@ -26,16 +30,15 @@ struct GpuMaterial {
     float metal_rough[4]; // metallic, roughness, unused, unused
 };
 struct GpuLight {
-    float position_type[4]; // view-space position, type (0 directional, 1 point, 2 spot)
-    float direction[4];     // view-space direction the light travels, range (0 = none)
+    float position_type[4]; // world-space position, type (0 directional, 1 point, 2 spot)
+    float direction[4];     // world-space direction the light travels, range (0 = none)
     float color[4];         // rgb · intensity, unused
     float cone[4];          // cos inner, cos outer
 };
 struct Push {
-    float view[16];
-    float clip[16];
+    float clip[16]; // clip from view: the projection
 };
-static_assert(sizeof(Push) == 128);
+static_assert(sizeof(Push) == 64);
 
 template <class T> std::vector<uint8_t> bytes_of(const std::vector<T>& v) {
     std::vector<uint8_t> out(v.size() * sizeof(T));
@@ -61,7 +64,6 @@ NodeType gbuffer_node() {
                         "built-in demo scene");
         const scene::Scene& sc = *ctx.scene;
         const scene::Camera& cam = *ctx.camera;
-        const scene::Mat4 view = scene::view_from_world(cam);
         const float aspect = scene::aspect_for(cam, ctx.width, ctx.height);
 
         std::vector<Vertex> vertices;
@@ -93,8 +95,8 @@ NodeType gbuffer_node() {
 
         std::vector<GpuLight> lights;
         for (const scene::Light& l : sc.lights) {
-            const scene::Vec3 p = scene::transform_point(view, l.position);
-            const scene::Vec3 d = scene::normalize(scene::transform_direction(view, l.direction));
+            const scene::Vec3& p = l.position;
+            const scene::Vec3 d = scene::normalize(l.direction);
             const float type = l.type == scene::Light::Type::Directional ? 0.f
                                : l.type == scene::Light::Type::Point     ? 1.f
                                                                          : 2.f;
@@ -133,7 +135,8 @@ NodeType gbuffer_node() {
         p.uses = {{vbuf, graph::Usage::VertexBuffer},
                   {ibuf, graph::Usage::IndexBuffer},
                   {mbuf, graph::Usage::BufferRead},
-                  {lbuf, graph::Usage::BufferRead}};
+                  {lbuf, graph::Usage::BufferRead},
+                  {ctx.frame_constants(), graph::Usage::BufferRead}}; // binding 4: the view
         // Colour attachments in this order: location = its index among them.
         int location = 0;
         auto attach = [&](const std::string& slot, graph::Format f, std::array<float, 4> clear,
@@ -156,7 +159,6 @@ NodeType gbuffer_node() {
         p.defines.push_back("LIGHT_COUNT=" + std::to_string(lights.size()));
 
         Push push{};
-        std::copy(view.begin(), view.end(), push.view);
         const scene::Mat4 clip = scene::clip_from_view(cam, aspect);
         std::copy(clip.begin(), clip.end(), push.clip);
         p.push_constants = graph::push_bytes(push);

@@ -65,6 +65,10 @@ struct FrameConstants {
     uint32_t frame_index;   // frames run before this one by this pipeline
     uint32_t history_valid; // 0 on the first frame: history resources hold zeros
     uint32_t shot_frame;    // the frame's absolute number in the shot (FrameInputs)
+    // The frame's camera pose as view-from-world (column-major; FrameInputs::camera_pose
+    // inverted, else the scene camera's): the G-buffer reads it every frame, so a camera
+    // move needs no rebuild. Identity when the frame has no camera.
+    float view_from_world[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
 };
 
 struct BuildContext {

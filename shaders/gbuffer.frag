@@ -1,7 +1,12 @@
 #version 460
+#extension GL_GOOGLE_include_directive : require
 // G-buffer shading, in view space: direct light from punctual lights (Cook-Torrance GGX
 // specular with Smith-Schlick visibility and Schlick Fresnel, Lambert diffuse; Karis 2013,
 // "Real Shading in Unreal Engine 4"), no shadows, plus ambient·albedo and emissive.
+// Lights are stored in world space and moved into view space here, with the frame's
+// view matrix (frame constants), so the camera can move without a rebuild.
+#define AG_FRAME_BINDING 4
+#include "frame.glsl"
 #ifndef LIGHT_COUNT
 #define LIGHT_COUNT 1
 #endif
@@ -55,6 +60,8 @@ void main() {
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         Light l = lights[i];
         float type = l.position_type.w;
+        l.position_type.xyz = (ag_frame.view_from_world * vec4(l.position_type.xyz, 1.0)).xyz;
+        l.direction.xyz = mat3(ag_frame.view_from_world) * l.direction.xyz;
         if (type > 2.5) { // ambient
             color += l.color.rgb * albedo * (1.0 - 0.5 * metallic);
             continue;

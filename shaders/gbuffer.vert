@@ -1,12 +1,15 @@
 #version 460
-// G-buffer: world-space vertices to view space and clip space (scene/camera_math.h).
+#extension GL_GOOGLE_include_directive : require
+// G-buffer: world-space vertices to view space and clip space (scene/camera_math.h). The
+// view matrix is the frame's (frame constants), the projection the build's (push constant).
+#define AG_FRAME_BINDING 4
+#include "frame.glsl"
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
 layout(location = 3) in uint in_material;
 
 layout(push_constant) uniform Push {
-    mat4 view;
     mat4 clip;
 } pc;
 
@@ -16,10 +19,10 @@ layout(location = 2) out vec2 uv;
 layout(location = 3) flat out uint material;
 
 void main() {
-    vec4 v = pc.view * vec4(in_position, 1.0);
+    vec4 v = ag_frame.view_from_world * vec4(in_position, 1.0);
     view_position = v.xyz;
     // The view matrix is rigid, so it transforms normals too.
-    view_normal = mat3(pc.view) * in_normal;
+    view_normal = mat3(ag_frame.view_from_world) * in_normal;
     uv = in_uv;
     material = in_material;
     gl_Position = pc.clip * v;

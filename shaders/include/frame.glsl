@@ -7,5 +7,6 @@ layout(std430, binding = AG_FRAME_BINDING) readonly buffer FrameConstants {
     uint frame_index;   // frames run before this one
     uint history_valid; // 0 on the first frame: history holds zeros, not a previous frame
     uint shot_frame;    // the frame's absolute number in the shot (per-frame noise)
+    mat4 view_from_world; // the frame's camera pose (the G-buffer's view matrix)
 } ag_frame;
 #endif
