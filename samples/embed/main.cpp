@@ -361,7 +361,7 @@ int run(int argc, char** argv) {
             pipeline.record(cmd, uint64_t(k),
                             {{"scene.color", {color.image, color.view}},
                              {"final", {out[slot].image, out[slot].view}}},
-                            1.0f / 60.0f);
+                            1.0f / 60.0f, uint32_t(k)); // dt, the shot's frame (film grain)
 
             // The host's own readback of what it wants to look at.
             host::copy_to_buffer(cmd, out[slot], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
@@ -437,7 +437,8 @@ int run(int argc, char** argv) {
                         const uint64_t f = next++;
                         pipeline.record(cmd, f,
                                         {{"scene.color", {color.image, color.view}},
-                                         {"final", {out[f % 2].image, out[f % 2].view}}});
+                                         {"final", {out[f % 2].image, out[f % 2].view}}},
+                                        1.0f / 60.0f, uint32_t(f));
                     });
                 }));
                 cpu_path.push_back(timed([&] {

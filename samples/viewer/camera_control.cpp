@@ -5,6 +5,8 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -39,6 +41,29 @@ void CameraControl::write_matrix() {
         -f[0], -f[1], -f[2], 0, position_[0], position_[1], position_[2], 1};
 }
 
+void CameraControl::orbit(float yaw, float pitch) {
+    // Keep the target, move the eye around it.
+    const Vec3 target = add(position_, forward_of(yaw_, pitch_), target_distance_);
+    yaw_ += yaw;
+    pitch_ = std::clamp(pitch_ + pitch, -1.5f, 1.5f);
+    position_ = add(target, forward_of(yaw_, pitch_), -target_distance_);
+    write_matrix();
+}
+
+std::string camera_file_text(const ag::scene::Camera& c) {
+    nlohmann::json j;
+    j["yfov"] = c.yfov;
+    j["znear"] = c.znear;
+    if (c.zfar) j["zfar"] = *c.zfar;
+    if (c.aspect > 0) j["aspectRatio"] = c.aspect;
+    j["matrix"] = c.world_from_camera;
+    if (c.focal_length_mm) j["focal_length_mm"] = *c.focal_length_mm;
+    if (c.sensor_width_mm) j["sensor_width_mm"] = *c.sensor_width_mm;
+    if (c.f_stop) j["f_stop"] = *c.f_stop;
+    if (c.focus_distance_m) j["focus_distance_m"] = *c.focus_distance_m;
+    return j.dump(2) + "\n";
+}
+
 bool CameraControl::update(GLFWwindow* window, float dt_s, bool mouse_free, bool keys_free) {
     bool moved = false;
     double x = 0, y = 0;
@@ -48,11 +73,12 @@ bool CameraControl::update(GLFWwindow* window, float dt_s, bool mouse_free, bool
     if (mouse_free && (left || right)) {
         if (dragging_ && (x != last_x_ || y != last_y_)) {
             const float dx = float(x - last_x_) * 0.005f, dy = float(y - last_y_) * 0.005f;
-            const Vec3 target = add(position_, forward_of(yaw_, pitch_), target_distance_);
-            yaw_ += dx;
-            pitch_ = std::clamp(pitch_ - dy, -1.5f, 1.5f);
-            if (left) // orbit: keep the target, move the eye around it
-                position_ = add(target, forward_of(yaw_, pitch_), -target_distance_);
+            if (left) {
+                orbit(dx, -dy);
+            } else { // look around in place
+                yaw_ += dx;
+                pitch_ = std::clamp(pitch_ - dy, -1.5f, 1.5f);
+            }
             moved = true;
         }
         dragging_ = true;

@@ -6,6 +6,8 @@
 // `afterglow run` does.
 #include "engine/scene/scene.h"
 
+#include <string>
+
 struct GLFWwindow;
 
 namespace viewer {
@@ -17,6 +19,9 @@ class CameraControl {
     bool update(GLFWwindow* window, float dt_s, bool mouse_free, bool keys_free);
     void scroll(float amount) { pending_scroll_ += amount; }
     const ag::scene::Camera& camera() const { return camera_; }
+    // Orbits around the target (at the focus distance in front): yaw to the right and
+    // pitch up, radians. The left drag does this; --orbit scripts it.
+    void orbit(float yaw, float pitch);
 
   private:
     void write_matrix();
@@ -28,5 +33,10 @@ class CameraControl {
     bool dragging_ = false;
     float pending_scroll_ = 0;
 };
+
+// The camera as a camera file (engine/scene/camera_file.h: yfov, znear, zfar, aspectRatio,
+// matrix, lens), so `afterglow run --camera` renders the view the viewer shows. Floats are
+// written with round-trip precision: the file loads back to the same camera bit for bit.
+std::string camera_file_text(const ag::scene::Camera& camera);
 
 } // namespace viewer

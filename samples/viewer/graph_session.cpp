@@ -222,10 +222,11 @@ void GraphSession::set_size(uint32_t width, uint32_t height) {
     if (!build(config_)) std::cerr << "afterglow-view: error: " << last_error_ << std::endl;
 }
 
-void GraphSession::set_camera(const ag::scene::Camera& camera) {
-    source_.camera = camera;
-    // The G-buffer pass bakes the camera into its constants at build time.
-    if (!build(config_)) std::cerr << "afterglow-view: error: " << last_error_ << std::endl;
+void GraphSession::set_camera_pose(const ag::scene::Mat4& world_from_camera) {
+    // The G-buffer reads the pose from the frame constants (engine/pipeline.h): nothing to
+    // rebuild. The source's camera follows, so a rebuild for another reason keeps the view.
+    source_.frame.camera_pose = world_from_camera;
+    if (source_.camera) source_.camera->world_from_camera = world_from_camera;
 }
 
 void GraphSession::save(const std::string& path) const {

@@ -1,8 +1,9 @@
 #pragma once
 // The graph the viewer runs: its config (editable live), the scene it runs on, the files it
-// came from (watched for hot reload) and the compiled ag::Pipeline. Every change (a file
-// on disk, a widget, a toggle, a camera move, a new window size) goes through rebuild(),
-// which keeps the last good pipeline on any error and reports the message.
+// came from (watched for hot reload) and the compiled ag::Pipeline. Every change of the
+// graph (a file on disk, a widget, a toggle, a new window size) goes through rebuild(),
+// which keeps the last good pipeline on any error and reports the message. A camera move
+// is per-frame data (FrameInputs::camera_pose): no rebuild, no device wait.
 #include "engine/config/config.h"
 #include "engine/pipeline.h"
 #include "engine/scene/scene.h"
@@ -21,7 +22,7 @@ namespace viewer {
 // What the graph runs on: a rendered scene (demo or glTF) or a fixed EXR frame.
 struct SceneSource {
     std::unique_ptr<ag::scene::Scene> rendered; // null for an EXR input
-    ag::FrameInputs frame;                      // EXR pixels (unused for a rendered scene)
+    ag::FrameInputs frame; // EXR pixels (unused for a rendered scene), the camera's pose
     std::set<std::string> slots = {"color"};
     std::optional<ag::scene::Camera> camera;
     uint32_t width = 0, height = 0; // the EXR's size (a scene takes the window's)
@@ -60,7 +61,10 @@ class GraphSession {
     // Rebuild from the current (edited) config, for this size and camera.
     bool rebuild();
     void set_size(uint32_t width, uint32_t height);
-    void set_camera(const ag::scene::Camera& camera);
+    // A rendered scene's camera moved (pose only: the projection is the build's). The next
+    // frame records with it (camera_pose()); a later rebuild builds with it too.
+    void set_camera_pose(const ag::scene::Mat4& world_from_camera);
+    const std::optional<ag::scene::Mat4>& camera_pose() const { return source_.frame.camera_pose; }
 
     ag::Pipeline& pipeline() { return *pipeline_; }
     const ag::Pipeline& pipeline() const { return *pipeline_; }

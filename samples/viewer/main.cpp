@@ -2,13 +2,16 @@
 // Exit codes as the CLI's: 0 done, 2 bad config or arguments, 3 bad input data, 4 no
 // display, no device, a Vulkan/runtime failure or validation messages.
 #include "engine/config/config.h"
+#include "engine/config/json_messages.h"
 #include "engine/error.h"
+#include "engine/io/atomic_file.h"
 #include "engine/io/png.h"
 #include "samples/viewer/camera_control.h"
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/overlay.h"
 #include "samples/viewer/presenter.h"
 #include "samples/viewer/record_frames.h"
+#include "samples/viewer/sequence_player.h"
 #include "samples/viewer/viewer_args.h"
 
 #define GLFW_INCLUDE_NONE
@@ -53,6 +56,17 @@ void write_screenshot(const std::string& path, const Pixels& p) {
     ag::write_png(path, img);
 }
 
+void save_camera(const ag::scene::Camera& camera, const std::string& path, ViewState& view) {
+    try {
+        const std::string text = camera_file_text(camera);
+        ag::write_file_atomic(path, text.data(), text.size());
+        view.status = "saved the camera to " + path;
+    } catch (const ag::Error& e) {
+        view.status = std::string("saving the camera failed: ") + e.what();
+    }
+    std::cerr << "afterglow-view: " << view.status << std::endl;
+}
+
 double median(std::vector<double> v) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
@@ -60,7 +74,12 @@ double median(std::vector<double> v) {
 }
 
 int run(const ViewerArgs& args) {
-    SceneSource source = load_source(args);
+    std::optional<ag::cli::SequenceInput> input;
+    if (!args.input.empty()) input = input_frames(args);
+    SceneSource source = load_source(args, input ? &*input : nullptr);
+    // A numbered input (a pattern or a directory) plays; a single file is a still.
+    std::optional<SequencePlayer> player;
+    if (input && input->numbered) player.emplace(*input, args.fps, source.frame);
     // The graph and the arguments that name its nodes are checked before any window opens,
     // so a bad config is exit 2 with or without a display.
     const ag::config::GraphConfig probe = ag::config::load_file(args.graph);
@@ -109,6 +128,8 @@ int run(const ViewerArgs& args) {
     if (args.overlay) overlay = std::make_unique<Overlay>(presenter);
     std::optional<CameraControl> camera;
     if (session.is_scene()) camera.emplace(*session.source().camera);
+    const std::string camera_path =
+        args.save_camera.empty() ? "afterglow-view-camera.json" : args.save_camera;
 
     ViewState view;
     view.split = args.split;
@@ -119,6 +140,7 @@ int run(const ViewerArgs& args) {
     Clock::time_point last_poll = Clock::now();
     bool save_shot = false;
     uint64_t frame = 0, shots = 0;
+    const uint64_t waits_before_loop = presenter.device_waits(); // the EXR upload, the fonts
     for (;;) {
         glfwPollEvents();
         // The last frame: the count is reached, or a signal / the window asks to stop (it is
@@ -140,6 +162,8 @@ int run(const ViewerArgs& args) {
             if (key == GLFW_KEY_G) view.graph_on = !view.graph_on;
             if (key == GLFW_KEY_B) view.split = !view.split;
             if (key == GLFW_KEY_F12 || key == GLFW_KEY_P) save_shot = true;
+            if (key == GLFW_KEY_C && camera) save_camera(camera->camera(), camera_path, view);
+            if (key == GLFW_KEY_SPACE && player) player->toggle_pause();
             if (key == GLFW_KEY_S && !flying) {
                 try {
                     session.save(args.save_path);
@@ -161,12 +185,38 @@ int run(const ViewerArgs& args) {
         if (camera) {
             const bool mouse_free = (!overlay || !overlay->wants_mouse()) && !view.dragging_divider;
             camera->scroll(g_scroll);
-            if (camera->update(window, dt, mouse_free, keys_free))
-                session.set_camera(camera->camera());
+            bool moved = camera->update(window, dt, mouse_free, keys_free);
+            if (args.orbit_deg != 0 && frame > 0) {
+                camera->orbit(args.orbit_deg * 3.14159265f / 180.0f, 0.0f);
+                moved = true;
+            }
+            // Per-frame data of the next recording: no rebuild, no device wait.
+            if (moved) session.set_camera_pose(camera->camera().world_from_camera);
         }
         g_scroll = 0;
 
-        const float dt_s = frame == 0 ? 1.0f / 60.0f : dt;
+        FrameValues values;
+        values.dt_s = frame == 0 ? 1.0f / 60.0f : dt;
+        values.shot_frame = uint32_t(frame);
+        if (player) {
+            if (args.pause_at && frame == args.pause_at) player->toggle_pause();
+            // A scripted run's clock: 1/60 s a frame, so tests see what a 60 Hz display does.
+            if (frame > 0 && player->advance(args.frames ? 1.0 / 60.0 : double(dt))) {
+                try {
+                    frames.set_input(player->pixels());
+                } catch (const ag::Error& e) {
+                    view.status = e.what(); // the last good frame stays on screen
+                    std::cerr << "afterglow-view: error: " << e.what() << std::endl;
+                }
+            }
+            // The grain of a played shot follows its frame numbers, as `afterglow run` does.
+            values.shot_frame = uint32_t(player->frame_number());
+            view.playback = "sequence frame " + std::to_string(player->frame_number()) + " (" +
+                            std::to_string(player->index() + 1) + " of " +
+                            std::to_string(player->size()) + ") at " +
+                            ag::config::number_text(player->fps()) + " fps" +
+                            (player->paused() ? ", paused (space)" : "");
+        }
         if (overlay && overlay->build(session, view) && !session.rebuild())
             std::cerr << "afterglow-view: error: " << session.last_error() << std::endl;
         // The B side (built here, outside the frame's recording, when first needed).
@@ -178,7 +228,7 @@ int run(const ViewerArgs& args) {
         if (main_graph && !(view.split && view.graph_on)) raw = nullptr;
         const FrameRecorder record_graphs = [&](VkCommandBuffer cmd) {
             const Clock::time_point s0 = Clock::now();
-            std::vector<Blit> blits = frames.record(cmd, main_graph, raw, view.divider, dt_s);
+            std::vector<Blit> blits = frames.record(cmd, main_graph, raw, view.divider, values);
             source_ms.push_back(
                 std::chrono::duration<double, std::milli>(Clock::now() - s0).count());
             view.source_ms = source_ms.back();
@@ -220,11 +270,16 @@ int run(const ViewerArgs& args) {
         }
         if (args.verbose)
             std::cout << "afterglow-view: frame " << frame << " presented, graph "
-                      << session.generation() << std::endl;
+                      << session.generation()
+                      << (player ? ", sequence frame " + std::to_string(player->frame_number())
+                                 : std::string())
+                      << std::endl;
         ++frame;
         if (last) break;
     }
+    const uint64_t loop_waits = presenter.device_waits() - waits_before_loop;
     presenter.wait_idle();
+    if (camera && !args.save_camera.empty()) save_camera(camera->camera(), camera_path, view);
     overlay.reset();
     // Every frame has finished: the last one's timings are readable now.
     if (const uint64_t n = session.frames_recorded(session.pipeline()); n > 0) {
@@ -237,11 +292,18 @@ int run(const ViewerArgs& args) {
                 static_cast<unsigned long long>(frame), presenter.width(), presenter.height(),
                 median(present_ms), median(source_ms), session.gpu_frame_ms());
     // What proves the record path (tests/viewer checks it): graphs recorded, and the
-    // pipeline holds no host-visible memory (the CPU-image path's staging would be > 0).
+    // pipeline holds no host-visible memory (the CPU-image path's staging would be > 0);
+    // and what proves frames overlap: builds and device waits (a camera move adds neither).
     std::printf("afterglow-view: frame source: record path, %llu graphs recorded, pipeline "
                 "host-visible bytes %llu\n",
                 static_cast<unsigned long long>(frames.frames_recorded()),
                 static_cast<unsigned long long>(session.pipeline().host_visible_bytes()));
+    std::printf("afterglow-view: graph builds %u, device waits in the frame loop %llu\n",
+                session.generation(), static_cast<unsigned long long>(loop_waits));
+    // The last frame's per-pass GPU times (samples/viewer/bench.sh reads a copy-like pass).
+    if (args.verbose)
+        for (const ag::graph::PassTiming& t : session.timings())
+            std::printf("afterglow-view: pass %s %.3f ms\n", t.name.c_str(), t.ms);
     const size_t messages = ctx.validation_error_count() + presenter.validation_message_count();
     if (co.validation && messages > 0) {
         for (const std::string& m : ctx.validation_messages())

@@ -221,6 +221,7 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
         ImGui::PopStyleColor();
     }
     if (!view.status.empty()) ImGui::TextWrapped("%s", view.status.c_str());
+    if (!view.playback.empty()) ImGui::TextWrapped("%s", view.playback.c_str());
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) timings(session, view);
     if (ImGui::CollapsingHeader("Nodes", ImGuiTreeNodeFlags_DefaultOpen))
         changed = node_widgets(session);

@@ -22,6 +22,7 @@ struct ViewState {
     double present_ms = 0; // present-to-present, smoothed
     double source_ms = 0;  // recording the graph(s) on the CPU, last frame
     std::string status;    // the last save / screenshot message
+    std::string playback;  // a sequence: the frame shown, the rate, paused or not
 };
 
 class Overlay {

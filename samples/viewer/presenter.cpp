@@ -138,6 +138,7 @@ bool Presenter::should_close() const {
 }
 
 void Presenter::wait_idle() {
+    ++device_waits_;
     vkDeviceWaitIdle(device_);
 }
 
@@ -371,7 +372,7 @@ void Presenter::destroy_swapchain_objects() {
 void Presenter::recreate_swapchain() {
     // Every frame in flight and every presentation must be done with the old images
     // (and their semaphores) before they go.
-    vkDeviceWaitIdle(device_);
+    wait_idle();
     destroy_swapchain_objects();
     create_swapchain();
 }
@@ -584,6 +585,7 @@ void Presenter::submit_once(const std::function<void(VkCommandBuffer)>& record_f
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cmd;
     VK_CHECK(vkQueueSubmit(queue_, 1, &si, VK_NULL_HANDLE));
+    ++device_waits_;
     VK_CHECK(vkQueueWaitIdle(queue_));
     vkFreeCommandBuffers(device_, pool_, 1, &cmd);
 }

@@ -91,6 +91,12 @@ class Presenter {
     const std::vector<std::string>& validation_messages() const { return messages_; }
     void on_message(const char* message);
     void wait_idle();
+    // vkDeviceWaitIdle / vkQueueWaitIdle calls so far (rebuilds, swapchain recreation,
+    // one-off submits): the frame loop's only other waits are the per-frame fences.
+    uint64_t device_waits() const { return device_waits_; }
+    // The frame-in-flight slot being recorded (0..kFramesInFlight-1): its previous use has
+    // finished (present() waited on its fence before recording).
+    uint32_t frame_slot() const { return frame_; }
 
   private:
     struct Frame {
@@ -133,6 +139,7 @@ class Presenter {
     Frame frames_[kFramesInFlight];
     uint32_t frame_ = 0;
     bool resized_ = false;
+    uint64_t device_waits_ = 0;
     std::vector<std::string> messages_;
     VkPhysicalDeviceVulkan13Features features13_{};
     VkPhysicalDeviceFeatures2 features2_{};

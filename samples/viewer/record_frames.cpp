@@ -21,6 +21,10 @@ RecordedFrames::~RecordedFrames() {
     destroy(out_b_);
     for (auto& [name, t] : in_)
         destroy(t);
+    for (Staging& st : staging_) {
+        if (st.buffer) vkDestroyBuffer(presenter_.device(), st.buffer, nullptr);
+        if (st.memory) vkFreeMemory(presenter_.device(), st.memory, nullptr);
+    }
 }
 
 void RecordedFrames::make(Target& t, uint32_t w, uint32_t h, VkFormat format,
@@ -63,32 +67,36 @@ void RecordedFrames::destroy(Target& t) {
     t = Target{};
 }
 
+std::vector<float> RecordedFrames::texels(const ag::FrameInputs& f, const std::string& slot,
+                                          VkFormat format) {
+    const ag::Image& img = slot == "color" ? f.color : slot == "depth" ? *f.depth : *f.normal;
+    const uint32_t channels = format == VK_FORMAT_R32_SFLOAT            ? 1
+                              : format == VK_FORMAT_R32G32B32A32_SFLOAT ? 4
+                                                                        : 0;
+    if (!channels)
+        ag::fail_runtime("afterglow-view: scene." + slot + " in format " + std::to_string(format) +
+                         " cannot be uploaded (only r32f and rgba32f)");
+    std::vector<float> out(img.pixel_count() * channels, 1.0f);
+    for (size_t i = 0; i < img.pixel_count(); ++i)
+        for (uint32_t c = 0; c < std::min(channels, img.channels); ++c)
+            out[i * channels + c] = img.data[i * img.channels + c];
+    return out;
+}
+
 // The EXR's colour (and depth / normal) into device-local images in the graph's formats,
 // once, through one staging buffer; left in GENERAL, as the bindings say.
 void RecordedFrames::upload_inputs() {
     const ag::FrameInputs& f = session_.source().frame;
     const ag::Pipeline& p = session_.pipeline();
-    VkBuffer staging = VK_NULL_HANDLE;
-    VkDeviceMemory memory = VK_NULL_HANDLE;
-    void* map = nullptr;
-    VkDeviceSize size = 0;
+    Staging st;
     for (const std::string& slot : session_.source().slots) {
-        const ag::Image& img = slot == "color" ? f.color : slot == "depth" ? *f.depth : *f.normal;
         const std::string name = "scene." + slot;
         const VkFormat format = p.host_format(name);
-        const uint32_t channels = format == VK_FORMAT_R32_SFLOAT            ? 1
-                                  : format == VK_FORMAT_R32G32B32A32_SFLOAT ? 4
-                                                                            : 0;
-        if (!channels)
-            ag::fail_runtime("afterglow-view: " + name + " in format " + std::to_string(format) +
-                             " cannot be uploaded (only r32f and rgba32f)");
-        std::vector<float> texels(img.pixel_count() * channels, 1.0f);
-        for (size_t i = 0; i < img.pixel_count(); ++i)
-            for (uint32_t c = 0; c < std::min(channels, img.channels); ++c)
-                texels[i * channels + c] = img.data[i * img.channels + c];
-        presenter_.ensure_buffer(staging, memory, map, size, texels.size() * sizeof(float),
+        const std::vector<float> data = texels(f, slot, format);
+        presenter_.ensure_buffer(st.buffer, st.memory, st.map, st.size, data.size() * sizeof(float),
                                  VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
-        std::memcpy(map, texels.data(), texels.size() * sizeof(float));
+        std::memcpy(st.map, data.data(), data.size() * sizeof(float));
+        const ag::Image& img = f.color;
         Target& t = in_[name];
         make(t, img.width, img.height, format, VK_IMAGE_USAGE_TRANSFER_DST_BIT);
         presenter_.submit_once([&](VkCommandBuffer cmd) {
@@ -98,7 +106,7 @@ void RecordedFrames::upload_inputs() {
             VkBufferImageCopy region{};
             region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
             region.imageExtent = {img.width, img.height, 1};
-            vkCmdCopyBufferToImage(cmd, staging, t.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+            vkCmdCopyBufferToImage(cmd, st.buffer, t.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                                    &region);
             image_barrier(cmd, t.image, VK_PIPELINE_STAGE_2_COPY_BIT,
                           VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
@@ -107,17 +115,61 @@ void RecordedFrames::upload_inputs() {
         });
     }
     // submit_once waited for the queue: the staging buffer is free.
-    if (staging) vkDestroyBuffer(presenter_.device(), staging, nullptr);
-    if (memory) vkFreeMemory(presenter_.device(), memory, nullptr);
+    if (st.buffer) vkDestroyBuffer(presenter_.device(), st.buffer, nullptr);
+    if (st.memory) vkFreeMemory(presenter_.device(), st.memory, nullptr);
 }
 
-Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out, float dt_s) {
+void RecordedFrames::set_input(const ag::FrameInputs& frame) {
+    pending_ = &frame;
+}
+
+// A sequence's new frame, in the frame's own command buffer. The staging buffer is this
+// frame slot's: the frame that used it last has finished (the presenter waited on its
+// fence). The images stay in GENERAL: first a barrier after every earlier frame's compute
+// reads (write-after-read), then the copy, then a barrier that leaves them as the host
+// bindings' "before" state says (compute reads in GENERAL).
+void RecordedFrames::record_input_copies(VkCommandBuffer cmd) {
+    const ag::FrameInputs& f = *pending_;
+    pending_ = nullptr;
+    const ag::Pipeline& p = session_.pipeline();
+    std::vector<std::vector<float>> data;
+    VkDeviceSize total = 0;
+    for (const auto& [name, t] : in_) {
+        data.push_back(texels(f, name.substr(6), p.host_format(name)));
+        total += data.back().size() * sizeof(float);
+    }
+    Staging& st = staging_[presenter_.frame_slot()];
+    presenter_.ensure_buffer(st.buffer, st.memory, st.map, st.size, total,
+                             VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    VkDeviceSize offset = 0;
+    size_t i = 0;
+    for (const auto& [name, t] : in_) {
+        const std::vector<float>& d = data[i++];
+        std::memcpy(static_cast<char*>(st.map) + offset, d.data(), d.size() * sizeof(float));
+        image_barrier(cmd, t.image, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_NONE,
+                      VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL);
+        VkBufferImageCopy region{};
+        region.bufferOffset = offset;
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {t.width, t.height, 1};
+        vkCmdCopyBufferToImage(cmd, st.buffer, t.image, VK_IMAGE_LAYOUT_GENERAL, 1, &region);
+        image_barrier(cmd, t.image, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_READ_BIT,
+                      VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL);
+        offset += d.size() * sizeof(float);
+    }
+}
+
+Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out,
+                                const FrameValues& values) {
     const std::string& name = session_.output_name();
     const VkFormat format = p.host_format(name);
     const uint32_t w = session_.width(), h = session_.height();
     if (out.width != w || out.height != h || out.format != format) {
-        // Only after a rebuild, which already waited for the device.
-        presenter_.wait_idle();
+        // Only after a rebuild, which already waited for the device (the first frame has
+        // nothing to destroy: no wait).
+        if (out.image) presenter_.wait_idle();
         destroy(out);
         VkFormatProperties fp;
         vkGetPhysicalDeviceFormatProperties(presenter_.physical_device(), format, &fp);
@@ -135,17 +187,18 @@ Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& ou
     std::map<std::string, ag::graph::HostImage> images = {{name, {out.image, out.view}}};
     for (const auto& [slot, t] : in_)
         images[slot] = {t.image, t.view};
-    p.record(cmd, n, images, dt_s);
+    p.record(cmd, n, images, values.dt_s, values.shot_frame, session_.camera_pose());
     ++recorded_;
     return {out.image, w, h, 0, UINT32_MAX};
 }
 
 std::vector<Blit> RecordedFrames::record(VkCommandBuffer cmd, ag::Pipeline* main, ag::Pipeline* b,
-                                         float divider, float dt_s) {
+                                         float divider, const FrameValues& values) {
     std::vector<Blit> blits;
-    if (main) blits.push_back(record_one(cmd, *main, out_main_, dt_s));
+    if (pending_) record_input_copies(cmd);
+    if (main) blits.push_back(record_one(cmd, *main, out_main_, values));
     if (b) {
-        Blit left = record_one(cmd, *b, out_b_, dt_s);
+        Blit left = record_one(cmd, *b, out_b_, values);
         if (main) {
             const uint32_t cut =
                 uint32_t(std::clamp(divider, 0.0f, 1.0f) * float(presenter_.width()));

@@ -14,6 +14,14 @@
 
 namespace viewer {
 
+// What changes from frame to frame besides the images (the camera's pose is the session's).
+struct FrameValues {
+    float dt_s = 1.0f / 60.0f; // temporal nodes
+    // film_grain's noise frame (FrameInputs::shot_frame): the presented frame's number, so
+    // the grain moves as in a played shot.
+    uint32_t shot_frame = 0;
+};
+
 class RecordedFrames {
   public:
     // Uploads an EXR source's slots into host images once (a rendered scene needs none).
@@ -25,10 +33,15 @@ class RecordedFrames {
     // Records `main` (may be null: only `b`) and, for the A/B view, `b` left of
     // `divider` (a fraction of the window's width); returns the presenter's blits.
     // Before recording a pipeline's frame n, takes the per-pass times of its frame n - 2
-    // (finished: the presenter waited on that frame's fence) into the session.
+    // (finished: the presenter waited on that frame's fence) into the session. Both record
+    // with the session's camera pose: a camera move needs no rebuild.
     std::vector<Blit> record(VkCommandBuffer cmd, ag::Pipeline* main, ag::Pipeline* b,
-                             float divider, float dt_s);
+                             float divider, const FrameValues& values);
     uint64_t frames_recorded() const { return recorded_; }
+    // An EXR sequence's next frame (the size and slots of the first): its pixels go into the
+    // input images at the start of the next recorded frame, copied from that frame slot's
+    // staging buffer behind a barrier after the earlier frames' reads: no wait.
+    void set_input(const ag::FrameInputs& frame);
 
   private:
     struct Target {
@@ -40,13 +53,25 @@ class RecordedFrames {
     };
     void make(Target& t, uint32_t w, uint32_t h, VkFormat format, VkImageUsageFlags usage);
     void destroy(Target& t);
-    Blit record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out, float dt_s);
+    Blit record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out, const FrameValues& values);
     void upload_inputs();
+    // The slot's pixels as the texels of the host image bound to `name` (r32f or rgba32f).
+    static std::vector<float> texels(const ag::FrameInputs& f, const std::string& slot,
+                                     VkFormat format);
+    void record_input_copies(VkCommandBuffer cmd);
+    struct Staging {
+        VkBuffer buffer = VK_NULL_HANDLE;
+        VkDeviceMemory memory = VK_NULL_HANDLE;
+        void* map = nullptr;
+        VkDeviceSize size = 0;
+    };
 
     Presenter& presenter_;
     GraphSession& session_;
     Target out_main_, out_b_;          // one each: the graph's leading barrier orders frames
     std::map<std::string, Target> in_; // "scene.color" ... of an EXR source
+    const ag::FrameInputs* pending_ = nullptr; // set_input's frame, not yet copied
+    Staging staging_[Presenter::kFramesInFlight];
     uint64_t recorded_ = 0;
 };
 

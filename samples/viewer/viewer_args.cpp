@@ -2,11 +2,12 @@
 
 #include "engine/config/config.h"
 #include "engine/error.h"
-#include "engine/io/exr.h"
 #include "engine/scene/camera_file.h"
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/gltf.h"
+#include "samples/viewer/sequence_player.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,16 +16,25 @@ namespace viewer {
 
 const char* const kViewerUsage = R"(usage:
   afterglow-view [--graph G.json] [--scene scene.glb | --input frame.exr [--camera cam.json]]
+                 [--input 'shot/beauty.####.exr' [--frames A-B[xSTEP]] [--fps 24] [--pause-at N]]
                  [--size WxH] [--present fifo|mailbox|immediate] [--frames N]
                  [--screenshot out.png] [--save tuned.json] [--no-overlay]
-                 [--split [--compare NODE]] [--device NAME|INDEX] [--validation] [--verbose] [--resize-at N:WxH]
+                 [--split [--compare NODE]] [--device NAME|INDEX] [--validation] [--verbose]
+                 [--resize-at N:WxH] [--orbit DEG] [--save-camera cam.json]
 
 With no --graph: graph-configs/default.json; with neither --scene nor --input: the
 built-in demo scene. --size: the window (default 960x540; an EXR input takes its own size).
+A sequence input (a #### or %04d pattern, or a directory of .exr files; --frames A-B[xSTEP]
+picks frames as `afterglow run` does) plays in a loop at --fps (default 24); space pauses,
+--pause-at N pauses before frame N. A scripted run's clock moves 1/60 s per frame.
 --frames N: run N frames and exit; --screenshot: write the last presented frame (with
 --frames) or where F12/P write. --resize-at N:WxH: resize the window before frame N (tests).
+--orbit DEG: orbit the camera DEG degrees to the right before every frame after the first
+(a scripted camera move). --save-camera: where C writes the camera as a camera file for
+`afterglow run --camera` (default afterglow-view-camera.json); given, the run's last camera
+is written there at exit too.
 Keys: G graph on/off, B A/B split, S save parameters (to --save, default <graph>.saved.json),
-F12/P screenshot, Esc quit. Mouse: left drag orbit, right drag look (+WASDQE fly), wheel dolly.
+C save the camera, space pause a sequence, F12/P screenshot, Esc quit. Mouse: left drag orbit, right drag look (+WASDQE fly), wheel dolly.
 Exit codes: 0 done, 2 bad config or arguments, 3 bad input data, 4 no display, no device,
 a Vulkan failure or validation messages.
 )";
@@ -60,9 +70,10 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
     ViewerArgs a;
     const std::vector<std::string> flags = {"--no-overlay", "--validation", "--split", "--verbose",
                                             "--help"};
-    const std::vector<std::string> options = {"--graph", "--scene",   "--input",     "--camera",
-                                              "--size",  "--present", "--frames",    "--screenshot",
-                                              "--save",  "--device",  "--resize-at", "--compare"};
+    const std::vector<std::string> options = {
+        "--graph",  "--scene",       "--input", "--camera",  "--size",      "--present",
+        "--frames", "--screenshot",  "--save",  "--device",  "--resize-at", "--compare",
+        "--orbit",  "--save-camera", "--fps",   "--pause-at"};
     for (int i = 1; i < argc; ++i) {
         const std::string s = argv[i];
         if (s == "--no-overlay")
@@ -94,10 +105,23 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
                 a.compare = v;
             else if (s == "--save")
                 a.save_path = v;
-            else if (s == "--size")
+            else if (s == "--save-camera")
+                a.save_camera = v;
+            else if (s == "--orbit") {
+                char* end = nullptr;
+                a.orbit_deg = std::strtof(v.c_str(), &end);
+                if (v.empty() || *end || !std::isfinite(a.orbit_deg) || std::abs(a.orbit_deg) > 180)
+                    ag::fail_config("--orbit " + v + ": expected degrees in -180..180");
+            } else if (s == "--size")
                 parse_size(s, v, a.width, a.height);
+            else if (s == "--frames" && v.find('-') != std::string::npos)
+                a.frame_range = v; // checked with the input (ag::cli::resolve_sequence)
             else if (s == "--frames")
                 a.frames = parse_count(s, v);
+            else if (s == "--fps")
+                a.fps = ag::cli::parse_fps(v);
+            else if (s == "--pause-at")
+                a.pause_at = parse_count(s, v);
             else if (s == "--present") {
                 if (v == "fifo")
                     a.present_mode = PresentMode::Fifo;
@@ -123,6 +147,9 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
     }
     if (!a.scene.empty() && !a.input.empty())
         ag::fail_config("--scene and --input: give one of them");
+    if (!a.frame_range.empty() && a.input.empty())
+        ag::fail_config("--frames " + a.frame_range +
+                        ": a frame range needs a sequence --input (a #### pattern or a directory)");
     if (a.graph.empty()) a.graph = default_graph();
     if (a.save_path.empty())
         a.save_path = (std::filesystem::path(a.graph).parent_path() /
@@ -133,26 +160,26 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
     return a;
 }
 
-SceneSource load_source(const ViewerArgs& a) {
+ag::cli::SequenceInput input_frames(const ViewerArgs& a) {
+    return ag::cli::resolve_sequence(a.input, a.frame_range);
+}
+
+SceneSource load_source(const ViewerArgs& a, const ag::cli::SequenceInput* frames) {
     SceneSource s;
     if (!a.input.empty()) {
-        ag::SceneFrame sf = ag::map_exr_channels(ag::read_exr(a.input), a.input, {});
-        s.width = sf.color.width;
-        s.height = sf.color.height;
-        s.description = a.input + " (" + sf.mapping + ")";
-        if (!a.camera.empty())
-            s.camera = ag::scene::load_camera_file(a.camera, float(s.width) / float(s.height));
+        const std::string& path = frames ? frames->paths.front() : a.input;
+        std::string mapping;
         // World-space normals are not turned into view space here (`afterglow run` does);
         // the screen-space nodes reconstruct normals from depth instead.
-        if (sf.normal && sf.normals_world_space) {
-            sf.normal.reset();
-            s.description += "; world-space normals ignored";
-        }
-        if (sf.depth) s.slots.insert("depth");
-        if (sf.normal) s.slots.insert("normal");
-        s.frame.color = std::move(sf.color);
-        s.frame.depth = std::move(sf.depth);
-        s.frame.normal = std::move(sf.normal);
+        s.frame = read_exr_frame(path, &mapping);
+        if (frames && frames->numbered) s.frame.shot_frame = uint32_t(frames->frames.front());
+        s.width = s.frame.color.width;
+        s.height = s.frame.color.height;
+        s.description = (frames ? frames->description : a.input) + " (" + mapping + ")";
+        if (!a.camera.empty())
+            s.camera = ag::scene::load_camera_file(a.camera, float(s.width) / float(s.height));
+        if (s.frame.depth) s.slots.insert("depth");
+        if (s.frame.normal) s.slots.insert("normal");
         return s;
     }
     s.rendered = std::make_unique<ag::scene::Scene>(

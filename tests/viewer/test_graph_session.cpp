@@ -5,9 +5,11 @@
 // `afterglow run` of the equivalent graph file (the oracle: the CLI's own pipeline).
 #include "engine/config/config.h"
 #include "engine/io/png.h"
+#include "engine/scene/camera_math.h"
 #include "engine/scene/demo_scene.h"
 #include "samples/viewer/frame_source.h"
 #include "samples/viewer/graph_session.h"
+#include "screen_space_graph.h"
 #include "support/run_command.h"
 #include "support/vulkan_test.h"
 
@@ -106,6 +108,55 @@ TEST_F(GraphSessionTest, WidgetEditsToggleAndSaveAsTheOverlayDoes) {
     ASSERT_EQ(back.nodes.size(), 2u);
     EXPECT_EQ(back.nodes[0].params.at("operator"), "aces");
     EXPECT_FALSE(back.nodes[0].enabled);
+}
+
+// The camera's pose as per-frame data: a move between frames changes the next frame
+// without a rebuild (the build count stays), and that frame equals a fresh build at the
+// new camera (the oracle: a pipeline that baked nothing but the new camera). The graph
+// reads every G-buffer slot through the screen-space nodes (ssao, ssr, depth_of_field), so
+// a node that had baked the pose would show here.
+TEST_F(GraphSessionTest, CameraMoveIsPerFrameDataNotARebuild) {
+    const std::string text = viewer_test::kScreenSpaceGraph;
+    const std::string g = write("cam.json", text);
+    const ag::scene::Scene demo = ag::scene::demo_scene();
+    auto session = [&](const ag::scene::Camera& cam) {
+        viewer::SceneSource src;
+        src.rendered = std::make_unique<ag::scene::Scene>(demo);
+        src.camera = cam;
+        auto s = std::make_unique<viewer::GraphSession>(*ctx, g, std::move(src));
+        s->start(96, 64);
+        return s;
+    };
+    auto frame = [](viewer::GraphSession& s) {
+        return viewer::produce_frame(s.pipeline(), s.source().frame);
+    };
+    // Orbit 20 degrees about +Y around the point at the focus distance in front.
+    ag::scene::Camera moved = demo.camera;
+    {
+        const ag::scene::Mat4& m = demo.camera.world_from_camera;
+        const float d = demo.camera.focus_distance_m.value_or(5.0f);
+        const float t[3] = {m[12] - m[8] * d, m[13] - m[9] * d, m[14] - m[10] * d};
+        const float c = std::cos(0.35f), sn = std::sin(0.35f);
+        const ag::scene::Mat4 to = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, t[0], t[1], t[2], 1};
+        const ag::scene::Mat4 rot = {c, 0, -sn, 0, 0, 1, 0, 0, sn, 0, c, 0, 0, 0, 0, 1};
+        const ag::scene::Mat4 back = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -t[0], -t[1], -t[2], 1};
+        moved.world_from_camera = ag::scene::mul(to, ag::scene::mul(rot, ag::scene::mul(back, m)));
+    }
+
+    auto s = session(demo.camera);
+    const viewer::Pixels before = frame(*s);
+    const uint32_t builds = s->generation();
+    s->set_camera_pose(moved.world_from_camera);
+    EXPECT_EQ(s->generation(), builds) << "a camera move rebuilt the graph";
+    const viewer::Pixels after = frame(*s);
+    EXPECT_EQ(s->generation(), builds);
+
+    const viewer::Pixels fresh = frame(*session(moved));
+    EXPECT_LE(max_diff(after, fresh), 1);
+    EXPECT_GT(max_diff(after, before), 32) << "the move does not show";
+    // A rebuild for another reason (an edit, a reload) keeps the moved camera.
+    ASSERT_TRUE(s->rebuild()) << s->last_error();
+    EXPECT_LE(max_diff(frame(*s), fresh), 1);
 }
 
 } // namespace

@@ -3,7 +3,9 @@
 // edit in and keeps the last good graph on a broken one, and a resize mid-run is clean.
 // These tests do not skip: without xvfb-run they fail (CI installs xvfb, see
 // scripts/install-deps.sh).
+#include "engine/io/exr.h"
 #include "engine/io/png.h"
+#include "screen_space_graph.h"
 #include "support/run_command.h"
 #include "support/scratch_dir.h"
 
@@ -301,6 +303,115 @@ TEST_F(Viewer, SplitViewComparesAChosenNodesInput) {
     EXPECT_EQ(bad.status, 2) << bad.out;
 }
 
+// A camera moving between frames is per-frame data of the recorded path (the pose in the
+// frame constants): --orbit moves it before every frame after the first, and the graph is
+// built once, with no device wait in the frame loop (a rebuild waits for the device). The
+// last frame equals `afterglow run` at the camera the viewer ended at (--save-camera writes
+// it as a camera file), and differs from the scene's own camera. The graph reads every
+// G-buffer slot through ssao, ssr and depth_of_field and has no temporal node (the CLI
+// renders one frame).
+TEST_F(Viewer, CameraMovesWithoutARebuildAndMatchesCliAtTheNewCamera) {
+    const std::string graph = write("g.json", viewer_test::kScreenSpaceGraph);
+    const std::string shot = file("view.png"), cam = file("cam.json");
+    const auto v = run_command(
+        viewer_command({"--graph", graph, "--size", "96x64", "--frames", "4", "--orbit", "6",
+                        "--save-camera", cam, "--no-overlay", "--verbose", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    EXPECT_NE(v.out.find("frame 3 presented, graph 1\n"), std::string::npos) << v.out;
+    EXPECT_NE(v.out.find("graph builds 1, device waits in the frame loop 0\n"), std::string::npos)
+        << v.out;
+    expect_record_path(v.out, 4);
+    ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--camera", cam, "--output",
+                       file("moved.png")})
+                  .status,
+              0);
+    ASSERT_EQ(
+        run_cli({"run", "--graph", graph, "--size", "96x64", "--output", file("start.png")}).status,
+        0);
+    const ag::Image view = ag::read_png(shot);
+    EXPECT_LE(max_code_difference(view, ag::read_png(file("moved.png"))), 1);
+    EXPECT_GT(max_code_difference(view, ag::read_png(file("start.png"))), 32);
+}
+
+// Film grain's noise frame advances with every presented frame (FrameInputs::shot_frame =
+// the frame's number), as in a played shot: the third frame (number 2) is the CLI's image
+// with the grain's frame offset by 2, not its frame 0.
+TEST_F(Viewer, FilmGrainAdvancesWithThePresentedFrame) {
+    const std::string graph = std::string(AG_SOURCE_DIR) + "/graph-configs/film_grain.json";
+    const std::string shot = file("view.png");
+    const auto v = run_command(viewer_command({"--graph", graph, "--size", "96x64", "--frames", "3",
+                                               "--no-overlay", "--screenshot", shot}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    for (const auto& [frame, out] : {std::pair{"0", "f0.png"}, std::pair{"2", "f2.png"}})
+        ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--set",
+                           std::string("grain.frame=") + frame, "--output", file(out)})
+                      .status,
+                  0);
+    const ag::Image view = ag::read_png(shot);
+    EXPECT_LE(max_code_difference(view, ag::read_png(file("f2.png"))), 1);
+    EXPECT_GT(max_code_difference(view, ag::read_png(file("f0.png"))), 8);
+}
+
+// An EXR sequence (the CLI's pattern and --frames range) plays in a loop at --fps: a
+// scripted run's clock moves 1/60 s a frame, so at 30 fps each sequence frame shows twice
+// (1 1 2 2 3 3 1: the loop). New frames are copied in inside the frame's own command
+// buffer: one build, no device wait in the loop, no validation message. --pause-at (the
+// space key's toggle) holds the frame shown. Each screenshot equals `afterglow run` on the
+// file shown.
+TEST_F(Viewer, ExrSequencePlaysInALoopAtItsFpsAndPauses) {
+    std::filesystem::create_directories(file("seq"));
+    for (int k = 1; k <= 3; ++k) {
+        ag::Image img(48, 32, 4);
+        for (uint32_t y = 0; y < img.height; ++y)
+            for (uint32_t x = 0; x < img.width; ++x) {
+                float* p = img.at(x, y);
+                p[0] = 2.0f * float(k) * float(x) / float(img.width);
+                p[1] = float(y) / float(img.height);
+                p[2] = 0.4f * float(k);
+                p[3] = 1.0f;
+            }
+        ag::write_exr(file("seq/s.000" + std::to_string(k) + ".exr"), img, false);
+    }
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    for (int k = 1; k <= 3; ++k)
+        ASSERT_EQ(run_cli({"run", "--graph", graph, "--input",
+                           file("seq/s.000" + std::to_string(k) + ".exr"), "--output",
+                           file("f" + std::to_string(k) + ".png")})
+                      .status,
+                  0);
+    auto frame_lines = [](const std::string& out) {
+        std::string shown;
+        for (size_t at = out.find(", sequence frame "); at != std::string::npos;
+             at = out.find(", sequence frame ", at + 1))
+            shown += out.substr(at + 17, out.find('\n', at) - at - 17) + " ";
+        return shown;
+    };
+    const std::string pattern = file("seq/s.####.exr");
+    const auto loop = run_command(viewer_command(
+        {"--graph", graph, "--input", pattern, "--frames", "1-3", "--frames", "7", "--fps", "30",
+         "--verbose", "--no-overlay", "--screenshot", file("a.png")}));
+    ASSERT_EQ(loop.status, 0) << loop.out;
+    EXPECT_NE(loop.out.find("validation: 0 messages"), std::string::npos) << loop.out;
+    EXPECT_EQ(frame_lines(loop.out), "1 1 2 2 3 3 1 ") << loop.out;
+    EXPECT_NE(loop.out.find("graph builds 1, device waits in the frame loop 0\n"),
+              std::string::npos)
+        << loop.out;
+    EXPECT_LE(max_code_difference(ag::read_png(file("a.png")), ag::read_png(file("f1.png"))), 1);
+
+    const auto paused = run_command(viewer_command(
+        {"--graph", graph, "--input", pattern, "--frames", "1-3", "--frames", "5", "--fps", "60",
+         "--pause-at", "2", "--verbose", "--no-overlay", "--screenshot", file("p.png")}));
+    ASSERT_EQ(paused.status, 0) << paused.out;
+    EXPECT_NE(paused.out.find("validation: 0 messages"), std::string::npos) << paused.out;
+    EXPECT_EQ(frame_lines(paused.out), "1 2 2 2 2 ") << paused.out;
+    const ag::Image shot = ag::read_png(file("p.png"));
+    EXPECT_LE(max_code_difference(shot, ag::read_png(file("f2.png"))), 1);
+    EXPECT_GT(max_code_difference(shot, ag::read_png(file("f1.png"))), 8);
+    EXPECT_GT(max_code_difference(shot, ag::read_png(file("f3.png"))), 8);
+}
+
 TEST_F(Viewer, ExitCodesAsTheCli) {
     // No display: a clear message, exit 4 (not under xvfb-run, DISPLAY removed).
     const auto nd = run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + shell_quote(AG_VIEWER_PATH) +
@@ -321,6 +432,13 @@ TEST_F(Viewer, ExitCodesAsTheCli) {
     const auto in = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --input " +
                                 shell_quote(exr) + " --frames 1");
     EXPECT_EQ(in.status, 3) << in.out;
+    // A sequence pattern that matches nothing: 3; a frame range without a sequence: 2.
+    const auto none = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --input " +
+                                  shell_quote(file("none.####.exr")) + " --frames 1");
+    EXPECT_EQ(none.status, 3) << none.out;
+    EXPECT_NE(none.out.find("none.####.exr"), std::string::npos) << none.out;
+    const auto range = run_command(shell_quote(AG_VIEWER_PATH) + " --frames 1-3");
+    EXPECT_EQ(range.status, 2) << range.out;
 }
 
 } // namespace
