@@ -8,8 +8,14 @@ BUILD_TYPE ?= RelWithDebInfo
 deps:
 	@bash scripts/install-deps.sh
 
+# With ccache (installed by deps), paths are hashed relative to the checkout, so the
+# package test that add_subdirectory()s afterglow (tests/embed) reuses this build's objects
+# instead of compiling the engine a second time.
+LAUNCHER ?= $(if $(shell command -v ccache),env;CCACHE_BASEDIR=$(CURDIR);CCACHE_NOHASHDIR=true;ccache)
+
 build: deps
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) > /dev/null
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
+		-DCMAKE_CXX_COMPILER_LAUNCHER="$(LAUNCHER)" -DCMAKE_C_COMPILER_LAUNCHER="$(LAUNCHER)" > /dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
 demo: build

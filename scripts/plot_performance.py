@@ -167,6 +167,16 @@ try:
 except ImportError:
     out.append("(matplotlib is not installed: no plot was drawn)\n")
 
+# Sections other generators own (the embedding bench, the viewer bench) are kept as they
+# are: a per-node run must not erase figures it did not measure.
+kept = ""
+if os.path.exists(md_path):
+    import re
+    for m in re.finditer(r"<!-- (\w[\w-]*):.*?-->.*?<!-- /\1 -->\n?", open(md_path).read(), re.S):
+        if m.group(1) != "whole-graph":
+            kept += "\n" + m.group(0)
+out.append(kept)
+
 graph_csv = sys.argv[4] if len(sys.argv) > 4 else os.path.join(os.path.dirname(src), "bench_graph.csv")
 text = "\n".join(out) + "\n"
 if os.path.exists(graph_csv):
