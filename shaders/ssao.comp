@@ -85,6 +85,29 @@ float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
 // horizon at angle h, for a projected normal at angle n: integral of cos(t - n) |sin t| dt.
 float arc(float h, float n) { return 0.25 * (-cos(2.0 * h - n) + cos(n) + 2.0 * h * sin(n)); }
 
+// The surface point a horizon sample sees at image point `at` inside pixel s (depth ds).
+// It must lie in the slice's plane (the plane through the eye and the image line of the
+// slice), or an open plane's horizon would not be its tangent: so it is taken on the ray
+// through `at`, not at the pixel centre. Its depth is where that ray meets the pixel's
+// tangent plane (its stored normal through its centre's point), not the centre's depth:
+// exact on planes, as before. Where a surface is seen edge-on (a silhouette) that plane is
+// nearly parallel to the ray, and the ray through `at` may pass beside the surface
+// altogether (above a sphere's rim, when the pixel centre is just inside it): the centre's
+// depth there put the point half a pixel above the rim's tangent plane, and a lone convex
+// object occluded itself (a lone sphere's silhouette came out at AO 0.917, issue 15). So a
+// sample whose plane depth lies more than kMaxShiftPx pixel footprints from the centre's
+// is not a surface the slice can see there: it is skipped (which errs towards open, as
+// sky samples do). Returns false for such a sample.
+const float kMaxShiftPx = 4.0;
+bool sample_point(ivec2 s, vec2 at, float ds, float ppt, out vec3 X) {
+    vec3 S = position_at(s, ds);
+    vec3 Ns = ag_ssao_normal(imageLoad(normal_img, s).xyz, S);
+    vec3 R = ag_view_position(at, 1.0, pc.tan_half, pc.size); // the ray, planar depth 1
+    float t = dot(S, Ns) / dot(R, Ns);                        // planar depth on the plane
+    X = R * t;
+    return abs(t - ds) <= kMaxShiftPx * ds / ppt; // false for a NaN or infinite t too
+}
+
 float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
     vec3 V = normalize(-P);
     vec3 origin = P + N * pc.bias_m;
@@ -121,9 +144,9 @@ float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
                 if (!inside(s)) break;
                 float ds = depth_at(s);
                 if (ag_is_sky(ds)) continue; // the sky occludes nothing
-                // Reconstructed at the exact sample point, not the pixel centre: it then lies
-                // in the slice's plane, so an open plane's horizon is its tangent exactly.
-                vec3 H = ag_view_position(at, ds, pc.tan_half, pc.size) - origin;
+                vec3 X;
+                if (!sample_point(s, at, ds, ppt, X)) continue;
+                vec3 H = X - origin;
                 float l2 = dot(H, H);
                 if (l2 > r2 || l2 < 1e-12) continue; // beyond the radius: render_ao ignores it
                 cos_h[side] = max(cos_h[side], dot(H, V) * inversesqrt(l2));

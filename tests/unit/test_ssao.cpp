@@ -5,6 +5,7 @@
 #include "engine/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
+#include "engine/io/png.h"
 #include "engine/pipeline.h"
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/test_frame.h"
@@ -16,6 +17,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 using namespace ag;
@@ -95,15 +97,26 @@ std::vector<std::string> every_variant(const std::string& extra = "") {
 } // namespace
 
 // Both estimators against render_ao on two scenes, with and without the filter (128x72,
-// radius 1 m). Measured (demo / corner): horizon 4x8 filtered 0.084 / 0.046, raw 0.094 /
-// 0.053, defaults (3x6, half, filtered) 0.088 / 0.057; hemisphere 16 filtered 0.131 /
-// 0.091, raw 0.133 / 0.096; no AO at all (AO = 1) 0.186 / 0.195. The thresholds sit ~25 %
-// above those and well below "no AO"; the horizon estimator must also beat the hemisphere
-// one (the reason it is the default), and the filter must not make either worse.
+// radius 1 m). Measured (demo / corner): horizon 4x8 filtered 0.078 / 0.045, raw 0.084 /
+// 0.052, defaults (3x6, half, filtered) 0.085 / 0.059 (before the samples were taken on
+// their pixel's tangent plane, issue 15: 0.084 / 0.046, 0.094 / 0.053, 0.088 / 0.057 (a
+// same-run rerun: 0.0571)); hemisphere 16 filtered 0.131 /
+// 0.091, raw 0.133 / 0.096; no AO at all (AO = 1) 0.186 / 0.195. The regression guards
+// below sit ~25 % above the worst of those (they catch a change, they claim no accuracy);
+// the accuracy claims are against the truth's own figures: under 0.65 / 0.85 x the "no AO"
+// rmse and under the best constant's by the margins further below; the horizon estimator
+// must also beat the hemisphere one (the reason it is the default), and the filter must not
+// make either worse.
+// Regression guards (rmse, AO units): horizon, measured up to 0.094 before issue 15's fix and
+// 0.085 now (demo, defaults; 0.085 on the rendered G-buffer); hemisphere, measured 0.133.
+constexpr double kRegressionGuardHorizon = 0.12, kRegressionGuardHemisphere = 0.17;
 // How far under the best constant answer's rmse each estimator must stay.
 // Measured worst ratios (rmse / best constant's, demo | corner): horizon 0.58 | 0.35,
 // hemisphere 0.81 | 0.59; a constant answer scores 1.0 and fails both by 10 % or more.
 constexpr double kBeatConstantHorizon = 0.7, kBeatConstantHemisphere = 0.9;
+// How far under the constant answer's blotch / edge error the estimates must stay on the
+// occluded-sphere scene (measured 0.24 / 0.46 for the defaults).
+constexpr double kBeatWrongBlotch = 0.5, kBeatWrongEdge = 0.7;
 
 TEST_F(Ssao, EstimatorsMatchRayTracedAoOnTwoScenes) {
     const scene::Scene demo = scene::demo_scene(), corner = test::corner_scene();
@@ -132,12 +145,12 @@ TEST_F(Ssao, EstimatorsMatchRayTracedAoOnTwoScenes) {
         // beats the best constant answer (a constant 0.913 passed the old hemisphere gate on
         // the corner scene) by the margin below.
         for (double e : {h_f, h_r, h_d}) {
-            EXPECT_LT(e, 0.12) << s->name << " (regression guard)";
+            EXPECT_LT(e, kRegressionGuardHorizon) << s->name << " (regression guard)";
             EXPECT_LT(e, 0.65 * none.rmse) << s->name;
             EXPECT_LT(e, kBeatConstantHorizon * flat.rmse) << s->name << " vs a constant";
         }
         for (double e : {s_f, s_r}) {
-            EXPECT_LT(e, 0.17) << s->name << " (regression guard)";
+            EXPECT_LT(e, kRegressionGuardHemisphere) << s->name << " (regression guard)";
             EXPECT_LT(e, 0.85 * none.rmse) << s->name;
             EXPECT_LT(e, kBeatConstantHemisphere * flat.rmse) << s->name << " vs a constant";
         }
@@ -179,7 +192,7 @@ TEST_F(Ssao, RunsOnTheRenderedGBufferOfTheDemoScene) {
     const test::AoError e = test::ao_error(ao, t.ao, t.primary.depth);
     std::printf("[ssao] demo G-buffer, defaults: rmse %.4f max %.4f bias %+.4f\n", e.rmse, e.max,
                 e.mean_signed);
-    EXPECT_LT(e.rmse, 0.12);
+    EXPECT_LT(e.rmse, kRegressionGuardHorizon) << "regression guard";
 }
 
 // Sky in each of its spellings (1e10, Inf, NaN, 0, -1) in columns across a plane facing the
@@ -290,7 +303,7 @@ TEST_F(Ssao, MissingNormalsAreReconstructedAndStillWork) {
         const test::AoError e = test::ao_error(o->ao, t.ao, t.primary.depth);
         std::printf("[ssao] corner, normals from depth (%s): rmse %.4f max %.4f\n",
                     o == &built ? "builder" : "node", e.rmse, e.max);
-        EXPECT_LT(e.rmse, 0.12);
+        EXPECT_LT(e.rmse, kRegressionGuardHorizon) << "regression guard";
     }
 }
 
@@ -433,5 +446,108 @@ TEST_F(Ssao, NoHaloAcrossADepthStepAfterFilteringAndUpsampling) {
             far_mean += o.ao.at(edge, y)[0] / double(h);
         }
         EXPECT_LT(far_mean, 0.9) << "the step does not occlude the far side";
+    }
+}
+
+// The hard case of a lone convex object (issue 15): nothing can occlude any point of a lone
+// sphere, so AO must be 1 within 0.05 everywhere on it, silhouette included, in every
+// method / resolution / filter combination. The ray-traced truth says the same (>= 0.95:
+// its facets), which the test checks first so the scene cannot drift into one with
+// occlusion. Before the fix the horizon method gave 0.917 at the silhouette (issue 15).
+TEST_F(Ssao, LoneConvexObjectIsOpenEverywhere) {
+    const scene::Scene s = test::lone_sphere_scene();
+    const uint32_t w = 96, h = 64;
+    const Truth t = truth(s, w, h);
+    const test::PrimaryInput in = test::primary_input(t.primary, t.camera);
+    size_t surface = 0;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x)
+            if (t.primary.depth.at(x, y)[0] < 1e9f) {
+                ++surface;
+                ASSERT_GE(t.ao.at(x, y)[0], 0.95f) << "truth at " << x << "," << y;
+            }
+    ASSERT_GT(surface, 1000u);
+    for (const std::string& params : every_variant()) {
+        SCOPED_TRACE(params);
+        const Out o = run(params, in);
+        float lowest = 1.0f;
+        uint32_t lx = 0, ly = 0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x)
+                if (o.ao.at(x, y)[0] < lowest) lowest = o.ao.at(x, y)[0], lx = x, ly = y;
+        std::printf("[ssao] lone sphere {%s}: lowest AO %.4f at %u,%u\n", params.c_str(), lowest,
+                    lx, ly);
+        EXPECT_GE(lowest, 0.95f) << "at " << lx << "," << ly;
+    }
+}
+
+// Blotches and silhouette steps (issue 15) on a sphere partly behind a nearer box, beside a
+// second box, on a floor, against the ray tracer (support/ssao_scenes.h ao_structure: the
+// error blurred by sigma 2 px, and the error on the pixels beside a depth discontinuity).
+// Wrong answers set the scale: the best constant (no structure at all: fails the blotch
+// and edge gates by construction, ratio 1) and an estimate made blocky at half resolution
+// (2x2 blocks of its top-left pixel: the stepped silhouette). Measured (128x72): constant
+// blotch 0.164, edge 0.213; the truth itself made blocky: edge 0.082 (blotch 0.013).
+// Horizon 4x8 at full resolution: blotch 0.036, edge 0.090, its own output made blocky
+// 0.107 (ratio 0.84). The defaults (half resolution): blotch 0.040, edge 0.099, made
+// blocky 0.102 (ratio 0.97): their silhouette IS stepped (the joint bilateral upsample
+// keeps the half-resolution texel's value across the silhouette), so the blocky gate is
+// asserted for full resolution only and the defaults' ratio is printed (issue 15, open).
+constexpr double kBeatBlockyEdge = 0.92;
+
+TEST_F(Ssao, NoBlotchesOrSteppedSilhouettesAgainstTheRayTracer) {
+    const scene::Scene s = test::occluded_sphere_scene();
+    const uint32_t w = 128, h = 72;
+    const Truth t = truth(s, w, h);
+    const test::PrimaryInput in = test::primary_input(t.primary, t.camera);
+    const test::AoError flat = test::best_constant_error(t.ao, t.primary.depth);
+    double mean = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < t.ao.pixel_count(); ++i)
+        if (t.primary.depth.data[i] < 1e9f) mean += t.ao.data[i], ++n;
+    const Image constant(w, h, 1, float(mean / double(n)));
+    const test::AoStructure c = test::ao_structure(constant, t.ao, t.primary.depth);
+    const test::AoStructure b = test::ao_structure(test::blocky(t.ao), t.ao, t.primary.depth);
+    std::printf("[ssao] occluded sphere: constant blotch %.4f edge %.4f; blocky truth blotch "
+                "%.4f edge %.4f (%zu edge pixels); best constant rmse %.4f\n",
+                c.blotch, c.edge, b.blotch, b.edge, b.edge_pixels, flat.rmse);
+    ASSERT_GT(b.edge_pixels, 200u);
+    // The measure sees steps: the truth made blocky is far from the truth at the edges.
+    EXPECT_GT(b.edge, 0.05);
+    const std::pair<std::string, bool> variants[] = {
+        {"", false},
+        {R"("method": "horizon", "samples": 4, "steps": 8, "resolution": "full")", true}};
+    for (const auto& [params, full_resolution] : variants) {
+        SCOPED_TRACE(params);
+        const Out o = run(params, in);
+        const test::AoStructure m = test::ao_structure(o.ao, t.ao, t.primary.depth);
+        const test::AoError e = test::ao_error(o.ao, t.ao, t.primary.depth);
+        const test::AoStructure mb = test::ao_structure(test::blocky(o.ao), t.ao, t.primary.depth);
+        std::printf("[ssao] occluded sphere {%s}: blotch %.4f edge %.4f rmse %.4f; its own "
+                    "output made blocky: edge %.4f\n",
+                    params.c_str(), m.blotch, m.edge, e.rmse, mb.edge);
+        // AG_SSAO_DUMP=dir: truth | estimate | |error| x 4, side by side, x3.
+        if (const char* dump = std::getenv("AG_SSAO_DUMP")) {
+            const uint32_t k = 3;
+            Image sheet(3 * w * k, h * k, 3);
+            for (uint32_t y = 0; y < sheet.height; ++y)
+                for (uint32_t x = 0; x < sheet.width; ++x) {
+                    const uint32_t sx = (x / k) % w, sy = y / k, tile = x / (w * k);
+                    const float a = t.ao.at(sx, sy)[0], g = o.ao.at(sx, sy)[0];
+                    const float v = tile == 0   ? a
+                                    : tile == 1 ? g
+                                                : std::min(1.0f, 4 * std::fabs(g - a));
+                    for (int ch = 0; ch < 3; ++ch)
+                        sheet.at(x, y)[ch] = v;
+                }
+            write_png(std::string(dump) + "/occluded_sphere" +
+                          (full_resolution ? "_full" : "_defaults") + ".png",
+                      sheet);
+        }
+        EXPECT_LT(m.blotch, kBeatWrongBlotch * c.blotch) << "vs a constant";
+        EXPECT_LT(m.edge, kBeatWrongEdge * c.edge) << "vs a constant";
+        if (full_resolution) {
+            EXPECT_LT(m.edge, kBeatBlockyEdge * mb.edge) << "vs itself, blocky";
+        }
     }
 }
