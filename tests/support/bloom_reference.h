@@ -4,6 +4,9 @@
 // the method of images (mirror borders) instead of a reflected gather; the pyramid as
 // Jimenez' literal 13 bilinear taps and 9 tent taps on explicitly resampled arrays, each
 // level carried up on its own (no running mean), instead of composed texel weights.
+// This pyramid is the same algorithm as the shaders' in another form, so it shares their
+// definition of the filters; support/bloom_psf.h is the independent check of that
+// definition (the PSF from the published tap weights, by the noble identities).
 #include <algorithm>
 #include <cmath>
 #include <utility>

@@ -16,6 +16,7 @@
 #include "engine/pipeline.h"
 #include "engine/scene/test_frame.h"
 #include "passes/node.h"
+#include "support/bloom_psf.h"
 #include "support/bloom_reference.h"
 #include "support/vulkan_test.h"
 
@@ -367,6 +368,97 @@ TEST_F(Bloom, PyramidImpulseKeepsEnergyAndMatchesTheReference) {
                     "energy-1 %.2e; vs Gaussian-mixture target RMSE %.2e, max %.2e of peak\n",
                     name(c).c_str(), levels, e.max_abs, e.worst_ratio, energy - 1, rmse,
                     peak > 0 ? worst / peak : 0.0);
+    }
+}
+
+// The pyramid against its definition (issue 15): the fp64 PSF that Jimenez's 13-tap
+// downsample and 3x3 tent upsample produce, derived from the filters' tap weights by the
+// noble identities (support/bloom_psf.h), not by running a pyramid. A 512x512 frame (no
+// stretch), the impulse at its centre, 5 levels: the PSF stays 186 px from every border.
+// Two variants: the bloom (the mean of all five levels) and glow with level 5 alone (the
+// deepest: four deeper-level downsamples). The gate is the PSF's second moment
+// <(x^2 + y^2) / 2> against the fp64 PSF's (which must equal the closed form 1.5 (4^k - 1)
+// per level): it averages the per-pixel fp16 rounding away. What it must see: changing the
+// deeper levels' five-box weights from 1/2, 1/8 to 0.52, 0.12 (energy kept) moves the fp64
+// moment by -0.60 % (bloom and level 5 alike); that change was made in
+// shaders/bloom_down.comp once and this test failed (measured -0.78 % / -0.62 %), the only
+// bloom test to fail. Error budget:
+// lavapipe's fp16 stores round toward zero, up to 2^-10 each, and a deeper level passes
+// more stores (2k - 1), so the mean over levels leans to the shallow ones: measured
+// -0.18 % (bloom), -0.01 % (level 5 alone). Tolerance 0.3 %: over the measured, under half
+// the change. The per-pixel relative L2 distance is printed too (measured 2.5e-3 / 1.4e-2:
+// the per-pixel fp16 noise of a PSF spread over 10^4 pixels, so no per-pixel gate here; the
+// per-pixel operator is PyramidImpulseKeepsEnergyAndMatchesTheReference's).
+constexpr double kMomentTol = 3e-3;
+
+TEST_F(Bloom, PyramidIsThePsfOfItsDefinedFilters) {
+    namespace bp = ref::bloom_psf;
+    const int w = 512, levels = 5, p = 256;
+    ASSERT_LE(bp::reach(levels), p - 1);
+    const double a = 101.0;
+    const Image in = impulse({w, w, p, p}, float(a));
+    const bp::DownTaps taps, changed{0.12, 0.13, 0.06, 0.03}; // 5 boxes at 0.52 / 0.12
+    struct Variant {
+        const char* what;
+        json params;
+        std::vector<double> weights; // per level
+    };
+    const Variant variants[] = {
+        {"bloom, 5 levels",
+         {{"method", "pyramid"}, {"karis", false}, {"levels", levels}, {"threshold", 1.0}},
+         std::vector<double>(levels, 1.0 / levels)},
+        {"glow, level 5 alone",
+         {{"karis", false}, {"level3", 0}, {"level5", 1.0}, {"threshold", 1.0}},
+         {0, 0, 0, 0, 1.0}},
+    };
+    for (const Variant& v : variants) {
+        SCOPED_TRACE(v.what);
+        const Image out = run(v.params.contains("method") ? "bloom" : "glow", v.params, in);
+        std::vector<double> ref(size_t(w) * w, 0.0), alt(ref.size(), 0.0);
+        double variance = 0;
+        for (int k = 1; k <= levels; ++k) {
+            if (v.weights[size_t(k - 1)] == 0) continue;
+            const std::vector<double> l = bp::level_psf(taps, taps, k, w, w, p, p);
+            const std::vector<double> m = bp::level_psf(taps, changed, k, w, w, p, p);
+            for (size_t i = 0; i < ref.size(); ++i) {
+                ref[i] += v.weights[size_t(k - 1)] * l[i];
+                alt[i] += v.weights[size_t(k - 1)] * m[i];
+            }
+            variance += v.weights[size_t(k - 1)] * 1.5 * (std::pow(4.0, k) - 1.0);
+        }
+        double energy = 0;
+        for (int y = 0; y < w; ++y)
+            for (int x = 0; x < w; ++x)
+                energy += out.at(uint32_t(x), uint32_t(y))[0] - (x == p && y == p ? a : 0.0);
+        double se = 0, sr = 0, salt = 0, m2 = 0, m2_ref = 0;
+        for (int y = 0; y < w; ++y)
+            for (int x = 0; x < w; ++x) {
+                const size_t i = size_t(y) * w + size_t(x);
+                const double g =
+                    (out.at(uint32_t(x), uint32_t(y))[0] - (x == p && y == p ? a : 0.0)) / energy;
+                se += (g - ref[i]) * (g - ref[i]);
+                salt += (alt[i] - ref[i]) * (alt[i] - ref[i]);
+                sr += ref[i] * ref[i];
+                const double r2 = 0.5 * ((x - p) * (x - p) + (y - p) * (y - p));
+                m2 += g * r2;
+                m2_ref += ref[i] * r2;
+            }
+        const double dist = std::sqrt(se / sr), change = std::sqrt(salt / sr);
+        std::printf("[bloom pyramid] %s vs its defined PSF: relative L2 %.2e (0.52/0.12 kernel "
+                    "moves the PSF by %.2e); <r^2>/2 %.3f, fp64 %.3f, closed form %.3f; "
+                    "energy-1 %.2e\n",
+                    v.what, dist, change, m2, m2_ref, variance, energy / (a - 1.0) - 1.0);
+        EXPECT_NEAR(m2_ref, variance, 1e-6 * variance) << "the fp64 PSF vs the closed form";
+        double m2_alt = 0;
+        for (int y = 0; y < w; ++y)
+            for (int x = 0; x < w; ++x)
+                m2_alt +=
+                    alt[size_t(y) * w + size_t(x)] * 0.5 * ((x - p) * (x - p) + (y - p) * (y - p));
+        std::printf("[bloom pyramid] %s: moment %+.3f %% of the fp64 PSF's (the 0.52/0.12 kernel: "
+                    "%+.3f %%)\n",
+                    v.what, 100 * (m2 / m2_ref - 1), 100 * (m2_alt / m2_ref - 1));
+        EXPECT_GT(std::fabs(m2_alt / m2_ref - 1), kMomentTol) << "the gate could not see it";
+        EXPECT_NEAR(m2 / m2_ref, 1.0, kMomentTol);
     }
 }
 
