@@ -645,3 +645,40 @@ TEST_F(DepthOfField, InFocusHighlightStaysSharpWithoutAHalo) {
 }
 
 } // namespace
+
+// "Beats the pinhole image" at a size where blur radii are realistic (issue 15): the bench's
+// demo camera (its focal length derived at 960x540, f/0.5, focused on the white sphere) at
+// 480x270, so the CoCs are half the bench's in pixels (sky ~3 px, the near ball ~8 px) and
+// max_coc_px 12 is the bench's 24. Truth: the thin-lens render with 64 lens samples (an 8x8
+// stratified disc: its noise ~0.005 RMSE, under a tenth of the margins here).
+// The claim holds for the gather (the default) on silhouettes and interiors, and for the
+// blend on interiors. It does NOT hold for the blend on silhouettes: the blend of blurred
+// buffers by the CoC spreads the sharp in-focus foreground into the blurred background and
+// cuts the blurred foreground's spill onto it (lecture methods 4/5 have no near/far
+// fields); measured below and in docs/performance.md (0.143 vs the pinhole's 0.0976 at
+// 960x540). Asserted as measured, so a change either way shows.
+TEST_F(DepthOfField, BeatsThePinholeAtARealisticSize) {
+    const scene::Scene demo = scene::demo_scene();
+    const uint32_t w = 480, h = 270;
+    const Lens lens{derived_focal_mm(demo.camera, 960, 540), 0.5,
+                    double(*demo.camera.focus_distance_m)};
+    const Truth t = ray_trace(demo, w, h, lens, 64);
+    const test::PrimaryInput in = test::primary_input(t.prim, demo.camera, false);
+    const Error2 pin_s = error_of(t.prim.color, t.thin_lens, &t.split.silhouettes);
+    const Error2 pin_i = error_of(t.prim.color, t.thin_lens, &t.split.interiors);
+    const char* methods[] = {"blend", "gather"};
+    Error2 sil[2], inr[2];
+    for (int m = 0; m < 2; ++m) {
+        const Out out = run(lens.params(methods[m], 12), in.info, in.frame);
+        sil[m] = error_of(out.color, t.thin_lens, &t.split.silhouettes);
+        inr[m] = error_of(out.color, t.thin_lens, &t.split.interiors);
+        std::printf("[dof] demo 480x270 %s: silhouettes rmse %.4f, interiors rmse %.4f "
+                    "(pinhole: %.4f / %.4f)\n",
+                    methods[m], sil[m].rmse, inr[m].rmse, pin_s.rmse, pin_i.rmse);
+    }
+    EXPECT_LT(sil[1].rmse, 0.95 * pin_s.rmse) << "gather, silhouettes";
+    EXPECT_LT(inr[1].rmse, 0.95 * pin_i.rmse) << "gather, interiors";
+    EXPECT_LT(inr[0].rmse, 0.95 * pin_i.rmse) << "blend, interiors";
+    EXPECT_GT(sil[0].rmse, pin_s.rmse) << "blend, silhouettes: the known failure now passes; "
+                                          "turn this into the claim";
+}
