@@ -1,8 +1,13 @@
 // Rows of the ssao node: both estimators at several sample counts, full and half
-// resolution, with and without the bilateral filter, on the demo scene and the corner scene
-// (tests/support/ssao_scenes.h). Inputs are the ray tracer's own primary images, so the
-// error (AO units, over the pixels that hit geometry) is the screen-space method's alone;
-// the truth is render_ao at the same radius (1 m), 256 rays per pixel.
+// resolution, with and without the bilateral filter, on the demo scene, the corner scene
+// and the occluded sphere (tests/support/ssao_scenes.h). On the occluded sphere two more
+// measures (issue 15): [blotch], the rmse of the error blurred by sigma 2 px, and [edge],
+// the rmse on the pixels beside a depth discontinuity (where half resolution steps); the
+// max column of those rows is the same measure for the estimate made blocky at half
+// resolution (2x2 blocks), so a row whose edge equals its max is as stepped as blocks. Inputs are
+// the ray tracer's own primary images, so the error (AO units, over the pixels that hit geometry)
+// is the screen-space method's alone; the truth is render_ao at the same radius (1 m), 256 rays per
+// pixel.
 #include "rows.h"
 #include "support/raytracer.h"
 #include "support/ssao_scenes.h"
@@ -19,7 +24,7 @@ namespace {
 struct SceneData {
     scene::Scene scene;
     Row::SceneInput input;
-    Image truth, mask;
+    Image truth, mask, depth;
 };
 
 // Built on first use (the primary images are cheap; the AO truth is cached on disk).
@@ -29,7 +34,9 @@ const SceneData& scene_data(const Settings& s, const std::string& name) {
     if (slot) return *slot;
     slot = std::make_unique<SceneData>();
     SceneData& d = *slot;
-    d.scene = name == "demo" ? scene::demo_scene() : test::corner_scene();
+    d.scene = name == "demo"     ? scene::demo_scene()
+              : name == "corner" ? test::corner_scene()
+                                 : test::occluded_sphere_scene();
     const rt::Tracer tracer(d.scene);
     rt::RenderOptions o;
     o.width = s.scene_width;
@@ -42,6 +49,7 @@ const SceneData& scene_data(const Settings& s, const std::string& name) {
     d.input.camera = d.scene.camera;
     const std::string key = "ssao_" + name + "_" + std::to_string(o.width) + "x" +
                             std::to_string(o.height) + "_r1m_256spp";
+    d.depth = p.depth;
     d.truth = cached_truth(s, key, [&] {
         return rt::render_ao(tracer, d.scene.camera, o, {1.0, 256});
     });
@@ -75,7 +83,7 @@ void ssao_rows(std::vector<Row>& r, const Settings& s) {
                     {"hemisphere " + std::to_string(n) + tail,
                      R"({"method":"hemisphere","samples":)" + std::to_string(n) + common + "}"});
         }
-    for (const std::string name : {"demo", "corner"})
+    for (const std::string name : {"demo", "corner", "occluded"})
         for (const Config& c : configs) {
             Row row;
             row.node = "ssao";
@@ -91,7 +99,15 @@ void ssao_rows(std::vector<Row>& r, const Settings& s) {
             };
             row.measure = [s, name](const Image& out) {
                 const SceneData& d = scene_data(s, name);
-                return std::vector<Measure>{compare("", out, d.truth, 1, &d.mask)};
+                std::vector<Measure> m{compare("", out, d.truth, 1, &d.mask)};
+                if (name == "occluded") {
+                    const test::AoStructure a = test::ao_structure(out, d.truth, d.depth);
+                    const test::AoStructure b =
+                        test::ao_structure(test::blocky(out), d.truth, d.depth);
+                    m.push_back({"blotch", a.blotch, b.blotch});
+                    m.push_back({"edge", a.edge, b.edge});
+                }
+                return m;
             };
             r.push_back(std::move(row));
         }
