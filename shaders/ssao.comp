@@ -10,7 +10,8 @@
 //     Indirect Occlusion", GTAO): `count` slices through the view vector; in each, `steps`
 //     depth samples per side find the highest horizon within radius_m, and the
 //     cosine-weighted visible arc between the two horizons (clamped to the normal's
-//     hemisphere) is integrated in closed form.
+//     hemisphere) is integrated in closed form. Each depth sample is read as the point where
+//     the ray through it meets its pixel's tangent plane (see sample_point).
 // The result is raised to `power`. Sky pixels are exactly 1; sky samples never occlude.
 // SCALE 2: one AO texel per 2x2 frame pixels, evaluated at the top-left pixel's centre.
 // FUSED: also writes colour x AO (full resolution without the filter: one pass).
