@@ -18,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string_view>
 #include <utility>
@@ -46,7 +47,9 @@ void expand_subsampled(std::vector<float>& v, const Imath::Box2i& dw, int64_t w,
     }
 }
 
-ExrFrame read_exr_unchecked(const std::string& path) {
+// `ov` given: only the channels map_exr_channels would read with those overrides are
+// allocated and decoded (the others stay out of the frame and of the size claim).
+ExrFrame read_exr_unchecked(const std::string& path, const ChannelOverrides* ov) {
     // InputFile opens part 0 of a multi-part file, which is what we want: the engine takes
     // one frame, and renderers put the beauty pass first.
     Imf::InputFile file(path.c_str());
@@ -61,12 +64,20 @@ ExrFrame read_exr_unchecked(const std::string& path) {
     // A file whose chunk table has holes is truncated or damaged; refuse it rather than
     // hand back the fill value where pixels are missing.
     if (!file.isComplete()) fail_input(path + ": the file is incomplete (truncated?)");
+    std::optional<std::set<std::string>> wanted;
+    if (ov) {
+        std::vector<std::string> names;
+        for (auto it = hdr.channels().begin(); it != hdr.channels().end(); ++it)
+            names.push_back(it.name());
+        wanted = exr_channels_mapped(names, path, *ov);
+    }
+    const auto read = [&](const char* name) { return !wanted || wanted->count(name) != 0; };
     // Before any pixel buffer exists: the header's claim against the stated limit and the
-    // file's size (image_limits.h); every channel counts, since every one is read.
+    // file's size (image_limits.h); every channel read counts.
     {
         uint64_t n = 0;
         for (auto it = hdr.channels().begin(); it != hdr.channels().end(); ++it)
-            ++n;
+            n += read(it.name()) ? 1 : 0;
         std::error_code ec;
         const uintmax_t file_bytes = std::filesystem::file_size(path, ec);
         check_claimed_size(path, "the header", uint64_t(w), uint64_t(h), n,
@@ -83,6 +94,7 @@ ExrFrame read_exr_unchecked(const std::string& path) {
     };
     std::vector<Subsampled> subsampled;
     for (auto it = hdr.channels().begin(); it != hdr.channels().end(); ++it) {
+        if (!read(it.name())) continue;
         const Imf::Channel& c = it.channel();
         if (c.type != Imf::HALF && c.type != Imf::FLOAT && c.type != Imf::UINT)
             fail_input(path + ": channel " + it.name() + " has an unknown pixel type");
@@ -228,7 +240,9 @@ std::optional<Scheme> detect_scheme(const ExrFrame& f) {
 
 } // namespace
 
-ExrFrame read_exr(const std::string& path) {
+namespace {
+
+ExrFrame read_exr_checked(const std::string& path, const ChannelOverrides* ov) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) fail_input(path + ": file not found");
     if (!std::filesystem::is_regular_file(path, ec)) fail_input(path + ": not a regular file");
@@ -241,7 +255,7 @@ ExrFrame read_exr(const std::string& path) {
         Imf::Header::setMaxTileSize(int(kMaxSide), int(kMaxSide));
     });
     try {
-        return read_exr_unchecked(path);
+        return read_exr_unchecked(path, ov);
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) { // Iex::BaseExc, std::bad_alloc, ...
@@ -251,8 +265,21 @@ ExrFrame read_exr(const std::string& path) {
     }
 }
 
-SceneFrame map_exr_channels(const ExrFrame& f, const std::string& path,
-                            const ChannelOverrides& ov) {
+} // namespace
+
+ExrFrame read_exr(const std::string& path) {
+    return read_exr_checked(path, nullptr);
+}
+
+ExrFrame read_exr(const std::string& path, const ChannelOverrides& ov) {
+    return read_exr_checked(path, &ov);
+}
+
+namespace {
+
+// map_exr_channels, recording in `used` (when given) the name of every channel it reads.
+SceneFrame map_channels(const ExrFrame& f, const std::string& path, const ChannelOverrides& ov,
+                        std::set<std::string>* used) {
     if (f.width == 0 || f.height == 0) fail_input(path + ": the image is empty");
     if (!ov.color.empty() && ov.color.size() != 3 && ov.color.size() != 4)
         fail_config("--channels: colour takes 3 or 4 channel names, got " +
@@ -263,6 +290,7 @@ SceneFrame map_exr_channels(const ExrFrame& f, const std::string& path,
 
     const size_t n = size_t(f.width) * f.height;
     const auto channel = [&](const std::string& name) -> const std::vector<float>& {
+        if (used) used->insert(name);
         const auto it = f.channels.find(name);
         if (it == f.channels.end())
             fail_input(path + ": channel '" + name + "' (named with --channels) is not in the " +
@@ -348,6 +376,26 @@ SceneFrame map_exr_channels(const ExrFrame& f, const std::string& path,
         source += (source.empty() ? "" : "; ") + std::string("--channels for ") + join(overridden);
     s.mapping += " (" + source + ")";
     return s;
+}
+
+} // namespace
+
+SceneFrame map_exr_channels(const ExrFrame& f, const std::string& path,
+                            const ChannelOverrides& ov) {
+    return map_channels(f, path, ov, nullptr);
+}
+
+std::set<std::string> exr_channels_mapped(const std::vector<std::string>& names,
+                                          const std::string& path, const ChannelOverrides& ov) {
+    // The mapping decides from names alone: run it on a 1x1 frame of those names.
+    ExrFrame probe;
+    probe.width = probe.height = 1;
+    probe.channel_names = names;
+    for (const std::string& n : names)
+        probe.channels[n] = {0.0f};
+    std::set<std::string> used;
+    map_channels(probe, path, ov, &used);
+    return used;
 }
 
 void write_exr_channels(const std::string& path, uint32_t w, uint32_t h,

@@ -7,13 +7,15 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 namespace ag {
 
-// Every channel of a file, as float, at full resolution. Pixel (0,0) is the top-left of
-// the data window; width and height are the data window's.
+// Every channel of a file (or, read for a mapping, every channel it uses), as float, at
+// full resolution. Pixel (0,0) is the top-left of the data window; width and height are
+// the data window's.
 struct ExrFrame {
     uint32_t width = 0;
     uint32_t height = 0;
@@ -52,6 +54,16 @@ struct ChannelOverrides {
 // the channels the file has; a wrong number of override names throws ag::Error (Config).
 SceneFrame map_exr_channels(const ExrFrame& f, const std::string& path,
                             const ChannelOverrides& ov = {});
+
+// The channels map_exr_channels would read from a file with these channel names (it
+// decides from the names alone); its errors are map_exr_channels' (they list `names`).
+std::set<std::string> exr_channels_mapped(const std::vector<std::string>& names,
+                                          const std::string& path, const ChannelOverrides& ov = {});
+
+// read_exr for map_exr_channels(..., ov): only the channels that mapping reads are
+// allocated and decoded, and only they count against the size limits (a file's other
+// layers and AOVs cost nothing). A mapping error is thrown before any pixel is read.
+ExrFrame read_exr(const std::string& path, const ChannelOverrides& ov);
 
 // Writes 1, 3 or 4 channels as Y / R,G,B / R,G,B,A, half or float, ZIP compressed,
 // atomically. Failures throw ag::Error (Runtime) naming path.

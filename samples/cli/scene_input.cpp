@@ -59,7 +59,7 @@ std::optional<scene::Camera> camera_for(const Args& a, float aspect) {
 
 ExrInput read_exr_input(const std::string& path, const ChannelOverrides& channels) {
     ExrInput in;
-    SceneFrame sf = map_exr_channels(read_exr(path), path, channels);
+    SceneFrame sf = map_exr_channels(read_exr(path, channels), path, channels);
     in.scene.width = sf.color.width;
     in.scene.height = sf.color.height;
     in.description = path + " (" + sf.mapping + ")";

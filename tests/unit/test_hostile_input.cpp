@@ -4,6 +4,7 @@
 #include "engine/config/echo.h"
 #include "engine/error.h"
 #include "engine/graph/device_fit.h"
+#include "engine/io/exr.h"
 #include "engine/io/read_capped.h"
 #include "support/run_command.h"
 #include "support/scratch_dir.h"
@@ -11,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <map>
 #include <string>
 
 using namespace ag;
@@ -156,3 +158,42 @@ TEST_F(Hostile, CliSaysWhichImageTheDeviceCannotHold) {
 }
 
 } // namespace
+
+// Reading for a mapping allocates and decodes only the channels the mapping uses (issue 15):
+// a frame of R, G, B, Z and twelve other AOVs gives back R, G, B, Z, the same scene frame
+// as a full read, and an override naming one AOV reads that one instead. Before this, every
+// channel was read (and counted against the size limits).
+TEST_F(Hostile, ExrReadForAMappingDecodesOnlyItsChannels) {
+    const uint32_t w = 8, h = 4;
+    std::map<std::string, std::vector<float>> ch;
+    for (const char* c : {"R", "G", "B", "Z"})
+        ch[c] = std::vector<float>(size_t(w) * h, 0.25f);
+    for (int i = 0; i < 12; ++i)
+        ch["aov" + std::to_string(i) + ".Y"] = std::vector<float>(size_t(w) * h, float(i));
+    const std::string path = file("many.exr");
+    write_exr_channels(path, w, h, ch, false);
+    const ExrFrame full = read_exr(path);
+    EXPECT_EQ(full.channel_names.size(), 16u);
+    const ExrFrame only = read_exr(path, ChannelOverrides{});
+    EXPECT_EQ(only.channel_names, (std::vector<std::string>{"B", "G", "R", "Z"}));
+    EXPECT_EQ(only.channels.size(), 4u);
+    const SceneFrame a = map_exr_channels(full, path), b = map_exr_channels(only, path);
+    EXPECT_EQ(a.color.data, b.color.data);
+    ASSERT_TRUE(a.depth && b.depth);
+    EXPECT_EQ(a.depth->data, b.depth->data);
+    EXPECT_EQ(a.mapping, b.mapping);
+    ChannelOverrides ov;
+    ov.depth = "aov7.Y";
+    const ExrFrame seven = read_exr(path, ov);
+    EXPECT_EQ(seven.channel_names, (std::vector<std::string>{"B", "G", "R", "aov7.Y"}));
+    EXPECT_EQ(map_exr_channels(seven, path, ov).depth->data[0], 7.0f);
+    // A mapping error comes before any pixel is read, and lists every channel of the file.
+    ov.depth = "nope";
+    try {
+        read_exr(path, ov);
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("'nope'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("aov11.Y"), std::string::npos) << e.what();
+    }
+}
