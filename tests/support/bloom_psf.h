@@ -17,6 +17,7 @@
 // picks a frame and an impulse far enough inside), a frame of 2^n texels (no stretch), and
 // no Karis average. Weights of the 13 taps are parameters, so a test can show how far a
 // changed kernel moves the PSF.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <vector>
