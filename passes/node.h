@@ -7,6 +7,7 @@
 #include "engine/scene/scene.h"
 
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -27,7 +28,32 @@ struct ParamSpec {
     double min = -std::numeric_limits<double>::infinity();
     double max = std::numeric_limits<double>::infinity();
     std::vector<std::string> choices; // Enum
+    std::vector<std::string> defines; // Enum: what choices[i] adds to the shader ("" = nothing)
 };
+
+// The parameter table's vocabulary: one call per parameter, read as a list. Ranges are
+// inclusive; an absent end is unbounded.
+struct Range {
+    double min = -std::numeric_limits<double>::infinity();
+    double max = std::numeric_limits<double>::infinity();
+};
+// A real number; `def` null = optional, no default (Params::has says whether it was given).
+ParamSpec number(std::string name, nlohmann::json def, Range range, std::string unit,
+                 std::string doc);
+ParamSpec integer(std::string name, nlohmann::json def, Range range, std::string unit,
+                  std::string doc);
+ParamSpec flag(std::string name, bool def, std::string doc);
+ParamSpec text(std::string name, nlohmann::json def, std::string doc);
+ParamSpec path(std::string name, std::string doc); // relative to the config file
+// One named value of a choice and the shader define it selects ("" = none): the name and
+// its define stand side by side, so the enum cannot drift from the shader's numbering.
+struct Choice {
+    std::string name;
+    std::string define;
+};
+ParamSpec choice(std::string name, std::string def, std::vector<Choice> values, std::string doc);
+// Choices numbered as a shader's `#if KEY == i` expects: {"a", "b"} → KEY=0, KEY=1.
+std::vector<Choice> numbered(const std::string& key, std::vector<std::string> names);
 
 struct SlotSpec {
     std::string name;
@@ -67,6 +93,8 @@ struct FrameConstants {
     uint32_t shot_frame;    // the frame's absolute number in the shot (FrameInputs)
 };
 
+struct NodeType;
+
 struct BuildContext {
     graph::Graph& graph;
     std::string id;                                   // the node's id: prefixes its names
@@ -79,6 +107,11 @@ struct BuildContext {
     const scene::Camera* camera = nullptr;            // the camera of the frame, if known
     std::vector<std::string> wanted_outputs;          // empty: all (the gbuffer culls slots)
     uint32_t width = 0, height = 0;                   // the frame size
+    const NodeType* type = nullptr;                   // set by the graph builder
+
+    // The shader defines the chosen values of these choice parameters select (none for a
+    // value bound to "").
+    std::vector<std::string> defines_of(std::initializer_list<const char*> choices) const;
 
     graph::ResourceId input(const std::string& slot) const { return inputs.at(slot); }
     // A new image named "<id>.<name>", by default the size of `like` in RGBA16F.

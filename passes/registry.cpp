@@ -5,6 +5,8 @@
 
 #include "engine/error.h"
 
+#include <algorithm>
+
 namespace ag::nodes {
 
 NodeType gbuffer_node();
@@ -41,6 +43,82 @@ const char* param_type_name(ParamType t) {
         return "path";
     }
     return "?";
+}
+
+ParamSpec number(std::string name, nlohmann::json def, Range range, std::string unit,
+                 std::string doc) {
+    return {std::move(name), ParamType::Number, std::move(def), std::move(doc),
+            std::move(unit), range.min,         range.max,      {}};
+}
+
+ParamSpec integer(std::string name, nlohmann::json def, Range range, std::string unit,
+                  std::string doc) {
+    ParamSpec p = number(std::move(name), std::move(def), range, std::move(unit), std::move(doc));
+    p.type = ParamType::Integer;
+    return p;
+}
+
+ParamSpec flag(std::string name, bool def, std::string doc) {
+    ParamSpec p;
+    p.name = std::move(name);
+    p.type = ParamType::Boolean;
+    p.default_value = def;
+    p.doc = std::move(doc);
+    return p;
+}
+
+ParamSpec text(std::string name, nlohmann::json def, std::string doc) {
+    ParamSpec p;
+    p.name = std::move(name);
+    p.type = ParamType::String;
+    p.default_value = std::move(def);
+    p.doc = std::move(doc);
+    return p;
+}
+
+ParamSpec path(std::string name, std::string doc) {
+    ParamSpec p = text(std::move(name), nullptr, std::move(doc));
+    p.type = ParamType::Path;
+    return p;
+}
+
+ParamSpec choice(std::string name, std::string def, std::vector<Choice> values, std::string doc) {
+    ParamSpec p;
+    p.name = std::move(name);
+    p.type = ParamType::Enum;
+    p.doc = std::move(doc);
+    for (Choice& c : values) {
+        p.choices.push_back(std::move(c.name));
+        p.defines.push_back(std::move(c.define));
+    }
+    // A table error, found by the first test that lists the node types.
+    if (std::find(p.choices.begin(), p.choices.end(), def) == p.choices.end())
+        fail_runtime("parameter '" + p.name + "': default '" + def + "' is not one of its values");
+    p.default_value = std::move(def);
+    return p;
+}
+
+std::vector<Choice> numbered(const std::string& key, std::vector<std::string> names) {
+    std::vector<Choice> out;
+    for (size_t i = 0; i < names.size(); ++i)
+        out.push_back({std::move(names[i]), key + "=" + std::to_string(i)});
+    return out;
+}
+
+std::vector<std::string>
+BuildContext::defines_of(std::initializer_list<const char*> choices) const {
+    if (!type) fail_runtime("node '" + id + "': defines_of needs BuildContext::type");
+    std::vector<std::string> out;
+    for (const char* name : choices) {
+        const ParamSpec* spec = type->param(name);
+        if (!spec || spec->type != ParamType::Enum)
+            fail_runtime("node type " + type->name + ": '" + name + "' is not a choice");
+        const std::string value = params.text(name);
+        for (size_t i = 0; i < spec->choices.size(); ++i)
+            if (spec->choices[i] == value && !spec->defines[i].empty())
+                out.push_back(spec->defines[i]);
+    }
+    return out;
 }
 
 const std::vector<NodeType>& node_types() {

@@ -111,6 +111,7 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
     for (const NodeDesc* n : dependency_order(config)) {
         const nodes::NodeType* type = nodes::find_node_type(n->type);
         nodes::BuildContext ctx = context(n->id, nodes::Params(n->params));
+        ctx.type = type;
         std::string missing, missing_slot;
         std::vector<std::string> left_out; // noted only if the pass runs
         for (auto& [slot, ref] : n->inputs) {

@@ -114,6 +114,7 @@ class Bloom : public test::VulkanTest {
         d.size = graph::SizeSpec::absolute(input.width, input.height);
         const graph::ResourceId in = g.import_image("in", d);
         nodes::BuildContext bc{g, "n", {{"color", in}}, nodes::Params(full), "", {}};
+        bc.type = t;
         t->build(bc);
         const graph::ResourceId out = bc.outputs.at("color");
         g.mark_output(out);
