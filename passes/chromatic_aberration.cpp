@@ -18,38 +18,24 @@ NodeType chromatic_aberration_node() {
     t.inputs = {{"color", "linear colour"}};
     t.outputs = {{"color", "colour with lateral chromatic aberration"}};
     t.params = {
-        {"mode",
-         ParamType::Enum,
-         "radial",
-         "radial: one bilinear tap per channel, at (1 + k strength) times the distance from the "
-         "centre, k = +1 red, 0 green, -1 blue; spectral: `taps` taps along the radial line, "
-         "blended by a blue-green-red ramp whose weights sum to 1 per channel",
-         "",
-         0,
-         0,
-         {"radial", "spectral"}},
-        {"strength",
-         ParamType::Number,
-         0.006,
-         "relative change of the sampling distance from the centre (a fraction of the image: at "
-         "the edge, half the image from the centre, red and blue move by strength/2 of it)",
-         "",
-         -0.2,
-         0.2,
-         {}},
-        {"taps", ParamType::Integer, 7, "spectral: number of taps", "", 3, 32, {}},
-        {"center_x", ParamType::Number, 0.5, "fixed point, fraction of the width", "", 0, 1, {}},
-        {"center_y", ParamType::Number, 0.5, "fixed point, fraction of the height", "", 0, 1, {}},
-        {"sampling",
-         ParamType::Enum,
-         "texel",
-         "texel: bilinear filtering by hand from four texel loads (exact fp32 weights; faster on "
-         "lavapipe up to ~10 taps); bilinear: a linear sampler per tap (fewer fetches: faster "
-         "for many spectral taps, and on GPUs)",
-         "",
-         0,
-         0,
-         {"texel", "bilinear"}},
+        choice(
+            "mode", "radial", {{"radial", ""}, {"spectral", ""}},
+            "radial: one bilinear tap per channel, at (1 + k strength) times the distance from the "
+            "centre, k = +1 red, 0 green, -1 blue; spectral: `taps` taps along the radial line, "
+            "blended by a blue-green-red ramp whose weights sum to 1 per channel"),
+        number(
+            "strength", 0.006, {-0.2, 0.2}, "",
+            "relative change of the sampling distance from the centre (a fraction of the image: at "
+            "the edge, half the image from the centre, red and blue move by strength/2 of it)"),
+        integer("taps", 7, {3, 32}, "", "spectral: number of taps"),
+        number("center_x", 0.5, {0, 1}, "", "fixed point, fraction of the width"),
+        number("center_y", 0.5, {0, 1}, "", "fixed point, fraction of the height"),
+        choice(
+            "sampling", "texel", {{"texel", ""}, {"bilinear", ""}},
+            "texel: bilinear filtering by hand from four texel loads (exact fp32 weights; faster "
+            "on "
+            "lavapipe up to ~10 taps); bilinear: a linear sampler per tap (fewer fetches: faster "
+            "for many spectral taps, and on GPUs)"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
