@@ -23,10 +23,6 @@ namespace ag::nodes {
 
 namespace {
 
-const std::vector<std::string> kInterpolations = {"trilinear", "tetrahedral"};
-const std::vector<std::string> kShapers = {"none", "srgb", "log2"};
-const std::vector<std::string> kStorage = {"auto", "fp32", "fp16"};
-
 // Mirrors AG_PW_PARAMS of shaders/include/pw_color_grade.glsl (the LUT fields with a LUT).
 struct GradePush {
     float slope[3], saturation;
@@ -59,51 +55,45 @@ NodeType color_grade_node() {
     t.inputs = {{"color", "linear colour (display-referred after tone mapping, or HDR with the "
                           "log2 shaper)"}};
     t.outputs = {{"color", "graded linear colour"}};
-    auto number = [](const std::string& name, double def, const std::string& doc, double lo,
-                     double hi) {
-        return ParamSpec{name, ParamType::Number, def, doc, "", lo, hi, {}};
-    };
     t.params = {
-        {"lut",
-         ParamType::Path,
-         nullptr,
-         ".cube file (LUT_3D_SIZE 2..256 or LUT_1D_SIZE), relative to the config file; absent: "
-         "no LUT",
-         "",
-         0,
-         0,
-         {}},
-        {"interpolation", ParamType::Enum, "tetrahedral",
-         "3D LUTs: tetrahedral (4 entries, exact greys) or trilinear (8 entries); 1D LUTs are "
-         "always linear",
-         "", 0, 0, kInterpolations},
-        {"shaper", ParamType::Enum, "srgb",
-         "the LUT's input space: srgb: the LUT maps sRGB-encoded values to sRGB-encoded values "
-         "(most looks, and the colour-cube workflow; right before the gamma node); none: the "
-         "LUT takes the linear value itself; log2: HDR input, stops around 0.18 from "
-         "shaper_min_ev to shaper_max_ev onto [0, 1], LUT output linear",
-         "", 0, 0, kShapers},
-        {"lut_storage", ParamType::Enum, "auto",
-         "the table on the GPU: fp32, or fp16 (half the memory and bandwidth, entries rounded by "
-         "up to 2^-11 relative); auto: fp32 unless the table exceeds the 128 MiB storage-buffer "
-         "range every Vulkan device offers (sizes above 223)",
-         "", 0, 0, kStorage},
-        number("shaper_min_ev", -8, "log2 shaper: stops below 0.18 that map to 0 (0.18 * 2^min)",
-               -30, 30),
-        number("shaper_max_ev", 8, "log2 shaper: stops above 0.18 that map to 1 (0.18 * 2^max)",
-               -30, 30),
-        number("slope_r", 1, "ASC CDL slope (gain), red", 0, 100),
-        number("slope_g", 1, "ASC CDL slope (gain), green", 0, 100),
-        number("slope_b", 1, "ASC CDL slope (gain), blue", 0, 100),
-        number("offset_r", 0, "ASC CDL offset (lift), red", -10, 10),
-        number("offset_g", 0, "ASC CDL offset (lift), green", -10, 10),
-        number("offset_b", 0, "ASC CDL offset (lift), blue", -10, 10),
-        number("power_r", 1, "ASC CDL power (1/gamma), red", 0.01, 100),
-        number("power_g", 1, "ASC CDL power (1/gamma), green", 0.01, 100),
-        number("power_b", 1, "ASC CDL power (1/gamma), blue", 0.01, 100),
-        number("saturation", 1, "ASC CDL saturation around Rec. 709 luma (0 = grey)", 0, 100),
-        number("contrast", 1, "power around contrast_pivot (a scale of log2 contrast)", 0.01, 100),
-        number("contrast_pivot", 0.18, "the value contrast leaves unchanged", 1e-6, 1e4),
+        path("lut",
+             ".cube file (LUT_3D_SIZE 2..256 or LUT_1D_SIZE), relative to the config file; absent: "
+             "no LUT"),
+        choice(
+            "interpolation", "tetrahedral",
+            {{"trilinear", "INTERP=0"}, {"tetrahedral", "INTERP=1"}},
+            "3D LUTs: tetrahedral (4 entries, exact greys) or trilinear (8 entries); 1D LUTs are "
+            "always linear"),
+        choice(
+            "shaper", "srgb", numbered("SHAPER", {"none", "srgb", "log2"}),
+            "the LUT's input space: srgb: the LUT maps sRGB-encoded values to sRGB-encoded values "
+            "(most looks, and the colour-cube workflow; right before the gamma node); none: the "
+            "LUT takes the linear value itself; log2: HDR input, stops around 0.18 from "
+            "shaper_min_ev to shaper_max_ev onto [0, 1], LUT output linear"),
+        choice(
+            "lut_storage", "auto", {{"auto", ""}, {"fp32", ""}, {"fp16", ""}},
+            "the table on the GPU: fp32, or fp16 (half the memory and bandwidth, entries rounded "
+            "by "
+            "up to 2^-11 relative); auto: fp32 unless the table exceeds the 128 MiB storage-buffer "
+            "range every Vulkan device offers (sizes above 223)"),
+        number("shaper_min_ev", -8.0, {-30, 30}, "",
+               "log2 shaper: stops below 0.18 that map to 0 (0.18 * 2^min)"),
+        number("shaper_max_ev", 8.0, {-30, 30}, "",
+               "log2 shaper: stops above 0.18 that map to 1 (0.18 * 2^max)"),
+        number("slope_r", 1.0, {0, 100}, "", "ASC CDL slope (gain), red"),
+        number("slope_g", 1.0, {0, 100}, "", "ASC CDL slope (gain), green"),
+        number("slope_b", 1.0, {0, 100}, "", "ASC CDL slope (gain), blue"),
+        number("offset_r", 0.0, {-10, 10}, "", "ASC CDL offset (lift), red"),
+        number("offset_g", 0.0, {-10, 10}, "", "ASC CDL offset (lift), green"),
+        number("offset_b", 0.0, {-10, 10}, "", "ASC CDL offset (lift), blue"),
+        number("power_r", 1.0, {0.01, 100}, "", "ASC CDL power (1/gamma), red"),
+        number("power_g", 1.0, {0.01, 100}, "", "ASC CDL power (1/gamma), green"),
+        number("power_b", 1.0, {0.01, 100}, "", "ASC CDL power (1/gamma), blue"),
+        number("saturation", 1.0, {0, 100}, "",
+               "ASC CDL saturation around Rec. 709 luma (0 = grey)"),
+        number("contrast", 1.0, {0.01, 100}, "",
+               "power around contrast_pivot (a scale of log2 contrast)"),
+        number("contrast_pivot", 0.18, {1e-6, 1e4}, "", "the value contrast leaves unchanged"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
@@ -172,12 +162,9 @@ NodeType color_grade_node() {
                     std::memcpy(&bytes[12 * i], e, 12);
                 }
             }
-            const size_t shaper_index =
-                size_t(std::find(kShapers.begin(), kShapers.end(), shaper) - kShapers.begin());
-            const bool trilinear = p.text("interpolation") == "trilinear";
             defines.push_back(std::string("LUT_DIM=") + (lut.is_3d ? "3" : "1"));
-            defines.push_back(std::string("INTERP=") + (trilinear ? "0" : "1"));
-            defines.push_back("SHAPER=" + std::to_string(shaper_index));
+            for (std::string& d : ctx.defines_of({"interpolation", "shaper"}))
+                defines.push_back(std::move(d));
             defines.push_back(std::string("LUT_HALF=") + (half ? "1" : "0"));
             for (int c = 0; c < 3; ++c) {
                 push.domain_min[c] = lut.domain_min[c];
