@@ -228,70 +228,28 @@ NodeType depth_of_field_node() {
                   "R32F: the signed circle-of-confusion diameter in pixels (negative in front "
                   "of the focus plane, positive behind; capped at max_coc_px), for debugging"}};
     t.params = {
-        {"method",
-         ParamType::Enum,
-         "gather",
-         "blend: blurred half-resolution copies blended by the pixel's CoC (the lecture's "
-         "fast method; sharp foreground bleeds into the background); gather: near and far "
-         "fields at half resolution, premultiplied near field over the background (Jimenez "
-         "2014)",
-         "",
-         0,
-         0,
-         {"blend", "gather"}},
-        {"focus_distance_m",
-         ParamType::Number,
-         nullptr,
-         "planar depth of the plane in focus; absent: the scene camera's focus_distance_m "
-         "(an error when neither gives it)",
-         "m",
-         1e-3,
-         1e9,
-         {}},
-        {"f_stop",
-         ParamType::Number,
-         nullptr,
-         "f-number N: the aperture diameter is focal_length / N; absent: the scene camera's "
-         "f_stop (an error when neither gives it)",
-         "",
-         0.1,
-         1000,
-         {}},
-        {"focal_length_mm",
-         ParamType::Number,
-         nullptr,
-         "focal length; absent: the scene camera's, else sensor_width_mm / (2 tan(xfov/2)) "
-         "from the camera's horizontal field of view (which stays the camera's either way)",
-         "mm",
-         0.1,
-         10000,
-         {}},
-        {"sensor_width_mm",
-         ParamType::Number,
-         nullptr,
-         "sensor width, used only to derive a focal length neither the pass nor the camera "
-         "gives; absent: the camera's, else 36 (full frame)",
-         "mm",
-         0.1,
-         1000,
-         {}},
-        {"max_coc_px",
-         ParamType::Number,
-         24.0,
-         "cap on the CoC diameter in full-resolution pixels (the widest blur); 0 = no blur",
-         "px",
-         0,
-         256,
-         {}},
-        {"rings",
-         ParamType::Integer,
-         3,
-         "gather: sample rings per disc (ring k has 8k samples: 3 rings = 49 samples); more "
-         "is smoother and slower",
-         "",
-         1,
-         8,
-         {}},
+        choice("method", "gather", {{"blend", ""}, {"gather", ""}},
+               "blend: blurred half-resolution copies blended by the pixel's CoC (the lecture's "
+               "fast method; sharp foreground bleeds into the background); gather: near and far "
+               "fields at half resolution, premultiplied near field over the background (Jimenez "
+               "2014)"),
+        number("focus_distance_m", nullptr, {1e-3, 1e9}, "m",
+               "planar depth of the plane in focus; absent: the scene camera's focus_distance_m "
+               "(an error when neither gives it)"),
+        number("f_stop", nullptr, {0.1, 1000}, "",
+               "f-number N: the aperture diameter is focal_length / N; absent: the scene camera's "
+               "f_stop (an error when neither gives it)"),
+        number("focal_length_mm", nullptr, {0.1, 10000}, "mm",
+               "focal length; absent: the scene camera's, else sensor_width_mm / (2 tan(xfov/2)) "
+               "from the camera's horizontal field of view (which stays the camera's either way)"),
+        number("sensor_width_mm", nullptr, {0.1, 1000}, "mm",
+               "sensor width, used only to derive a focal length neither the pass nor the camera "
+               "gives; absent: the camera's, else 36 (full frame)"),
+        number("max_coc_px", 24.0, {0, 256}, "px",
+               "cap on the CoC diameter in full-resolution pixels (the widest blur); 0 = no blur"),
+        integer("rings", 3, {1, 8}, "",
+                "gather: sample rings per disc (ring k has 8k samples: 3 rings = 49 samples); more "
+                "is smoother and slower"),
     };
     t.build = [](BuildContext& ctx) {
         const ResourceId color = ctx.input("color"), depth = ctx.input("depth");
