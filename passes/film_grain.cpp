@@ -24,36 +24,20 @@ NodeType film_grain_node() {
     t.inputs = {{"color", "linear colour, normally display-referred (after tonemap)"}};
     t.outputs = {{"color", "colour with grain; its local mean is the input's"}};
     t.params = {
-        {"intensity",
-         ParamType::Number,
-         0.06,
-         "standard deviation of the grain relative to the colour, before the response; at most "
-         "0.28 so that c (1 + intensity n) stays positive for the bounded noise |n| <= 2 sqrt(3) "
-         "(no clipping, so the mean is exact)",
-         "",
-         0,
-         0.28,
-         {}},
-        {"grain_size_px", ParamType::Number, 1.5, "spacing of the grain lattice", "px", 1, 64, {}},
-        {"response",
-         ParamType::Number,
-         0.8,
-         "luminance response: grain scales by 1 - response sqrt(min(L, 1)); 0 = the same "
-         "everywhere",
-         "",
-         0,
-         1,
-         {}},
-        {"frame",
-         ParamType::Integer,
-         0,
-         "offset added to the shot's frame number (the frame the noise is seeded by); a "
-         "single image is frame 0 of its shot",
-         "",
-         0,
-         2147483647.0,
-         {}},
-        {"seed", ParamType::Integer, 0, "seed of the hash", "", 0, 2147483647.0, {}},
+        number(
+            "intensity", 0.06, {0, 0.28}, "",
+            "standard deviation of the grain relative to the colour, before the response; at most "
+            "0.28 so that c (1 + intensity n) stays positive for the bounded noise |n| <= 2 "
+            "sqrt(3) "
+            "(no clipping, so the mean is exact)"),
+        number("grain_size_px", 1.5, {1, 64}, "px", "spacing of the grain lattice"),
+        number("response", 0.8, {0, 1}, "",
+               "luminance response: grain scales by 1 - response sqrt(min(L, 1)); 0 = the same "
+               "everywhere"),
+        integer("frame", 0, {0, 2147483647.0}, "",
+                "offset added to the shot's frame number (the frame the noise is seeded by); a "
+                "single image is frame 0 of its shot"),
+        integer("seed", 0, {0, 2147483647.0}, "", "seed of the hash"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
