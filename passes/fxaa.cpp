@@ -18,50 +18,21 @@ NodeType fxaa_node() {
     t.inputs = {{"color", "display-referred colour in [0, 1], linear or display encoded"}};
     t.outputs = {{"color", "anti-aliased colour"}};
     t.params = {
-        {"input",
-         ParamType::Enum,
-         "linear",
-         "linear: display-referred linear (after tonemap), luma = sqrt(Y), colours blended in "
-         "linear light; encoded: display-encoded (after gamma), luma = Y of the encoded values",
-         "",
-         0,
-         0,
-         {"linear", "encoded"}},
-        {"sampling",
-         ParamType::Enum,
-         "texel",
-         "texel: every between-texel read as the mean or mix of two texel loads (exact; about 2x "
-         "faster on lavapipe); bilinear: hardware-filtered taps, as FXAA 3.11 (fewer fetches "
-         "on GPUs); the same result up to the sampler's weight precision",
-         "",
-         0,
-         0,
-         {"texel", "bilinear"}},
-        {"edge_threshold",
-         ParamType::Number,
-         0.166,
-         "smallest local luma contrast, relative to the local maximum, treated as an edge "
-         "(0.333 too little, 0.166 default, 0.125 high quality, 0.063 overkill)",
-         "",
-         0.01,
-         1,
-         {}},
-        {"edge_threshold_min",
-         ParamType::Number,
-         0.0625,
-         "smallest absolute luma contrast treated as an edge: keeps dark areas noise-free",
-         "",
-         0,
-         1,
-         {}},
-        {"subpixel",
-         ParamType::Number,
-         0.75,
-         "subpixel aliasing removal: 0 off, 1 softest",
-         "",
-         0,
-         1,
-         {}},
+        choice(
+            "input", "linear", {{"linear", ""}, {"encoded", "ENCODED=1"}},
+            "linear: display-referred linear (after tonemap), luma = sqrt(Y), colours blended in "
+            "linear light; encoded: display-encoded (after gamma), luma = Y of the encoded values"),
+        choice("sampling", "texel", {{"texel", ""}, {"bilinear", ""}},
+               "texel: every between-texel read as the mean or mix of two texel loads (exact; "
+               "about 2x "
+               "faster on lavapipe); bilinear: hardware-filtered taps, as FXAA 3.11 (fewer fetches "
+               "on GPUs); the same result up to the sampler's weight precision"),
+        number("edge_threshold", 0.166, {0.01, 1}, "",
+               "smallest local luma contrast, relative to the local maximum, treated as an edge "
+               "(0.333 too little, 0.166 default, 0.125 high quality, 0.063 overkill)"),
+        number("edge_threshold_min", 0.0625, {0, 1}, "",
+               "smallest absolute luma contrast treated as an edge: keeps dark areas noise-free"),
+        number("subpixel", 0.75, {0, 1}, "", "subpixel aliasing removal: 0 off, 1 softest"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
@@ -69,7 +40,7 @@ NodeType fxaa_node() {
         const graph::ResourceId luma = ctx.image_like("luma", src, graph::Format::R16F);
         graph::ComputePass lp;
         lp.shader = "fxaa_luma.comp";
-        if (p.text("input") == "encoded") lp.defines = {"ENCODED=1"};
+        lp.defines = ctx.defines_of({"input"});
         lp.uses = {{src, graph::Usage::StorageRead}, {luma, graph::Usage::StorageWrite}};
         lp.dispatch.cover = luma;
         ctx.add_pass(std::move(lp), "luma");
