@@ -10,29 +10,15 @@ NodeType gamma_node() {
     t.inputs = {{"color", "display-referred linear colour"}};
     t.outputs = {{"color", "display-encoded colour (fp32, so 8-bit quantisation happens once)"}};
     t.params = {
-        {"curve",
-         ParamType::Enum,
-         "srgb",
-         "srgb: the exact piecewise curve; power: x^(1/gamma)",
-         "",
-         0,
-         0,
-         {"srgb", "power"}},
-        {"gamma", ParamType::Number, 2.2, "exponent of the power curve", "", 0.1, 10, {}},
-        {"direction",
-         ParamType::Enum,
-         "encode",
-         "encode: linear → display; decode: display-encoded input → linear",
-         "",
-         0,
-         0,
-         {"encode", "decode"}},
+        choice("curve", "srgb", {{"srgb", "CURVE=0"}, {"power", "CURVE=1"}},
+               "srgb: the exact piecewise curve; power: x^(1/gamma)"),
+        number("gamma", 2.2, {0.1, 10}, "", "exponent of the power curve"),
+        choice("direction", "encode", {{"encode", ""}, {"decode", "DECODE"}},
+               "encode: linear → display; decode: display-encoded input → linear"),
     };
     t.build = [](BuildContext& ctx) {
-        std::vector<std::string> defines = {std::string("CURVE=") +
-                                            (ctx.params.text("curve") == "srgb" ? "0" : "1")};
+        const std::vector<std::string> defines = ctx.defines_of({"curve", "direction"});
         const bool decode = ctx.params.text("direction") == "decode";
-        if (decode) defines.push_back("DECODE");
         const float gamma = float(ctx.params.number("gamma"));
         ctx.outputs["color"] =
             ctx.pointwise("gamma.comp", ctx.input("color"), defines, graph::push_bytes(gamma),
