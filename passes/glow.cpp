@@ -28,34 +28,17 @@ NodeType glow_node() {
     t.inputs = {{"color", "linear HDR colour"}};
     t.outputs = {{"color", "the input with the glow blended on"}};
     for (int k = 1; k <= kGlowLevels; ++k)
-        t.params.push_back({"level" + std::to_string(k),
-                            ParamType::Number,
-                            kDefaultWeights[k - 1],
-                            "weight of blur level " + std::to_string(k) + " (1/" +
-                                std::to_string(1 << k) + " resolution, sigma ~ " +
-                                std::to_string(int(std::sqrt(1.5 * ((1 << 2 * k) - 1)) + 0.5)) +
-                                " px)",
-                            "",
-                            0,
-                            100,
-                            {}});
-    t.params.push_back({"normalized",
-                        ParamType::Boolean,
-                        false,
-                        "divide the level weights by their sum (Godot's glow_normalized)",
-                        "",
-                        0,
-                        0,
-                        {}});
-    t.params.push_back({"blend",
-                        ParamType::Enum,
-                        "additive",
-                        "additive: input + glow; screen: input + glow * (1 - input) below 1 "
-                        "(classic screen for display-range values), HDR values above 1 unchanged",
-                        "",
-                        0,
-                        0,
-                        {"additive", "screen"}});
+        t.params.push_back(
+            number("level" + std::to_string(k), kDefaultWeights[k - 1], {0, 100}, "",
+                   "weight of blur level " + std::to_string(k) + " (1/" + std::to_string(1 << k) +
+                       " resolution, sigma ~ " +
+                       std::to_string(int(std::sqrt(1.5 * ((1 << 2 * k) - 1)) + 0.5)) + " px)"));
+    t.params.push_back(flag("normalized", false,
+                            "divide the level weights by their sum (Godot's glow_normalized)"));
+    t.params.push_back(
+        choice("blend", "additive", {{"additive", ""}, {"screen", ""}},
+               "additive: input + glow; screen: input + glow * (1 - input) below 1 "
+               "(classic screen for display-range values), HDR values above 1 unchanged"));
     for (ParamSpec& p : bloom_common_params(1.0, 0.8))
         t.params.push_back(std::move(p));
     t.build = [](BuildContext& ctx) {
