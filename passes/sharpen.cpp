@@ -12,31 +12,18 @@ NodeType sharpen_node() {
     t.inputs = {{"color", "display-referred colour in [0, 1] (after tonemap)"}};
     t.outputs = {{"color", "sharpened colour"}};
     t.params = {
-        {"input",
-         ParamType::Enum,
-         "linear",
-         "linear: display-referred linear (after tonemap), sharpened as sqrt(c) (gamma 2) and "
-         "squared back; encoded: display-encoded (after gamma), sharpened as is",
-         "",
-         0,
-         0,
-         {"linear", "encoded"}},
-        {"sharpness",
-         ParamType::Number,
-         0.5,
-         "0: lobes of -1/8 at full amplitude; 1: -1/5 (strongest)",
-         "",
-         0,
-         1,
-         {}},
+        choice(
+            "input", "linear", {{"linear", "PERCEPTUAL=1"}, {"encoded", "PERCEPTUAL=0"}},
+            "linear: display-referred linear (after tonemap), sharpened as sqrt(c) (gamma 2) and "
+            "squared back; encoded: display-encoded (after gamma), sharpened as is"),
+        number("sharpness", 0.5, {0, 1}, "",
+               "0: lobes of -1/8 at full amplitude; 1: -1/5 (strongest)"),
     };
     t.build = [](BuildContext& ctx) {
         const double sharpness = ctx.params.number("sharpness");
         const float peak = float(-1.0 / (8.0 + (5.0 - 8.0) * sharpness));
-        const bool encoded = ctx.params.text("input") == "encoded";
         ctx.outputs["color"] = ctx.pointwise("sharpen.comp", ctx.input("color"),
-                                             {std::string("PERCEPTUAL=") + (encoded ? "0" : "1")},
-                                             graph::push_bytes(peak));
+                                             ctx.defines_of({"input"}), graph::push_bytes(peak));
     };
     return t;
 }
