@@ -102,115 +102,46 @@ NodeType ssao_node() {
     // by a half-resolution one, and the hemisphere's error does not fall below 0.13 with
     // more points (it is bias-limited).
     t.params = {
-        {"method",
-         ParamType::Enum,
-         "horizon",
-         "horizon: GTAO's horizon search with the closed-form cosine integral (more accurate "
-         "per sample); hemisphere: the lecture's points in the normal's hemisphere compared "
-         "with the depth buffer",
-         "",
-         0,
-         0,
-         {"horizon", "hemisphere"}},
-        {"samples",
-         ParamType::Integer,
-         nullptr,
-         "hemisphere: points per pixel (default 16); horizon: slices, directions through the "
-         "view vector, per pixel (default 3)",
-         "",
-         1,
-         64,
-         {}},
-        {"steps",
-         ParamType::Integer,
-         6,
-         "horizon only: depth samples per side of each slice (hemisphere ignores it)",
-         "",
-         1,
-         32,
-         {}},
-        {"radius_m",
-         ParamType::Number,
-         1.0,
-         "occlusion radius in metres: surfaces farther than this from a point do not occlude "
-         "it (render_ao's ray length)",
-         "m",
-         0.001,
-         1000,
-         {}},
-        {"max_radius_px",
-         ParamType::Number,
-         256,
-         "the radius on screen is capped at this many frame pixels (near the camera): bounds "
-         "the cost of the horizon steps",
-         "px",
-         4,
-         4096,
-         {}},
-        {"bias_m",
-         ParamType::Number,
-         0.01,
-         "the sample origin is lifted this far along the normal, and hemisphere points must "
-         "lie this far behind the depth buffer: keeps tessellated surfaces from occluding "
-         "themselves",
-         "m",
-         0,
-         10,
-         {}},
-        {"power",
-         ParamType::Number,
-         1.0,
-         "AO is raised to this power before it is applied (1: the physical estimate, > 1 "
-         "darker)",
-         "",
-         0.1,
-         8,
-         {}},
-        {"resolution",
-         ParamType::Enum,
-         "half",
-         "full: one AO estimate per pixel; half: one per 2x2 pixels, brought back by a joint "
-         "bilateral upsample (about 4x fewer samples)",
-         "",
-         0,
-         0,
-         {"full", "half"}},
-        {"filter",
-         ParamType::Boolean,
-         true,
-         "a separable depth- and normal-aware bilateral filter over the AO (removes the "
-         "per-pixel rotation noise without blurring across edges)",
-         "",
-         0,
-         0,
-         {}},
-        {"filter_radius_px",
-         ParamType::Integer,
-         2,
-         "bilateral filter taps on each side, in AO texels (frame pixels at full resolution, "
-         "2 pixels at half); Gaussian sigma = radius / 2",
-         "px",
-         1,
-         16,
-         {}},
-        {"depth_sigma",
-         ParamType::Number,
-         0.02,
-         "bilateral filter: a tap's distance from the centre's tangent plane, as a fraction "
-         "of the centre's depth, that lowers its weight by e^-1 (unitless)",
-         "",
-         0.0001,
-         10,
-         {}},
-        {"normal_sigma",
-         ParamType::Number,
-         0.25,
-         "bilateral filter: the difference 1 - cos(angle between normals) that lowers a tap's "
-         "weight by e^-1 (unitless)",
-         "",
-         0.001,
-         2,
-         {}},
+        choice("method", "horizon", {{"horizon", ""}, {"hemisphere", ""}},
+               "horizon: GTAO's horizon search with the closed-form cosine integral (more accurate "
+               "per sample); hemisphere: the lecture's points in the normal's hemisphere compared "
+               "with the depth buffer"),
+        integer(
+            "samples", nullptr, {1, 64}, "",
+            "hemisphere: points per pixel (default 16); horizon: slices, directions through the "
+            "view vector, per pixel (default 3)"),
+        integer("steps", 6, {1, 32}, "",
+                "horizon only: depth samples per side of each slice (hemisphere ignores it)"),
+        number("radius_m", 1.0, {0.001, 1000}, "m",
+               "occlusion radius in metres: surfaces farther than this from a point do not occlude "
+               "it (render_ao's ray length)"),
+        number("max_radius_px", 256, {4, 4096}, "px",
+               "the radius on screen is capped at this many frame pixels (near the camera): bounds "
+               "the cost of the horizon steps"),
+        number("bias_m", 0.01, {0, 10}, "m",
+               "the sample origin is lifted this far along the normal, and hemisphere points must "
+               "lie this far behind the depth buffer: keeps tessellated surfaces from occluding "
+               "themselves"),
+        number("power", 1.0, {0.1, 8}, "",
+               "AO is raised to this power before it is applied (1: the physical estimate, > 1 "
+               "darker)"),
+        choice("resolution", "half", {{"full", ""}, {"half", ""}},
+               "full: one AO estimate per pixel; half: one per 2x2 pixels, brought back by a joint "
+               "bilateral upsample (about 4x fewer samples)"),
+        flag("filter", true,
+             "a separable depth- and normal-aware bilateral filter over the AO (removes the "
+             "per-pixel rotation noise without blurring across edges)"),
+        integer(
+            "filter_radius_px", 2, {1, 16}, "px",
+            "bilateral filter taps on each side, in AO texels (frame pixels at full resolution, "
+            "2 pixels at half); Gaussian sigma = radius / 2"),
+        number("depth_sigma", 0.02, {0.0001, 10}, "",
+               "bilateral filter: a tap's distance from the centre's tangent plane, as a fraction "
+               "of the centre's depth, that lowers its weight by e^-1 (unitless)"),
+        number(
+            "normal_sigma", 0.25, {0.001, 2}, "",
+            "bilateral filter: the difference 1 - cos(angle between normals) that lowers a tap's "
+            "weight by e^-1 (unitless)"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
