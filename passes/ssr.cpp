@@ -45,84 +45,30 @@ NodeType ssr_node() {
                  {"reflection", "rgb: radiance from the input colour at the hit (0: none); "
                                 "a: confidence, the hit mask times the fades"}};
     t.params = {
-        {"method",
-         ParamType::Enum,
-         "dda",
-         "linear: the lecture's march, equal view-space steps of stride_px pixels' footprint "
-         "at the origin; dda: McGuire & Mara 2014, stride_px pixels along the ray's screen "
-         "line with perspective-correct depth",
-         "",
-         0,
-         0,
-         {"linear", "dda"}},
-        {"max_steps", ParamType::Integer, 64, "steps per ray before it gives up", "", 1, 4096, {}},
-        {"stride_px",
-         ParamType::Number,
-         0.0,
-         "pixels per step (a hit is then refined by bisection to one pixel); 0: the image "
-         "height / max_steps, rounded, at least 1, so the steps can cross the image at any "
-         "resolution (4 px at 270 rows and 64 steps)",
-         "px",
-         0,
-         256,
-         {}},
-        {"thickness_m",
-         ParamType::Number,
-         0.25,
-         "how far behind the depth buffer's surface a ray still counts as hitting it",
-         "m",
-         0,
-         1e6,
-         {}},
-        {"max_distance_m",
-         ParamType::Number,
-         30.0,
-         "longest reflected ray, view space; hits fade over its last fifth",
-         "m",
-         1e-3,
-         1e6,
-         {}},
-        {"edge_fade",
-         ParamType::Number,
-         0.1,
-         "hits fade out within this fraction of the half image from its border (0: no fade)",
-         "",
-         0,
-         1,
-         {}},
-        {"roughness",
-         ParamType::Number,
-         0.0,
-         "the surfaces' roughness when there is no material input",
-         "",
-         0,
-         1,
-         {}},
-        {"roughness_fade_start",
-         ParamType::Number,
-         0.2,
-         "roughness from which reflections fade (linearly)",
-         "",
-         0,
-         1,
-         {}},
-        {"roughness_cutoff",
-         ParamType::Number,
-         0.5,
-         "roughness from which there is no reflection (no ray is traced); above "
-         "roughness_fade_start",
-         "",
-         0,
-         1,
-         {}},
-        {"intensity",
-         ParamType::Number,
-         1.0,
-         "weight of the reflection added to the colour output",
-         "",
-         0,
-         1e3,
-         {}},
+        choice("method", "dda", {{"linear", "MARCHER=0"}, {"dda", "MARCHER=1"}},
+               "linear: the lecture's march, equal view-space steps of stride_px pixels' footprint "
+               "at the origin; dda: McGuire & Mara 2014, stride_px pixels along the ray's screen "
+               "line with perspective-correct depth"),
+        integer("max_steps", 64, {1, 4096}, "", "steps per ray before it gives up"),
+        number("stride_px", 0.0, {0, 256}, "px",
+               "pixels per step (a hit is then refined by bisection to one pixel); 0: the image "
+               "height / max_steps, rounded, at least 1, so the steps can cross the image at any "
+               "resolution (4 px at 270 rows and 64 steps)"),
+        number("thickness_m", 0.25, {0, 1e6}, "m",
+               "how far behind the depth buffer's surface a ray still counts as hitting it"),
+        number("max_distance_m", 30.0, {1e-3, 1e6}, "m",
+               "longest reflected ray, view space; hits fade over its last fifth"),
+        number("edge_fade", 0.1, {0, 1}, "",
+               "hits fade out within this fraction of the half image from its border (0: no fade)"),
+        number("roughness", 0.0, {0, 1}, "",
+               "the surfaces' roughness when there is no material input"),
+        number("roughness_fade_start", 0.2, {0, 1}, "",
+               "roughness from which reflections fade (linearly)"),
+        number("roughness_cutoff", 0.5, {0, 1}, "",
+               "roughness from which there is no reflection (no ray is traced); above "
+               "roughness_fade_start"),
+        number("intensity", 1.0, {0, 1e3}, "",
+               "weight of the reflection added to the colour output"),
     };
     t.build = [](BuildContext& ctx) {
         const ViewProjection v = view_projection(ctx, "ssr");
@@ -158,7 +104,7 @@ NodeType ssr_node() {
         const graph::ResourceId refl = ctx.image_like("reflection", color);
         graph::ComputePass p;
         p.shader = "ssr.comp";
-        p.defines = {std::string("MARCHER=") + (pr.text("method") == "dda" ? "1" : "0")};
+        p.defines = ctx.defines_of({"method"});
         p.uses = {{color, graph::Usage::StorageRead},
                   {ctx.input("depth"), graph::Usage::StorageRead},
                   {ctx.input("normal"), graph::Usage::StorageRead},
