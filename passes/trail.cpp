@@ -17,15 +17,9 @@ NodeType trail_node() {
     t.inputs = {{"color", "linear HDR colour"}};
     t.outputs = {{"color", "the history after this frame's blend"}};
     t.params = {
-        {"alpha",
-         ParamType::Number,
-         0.25,
-         "the share of the new frame blended in per 1/60 s (1 = no trail); a frame of dt s "
-         "blends 1 - (1 - alpha)^(60 dt)",
-         "",
-         1e-4,
-         1,
-         {}},
+        number("alpha", 0.25, {1e-4, 1}, "",
+               "the share of the new frame blended in per 1/60 s (1 = no trail); a frame of dt s "
+               "blends 1 - (1 - alpha)^(60 dt)"),
     };
     t.build = [](BuildContext& ctx) {
         const graph::ResourceId src = ctx.input("color");
