@@ -89,8 +89,8 @@ graph::ImageDesc level_desc(Size2 s) {
     return d;
 }
 
-std::string threshold_define(const Params& p) {
-    return "THRESHOLD_MODE=" + std::string(p.text("threshold_mode") == "brightness" ? "1" : "0");
+std::string threshold_define(const BuildContext& ctx) {
+    return ctx.defines_of({"threshold_mode"}).at(0);
 }
 
 bool linear_kernel(const Params& p) {
@@ -128,7 +128,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
     push.threshold = threshold;
     push.knee = knee;
     push.intensity = float(intensity);
-    const std::string mode = threshold_define(ctx.params);
+    const std::string mode = threshold_define(ctx);
     if (naive_2d) {
         if (radius > 64)
             fail_config("pass '" + ctx.id +
@@ -227,7 +227,7 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
     const bool karis = ctx.params.boolean("karis");
     const float threshold = float(ctx.params.number("threshold"));
     const float knee = float(ctx.params.number("knee"));
-    const std::string mode = threshold_define(ctx.params);
+    const std::string mode = threshold_define(ctx);
 
     std::vector<ResourceId> down(size_t(levels) + 1);
     down[0] = in;
@@ -319,59 +319,25 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
 // The prefilter and kernel parameters bloom and glow share.
 std::vector<ParamSpec> bloom_common_params(double threshold_default, double intensity_default) {
     return {
-        {"threshold",
-         ParamType::Number,
-         threshold_default,
-         "light above this (linear, after exposure) blooms; the lecture subtracts 1",
-         "",
-         0,
-         65504,
-         {}},
-        {"knee",
-         ParamType::Number,
-         0.0,
-         "soft knee width around the threshold (quadratic blend from threshold-knee to "
-         "threshold+knee); 0 = hard: max(x - threshold, 0)",
-         "",
-         0,
-         65504,
-         {}},
-        {"threshold_mode",
-         ParamType::Enum,
-         "channel",
-         "channel: per colour channel (the lecture); brightness: on the brightest channel, "
-         "scaling the colour (keeps the hue)",
-         "",
-         0,
-         0,
-         {"channel", "brightness"}},
-        {"intensity",
-         ParamType::Number,
-         intensity_default,
-         "scale of the added light: the added energy is intensity x the energy above the "
-         "threshold (glow: x the sum of the level weights)",
-         "",
-         0,
-         1000,
-         {}},
-        {"karis",
-         ParamType::Boolean,
-         true,
-         "pyramid: Karis average (1/(1+luma) weights) on the first downsample, against "
-         "fireflies (changes the energy of isolated bright pixels by design)",
-         "",
-         0,
-         0,
-         {}},
-        {"kernel",
-         ParamType::Enum,
-         "load",
-         "load: one imageLoad per texel weight (fastest on lavapipe, exact); linear: bilinear "
-         "texture() taps (the published pyramid taps, paired Gaussian taps; cheaper on GPUs)",
-         "",
-         0,
-         0,
-         {"load", "linear"}},
+        number("threshold", threshold_default, {0, 65504}, "",
+               "light above this (linear, after exposure) blooms; the lecture subtracts 1"),
+        number("knee", 0.0, {0, 65504}, "",
+               "soft knee width around the threshold (quadratic blend from threshold-knee to "
+               "threshold+knee); 0 = hard: max(x - threshold, 0)"),
+        choice("threshold_mode", "channel",
+               {{"channel", "THRESHOLD_MODE=0"}, {"brightness", "THRESHOLD_MODE=1"}},
+               "channel: per colour channel (the lecture); brightness: on the brightest channel, "
+               "scaling the colour (keeps the hue)"),
+        number("intensity", intensity_default, {0, 1000}, "",
+               "scale of the added light: the added energy is intensity x the energy above the "
+               "threshold (glow: x the sum of the level weights)"),
+        flag("karis", true,
+             "pyramid: Karis average (1/(1+luma) weights) on the first downsample, against "
+             "fireflies (changes the energy of isolated bright pixels by design)"),
+        choice(
+            "kernel", "load", {{"load", ""}, {"linear", ""}},
+            "load: one imageLoad per texel weight (fastest on lavapipe, exact); linear: bilinear "
+            "texture() taps (the published pyramid taps, paired Gaussian taps; cheaper on GPUs)"),
     };
 }
 
@@ -383,35 +349,18 @@ NodeType bloom_node() {
     t.inputs = {{"color", "linear HDR colour (after exposure)"}};
     t.outputs = {{"color", "the input plus its bloom"}};
     t.params = {
-        {"method",
-         ParamType::Enum,
-         "pyramid",
-         "gaussian: threshold + exact separable Gaussian + add (the lecture); pyramid: "
-         "13-tap downsample (Karis average first) / 3x3 tent upsample (Jimenez 2014); "
-         "naive_2d: the same Gaussian as one (2r+1)^2-tap 2D gather (radius_px <= 16), the "
-         "benchmark's baseline",
-         "",
-         0,
-         0,
-         {"gaussian", "pyramid", "naive_2d"}},
-        {"radius_px",
-         ParamType::Number,
-         8.0,
-         "gaussian, naive_2d: the standard deviation sigma in pixels at full resolution "
-         "(truncated at 4 sigma); 0 = no blur",
-         "px",
-         0,
-         128,
-         {}},
-        {"levels",
-         ParamType::Integer,
-         6,
-         "pyramid: depth (level k is 1/2^k resolution; clamped to what the image allows); "
-         "level k's PSF has sigma^2 ~ 1.5 (4^k - 1) px^2, the bloom is the mean of the levels",
-         "",
-         1,
-         16,
-         {}},
+        choice("method", "pyramid", {{"gaussian", ""}, {"pyramid", ""}, {"naive_2d", ""}},
+               "gaussian: threshold + exact separable Gaussian + add (the lecture); pyramid: "
+               "13-tap downsample (Karis average first) / 3x3 tent upsample (Jimenez 2014); "
+               "naive_2d: the same Gaussian as one (2r+1)^2-tap 2D gather (radius_px <= 16), the "
+               "benchmark's baseline"),
+        number("radius_px", 8.0, {0, 128}, "px",
+               "gaussian, naive_2d: the standard deviation sigma in pixels at full resolution "
+               "(truncated at 4 sigma); 0 = no blur"),
+        integer(
+            "levels", 6, {1, 16}, "",
+            "pyramid: depth (level k is 1/2^k resolution; clamped to what the image allows); "
+            "level k's PSF has sigma^2 ~ 1.5 (4^k - 1) px^2, the bloom is the mean of the levels"),
     };
     for (ParamSpec& p : bloom_common_params(1.0, 1.0))
         t.params.push_back(std::move(p));
