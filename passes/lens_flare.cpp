@@ -42,7 +42,6 @@ void extent_of(const graph::Graph& g, graph::ResourceId id, uint32_t& w, uint32_
     w = scale(w);
     h = scale(h);
 }
-
 // Ghost scales s_k = 1 - k * spacing: 1 is the light mirrored through the centre, 0 < s < 1
 // ghosts sit between the mirror point and the centre (shrunk), s < 0 on the light's side.
 // |s| < 0.1 would be a speck shrunk over 10x at the centre: left out.
@@ -67,68 +66,28 @@ NodeType lens_flare_node() {
     t.outputs = {{"color", "the colour with the flare added"},
                  {"flare", "the flare alone, at 1/4 resolution (what is added)"}};
     t.params = {
-        {"threshold",
-         ParamType::Number,
-         2.0,
-         "luminance above which a pixel makes ghosts; only the excess is used, so a ghost is "
-         "as bright as its source is above the threshold",
-         "",
-         0,
-         65504,
-         {}},
-        {"intensity", ParamType::Number, 0.1, "scale of the whole flare", "", 0, 100, {}},
-        {"ghosts",
-         ParamType::Integer,
-         5,
-         "number of ghosts: ghost k (k = 0..n-1) of a light at L sits at c + (c - L) * "
-         "(1 - k * ghost_spacing), c the image centre",
-         "",
-         0,
-         kMaxGhosts,
-         {}},
-        {"ghost_spacing",
-         ParamType::Number,
-         0.4,
-         "step of the ghost scale along the line; ghosts whose scale falls within 0.1 of 0 are "
-         "left out",
-         "",
-         0.01,
-         2,
-         {}},
-        {"halo_radius",
-         ParamType::Number,
-         0.35,
-         "radius of the halo ring around the centre, as a fraction of the image height",
-         "",
-         0,
-         2,
-         {}},
-        {"halo_width",
-         ParamType::Number,
-         0.15,
-         "half-width of the halo ring (fraction of the image height); lights farther than this "
-         "from the centre make no halo",
-         "",
-         1e-3,
-         2,
-         {}},
-        {"halo_intensity",
-         ParamType::Number,
-         0.5,
-         "halo brightness relative to the ghosts; 0 = no halo",
-         "",
-         0,
-         100,
-         {}},
-        {"chromatic_offset_px",
-         ParamType::Number,
-         4.0,
-         "red is read this many (full-resolution) pixels nearer the centre and blue as many "
-         "farther out, along the radius: coloured fringes on ghosts and halo; 0 = none",
-         "px",
-         0,
-         256,
-         {}},
+        number("threshold", 2.0, {0, 65504}, "",
+               "luminance above which a pixel makes ghosts; only the excess is used, so a ghost is "
+               "as bright as its source is above the threshold"),
+        number("intensity", 0.1, {0, 100}, "", "scale of the whole flare"),
+        integer("ghosts", 5, {0, kMaxGhosts}, "",
+                "number of ghosts: ghost k (k = 0..n-1) of a light at L sits at c + (c - L) * "
+                "(1 - k * ghost_spacing), c the image centre"),
+        number(
+            "ghost_spacing", 0.4, {0.01, 2}, "",
+            "step of the ghost scale along the line; ghosts whose scale falls within 0.1 of 0 are "
+            "left out"),
+        number("halo_radius", 0.35, {0, 2}, "",
+               "radius of the halo ring around the centre, as a fraction of the image height"),
+        number(
+            "halo_width", 0.15, {1e-3, 2}, "",
+            "half-width of the halo ring (fraction of the image height); lights farther than this "
+            "from the centre make no halo"),
+        number("halo_intensity", 0.5, {0, 100}, "",
+               "halo brightness relative to the ghosts; 0 = no halo"),
+        number("chromatic_offset_px", 4.0, {0, 256}, "px",
+               "red is read this many (full-resolution) pixels nearer the centre and blue as many "
+               "farther out, along the radius: coloured fringes on ghosts and halo; 0 = none"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
