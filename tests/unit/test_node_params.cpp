@@ -1,0 +1,98 @@
+// The vocabulary a node is written in (passes/node.h): parameter helpers and choices bound
+// to shader defines.
+#include "engine/error.h"
+#include "engine/shipped/shipped.h"
+#include "passes/node.h"
+
+#include <gtest/gtest.h>
+
+using namespace ag;
+
+namespace {
+
+nodes::BuildContext context_for(graph::Graph& g, const nodes::NodeType& t, nlohmann::json set) {
+    nlohmann::json full = nlohmann::json::object();
+    for (const nodes::ParamSpec& p : t.params)
+        if (!p.default_value.is_null()) full[p.name] = p.default_value;
+    for (auto& [k, v] : set.items())
+        full[k] = v;
+    nodes::BuildContext ctx{g, "n", {}, nodes::Params(full), "", {}};
+    ctx.type = &t;
+    return ctx;
+}
+
+// Every shipped shader's text, to look a define's name up in.
+std::string all_shader_text() {
+    std::string s;
+    for (const shipped::File& f : shipped::shaders())
+        s += std::string(f.text) + "\n";
+    return s;
+}
+
+} // namespace
+
+TEST(NodeParams, HelpersFillTheSpecAsTheTablesDid) {
+    const nodes::ParamSpec n = nodes::number("radius_m", 1.0, {0.001, 1000}, "m", "how far");
+    EXPECT_EQ(n.type, nodes::ParamType::Number);
+    EXPECT_EQ(n.default_value, 1.0);
+    EXPECT_EQ(n.min, 0.001);
+    EXPECT_EQ(n.max, 1000);
+    EXPECT_EQ(n.unit, "m");
+    EXPECT_EQ(n.doc, "how far");
+    const nodes::ParamSpec open = nodes::number("ev100", nullptr, {}, "EV", "optional");
+    EXPECT_TRUE(open.default_value.is_null());
+    EXPECT_TRUE(std::isinf(open.min) && open.min < 0 && std::isinf(open.max));
+    EXPECT_EQ(nodes::integer("taps", 7, {3, 32}, "", "d").type, nodes::ParamType::Integer);
+    EXPECT_EQ(nodes::flag("karis", true, "d").default_value, true);
+    EXPECT_EQ(nodes::path("lut", "d").type, nodes::ParamType::Path);
+    const nodes::ParamSpec c =
+        nodes::choice("curve", "power", {{"srgb", "CURVE=0"}, {"power", ""}}, "d");
+    EXPECT_EQ(c.choices, (std::vector<std::string>{"srgb", "power"}));
+    EXPECT_EQ(c.defines, (std::vector<std::string>{"CURVE=0", ""}));
+    EXPECT_EQ(c.default_value, "power");
+    EXPECT_EQ(nodes::numbered("K", {"a", "b"})[1].define, "K=1");
+}
+
+TEST(NodeParams, AChoiceWhoseDefaultIsNotAValueIsATableError) {
+    EXPECT_THROW(nodes::choice("mode", "bogus", {{"a", ""}, {"b", ""}}, "d"), Error);
+}
+
+// Each choice carries one define per value; a named define is one its shaders test, so an
+// enum cannot name a shader variant that does not exist.
+TEST(NodeParams, EveryChoiceIsBoundToDefinesTheShadersKnow) {
+    const std::string shaders = all_shader_text();
+    int bound = 0;
+    for (const nodes::NodeType& t : nodes::node_types())
+        for (const nodes::ParamSpec& p : t.params) {
+            if (p.type != nodes::ParamType::Enum) continue;
+            ASSERT_EQ(p.defines.size(), p.choices.size()) << t.name << "." << p.name;
+            std::set<std::string> seen;
+            for (const std::string& d : p.defines) {
+                if (d.empty()) continue;
+                EXPECT_TRUE(seen.insert(d).second)
+                    << t.name << "." << p.name << ": two values select " << d;
+                const std::string key = d.substr(0, d.find('='));
+                EXPECT_NE(shaders.find(key), std::string::npos)
+                    << t.name << "." << p.name << ": no shader tests " << key;
+                ++bound;
+            }
+        }
+    EXPECT_GE(bound, 20); // tonemap's 7 operators, gamma, vignette, bloom, ssr, fxaa, ...
+}
+
+TEST(NodeParams, DefinesOfFollowsTheChosenValue) {
+    graph::Graph g;
+    const nodes::NodeType& tm = *nodes::find_node_type("tonemap");
+    EXPECT_EQ(context_for(g, tm, {{"operator", "agx"}}).defines_of({"operator"}),
+              (std::vector<std::string>{"OPERATOR=6"}));
+    EXPECT_EQ(context_for(g, tm, {{"operator", "clamp"}}).defines_of({"operator"}),
+              (std::vector<std::string>{"OPERATOR=0"}));
+    const nodes::NodeType& gm = *nodes::find_node_type("gamma");
+    EXPECT_EQ(context_for(g, gm, {{"direction", "encode"}}).defines_of({"curve", "direction"}),
+              (std::vector<std::string>{"CURVE=0"}));
+    EXPECT_EQ(context_for(g, gm, {{"curve", "power"}, {"direction", "decode"}})
+                  .defines_of({"curve", "direction"}),
+              (std::vector<std::string>{"CURVE=1", "DECODE"}));
+    // Asking for a parameter that is not a choice is a programming error, said clearly.
+    EXPECT_THROW(context_for(g, tm, {}).defines_of({"white"}), Error);
+}
