@@ -25,18 +25,6 @@ struct Size2 {
     uint32_t w = 1, h = 1;
 };
 
-// The extent the compiler will give an image (the same ceil(base * num / den) rule).
-Size2 extent_of(const graph::Graph& g, ResourceId id) {
-    const graph::SizeSpec& s = g.resource(id).image.size;
-    if (s.relative_to == graph::kNoResource) return {s.width, s.height};
-    if (s.num == 0 || s.den == 0) return {1, 1}; // the compiler reports this graph error
-    const Size2 b = extent_of(g, s.relative_to);
-    auto scale = [&](uint32_t v) {
-        return std::max<uint32_t>(1, uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
-    };
-    return {scale(b.w), scale(b.h)};
-}
-
 // Halvings until a side of n texels is 1 texel: ceil(log2 n).
 int halvings(uint32_t n) {
     int k = 0;
@@ -199,7 +187,8 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
 ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, double intensity,
                                int blend) {
     const ResourceId in = ctx.input("color");
-    const Size2 full = extent_of(ctx.graph, in);
+    const graph::Extent e = ctx.extent(in);
+    const Size2 full{e.width, e.height};
     const int max_levels = std::max(halvings(full.w), halvings(full.h));
     const int requested = int(weights.size());
     const int allowed = std::min(requested, max_levels);
@@ -373,7 +362,8 @@ NodeType bloom_node() {
             return;
         }
         // Equal weights over the levels the image allows.
-        const Size2 full = extent_of(ctx.graph, ctx.input("color"));
+        const graph::Extent e = ctx.extent(ctx.input("color"));
+        const Size2 full{e.width, e.height};
         const int levels = std::max(1, std::min(ctx.params.integer("levels"),
                                                 std::max(halvings(full.w), halvings(full.h))));
         ctx.outputs["color"] = bloom_build_pyramid(

@@ -24,24 +24,6 @@ struct GhostPush {
     float halo_radius, halo_width, halo_intensity, intensity, chroma;
 };
 
-// The extent the compiler will give an image: the same ceil(base * num / den) rule, followed
-// down to the imported scene image (which has an absolute size).
-void extent_of(const graph::Graph& g, graph::ResourceId id, uint32_t& w, uint32_t& h) {
-    const graph::SizeSpec& s = g.resource(id).image.size;
-    if (s.relative_to == graph::kNoResource) {
-        w = s.width;
-        h = s.height;
-        return;
-    }
-    extent_of(g, s.relative_to, w, h);
-    auto scale = [&](uint32_t v) {
-        return s.den == 0
-                   ? 1u
-                   : std::max<uint32_t>(1, uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
-    };
-    w = scale(w);
-    h = scale(h);
-}
 // Ghost scales s_k = 1 - k * spacing: 1 is the light mirrored through the centre, 0 < s < 1
 // ghosts sit between the mirror point and the centre (shrunk), s < 0 on the light's side.
 // |s| < 0.1 would be a speck shrunk over 10x at the centre: left out.
@@ -96,14 +78,8 @@ NodeType lens_flare_node() {
         // The 1/4-resolution bright image and its mips (as many as its size allows).
         graph::ImageDesc bright_desc;
         bright_desc.size = graph::SizeSpec::like(src, 1, 4);
-        uint32_t w = 1, h = 1;
-        extent_of(ctx.graph, src, w, h);
-        w = std::max(1u, (w + 3) / 4);
-        h = std::max(1u, (h + 3) / 4);
-        uint32_t allowed = 1;
-        for (uint32_t longest = std::max(w, h); longest > 1; longest >>= 1)
-            ++allowed;
-        bright_desc.mips = std::min(kMaxMips, allowed);
+        bright_desc.mips =
+            std::min(kMaxMips, graph::full_mip_count(graph::scaled(ctx.extent(src), 1, 4)));
         const graph::ResourceId bright = ctx.graph.create_image(ctx.id + ".bright", bright_desc);
 
         graph::ComputePass threshold;

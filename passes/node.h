@@ -114,6 +114,9 @@ struct BuildContext {
     std::vector<std::string> defines_of(std::initializer_list<const char*> choices) const;
 
     graph::ResourceId input(const std::string& slot) const { return inputs.at(slot); }
+    // The size the compiler will give image `r` (graph::extent_of: nodes never walk SizeSpec
+    // chains themselves).
+    graph::Extent extent(graph::ResourceId r) const { return graph::extent_of(graph, r); }
     // A new image named "<id>.<name>", by default the size of `like` in RGBA16F.
     graph::ResourceId image_like(const std::string& name, graph::ResourceId like,
                                  graph::Format format = graph::Format::RGBA16F, uint32_t num = 1,

@@ -207,12 +207,7 @@ std::vector<Extent> resolve_extents(const Graph& g) {
                     fail_config("render graph: '" + r.name + "' is sized relative to a non-image");
                 if (s.num == 0 || s.den == 0)
                     fail_config("render graph: '" + r.name + "' has a zero size ratio");
-                Extent b = resolve(s.relative_to);
-                auto scale = [&](uint32_t v) {
-                    return std::max<uint32_t>(1,
-                                              uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
-                };
-                e = {scale(b.width), scale(b.height)};
+                e = scaled(resolve(s.relative_to), s.num, s.den);
             }
             if (e.width == 0 || e.height == 0 || e.width > kMaxImageSide ||
                 e.height > kMaxImageSide)
@@ -220,9 +215,7 @@ std::vector<Extent> resolve_extents(const Graph& g) {
                             "x" + std::to_string(e.height) + " (each side must be 1.." +
                             std::to_string(kMaxImageSide) + ")");
             if (r.image.mips == 0) fail_config("render graph: image '" + r.name + "' has 0 mips");
-            uint32_t longest = std::max(e.width, e.height), full = 1;
-            while (longest > 1)
-                longest >>= 1, ++full;
+            const uint32_t full = full_mip_count(e);
             if (r.image.mips > full)
                 fail_config("render graph: image '" + r.name + "' asks for " +
                             std::to_string(r.image.mips) + " mips; its size allows " +

@@ -2,6 +2,8 @@
 
 #include "engine/error.h"
 
+#include <algorithm>
+
 namespace ag::graph {
 
 namespace {
@@ -171,6 +173,46 @@ PassId Graph::add_pass(ComputePass pass) {
 ResourceId Graph::find_resource(const std::string& name) const {
     const auto it = resource_index_.find(name);
     return it == resource_index_.end() ? kNoResource : it->second;
+}
+
+Extent scaled(Extent base, uint32_t num, uint32_t den) {
+    auto side = [&](uint32_t v) {
+        return std::max<uint32_t>(1, uint32_t((uint64_t(v) * num + den - 1) / den));
+    };
+    return {side(base.width), side(base.height)};
+}
+
+uint32_t full_mip_count(Extent e) {
+    uint32_t longest = std::max(e.width, e.height), mips = 1;
+    while (longest > 1)
+        longest >>= 1, ++mips;
+    return mips;
+}
+
+Extent extent_of(const Graph& g, ResourceId id) {
+    // Iterative, so a long chain cannot overflow the stack; a chain longer than the graph
+    // has resources loops.
+    std::vector<const Resource*> chain;
+    for (ResourceId r = id;;) {
+        if (r >= g.resources().size() || g.resource(r).kind != ResourceKind::Image)
+            fail_config("render graph: '" +
+                        (chain.empty() ? "#" + std::to_string(r) : chain.back()->name) + "' is " +
+                        (chain.empty() ? "not an image" : "sized relative to a non-image"));
+        const Resource& res = g.resource(r);
+        if (chain.size() > g.resources().size())
+            fail_config("render graph: the size of '" + res.name + "' depends on itself");
+        chain.push_back(&res);
+        if (res.image.size.relative_to == kNoResource) break;
+        r = res.image.size.relative_to;
+    }
+    Extent e{chain.back()->image.size.width, chain.back()->image.size.height};
+    for (size_t i = chain.size() - 1; i-- > 0;) {
+        const SizeSpec& s = chain[i]->image.size;
+        if (s.num == 0 || s.den == 0)
+            fail_config("render graph: '" + chain[i]->name + "' has a zero size ratio");
+        e = scaled(e, s.num, s.den);
+    }
+    return e;
 }
 
 } // namespace ag::graph

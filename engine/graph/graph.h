@@ -37,6 +37,17 @@ struct SizeSpec {
     }
 };
 
+// An image's mip-0 size in texels.
+struct Extent {
+    uint32_t width = 0, height = 0;
+};
+
+// The one size rule: a relative image is ceil(base * num / den) per side, at least 1
+// (num, den > 0).
+Extent scaled(Extent base, uint32_t num, uint32_t den);
+// Mip levels a full chain of `e` has: 1 + floor(log2(longest side)).
+uint32_t full_mip_count(Extent e);
+
 struct ImageDesc {
     Format format = Format::RGBA16F;
     SizeSpec size;
@@ -167,5 +178,11 @@ template <class T> std::vector<uint8_t> push_bytes(const T& value) {
     const auto* p = reinterpret_cast<const uint8_t*>(&value);
     return std::vector<uint8_t>(p, p + sizeof(T));
 }
+
+// The extent the compiler gives image `id` (mip 0), following its SizeSpec chain to an
+// absolute size by the rule of scaled(). A zero ratio, a chain through a non-image and a
+// size that depends on itself are errors (fail_config) naming the image, the same that
+// compile() reports.
+Extent extent_of(const Graph& g, ResourceId id);
 
 } // namespace ag::graph

@@ -42,10 +42,6 @@ struct Step {
     std::vector<Barrier> barriers; // recorded as one vkCmdPipelineBarrier2 before the pass
 };
 
-struct Extent {
-    uint32_t width = 0, height = 0;
-};
-
 struct PlannedResource {
     bool used = false;                   // false: only culled passes touch it
     Extent extent;                       // mip 0 (images)

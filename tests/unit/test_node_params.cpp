@@ -1,6 +1,7 @@
-// The vocabulary a node is written in (passes/node.h): parameter helpers and choices bound
-// to shader defines.
+// The vocabulary a node is written in (passes/node.h): parameter helpers, choices bound to
+// shader defines, and the one size rule (graph::extent_of) nodes and the compiler share.
 #include "engine/error.h"
+#include "engine/graph/compiler.h"
 #include "engine/shipped/shipped.h"
 #include "passes/node.h"
 
@@ -95,4 +96,63 @@ TEST(NodeParams, DefinesOfFollowsTheChosenValue) {
               (std::vector<std::string>{"CURVE=1", "DECODE"}));
     // Asking for a parameter that is not a choice is a programming error, said clearly.
     EXPECT_THROW(context_for(g, tm, {}).defines_of({"white"}), Error);
+}
+
+// The one size rule: ceil(base * num / den), at least 1 per side.
+TEST(SizeRule, ExtentOfFollowsTheChainAsTheCompilerDoes) {
+    EXPECT_EQ(graph::scaled({1920, 1080}, 1, 4).width, 480u);
+    EXPECT_EQ(graph::scaled({7, 3}, 1, 4).width, 2u);
+    EXPECT_EQ(graph::scaled({7, 3}, 1, 4).height, 1u);
+    EXPECT_EQ(graph::scaled({1, 1}, 1, 16).width, 1u);
+    EXPECT_EQ(graph::full_mip_count({1, 1}), 1u);
+    EXPECT_EQ(graph::full_mip_count({1920, 1080}), 11u);
+
+    graph::Graph g;
+    graph::ImageDesc d;
+    d.size = graph::SizeSpec::absolute(1001, 17);
+    const auto in = g.import_image("in", d);
+    d.size = graph::SizeSpec::like(in, 1, 2);
+    const auto half = g.create_image("half", d);
+    d.size = graph::SizeSpec::like(half, 3, 5);
+    const auto odd = g.create_image("odd", d);
+    const graph::Extent e = graph::extent_of(g, odd);
+    EXPECT_EQ(e.width, (((1001 + 1) / 2) * 3 + 4) / 5); // ceil(ceil(1001/2) * 3/5)
+    EXPECT_EQ(e.height, ((17 + 1) / 2 * 3 + 4) / 5);
+    // The compiler gives the image the same size.
+    graph::ComputePass p;
+    p.name = "w";
+    p.shader = "x.comp";
+    p.uses = {{in, graph::Usage::StorageRead}, {odd, graph::Usage::StorageWrite}};
+    p.dispatch.cover = odd;
+    g.add_pass(p);
+    g.mark_output(odd);
+    const graph::Plan plan = graph::compile(g);
+    EXPECT_EQ(plan.resources[odd].extent.width, e.width);
+    EXPECT_EQ(plan.resources[odd].extent.height, e.height);
+}
+
+// den = 0 (or num = 0) was 1x1 to bloom, 1 per side to lens_flare and an error to the
+// compiler: now it is the compiler's error wherever the size is asked for.
+TEST(SizeRule, AZeroRatioIsAnErrorNamingTheImage) {
+    for (auto [num, den] : {std::pair{1u, 0u}, std::pair{0u, 1u}}) {
+        graph::Graph g;
+        graph::ImageDesc d;
+        d.size = graph::SizeSpec::absolute(64, 64);
+        const auto in = g.import_image("in", d);
+        d.size = graph::SizeSpec::like(in, num, den);
+        const auto bad = g.create_image("bad", d);
+        try {
+            graph::extent_of(g, bad);
+            ADD_FAILURE() << "no error for " << num << "/" << den;
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::Config);
+            EXPECT_NE(std::string(e.what()).find("'bad' has a zero size ratio"), std::string::npos)
+                << e.what();
+        }
+        // A node asking for it (lens_flare caps its mips by it) says the same.
+        const nodes::NodeType& lf = *nodes::find_node_type("lens_flare");
+        nodes::BuildContext ctx = context_for(g, lf, {});
+        ctx.inputs["color"] = bad;
+        EXPECT_THROW(lf.build(ctx), Error);
+    }
 }
