@@ -87,6 +87,16 @@ inline Vec3 normalize(const Vec3& a) {
 }
 
 // The general inverse (cofactors in fp64); nullopt when singular or not finite.
+// world_from_camera for a camera at `eye` looking at `target`, +Y up (the demo scene's and
+// the tests' cameras).
+inline Mat4 look_at(const Vec3& eye, const Vec3& target) {
+    const Vec3 back = normalize(Vec3{eye[0] - target[0], eye[1] - target[1], eye[2] - target[2]});
+    const Vec3 right = normalize(cross(Vec3{0, 1, 0}, back));
+    const Vec3 up = cross(back, right);
+    return {right[0], right[1], right[2], 0, up[0],  up[1],  up[2],  0,
+            back[0],  back[1],  back[2],  0, eye[0], eye[1], eye[2], 1};
+}
+
 inline std::optional<Mat4> invert(const Mat4& m) {
     double a[16], inv[16];
     for (int i = 0; i < 16; ++i)

@@ -104,15 +104,6 @@ Material material(const char* name, Vec3 color, float metallic, float roughness,
     return m;
 }
 
-// world_from_camera for a camera at `eye` looking at `target`, +Y up.
-Mat4 look_at(const Vec3& eye, const Vec3& target) {
-    const Vec3 back = normalize(Vec3{eye[0] - target[0], eye[1] - target[1], eye[2] - target[2]});
-    const Vec3 right = normalize(cross(Vec3{0, 1, 0}, back));
-    const Vec3 up = cross(back, right);
-    return {right[0], right[1], right[2], 0, up[0],  up[1],  up[2],  0,
-            back[0],  back[1],  back[2],  0, eye[0], eye[1], eye[2], 1};
-}
-
 enum : int { FloorLight, FloorDark, Mirror, Red, White, Gold, Blue, Lamp, Green, Stone };
 
 } // namespace

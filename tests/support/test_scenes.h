@@ -2,6 +2,7 @@
 // Small scenes built in code for the tests and the benchmark: quads, boxes, UV spheres and
 // a look-at camera, in the scene conventions (right-handed, +Y up, metres, camera looking
 // down -Z).
+#include "engine/scene/camera_math.h"
 #include "engine/scene/scene.h"
 #include "support/raytracer.h"
 
@@ -70,25 +71,12 @@ struct Builder {
     }
 };
 
-// world_from_camera for a camera at `eye` looking at `target` (+Y roughly up).
+// A camera at `eye` looking at `target` (scene::look_at, the demo scene's rule).
 inline scene::Camera look_at(rt::Vec3d eye, rt::Vec3d target, double yfov = 0.8) {
-    auto sub = [](rt::Vec3d a, rt::Vec3d b) { return rt::Vec3d{a.x - b.x, a.y - b.y, a.z - b.z}; };
-    auto norm = [](rt::Vec3d a) {
-        const double l = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
-        return rt::Vec3d{a.x / l, a.y / l, a.z / l};
-    };
-    auto crs = [](rt::Vec3d a, rt::Vec3d b) {
-        return rt::Vec3d{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-    };
-    const rt::Vec3d back = norm(sub(eye, target));
-    const rt::Vec3d right = norm(crs({0, 1, 0}, back));
-    const rt::Vec3d up = crs(back, right);
     scene::Camera c;
     c.yfov = float(yfov);
-    c.world_from_camera = {float(right.x), float(right.y), float(right.z), 0,
-                           float(up.x),    float(up.y),    float(up.z),    0,
-                           float(back.x),  float(back.y),  float(back.z),  0,
-                           float(eye.x),   float(eye.y),   float(eye.z),   1};
+    c.world_from_camera = scene::look_at({float(eye.x), float(eye.y), float(eye.z)},
+                                         {float(target.x), float(target.y), float(target.z)});
     return c;
 }
 
