@@ -13,6 +13,7 @@
 #include "engine/vk/context.h"
 #include "engine/vk/shader_compiler.h"
 #include "passes/node.h"
+#include "support/graph_run.h"
 
 #include <algorithm>
 #include <array>
@@ -327,13 +328,7 @@ inline double rmse(const Image& a, const Image& b) {
 
 namespace ag::camtest {
 
-// One fp16 ulp of v: the most a conversion to RGBA16F of either rounding mode moves it
-// (Vulkan allows round-toward-zero and lavapipe uses it).
-inline double half_ulp(double v) {
-    const double a = std::abs(v);
-    if (a < std::exp2(-14)) return std::exp2(-24);
-    return std::exp2(std::floor(std::log2(a)) - 10);
-}
+using test::half_ulp;
 
 inline std::string one_pass(const std::string& type, const std::string& params) {
     return R"({"version": "1.0", "passes": [{"id": "n", "type": ")" + type +
@@ -350,24 +345,9 @@ struct Run {
 // FrameInputs::shot_frame), for the nodes that read them.
 inline Run run(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& json,
                const Image& input, uint32_t shot_frame = 0) {
-    const config::GraphConfig cfg = config::parse(json, "test.json");
-    config::SceneInfo scene;
-    scene.width = input.width;
-    scene.height = input.height;
-    config::BuiltGraph built = config::build_graph(cfg, scene);
     const std::string sanitized = "scene.color.sanitized";
-    built.graph.mark_output(built.graph.find_resource(sanitized));
-    graph::Executor exec(ctx, shaders, graph::compile(built.graph));
-    exec.upload(config::scene_resource("color"), input);
-    if (built.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
-        const nodes::FrameConstants c{1.0f / 60.0f, 0, 0, shot_frame};
-        exec.upload_buffer(nodes::kFrameConstants, &c, sizeof c);
-    }
-    exec.run();
-    Run r;
-    r.out = exec.download(built.graph.resource(built.outputs.at(0).second).name);
-    r.stored = exec.download(sanitized);
-    return r;
+    const test::GraphRun g = test::run_graph(ctx, shaders, json, input, {sanitized}, shot_frame);
+    return {g.output(""), g.image(sanitized)};
 }
 
 } // namespace ag::camtest

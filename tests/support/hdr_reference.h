@@ -8,6 +8,7 @@
 #include "engine/graph/executor.h"
 #include "engine/io/half.h"
 #include "engine/io/image.h"
+#include "support/graph_run.h"
 
 #include <algorithm>
 #include <array>
@@ -247,57 +248,3 @@ inline std::array<double, 2> ghost_position(double u, double v, double s) {
 }
 
 } // namespace ag::ref
-
-namespace ag::test {
-
-// Value of a float as stored in an RGBA16F intermediate, rounded to nearest. Vulkan lets an
-// implementation round conversions to fp16 toward zero instead, and lavapipe does (measured:
-// one ulp under round-to-nearest for about half the values), so tests that need the exact
-// stored value export the stored image ("scene.color.sanitized") rather than use this.
-inline double as_half(double v) {
-    return half_to_float(float_to_half(float(v)));
-}
-// One ulp of the fp16 value v (normal or subnormal): the most a conversion of either
-// rounding mode can be off by.
-inline double half_ulp(double v) {
-    const double a = std::abs(v);
-    if (a < std::exp2(-14)) return std::exp2(-24);
-    return std::exp2(std::floor(std::log2(a)) - 10);
-}
-
-// Runs a graph config (JSON text) on `input` through the real builder, compiler and
-// executor; `exports` names extra resources (e.g. the exposure buffer) to read back.
-struct GraphRun {
-    std::unique_ptr<graph::Executor> exec;
-    config::BuiltGraph built;
-    Image output(const std::string& name = "final") const {
-        for (auto& [n, id] : built.outputs)
-            if (n == name) return exec->download(built.graph.resource(id).name);
-        return {};
-    }
-    Image image(const std::string& resource) const { return exec->download(resource); }
-    template <class T> std::vector<T> buffer(const std::string& resource) const {
-        const std::vector<uint8_t> bytes = exec->download_buffer(resource);
-        std::vector<T> out(bytes.size() / sizeof(T));
-        std::memcpy(out.data(), bytes.data(), out.size() * sizeof(T));
-        return out;
-    }
-};
-
-inline GraphRun run_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& json,
-                          const Image& input, const std::vector<std::string>& exports = {}) {
-    GraphRun r;
-    const config::GraphConfig cfg = config::parse(json, "test.json");
-    config::SceneInfo scene;
-    scene.width = input.width;
-    scene.height = input.height;
-    r.built = config::build_graph(cfg, scene);
-    for (const std::string& e : exports)
-        r.built.graph.mark_output(r.built.graph.find_resource(e));
-    r.exec = std::make_unique<graph::Executor>(ctx, shaders, graph::compile(r.built.graph));
-    r.exec->upload(config::scene_resource("color"), input);
-    r.exec->run();
-    return r;
-}
-
-} // namespace ag::test
