@@ -580,7 +580,9 @@ void place_barriers(CompileState& st) {
     for (Step& step : plan.steps) {
         for (const Use& u : g.passes()[step.pass].uses) {
             const bool image = g.resource(u.resource).kind == ResourceKind::Image;
-            const Access a = access_for(u.usage, g.passes()[step.pass].kind);
+            const PassKind kind = g.passes()[step.pass].kind;
+            const Access a = st.options.access_table ? st.options.access_table(u.usage, kind)
+                                                     : access_for(u.usage, kind);
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                 Barrier b;
                 b.resource = u.resource;

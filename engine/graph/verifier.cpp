@@ -1,11 +1,69 @@
 #include "engine/graph/verifier.h"
 
+#include <algorithm>
 #include <map>
 #include <optional>
 
 namespace ag::graph {
 
 namespace {
+
+// What each usage requires of the memory it touches, stated here from the Vulkan
+// specification's descriptor and attachment rules, apart from the compiler's access_for():
+// a plan placed from a wrong table there fails these requirements (tests/unit/test_verifier
+// mutates that table). `shader` marks the descriptor uses, whose stage is the pass's shader
+// stages (compute, or vertex + fragment for a raster pass).
+struct Requirement {
+    Usage usage;
+    bool shader;
+    VkPipelineStageFlags2 stage; // when not `shader`
+    VkAccessFlags2 access;
+    VkImageLayout layout; // images; UNDEFINED for buffers
+    bool write;
+};
+constexpr VkImageLayout kBuffer = VK_IMAGE_LAYOUT_UNDEFINED;
+constexpr Requirement kRequirements[] = {
+    // A sampler reads through the texture path, in the read-only layout.
+    {Usage::Sampled, true, 0, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, false},
+    // Storage images must be in GENERAL (VUID-VkWriteDescriptorSet-descriptorType-04152).
+    {Usage::StorageRead, true, 0, VK_ACCESS_2_SHADER_STORAGE_READ_BIT, VK_IMAGE_LAYOUT_GENERAL,
+     false},
+    {Usage::StorageWrite, true, 0, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, VK_IMAGE_LAYOUT_GENERAL,
+     true},
+    {Usage::ReadWrite, true, 0,
+     VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+     VK_IMAGE_LAYOUT_GENERAL, true},
+    {Usage::Uniform, true, 0, VK_ACCESS_2_UNIFORM_READ_BIT, kBuffer, false},
+    {Usage::BufferRead, true, 0, VK_ACCESS_2_SHADER_STORAGE_READ_BIT, kBuffer, false},
+    {Usage::BufferWrite, true, 0, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, kBuffer, true},
+    {Usage::BufferReadWrite, true, 0,
+     VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT, kBuffer, true},
+    // Cleared on load and written in the colour-output stage.
+    {Usage::ColorAttachment, false, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+     VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, true},
+    // Depth tests read and write in both fragment-test stages.
+    {Usage::DepthAttachment, false,
+     VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+     VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+     VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, true},
+    {Usage::VertexBuffer, false, VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT,
+     VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT, kBuffer, false},
+    {Usage::IndexBuffer, false, VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT,
+     kBuffer, false},
+};
+
+Access required(Usage u, PassKind kind) {
+    for (const Requirement& r : kRequirements)
+        if (r.usage == u) {
+            const VkPipelineStageFlags2 shader_stages =
+                kind == PassKind::Compute ? VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT
+                                          : VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT |
+                                                VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+            return {r.shader ? shader_stages : r.stage, r.access, r.layout, r.write};
+        }
+    return {}; // an unknown usage requires what nothing provides: every check objects
+}
 
 // Execution scopes intersect (ALL_COMMANDS meets every stage).
 bool meets(VkPipelineStageFlags2 a, VkPipelineStageFlags2 b) {
@@ -63,8 +121,13 @@ bool ordered(const SubTrack& t, const Event& e, int until, VkPipelineStageFlags2
         available = true;
         visible.emplace_back(e.transition->dst_stage, e.transition->dst_access);
     }
-    for (auto& [batch, b] : t.barriers) {
-        if (b == target_barrier || batch < from || batch > until) continue;
+    // Barriers are recorded in batch order: start at the first after e (a long chain of
+    // ping-ponged aliased images gives one subresource thousands of barriers).
+    auto it = std::lower_bound(t.barriers.begin(), t.barriers.end(), from,
+                               [](const auto& b, int f) { return b.first < f; });
+    for (; it != t.barriers.end() && it->first <= until; ++it) {
+        const Barrier* b = it->second;
+        if (b == target_barrier) continue;
         if (!meets(b->src_stage, e.stage | reached)) continue;
         if (!available && covers_access(b->src_access, e.access & kWrites)) available = true;
         if (available) visible.emplace_back(b->dst_stage, b->dst_access);
@@ -101,7 +164,7 @@ class Verifier {
                 const ComputePass& pass = g.passes()[plan.steps[k].pass];
                 for (const Use& u : pass.uses)
                     for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m)
-                        on_access(k, u.resource, m, access_for(u.usage, pass.kind),
+                        on_access(k, u.resource, m, required(u.usage, pass.kind),
                                   usage_reads(u.usage), is_image(u.resource),
                                   "pass '" + pass.name + "' (" + usage_name(u.usage) + ")");
             }

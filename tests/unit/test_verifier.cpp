@@ -143,3 +143,92 @@ TEST(Verifier, ObjectsToOverlappingAliases) {
     p.resources[t2].physical = p.resources[t1].physical;
     EXPECT_FALSE(verify(p).empty());
 }
+
+// The verifier keeps its own statement of what each usage requires: a plan whose barriers
+// were placed from a compiler table with any one entry wrong must be objected to. (Reading
+// the compiler's access_for() itself, as it once did, it would accept every one of these.)
+TEST(Verifier, ObjectsToAMutatedCompilerAccessTable) {
+    GraphBuilder b;
+    auto in = b.input();
+    ImageDesc d = b.desc(16, 16);
+    d.mips = 3;
+    auto pyr = b.g.create_image("pyr", d);
+    auto out = b.image("out");
+    auto buf = b.g.create_buffer("hist", 256);
+    auto acc = b.g.create_buffer("acc", 256);
+    b.pass("Down0", {R(in), {pyr, Usage::StorageWrite, 0, 1}});
+    b.pass("Down1", {{pyr, Usage::Sampled, 0, 1}, {pyr, Usage::StorageWrite, 1, 1}});
+    b.pass("Down2", {{pyr, Usage::StorageRead, 1, 1}, {pyr, Usage::StorageWrite, 2, 1}});
+    b.pass("Hist", {{pyr, Usage::Sampled, 2, 1}, {buf, Usage::BufferWrite}});
+    b.pass("Sum", {{buf, Usage::BufferRead}, {acc, Usage::BufferWrite}});
+    b.pass("Acc", {{buf, Usage::BufferRead}, {acc, Usage::BufferReadWrite}});
+    b.pass("Up", {{pyr, Usage::Sampled, 0, 3}, {acc, Usage::BufferRead}, W(out)});
+    b.pass("Touch", {RW(out), {acc, Usage::Uniform}});
+    b.g.mark_output(out);
+    ASSERT_TRUE(verify(compile(b.g)).empty());
+
+    struct Mutation {
+        Usage usage;
+        const char* what;
+        std::function<void(Access&)> change;
+    };
+    auto other_layout = [](Access& a) {
+        a.layout = a.layout == VK_IMAGE_LAYOUT_GENERAL ? VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
+                                                       : VK_IMAGE_LAYOUT_GENERAL;
+    };
+    auto fragment = [](Access& a) { a.stage = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT; };
+    auto as_read = [](Access& a) {
+        a.write = false;
+        a.access = VK_ACCESS_2_SHADER_STORAGE_READ_BIT;
+    };
+    const std::vector<Mutation> mutations = {
+        {Usage::Sampled, "layout", other_layout},
+        {Usage::Sampled, "stage", fragment},
+        {Usage::Sampled, "access",
+         [](Access& a) { a.access = VK_ACCESS_2_SHADER_STORAGE_READ_BIT; }},
+        {Usage::StorageRead, "layout", other_layout},
+        {Usage::StorageRead, "stage", fragment},
+        {Usage::StorageRead, "access",
+         [](Access& a) { a.access = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT; }},
+        {Usage::StorageWrite, "layout", other_layout},
+        {Usage::StorageWrite, "stage", fragment},
+        {Usage::StorageWrite, "a read", as_read},
+        {Usage::ReadWrite, "layout", other_layout},
+        {Usage::ReadWrite, "a read", as_read},
+        {Usage::BufferRead, "stage", fragment},
+        {Usage::BufferRead, "access", [](Access& a) { a.access = VK_ACCESS_2_UNIFORM_READ_BIT; }},
+        {Usage::BufferWrite, "stage", fragment},
+        {Usage::BufferWrite, "a read", as_read},
+        {Usage::BufferReadWrite, "a read", as_read},
+        {Usage::Uniform, "access",
+         [](Access& a) { a.access = VK_ACCESS_2_SHADER_STORAGE_READ_BIT; }},
+        {Usage::Uniform, "stage", fragment},
+    };
+    for (const Mutation& m : mutations) {
+        CompileOptions o;
+        o.access_table = [&](Usage u, PassKind k) {
+            Access a = access_for(u, k);
+            if (u == m.usage) m.change(a);
+            return a;
+        };
+        EXPECT_FALSE(verify(compile(b.g, o)).empty())
+            << usage_name(m.usage) << " with the wrong " << m.what << " went unnoticed";
+    }
+}
+
+// The replay is linear in the plan: a chain whose ping-ponged aliased images carry a barrier
+// per step (20k steps here) verifies in well under a second, not the ~20 s of a scan from
+// the first barrier for every access.
+TEST(Verifier, LongAliasedChainVerifies) {
+    GraphBuilder b;
+    ResourceId prev = b.input();
+    for (int i = 0; i < 20000; ++i) {
+        const ResourceId next = b.image("t" + std::to_string(i));
+        b.pass("P" + std::to_string(i), {R(prev), W(next)});
+        prev = next;
+    }
+    b.g.mark_output(prev);
+    const Plan p = compile(b.g, {.fusion = false});
+    EXPECT_LE(p.physicals.size(), 4u); // the chain ping-pongs between few images
+    EXPECT_TRUE(verify(p).empty());
+}
