@@ -1,6 +1,7 @@
 #include "engine/graph/compiler.h"
 
 #include "engine/error.h"
+#include "engine/graph/access_override.h"
 #include "engine/graph/fusion.h"
 
 #include <algorithm>
@@ -11,7 +12,30 @@
 
 namespace ag::graph {
 
+namespace {
+std::function<void(Usage, PassKind, Access&)>* g_access_override = nullptr;
+Access standard_access(Usage u, PassKind kind);
+} // namespace
+
+AccessOverride::AccessOverride(std::function<void(Usage, PassKind, Access&)> mutate) {
+    if (g_access_override) fail_runtime("AccessOverride: one at a time");
+    g_access_override = new std::function<void(Usage, PassKind, Access&)>(std::move(mutate));
+}
+
+AccessOverride::~AccessOverride() {
+    delete g_access_override;
+    g_access_override = nullptr;
+}
+
 Access access_for(Usage u, PassKind kind) {
+    Access a = standard_access(u, kind);
+    if (g_access_override) (*g_access_override)(u, kind, a);
+    return a;
+}
+
+namespace {
+
+Access standard_access(Usage u, PassKind kind) {
     // Descriptor reads happen in the compute shader, or in a raster pass's vertex and
     // fragment shaders.
     const VkPipelineStageFlags2 sh =
@@ -57,6 +81,8 @@ Access access_for(Usage u, PassKind kind) {
     }
     return {};
 }
+
+} // namespace
 
 Access import_access() {
     return {VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,

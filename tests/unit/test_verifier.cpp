@@ -1,6 +1,7 @@
 // The hazard verifier, tested by mutation: a compiled plan passes; drop or weaken any one
 // barrier and it must object. lavapipe and validation 1.3.239 cannot be relied on for this.
 #include "engine/config/config.h"
+#include "engine/graph/access_override.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
@@ -205,13 +206,12 @@ TEST(Verifier, ObjectsToAMutatedCompilerAccessTable) {
         {Usage::Uniform, "stage", fragment},
     };
     for (const Mutation& m : mutations) {
-        CompileOptions o;
-        o.access_table = [&](Usage u, PassKind k) {
-            Access a = access_for(u, k);
+        // access_for() itself answers the mutated entry: what a verifier reading the
+        // compiler's table would read too.
+        const AccessOverride mutated([&](Usage u, PassKind, Access& a) {
             if (u == m.usage) m.change(a);
-            return a;
-        };
-        EXPECT_FALSE(verify(compile(b.g, o)).empty())
+        });
+        EXPECT_FALSE(verify(compile(b.g)).empty())
             << usage_name(m.usage) << " with the wrong " << m.what << " went unnoticed";
     }
 }
