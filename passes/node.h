@@ -95,6 +95,17 @@ struct FrameConstants {
 
 struct NodeType;
 
+// The common compute pass, for BuildContext::compute: `shader` over `cover` (its extent in
+// 8x8 groups), `uses` in binding order, push constants and defines. Written with designated
+// initializers, in this order: {.shader = ..., .uses = ..., .cover = out}.
+struct PassSpec {
+    std::string shader;
+    std::vector<std::string> defines;
+    std::vector<graph::Use> uses;
+    std::vector<uint8_t> push;
+    graph::ResourceId cover = graph::kNoResource;
+};
+
 struct BuildContext {
     graph::Graph& graph;
     std::string id;                                   // the node's id: prefixes its names
@@ -134,6 +145,8 @@ struct BuildContext {
                                                                    uint64_t bytes);
     // Adds a pass named "<id>" or "<id>.<suffix>".
     graph::PassId add_pass(graph::ComputePass pass, const std::string& suffix = "");
+    // The common case of add_pass: one compute shader over an image (PassSpec).
+    graph::PassId compute(const std::string& suffix, PassSpec spec);
     // The common shape: one pointwise pass from input `src` to a new image `out`; `body`
     // names its fusable body, shaders/include/pw_<body>.glsl (graph::ComputePass::pointwise).
     graph::ResourceId pointwise(const std::string& shader, graph::ResourceId src,

@@ -216,6 +216,16 @@ graph::PassId BuildContext::add_pass(graph::ComputePass pass, const std::string&
     return graph.add_pass(std::move(pass));
 }
 
+graph::PassId BuildContext::compute(const std::string& suffix, PassSpec spec) {
+    graph::ComputePass p;
+    p.shader = std::move(spec.shader);
+    p.defines = std::move(spec.defines);
+    p.uses = std::move(spec.uses);
+    p.push_constants = std::move(spec.push);
+    p.dispatch.cover = spec.cover;
+    return add_pass(std::move(p), suffix);
+}
+
 graph::ResourceId BuildContext::pointwise(const std::string& shader, graph::ResourceId src,
                                           std::vector<std::string> defines,
                                           std::vector<uint8_t> push, graph::Format out_format,
