@@ -123,13 +123,12 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
                         "' (bloom): method naive_2d gathers (2r+1)^2 taps; it allows radius_px "
                         "up to 16 (use gaussian, the same blur, for more)");
         const ResourceId out = ctx.image_like("color", in);
-        graph::ComputePass p;
-        p.shader = "bloom_naive.comp";
-        p.defines = {"BLEND=" + std::to_string(blend), mode};
-        p.uses = {{in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(push);
-        p.dispatch.cover = out;
-        ctx.add_pass(std::move(p));
+        ctx.compute("",
+                    {.shader = "bloom_naive.comp",
+                     .defines = {"BLEND=" + std::to_string(blend), mode},
+                     .uses = {{in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}},
+                     .push = graph::push_bytes(push),
+                     .cover = out});
         return out;
     }
 
@@ -141,13 +140,12 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
         GaussPush pre = push;
         pre.g0 = 1.0f;
         pre.radius = 0;
-        graph::ComputePass p;
-        p.shader = "bloom_gauss.comp";
-        p.defines = {"AXIS=0", "PREFILTER=1", mode};
-        p.uses = {{in, graph::Usage::StorageRead}, {t, graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(pre);
-        p.dispatch.cover = t;
-        ctx.add_pass(std::move(p), "prefilter");
+        ctx.compute("prefilter",
+                    {.shader = "bloom_gauss.comp",
+                     .defines = {"AXIS=0", "PREFILTER=1", mode},
+                     .uses = {{in, graph::Usage::StorageRead}, {t, graph::Usage::StorageWrite}},
+                     .push = graph::push_bytes(pre),
+                     .cover = t});
         src = t;
         src_is_input = false;
     }
