@@ -93,26 +93,23 @@ CocPush lens_push(const BuildContext& ctx) {
 
 ResourceId add_coc(BuildContext& ctx, ResourceId depth, const CocPush& lens) {
     const ResourceId coc = ctx.image_like("coc", depth, graph::Format::R32F);
-    graph::ComputePass p;
-    p.shader = "dof_coc.comp";
-    p.uses = {{depth, graph::Usage::StorageRead}, {coc, graph::Usage::StorageWrite}};
-    p.push_constants = graph::push_bytes(lens);
-    p.dispatch.cover = coc;
-    ctx.add_pass(std::move(p), "coc");
+    ctx.compute("coc",
+                {.shader = "dof_coc.comp",
+                 .uses = {{depth, graph::Usage::StorageRead}, {coc, graph::Usage::StorageWrite}},
+                 .push = graph::push_bytes(lens),
+                 .cover = coc});
     return coc;
 }
 
 ResourceId add_prefilter(BuildContext& ctx, ResourceId color, ResourceId depth,
                          const CocPush& lens) {
     const ResourceId half = ctx.image_like("half", color, graph::Format::RGBA16F, 1, 2);
-    graph::ComputePass p;
-    p.shader = "dof_prefilter.comp";
-    p.uses = {{color, graph::Usage::StorageRead},
-              {depth, graph::Usage::StorageRead},
-              {half, graph::Usage::StorageWrite}};
-    p.push_constants = graph::push_bytes(lens);
-    p.dispatch.cover = half;
-    ctx.add_pass(std::move(p), "prefilter");
+    ctx.compute("prefilter", {.shader = "dof_prefilter.comp",
+                              .uses = {{color, graph::Usage::StorageRead},
+                                       {depth, graph::Usage::StorageRead},
+                                       {half, graph::Usage::StorageWrite}},
+                              .push = graph::push_bytes(lens),
+                              .cover = half});
     return half;
 }
 
@@ -124,13 +121,12 @@ ResourceId add_blur(BuildContext& ctx, ResourceId src, double sigma, const std::
         BlurPush b;
         b.sigma = float(sigma);
         b.radius = sigma > 0 ? int32_t(std::ceil(3.0 * sigma)) : 0;
-        graph::ComputePass p;
-        p.shader = "dof_blur.comp";
-        p.defines = {"AXIS=" + std::to_string(axis)};
-        p.uses = {{cur, graph::Usage::StorageRead}, {dst, graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(b);
-        p.dispatch.cover = dst;
-        ctx.add_pass(std::move(p), n);
+        ctx.compute(n,
+                    {.shader = "dof_blur.comp",
+                     .defines = {"AXIS=" + std::to_string(axis)},
+                     .uses = {{cur, graph::Usage::StorageRead}, {dst, graph::Usage::StorageWrite}},
+                     .push = graph::push_bytes(b),
+                     .cover = dst});
         cur = dst;
     }
     return cur;
@@ -157,14 +153,15 @@ ResourceId build_blend(BuildContext& ctx, ResourceId color, ResourceId depth, co
         src = copies[k];
     }
     const ResourceId out = ctx.image_like("color", color);
-    graph::ComputePass p;
-    p.shader = "dof_blend.comp";
-    p.uses = {{color, graph::Usage::StorageRead},     {depth, graph::Usage::StorageRead},
-              {copies[0], graph::Usage::StorageRead}, {copies[1], graph::Usage::StorageRead},
-              {copies[2], graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
-    p.push_constants = graph::push_bytes(lens);
-    p.dispatch.cover = out;
-    ctx.add_pass(std::move(p), "blend");
+    ctx.compute("blend", {.shader = "dof_blend.comp",
+                          .uses = {{color, graph::Usage::StorageRead},
+                                   {depth, graph::Usage::StorageRead},
+                                   {copies[0], graph::Usage::StorageRead},
+                                   {copies[1], graph::Usage::StorageRead},
+                                   {copies[2], graph::Usage::StorageRead},
+                                   {out, graph::Usage::StorageWrite}},
+                          .push = graph::push_bytes(lens),
+                          .cover = out});
     return out;
 }
 
@@ -177,39 +174,34 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
     const ResourceId tiles = ctx.image_like("tiles", depth, graph::Format::R32F, 1, uint32_t(tile));
     {
         TilePush t{lens.scale, lens.inv_focus, lens.max_coc, tile};
-        graph::ComputePass p;
-        p.shader = "dof_tiles.comp";
-        p.uses = {{depth, graph::Usage::StorageRead}, {tiles, graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(t);
-        p.dispatch.cover = tiles;
-        ctx.add_pass(std::move(p), "tiles");
+        ctx.compute("tiles", {.shader = "dof_tiles.comp",
+                              .uses = {{depth, graph::Usage::StorageRead},
+                                       {tiles, graph::Usage::StorageWrite}},
+                              .push = graph::push_bytes(t),
+                              .cover = tiles});
     }
     const ResourceId near = ctx.image_like("near", half), far = ctx.image_like("far", half);
     {
         GatherPush g{kSharpPx, kWidePx, tile};
-        graph::ComputePass p;
-        p.shader = "dof_gather.comp";
-        p.defines = {"RINGS=" + std::to_string(ctx.params.integer("rings"))};
-        p.uses = {{half, graph::Usage::StorageRead},
-                  {tiles, graph::Usage::StorageRead},
-                  {near, graph::Usage::StorageWrite},
-                  {far, graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(g);
-        p.dispatch.cover = half;
-        ctx.add_pass(std::move(p), "gather");
+        ctx.compute("gather", {.shader = "dof_gather.comp",
+                               .defines = {"RINGS=" + std::to_string(ctx.params.integer("rings"))},
+                               .uses = {{half, graph::Usage::StorageRead},
+                                        {tiles, graph::Usage::StorageRead},
+                                        {near, graph::Usage::StorageWrite},
+                                        {far, graph::Usage::StorageWrite}},
+                               .push = graph::push_bytes(g),
+                               .cover = half});
     }
     const ResourceId out = ctx.image_like("color", color);
     CompositePush c{lens.scale, lens.inv_focus, lens.max_coc, kSharpPx, kWidePx};
-    graph::ComputePass p;
-    p.shader = "dof_composite.comp";
-    p.uses = {{color, graph::Usage::StorageRead},
-              {depth, graph::Usage::StorageRead},
-              {near, graph::Usage::StorageRead},
-              {far, graph::Usage::StorageRead},
-              {out, graph::Usage::StorageWrite}};
-    p.push_constants = graph::push_bytes(c);
-    p.dispatch.cover = out;
-    ctx.add_pass(std::move(p), "composite");
+    ctx.compute("composite", {.shader = "dof_composite.comp",
+                              .uses = {{color, graph::Usage::StorageRead},
+                                       {depth, graph::Usage::StorageRead},
+                                       {near, graph::Usage::StorageRead},
+                                       {far, graph::Usage::StorageRead},
+                                       {out, graph::Usage::StorageWrite}},
+                              .push = graph::push_bytes(c),
+                              .cover = out});
     return out;
 }
 
