@@ -38,27 +38,24 @@ NodeType fxaa_node() {
         const Params& p = ctx.params;
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId luma = ctx.image_like("luma", src, graph::Format::R16F);
-        graph::ComputePass lp;
-        lp.shader = "fxaa_luma.comp";
-        lp.defines = ctx.defines_of({"input"});
-        lp.uses = {{src, graph::Usage::StorageRead}, {luma, graph::Usage::StorageWrite}};
-        lp.dispatch.cover = luma;
-        ctx.add_pass(std::move(lp), "luma");
+        ctx.compute("luma",
+                    {.shader = "fxaa_luma.comp",
+                     .defines = ctx.defines_of({"input"}),
+                     .uses = {{src, graph::Usage::StorageRead}, {luma, graph::Usage::StorageWrite}},
+                     .cover = luma});
 
         const graph::ResourceId out = ctx.image_like("color", src);
         const bool bilinear = p.text("sampling") == "bilinear";
         const graph::Usage read = bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead;
-        graph::ComputePass fp;
-        fp.shader = "fxaa.comp";
-        fp.defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")};
-        fp.uses = {{src, read, 0, 1, graph::Filter::Linear},
-                   {luma, read, 0, 1, graph::Filter::Linear},
-                   {out, graph::Usage::StorageWrite}};
-        fp.push_constants = graph::push_bytes(FxaaPush{float(p.number("edge_threshold")),
-                                                       float(p.number("edge_threshold_min")),
-                                                       float(p.number("subpixel"))});
-        fp.dispatch.cover = out;
-        ctx.add_pass(std::move(fp));
+        ctx.compute("", {.shader = "fxaa.comp",
+                         .defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")},
+                         .uses = {{src, read, 0, 1, graph::Filter::Linear},
+                                  {luma, read, 0, 1, graph::Filter::Linear},
+                                  {out, graph::Usage::StorageWrite}},
+                         .push = graph::push_bytes(FxaaPush{float(p.number("edge_threshold")),
+                                                            float(p.number("edge_threshold_min")),
+                                                            float(p.number("subpixel"))}),
+                         .cover = out});
         ctx.outputs["color"] = out;
     };
     return t;
