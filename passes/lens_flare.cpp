@@ -82,12 +82,11 @@ NodeType lens_flare_node() {
             std::min(kMaxMips, graph::full_mip_count(graph::scaled(ctx.extent(src), 1, 4)));
         const graph::ResourceId bright = ctx.graph.create_image(ctx.id + ".bright", bright_desc);
 
-        graph::ComputePass threshold;
-        threshold.shader = "lens_flare_threshold.comp";
-        threshold.uses = {{src, graph::Usage::Sampled}, {bright, graph::Usage::StorageWrite, 0, 1}};
-        threshold.push_constants = graph::push_bytes(float(p.number("threshold")));
-        threshold.dispatch.cover = bright;
-        ctx.add_pass(std::move(threshold), "threshold");
+        ctx.compute("threshold", {.shader = "lens_flare_threshold.comp",
+                                  .uses = {{src, graph::Usage::Sampled},
+                                           {bright, graph::Usage::StorageWrite, 0, 1}},
+                                  .push = graph::push_bytes(float(p.number("threshold"))),
+                                  .cover = bright});
         for (uint32_t m = 1; m < bright_desc.mips; ++m) {
             graph::ComputePass down;
             down.shader = "lens_flare_down.comp";
@@ -124,13 +123,11 @@ NodeType lens_flare_node() {
         ctx.add_pass(std::move(ghosts), "ghosts");
 
         const graph::ResourceId out = ctx.image_like("color", src);
-        graph::ComputePass composite;
-        composite.shader = "lens_flare_composite.comp";
-        composite.uses = {{src, graph::Usage::StorageRead},
-                          {flare, graph::Usage::Sampled},
-                          {out, graph::Usage::StorageWrite}};
-        composite.dispatch.cover = out;
-        ctx.add_pass(std::move(composite));
+        ctx.compute("", {.shader = "lens_flare_composite.comp",
+                         .uses = {{src, graph::Usage::StorageRead},
+                                  {flare, graph::Usage::Sampled},
+                                  {out, graph::Usage::StorageWrite}},
+                         .cover = out});
         ctx.outputs["color"] = out;
         ctx.outputs["flare"] = flare;
     };
