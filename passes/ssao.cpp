@@ -201,14 +201,15 @@ NodeType ssao_node() {
             up.inv_normal_sigma = float(1.0 / f.normal_sigma);
             const ResourceId full = ctx.image_like("ao", depth, Format::R16F);
             color_out = ctx.image_like("color", color);
-            graph::ComputePass u;
-            u.shader = "ssao_upsample.comp";
-            u.uses = {{ao_out, Usage::StorageRead}, {depth, Usage::StorageRead},
-                      {normal, Usage::StorageRead}, {full, Usage::StorageWrite},
-                      {color, Usage::StorageRead},  {color_out, Usage::StorageWrite}};
-            u.push_constants = graph::push_bytes(up);
-            u.dispatch.cover = full;
-            ctx.add_pass(std::move(u), "upsample");
+            ctx.compute("upsample", {.shader = "ssao_upsample.comp",
+                                     .uses = {{ao_out, Usage::StorageRead},
+                                              {depth, Usage::StorageRead},
+                                              {normal, Usage::StorageRead},
+                                              {full, Usage::StorageWrite},
+                                              {color, Usage::StorageRead},
+                                              {color_out, Usage::StorageWrite}},
+                                     .push = graph::push_bytes(up),
+                                     .cover = full});
             ao_out = full;
         }
         ctx.outputs["color"] = color_out;
