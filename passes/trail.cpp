@@ -25,16 +25,14 @@ NodeType trail_node() {
         const graph::ResourceId src = ctx.input("color");
         auto [prev, next] = ctx.history_image("history", graph::Format::RGBA32F);
         const graph::ResourceId out = ctx.image_like("color", src);
-        graph::ComputePass p;
-        p.shader = "trail.comp";
-        p.uses = {{src, graph::Usage::StorageRead},
-                  {prev, graph::Usage::StorageRead},
-                  {next, graph::Usage::StorageWrite},
-                  {out, graph::Usage::StorageWrite},
-                  {ctx.frame_constants(), graph::Usage::BufferRead}};
-        p.push_constants = graph::push_bytes(float(ctx.params.number("alpha")));
-        p.dispatch.cover = out;
-        ctx.add_pass(std::move(p));
+        ctx.compute("", {.shader = "trail.comp",
+                         .uses = {{src, graph::Usage::StorageRead},
+                                  {prev, graph::Usage::StorageRead},
+                                  {next, graph::Usage::StorageWrite},
+                                  {out, graph::Usage::StorageWrite},
+                                  {ctx.frame_constants(), graph::Usage::BufferRead}},
+                         .push = graph::push_bytes(float(ctx.params.number("alpha"))),
+                         .cover = out});
         ctx.outputs["color"] = out;
     };
     return t;
