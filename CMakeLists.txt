@@ -58,22 +58,43 @@ ag_embed(${AG_GENERATED}/shipped_shaders.cpp shaders ${AG_SHADER_DIR} ${AG_SHADE
          ${AG_SHADER_INCLUDES})
 ag_embed(${AG_GENERATED}/shipped_configs.cpp configs ${AG_CONFIG_DIR} ${AG_CONFIGS})
 
+# The library in layers, each a target that links only the layers below it, so an include
+# that points up fails to link (cmake/check_layers.cmake also checks the includes):
+#   core    engine/graph, engine/vk, engine/io, engine/scene, engine/shipped: render graphs,
+#           the device, files, scenes, the built-in shaders and configs
+#   nodes   passes/: the node types, which turn parameters into compute passes
+#   engine  engine/config, engine/pipeline.cpp: graph configs built into render graphs, run
+# afterglow::engine is the one target users link; it brings the layers below.
+file(GLOB AG_CORE_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/engine/graph/*.cpp ${PROJECT_SOURCE_DIR}/engine/vk/*.cpp
+     ${PROJECT_SOURCE_DIR}/engine/io/*.cpp ${PROJECT_SOURCE_DIR}/engine/scene/*.cpp
+     ${PROJECT_SOURCE_DIR}/engine/shipped/*.cpp)
+file(GLOB AG_NODES_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/passes/*.cpp)
 file(GLOB AG_ENGINE_SOURCES CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/*/*.cpp
-     ${PROJECT_SOURCE_DIR}/passes/*.cpp)
-add_library(afterglow_engine STATIC ${AG_ENGINE_SOURCES} ${AG_GENERATED}/shipped_shaders.cpp
+     ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/config/*.cpp)
+add_library(afterglow_core STATIC ${AG_CORE_SOURCES} ${AG_GENERATED}/shipped_shaders.cpp
             ${AG_GENERATED}/shipped_configs.cpp)
+add_library(afterglow_nodes STATIC ${AG_NODES_SOURCES})
+add_library(afterglow_engine STATIC ${AG_ENGINE_SOURCES})
+add_library(afterglow::core ALIAS afterglow_core)
+add_library(afterglow::nodes ALIAS afterglow_nodes)
 add_library(afterglow::engine ALIAS afterglow_engine)
+set_target_properties(afterglow_core PROPERTIES EXPORT_NAME core OUTPUT_NAME afterglow_core)
+set_target_properties(afterglow_nodes PROPERTIES EXPORT_NAME nodes OUTPUT_NAME afterglow_nodes)
 set_target_properties(afterglow_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME afterglow)
-target_include_directories(afterglow_engine PUBLIC
+foreach(layer afterglow_core afterglow_nodes afterglow_engine)
+  target_compile_options(${layer} PRIVATE ${AG_WARNINGS})
+endforeach()
+target_include_directories(afterglow_core PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/afterglow>)
-target_include_directories(afterglow_engine SYSTEM PRIVATE /usr/include/stb)
-target_compile_options(afterglow_engine PRIVATE ${AG_WARNINGS})
+target_include_directories(afterglow_core SYSTEM PRIVATE /usr/include/stb)
+target_link_libraries(afterglow_nodes PUBLIC afterglow_core)
+target_link_libraries(afterglow_engine PUBLIC afterglow_nodes)
 # The source tree's configs, for the tests and tools of this build only (never installed:
 # an installed program uses the shipped copies).
 set(AG_SOURCE_DIR_DEFINES AG_SOURCE_SHADER_DIR="${AG_SHADER_DIR}"
     AG_SOURCE_CONFIG_DIR="${AG_CONFIG_DIR}")
-target_link_libraries(afterglow_engine PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json
+target_link_libraries(afterglow_core PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json
     PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
             OpenEXR::OpenEXR Threads::Threads TinyGLTF::TinyGLTF)
 
@@ -96,7 +117,7 @@ foreach(src ${AG_SHADERS})
   list(APPEND AG_SPV_STAMPS ${out})
 endforeach()
 add_custom_target(afterglow_shader_check ALL DEPENDS ${AG_SPV_STAMPS})
-add_dependencies(afterglow_engine afterglow_shader_check)
+add_dependencies(afterglow_core afterglow_shader_check)
 
 if(AFTERGLOW_BUILD_TOOLS OR AFTERGLOW_BUILD_TESTS)
   # ---- the CLI --------------------------------------------------------------------

@@ -1,12 +1,13 @@
 # `cmake --install`: the engine library, its headers, the CLI (when built), the shipped graph
 # configs with their LUTs (the library carries its own copies of the configs and shaders; these
 # are for reading and for configs that name a LUT file), and the CMake package
-# afterglowConfig.cmake + afterglowConfigVersion.cmake exporting afterglow::engine.
+# afterglowConfig.cmake + afterglowConfigVersion.cmake exporting afterglow::engine (with the
+# layers below it, afterglow::nodes and afterglow::core, which it links).
 include(CMakePackageConfigHelpers)
 
 set(AG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/afterglow)
 
-install(TARGETS afterglow_engine EXPORT afterglowTargets
+install(TARGETS afterglow_core afterglow_nodes afterglow_engine EXPORT afterglowTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # The public headers keep their layout: #include "engine/pipeline.h" etc.

@@ -15,6 +15,7 @@
 //   p.run({.color = frame});
 //   ag::Image out = p.output("final");
 #include "engine/config/builder.h"
+#include "engine/config/shipped_config.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 

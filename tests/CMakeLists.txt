@@ -84,3 +84,7 @@ set_tests_properties(farm_slurm_array PROPERTIES LABELS farm TIMEOUT 600 RUN_SER
                      ENVIRONMENT "${AG_TEST_ENV}")
 # ---- the sample viewer, under Xvfb (tests/viewer) -----------------------------------
 add_subdirectory(viewer)
+
+# ---- the library's layers: no include points up (cmake/check_layers.cmake) ----------------
+add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                             -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)

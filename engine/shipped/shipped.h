@@ -2,8 +2,6 @@
 // What ships inside the library: the GLSL sources of shaders/ (compiled at run time, SPIR-V
 // cached on disk) and the graph configs of graph-configs/, embedded at build time by
 // cmake/embed_files.cmake. A built, installed or moved program reads neither source directory.
-#include "engine/config/config.h"
-
 #include <optional>
 #include <span>
 #include <string>
@@ -23,8 +21,6 @@ std::span<const File> configs();
 std::optional<std::string_view> shader(std::string_view name);
 std::optional<std::string_view> config_text(std::string_view name);
 
-// A shipped graph config by file name ("default.json"), parsed; its path in messages is
-// "afterglow:graph-configs/<name>". Throws ag::Error (Config) when no config has that name.
-config::GraphConfig load_config(const std::string& name);
+// Parsed shipped configs, shipped::load_config, live a layer up: engine/config/shipped_config.h.
 
 } // namespace ag::shipped

@@ -1,6 +1,7 @@
 #include "samples/cli/scene_input.h"
 
 #include "engine/config/cli_values.h"
+#include "engine/config/shipped_config.h"
 #include "engine/error.h"
 #include "engine/scene/camera_file.h"
 #include "engine/scene/camera_math.h"
