@@ -19,6 +19,29 @@ using ag::test::W;
 
 namespace {
 
+// Mips, sampled and storage reads, read-write updates of an image and a buffer, and a
+// uniform: every descriptor usage.
+Graph every_usage_graph() {
+    GraphBuilder b;
+    auto in = b.input();
+    ImageDesc d = b.desc(16, 16);
+    d.mips = 3;
+    auto pyr = b.g.create_image("pyr", d);
+    auto out = b.image("out");
+    auto buf = b.g.create_buffer("hist", 256);
+    auto acc = b.g.create_buffer("acc", 256);
+    b.pass("Down0", {R(in), {pyr, Usage::StorageWrite, 0, 1}});
+    b.pass("Down1", {{pyr, Usage::Sampled, 0, 1}, {pyr, Usage::StorageWrite, 1, 1}});
+    b.pass("Down2", {{pyr, Usage::StorageRead, 1, 1}, {pyr, Usage::StorageWrite, 2, 1}});
+    b.pass("Hist", {{pyr, Usage::Sampled, 2, 1}, {buf, Usage::BufferWrite}});
+    b.pass("Sum", {{buf, Usage::BufferRead}, {acc, Usage::BufferWrite}});
+    b.pass("Acc", {{buf, Usage::BufferRead}, {acc, Usage::BufferReadWrite}});
+    b.pass("Up", {{pyr, Usage::Sampled, 0, 3}, {acc, Usage::BufferRead}, W(out)});
+    b.pass("Touch", {RW(out), {acc, Usage::Uniform}});
+    b.g.mark_output(out);
+    return std::move(b.g);
+}
+
 std::vector<Plan> sample_plans() {
     std::vector<Plan> plans;
     config::SceneInfo scene;
@@ -30,22 +53,7 @@ std::vector<Plan> sample_plans() {
         plans.push_back(compile(ag::test::random_graph(seed)));
         plans.push_back(compile(ag::test::random_graph(seed), {.aliasing = false}));
     }
-    // Mips, sampled and storage reads, a read-write update and a buffer.
-    GraphBuilder b;
-    auto in = b.input();
-    ImageDesc d = b.desc(16, 16);
-    d.mips = 3;
-    auto pyr = b.g.create_image("pyr", d);
-    auto out = b.image("out");
-    auto buf = b.g.create_buffer("hist", 256);
-    b.pass("Down0", {R(in), {pyr, Usage::StorageWrite, 0, 1}});
-    b.pass("Down1", {{pyr, Usage::Sampled, 0, 1}, {pyr, Usage::StorageWrite, 1, 1}});
-    b.pass("Down2", {{pyr, Usage::StorageRead, 1, 1}, {pyr, Usage::StorageWrite, 2, 1}});
-    b.pass("Hist", {{pyr, Usage::Sampled, 2, 1}, {buf, Usage::BufferWrite}});
-    b.pass("Up", {{pyr, Usage::Sampled, 0, 3}, {buf, Usage::BufferRead}, W(out)});
-    b.pass("Touch", {RW(out), {buf, Usage::Uniform}});
-    b.g.mark_output(out);
-    plans.push_back(compile(b.g));
+    plans.push_back(compile(every_usage_graph()));
     return plans;
 }
 
@@ -149,24 +157,8 @@ TEST(Verifier, ObjectsToOverlappingAliases) {
 // were placed from a compiler table with any one entry wrong must be objected to. (Reading
 // the compiler's access_for() itself, as it once did, it would accept every one of these.)
 TEST(Verifier, ObjectsToAMutatedCompilerAccessTable) {
-    GraphBuilder b;
-    auto in = b.input();
-    ImageDesc d = b.desc(16, 16);
-    d.mips = 3;
-    auto pyr = b.g.create_image("pyr", d);
-    auto out = b.image("out");
-    auto buf = b.g.create_buffer("hist", 256);
-    auto acc = b.g.create_buffer("acc", 256);
-    b.pass("Down0", {R(in), {pyr, Usage::StorageWrite, 0, 1}});
-    b.pass("Down1", {{pyr, Usage::Sampled, 0, 1}, {pyr, Usage::StorageWrite, 1, 1}});
-    b.pass("Down2", {{pyr, Usage::StorageRead, 1, 1}, {pyr, Usage::StorageWrite, 2, 1}});
-    b.pass("Hist", {{pyr, Usage::Sampled, 2, 1}, {buf, Usage::BufferWrite}});
-    b.pass("Sum", {{buf, Usage::BufferRead}, {acc, Usage::BufferWrite}});
-    b.pass("Acc", {{buf, Usage::BufferRead}, {acc, Usage::BufferReadWrite}});
-    b.pass("Up", {{pyr, Usage::Sampled, 0, 3}, {acc, Usage::BufferRead}, W(out)});
-    b.pass("Touch", {RW(out), {acc, Usage::Uniform}});
-    b.g.mark_output(out);
-    ASSERT_TRUE(verify(compile(b.g)).empty());
+    const Graph g = every_usage_graph();
+    ASSERT_TRUE(verify(compile(g)).empty());
 
     struct Mutation {
         Usage usage;
@@ -211,7 +203,7 @@ TEST(Verifier, ObjectsToAMutatedCompilerAccessTable) {
         const AccessOverride mutated([&](Usage u, PassKind, Access& a) {
             if (u == m.usage) m.change(a);
         });
-        EXPECT_FALSE(verify(compile(b.g)).empty())
+        EXPECT_FALSE(verify(compile(g)).empty())
             << usage_name(m.usage) << " with the wrong " << m.what << " went unnoticed";
     }
 }
