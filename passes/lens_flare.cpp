@@ -24,25 +24,6 @@ struct GhostPush {
     float halo_radius, halo_width, halo_intensity, intensity, chroma;
 };
 
-// The extent the compiler will give an image: the same ceil(base * num / den) rule, followed
-// down to the imported scene image (which has an absolute size).
-void extent_of(const graph::Graph& g, graph::ResourceId id, uint32_t& w, uint32_t& h) {
-    const graph::SizeSpec& s = g.resource(id).image.size;
-    if (s.relative_to == graph::kNoResource) {
-        w = s.width;
-        h = s.height;
-        return;
-    }
-    extent_of(g, s.relative_to, w, h);
-    auto scale = [&](uint32_t v) {
-        return s.den == 0
-                   ? 1u
-                   : std::max<uint32_t>(1, uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
-    };
-    w = scale(w);
-    h = scale(h);
-}
-
 // Ghost scales s_k = 1 - k * spacing: 1 is the light mirrored through the centre, 0 < s < 1
 // ghosts sit between the mirror point and the centre (shrunk), s < 0 on the light's side.
 // |s| < 0.1 would be a speck shrunk over 10x at the centre: left out.
@@ -67,68 +48,28 @@ NodeType lens_flare_node() {
     t.outputs = {{"color", "the colour with the flare added"},
                  {"flare", "the flare alone, at 1/4 resolution (what is added)"}};
     t.params = {
-        {"threshold",
-         ParamType::Number,
-         2.0,
-         "luminance above which a pixel makes ghosts; only the excess is used, so a ghost is "
-         "as bright as its source is above the threshold",
-         "",
-         0,
-         65504,
-         {}},
-        {"intensity", ParamType::Number, 0.1, "scale of the whole flare", "", 0, 100, {}},
-        {"ghosts",
-         ParamType::Integer,
-         5,
-         "number of ghosts: ghost k (k = 0..n-1) of a light at L sits at c + (c - L) * "
-         "(1 - k * ghost_spacing), c the image centre",
-         "",
-         0,
-         kMaxGhosts,
-         {}},
-        {"ghost_spacing",
-         ParamType::Number,
-         0.4,
-         "step of the ghost scale along the line; ghosts whose scale falls within 0.1 of 0 are "
-         "left out",
-         "",
-         0.01,
-         2,
-         {}},
-        {"halo_radius",
-         ParamType::Number,
-         0.35,
-         "radius of the halo ring around the centre, as a fraction of the image height",
-         "",
-         0,
-         2,
-         {}},
-        {"halo_width",
-         ParamType::Number,
-         0.15,
-         "half-width of the halo ring (fraction of the image height); lights farther than this "
-         "from the centre make no halo",
-         "",
-         1e-3,
-         2,
-         {}},
-        {"halo_intensity",
-         ParamType::Number,
-         0.5,
-         "halo brightness relative to the ghosts; 0 = no halo",
-         "",
-         0,
-         100,
-         {}},
-        {"chromatic_offset_px",
-         ParamType::Number,
-         4.0,
-         "red is read this many (full-resolution) pixels nearer the centre and blue as many "
-         "farther out, along the radius: coloured fringes on ghosts and halo; 0 = none",
-         "px",
-         0,
-         256,
-         {}},
+        number("threshold", 2.0, {0, 65504}, "",
+               "luminance above which a pixel makes ghosts; only the excess is used, so a ghost is "
+               "as bright as its source is above the threshold"),
+        number("intensity", 0.1, {0, 100}, "", "scale of the whole flare"),
+        integer("ghosts", 5, {0, kMaxGhosts}, "",
+                "number of ghosts: ghost k (k = 0..n-1) of a light at L sits at c + (c - L) * "
+                "(1 - k * ghost_spacing), c the image centre"),
+        number(
+            "ghost_spacing", 0.4, {0.01, 2}, "",
+            "step of the ghost scale along the line; ghosts whose scale falls within 0.1 of 0 are "
+            "left out"),
+        number("halo_radius", 0.35, {0, 2}, "",
+               "radius of the halo ring around the centre, as a fraction of the image height"),
+        number(
+            "halo_width", 0.15, {1e-3, 2}, "",
+            "half-width of the halo ring (fraction of the image height); lights farther than this "
+            "from the centre make no halo"),
+        number("halo_intensity", 0.5, {0, 100}, "",
+               "halo brightness relative to the ghosts; 0 = no halo"),
+        number("chromatic_offset_px", 4.0, {0, 256}, "px",
+               "red is read this many (full-resolution) pixels nearer the centre and blue as many "
+               "farther out, along the radius: coloured fringes on ghosts and halo; 0 = none"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
@@ -137,22 +78,15 @@ NodeType lens_flare_node() {
         // The 1/4-resolution bright image and its mips (as many as its size allows).
         graph::ImageDesc bright_desc;
         bright_desc.size = graph::SizeSpec::like(src, 1, 4);
-        uint32_t w = 1, h = 1;
-        extent_of(ctx.graph, src, w, h);
-        w = std::max(1u, (w + 3) / 4);
-        h = std::max(1u, (h + 3) / 4);
-        uint32_t allowed = 1;
-        for (uint32_t longest = std::max(w, h); longest > 1; longest >>= 1)
-            ++allowed;
-        bright_desc.mips = std::min(kMaxMips, allowed);
+        bright_desc.mips =
+            std::min(kMaxMips, graph::full_mip_count(graph::scaled(ctx.extent(src), 1, 4)));
         const graph::ResourceId bright = ctx.graph.create_image(ctx.id + ".bright", bright_desc);
 
-        graph::ComputePass threshold;
-        threshold.shader = "lens_flare_threshold.comp";
-        threshold.uses = {{src, graph::Usage::Sampled}, {bright, graph::Usage::StorageWrite, 0, 1}};
-        threshold.push_constants = graph::push_bytes(float(p.number("threshold")));
-        threshold.dispatch.cover = bright;
-        ctx.add_pass(std::move(threshold), "threshold");
+        ctx.compute("threshold", {.shader = "lens_flare_threshold.comp",
+                                  .uses = {{src, graph::Usage::Sampled},
+                                           {bright, graph::Usage::StorageWrite, 0, 1}},
+                                  .push = graph::push_bytes(float(p.number("threshold"))),
+                                  .cover = bright});
         for (uint32_t m = 1; m < bright_desc.mips; ++m) {
             graph::ComputePass down;
             down.shader = "lens_flare_down.comp";

@@ -17,30 +17,22 @@ NodeType trail_node() {
     t.inputs = {{"color", "linear HDR colour"}};
     t.outputs = {{"color", "the history after this frame's blend"}};
     t.params = {
-        {"alpha",
-         ParamType::Number,
-         0.25,
-         "the share of the new frame blended in per 1/60 s (1 = no trail); a frame of dt s "
-         "blends 1 - (1 - alpha)^(60 dt)",
-         "",
-         1e-4,
-         1,
-         {}},
+        number("alpha", 0.25, {1e-4, 1}, "",
+               "the share of the new frame blended in per 1/60 s (1 = no trail); a frame of dt s "
+               "blends 1 - (1 - alpha)^(60 dt)"),
     };
     t.build = [](BuildContext& ctx) {
         const graph::ResourceId src = ctx.input("color");
         auto [prev, next] = ctx.history_image("history", graph::Format::RGBA32F);
         const graph::ResourceId out = ctx.image_like("color", src);
-        graph::ComputePass p;
-        p.shader = "trail.comp";
-        p.uses = {{src, graph::Usage::StorageRead},
-                  {prev, graph::Usage::StorageRead},
-                  {next, graph::Usage::StorageWrite},
-                  {out, graph::Usage::StorageWrite},
-                  {ctx.frame_constants(), graph::Usage::BufferRead}};
-        p.push_constants = graph::push_bytes(float(ctx.params.number("alpha")));
-        p.dispatch.cover = out;
-        ctx.add_pass(std::move(p));
+        ctx.compute("", {.shader = "trail.comp",
+                         .uses = {{src, graph::Usage::StorageRead},
+                                  {prev, graph::Usage::StorageRead},
+                                  {next, graph::Usage::StorageWrite},
+                                  {out, graph::Usage::StorageWrite},
+                                  {ctx.frame_constants(), graph::Usage::BufferRead}},
+                         .push = graph::push_bytes(float(ctx.params.number("alpha"))),
+                         .cover = out});
         ctx.outputs["color"] = out;
     };
     return t;

@@ -1,6 +1,7 @@
 #include "engine/graph/compiler.h"
 
 #include "engine/error.h"
+#include "engine/graph/access_override.h"
 #include "engine/graph/fusion.h"
 #include "engine/graph/host_targets.h"
 
@@ -12,7 +13,30 @@
 
 namespace ag::graph {
 
+namespace {
+std::function<void(Usage, PassKind, Access&)>* g_access_override = nullptr;
+Access standard_access(Usage u, PassKind kind);
+} // namespace
+
+AccessOverride::AccessOverride(std::function<void(Usage, PassKind, Access&)> mutate) {
+    if (g_access_override) fail_runtime("AccessOverride: one at a time");
+    g_access_override = new std::function<void(Usage, PassKind, Access&)>(std::move(mutate));
+}
+
+AccessOverride::~AccessOverride() {
+    delete g_access_override;
+    g_access_override = nullptr;
+}
+
 Access access_for(Usage u, PassKind kind) {
+    Access a = standard_access(u, kind);
+    if (g_access_override) (*g_access_override)(u, kind, a);
+    return a;
+}
+
+namespace {
+
+Access standard_access(Usage u, PassKind kind) {
     // Descriptor reads happen in the compute shader, or in a raster pass's vertex and
     // fragment shaders.
     const VkPipelineStageFlags2 sh =
@@ -64,6 +88,8 @@ Access access_for(Usage u, PassKind kind) {
     }
     return {};
 }
+
+} // namespace
 
 Access import_access() {
     return {VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
@@ -237,12 +263,7 @@ std::vector<Extent> resolve_extents(const Graph& g) {
                     fail_config("render graph: '" + r.name + "' is sized relative to a non-image");
                 if (s.num == 0 || s.den == 0)
                     fail_config("render graph: '" + r.name + "' has a zero size ratio");
-                Extent b = resolve(s.relative_to);
-                auto scale = [&](uint32_t v) {
-                    return std::max<uint32_t>(1,
-                                              uint32_t((uint64_t(v) * s.num + s.den - 1) / s.den));
-                };
-                e = {scale(b.width), scale(b.height)};
+                e = scaled(resolve(s.relative_to), s.num, s.den);
             }
             if (e.width == 0 || e.height == 0 || e.width > kMaxImageSide ||
                 e.height > kMaxImageSide)
@@ -250,9 +271,7 @@ std::vector<Extent> resolve_extents(const Graph& g) {
                             "x" + std::to_string(e.height) + " (each side must be 1.." +
                             std::to_string(kMaxImageSide) + ")");
             if (r.image.mips == 0) fail_config("render graph: image '" + r.name + "' has 0 mips");
-            uint32_t longest = std::max(e.width, e.height), full = 1;
-            while (longest > 1)
-                longest >>= 1, ++full;
+            const uint32_t full = full_mip_count(e);
             if (r.image.mips > full)
                 fail_config("render graph: image '" + r.name + "' asks for " +
                             std::to_string(r.image.mips) + " mips; its size allows " +
@@ -619,7 +638,9 @@ void place_barriers(CompileState& st) {
     for (Step& step : plan.steps) {
         for (const Use& u : g.passes()[step.pass].uses) {
             const bool image = g.resource(u.resource).kind == ResourceKind::Image;
-            const Access a = access_for(u.usage, g.passes()[step.pass].kind);
+            const PassKind kind = g.passes()[step.pass].kind;
+            const Access a = st.options.access_table ? st.options.access_table(u.usage, kind)
+                                                     : access_for(u.usage, kind);
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                 Barrier b;
                 b.resource = u.resource;
