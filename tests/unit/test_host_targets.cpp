@@ -5,7 +5,7 @@
 #include "engine/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
-#include "engine/shipped/shipped.h"
+#include "engine/config/shipped_config.h"
 
 #include <gtest/gtest.h>
 
