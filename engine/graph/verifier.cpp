@@ -51,6 +51,12 @@ constexpr Requirement kRequirements[] = {
      VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT, kBuffer, false},
     {Usage::IndexBuffer, false, VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT,
      kBuffer, false},
+    // vkCmdCopyImage runs in the copy stage, source and destination in their transfer layouts
+    // (VUID-vkCmdCopyImage-srcImageLayout-00128, -dstImageLayout-00133).
+    {Usage::CopySource, false, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+     VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, false},
+    {Usage::CopyDest, false, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+     VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, true},
 };
 
 Access required(Usage u, PassKind kind) {
