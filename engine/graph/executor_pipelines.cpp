@@ -3,6 +3,7 @@
 // attachments (raster) or workgroup counts (compute) of each step.
 #include "engine/graph/executor_impl.h"
 #include "engine/vk/check.h"
+#include "engine/vk/spirv_interface.h"
 
 #include <cstring>
 #include <functional>
@@ -43,13 +44,24 @@ VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv)
     return module;
 }
 
-VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
+// The shader's interface checked against the pass (engine/vk/spirv_interface.h) before
+// Vulkan sees it: a mismatch is one message naming the pass and binding, not a validation
+// error or a wrong image.
+const std::vector<uint32_t>& checked(const std::vector<uint32_t>& spirv, const Graph& g,
+                                     const ComputePass& pass, const std::string& file) {
+    vk::check_shader_interface(g, pass, file, vk::reflect_spirv(spirv, file));
+    return spirv;
+}
+
+VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
                                  const ComputePass& pass, const std::vector<std::string>& defines,
                                  VkPipelineLayout layout) {
     // A fused pass brings its generated GLSL (engine/graph/fusion.cpp).
-    VkShaderModule module = make_module(
-        ctx, pass.source.empty() ? shaders.compile(pass.shader, defines)
-                                 : shaders.compile_source(pass.shader, pass.source, defines));
+    VkShaderModule module =
+        make_module(ctx, checked(pass.source.empty()
+                                     ? shaders.compile(pass.shader, defines)
+                                     : shaders.compile_source(pass.shader, pass.source, defines),
+                                 g, pass, pass.shader));
     VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -67,8 +79,11 @@ VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
 VkPipeline make_raster_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
                                 const ComputePass& pass, const std::vector<std::string>& defines,
                                 VkPipelineLayout layout) {
-    VkShaderModule vert = make_module(ctx, shaders.compile(pass.raster.vertex_shader, defines));
-    VkShaderModule frag = make_module(ctx, shaders.compile(pass.raster.fragment_shader, defines));
+    const RasterDraw& draw = pass.raster;
+    VkShaderModule vert = make_module(
+        ctx, checked(shaders.compile(draw.vertex_shader, defines), g, pass, draw.vertex_shader));
+    VkShaderModule frag = make_module(ctx, checked(shaders.compile(draw.fragment_shader, defines),
+                                                   g, pass, draw.fragment_shader));
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
@@ -216,7 +231,7 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     if (raster)
         so.pipeline = make_raster_pipeline(ctx, shaders, g, pass, defines, so.layout);
     else
-        so.pipeline = make_compute_pipeline(ctx, shaders, pass, defines, so.layout);
+        so.pipeline = make_compute_pipeline(ctx, shaders, g, pass, defines, so.layout);
     ctx.set_name(uint64_t(so.pipeline), VK_OBJECT_TYPE_PIPELINE, pass.name);
 }
 
