@@ -356,23 +356,13 @@ const char* binding_kind_name(BindingKind k) {
     }
 }
 
+// Named by the graph's own table (graph::glsl_format), so the two cannot disagree.
 std::string spirv_format_name(uint32_t format) {
-    switch (format) {
-    case 1:
-        return "rgba32f";
-    case 2:
-        return "rgba16f";
-    case 3:
-        return "r32f";
-    case 4:
-        return "rgba8";
-    case 7:
-        return "rg16f";
-    case 9:
-        return "r16f";
-    default:
-        return "format #" + std::to_string(format);
-    }
+    using graph::Format;
+    for (Format f : {Format::RGBA16F, Format::RGBA32F, Format::R32F, Format::R16F, Format::RG16F,
+                     Format::RGBA8})
+        if (format != 0 && spirv_format(f) == format) return graph::glsl_format(f);
+    return "format #" + std::to_string(format);
 }
 
 ShaderInterface reflect_spirv(const std::vector<uint32_t>& words, const std::string& name) {
