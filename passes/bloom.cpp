@@ -152,7 +152,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
     const bool sampled = linear && radius > 0;
     const ResourceId h = ctx.image_like("blur_h", in);
     {
-        graph::ComputePass p;
+        graph::Pass p;
         p.shader = "bloom_gauss.comp";
         p.defines = {"AXIS=0", mode};
         if (src_is_input) p.defines.push_back("PREFILTER=1");
@@ -164,7 +164,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
     }
     const ResourceId out = ctx.image_like("color", in);
     {
-        graph::ComputePass p;
+        graph::Pass p;
         p.shader = "bloom_gauss.comp";
         p.defines = {"AXIS=1", "COMPOSITE=1", "BLEND=" + std::to_string(blend), mode};
         if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
@@ -230,7 +230,7 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
         push.domain[1] = int32_t(first ? ay.domain : src.h);
         push.threshold = threshold;
         push.knee = knee;
-        graph::ComputePass p;
+        graph::Pass p;
         p.shader = "bloom_down.comp";
         p.defines = {mode};
         if (first) {
@@ -269,7 +269,7 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
         push.size[1] = push.domain[1] = int32_t(s.h);
         push.a = float(weights[size_t(k - 1)] / suffix[size_t(k)]);
         push.b = float(suffix[size_t(k + 1)] / suffix[size_t(k)]);
-        graph::ComputePass p;
+        graph::Pass p;
         p.shader = "bloom_up.comp";
         if (linear) p.defines.push_back("KERNEL_LINEAR=1");
         p.uses = {read_use(acc, linear),
@@ -290,7 +290,7 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
     push.domain[0] = int32_t(ax.domain);
     push.domain[1] = int32_t(ay.domain);
     push.b = float(intensity * suffix[1]);
-    graph::ComputePass p;
+    graph::Pass p;
     p.shader = "bloom_up.comp";
     // Low texels one frame pixel reaches per axis: the tent's 4, or 5 through the stretch.
     p.defines = {"COMPOSITE=1", "BLEND=" + std::to_string(blend),

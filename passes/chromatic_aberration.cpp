@@ -43,7 +43,7 @@ NodeType chromatic_aberration_node() {
         const graph::ResourceId out = ctx.image_like("color", src);
         const CaPush push{{float(p.number("center_x")), float(p.number("center_y"))},
                           float(p.number("strength"))};
-        graph::ComputePass pass;
+        graph::Pass pass;
         pass.shader = "chromatic_aberration.comp";
         const bool bilinear = p.text("sampling") == "bilinear";
         pass.defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")};

@@ -118,7 +118,7 @@ NodeType color_grade_node() {
         std::vector<std::string> defines = {std::string("HAS_GRADE=") + (identity ? "0" : "1"),
                                             std::string("HAS_POWER=") + (power ? "1" : "0"),
                                             std::string("HAS_CONTRAST=") + (contrast ? "1" : "0")};
-        graph::ComputePass pass;
+        graph::Pass pass;
         pass.shader = "color_grade.comp";
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId out = ctx.image_like("color", src);

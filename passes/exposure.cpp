@@ -140,18 +140,18 @@ NodeType exposure_node() {
         reduce.max_ev = float(p.number("max_ev"));
         reduce.partial_count = kMeterGroups;
 
-        graph::ComputePass meter;
+        graph::Pass meter;
         meter.shader = "exposure_reduce.comp";
         const graph::ResourceId result = ctx.graph.create_buffer(ctx.id + ".exposure", 16);
         if (mode == "auto_histogram") {
             const graph::ResourceId hist =
                 ctx.graph.create_buffer(ctx.id + ".histogram", kBins * 4);
-            graph::ComputePass clear;
+            graph::Pass clear;
             clear.shader = "exposure_clear.comp";
             clear.uses = {{hist, graph::Usage::BufferWrite}};
             ctx.add_pass(std::move(clear), "clear");
 
-            graph::ComputePass accumulate;
+            graph::Pass accumulate;
             accumulate.shader = "exposure_histogram.comp";
             accumulate.uses = {{src, graph::Usage::StorageRead},
                                {hist, graph::Usage::BufferReadWrite}};
@@ -165,7 +165,7 @@ NodeType exposure_node() {
         } else {
             const graph::ResourceId partials =
                 ctx.graph.create_buffer(ctx.id + ".partials", kMeterGroups * 8);
-            graph::ComputePass sums;
+            graph::Pass sums;
             sums.shader = "exposure_average.comp";
             sums.uses = {{src, graph::Usage::StorageRead}, {partials, graph::Usage::BufferWrite}};
             sums.push_constants = graph::push_bytes(AveragePush{float(p.number("delta")), centre});
@@ -189,7 +189,7 @@ NodeType exposure_node() {
         ctx.add_pass(std::move(meter), "meter");
 
         const graph::ResourceId out = ctx.image_like("color", src);
-        graph::ComputePass apply;
+        graph::Pass apply;
         apply.shader = "exposure_apply.comp";
         apply.defines = {"AUTO"};
         apply.uses = {{src, graph::Usage::StorageRead},

@@ -48,7 +48,7 @@ NodeType film_grain_node() {
         // AG_PW_B2 read, which the fusion contract allows), so the grain still fuses.
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
-        graph::ComputePass pass;
+        graph::Pass pass;
         pass.shader = "film_grain.comp";
         pass.uses = {{src, graph::Usage::StorageRead},
                      {out, graph::Usage::StorageWrite},

@@ -126,7 +126,7 @@ NodeType gbuffer_node() {
             d.size = graph::SizeSpec::absolute(ctx.width, ctx.height);
             return ctx.graph.create_image(ctx.id + "." + name, d);
         };
-        graph::ComputePass p;
+        graph::Pass p;
         p.kind = graph::PassKind::Raster;
         p.shader = "gbuffer";
         p.raster.vertex_shader = "gbuffer.vert";

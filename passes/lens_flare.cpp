@@ -88,7 +88,7 @@ NodeType lens_flare_node() {
                                   .push = graph::push_bytes(float(p.number("threshold"))),
                                   .cover = bright});
         for (uint32_t m = 1; m < bright_desc.mips; ++m) {
-            graph::ComputePass down;
+            graph::Pass down;
             down.shader = "lens_flare_down.comp";
             down.uses = {{bright, graph::Usage::Sampled, m - 1, 1},
                          {bright, graph::Usage::StorageWrite, m, 1}};
@@ -113,7 +113,7 @@ NodeType lens_flare_node() {
         push.chroma = float(p.number("chromatic_offset_px") / 4.0); // in 1/4-res texels
 
         const graph::ResourceId flare = ctx.image_like("flare", src, graph::Format::RGBA16F, 1, 4);
-        graph::ComputePass ghosts;
+        graph::Pass ghosts;
         ghosts.shader = "lens_flare_ghosts.comp";
         if (push.chroma > 0) ghosts.defines = {"CHROMA"};
         ghosts.uses = {{bright, graph::Usage::Sampled, 0, bright_desc.mips},
@@ -123,7 +123,7 @@ NodeType lens_flare_node() {
         ctx.add_pass(std::move(ghosts), "ghosts");
 
         const graph::ResourceId out = ctx.image_like("color", src);
-        graph::ComputePass composite;
+        graph::Pass composite;
         composite.shader = "lens_flare_composite.comp";
         // A pointwise body (colour in, colour out, then the flare it samples): it fuses with
         // the pointwise nodes after it.

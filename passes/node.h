@@ -148,11 +148,11 @@ struct BuildContext {
     std::pair<graph::ResourceId, graph::ResourceId> history_buffer(const std::string& name,
                                                                    uint64_t bytes);
     // Adds a pass named "<id>" or "<id>.<suffix>".
-    graph::PassId add_pass(graph::ComputePass pass, const std::string& suffix = "");
+    graph::PassId add_pass(graph::Pass pass, const std::string& suffix = "");
     // The common case of add_pass: one compute shader over an image (PassSpec).
     graph::PassId compute(const std::string& suffix, PassSpec spec);
     // The common shape: one pointwise pass from input `src` to a new image `out`; `body`
-    // names its fusable body, shaders/include/pw_<body>.glsl (graph::ComputePass::pointwise).
+    // names its fusable body, shaders/include/pw_<body>.glsl (graph::Pass::pointwise).
     graph::ResourceId pointwise(const std::string& shader, graph::ResourceId src,
                                 std::vector<std::string> defines, std::vector<uint8_t> push,
                                 graph::Format out_format = graph::Format::RGBA16F,

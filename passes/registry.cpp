@@ -211,13 +211,13 @@ BuildContext::history_buffer(const std::string& name, uint64_t bytes) {
     return {prev, next};
 }
 
-graph::PassId BuildContext::add_pass(graph::ComputePass pass, const std::string& suffix) {
+graph::PassId BuildContext::add_pass(graph::Pass pass, const std::string& suffix) {
     pass.name = suffix.empty() ? id : id + "." + suffix;
     return graph.add_pass(std::move(pass));
 }
 
 graph::PassId BuildContext::compute(const std::string& suffix, PassSpec spec) {
-    graph::ComputePass p;
+    graph::Pass p;
     p.shader = std::move(spec.shader);
     p.defines = std::move(spec.defines);
     p.uses = std::move(spec.uses);
@@ -231,7 +231,7 @@ graph::ResourceId BuildContext::pointwise(const std::string& shader, graph::Reso
                                           std::vector<uint8_t> push, graph::Format out_format,
                                           const std::string& body) {
     const graph::ResourceId out = image_like("color", src, out_format);
-    graph::ComputePass p;
+    graph::Pass p;
     p.shader = shader;
     p.defines = std::move(defines);
     p.uses = {{src, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};

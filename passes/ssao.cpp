@@ -59,7 +59,7 @@ ResourceId ssao_bilateral(BuildContext& ctx, const ViewProjection& v, ResourceId
         const bool last = axis == 1;
         out = ctx.image_like(last ? (composite ? "ao" : "ao.filtered") : "ao.filter_h", ao,
                              Format::R16F);
-        graph::ComputePass p;
+        graph::Pass p;
         p.shader = "ssao_bilateral.comp";
         p.defines = {"AXIS=" + std::to_string(axis)};
         p.uses = {{src, Usage::StorageRead},
@@ -170,7 +170,7 @@ NodeType ssao_node() {
         const bool fused = !half && !filter;
         const ResourceId raw =
             ctx.image_like(fused ? "ao" : "ao.raw", depth, Format::R16F, 1, uint32_t(scale));
-        graph::ComputePass ao;
+        graph::Pass ao;
         ao.shader = "ssao.comp";
         ao.defines = {hemisphere ? "METHOD=0" : "METHOD=1"};
         ao.uses = {

@@ -102,7 +102,7 @@ NodeType ssr_node() {
         const graph::ResourceId color = ctx.input("color");
         const graph::ResourceId out = ctx.image_like("color", color);
         const graph::ResourceId refl = ctx.image_like("reflection", color);
-        graph::ComputePass p;
+        graph::Pass p;
         p.shader = "ssr.comp";
         p.defines = ctx.defines_of({"method"});
         p.uses = {{color, graph::Usage::StorageRead},

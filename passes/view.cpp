@@ -23,7 +23,7 @@ ViewProjection view_projection(const BuildContext& ctx, const std::string& type)
 
 graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth) {
     const ViewProjection v = view_projection(ctx, "normal reconstruction");
-    graph::ComputePass p;
+    graph::Pass p;
     p.shader = "normals_from_depth.comp";
     const graph::ResourceId out = ctx.image_like("normal.reconstructed", depth);
     p.uses = {{depth, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};

@@ -98,7 +98,7 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         graph::ImageDesc d;
         d.size = graph::SizeSpec::like(available["scene.color"]);
         const ResourceId clean = g.create_image("scene.color.sanitized", d);
-        graph::ComputePass p;
+        graph::Pass p;
         p.name = "scene.sanitize";
         p.shader = "sanitize.comp";
         p.uses = {{available["scene.color"], graph::Usage::StorageRead},

@@ -124,7 +124,7 @@ std::string sub_name(const Graph& g, Sub s) {
 }
 
 // A copy pass (the host phase's): one whole single-mip image into another of its size class.
-void validate_copy(const Graph& g, const ComputePass& p, const std::string& where) {
+void validate_copy(const Graph& g, const Pass& p, const std::string& where) {
     const size_t n = g.resources().size();
     if (p.uses.size() != 2 || p.uses[0].usage != Usage::CopySource ||
         p.uses[1].usage != Usage::CopyDest || p.uses[0].resource >= n || p.uses[1].resource >= n)
@@ -140,7 +140,7 @@ void validate_copy(const Graph& g, const ComputePass& p, const std::string& wher
                     format_name(dst.image.format) + " (texel sizes differ)");
 }
 
-void validate_raster(const Graph& g, const ComputePass& p, const std::string& where) {
+void validate_raster(const Graph& g, const Pass& p, const std::string& where) {
     if (p.kind == PassKind::Copy) return validate_copy(g, p, where);
     int color = 0, depth = 0, vertices = 0, indices = 0, copies = 0;
     for (const Use& u : p.uses) {
@@ -195,7 +195,7 @@ void validate_raster(const Graph& g, const ComputePass& p, const std::string& wh
 }
 
 void validate_uses(const Graph& g) {
-    for (const ComputePass& p : g.passes()) {
+    for (const Pass& p : g.passes()) {
         const std::string where = "render graph: pass '" + p.name + "'";
         if (p.shader.empty()) fail_config(where + " names no shader");
         if (p.push_constants.size() > 128)
@@ -534,7 +534,7 @@ void lifetimes(CompileState& st) {
         plan.resources[r].extent = extents[r];
     const int last = int(plan.steps.size()) - 1;
     for (int i = 0; i <= last; ++i) {
-        const ComputePass& pass = g.passes()[plan.steps[i].pass];
+        const Pass& pass = g.passes()[plan.steps[i].pass];
         auto touch = [&](ResourceId r) {
             PlannedResource& pr = plan.resources[r];
             if (!pr.used) pr.first_step = i;
@@ -639,8 +639,7 @@ void place_barriers(CompileState& st) {
         for (const Use& u : g.passes()[step.pass].uses) {
             const bool image = g.resource(u.resource).kind == ResourceKind::Image;
             const PassKind kind = g.passes()[step.pass].kind;
-            const Access a = st.options.access_table ? st.options.access_table(u.usage, kind)
-                                                     : access_for(u.usage, kind);
+            const Access a = access_for(u.usage, kind);
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                 Barrier b;
                 b.resource = u.resource;

@@ -48,13 +48,13 @@ VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv)
 // Vulkan sees it: a mismatch is one message naming the pass and binding, not a validation
 // error or a wrong image.
 const std::vector<uint32_t>& checked(const std::vector<uint32_t>& spirv, const Graph& g,
-                                     const ComputePass& pass, const std::string& file) {
+                                     const Pass& pass, const std::string& file) {
     vk::check_shader_interface(g, pass, file, vk::reflect_spirv(spirv, file));
     return spirv;
 }
 
 VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
-                                 const ComputePass& pass, const std::vector<std::string>& defines,
+                                 const Pass& pass, const std::vector<std::string>& defines,
                                  VkPipelineLayout layout) {
     // A fused pass brings its generated GLSL (engine/graph/fusion.cpp).
     VkShaderModule module =
@@ -77,7 +77,7 @@ VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, 
 
 // Dynamic rendering, the fixed vertex layout of RasterDraw, viewport and scissor dynamic.
 VkPipeline make_raster_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
-                                const ComputePass& pass, const std::vector<std::string>& defines,
+                                const Pass& pass, const std::vector<std::string>& defines,
                                 VkPipelineLayout layout) {
     const RasterDraw& draw = pass.raster;
     VkShaderModule vert = make_module(
@@ -171,7 +171,7 @@ VkPipeline make_raster_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, c
     return pipeline;
 }
 
-VkShaderStageFlags stages_of(const ComputePass& pass) {
+VkShaderStageFlags stages_of(const Pass& pass) {
     return pass.kind == PassKind::Raster ? VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT
                                          : VK_SHADER_STAGE_COMPUTE_BIT;
 }
@@ -199,7 +199,7 @@ void Executor::Impl::create_descriptor_pool(const Plan& plan) {
 void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
                                           const Plan& plan, size_t i) {
     const Graph& g = plan.graph;
-    const ComputePass& pass = g.passes()[plan.steps[i].pass];
+    const Pass& pass = g.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
     if (pass.kind == PassKind::Copy) return; // recorded as vkCmdCopyImage: nothing to bind
     std::vector<VkDescriptorSetLayoutBinding> bindings;
@@ -244,7 +244,7 @@ bool host_use(const Executor::Impl& m, const Plan& plan, const Use& u) {
 } // namespace
 
 void Executor::Impl::write_step_descriptors(const Plan& plan, size_t i) {
-    const ComputePass& pass = plan.graph.passes()[plan.steps[i].pass];
+    const Pass& pass = plan.graph.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
     bool any = false;
     for (const Use& u : pass.uses)
@@ -276,7 +276,7 @@ void Executor::Impl::write_descriptors(const Plan& plan, size_t i,
                                        const std::function<VkImageView(const Use&)>& view,
                                        uint32_t first_slot, uint32_t end_slot) {
     const Graph& g = plan.graph;
-    const ComputePass& pass = g.passes()[plan.steps[i].pass];
+    const Pass& pass = g.passes()[plan.steps[i].pass];
     const StepObjects& so = steps[i];
     if (so.sets.empty()) return;
     std::vector<VkDescriptorImageInfo> image_infos(pass.uses.size());
@@ -309,7 +309,7 @@ void Executor::Impl::write_descriptors(const Plan& plan, size_t i,
 }
 
 void Executor::Impl::bind_step_targets(const Plan& plan, size_t i) {
-    const ComputePass& pass = plan.graph.passes()[plan.steps[i].pass];
+    const Pass& pass = plan.graph.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
     if (pass.kind == PassKind::Raster) {
         for (const Use& u : pass.uses) {

@@ -158,7 +158,7 @@ void record_uploads(const Impl& m, const Plan& plan, VkCommandBuffer cmd,
 }
 
 // A compute dispatch or a raster draw, with the step's pipeline, set and push constants.
-void record_pass(VkCommandBuffer cmd, const ComputePass& pass, const Impl::StepObjects& so,
+void record_pass(VkCommandBuffer cmd, const Pass& pass, const Impl::StepObjects& so,
                  uint32_t slot) {
     const bool raster = pass.kind == PassKind::Raster;
     const VkPipelineBindPoint point =
@@ -178,7 +178,7 @@ void record_pass(VkCommandBuffer cmd, const ComputePass& pass, const Impl::StepO
 // The host phase's copy into a host image of another format: texel bytes unchanged
 // (engine/graph/host_targets.h); the plan's barriers left source and destination in the
 // transfer layouts.
-void record_copy(const Impl& m, const Plan& plan, VkCommandBuffer cmd, const ComputePass& pass) {
+void record_copy(const Impl& m, const Plan& plan, VkCommandBuffer cmd, const Pass& pass) {
     const ResourceId src = pass.uses[0].resource, dst = pass.uses[1].resource;
     VkImageCopy copy{};
     copy.srcSubresource = copy.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -196,7 +196,7 @@ void record_steps(const Impl& m, const vk::Context& ctx, const Plan& plan, VkCom
     BarrierBatch batch(m, plan, source.after_previous_frame);
     for (size_t i = 0; i < plan.steps.size(); ++i) {
         const Step& step = plan.steps[i];
-        const ComputePass& pass = g.passes()[step.pass];
+        const Pass& pass = g.passes()[step.pass];
         const Impl::StepObjects& so = m.steps[i];
         ctx.begin_label(cmd, pass.name);
         if (m.timestamps)

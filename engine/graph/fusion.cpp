@@ -14,15 +14,15 @@ size_t align16(size_t v) {
 
 // The body's parameter struct is never empty, so a pass without push constants still
 // reserves four bytes in the fused block.
-size_t push_size(const ComputePass& p) {
+size_t push_size(const Pass& p) {
     return std::max<size_t>(4, p.push_constants.size());
 }
 
-bool is_head(const ComputePass& p) {
+bool is_head(const Pass& p) {
     return p.pointwise.rfind("head_", 0) == 0;
 }
 
-bool fusable(const Graph& g, const ComputePass& p) {
+bool fusable(const Graph& g, const Pass& p) {
     if (p.pointwise.empty() || p.kind != PassKind::Compute || p.uses.size() < 2) return false;
     const Use& in = p.uses[0];
     const Use& out = p.uses[1];
@@ -58,7 +58,7 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
     o << ".\n#extension GL_GOOGLE_include_directive : require\n"
          "#include \"common.glsl\"\n"
          "layout(local_size_x = 8, local_size_y = 8) in;\n";
-    const ComputePass& head = g.passes()[members.front()];
+    const Pass& head = g.passes()[members.front()];
     if (head.uses[0].usage == Usage::Sampled)
         o << "layout(binding = 0) uniform sampler2D ag_pw_src;\n";
     else
@@ -66,7 +66,7 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
     o << "layout(binding = 1, AG_FMT_1) uniform writeonly image2D ag_pw_dst;\n";
     uint32_t binding = 2; // the members' own reads follow the colour in and out
     for (size_t k = 0; k < members.size(); ++k) {
-        const ComputePass& p = g.passes()[members[k]];
+        const Pass& p = g.passes()[members[k]];
         o << "// stage " << k << ": '" << p.name << "'\n";
         for (const std::string& d : p.defines) {
             const size_t eq = d.find('=');
@@ -120,7 +120,7 @@ void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
         }
     std::map<ResourceId, size_t> consumer; // a resource's reader at step index
     for (size_t i = 0; i < n; ++i) {
-        const ComputePass& p = g.passes()[plan.steps[i].pass];
+        const Pass& p = g.passes()[plan.steps[i].pass];
         if (fusable(g, p) && !is_head(p)) consumer.emplace(p.uses[0].resource, i);
     }
 
@@ -135,14 +135,14 @@ void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
             if (usage_reads(u.usage)) reads.insert(u.resource);
         const Extent size = extents[g.passes()[plan.steps[i].pass].uses[1].resource];
         for (;;) {
-            const ComputePass& tail = g.passes()[plan.steps[chain.back()].pass];
+            const Pass& tail = g.passes()[plan.steps[chain.back()].pass];
             const ResourceId mid = tail.uses[1].resource;
             const Resource& r = g.resource(mid);
             auto next = consumer.find(mid);
             if (next == consumer.end() || taken[next->second] || next->second <= chain.back())
                 break;
             if (r.exported || r.history || r.imported || readers[mid] != 1) break;
-            const ComputePass& q = g.passes()[plan.steps[next->second].pass];
+            const Pass& q = g.passes()[plan.steps[next->second].pass];
             if (!same_extent(extents[q.uses[1].resource], size) ||
                 !same_extent(extents[q.uses[0].resource], size))
                 break;
@@ -175,13 +175,13 @@ void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
     for (const std::vector<size_t>& chain : chains) {
         FusedGroup group;
         std::vector<size_t> offsets;
-        ComputePass fused;
+        Pass fused;
         size_t push = 0;
         std::string name;
         for (size_t s : chain) {
             const PassId m = plan.steps[s].pass;
             group.members.push_back(m);
-            const ComputePass& p = g.passes()[m];
+            const Pass& p = g.passes()[m];
             name += (name.empty() ? "" : "+") + p.name;
             push = align16(push);
             offsets.push_back(push);
@@ -192,8 +192,8 @@ void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
             fused.never_cull = fused.never_cull || p.never_cull;
             if (s != chain.back()) group.intermediates.push_back(p.uses[1].resource);
         }
-        const ComputePass& head = g.passes()[group.members.front()];
-        const ComputePass& last = g.passes()[group.members.back()];
+        const Pass& head = g.passes()[group.members.front()];
+        const Pass& last = g.passes()[group.members.back()];
         fused.name = name;
         fused.shader = "fused.comp";
         fused.uses = {head.uses[0], last.uses[1]};

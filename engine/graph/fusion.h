@@ -1,7 +1,7 @@
 #pragma once
 // Fusion of pointwise chains: the compiler phase between culling and lifetimes.
 //
-// A chain is a run of passes that declare a pointwise body (ComputePass::pointwise) where
+// A chain is a run of passes that declare a pointwise body (Pass::pointwise) where
 // each member's colour in is the previous member's colour out, all of one extent, and
 // every intermediate image is read by the next member only (no other step, not an output,
 // not a history). Each maximal chain of two or more becomes one generated compute pass:

@@ -173,7 +173,7 @@ void Graph::add_history(ResourceId prev, ResourceId next) {
     histories_.emplace_back(prev, next);
 }
 
-PassId Graph::add_pass(ComputePass pass) {
+PassId Graph::add_pass(Pass pass) {
     if (!pass_names_.insert(pass.name).second)
         fail_config("render graph: two passes are named '" + pass.name + "'");
     passes_.push_back(std::move(pass));

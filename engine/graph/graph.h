@@ -122,7 +122,7 @@ struct RasterDraw {
     bool cull_back_faces = true; // counter-clockwise is front (glTF)
 };
 
-struct ComputePass {
+struct Pass {
     std::string name;                    // unique, shown in plans, labels and timings
     std::string shader;                  // file name under shaders/, e.g. "tonemap.comp"
     std::vector<std::string> defines;    // "NAME" or "NAME=VALUE"
@@ -154,7 +154,7 @@ class Graph {
     // or moves the output mark to the copy that feeds the host image.
     void set_image_format(ResourceId id, Format format);
     void unmark_output(ResourceId id);
-    PassId add_pass(ComputePass pass);
+    PassId add_pass(Pass pass);
     // State carried from one frame to the next (exposure adaptation, trails): `prev`, an
     // imported resource, holds what `next` held at the end of the previous frame (zeros
     // before the first frame); `next` is written this frame. Same kind, format and size.
@@ -165,8 +165,8 @@ class Graph {
     const std::vector<std::pair<ResourceId, ResourceId>>& histories() const { return histories_; }
 
     const std::vector<Resource>& resources() const { return resources_; }
-    const std::vector<ComputePass>& passes() const { return passes_; }
-    std::vector<ComputePass>& passes() { return passes_; }
+    const std::vector<Pass>& passes() const { return passes_; }
+    std::vector<Pass>& passes() { return passes_; }
     const Resource& resource(ResourceId id) const { return resources_.at(id); }
     ResourceId find_resource(const std::string& name) const; // kNoResource if absent
 
@@ -177,7 +177,7 @@ class Graph {
     // added (passes() hands out the passes for their shaders and uses, not their names).
     std::unordered_map<std::string, ResourceId> resource_index_;
     std::unordered_set<std::string> pass_names_;
-    std::vector<ComputePass> passes_;
+    std::vector<Pass> passes_;
     std::vector<std::pair<ResourceId, ResourceId>> histories_; // (prev, next)
 };
 

@@ -53,7 +53,7 @@ std::string supported_list() {
 
 // Retyping or replacing an output changes what other passes would read: refuse that.
 void require_no_readers(const Graph& g, ResourceId r, const std::string& what) {
-    for (const ComputePass& p : g.passes())
+    for (const Pass& p : g.passes())
         for (const Use& u : p.uses)
             if (u.resource == r && u.usage != Usage::StorageWrite &&
                 u.usage != Usage::ColorAttachment)
@@ -66,7 +66,7 @@ void require_no_readers(const Graph& g, ResourceId r, const std::string& what) {
 ResourceId add_swizzle(Graph& g, ResourceId src) {
     const std::string name = g.resource(src).name;
     const ResourceId out = g.create_image(name + "@bgra", {Format::RGBA8, SizeSpec::like(src), 1});
-    ComputePass p;
+    Pass p;
     p.name = "host_swizzle." + name;
     p.shader = "host_swizzle.comp";
     p.uses = {{src, Usage::StorageRead}, {out, Usage::StorageWrite}};
@@ -80,7 +80,7 @@ ResourceId add_swizzle(Graph& g, ResourceId src) {
 ResourceId add_copy(Graph& g, ResourceId src, const std::string& output) {
     const ResourceId dst =
         g.create_image(output + "@host", {Format::RGBA8, SizeSpec::like(src), 1});
-    ComputePass p;
+    Pass p;
     p.name = "host_copy." + output;
     p.shader = "vkCmdCopyImage";
     p.kind = PassKind::Copy;

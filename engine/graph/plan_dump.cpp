@@ -167,7 +167,7 @@ std::string dump_text(const Plan& plan) {
       << " B without aliasing)\n";
     o << "steps:\n";
     for (size_t i = 0; i < plan.steps.size(); ++i) {
-        const ComputePass& pass = g.passes()[plan.steps[i].pass];
+        const Pass& pass = g.passes()[plan.steps[i].pass];
         o << "  [" << i << "] " << pass.name << " (" << pass.shader;
         for (const std::string& d : pass.defines)
             o << " " << d;
@@ -221,7 +221,7 @@ std::string dump_json(const Plan& plan) {
     };
     j["steps"] = json::array();
     for (const Step& s : plan.steps) {
-        const ComputePass& pass = g.passes()[s.pass];
+        const Pass& pass = g.passes()[s.pass];
         json uses = json::array();
         for (const Use& u : pass.uses)
             uses.push_back({{"resource", g.resource(u.resource).name},

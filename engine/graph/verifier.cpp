@@ -167,7 +167,7 @@ class Verifier {
             for (const Barrier& b : batch)
                 on_barrier(k, b);
             if (k < n) {
-                const ComputePass& pass = g.passes()[plan.steps[k].pass];
+                const Pass& pass = g.passes()[plan.steps[k].pass];
                 for (const Use& u : pass.uses)
                     for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m)
                         on_access(k, u.resource, m, required(u.usage, pass.kind),

@@ -369,7 +369,7 @@ ShaderInterface reflect_spirv(const std::vector<uint32_t>& words, const std::str
     return Reader(words, name).read();
 }
 
-void check_shader_interface(const graph::Graph& g, const graph::ComputePass& pass,
+void check_shader_interface(const graph::Graph& g, const graph::Pass& pass,
                             const std::string& shader, const ShaderInterface& s) {
     const std::string where = "pass '" + pass.name + "' (" + shader + "): ";
     for (const ShaderBinding& b : s.bindings) {

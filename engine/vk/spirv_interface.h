@@ -46,7 +46,7 @@ std::string spirv_format_name(uint32_t format);
 // allowed), and a compute shader's workgroup tiles the dispatch's cover tile (local_x and
 // local_y whole multiples of local_size x and y, z = 1: an invocation may do several texels,
 // as bloom's first level does 2x2).
-void check_shader_interface(const graph::Graph& g, const graph::ComputePass& pass,
+void check_shader_interface(const graph::Graph& g, const graph::Pass& pass,
                             const std::string& shader, const ShaderInterface& s);
 
 } // namespace ag::vk

@@ -24,7 +24,7 @@ struct GraphBuilder {
     // it.
     graph::PassId pass(const std::string& name, std::vector<graph::Use> uses,
                        bool never_cull = false, const std::string& shader = "sanitize.comp") {
-        graph::ComputePass p;
+        graph::Pass p;
         p.name = name;
         p.shader = shader;
         p.uses = std::move(uses);

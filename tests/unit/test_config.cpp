@@ -121,8 +121,8 @@ config::SceneInfo color_scene(uint32_t w = 32, uint32_t h = 16) {
     return s;
 }
 
-const graph::ComputePass* pass_named(const graph::Graph& g, const std::string& name) {
-    for (const graph::ComputePass& p : g.passes())
+const graph::Pass* pass_named(const graph::Graph& g, const std::string& name) {
+    for (const graph::Pass& p : g.passes())
         if (p.name == name) return &p;
     return nullptr;
 }
@@ -612,7 +612,7 @@ TEST(ConfigScene, DisabledPassPassesItsMainInputOn) {
     const config::GraphConfig g = config::parse(j.dump(), kPath);
     config::BuiltGraph built = config::build_graph(g, color_scene());
     EXPECT_EQ(pass_named(built.graph, "tm"), nullptr);
-    const graph::ComputePass* out = pass_named(built.graph, "out");
+    const graph::Pass* out = pass_named(built.graph, "out");
     ASSERT_NE(out, nullptr);
     // gamma reads what exposure wrote, as if tm were not there.
     ASSERT_FALSE(out->uses.empty());
@@ -632,7 +632,7 @@ TEST(ConfigScene, DisablingTheFirstPassFeedsTheSceneOn) {
     json j = base_config();
     j["passes"][0]["enabled"] = false;
     config::BuiltGraph built = config::build_graph(config::parse(j.dump(), kPath), color_scene());
-    const graph::ComputePass* tm = pass_named(built.graph, "tm");
+    const graph::Pass* tm = pass_named(built.graph, "tm");
     ASSERT_NE(tm, nullptr);
     EXPECT_EQ(built.graph.resource(tm->uses[0].resource).name, "scene.color.sanitized");
 }

@@ -177,7 +177,7 @@ TEST_F(Fusion, ATailBeyondThePushConstantBudgetIsStillOneKernel) {
     EXPECT_EQ(p.fused[0].members.size(), 6u);
     ASSERT_NE(p.fused[0].params, graph::kNoResource);
     EXPECT_GT(p.fused[0].param_bytes.size(), graph::kMaxFusedPushBytes);
-    const graph::ComputePass& k = p.graph.passes()[p.fused[0].pass];
+    const graph::Pass& k = p.graph.passes()[p.fused[0].pass];
     EXPECT_TRUE(k.push_constants.empty());
     EXPECT_EQ(k.uses.back().resource, p.fused[0].params);
     EXPECT_NE(k.source.find("readonly buffer AgFusedParams"), std::string::npos) << k.source;

@@ -2,10 +2,10 @@
 // own. No device: the plans are compiled and replayed by the hazard verifier, which must
 // accept them as placed and object when the copy's barrier is dropped.
 #include "engine/config/builder.h"
+#include "engine/config/shipped_config.h"
 #include "engine/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
-#include "engine/config/shipped_config.h"
 
 #include <gtest/gtest.h>
 
@@ -42,7 +42,7 @@ Compiled compile_with_host_output(VkFormat format, bool fusion = true) {
     return c;
 }
 
-const ComputePass& last_pass(const Plan& p) {
+const Pass& last_pass(const Plan& p) {
     return p.graph.passes()[p.steps.back().pass];
 }
 
@@ -73,7 +73,7 @@ TEST(HostTargets, StorageFormatsRetypeTheOutputSoTheLastPassWritesTheHostImage) 
 TEST(HostTargets, SrgbOutputGetsACopyPassWhoseBarriersTheVerifierChecks) {
     Compiled c = compile_with_host_output(VK_FORMAT_R8G8B8A8_SRGB);
     const ResourceId out = c.built.outputs.at(0).second;
-    const ComputePass& copy = last_pass(c.plan);
+    const Pass& copy = last_pass(c.plan);
     ASSERT_EQ(copy.kind, PassKind::Copy);
     EXPECT_EQ(copy.uses.at(0).resource, out);
     EXPECT_EQ(c.plan.graph.resource(out).image.format, Format::RGBA8) << "written once, 8-bit";

@@ -119,7 +119,7 @@ TEST(SizeRule, ExtentOfFollowsTheChainAsTheCompilerDoes) {
     EXPECT_EQ(e.width, (((1001 + 1) / 2) * 3 + 4) / 5); // ceil(ceil(1001/2) * 3/5)
     EXPECT_EQ(e.height, ((17 + 1) / 2 * 3 + 4) / 5);
     // The compiler gives the image the same size.
-    graph::ComputePass p;
+    graph::Pass p;
     p.name = "w";
     p.shader = "x.comp";
     p.uses = {{in, graph::Usage::StorageRead}, {odd, graph::Usage::StorageWrite}};

@@ -52,7 +52,7 @@ const std::vector<uint32_t>& shader_words() {
 // A graph whose one pass matches kShader; tests break one side of it.
 struct Fixture {
     graph::Graph g;
-    graph::ComputePass pass;
+    graph::Pass pass;
     Fixture(Format src_format = Format::RGBA16F) {
         const auto src = g.import_image("src", {src_format, graph::SizeSpec::absolute(16, 16)});
         const auto lut = g.import_image("lut", {Format::RGBA8, graph::SizeSpec::absolute(4, 4)});
@@ -248,7 +248,7 @@ TEST_F(SpirvInterfaceVk, ShippedConfigsPassAndABrokenPassFailsThePipelineBuild) 
     config::SceneInfo scene;
     scene.width = scene.height = 64;
     config::BuiltGraph built = config::build_graph(config::load_file(path), scene);
-    for (graph::ComputePass& p : built.graph.passes())
+    for (graph::Pass& p : built.graph.passes())
         if (!p.push_constants.empty()) p.push_constants.resize(p.push_constants.size() - 4);
     try {
         graph::Executor exec(*ctx, *shaders, graph::compile(built.graph));
