@@ -30,11 +30,13 @@ test: build
 # CPU (configs, EXR/PNG/.cube/glTF/camera readers, compiler, verifier, the fuzz replays),
 # where the sanitizers find what the normal build cannot; the GPU image tests run on
 # lavapipe, which is not instrumented, and would add ~10 minutes of CI for little.
-# SANITIZE_TESTS overrides the ctest -R pattern ('.' for all).
+# SANITIZE_TESTS overrides the ctest -R pattern ('.' for all). -O1 -g1 (line tables for the
+# reports' stacks) keeps this second build cheap enough for CI.
 SAN_BUILD ?= build-sanitize
 SANITIZE_TESTS ?= ^(Config|ConfigErrors|ConfigHostile|ConfigFuzz|Cube|Io|IoFiles|IoTestFrame|Gltf|CameraFile|Compiler|Verifier|Hostile|CliValues|DeviceFit|InputFuzz)[A-Za-z]*\.
 test-sanitize: deps
-	@cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAFTERGLOW_SANITIZE=ON \
+	@cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=Sanitize -DAFTERGLOW_SANITIZE=ON \
+		-DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" -DCMAKE_C_FLAGS_SANITIZE="-O1 -g1" \
 		-DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
 		> /dev/null
 	@cmake --build $(SAN_BUILD) -j $(JOBS) --target afterglow_tests

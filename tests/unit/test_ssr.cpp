@@ -172,14 +172,16 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
 //                 steps that leap across the screen
 // and on an equal budget of 24 one-pixel steps the DDA finds 1.7-1.9x the on-screen hits
 // of the linear march, whose equal view-space steps shrink on screen along receding rays
-// (the point of McGuire & Mara's method). Thresholds leave a margin of a few percent for
-// later changes; a marcher that skips or misplaces hits fails them.
+// (the point of McGuire & Mara's method). The accuracy claim is those measured figures
+// against the ray tracer; the bounds below (guard_*) are regression guards: the measured
+// figure with a margin of a few percent for later changes. A marcher that skips or
+// misplaces hits fails them.
 TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
     struct Case {
         const char* name;
         scene::Scene scene;
         uint32_t w, h;
-        double min_found, max_false, max_rmse, max_off;
+        double guard_min_found, guard_max_false, guard_max_rmse, guard_max_off;
     };
     const Case cases[] = {
         {"demo", scene::demo_scene(), 128, 72, 0.94, 0.05, 0.35, 0.13},
@@ -201,14 +203,14 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
         };
         const test::SsrScore d = score("{}");
         ASSERT_GT(d.visible, 1000u);
-        EXPECT_GE(d.visible_hit_rate(), c.min_found);
-        EXPECT_LE(double(d.false_hits), c.max_false * double(d.truth_hits));
-        EXPECT_LE(d.rmse, c.max_rmse);
-        EXPECT_LE(d.off_share(), c.max_off);
+        EXPECT_GE(d.visible_hit_rate(), c.guard_min_found);
+        EXPECT_LE(double(d.false_hits), c.guard_max_false * double(d.truth_hits));
+        EXPECT_LE(d.rmse, c.guard_max_rmse);
+        EXPECT_LE(d.off_share(), c.guard_max_off);
         const test::SsrScore l = score(R"({"method": "linear"})");
         EXPECT_GE(l.visible_hit_rate(), 0.7);
-        EXPECT_LE(l.rmse, c.max_rmse);
-        EXPECT_LE(l.off_share(), c.max_off);
+        EXPECT_LE(l.rmse, c.guard_max_rmse);
+        EXPECT_LE(l.off_share(), c.guard_max_off);
         const test::SsrScore d24 = score(R"({"method": "dda", "max_steps": 24, "stride_px": 1})");
         const test::SsrScore l24 =
             score(R"({"method": "linear", "max_steps": 24, "stride_px": 1})");
