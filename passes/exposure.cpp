@@ -194,7 +194,7 @@ NodeType exposure_node() {
         apply.defines = {"AUTO"};
         apply.uses = {{src, graph::Usage::StorageRead},
                       {out, graph::Usage::StorageWrite},
-                      {result, graph::Usage::BufferRead}};
+                      {result, graph::Usage::Uniform}};
         apply.push_constants = graph::push_bytes(1.0f); // unused: the scale is in `result`
         apply.dispatch.cover = out;
         apply.pointwise = "exposure"; // the apply step fuses with what follows

@@ -52,7 +52,7 @@ NodeType film_grain_node() {
         pass.shader = "film_grain.comp";
         pass.uses = {{src, graph::Usage::StorageRead},
                      {out, graph::Usage::StorageWrite},
-                     {ctx.frame_constants(), graph::Usage::BufferRead}};
+                     {ctx.frame_constants(), graph::Usage::Uniform}};
         pass.push_constants = graph::push_bytes(push);
         pass.dispatch.cover = out;
         pass.pointwise = "film_grain";

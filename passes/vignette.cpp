@@ -55,8 +55,13 @@ NodeType vignette_node() {
         push.rounded = p.boolean("rounded") ? 1.0f : 0.0f;
         push.tan_half_fov_y =
             float(std::tan(p.number("fov_y_deg") * 3.14159265358979323846 / 360.0));
+        // The defaults (roundness 1, smoothness 0.2) make both exponents exactly 1: the
+        // body then skips those pow()s (about a third of the node's cost on lavapipe).
+        std::vector<std::string> defines = ctx.defines_of({"mode"});
+        if (push.round_exp == 1.0f) defines.push_back("ROUND_EXP_ONE");
+        if (push.smooth_exp == 1.0f) defines.push_back("SMOOTH_EXP_ONE");
         ctx.outputs["color"] =
-            ctx.pointwise("vignette.comp", ctx.input("color"), ctx.defines_of({"mode"}),
+            ctx.pointwise("vignette.comp", ctx.input("color"), std::move(defines),
                           graph::push_bytes(push), graph::Format::RGBA16F, "vignette");
     };
     return t;

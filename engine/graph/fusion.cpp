@@ -84,9 +84,12 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
         for (size_t i = 2; i < p.uses.size(); ++i)
             o << "#undef AG_PW_B" << i << "\n";
     }
-    // Push constants default to std430; the storage buffer states it: one layout for both.
+    // A uniform buffer, not a storage buffer: on lavapipe (Mesa 22.3) nine fused exposures
+    // cost 0.76 copies more with their parameters in a storage buffer than in push
+    // constants, and the same with a uniform buffer. Every member struct is floats, vec2s
+    // and vec4s at explicit 16-byte aligned offsets, so std140 gives push constants' std430.
     if (params_binding >= 0)
-        o << "layout(std430, binding = " << params_binding << ") readonly buffer AgFusedParams {\n";
+        o << "layout(std140, binding = " << params_binding << ") uniform AgFusedParams {\n";
     else
         o << "layout(push_constant) uniform AgFusedPush {\n";
     for (size_t k = 0; k < members.size(); ++k)
@@ -203,13 +206,13 @@ void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
         fused.dispatch = last.dispatch;
         int params_binding = -1;
         if (fused.push_constants.size() > kMaxFusedPushBytes) {
-            // Too long for push constants: the same bytes in a storage buffer, bound last.
+            // Too long for push constants: the same bytes in a uniform buffer, bound last.
             group.param_bytes = std::move(fused.push_constants);
             group.param_bytes.resize(align16(group.param_bytes.size()), 0);
             fused.push_constants.clear();
             group.params = g.import_buffer(name + ".params", group.param_bytes.size());
             params_binding = int(fused.uses.size());
-            fused.uses.push_back({group.params, Usage::BufferRead});
+            fused.uses.push_back({group.params, Usage::Uniform});
         }
         fused.source = fused_source(g, group.members, offsets, params_binding);
         group.pass = g.add_pass(std::move(fused));

@@ -5,7 +5,8 @@ struct AG_PW_PARAMS {
     float scale;
 };
 #ifdef AUTO
-layout(std430, binding = AG_PW_B2) readonly buffer AG_PW_ID(Result) { float scale; }
+// A uniform block: on lavapipe far cheaper to read than a storage buffer (engine/graph/fusion.cpp).
+layout(std140, binding = AG_PW_B2) uniform AG_PW_ID(Result) { float scale; }
 AG_PW_ID(result);
 #endif
 

@@ -9,7 +9,8 @@ struct AG_PW_PARAMS {
     uint frame;
     uint seed;
 };
-layout(std430, binding = AG_PW_B2) readonly buffer AG_PW_ID(FrameConstants) {
+// A uniform block: on lavapipe far cheaper to read than a storage buffer (engine/graph/fusion.cpp).
+layout(std140, binding = AG_PW_B2) uniform AG_PW_ID(FrameConstants) {
     float dt_s;
     uint frame_index;
     uint history_valid;
@@ -26,8 +27,11 @@ uint AG_PW_ID(pcg_hash)(uint v) {
 float AG_PW_ID(lattice)(ivec2 q, uint base) {
     uint h1 = AG_PW_ID(pcg_hash)(uint(q.x) + AG_PW_ID(pcg_hash)(uint(q.y) + base));
     uint h2 = AG_PW_ID(pcg_hash)(h1);
-    vec4 u = (vec4(uvec4(h1 & 0xffffu, h1 >> 16, h2 & 0xffffu, h2 >> 16)) + 0.5) / 65536.0;
-    return (u.x + u.y + u.z + u.w - 2.0) * sqrt(3.0);
+    // Four uniforms (h + 0.5) / 2^16 summed, minus 2. Each is a multiple of 2^-17 below 1,
+    // so the float sum is exact and equals (the integer sum + 2) / 2^16: one signed
+    // conversion (one x86 instruction; the unsigned one is emulated) instead of four.
+    int h = int((h1 & 0xffffu) + (h1 >> 16) + (h2 & 0xffffu) + (h2 >> 16));
+    return ((float(h) + 2.0) / 65536.0 - 2.0) * sqrt(3.0);
 }
 
 vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {

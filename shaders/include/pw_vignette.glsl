@@ -18,8 +18,18 @@ vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
 #if MODE == 0
     vec2 d = abs(uv - prm.center) * prm.scale;
     d.x *= mix(1.0, aspect, prm.rounded);
+    // x^1 = x (also at 0, where GLSL leaves pow undefined): the host defines these when
+    // an exponent is exactly 1, the defaults.
+#ifdef ROUND_EXP_ONE
+    d = min(d, vec2(1.0));
+#else
     d = pow(min(d, vec2(1.0)), vec2(prm.round_exp));
+#endif
+#ifdef SMOOTH_EXP_ONE
+    float f = max(1.0 - dot(d, d), 0.0);
+#else
     float f = pow(max(1.0 - dot(d, d), 0.0), prm.smooth_exp);
+#endif
     vec3 k = mix(prm.color.rgb, vec3(1.0), f);
 #else
     vec2 t = 2.0 * (uv - prm.center) * vec2(prm.tan_half_fov_y * aspect, prm.tan_half_fov_y);
@@ -31,3 +41,5 @@ vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
     return vec4(ag_sanitize(c.rgb) * k, c.a);
 }
 #undef MODE
+#undef ROUND_EXP_ONE
+#undef SMOOTH_EXP_ONE

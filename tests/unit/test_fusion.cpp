@@ -166,7 +166,8 @@ TEST_F(Fusion, RandomChainsOfUpToEightMatchTheUnfusedPlan) {
 
 // The lecture's whole pointwise tail: its parameters (exposure, ACES, the CDL grade, the
 // vignette, the grain, sRGB) exceed the 128 push-constant bytes, so they travel in a
-// storage buffer and the six stages are still one kernel, computing the unfused plan.
+// uniform buffer (lavapipe loads a storage buffer's members per lane) and the six stages
+// are still one kernel, computing the unfused plan.
 TEST_F(Fusion, ATailBeyondThePushConstantBudgetIsStillOneKernel) {
     const std::vector<std::vector<size_t>> tail = {{0, 2, 5, 3, 4, 6}};
     expect_fused_equal(tail, 1);
@@ -180,7 +181,8 @@ TEST_F(Fusion, ATailBeyondThePushConstantBudgetIsStillOneKernel) {
     const graph::Pass& k = p.graph.passes()[p.fused[0].pass];
     EXPECT_TRUE(k.push_constants.empty());
     EXPECT_EQ(k.uses.back().resource, p.fused[0].params);
-    EXPECT_NE(k.source.find("readonly buffer AgFusedParams"), std::string::npos) << k.source;
+    EXPECT_EQ(k.uses.back().usage, graph::Usage::Uniform);
+    EXPECT_NE(k.source.find("uniform AgFusedParams"), std::string::npos) << k.source;
 }
 
 // Film grain reads the shot frame from the frame constants (its third use): fused, each
