@@ -56,6 +56,11 @@ Axis plan_axis(uint32_t side, int levels) {
     return {h, top << h};
 }
 
+// Destination texels per axis one invocation of the first downsample computes: neighbours
+// share most of their 6x6 footprints, so a 4x4 block loads and thresholds each frame pixel
+// ~2.4 times instead of ~4.5 (2x2) or 9 (one texel). The coarser downsamples use it too.
+constexpr int kDownBlock = 4;
+
 struct GaussPush {
     float g0, r0, c;
     int32_t radius;
@@ -234,22 +239,28 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
         p.shader = "bloom_down.comp";
         p.defines = {mode};
         if (first) {
-            // Frame pixels the six domain texels of a footprint can touch, per axis.
+            // Frame pixels the 2 kDownBlock + 4 domain texels of a block's footprint can
+            // touch, per axis.
             auto span = [](uint32_t frame, uint32_t domain) {
-                return frame == domain ? 6 : int(std::ceil(6.0 * frame / domain)) + 1;
+                const int texels = 2 * kDownBlock + 4;
+                return frame == domain ? texels
+                                       : int(std::ceil(double(texels) * frame / domain)) + 1;
             };
             p.defines.push_back("FIRST=1");
             p.defines.push_back("SPAN_X=" + std::to_string(span(full.w, ax.domain)));
             p.defines.push_back("SPAN_Y=" + std::to_string(span(full.h, ay.domain)));
         }
         if (first && karis) p.defines.push_back("KARIS=1");
-        if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
+        if (sampled)
+            p.defines.push_back("KERNEL_LINEAR=1");
+        else
+            p.defines.push_back("BLOCK=" + std::to_string(kDownBlock));
         p.uses = {read_use(down[size_t(k - 1)], sampled),
                   {down[size_t(k)], graph::Usage::StorageWrite}};
         p.push_constants = graph::push_bytes(push);
         p.dispatch.cover = down[size_t(k)];
-        // The first level: 2x2 texels per invocation (bloom_down.comp's down_first_block).
-        if (first) p.dispatch.local_x = p.dispatch.local_y = 16;
+        // The loads kernel: a block of texels per invocation (bloom_down.comp's down_block).
+        if (!sampled) p.dispatch.local_x = p.dispatch.local_y = 8 * kDownBlock;
         ctx.add_pass(std::move(p), "down" + std::to_string(k));
     }
 
@@ -272,6 +283,16 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
         graph::Pass p;
         p.shader = "bloom_up.comp";
         if (linear) p.defines.push_back("KERNEL_LINEAR=1");
+        if (k == 1) {
+            // Level 1 stores itself with the composite's tent blur applied, 2x2 texels per
+            // invocation (bloom_up.comp's up_tent_block): the full-resolution composite is
+            // then a bilinear step.
+            p.defines.push_back("PRE_TENT=1");
+            p.dispatch.local_x = p.dispatch.local_y = 16;
+        } else if (!linear) {
+            p.defines.push_back("BLOCK=1"); // 2x2 texels per invocation (up_block)
+            p.dispatch.local_x = p.dispatch.local_y = 16;
+        }
         p.uses = {read_use(acc, linear),
                   {down[size_t(k)], graph::Usage::StorageRead},
                   {next, graph::Usage::StorageWrite}};
@@ -292,10 +313,14 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
     push.b = float(intensity * suffix[1]);
     graph::Pass p;
     p.shader = "bloom_up.comp";
-    // Low texels one frame pixel reaches per axis: the tent's 4, or 5 through the stretch.
+    // Low texels one frame pixel reaches per axis: the tent's 4, or 5 through the stretch;
+    // from a pre-blurred level 1 (an up pass ran) the bilinear step's 2, or 3.
+    const bool pre_tent = levels >= 2;
+    const int reach = pre_tent ? 2 : 4;
     p.defines = {"COMPOSITE=1", "BLEND=" + std::to_string(blend),
-                 "SPAN_X=" + std::string(full.w == ax.domain ? "4" : "5"),
-                 "SPAN_Y=" + std::string(full.h == ay.domain ? "4" : "5")};
+                 "SPAN_X=" + std::to_string(full.w == ax.domain ? reach : reach + 1),
+                 "SPAN_Y=" + std::to_string(full.h == ay.domain ? reach : reach + 1)};
+    if (pre_tent) p.defines.push_back("PRE_TENT=1");
     if (linear) p.defines.push_back("KERNEL_LINEAR=1");
     p.uses = {
         read_use(acc, linear), {in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};

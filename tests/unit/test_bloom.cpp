@@ -372,6 +372,60 @@ TEST_F(Bloom, PyramidImpulseKeepsEnergyAndMatchesTheReference) {
     }
 }
 
+// The blocked passes (4x4 texels per downsample invocation, 2x2 per upsample, level 1 stored
+// with the composite's tent blur so that the composite is a bilinear step; levels = 1 keeps
+// the composite's full tent) against the fp64 operator, on frames where the blocks' edges
+// matter: odd sizes (blocks partly outside), a squeeze (90 px onto a 64-texel domain: each
+// domain texel spans 1.4 frame pixels, the widest footprint), a stretch, and every depth
+// from 1 to 7 levels. Bright pixels scattered over the frame (borders and corners included)
+// light every part of each block at once. Tolerance as in
+// PyramidImpulseKeepsEnergyAndMatchesTheReference: (2L - 1) stores of 2^-10 of the light plus
+// one of the output, plus kFloor.
+TEST_F(Bloom, PyramidBlocksMatchTheOperatorAtEveryDepthAndStretch) {
+    const double t = 1.0;
+    for (const auto& [w, h] : {std::pair{90, 45}, std::pair{37, 63}, std::pair{100, 50}})
+        for (int levels : {1, 2, 3, 7}) {
+            SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " levels " +
+                         std::to_string(levels));
+            Image in = constant_image(w, h, 0.5f); // below the threshold: no light
+            const int pts[][2] = {
+                {0, 0},         {w - 1, h - 1},         {w - 1, 0}, {0, h / 2}, {w / 2, h / 3},
+                {w / 3, h - 2}, {w / 2 + 1, h / 3 + 1}, {7, 5}};
+            rb::Plane thr(w, h);
+            int n = 0;
+            for (const auto& q : pts) {
+                const float a = float(20 + 13 * n++);
+                for (int ch = 0; ch < 3; ++ch)
+                    in.at(uint32_t(q[0]), uint32_t(q[1]))[ch] = a;
+                thr.at(q[0], q[1]) = a - t;
+            }
+            const Image out = run("bloom",
+                                  {{"method", "pyramid"},
+                                   {"karis", false},
+                                   {"levels", levels},
+                                   {"threshold", t},
+                                   {"intensity", 1.0}},
+                                  in);
+            const int used = std::min(levels, std::max(rb::halvings(w), rb::halvings(h)));
+            const rb::Plane light =
+                rb::pyramid_light(thr, std::vector<double>(size_t(used), 1.0 / used), false);
+            const double stores = std::max(1.0, 2.0 * used - 1.0);
+            for (int ch = 0; ch < 3; ++ch) {
+                rb::Plane ref = light;
+                for (int y = 0; y < h; ++y)
+                    for (int x = 0; x < w; ++x)
+                        ref.at(x, y) += in.at(uint32_t(x), uint32_t(y))[ch];
+                const Errors e = compare(out, ref, ch, [&](int x, int y, double r) {
+                    return stores * kStore * light.at(x, y) + kStore * r + kFloor;
+                });
+                EXPECT_LE(e.worst_ratio, 1.0) << "channel " << ch << ": max abs " << e.max_abs;
+                if (ch == 0)
+                    std::printf("[bloom blocks] %dx%d L=%d: max abs %.2e (%.2f of tolerance)\n", w,
+                                h, used, e.max_abs, e.worst_ratio);
+            }
+        }
+}
+
 // The pyramid against its definition (issue 15): the fp64 PSF that Jimenez's 13-tap
 // downsample and 3x3 tent upsample produce, derived from the filters' tap weights by the
 // noble identities (support/bloom_psf.h), not by running a pyramid. A 512x512 frame (no
