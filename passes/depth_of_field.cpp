@@ -165,6 +165,14 @@ ResourceId build_blend(BuildContext& ctx, ResourceId color, ResourceId depth, co
     return out;
 }
 
+// The composite's bilinear upsample of a field: one linear-filtered fetch instead of four
+// loads.
+graph::Use linear_read(ResourceId r) {
+    graph::Use u{r, graph::Usage::Sampled};
+    u.filter = graph::Filter::Linear;
+    return u;
+}
+
 ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
                         const CocPush& lens) {
     // Tiles at least as wide as the largest near radius: their 3x3 neighbourhood then holds
@@ -197,8 +205,8 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
     ctx.compute("composite", {.shader = "dof_composite.comp",
                               .uses = {{color, graph::Usage::StorageRead},
                                        {depth, graph::Usage::StorageRead},
-                                       {near, graph::Usage::StorageRead},
-                                       {far, graph::Usage::StorageRead},
+                                       linear_read(near),
+                                       linear_read(far),
                                        {out, graph::Usage::StorageWrite}},
                               .push = graph::push_bytes(c),
                               .cover = out});

@@ -2,14 +2,17 @@
 // depth_of_field (gather): full resolution composite. The background is the sharp input,
 // blended into the far field over CoC diameters IN_FOCUS .. 2 IN_FOCUS; the near field
 // (premultiplied) goes over it: out = near.rgb + (1 - near.a) * background. Both fields are
-// upsampled bilinearly; the far field only from texels where it was computed (a = 1).
+// upsampled bilinearly, one linear-filtered fetch each (lavapipe filters in fp32; the
+// weights here are 1/4 and 3/4, exact at any sub-texel precision); the far field only from
+// texels where it was computed: dof_gather.comp stores it as (rgb, 1) or (0, 0, 0, 0), which
+// is premultiplied by its alpha, so the filtered fetch is the alpha-weighted sum.
 #extension GL_GOOGLE_include_directive : require
 #include "dof.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_0) uniform readonly image2D color_img;
 layout(binding = 1, AG_FMT_1) uniform readonly image2D depth_img;
-layout(binding = 2, AG_FMT_2) uniform readonly image2D near_img;
-layout(binding = 3, AG_FMT_3) uniform readonly image2D far_img;
+layout(binding = 2) uniform sampler2D near_img;
+layout(binding = 3) uniform sampler2D far_img;
 layout(binding = 4, AG_FMT_4) uniform writeonly image2D out_img;
 layout(push_constant) uniform Push {
     float scale, inv_focus, max_coc, sharp, wide;
@@ -48,24 +51,12 @@ void main() {
     vec4 sharp = imageLoad(color_img, p);
     float coc = ag_dof_coc(imageLoad(depth_img, p).r, pc.scale, pc.inv_focus, pc.max_coc);
 
-    ivec2 hsize = imageSize(near_img);
-    vec2 h = (vec2(p) + 0.5) * 0.5 - 0.5;
-    ivec2 i0 = ivec2(floor(h));
-    vec2 f = h - vec2(i0);
+    // Half-resolution texel space: (p + 0.5) / 2; clamp-to-edge is the old index clamp.
+    vec2 uv = (vec2(p) + 0.5) * 0.5 / vec2(textureSize(near_img, 0));
     float ac = abs(coc);
-    // The far field only where the crossfade to it has begun (loads are what costs here).
-    bool want_far = ac > pc.wide - 1.0;
-    vec4 near = vec4(0.0), far = vec4(0.0);
-    for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) {
-            ivec2 q = clamp(i0 + ivec2(i, j), ivec2(0), hsize - 1);
-            float w = (i == 0 ? 1.0 - f.x : f.x) * (j == 0 ? 1.0 - f.y : f.y);
-            near += w * imageLoad(near_img, q);
-            if (want_far) {
-                vec4 fv = imageLoad(far_img, q);
-                far += w * fv.a * vec4(fv.rgb, 1.0);
-            }
-        }
+    // The far field only where the crossfade to it has begun (fetches are what costs here).
+    vec4 near = textureLod(near_img, uv, 0.0);
+    vec4 far = ac > pc.wide - 1.0 ? textureLod(far_img, uv, 0.0) : vec4(0.0);
     // Small CoCs: the full-resolution field; wide ones: the half-resolution field, whose
     // gather radius is reduced so its 2x2 box and bilinear upsample make up the rest of
     // the disc's variance; a one-pixel crossfade between them.
