@@ -101,6 +101,12 @@ vec3 up(ivec2 p) {
     return up_load(p);
 }
 
+#if !COMPOSITE
+// This level's own share, a * its downsample: glow's levels of weight 0 (a = 0, the same for
+// every invocation) skip the load; the stored levels are finite, so the sum is unchanged.
+vec3 own(ivec2 p) { return pc.a != 0.0 ? pc.a * imageLoad(other, p).rgb : vec3(0.0); }
+#endif
+
 #if BLOCK
 // 2x2 texels per invocation: high texels 2n (low texels n-2 .. n+1) and 2n+1 (n-1 .. n+2)
 // read the 5x5 low texels n-2 .. n+2 once for the block (tent is 0 outside a texel's reach).
@@ -126,12 +132,12 @@ void up_block(ivec2 n) {
     for (int k = 0; k < 4; ++k) {
         ivec2 d = n2 + ivec2(k & 1, k >> 1);
         if (!ag_outside(d, pc.size))
-            imageStore(dst, d, bloom_store_value(pc.a * imageLoad(other, d).rgb + pc.b * s[k], 1.0));
+            imageStore(dst, d, bloom_store_value(own(d) + pc.b * s[k], 1.0));
     }
 }
 #endif
 
-#if PRE_TENT
+#if PRE_TENT && !COMPOSITE
 // Level 1 with the composite's [1 2 1] / 4 blur applied (the tent's first factor, see
 // bilinear_up): the composite's full-resolution gather shrinks from the tent's 4x4 (5x5 with a
 // stretch) low texels per pixel to the bilinear step's 2x2 (3x3), at the price of this blur at
@@ -167,7 +173,7 @@ void up_tent_block(ivec2 n) {
             vec3 u = vec3(0.0);
             for (int r = 0; r < 5; ++r)
                 u += tent(n.y - 2 + r, ly[j]) * h[r][i];
-            l[i] = pc.a * imageLoad(other, ivec2(lx[i], ly[j])).rgb + pc.b * u;
+            l[i] = own(ivec2(lx[i], ly[j])) + pc.b * u;
         }
         bx[j][0] = 0.25 * (l[0] + l[2]) + 0.5 * l[1];
         bx[j][1] = 0.25 * (l[1] + l[3]) + 0.5 * l[2];
@@ -293,6 +299,6 @@ void main() {
 #else
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (ag_outside(p, pc.size)) return;
-    imageStore(dst, p, bloom_store_value(pc.a * imageLoad(other, p).rgb + pc.b * up(p), 1.0));
+    imageStore(dst, p, bloom_store_value(own(p) + pc.b * up(p), 1.0));
 #endif
 }
