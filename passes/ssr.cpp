@@ -21,8 +21,22 @@ struct Push {
     float thickness_m, max_distance_m, near_m, edge_fade;
     float roughness, fade_start, cutoff, intensity;
     int32_t refine_steps;
+    int32_t hiz_levels;
 };
 static_assert(sizeof(Push) <= 128);
+
+// std430 push block of shaders/ssr_upsample.comp.
+struct UpsamplePush {
+    float tan_half[2], size[2];
+    float roughness, fade_start, cutoff, intensity;
+    float plane_tol;
+};
+
+// How far (a fraction of the pixel's depth) a half-resolution ray's source pixel may lie off
+// this pixel's plane and still count as the same surface: 2 % keeps rays on one surface on
+// a floor seen at grazing angles, where neighbouring pixels are metres apart in depth, and
+// keeps a wall 10 cm in front of another from lending its rays at 5 m.
+constexpr float kPlaneTolerance = 0.02f;
 
 } // namespace
 
@@ -45,10 +59,13 @@ NodeType ssr_node() {
                  {"reflection", "rgb: radiance from the input colour at the hit (0: none); "
                                 "a: confidence, the hit mask times the fades"}};
     t.params = {
-        choice("method", "dda", {{"linear", "MARCHER=0"}, {"dda", "MARCHER=1"}},
-               "linear: the lecture's march, equal view-space steps of stride_px pixels' footprint "
-               "at the origin; dda: McGuire & Mara 2014, stride_px pixels along the ray's screen "
-               "line with perspective-correct depth"),
+        choice(
+            "method", "dda", {{"linear", "MARCHER=0"}, {"dda", "MARCHER=1"}, {"hiz", "MARCHER=2"}},
+            "linear: the lecture's march, equal view-space steps of stride_px pixels' footprint "
+            "at the origin; dda: McGuire & Mara 2014, stride_px pixels along the ray's screen "
+            "line with perspective-correct depth; hiz: the same line walked cell by cell through a "
+            "min-depth pyramid (Uludag 2014), skipping empty space in large steps and testing "
+            "every pixel near a surface (stride_px unused; max_steps counts cells)"),
         integer("max_steps", 64, {1, 4096}, "", "steps per ray before it gives up"),
         number("stride_px", 0.0, {0, 256}, "px",
                "pixels per step (a hit is then refined by bisection to one pixel); 0: the image "
@@ -69,6 +86,13 @@ NodeType ssr_node() {
                "roughness_fade_start"),
         number("intensity", 1.0, {0, 1e3}, "",
                "weight of the reflection added to the colour output"),
+        integer("hiz_levels", 7, {0, 12}, "",
+                "method hiz: pyramid levels (cells of 2, 4, ... 2^hiz_levels px; at most what "
+                "the image size allows); 0: no pyramid, every pixel along the ray is tested"),
+        choice("resolution", "full", {{"full", ""}, {"half", ""}},
+               "full: one ray per pixel; half: one ray per 2x2 block (from its top-left pixel), "
+               "brought back to full resolution by a depth/normal-aware upsample that never "
+               "blends rays from another surface (about a quarter of the rays' cost)"),
     };
     t.build = [](BuildContext& ctx) {
         const ViewProjection v = view_projection(ctx, "ssr");
@@ -100,25 +124,103 @@ NodeType ssr_node() {
         push.refine_steps = int32_t(std::ceil(std::log2(double(push.stride_px))));
 
         const graph::ResourceId color = ctx.input("color");
+        const graph::ResourceId depth = ctx.input("depth");
+        const graph::ResourceId normal = ctx.input("normal");
         const graph::ResourceId out = ctx.image_like("color", color);
         const graph::ResourceId refl = ctx.image_like("reflection", color);
-        graph::Pass p;
-        p.shader = "ssr.comp";
-        p.defines = ctx.defines_of({"method"});
-        p.uses = {{color, graph::Usage::StorageRead},
-                  {ctx.input("depth"), graph::Usage::StorageRead},
-                  {ctx.input("normal"), graph::Usage::StorageRead},
-                  {out, graph::Usage::StorageWrite},
-                  {refl, graph::Usage::StorageWrite}};
-        if (auto m = ctx.inputs.find("material"); m != ctx.inputs.end()) {
-            p.uses.push_back({m->second, graph::Usage::StorageRead});
-            p.defines.push_back("HAS_MATERIAL=1");
-        } else {
-            p.defines.push_back("HAS_MATERIAL=0");
+        const auto material = ctx.inputs.find("material");
+        const bool has_material = material != ctx.inputs.end();
+        const bool half = pr.text("resolution") == "half";
+        std::vector<std::string> defines = ctx.defines_of({"method"});
+        defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
+        // hiz: the min-depth pyramid, one compiler-scheduled pass per level (no barriers
+        // here); mip m holds the nearest depth over 2^(m+1) px cells.
+        graph::ResourceId hiz = graph::kNoResource;
+        if (pr.text("method") == "hiz") {
+            graph::ImageDesc desc;
+            desc.format = graph::Format::R32F;
+            desc.size = graph::SizeSpec::like(depth, 1, 2);
+            const uint32_t levels =
+                std::min(uint32_t(pr.integer("hiz_levels")),
+                         graph::full_mip_count(graph::scaled(ctx.extent(depth), 1, 2)));
+            desc.mips = std::max(levels, 1u); // the shader binds the image even without levels
+            hiz = ctx.graph.create_image(ctx.id + ".hiz", desc);
+            push.hiz_levels = int32_t(levels);
+            ctx.compute("hiz0", {.shader = "ssr_hiz.comp",
+                                 .defines = {"LEVEL0=1"},
+                                 .uses = {{depth, graph::Usage::StorageRead},
+                                          {hiz, graph::Usage::StorageWrite, 0, 1}},
+                                 .cover = hiz});
+            for (uint32_t m = 1; m < desc.mips; ++m) {
+                graph::Pass down;
+                down.shader = "ssr_hiz.comp";
+                down.defines = {"LEVEL0=0"};
+                down.uses = {{hiz, graph::Usage::StorageRead, m - 1, 1},
+                             {hiz, graph::Usage::StorageWrite, m, 1}};
+                down.dispatch.cover = hiz;
+                down.dispatch.mip = m;
+                ctx.add_pass(std::move(down), "hiz" + std::to_string(m));
+            }
         }
-        p.push_constants = graph::push_bytes(push);
-        p.dispatch.cover = out;
-        ctx.add_pass(std::move(p));
+        auto with_material = [&](std::vector<graph::Use> uses) {
+            if (has_material) uses.push_back({material->second, graph::Usage::StorageRead});
+            return uses;
+        };
+        // The trace's bindings: its own uses, then the material, then the pyramid.
+        auto trace_uses = [&](std::vector<graph::Use> uses) {
+            uses = with_material(std::move(uses));
+            if (hiz != graph::kNoResource) {
+                defines.push_back("HIZ_BINDING=" + std::to_string(uses.size()));
+                uses.push_back({hiz, graph::Usage::Sampled, 0,
+                                std::max(uint32_t(push.hiz_levels), 1u), graph::Filter::Nearest});
+            }
+            return uses;
+        };
+        if (!half) {
+            defines.push_back("HALF_RES=0");
+            std::vector<graph::Use> uses = trace_uses({{color, graph::Usage::StorageRead},
+                                                       {depth, graph::Usage::StorageRead},
+                                                       {normal, graph::Usage::StorageRead},
+                                                       {out, graph::Usage::StorageWrite},
+                                                       {refl, graph::Usage::StorageWrite}});
+            ctx.compute("", {.shader = "ssr.comp",
+                             .defines = defines,
+                             .uses = std::move(uses),
+                             .push = graph::push_bytes(push),
+                             .cover = out});
+        } else {
+            // The rays at half resolution, then the depth/normal-aware upsample + composite.
+            const graph::ResourceId rays =
+                ctx.image_like("rays", color, graph::Format::RGBA16F, 1, 2);
+            defines.push_back("HALF_RES=1");
+            std::vector<graph::Use> uses = trace_uses({{color, graph::Usage::StorageRead},
+                                                       {depth, graph::Usage::StorageRead},
+                                                       {normal, graph::Usage::StorageRead},
+                                                       {rays, graph::Usage::StorageWrite}});
+            ctx.compute("trace", {.shader = "ssr.comp",
+                                  .defines = defines,
+                                  .uses = std::move(uses),
+                                  .push = graph::push_bytes(push),
+                                  .cover = rays});
+            UpsamplePush up{};
+            std::copy(v.tan_half, v.tan_half + 2, up.tan_half);
+            std::copy(v.size, v.size + 2, up.size);
+            up.roughness = push.roughness;
+            up.fade_start = push.fade_start;
+            up.cutoff = push.cutoff;
+            up.intensity = push.intensity;
+            up.plane_tol = kPlaneTolerance;
+            ctx.compute("", {.shader = "ssr_upsample.comp",
+                             .defines = {has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0"},
+                             .uses = with_material({{color, graph::Usage::StorageRead},
+                                                    {depth, graph::Usage::StorageRead},
+                                                    {normal, graph::Usage::StorageRead},
+                                                    {rays, graph::Usage::StorageRead},
+                                                    {out, graph::Usage::StorageWrite},
+                                                    {refl, graph::Usage::StorageWrite}}),
+                             .push = graph::push_bytes(up),
+                             .cover = out});
+        }
         ctx.outputs["color"] = out;
         ctx.outputs["reflection"] = refl;
     };

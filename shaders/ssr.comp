@@ -7,10 +7,21 @@
 //             Screen-Space Ray Tracing", JCGT 3(4)): the ray's end points are projected and
 //             the line between them is walked stride pixels at a time along its major axis,
 //             with 1/depth interpolated linearly in screen space (exact under perspective).
+//   MARCHER=2 (hiz):    the same screen line and 1/depth, walked cell by cell through the
+//             min-depth pyramid of shaders/ssr_hiz.comp (Uludag 2014, GPU Pro 5): a cell the
+//             ray crosses wholly in front of its nearest depth is skipped and the next is one
+//             level coarser; otherwise the ray advances to that depth and goes one level
+//             finer. At the finest level (the depth buffer) each pixel the ray crosses is
+//             tested exactly, so no stride can step over a thin object; max_steps bounds the
+//             cells visited.
 // A hit needs the ray's depth span over a step to overlap [scene depth, scene depth +
 // thickness_m] at a non-sky pixel whose surface faces the ray. With stride > 1 the step
 // that hit is refined by bisection. The hit pixel's colour is the reflected radiance; its
 // confidence is faded near the screen edge, near max_distance_m and with roughness.
+// HALF_RES=1: one ray per 2x2 block, from its top-left pixel (a real pixel: its depth and
+// normal are exact), written to a half-resolution image whose alpha is the confidence without
+// the roughness fade, or -1 where no ray was traced (sky, no normal, too rough, backward);
+// shaders/ssr_upsample.comp brings it back to full resolution, depth/normal aware.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "view.glsl"
@@ -18,10 +29,20 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_0) uniform readonly image2D color_img;
 layout(binding = 1, AG_FMT_1) uniform readonly image2D depth_img;
 layout(binding = 2, AG_FMT_2) uniform readonly image2D normal_img;
+#if HALF_RES
+layout(binding = 3, AG_FMT_3) uniform writeonly image2D out_trace;
+#if HAS_MATERIAL
+layout(binding = 4, AG_FMT_4) uniform readonly image2D material_img;
+#endif
+#else
 layout(binding = 3, AG_FMT_3) uniform writeonly image2D out_color;
 layout(binding = 4, AG_FMT_4) uniform writeonly image2D out_reflection;
 #if HAS_MATERIAL
 layout(binding = 5, AG_FMT_5) uniform readonly image2D material_img;
+#endif
+#endif
+#if MARCHER == 2
+layout(binding = HIZ_BINDING) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells
 #endif
 layout(push_constant) uniform Push {
     vec2 tan_half;
@@ -37,6 +58,7 @@ layout(push_constant) uniform Push {
     float cutoff;
     float intensity;
     int refine_steps;
+    int hiz_levels;
 } pc;
 
 ivec2 g_size;
@@ -59,6 +81,32 @@ bool behind(ivec2 q, float b) {
     float d = imageLoad(depth_img, q).r;
     return !ag_is_sky(d) && b >= d;
 }
+
+#if MARCHER == 2
+// The pyramid's cell c at `level`, clamped into the level (its last texel covers the rest).
+// Each level is a branch with a constant lod: lavapipe takes a texel fetch's lod from one
+// lane of each group of four (measured: per-lane lods read wrong mips), so the lod must be
+// uniform where the fetch runs.
+float hiz_fetch(ivec2 c, const int l) {
+    return texelFetch(hiz_img, clamp(c, ivec2(0), max(textureSize(hiz_img, l) - 1, 0)), l).r;
+}
+float hiz_load(ivec2 c, int level) {
+    switch (level) {
+    case 0: return hiz_fetch(c, 0);
+    case 1: return hiz_fetch(c, 1);
+    case 2: return hiz_fetch(c, 2);
+    case 3: return hiz_fetch(c, 3);
+    case 4: return hiz_fetch(c, 4);
+    case 5: return hiz_fetch(c, 5);
+    case 6: return hiz_fetch(c, 6);
+    case 7: return hiz_fetch(c, 7);
+    case 8: return hiz_fetch(c, 8);
+    case 9: return hiz_fetch(c, 9);
+    case 10: return hiz_fetch(c, 10);
+    default: return hiz_fetch(c, 11);
+    }
+}
+#endif
 
 bool on_screen(vec2 s) {
     return all(greaterThanEqual(s, vec2(0.0))) && all(lessThan(s, vec2(g_size)));
@@ -108,6 +156,74 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
             return true;
         }
         t_prev = t;
+    }
+    return false;
+#elif MARCHER == 2
+    vec3 end = origin + g_dir * len;
+    float k0 = 1.0 / -origin.z, k1 = 1.0 / -end.z;
+    vec2 s0 = ag_project(origin, pc.tan_half, pc.size);
+    vec2 s1 = ag_project(end, pc.tan_half, pc.size);
+    vec2 delta = s1 - s0;
+    float t1 = 1.0;
+    for (int a = 0; a < 2; ++a) {
+        if (delta[a] > 0.0) t1 = min(t1, (pc.size[a] - s0[a]) / delta[a]);
+        else if (delta[a] < 0.0) t1 = min(t1, -s0[a] / delta[a]);
+    }
+    t1 = max(t1, 0.0);
+    k1 = mix(k0, k1, t1);
+    delta *= t1;
+    if (dot(delta, delta) < 1.0) return false;
+    float dk = k1 - k0;
+    // t in [0, 1] along the clipped segment; a cell's exit is where t meets its far edges.
+    // eps (a thousandth of a pixel along the major axis) steps just into the next cell.
+    // An axis the ray (nearly) does not move along never ends a cell: a tiny positive delta.
+    vec2 dsafe = mix(delta, vec2(1e-6), lessThan(abs(delta), vec2(1e-6)));
+    vec2 inv = 1.0 / dsafe;
+    vec2 toward = step(vec2(0.0), dsafe); // 1 where the ray moves to larger coordinates
+    float eps = 1e-3 / max(abs(delta.x), abs(delta.y));
+    ivec2 cell0 = ivec2(s0);
+    // Start where the ray leaves its own pixel.
+    vec2 edge0 = (vec2(cell0) + toward - s0) * inv;
+    float t = min(edge0.x, edge0.y) + eps;
+    int level = -1; // -1: the depth buffer; m >= 0: hiz mip m, cells of 2^(m+1) px
+    for (int i = 0; i < pc.max_steps; ++i) {
+        if (t >= 1.0) return false;
+        vec2 s = s0 + delta * t;
+        float cs = exp2(float(level + 1));
+        vec2 cell = floor(s / cs);
+        vec2 edge = ((cell + toward) * cs - s0) * inv;
+        float t_exit = min(min(edge.x, edge.y), 1.0);
+        float k_in = k0 + dk * t, k_out = k0 + dk * t_exit;
+        float d_in = 1.0 / k_in, d_out = 1.0 / k_out;
+        float zmin;
+        ivec2 pix = clamp(ivec2(cell), ivec2(0), g_size - 1);
+        if (level < 0) {
+            float d = imageLoad(depth_img, pix).r;
+            zmin = ag_is_sky(d) ? 1e30 : d;
+        } else {
+            zmin = hiz_load(ivec2(cell), level);
+        }
+        if (max(d_in, d_out) < zmin) {
+            // Wholly in front of the cell's nearest surface: skip it, look coarser.
+            t = t_exit + eps;
+            level = min(level + 1, pc.hiz_levels - 1);
+        } else if (level < 0) {
+            if (hit_at(pix, min(d_in, d_out), max(d_in, d_out))) {
+                float th = 0.5 * (t + t_exit);
+                hit = s0 + delta * th;
+                float dist = abs(g_dir.z) > 1e-3 ? (-1.0 / (k0 + dk * th) - origin.z) / g_dir.z
+                                                 : th * t1 * len;
+                frac = dist / pc.max_distance_m;
+                return true;
+            }
+            // Behind the surface by more than the thickness (or it faces away): pass on.
+            t = t_exit + eps;
+        } else {
+            // The ray may meet the cell's nearest surface in it: move to that depth (a ray
+            // going deeper is in front of everything in the cell until then), look finer.
+            if (dk < 0.0 && d_in < zmin) t = max(t, (1.0 / zmin - k0) / dk);
+            level -= 1;
+        }
     }
     return false;
 #else
@@ -196,11 +312,18 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
 }
 
 void main() {
+    g_size = imageSize(depth_img);
+#if HALF_RES
+    ivec2 qh = ivec2(gl_GlobalInvocationID.xy);
+    if (ag_outside(qh, imageSize(out_trace))) return;
+    ivec2 q = min(2 * qh, g_size - 1);
+    vec4 refl = vec4(0.0, 0.0, 0.0, -1.0); // -1: no ray from here
+#else
     ivec2 q = ivec2(gl_GlobalInvocationID.xy);
-    g_size = imageSize(out_color);
     if (ag_outside(q, g_size)) return;
     vec4 c = imageLoad(color_img, q);
     vec4 refl = vec4(0.0);
+#endif
     float depth = imageLoad(depth_img, q).r;
     vec3 n = imageLoad(normal_img, q).xyz;
     float nl = length(n);
@@ -219,6 +342,7 @@ void main() {
         n /= nl;
         // A normal facing away from the camera (backward) reflects nothing visible.
         if (dot(n, v) < 0.0) {
+            refl = vec4(0.0);
             g_dir = reflect(v, n);
             vec2 hit;
             float frac;
@@ -231,13 +355,23 @@ void main() {
                 // Distance fade over the last fifth of max_distance_m.
                 float fade_d = clamp((1.0 - frac) * 5.0, 0.0, 1.0);
                 ivec2 h = clamp(ivec2(hit), ivec2(0), g_size - 1);
+#if HALF_RES
+                // The roughness fade is the full-resolution pixel's (the upsample's).
+                refl = vec4(imageLoad(color_img, h).rgb, fade_e * fade_d);
+#else
                 refl = vec4(imageLoad(color_img, h).rgb, fade_e * fade_d * fade_r);
+#endif
             }
         }
     }
+#if HALF_RES
+    refl = vec4(ag_sanitize(refl.rgb), isnan(refl.a) ? 0.0 : refl.a);
+    imageStore(out_trace, qh, refl);
+#else
     refl = vec4(ag_sanitize(refl.rgb), isnan(refl.a) ? 0.0 : refl.a);
     // The composite is artistic: no Fresnel, no metallic tint, just intensity x confidence.
     vec3 outc = ag_sanitize(c.rgb + pc.intensity * refl.a * refl.rgb);
     imageStore(out_color, q, vec4(outc, c.a));
     imageStore(out_reflection, q, refl);
+#endif
 }

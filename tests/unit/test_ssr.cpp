@@ -2,8 +2,11 @@
 // ray-traced mirror reflection (render_reflection) of the demo scene and a mirror-floor
 // scene, plus the hard cases (sky, rays toward the camera / parallel to the screen /
 // grazing / leaving it, backward normals, tiny sizes, missing normals, optional bypass).
+#include "engine/config/builder.h"
 #include "engine/config/config.h"
 #include "engine/error.h"
+#include "engine/graph/compiler.h"
+#include "engine/graph/executor.h"
 #include "engine/pipeline.h"
 #include "engine/scene/demo_scene.h"
 #include "support/screen_space.h"
@@ -63,7 +66,9 @@ Truth trace(const scene::Scene& s, uint32_t w, uint32_t h) {
     return t;
 }
 
-const char* kMethods[] = {R"({"method": "dda"})", R"({"method": "linear"})"};
+const char* kMethods[] = {R"({"method": "dda"})", R"({"method": "linear"})", R"({"method": "hiz"})",
+                          R"({"method": "hiz", "resolution": "half"})",
+                          R"({"method": "dda", "resolution": "half"})"};
 
 } // namespace
 
@@ -95,7 +100,7 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
     const rt::CameraModel cam(b.s.camera, w, h);
     for (const char* params :
          {R"({"method": "dda", "stride_px": 1})", R"({"method": "dda", "stride_px": 4})",
-          R"({"method": "linear", "stride_px": 1, "max_steps": 256})"}) {
+          R"({"method": "linear", "stride_px": 1, "max_steps": 256})", R"({"method": "hiz"})"}) {
         SCOPED_TRACE(params);
         const Out out = run(test::primary_input(prim, b.s.camera), params);
         size_t checked = 0, close = 0, missed = 0;
@@ -182,10 +187,11 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
         scene::Scene scene;
         uint32_t w, h;
         double guard_min_found, guard_max_false, guard_max_rmse, guard_max_off;
+        double guard_half_false, guard_half_off;
     };
     const Case cases[] = {
-        {"demo", scene::demo_scene(), 128, 72, 0.94, 0.05, 0.35, 0.13},
-        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.97, 0.015, 0.15, 0.04},
+        {"demo", scene::demo_scene(), 128, 72, 0.94, 0.05, 0.35, 0.13, 0.12, 0.30},
+        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.97, 0.015, 0.15, 0.04, 0.03, 0.13},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
@@ -216,6 +222,29 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
             score(R"({"method": "linear", "max_steps": 24, "stride_px": 1})");
         // Measured: 0.753 against 0.391 (demo), 0.476 against 0.272 (mirror floor).
         EXPECT_GT(double(d24.found_visible), 1.5 * double(l24.found_visible));
+        // hiz (the default marcher's pyramid walk) against the same bounds; the pyramid only
+        // skips cells the ray passes wholly in front of, so it finds what the pixel-by-pixel
+        // walk without levels finds (a descent that resumes mid-pixel may move a crossing:
+        // measured 0.974 against 0.976 on the demo, 0.998 against 0.999 on the mirror floor).
+        const test::SsrScore h = score(R"({"method": "hiz"})");
+        EXPECT_GE(h.visible_hit_rate(), c.guard_min_found);
+        EXPECT_LE(double(h.false_hits), c.guard_max_false * double(h.truth_hits));
+        EXPECT_LE(h.rmse, c.guard_max_rmse);
+        EXPECT_LE(h.off_share(), c.guard_max_off);
+        const test::SsrScore h0 = score(R"({"method": "hiz", "hiz_levels": 0, "max_steps": 4096})");
+        EXPECT_NEAR(h.visible_hit_rate(), h0.visible_hit_rate(), 0.01);
+        // resolution half: one ray per 2x2 block; at these small sizes a block is a large
+        // share of a reflected object, so the upsample's false hits and off pixels at
+        // reflected silhouettes are several times the full resolution's (measured, hiz half:
+        // demo 224 false = 10.4 %, 26 % off; mirror floor 131 = 2.0 %, 11 % off).
+        for (const char* half : {R"({"method": "hiz", "resolution": "half"})",
+                                 R"({"method": "dda", "resolution": "half"})"}) {
+            const test::SsrScore hh = score(half);
+            EXPECT_GE(hh.visible_hit_rate(), c.guard_min_found - 0.01);
+            EXPECT_LE(double(hh.false_hits), c.guard_half_false * double(hh.truth_hits));
+            EXPECT_LE(hh.rmse, c.guard_max_rmse + 0.05);
+            EXPECT_LE(hh.off_share(), c.guard_half_off);
+        }
     }
 }
 
@@ -485,4 +514,49 @@ TEST_F(Ssr, ShippedConfigValidatesAndRunsOnTheDemoScene) {
     const Image out = p.output("final");
     for (float v : out.data)
         ASSERT_TRUE(std::isfinite(v));
+}
+
+// method hiz: mip 0 of the min-depth pyramid is, texel for texel, the nearest depth over its
+// 2x2 pixels (fp64 min over the R32F depths, the sky as +inf), at an odd size whose last
+// column and row cover one pixel; read back from the graph's own pyramid image. Exact: a
+// min of fp32 values is one of them.
+TEST_F(Ssr, HizPyramidIsTheMinimumDepthOfEachCell) {
+    const scene::Scene s = scene::demo_scene();
+    const rt::Tracer tracer(s);
+    rt::RenderOptions o;
+    o.width = 67;
+    o.height = 41;
+    rt::PrimaryImages p = rt::render_primary(tracer, s.camera, o);
+    p.depth.at(3, 3)[0] = std::numeric_limits<float>::quiet_NaN(); // sky spellings
+    p.depth.at(5, 7)[0] = 1e10f;
+    const test::PrimaryInput in = test::primary_input(p, s.camera);
+    config::BuiltGraph built =
+        config::build_graph(config::parse(ssr_graph(R"({"method": "hiz"})"), "t"), in.info);
+    built.graph.mark_output(built.graph.find_resource("fx.hiz"));
+    graph::Executor exec(*ctx, *shaders, graph::compile(built.graph));
+    exec.upload(config::scene_resource("color"), p.color);
+    exec.upload(config::scene_resource("depth"), p.depth);
+    exec.upload(config::scene_resource("normal"), p.normal);
+    exec.run();
+    const Image hiz = exec.download("fx.hiz");
+    ASSERT_EQ(hiz.width, 34u);
+    ASSERT_EQ(hiz.height, 21u);
+    size_t sky_cells = 0;
+    for (uint32_t y = 0; y < hiz.height; ++y)
+        for (uint32_t x = 0; x < hiz.width; ++x) {
+            double m = std::numeric_limits<double>::infinity();
+            for (uint32_t yy = 2 * y; yy < std::min(2 * y + 2, o.height); ++yy)
+                for (uint32_t xx = 2 * x; xx < std::min(2 * x + 2, o.width); ++xx) {
+                    const double d = p.depth.at(xx, yy)[0];
+                    m = std::min(m, (d > 0 && d < 1e9) ? d : m);
+                }
+            const double got = hiz.at(x, y)[0];
+            if (std::isinf(m)) {
+                ++sky_cells;
+                ASSERT_GE(got, 1e29) << x << "," << y;
+            } else {
+                ASSERT_EQ(got, m) << x << "," << y;
+            }
+        }
+    EXPECT_GT(sky_cells, 0u);
 }
