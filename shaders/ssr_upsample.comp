@@ -6,6 +6,7 @@
 // from the plane through this pixel, along this pixel's normal, within plane_tol of the
 // depth) and face the same way (normal agreement to the 4th power). A ray from another
 // surface never leaks across an edge; a pixel no ray of its surface reaches gets none.
+// Where hits and misses meet, the weightier side wins (see below).
 // A pixel on an even row and column is its own ray's source and gets exactly that ray.
 // The idea is the usual half-resolution resolve (e.g. Stachowiak, "Stochastic Screen-Space
 // Reflections", SIGGRAPH 2015), written for this node's single mirror ray.
@@ -55,8 +56,8 @@ void main() {
         ivec2 half_size = imageSize(trace_img);
         ivec2 base = q >> 1;
         vec2 f = vec2(q & 1) * 0.5; // this pixel between its rays' sources 2j and 2j + 2
-        vec4 sum = vec4(0.0);
-        float wsum = 0.0;
+        vec4 sum = vec4(0.0); // over the rays that hit
+        float wsum = 0.0, whit = 0.0;
         for (int k = 0; k < 4; ++k) {
             ivec2 o = ivec2(k & 1, k >> 1);
             float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
@@ -70,10 +71,16 @@ void main() {
             float wg = max(1.0 - plane, 0.0) * pow(max(dot(ns, n), 0.0), 4.0);
             // No ray from there (alpha -1), or no weight: the sample does not count.
             float w = (t.a >= 0.0 && !ag_is_sky(ds)) ? wb * wg : 0.0;
-            sum += w * t;
             wsum += w;
+            if (t.a > 0.0) {
+                sum += w * t;
+                whit += w;
+            }
         }
-        if (wsum > 1e-4) refl = sum / wsum;
+        // At a reflected silhouette the rays around disagree: the pixel takes the side with
+        // the larger weight (blending a hit with misses would dim the radiance and report a
+        // faint hit where the mirror ray misses), and a hit only the hitting rays' radiance.
+        if (wsum > 1e-4 && whit >= 0.5 * wsum) refl = sum / whit;
         refl.a *= fade_r;
     }
     refl = vec4(ag_sanitize(refl.rgb), isnan(refl.a) ? 0.0 : clamp(refl.a, 0.0, 1.0));

@@ -75,33 +75,56 @@ void ssr_rows(std::vector<Row>& r, const Settings& s) {
         double stride;
         bool is_default;
         double thickness_m = 0.5;
+        const char* resolution = "full";
     };
     // stride 0: automatic (the image height / steps).
     const Setting settings[] = {
-        {"dda", 16, 1, false},           {"dda", 32, 1, false},
-        {"dda", 64, 1, false},           {"dda", 128, 1, false},
-        {"dda", 32, 2, false},           {"dda", 64, 2, false},
-        {"dda", 128, 2, false},          {"dda", 32, 4, false},
-        {"dda", 64, 4, false},           {"linear", 64, 1, false},
-        {"linear", 128, 1, false},       {"linear", 256, 1, false},
-        {"linear", 64, 2, false},        {"linear", 128, 2, false},
-        {"dda", 64, 2, false, 0.1},      {"dda", 64, 2, false, 2.0},
-        {"dda", 64, 4, false, 0.25},     {"dda", 128, 2, false, 0.25},
-        {"dda", 32, 8, false, 0.25},     {"dda", 64, 4, false, 0.1},
-        {"dda", 32, 0, false, 0.25},     {"dda", 64, 0, true, 0.25},
-        {"dda", 128, 0, false, 0.25},    {"linear", 64, 0, false, 0.25},
+        {"dda", 16, 1, false},
+        {"dda", 32, 1, false},
+        {"dda", 64, 1, false},
+        {"dda", 128, 1, false},
+        {"dda", 32, 2, false},
+        {"dda", 64, 2, false},
+        {"dda", 128, 2, false},
+        {"dda", 32, 4, false},
+        {"dda", 64, 4, false},
+        {"linear", 64, 1, false},
+        {"linear", 128, 1, false},
+        {"linear", 256, 1, false},
+        {"linear", 64, 2, false},
+        {"linear", 128, 2, false},
+        {"dda", 64, 2, false, 0.1},
+        {"dda", 64, 2, false, 2.0},
+        {"dda", 64, 4, false, 0.25},
+        {"dda", 128, 2, false, 0.25},
+        {"dda", 32, 8, false, 0.25},
+        {"dda", 64, 4, false, 0.1},
+        {"dda", 32, 0, false, 0.25},
+        {"dda", 64, 0, true, 0.25},
+        {"dda", 128, 0, false, 0.25},
+        {"linear", 64, 0, false, 0.25},
         {"linear", 128, 0, false, 0.25},
+        // hiz: the min-depth pyramid walk (max_steps counts cells; the stride is unused);
+        // half: one ray per 2x2 block and the depth/normal-aware upsample.
+        {"hiz", 64, 0, false, 0.25},
+        {"hiz", 128, 0, false, 0.25},
+        {"hiz", 64, 0, false, 0.25, "half"},
+        {"dda", 64, 0, false, 0.25, "half"},
+        {"dda", 32, 0, false, 0.25, "half"},
     };
     for (const char* name : {"demo", "mirror_floor"})
         for (const Setting& st : settings) {
-            char setting[128], params[128];
+            char setting[160], params[192];
             char stride[32];
             std::snprintf(stride, sizeof stride, st.stride > 0 ? "%g px" : "auto", st.stride);
-            std::snprintf(setting, sizeof setting, "%s, %d steps, stride %s, thickness %g m, %s",
-                          st.method, st.steps, stride, st.thickness_m, name);
-            std::snprintf(params, sizeof params,
-                          R"({"method":"%s","max_steps":%d,"stride_px":%g,"thickness_m":%g})",
-                          st.method, st.steps, st.stride, st.thickness_m);
+            const bool half = std::string(st.resolution) == "half";
+            std::snprintf(setting, sizeof setting, "%s, %d steps, stride %s, thickness %g m%s, %s",
+                          st.method, st.steps, stride, st.thickness_m, half ? ", half res" : "",
+                          name);
+            std::snprintf(
+                params, sizeof params,
+                R"({"method":"%s","max_steps":%d,"stride_px":%g,"thickness_m":%g,"resolution":"%s"})",
+                st.method, st.steps, st.stride, st.thickness_m, st.resolution);
             Row row;
             row.node = "ssr";
             row.setting = setting;

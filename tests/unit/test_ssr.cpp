@@ -190,8 +190,8 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
         double guard_half_false, guard_half_off;
     };
     const Case cases[] = {
-        {"demo", scene::demo_scene(), 128, 72, 0.94, 0.05, 0.35, 0.13, 0.12, 0.30},
-        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.97, 0.015, 0.15, 0.04, 0.03, 0.13},
+        {"demo", scene::demo_scene(), 128, 72, 0.94, 0.05, 0.35, 0.13, 0.08, 0.22},
+        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.97, 0.015, 0.15, 0.04, 0.02, 0.07},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
@@ -234,13 +234,13 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
         const test::SsrScore h0 = score(R"({"method": "hiz", "hiz_levels": 0, "max_steps": 4096})");
         EXPECT_NEAR(h.visible_hit_rate(), h0.visible_hit_rate(), 0.01);
         // resolution half: one ray per 2x2 block; at these small sizes a block is a large
-        // share of a reflected object, so the upsample's false hits and off pixels at
-        // reflected silhouettes are several times the full resolution's (measured, hiz half:
-        // demo 224 false = 10.4 %, 26 % off; mirror floor 131 = 2.0 %, 11 % off).
+        // share of a reflected object, so at reflected silhouettes the upsample misses and
+        // invents more hits than full resolution (measured, dda half: demo found 0.927,
+        // 146 false = 6.8 %, 19 % off; mirror floor 0.983, 84 false = 1.3 %, 5.8 % off).
         for (const char* half : {R"({"method": "hiz", "resolution": "half"})",
                                  R"({"method": "dda", "resolution": "half"})"}) {
             const test::SsrScore hh = score(half);
-            EXPECT_GE(hh.visible_hit_rate(), c.guard_min_found - 0.01);
+            EXPECT_GE(hh.visible_hit_rate(), c.guard_min_found - 0.03);
             EXPECT_LE(double(hh.false_hits), c.guard_half_false * double(hh.truth_hits));
             EXPECT_LE(hh.rmse, c.guard_max_rmse + 0.05);
             EXPECT_LE(hh.off_share(), c.guard_half_off);
