@@ -89,7 +89,7 @@ NodeType ssr_node() {
         integer("hiz_levels", 7, {0, 12}, "",
                 "method hiz: pyramid levels (cells of 2, 4, ... 2^hiz_levels px; at most what "
                 "the image size allows); 0: no pyramid, every pixel along the ray is tested"),
-        choice("resolution", "full", {{"full", ""}, {"half", ""}},
+        choice("resolution", "half", {{"full", ""}, {"half", ""}},
                "full: one ray per pixel; half: one ray per 2x2 block (from its top-left pixel), "
                "brought back to full resolution by a depth/normal-aware upsample that never "
                "blends rays from another surface (about a quarter of the rays' cost)"),

@@ -100,7 +100,7 @@ void ssr_rows(std::vector<Row>& r, const Settings& s) {
         {"dda", 32, 8, false, 0.25},
         {"dda", 64, 4, false, 0.1},
         {"dda", 32, 0, false, 0.25},
-        {"dda", 64, 0, true, 0.25},
+        {"dda", 64, 0, false, 0.25},
         {"dda", 128, 0, false, 0.25},
         {"linear", 64, 0, false, 0.25},
         {"linear", 128, 0, false, 0.25},
@@ -109,7 +109,7 @@ void ssr_rows(std::vector<Row>& r, const Settings& s) {
         {"hiz", 64, 0, false, 0.25},
         {"hiz", 128, 0, false, 0.25},
         {"hiz", 64, 0, false, 0.25, "half"},
-        {"dda", 64, 0, false, 0.25, "half"},
+        {"dda", 64, 0, true, 0.25, "half"},
         {"dda", 32, 0, false, 0.25, "half"},
     };
     for (const char* name : {"demo", "mirror_floor"})

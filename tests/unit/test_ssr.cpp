@@ -66,9 +66,10 @@ Truth trace(const scene::Scene& s, uint32_t w, uint32_t h) {
     return t;
 }
 
-const char* kMethods[] = {R"({"method": "dda"})", R"({"method": "linear"})", R"({"method": "hiz"})",
-                          R"({"method": "hiz", "resolution": "half"})",
-                          R"({"method": "dda", "resolution": "half"})"};
+const char* kMethods[] = {
+    R"({"resolution": "full", "method": "dda"})", R"({"resolution": "full", "method": "linear"})",
+    R"({"resolution": "full", "method": "hiz"})", R"({"method": "hiz", "resolution": "half"})",
+    R"({"method": "dda", "resolution": "half"})"};
 
 } // namespace
 
@@ -99,8 +100,10 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
         }
     const rt::CameraModel cam(b.s.camera, w, h);
     for (const char* params :
-         {R"({"method": "dda", "stride_px": 1})", R"({"method": "dda", "stride_px": 4})",
-          R"({"method": "linear", "stride_px": 1, "max_steps": 256})", R"({"method": "hiz"})"}) {
+         {R"({"resolution": "full", "method": "dda", "stride_px": 1})",
+          R"({"resolution": "full", "method": "dda", "stride_px": 4})",
+          R"({"resolution": "full", "method": "linear", "stride_px": 1, "max_steps": 256})",
+          R"({"resolution": "full", "method": "hiz"})"}) {
         SCOPED_TRACE(params);
         const Out out = run(test::primary_input(prim, b.s.camera), params);
         size_t checked = 0, close = 0, missed = 0;
@@ -165,8 +168,8 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
 
 // Against the ray tracer: the share of the on-screen true hits found, the false hits and
 // the radiance error where both hit, on the demo scene and the mirror-floor scene.
-// Measured at these sizes (demo 128x72, mirror floor 128x96), defaults (dda, 64 steps,
-// automatic stride: 1 and 2 px here, thickness 0.25 m):
+// Measured at these sizes (demo 128x72, mirror floor 128x96), resolution full, dda, 64 steps,
+// automatic stride (1 and 2 px here), thickness 0.25 m (the defaults but resolution):
 //   demo:         found 0.971 of 1442 on-screen hits, false 71 (3.3 % of 2149 true hits),
 //                 rmse 0.272, 9.0 % of the both-hit pixels off by > 0.1 (checker edges
 //                 at this size); the lamp's emission is 12, so one wrong lamp pixel alone
@@ -207,37 +210,39 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
             EXPECT_TRUE(s.finite);
             return s;
         };
-        const test::SsrScore d = score("{}");
+        const test::SsrScore d = score(R"({"resolution": "full"})");
         ASSERT_GT(d.visible, 1000u);
         EXPECT_GE(d.visible_hit_rate(), c.guard_min_found);
         EXPECT_LE(double(d.false_hits), c.guard_max_false * double(d.truth_hits));
         EXPECT_LE(d.rmse, c.guard_max_rmse);
         EXPECT_LE(d.off_share(), c.guard_max_off);
-        const test::SsrScore l = score(R"({"method": "linear"})");
+        const test::SsrScore l = score(R"({"resolution": "full", "method": "linear"})");
         EXPECT_GE(l.visible_hit_rate(), 0.7);
         EXPECT_LE(l.rmse, c.guard_max_rmse);
         EXPECT_LE(l.off_share(), c.guard_max_off);
-        const test::SsrScore d24 = score(R"({"method": "dda", "max_steps": 24, "stride_px": 1})");
+        const test::SsrScore d24 =
+            score(R"({"resolution": "full", "method": "dda", "max_steps": 24, "stride_px": 1})");
         const test::SsrScore l24 =
-            score(R"({"method": "linear", "max_steps": 24, "stride_px": 1})");
+            score(R"({"resolution": "full", "method": "linear", "max_steps": 24, "stride_px": 1})");
         // Measured: 0.753 against 0.391 (demo), 0.476 against 0.272 (mirror floor).
         EXPECT_GT(double(d24.found_visible), 1.5 * double(l24.found_visible));
         // hiz (the default marcher's pyramid walk) against the same bounds; the pyramid only
         // skips cells the ray passes wholly in front of, so it finds what the pixel-by-pixel
         // walk without levels finds (a descent that resumes mid-pixel may move a crossing:
         // measured 0.974 against 0.976 on the demo, 0.998 against 0.999 on the mirror floor).
-        const test::SsrScore h = score(R"({"method": "hiz"})");
+        const test::SsrScore h = score(R"({"resolution": "full", "method": "hiz"})");
         EXPECT_GE(h.visible_hit_rate(), c.guard_min_found);
         EXPECT_LE(double(h.false_hits), c.guard_max_false * double(h.truth_hits));
         EXPECT_LE(h.rmse, c.guard_max_rmse);
         EXPECT_LE(h.off_share(), c.guard_max_off);
-        const test::SsrScore h0 = score(R"({"method": "hiz", "hiz_levels": 0, "max_steps": 4096})");
+        const test::SsrScore h0 =
+            score(R"({"resolution": "full", "method": "hiz", "hiz_levels": 0, "max_steps": 4096})");
         EXPECT_NEAR(h.visible_hit_rate(), h0.visible_hit_rate(), 0.01);
         // resolution half: one ray per 2x2 block; at these small sizes a block is a large
         // share of a reflected object, so at reflected silhouettes the upsample misses and
         // invents more hits than full resolution (measured, dda half: demo found 0.927,
         // 146 false = 6.8 %, 19 % off; mirror floor 0.983, 84 false = 1.3 %, 5.8 % off).
-        for (const char* half : {R"({"method": "hiz", "resolution": "half"})",
+        for (const char* half : {"{}", R"({"method": "hiz", "resolution": "half"})",
                                  R"({"method": "dda", "resolution": "half"})"}) {
             const test::SsrScore hh = score(half);
             EXPECT_GE(hh.visible_hit_rate(), c.guard_min_found - 0.03);
@@ -385,7 +390,7 @@ TEST_F(Ssr, MissingNormalsAreReconstructedAndStillReflect) {
                 "(rmse %.4f)\n",
                 a.visible_hit_rate(), a.rmse, b.visible_hit_rate(), b.rmse);
     EXPECT_TRUE(b.finite);
-    // Measured: 0.997 / 0.991 of the on-screen hits found, rmse 0.104 / 0.104. The
+    // Measured (resolution half): 0.983 / 0.975 of the on-screen hits found, rmse 0.130 / 0.130. The
     // reconstruction differs only at silhouettes, so allow 3 % fewer hits and +0.02 rmse.
     EXPECT_GE(b.visible_hit_rate(), a.visible_hit_rate() - 0.03);
     EXPECT_LE(b.rmse, a.rmse + 0.02);
@@ -530,8 +535,8 @@ TEST_F(Ssr, HizPyramidIsTheMinimumDepthOfEachCell) {
     p.depth.at(3, 3)[0] = std::numeric_limits<float>::quiet_NaN(); // sky spellings
     p.depth.at(5, 7)[0] = 1e10f;
     const test::PrimaryInput in = test::primary_input(p, s.camera);
-    config::BuiltGraph built =
-        config::build_graph(config::parse(ssr_graph(R"({"method": "hiz"})"), "t"), in.info);
+    config::BuiltGraph built = config::build_graph(
+        config::parse(ssr_graph(R"({"resolution": "full", "method": "hiz"})"), "t"), in.info);
     built.graph.mark_output(built.graph.find_resource("fx.hiz"));
     graph::Executor exec(*ctx, *shaders, graph::compile(built.graph));
     exec.upload(config::scene_resource("color"), p.color);
