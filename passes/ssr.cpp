@@ -1,7 +1,10 @@
-// ssr: screen-space reflections. One mirror ray per pixel from the depth and normal buffers,
-// traced in screen space against the depth buffer, either by the lecture's march (equal
-// view-space steps) or by the perspective-correct DDA of McGuire & Mara 2014 ("Efficient GPU
-// Screen-Space Ray Tracing", JCGT 3(4)). See shaders/ssr.comp.
+// ssr: screen-space reflections. One mirror ray per pixel (resolution full) or per 2x2 block
+// (half: shaders/ssr_upsample.comp brings the rays back, depth/normal aware) from the depth
+// and normal buffers, traced in screen space against the depth buffer by the lecture's march
+// (equal view-space steps), the perspective-correct DDA of McGuire & Mara 2014 ("Efficient
+// GPU Screen-Space Ray Tracing", JCGT 3(4)) or a walk through a min-depth pyramid (Uludag,
+// "Hi-Z Screen-Space Cone-Traced Reflections", GPU Pro 5, 2014: shaders/ssr_hiz.comp builds
+// it). See shaders/ssr.comp.
 #include "engine/error.h"
 #include "passes/node.h"
 #include "passes/view.h"
@@ -44,10 +47,12 @@ NodeType ssr_node() {
     NodeType t;
     t.name = "ssr";
     t.doc =
-        "Screen-space reflections: a mirror ray per pixel, reflected about the normal and traced "
-        "against the depth buffer; the colour where it meets the depth buffer is the reflected "
-        "radiance. linear: the lecture's march in equal view-space steps; dda: McGuire & Mara "
-        "2014, a perspective-correct DDA in screen space. Hits fade near the image border, "
+        "Screen-space reflections: a mirror ray per pixel (or per 2x2 block at resolution half, "
+        "upsampled depth/normal aware), reflected about the normal and traced against the depth "
+        "buffer; the colour where it meets the depth buffer is the reflected radiance. linear: "
+        "the lecture's march in equal view-space steps; dda: McGuire & Mara 2014, a "
+        "perspective-correct DDA in screen space; hiz: Uludag 2014, a walk through a min-depth "
+        "pyramid. Hits fade near the image border, "
         "near max_distance_m and with roughness. The colour output is an artistic composite: "
         "input + intensity x confidence x reflection (no Fresnel, no metallic tint).";
     t.inputs = {
