@@ -2,8 +2,11 @@
 // ray-traced mirror reflection (render_reflection) of the demo scene and a mirror-floor
 // scene, plus the hard cases (sky, rays toward the camera / parallel to the screen /
 // grazing / leaving it, backward normals, tiny sizes, missing normals, optional bypass).
+#include "engine/config/builder.h"
 #include "engine/config/config.h"
 #include "engine/error.h"
+#include "engine/graph/compiler.h"
+#include "engine/graph/executor.h"
 #include "engine/pipeline.h"
 #include "engine/scene/demo_scene.h"
 #include "support/screen_space.h"
@@ -63,7 +66,10 @@ Truth trace(const scene::Scene& s, uint32_t w, uint32_t h) {
     return t;
 }
 
-const char* kMethods[] = {R"({"method": "dda"})", R"({"method": "linear"})"};
+const char* kMethods[] = {
+    R"({"resolution": "full", "method": "dda"})", R"({"resolution": "full", "method": "linear"})",
+    R"({"resolution": "full", "method": "hiz"})", R"({"method": "hiz", "resolution": "half"})",
+    R"({"method": "dda", "resolution": "half"})"};
 
 } // namespace
 
@@ -94,8 +100,10 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
         }
     const rt::CameraModel cam(b.s.camera, w, h);
     for (const char* params :
-         {R"({"method": "dda", "stride_px": 1})", R"({"method": "dda", "stride_px": 4})",
-          R"({"method": "linear", "stride_px": 1, "max_steps": 256})"}) {
+         {R"({"resolution": "full", "method": "dda", "stride_px": 1})",
+          R"({"resolution": "full", "method": "dda", "stride_px": 4})",
+          R"({"resolution": "full", "method": "linear", "stride_px": 1, "max_steps": 256})",
+          R"({"resolution": "full", "method": "hiz"})"}) {
         SCOPED_TRACE(params);
         const Out out = run(test::primary_input(prim, b.s.camera), params);
         size_t checked = 0, close = 0, missed = 0;
@@ -160,8 +168,8 @@ TEST_F(Ssr, MirrorFloorUnderAWallHitsThePixelTheClosedFormGives) {
 
 // Against the ray tracer: the share of the on-screen true hits found, the false hits and
 // the radiance error where both hit, on the demo scene and the mirror-floor scene.
-// Measured at these sizes (demo 128x72, mirror floor 128x96), defaults (dda, 64 steps,
-// automatic stride: 1 and 2 px here, thickness 0.25 m):
+// Measured at these sizes (demo 128x72, mirror floor 128x96), resolution full, dda, 64 steps,
+// automatic stride (1 and 2 px here), thickness 0.25 m (the defaults but resolution):
 //   demo:         found 0.971 of 1442 on-screen hits, false 71 (3.3 % of 2149 true hits),
 //                 rmse 0.272, 9.0 % of the both-hit pixels off by > 0.1 (checker edges
 //                 at this size); the lamp's emission is 12, so one wrong lamp pixel alone
@@ -182,10 +190,11 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
         scene::Scene scene;
         uint32_t w, h;
         double guard_min_found, guard_max_false, guard_max_rmse, guard_max_off;
+        double guard_half_false, guard_half_off;
     };
     const Case cases[] = {
-        {"demo", scene::demo_scene(), 128, 72, 0.94, 0.05, 0.35, 0.13},
-        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.97, 0.015, 0.15, 0.04},
+        {"demo", scene::demo_scene(), 128, 72, 0.94, 0.05, 0.35, 0.13, 0.08, 0.22},
+        {"mirror_floor", test::mirror_floor_scene(), 128, 96, 0.97, 0.015, 0.15, 0.04, 0.02, 0.07},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
@@ -201,21 +210,46 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
             EXPECT_TRUE(s.finite);
             return s;
         };
-        const test::SsrScore d = score("{}");
+        const test::SsrScore d = score(R"({"resolution": "full"})");
         ASSERT_GT(d.visible, 1000u);
         EXPECT_GE(d.visible_hit_rate(), c.guard_min_found);
         EXPECT_LE(double(d.false_hits), c.guard_max_false * double(d.truth_hits));
         EXPECT_LE(d.rmse, c.guard_max_rmse);
         EXPECT_LE(d.off_share(), c.guard_max_off);
-        const test::SsrScore l = score(R"({"method": "linear"})");
+        const test::SsrScore l = score(R"({"resolution": "full", "method": "linear"})");
         EXPECT_GE(l.visible_hit_rate(), 0.7);
         EXPECT_LE(l.rmse, c.guard_max_rmse);
         EXPECT_LE(l.off_share(), c.guard_max_off);
-        const test::SsrScore d24 = score(R"({"method": "dda", "max_steps": 24, "stride_px": 1})");
+        const test::SsrScore d24 =
+            score(R"({"resolution": "full", "method": "dda", "max_steps": 24, "stride_px": 1})");
         const test::SsrScore l24 =
-            score(R"({"method": "linear", "max_steps": 24, "stride_px": 1})");
+            score(R"({"resolution": "full", "method": "linear", "max_steps": 24, "stride_px": 1})");
         // Measured: 0.753 against 0.391 (demo), 0.476 against 0.272 (mirror floor).
         EXPECT_GT(double(d24.found_visible), 1.5 * double(l24.found_visible));
+        // hiz (the default marcher's pyramid walk) against the same bounds; the pyramid only
+        // skips cells the ray passes wholly in front of, so it finds what the pixel-by-pixel
+        // walk without levels finds (a descent that resumes mid-pixel may move a crossing:
+        // measured 0.974 against 0.976 on the demo, 0.998 against 0.999 on the mirror floor).
+        const test::SsrScore h = score(R"({"resolution": "full", "method": "hiz"})");
+        EXPECT_GE(h.visible_hit_rate(), c.guard_min_found);
+        EXPECT_LE(double(h.false_hits), c.guard_max_false * double(h.truth_hits));
+        EXPECT_LE(h.rmse, c.guard_max_rmse);
+        EXPECT_LE(h.off_share(), c.guard_max_off);
+        const test::SsrScore h0 =
+            score(R"({"resolution": "full", "method": "hiz", "hiz_levels": 0, "max_steps": 4096})");
+        EXPECT_NEAR(h.visible_hit_rate(), h0.visible_hit_rate(), 0.01);
+        // resolution half: one ray per 2x2 block; at these small sizes a block is a large
+        // share of a reflected object, so at reflected silhouettes the upsample misses and
+        // invents more hits than full resolution (measured, dda half: demo found 0.927,
+        // 146 false = 6.8 %, 19 % off; mirror floor 0.983, 84 false = 1.3 %, 5.8 % off).
+        for (const char* half : {"{}", R"({"method": "hiz", "resolution": "half"})",
+                                 R"({"method": "dda", "resolution": "half"})"}) {
+            const test::SsrScore hh = score(half);
+            EXPECT_GE(hh.visible_hit_rate(), c.guard_min_found - 0.03);
+            EXPECT_LE(double(hh.false_hits), c.guard_half_false * double(hh.truth_hits));
+            EXPECT_LE(hh.rmse, c.guard_max_rmse + 0.05);
+            EXPECT_LE(hh.off_share(), c.guard_half_off);
+        }
     }
 }
 
@@ -356,7 +390,7 @@ TEST_F(Ssr, MissingNormalsAreReconstructedAndStillReflect) {
                 "(rmse %.4f)\n",
                 a.visible_hit_rate(), a.rmse, b.visible_hit_rate(), b.rmse);
     EXPECT_TRUE(b.finite);
-    // Measured: 0.997 / 0.991 of the on-screen hits found, rmse 0.104 / 0.104. The
+    // Measured (resolution half): 0.983 / 0.975 of the on-screen hits found, rmse 0.130 / 0.130. The
     // reconstruction differs only at silhouettes, so allow 3 % fewer hits and +0.02 rmse.
     EXPECT_GE(b.visible_hit_rate(), a.visible_hit_rate() - 0.03);
     EXPECT_LE(b.rmse, a.rmse + 0.02);
@@ -485,4 +519,49 @@ TEST_F(Ssr, ShippedConfigValidatesAndRunsOnTheDemoScene) {
     const Image out = p.output("final");
     for (float v : out.data)
         ASSERT_TRUE(std::isfinite(v));
+}
+
+// method hiz: mip 0 of the min-depth pyramid is, texel for texel, the nearest depth over its
+// 2x2 pixels (fp64 min over the R32F depths, the sky as +inf), at an odd size whose last
+// column and row cover one pixel; read back from the graph's own pyramid image. Exact: a
+// min of fp32 values is one of them.
+TEST_F(Ssr, HizPyramidIsTheMinimumDepthOfEachCell) {
+    const scene::Scene s = scene::demo_scene();
+    const rt::Tracer tracer(s);
+    rt::RenderOptions o;
+    o.width = 67;
+    o.height = 41;
+    rt::PrimaryImages p = rt::render_primary(tracer, s.camera, o);
+    p.depth.at(3, 3)[0] = std::numeric_limits<float>::quiet_NaN(); // sky spellings
+    p.depth.at(5, 7)[0] = 1e10f;
+    const test::PrimaryInput in = test::primary_input(p, s.camera);
+    config::BuiltGraph built = config::build_graph(
+        config::parse(ssr_graph(R"({"resolution": "full", "method": "hiz"})"), "t"), in.info);
+    built.graph.mark_output(built.graph.find_resource("fx.hiz"));
+    graph::Executor exec(*ctx, *shaders, graph::compile(built.graph));
+    exec.upload(config::scene_resource("color"), p.color);
+    exec.upload(config::scene_resource("depth"), p.depth);
+    exec.upload(config::scene_resource("normal"), p.normal);
+    exec.run();
+    const Image hiz = exec.download("fx.hiz");
+    ASSERT_EQ(hiz.width, 34u);
+    ASSERT_EQ(hiz.height, 21u);
+    size_t sky_cells = 0;
+    for (uint32_t y = 0; y < hiz.height; ++y)
+        for (uint32_t x = 0; x < hiz.width; ++x) {
+            double m = std::numeric_limits<double>::infinity();
+            for (uint32_t yy = 2 * y; yy < std::min(2 * y + 2, o.height); ++yy)
+                for (uint32_t xx = 2 * x; xx < std::min(2 * x + 2, o.width); ++xx) {
+                    const double d = p.depth.at(xx, yy)[0];
+                    m = std::min(m, (d > 0 && d < 1e9) ? d : m);
+                }
+            const double got = hiz.at(x, y)[0];
+            if (std::isinf(m)) {
+                ++sky_cells;
+                ASSERT_GE(got, 1e29) << x << "," << y;
+            } else {
+                ASSERT_EQ(got, m) << x << "," << y;
+            }
+        }
+    EXPECT_GT(sky_cells, 0u);
 }
