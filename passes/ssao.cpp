@@ -39,9 +39,29 @@ struct UpsamplePush {
 
 } // namespace
 
+ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId depth,
+                      ResourceId normal) {
+    const ResourceId guide = ctx.image_like("guide", depth, Format::RGBA32F);
+    graph::Pass p;
+    if (normal == graph::kNoResource) {
+        p.shader = "normals_from_depth.comp";
+        p.defines = {"GUIDE=1"};
+        p.uses = {{depth, Usage::StorageRead}, {guide, Usage::StorageWrite}};
+    } else {
+        p.shader = "ssao_guide.comp";
+        p.uses = {{depth, Usage::StorageRead},
+                  {normal, Usage::StorageRead},
+                  {guide, Usage::StorageWrite}};
+    }
+    p.dispatch.cover = guide;
+    p.push_constants = graph::push_bytes(v);
+    ctx.add_pass(std::move(p), normal == graph::kNoResource ? "normals_from_depth" : "guide");
+    return guide;
+}
+
 ResourceId ssao_bilateral(BuildContext& ctx, const ViewProjection& v, ResourceId ao,
-                          ResourceId depth, ResourceId normal, int scale, const SsaoFilter& f,
-                          ResourceId color, ResourceId* color_out) {
+                          ResourceId guide, int scale, const SsaoFilter& f, ResourceId color,
+                          ResourceId* color_out) {
     FilterPush push{};
     std::copy(v.tan_half, v.tan_half + 2, push.tan_half);
     std::copy(v.size, v.size + 2, push.size);
@@ -62,10 +82,8 @@ ResourceId ssao_bilateral(BuildContext& ctx, const ViewProjection& v, ResourceId
         graph::Pass p;
         p.shader = "ssao_bilateral.comp";
         p.defines = {"AXIS=" + std::to_string(axis)};
-        p.uses = {{src, Usage::StorageRead},
-                  {depth, Usage::StorageRead},
-                  {normal, Usage::StorageRead},
-                  {out, Usage::StorageWrite}};
+        p.uses = {
+            {src, Usage::StorageRead}, {guide, Usage::StorageRead}, {out, Usage::StorageWrite}};
         if (last && composite) {
             p.defines.push_back("COMPOSITE=1");
             *color_out = ctx.image_like("color", color);
@@ -78,6 +96,29 @@ ResourceId ssao_bilateral(BuildContext& ctx, const ViewProjection& v, ResourceId
         src = out;
     }
     return out;
+}
+
+ResourceId ssao_upsample(BuildContext& ctx, const ViewProjection& v, ResourceId ao,
+                         ResourceId guide, const SsaoFilter& f, ResourceId color,
+                         ResourceId* color_out) {
+    UpsamplePush up{};
+    std::copy(v.tan_half, v.tan_half + 2, up.tan_half);
+    std::copy(v.size, v.size + 2, up.size);
+    up.inv_depth_sigma = float(1.0 / f.depth_sigma);
+    up.inv_normal_sigma = float(1.0 / f.normal_sigma);
+    const ResourceId full = ctx.image_like("ao", guide, Format::R16F);
+    *color_out = ctx.image_like("color", color);
+    // One invocation per AO texel, writing its 2x2 frame pixels: they share the same four
+    // texels (see the shader), so those are loaded once for four outputs.
+    ctx.compute("upsample", {.shader = "ssao_upsample.comp",
+                             .uses = {{ao, Usage::StorageRead},
+                                      {guide, Usage::StorageRead},
+                                      {full, Usage::StorageWrite},
+                                      {color, Usage::StorageRead},
+                                      {*color_out, Usage::StorageWrite}},
+                             .push = graph::push_bytes(up),
+                             .cover = ao});
+    return full;
 }
 
 NodeType ssao_node() {
@@ -148,8 +189,8 @@ NodeType ssao_node() {
         const ViewProjection v = view_projection(ctx, "ssao");
         const ResourceId color = ctx.input("color");
         const ResourceId depth = ctx.input("depth");
-        const ResourceId normal =
-            ctx.inputs.count("normal") ? ctx.input("normal") : normals_from_depth(ctx, depth);
+        const ResourceId guide = ssao_guide(
+            ctx, v, depth, ctx.inputs.count("normal") ? ctx.input("normal") : graph::kNoResource);
         const bool hemisphere = p.text("method") == "hemisphere";
         const bool half = p.text("resolution") == "half";
         const bool filter = p.boolean("filter");
@@ -173,8 +214,7 @@ NodeType ssao_node() {
         graph::Pass ao;
         ao.shader = "ssao.comp";
         ao.defines = {hemisphere ? "METHOD=0" : "METHOD=1"};
-        ao.uses = {
-            {depth, Usage::StorageRead}, {normal, Usage::StorageRead}, {raw, Usage::StorageWrite}};
+        ao.uses = {{guide, Usage::StorageRead}, {raw, Usage::StorageWrite}};
         ResourceId color_out = graph::kNoResource, ao_out = raw;
         if (fused) {
             color_out = ctx.image_like("color", color);
@@ -191,27 +231,9 @@ NodeType ssao_node() {
         f.depth_sigma = p.number("depth_sigma");
         f.normal_sigma = p.number("normal_sigma");
         if (filter)
-            ao_out = ssao_bilateral(ctx, v, raw, depth, normal, scale, f,
-                                    half ? graph::kNoResource : color, &color_out);
-        if (half) {
-            UpsamplePush up{};
-            std::copy(v.tan_half, v.tan_half + 2, up.tan_half);
-            std::copy(v.size, v.size + 2, up.size);
-            up.inv_depth_sigma = float(1.0 / f.depth_sigma);
-            up.inv_normal_sigma = float(1.0 / f.normal_sigma);
-            const ResourceId full = ctx.image_like("ao", depth, Format::R16F);
-            color_out = ctx.image_like("color", color);
-            ctx.compute("upsample", {.shader = "ssao_upsample.comp",
-                                     .uses = {{ao_out, Usage::StorageRead},
-                                              {depth, Usage::StorageRead},
-                                              {normal, Usage::StorageRead},
-                                              {full, Usage::StorageWrite},
-                                              {color, Usage::StorageRead},
-                                              {color_out, Usage::StorageWrite}},
-                                     .push = graph::push_bytes(up),
-                                     .cover = full});
-            ao_out = full;
-        }
+            ao_out = ssao_bilateral(ctx, v, raw, guide, scale, f, half ? graph::kNoResource : color,
+                                    &color_out);
+        if (half) ao_out = ssao_upsample(ctx, v, ao_out, guide, f, color, &color_out);
         ctx.outputs["color"] = color_out;
         ctx.outputs["ao"] = ao_out;
     };

@@ -5,8 +5,15 @@
 // difference), so a pixel on a silhouette takes its normal from its own surface, not from
 // the one behind the edge.
 // Sky pixels get (0, 0, 0).
+// GUIDE (ssao's guide, passes/ssao.h): writes (camera-facing unit normal, depth) instead.
 #extension GL_GOOGLE_include_directive : require
 #include "view.glsl"
+#ifndef GUIDE
+#define GUIDE 0
+#endif
+#if GUIDE
+#include "ssao.glsl"
+#endif
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_0) uniform readonly image2D depth_img;
 layout(binding = 1, AG_FMT_1) uniform writeonly image2D normal_img;
@@ -59,5 +66,11 @@ void main() {
             if (dot(n, -position_at(p, d)) < 0.0) n = -n;
         }
     }
+#if GUIDE
+    // The same normal ssao made of the stored one (a zero one faces the camera).
+    if (!ag_is_sky(d)) n = ag_ssao_normal(n, position_at(p, d));
+    imageStore(normal_img, p, vec4(n, d));
+#else
     imageStore(normal_img, p, vec4(n, 0.0));
+#endif
 }

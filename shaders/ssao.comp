@@ -15,6 +15,9 @@
 // The result is raised to `power`. Sky pixels are exactly 1; sky samples never occlude.
 // SCALE 2: one AO texel per 2x2 frame pixels, evaluated at the top-left pixel's centre.
 // FUSED: also writes colour x AO (full resolution without the filter: one pass).
+// Depth and normals come as the node's guide (xyz the camera-facing unit normal, w the
+// depth, passes/ssao.h): one imageLoad per horizon step, which on lavapipe is most of the
+// step's cost.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "ssao.glsl"
@@ -25,12 +28,11 @@
 #define FUSED 0
 #endif
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D depth_img;
-layout(binding = 1, AG_FMT_1) uniform readonly image2D normal_img;
-layout(binding = 2, AG_FMT_2) uniform writeonly image2D ao_img;
+layout(binding = 0, AG_FMT_0) uniform readonly image2D guide_img;
+layout(binding = 1, AG_FMT_1) uniform writeonly image2D ao_img;
 #if FUSED
-layout(binding = 3, AG_FMT_3) uniform readonly image2D color_in;
-layout(binding = 4, AG_FMT_4) uniform writeonly image2D color_out;
+layout(binding = 2, AG_FMT_2) uniform readonly image2D color_in;
+layout(binding = 3, AG_FMT_3) uniform writeonly image2D color_out;
 #endif
 layout(push_constant) uniform Push {
     vec2 tan_half;
@@ -46,7 +48,7 @@ layout(push_constant) uniform Push {
 
 const float PI = 3.14159265358979;
 
-float depth_at(ivec2 p) { return imageLoad(depth_img, p).r; }
+float depth_at(ivec2 p) { return imageLoad(guide_img, p).w; }
 bool inside(ivec2 p) { return all(greaterThanEqual(p, ivec2(0))) && all(lessThan(p, ivec2(pc.size))); }
 vec3 position_at(ivec2 p, float d) { return ag_view_position(vec2(p) + 0.5, d, pc.tan_half, pc.size); }
 
@@ -100,9 +102,10 @@ float arc(float h, float n) { return 0.25 * (-cos(2.0 * h - n) + cos(n) + 2.0 * 
 // is not a surface the slice can see there: it is skipped (which errs towards open, as
 // sky samples do). Returns false for such a sample.
 const float kMaxShiftPx = 4.0;
-bool sample_point(ivec2 s, vec2 at, float ds, float ppt, out vec3 X) {
+bool sample_point(ivec2 s, vec2 at, vec4 g, float ppt, out vec3 X) {
+    float ds = g.w;
     vec3 S = position_at(s, ds);
-    vec3 Ns = ag_ssao_normal(imageLoad(normal_img, s).xyz, S);
+    vec3 Ns = g.xyz;
     vec3 R = ag_view_position(at, 1.0, pc.tan_half, pc.size); // the ray, planar depth 1
     float t = dot(S, Ns) / dot(R, Ns);                        // planar depth on the plane
     X = R * t;
@@ -143,10 +146,10 @@ float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
                 vec2 at = centre + sgn * dir_px * off;
                 ivec2 s = ivec2(floor(at));
                 if (!inside(s)) break;
-                float ds = depth_at(s);
-                if (ag_is_sky(ds)) continue; // the sky occludes nothing
+                vec4 g = imageLoad(guide_img, s);
+                if (ag_is_sky(g.w)) continue; // the sky occludes nothing
                 vec3 X;
-                if (!sample_point(s, at, ds, ppt, X)) continue;
+                if (!sample_point(s, at, g, ppt, X)) continue;
                 vec3 H = X - origin;
                 float l2 = dot(H, H);
                 if (l2 > r2 || l2 < 1e-12) continue; // beyond the radius: render_ao ignores it
@@ -173,11 +176,12 @@ void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (ag_outside(p, imageSize(ao_img))) return;
     ivec2 q = min(p * pc.scale, ivec2(pc.size) - 1);
-    float d = depth_at(q);
+    vec4 g = imageLoad(guide_img, q);
+    float d = g.w;
     float ao = 1.0;
     if (!ag_is_sky(d)) {
         vec3 P = position_at(q, d);
-        vec3 N = ag_ssao_normal(imageLoad(normal_img, q).xyz, P);
+        vec3 N = g.xyz;
         // Two decorrelated noise values: the second from a shifted pixel.
         float o = occlusion(q, P, N, ag_ign(vec2(q)), ag_ign(vec2(q) + vec2(47.0, 17.0)));
         // NaN guard: a NaN estimate (degenerate input) must not reach the colour.

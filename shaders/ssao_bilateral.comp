@@ -9,6 +9,7 @@
 // sky pixels stay exactly 1. AO texel p sits on frame pixel p * scale (half resolution:
 // scale 2), where the guides are read.
 // COMPOSITE (the last pass at full resolution): also writes colour x AO.
+// Depth and normals come as the node's guide (passes/ssao.h): one load per tap.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "ssao.glsl"
@@ -20,12 +21,11 @@
 #endif
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_0) uniform readonly image2D ao_in;
-layout(binding = 1, AG_FMT_1) uniform readonly image2D depth_img;
-layout(binding = 2, AG_FMT_2) uniform readonly image2D normal_img;
-layout(binding = 3, AG_FMT_3) uniform writeonly image2D ao_out;
+layout(binding = 1, AG_FMT_1) uniform readonly image2D guide_img;
+layout(binding = 2, AG_FMT_2) uniform writeonly image2D ao_out;
 #if COMPOSITE
-layout(binding = 4, AG_FMT_4) uniform readonly image2D color_in;
-layout(binding = 5, AG_FMT_5) uniform writeonly image2D color_out;
+layout(binding = 3, AG_FMT_3) uniform readonly image2D color_in;
+layout(binding = 4, AG_FMT_4) uniform writeonly image2D color_out;
 #endif
 layout(push_constant) uniform Push {
     vec2 tan_half;
@@ -42,11 +42,12 @@ void main() {
     ivec2 n_ao = imageSize(ao_out);
     if (ag_outside(p, n_ao)) return;
     ivec2 q = min(p * pc.scale, ivec2(pc.size) - 1);
-    float d = imageLoad(depth_img, q).r;
+    vec4 g = imageLoad(guide_img, q);
+    float d = g.w;
     float ao = 1.0;
     if (!ag_is_sky(d)) {
         vec3 P = ag_view_position(vec2(q) + 0.5, d, pc.tan_half, pc.size);
-        vec3 N = ag_ssao_normal(imageLoad(normal_img, q).xyz, P);
+        vec3 N = g.xyz;
         float c = imageLoad(ao_in, p).r;
         float sum = isnan(c) ? 0.0 : c, wsum = isnan(c) ? 0.0 : 1.0;
         float inv_plane = pc.inv_depth_sigma / d;
@@ -59,10 +60,11 @@ void main() {
 #endif
             if (any(lessThan(t, ivec2(0))) || any(greaterThanEqual(t, n_ao))) continue;
             ivec2 tq = min(t * pc.scale, ivec2(pc.size) - 1);
-            float dt = imageLoad(depth_img, tq).r;
+            vec4 gt = imageLoad(guide_img, tq);
+            float dt = gt.w;
             if (ag_is_sky(dt)) continue;
             vec3 Pt = ag_view_position(vec2(tq) + 0.5, dt, pc.tan_half, pc.size);
-            vec3 Nt = ag_ssao_normal(imageLoad(normal_img, tq).xyz, Pt);
+            vec3 Nt = gt.xyz;
             float a = imageLoad(ao_in, t).r;
             float plane = dot(N, Pt - P) * inv_plane;
             float bend = (1.0 - dot(N, Nt)) * pc.inv_normal_sigma;

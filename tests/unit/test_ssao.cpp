@@ -15,6 +15,8 @@
 #include "support/ssao_scenes.h"
 #include "support/vulkan_test.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -395,7 +397,8 @@ TEST_F(Ssao, BilateralFilterDoesNotBlurAcrossADepthStep) {
     v.size[0] = float(w);
     v.size[1] = float(h);
     nodes::SsaoFilter f; // radius 3 texels, depth_sigma 0.02, normal_sigma 0.25
-    const auto out = nodes::ssao_bilateral(b, v, ao_id, depth_id, normal_id, 1, f);
+    const auto guide = nodes::ssao_guide(b, v, depth_id, normal_id);
+    const auto out = nodes::ssao_bilateral(b, v, ao_id, guide, 1, f);
     g.mark_output(out);
     graph::Executor ex(*ctx, *shaders, graph::compile(g));
     ex.upload("ao", ao);
@@ -419,6 +422,138 @@ TEST_F(Ssao, BilateralFilterDoesNotBlurAcrossADepthStep) {
         }
     ASSERT_GT(n, 0u);
     EXPECT_LT(dev, 0.05) << "the checker was not smoothed";
+}
+
+// fp64 reference of the joint bilateral upsample (Kopf et al. 2007) as DESIGN.md's ssao
+// defines it: for frame pixel q, the four AO texels around q / 2, bilinear weights times
+// exp(-(plane / (depth_sigma d))^2 - ((1 - N.Nt) / normal_sigma)^2); sky and NaN texels
+// skipped; no weight left: the texel nearest in depth. Written per pixel, independently of
+// the shader's 2x2 blocks.
+Image upsample_reference(const Image& ao, const Image& depth, const Image& normal,
+                         const nodes::ViewProjection& v, const nodes::SsaoFilter& f) {
+    using V3 = std::array<double, 3>;
+    const int w = int(depth.width), h = int(depth.height);
+    auto sky = [](double d) { return !(d > 0.0) || d >= 1e9; };
+    auto pos = [&](int x, int y) {
+        const double d = depth.at(uint32_t(x), uint32_t(y))[0];
+        const double nx = (x + 0.5) / w * 2.0 - 1.0, ny = (y + 0.5) / h * 2.0 - 1.0;
+        return V3{nx * v.tan_half[0] * d, -ny * v.tan_half[1] * d, -d};
+    };
+    auto dot = [](const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+    auto nrm = [&](int x, int y) { // ag_ssao_normal
+        const float* n = normal.at(uint32_t(x), uint32_t(y));
+        const V3 p = pos(x, y);
+        V3 r{n[0], n[1], n[2]};
+        const double l = dot(r, r);
+        if (!(l > 1e-6)) {
+            const double lp = std::sqrt(dot(p, p));
+            return V3{-p[0] / lp, -p[1] / lp, -p[2] / lp};
+        }
+        for (double& c : r)
+            c /= std::sqrt(l);
+        if (dot(r, p) > 0.0)
+            for (double& c : r)
+                c = -c;
+        return r;
+    };
+    Image out(depth.width, depth.height, 1, 1.0f);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double d = depth.at(uint32_t(x), uint32_t(y))[0];
+            if (sky(d)) continue;
+            const V3 P = pos(x, y), N = nrm(x, y);
+            double sum = 0, wsum = 0, best = 1, best_dist = 1e30;
+            for (int k = 0; k < 4; ++k) {
+                const int ox = k & 1, oy = k >> 1;
+                const int tx = std::min(x / 2 + ox, int(ao.width) - 1);
+                const int ty = std::min(y / 2 + oy, int(ao.height) - 1);
+                const int gx = std::min(2 * tx, w - 1), gy = std::min(2 * ty, h - 1);
+                const double dt = depth.at(uint32_t(gx), uint32_t(gy))[0];
+                const double a = ao.at(uint32_t(tx), uint32_t(ty))[0];
+                if (sky(dt) || std::isnan(a)) continue;
+                const V3 Pt = pos(gx, gy), Nt = nrm(gx, gy);
+                const V3 dp{Pt[0] - P[0], Pt[1] - P[1], Pt[2] - P[2]};
+                const double plane = dot(N, dp) / (f.depth_sigma * d);
+                const double bend = (1.0 - dot(N, Nt)) / f.normal_sigma;
+                const double fx = 0.5 * (x & 1), fy = 0.5 * (y & 1);
+                const double bw = (ox ? fx : 1 - fx) * (oy ? fy : 1 - fy);
+                const double wt = bw * std::exp(-plane * plane - bend * bend);
+                sum += wt * a;
+                wsum += wt;
+                if (std::abs(dt - d) < best_dist) best_dist = std::abs(dt - d), best = a;
+            }
+            out.at(uint32_t(x), uint32_t(y))[0] =
+                float(std::clamp(wsum > 1e-4 ? sum / wsum : best, 0.0, 1.0));
+        }
+    return out;
+}
+
+// The half-resolution upsample (one invocation per AO texel writing 2x2 pixels) against
+// the fp64 reference above, on an odd size (37 x 23: the last texel column and row have
+// one frame pixel, the clamps at the border matter), a slanted plane, a depth step, sky
+// (1e10 and Inf), a zero normal and a NaN AO texel. Inputs are exact in fp16; the output is
+// R16F, so the allowance is fp16's half ulp below 1 (2^-11) plus fp32 arithmetic: 1e-3.
+TEST_F(Ssao, BlockedUpsampleMatchesAnFp64JointBilateralUpsample) {
+    const uint32_t w = 37, h = 23, aw = (w + 1) / 2, ah = (h + 1) / 2;
+    Image depth(w, h, 1), normal(w, h, 4, 0.0f), color(w, h, 4, 0.5f), ao(aw, ah, 1);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            depth.at(x, y)[0] = x < 20 ? 2.0f + 0.0625f * float(x) + 0.03125f * float(y) : 5.0f;
+            if (x >= 30 && y < 6) depth.at(x, y)[0] = 1e10f;
+            float* n = normal.at(x, y);
+            n[0] = x < 20 ? -0.25f : float(int(y % 3) - 1) * 0.125f;
+            n[1] = 0.125f * float(int(x % 5) - 2) / 2.0f;
+            n[2] = 1.0f;
+        }
+    depth.at(5, 20)[0] = std::numeric_limits<float>::infinity();
+    normal.at(8, 8)[0] = normal.at(8, 8)[1] = normal.at(8, 8)[2] = 0.0f; // faces the camera
+    for (uint32_t y = 0; y < ah; ++y)
+        for (uint32_t x = 0; x < aw; ++x)
+            ao.at(x, y)[0] = float((x * 7 + y * 13) % 17) / 16.0f;
+    ao.at(3, 3)[0] = std::numeric_limits<float>::quiet_NaN();
+    graph::Graph g;
+    nodes::BuildContext b{g, "u", {}, nodes::Params(), "", {}};
+    b.width = w;
+    b.height = h;
+    auto import = [&](const std::string& name, graph::Format f, uint32_t iw, uint32_t ih) {
+        graph::ImageDesc d;
+        d.format = f;
+        d.size = graph::SizeSpec::absolute(iw, ih);
+        return g.import_image(name, d);
+    };
+    const auto ao_id = import("ao", graph::Format::R16F, aw, ah);
+    const auto depth_id = import("depth", graph::Format::R32F, w, h);
+    const auto normal_id = import("normal", graph::Format::RGBA16F, w, h);
+    const auto color_id = import("color", graph::Format::RGBA16F, w, h);
+    nodes::ViewProjection v;
+    v.tan_half[1] = std::tan(0.5f);
+    v.tan_half[0] = v.tan_half[1] * float(w) / float(h);
+    v.size[0] = float(w);
+    v.size[1] = float(h);
+    const nodes::SsaoFilter f; // depth_sigma 0.02, normal_sigma 0.25
+    graph::ResourceId color_out = graph::kNoResource;
+    const auto guide = nodes::ssao_guide(b, v, depth_id, normal_id);
+    const auto out = nodes::ssao_upsample(b, v, ao_id, guide, f, color_id, &color_out);
+    g.mark_output(out);
+    g.mark_output(color_out);
+    graph::Executor ex(*ctx, *shaders, graph::compile(g));
+    ex.upload("ao", ao);
+    ex.upload("depth", depth);
+    ex.upload("normal", normal);
+    ex.upload("color", color);
+    ex.run();
+    const Image r = ex.download(g.resource(out).name);
+    const Image c = ex.download(g.resource(color_out).name);
+    const Image ref = upsample_reference(ao, depth, normal, v, f);
+    double worst = 0;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const float a = r.at(x, y)[0], e = ref.at(x, y)[0];
+            ASSERT_NEAR(a, e, 1e-3) << x << "," << y;
+            ASSERT_NEAR(c.at(x, y)[0], 0.5f * e, 1e-3) << "colour x AO at " << x << "," << y;
+            worst = std::max(worst, std::abs(double(a) - e));
+        }
+    std::printf("upsample vs fp64: max |error| %.2e\n", worst);
 }
 
 // The whole node on a depth step (near plane 2 m left of x = 25, far plane 3 m right of it:
