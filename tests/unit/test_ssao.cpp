@@ -13,6 +13,7 @@
 #include "support/raytracer.h"
 #include "support/screen_space.h"
 #include "support/ssao_scenes.h"
+#include "support/test_scenes.h"
 #include "support/vulkan_test.h"
 
 #include <algorithm>
@@ -554,6 +555,102 @@ TEST_F(Ssao, BlockedUpsampleMatchesAnFp64JointBilateralUpsample) {
             worst = std::max(worst, std::abs(double(a) - e));
         }
     std::printf("upsample vs fp64: max |error| %.2e\n", worst);
+}
+
+// The guide made without wired normals: normals_from_depth's 2x2-block path (GUIDE=1)
+// against the ray tracer's facet normals (vertex normals cleared: what depth can give), on
+// an odd size (161 x 121: the last block column and row are half outside) with a floor, a
+// leaning wall, a tessellated sphere and a box. Thresholds as the per-pixel path's own test
+// (SceneTruth.NormalsReconstructedFromDepth...): within a facet fp32 depth gives its plane
+// to ~0.01 degree, so the median is < 0.2; a neighbour on the next facet (3.75 degrees) or
+// across a box crease makes the tail, so the 95th percentile is < 3.75. The depth channel
+// is the input's, bit for bit.
+TEST_F(Ssao, GuideNormalsFromDepthMatchTheRayTracedFacets) {
+    test::Builder sb;
+    const int grey = sb.material({0.5f, 0.5f, 0.5f});
+    sb.quad({-6, 0, 2}, {6, 0, 2}, {6, 0, -12}, {-6, 0, -12}, grey);
+    sb.quad({-6, 0, -8}, {6, 0, -8}, {6, 5, -6}, {-6, 5, -6}, grey);
+    sb.sphere({-1.0f, 1.0f, -4.0f}, 1.0f, 96, 48, grey);
+    sb.box({1.0f, 0.0f, -4.5f}, {2.0f, 1.2f, -3.5f}, grey);
+    for (scene::Mesh& m : sb.s.meshes)
+        m.normals.clear();
+    const scene::Camera cam = test::look_at({0.3, 1.6, 3.0}, {0.0, 0.8, -4.0});
+    const uint32_t w = 161, h = 121;
+    const rt::Tracer tracer(sb.s);
+    rt::RenderOptions o;
+    o.width = w;
+    o.height = h;
+    const rt::PrimaryImages truth = rt::render_primary(tracer, cam, o);
+
+    graph::Graph g;
+    nodes::BuildContext b{g, "g", {}, nodes::Params(), "", {}};
+    b.width = w;
+    b.height = h;
+    b.camera = &cam;
+    graph::ImageDesc dd;
+    dd.format = graph::Format::R32F;
+    dd.size = graph::SizeSpec::absolute(w, h);
+    const auto depth_id = g.import_image("depth", dd);
+    const nodes::ViewProjection v = nodes::view_projection(b, "ssao");
+    const auto guide = nodes::ssao_guide(b, v, depth_id, graph::kNoResource);
+    nodes::BuildContext b2{g, "p", {}, nodes::Params(), "", {}};
+    b2.width = w;
+    b2.height = h;
+    b2.camera = &cam;
+    const auto per_pixel = nodes::normals_from_depth(b2, depth_id); // one invocation per pixel
+    g.mark_output(guide);
+    g.mark_output(per_pixel);
+    graph::Executor ex(*ctx, *shaders, graph::compile(g));
+    ex.upload("depth", truth.depth);
+    ex.run();
+    const Image r = ex.download(g.resource(guide).name);
+    const Image pp = ex.download(g.resource(per_pixel).name);
+    auto angle = [](const float* a, const float* t) {
+        const double la =
+            std::sqrt(double(a[0]) * a[0] + double(a[1]) * a[1] + double(a[2]) * a[2]);
+        const double lt =
+            std::sqrt(double(t[0]) * t[0] + double(t[1]) * t[1] + double(t[2]) * t[2]);
+        const double c =
+            (double(a[0]) * t[0] + double(a[1]) * t[1] + double(a[2]) * t[2]) / (la * lt);
+        return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / 3.14159265358979;
+    };
+    // The blocks compute the per-pixel path's function of the same depths: every pixel
+    // with a reconstructed normal agrees within that path's fp16 rounding (0.1 degree).
+    double worst_pp = 0;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const float* n = pp.at(x, y);
+            if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
+            worst_pp = std::max(worst_pp, angle(r.at(x, y), n));
+        }
+    EXPECT_LT(worst_pp, 0.1) << "the 2x2 blocks differ from one invocation per pixel";
+
+    auto sky = [](float d) { return !(d > 0.0f) || d >= 1e9f; };
+    std::vector<double> errors;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const float d = truth.depth.at(x, y)[0];
+            if (!sky(d)) {
+                ASSERT_EQ(r.at(x, y)[3], d) << "depth at " << x << "," << y;
+            }
+            // Interior: the 3x3 around is surface within 5% of the depth (no silhouette).
+            bool interior = !sky(d) && x > 0 && y > 0 && x + 1 < w && y + 1 < h;
+            for (int dy = -1; dy <= 1 && interior; ++dy)
+                for (int dx = -1; dx <= 1 && interior; ++dx) {
+                    const float dn = truth.depth.at(x + dx, y + dy)[0];
+                    interior = !sky(dn) && std::abs(dn - d) < 0.05f * d;
+                }
+            if (!interior) continue;
+            errors.push_back(angle(r.at(x, y), truth.normal.at(x, y)));
+        }
+    ASSERT_GT(errors.size(), size_t(w * h / 3));
+    std::sort(errors.begin(), errors.end());
+    const double median = errors[errors.size() / 2], p95 = errors[errors.size() * 95 / 100];
+    std::printf("guide normals: %zu interior px, median %.3f deg, 95th %.3f deg; vs per pixel "
+                "worst %.3f deg\n",
+                errors.size(), median, p95, worst_pp);
+    EXPECT_LT(median, 0.2);
+    EXPECT_LT(p95, 3.75);
 }
 
 // The whole node on a depth step (near plane 2 m left of x = 25, far plane 3 m right of it:
