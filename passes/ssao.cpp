@@ -54,8 +54,6 @@ ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId dep
                   {guide, Usage::StorageWrite}};
     }
     p.dispatch.cover = guide;
-    // normals_from_depth's GUIDE path works on 2x2 pixels per invocation (shared depths).
-    if (normal == graph::kNoResource) p.dispatch.local_x = p.dispatch.local_y = 16;
     p.push_constants = graph::push_bytes(v);
     ctx.add_pass(std::move(p), normal == graph::kNoResource ? "normals_from_depth" : "guide");
     return guide;

@@ -31,17 +31,16 @@ float depth_at(ivec2 p) {
 vec3 position_at(ivec2 p, float d) { return ag_view_position(vec2(p) + 0.5, d, pc.tan_half, pc.size); }
 
 // The tangent along one axis: from the centre to the neighbour that fits better. A missing
-// neighbour (sky, outside) loses; with both missing the axis has no tangent. r: the depths
-// at offsets -2..2 along the axis (r[2] the centre's).
-bool tangent(ivec2 p, float r[5], ivec2 step_dir, out vec3 t) {
-    float d = r[2], dm = r[1], dp = r[3];
+// neighbour (sky, outside) loses; with both missing the axis has no tangent.
+bool tangent(ivec2 p, float d, ivec2 step_dir, out vec3 t) {
+    float dm = depth_at(p - step_dir), dp = depth_at(p + step_dir);
     bool has_m = !ag_is_sky(dm), has_p = !ag_is_sky(dp);
     if (!has_m && !has_p) return false;
     bool use_p = has_p;
     if (has_m && has_p) {
         // Extrapolate one more step each way: the side whose second difference is smaller
         // lies on the same surface as the centre.
-        float dmm = r[0], dpp = r[4];
+        float dmm = depth_at(p - 2 * step_dir), dpp = depth_at(p + 2 * step_dir);
         float em = ag_is_sky(dmm) ? abs(dm - d) : abs(2.0 * dm - dmm - d);
         float ep = ag_is_sky(dpp) ? abs(dp - d) : abs(2.0 * dp - dpp - d);
         use_p = ep <= em;
@@ -51,12 +50,13 @@ bool tangent(ivec2 p, float r[5], ivec2 step_dir, out vec3 t) {
     return true;
 }
 
-// The normal at p from the depths along x (rx) and y (ry) around it; 0 where none.
-vec3 normal_from(ivec2 p, float rx[5], float ry[5]) {
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(p, imageSize(normal_img)))) return;
+    float d = depth_at(p);
     vec3 n = vec3(0.0);
     vec3 tx, ty;
-    float d = rx[2];
-    if (!ag_is_sky(d) && tangent(p, rx, ivec2(1, 0), tx) && tangent(p, ry, ivec2(0, 1), ty)) {
+    if (!ag_is_sky(d) && tangent(p, d, ivec2(1, 0), tx) && tangent(p, d, ivec2(0, 1), ty)) {
         // Image y grows downward: x right, y down gives a normal facing the camera after the
         // orientation test below.
         vec3 c = cross(tx, ty);
@@ -66,48 +66,11 @@ vec3 normal_from(ivec2 p, float rx[5], float ry[5]) {
             if (dot(n, -position_at(p, d)) < 0.0) n = -n;
         }
     }
-    return n;
-}
-
 #if GUIDE
-// ssao's guide: one invocation per 2x2 pixels (the node dispatches 16x16 pixels per group).
-// The four pixels' crosses of depths (+-2 along each axis) overlap: their union, 20 depths,
-// is loaded once instead of 4 x 9 (lavapipe is bound by the loads here). Each normal is the
-// same function of the same depths as one invocation per pixel gives.
-void main() {
-    ivec2 o = ivec2(gl_GlobalInvocationID.xy) * 2;
-    ivec2 size = imageSize(normal_img);
-    if (any(greaterThanEqual(o, size))) return;
-    float w[6][6]; // depths at o + (j - 2, i - 2): [i][j], the cross rows/columns only
-    for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j)
-            w[i][j] = (i == 2 || i == 3 || j == 2 || j == 3) ? depth_at(o + ivec2(j - 2, i - 2))
-                                                             : 0.0;
-    for (int b = 0; b < 2; ++b)
-        for (int a = 0; a < 2; ++a) {
-            ivec2 p = o + ivec2(a, b);
-            if (any(greaterThanEqual(p, size))) continue;
-            float rx[5], ry[5];
-            for (int k = 0; k < 5; ++k) {
-                rx[k] = w[b + 2][a + k];
-                ry[k] = w[b + k][a + 2];
-            }
-            float d = rx[2];
-            vec3 n = normal_from(p, rx, ry);
-            // The same normal ssao made of the stored one (a zero one faces the camera).
-            if (!ag_is_sky(d)) n = ag_ssao_normal(n, position_at(p, d));
-            imageStore(normal_img, p, vec4(n, d));
-        }
-}
+    // The same normal ssao made of the stored one (a zero one faces the camera).
+    if (!ag_is_sky(d)) n = ag_ssao_normal(n, position_at(p, d));
+    imageStore(normal_img, p, vec4(n, d));
 #else
-void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(p, imageSize(normal_img)))) return;
-    float rx[5], ry[5];
-    for (int k = 0; k < 5; ++k) {
-        rx[k] = depth_at(p + ivec2(k - 2, 0));
-        ry[k] = k == 2 ? rx[2] : depth_at(p + ivec2(0, k - 2));
-    }
-    imageStore(normal_img, p, vec4(normal_from(p, rx, ry), 0.0));
-}
+    imageStore(normal_img, p, vec4(n, 0.0));
 #endif
+}

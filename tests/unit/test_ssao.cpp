@@ -557,14 +557,14 @@ TEST_F(Ssao, BlockedUpsampleMatchesAnFp64JointBilateralUpsample) {
     std::printf("upsample vs fp64: max |error| %.2e\n", worst);
 }
 
-// The guide made without wired normals: normals_from_depth's 2x2-block path (GUIDE=1)
-// against the ray tracer's facet normals (vertex normals cleared: what depth can give), on
-// an odd size (161 x 121: the last block column and row are half outside) with a floor, a
-// leaning wall, a tessellated sphere and a box. Thresholds as the per-pixel path's own test
+// The guide made without wired normals (normals_from_depth's GUIDE=1 path, written
+// straight into the RGBA32F guide) against the ray tracer's facet normals (vertex normals
+// cleared: what depth can give), on an odd size (161 x 121) with a floor, a leaning wall, a
+// tessellated sphere and a box. Thresholds as the plain path's own test
 // (SceneTruth.NormalsReconstructedFromDepth...): within a facet fp32 depth gives its plane
 // to ~0.01 degree, so the median is < 0.2; a neighbour on the next facet (3.75 degrees) or
 // across a box crease makes the tail, so the 95th percentile is < 3.75. The depth channel
-// is the input's, bit for bit.
+// is the input's, bit for bit, and the normals agree with the plain path's (RGBA16F).
 TEST_F(Ssao, GuideNormalsFromDepthMatchTheRayTracedFacets) {
     test::Builder sb;
     const int grey = sb.material({0.5f, 0.5f, 0.5f});
@@ -597,7 +597,7 @@ TEST_F(Ssao, GuideNormalsFromDepthMatchTheRayTracedFacets) {
     b2.width = w;
     b2.height = h;
     b2.camera = &cam;
-    const auto per_pixel = nodes::normals_from_depth(b2, depth_id); // one invocation per pixel
+    const auto per_pixel = nodes::normals_from_depth(b2, depth_id); // the plain path
     g.mark_output(guide);
     g.mark_output(per_pixel);
     graph::Executor ex(*ctx, *shaders, graph::compile(g));
@@ -614,8 +614,8 @@ TEST_F(Ssao, GuideNormalsFromDepthMatchTheRayTracedFacets) {
             (double(a[0]) * t[0] + double(a[1]) * t[1] + double(a[2]) * t[2]) / (la * lt);
         return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / 3.14159265358979;
     };
-    // The blocks compute the per-pixel path's function of the same depths: every pixel
-    // with a reconstructed normal agrees within that path's fp16 rounding (0.1 degree).
+    // The same function of the same depths as the plain path: every pixel with a
+    // reconstructed normal agrees within that path's fp16 rounding (0.1 degree).
     double worst_pp = 0;
     for (uint32_t y = 0; y < h; ++y)
         for (uint32_t x = 0; x < w; ++x) {
@@ -623,7 +623,7 @@ TEST_F(Ssao, GuideNormalsFromDepthMatchTheRayTracedFacets) {
             if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
             worst_pp = std::max(worst_pp, angle(r.at(x, y), n));
         }
-    EXPECT_LT(worst_pp, 0.1) << "the 2x2 blocks differ from one invocation per pixel";
+    EXPECT_LT(worst_pp, 0.1) << "the guide's normals differ from the plain path's";
 
     auto sky = [](float d) { return !(d > 0.0f) || d >= 1e9f; };
     std::vector<double> errors;
