@@ -15,19 +15,16 @@ layout(location = 0) in vec3 view_position;
 layout(location = 1) in vec3 view_normal;
 layout(location = 2) in vec2 uv;
 layout(location = 3) flat in uint material;
+layout(location = 4) flat in vec4 base_color; // the material (gbuffer.vert)
+layout(location = 5) flat in vec4 emissive;
+layout(location = 6) flat in vec2 metal_rough;
 
-struct Material {
-    vec4 base_color;
-    vec4 emissive;
-    vec4 metal_rough;
-};
 struct Light {
     vec4 position_type;
     vec4 direction;
     vec4 color;
     vec4 cone;
 };
-layout(std430, binding = 2) readonly buffer Materials { Material materials[]; };
 layout(std430, binding = 3) readonly buffer Lights { Light lights[]; };
 
 #ifdef OUT_COLOR
@@ -46,17 +43,16 @@ layout(location = OUT_MATERIAL) out vec4 out_material;
 const float PI = 3.14159265358979;
 
 void main() {
-    Material m = materials[material];
     vec3 n = normalize(view_normal);
     vec3 v = normalize(-view_position);
     if (dot(n, v) < 0.0) n = -n; // two-sided: face the camera
-    vec3 albedo = m.base_color.rgb;
-    float metallic = clamp(m.metal_rough.x, 0.0, 1.0);
-    float rough = clamp(m.metal_rough.y, 0.045, 1.0);
+    vec3 albedo = base_color.rgb;
+    float metallic = clamp(metal_rough.x, 0.0, 1.0);
+    float rough = clamp(metal_rough.y, 0.045, 1.0);
     float a2 = rough * rough * rough * rough;
     vec3 f0 = mix(vec3(0.04), albedo, metallic);
 
-    vec3 color = m.emissive.rgb;
+    vec3 color = emissive.rgb;
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         Light l = lights[i];
         float type = l.position_type.w;
@@ -88,10 +84,13 @@ void main() {
         if (ndl <= 0.0) continue;
         vec3 h = normalize(to_light + v);
         float ndh = max(dot(n, h), 0.0), ndv = max(dot(n, v), 1e-4), vdh = max(dot(v, h), 0.0);
-        float d = a2 / (PI * pow(ndh * ndh * (a2 - 1.0) + 1.0, 2.0));
+        // Small integer powers as products: pow() is exp2(log2()) per lane on lavapipe.
+        float q = ndh * ndh * (a2 - 1.0) + 1.0;
+        float d = a2 / (PI * q * q);
         float k = (rough + 1.0) * (rough + 1.0) / 8.0;
         float vis = 1.0 / ((ndl * (1.0 - k) + k) * (ndv * (1.0 - k) + k) * 4.0);
-        vec3 f = f0 + (1.0 - f0) * pow(1.0 - vdh, 5.0);
+        float s = 1.0 - vdh, s2 = s * s;
+        vec3 f = f0 + (1.0 - f0) * (s2 * s2 * s);
         vec3 diffuse = (1.0 - f) * (1.0 - metallic) * albedo / PI;
         color += (diffuse + d * vis * f) * l.color.rgb * attenuation * ndl;
     }

@@ -17,6 +17,18 @@ layout(location = 0) out vec3 view_position;
 layout(location = 1) out vec3 view_normal;
 layout(location = 2) out vec2 uv;
 layout(location = 3) flat out uint material;
+// The triangle's material, fetched here per vertex rather than per fragment (a lookup by a
+// per-lane index is a gather on lavapipe): base colour, emissive, (metallic, roughness).
+layout(location = 4) flat out vec4 base_color;
+layout(location = 5) flat out vec4 emissive;
+layout(location = 6) flat out vec2 metal_rough;
+
+struct Material {
+    vec4 base_color;
+    vec4 emissive;
+    vec4 metal_rough;
+};
+layout(std430, binding = 2) readonly buffer Materials { Material materials[]; };
 
 void main() {
     vec4 v = ag_frame.view_from_world * vec4(in_position, 1.0);
@@ -25,5 +37,9 @@ void main() {
     view_normal = mat3(ag_frame.view_from_world) * in_normal;
     uv = in_uv;
     material = in_material;
+    Material m = materials[in_material];
+    base_color = m.base_color;
+    emissive = m.emissive;
+    metal_rough = m.metal_rough.xy;
     gl_Position = pc.clip * v;
 }

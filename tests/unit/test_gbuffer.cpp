@@ -36,6 +36,15 @@ scene::Scene quad_scene(float h, float z0) {
     return s;
 }
 
+config::SceneInfo info_for(const scene::Scene& s, uint32_t w, uint32_t h) {
+    config::SceneInfo info;
+    info.width = w;
+    info.height = h;
+    info.scene = &s;
+    info.camera = s.camera;
+    return info;
+}
+
 // Reads scene.depth/normal/color through a graph whose outputs are the G-buffer slots.
 const char* kGraph = R"({"version": "1.0", "passes": [],
   "outputs": {"depth": "scene.depth", "normal": "scene.normal", "color": "scene.color"}})";
@@ -46,12 +55,7 @@ class GBuffer : public test::VulkanTest {
         Image depth, normal, color;
     };
     Result render(const scene::Scene& s, uint32_t w, uint32_t h) {
-        config::SceneInfo info;
-        info.width = w;
-        info.height = h;
-        info.scene = &s;
-        info.camera = s.camera;
-        Pipeline p(*ctx, *shaders, config::parse(kGraph, "gbuffer-test"), info);
+        Pipeline p(*ctx, *shaders, config::parse(kGraph, "gbuffer-test"), info_for(s, w, h));
         p.run({});
         return {p.output("depth"), p.output("normal"), p.output("color")};
     }
@@ -105,11 +109,7 @@ TEST_F(GBuffer, ProjectionMatchesTheCameraMathAtTheQuadsCorners) {
 
 TEST_F(GBuffer, SlotsNobodyReadsAreNotRendered) {
     const scene::Scene s = quad_scene(1.0f, -5.0f);
-    config::SceneInfo info;
-    info.width = 16;
-    info.height = 16;
-    info.scene = &s;
-    info.camera = s.camera;
+    const config::SceneInfo info = info_for(s, 16, 16);
     const graph::Plan plan = plan_for(
         config::parse(R"({"version": "1.0", "passes": [], "outputs": {"d": "scene.depth"}})", "t"),
         info);
@@ -118,4 +118,48 @@ TEST_F(GBuffer, SlotsNobodyReadsAreNotRendered) {
         EXPECT_NE(r.name, "scene.color");
     }
     EXPECT_NE(plan.graph.find_resource("scene.depth"), graph::kNoResource);
+}
+
+namespace {
+
+const char* kEverySlot = R"({"version": "1.0", "passes": [], "outputs": {"depth": "scene.depth",
+  "normal": "scene.normal", "color": "scene.color", "material": "scene.material"}})";
+
+} // namespace
+
+// A pixel nothing hits holds the sky's values in every slot (the attachments' clear values).
+TEST_F(GBuffer, SkyPixelsHoldTheSkyValuesInEverySlot) {
+    const scene::Scene s = quad_scene(1.0f, -5.0f);
+    const config::SceneInfo info = info_for(s, 64, 48);
+    Pipeline p(*ctx, *shaders, config::parse(kEverySlot, "gbuffer-sky"), info);
+    p.run({});
+    const Image depth = p.output("depth"), normal = p.output("normal"), color = p.output("color"),
+                material = p.output("material");
+    size_t sky = 0;
+    for (uint32_t y = 0; y < info.height; ++y)
+        for (uint32_t x = 0; x < info.width; ++x) {
+            if (depth.at(x, y)[0] != 1e10f) continue; // exact: r32f holds 1e10's float
+            ++sky;
+            for (int c = 0; c < 4; ++c)
+                ASSERT_EQ(normal.at(x, y)[c], 0.0f) << x << "," << y; // no normal, exactly
+            // The ambient radiance through rgba16f: within half a half-float step (2^-11).
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(color.at(x, y)[c], s.ambient[c], s.ambient[c] * 4.9e-4f);
+            ASSERT_EQ(color.at(x, y)[3], 1.0f);
+            ASSERT_EQ(material.at(x, y)[0], 1.0f); // roughness 1, metallic 0
+            ASSERT_EQ(material.at(x, y)[1], 0.0f);
+        }
+    // The quad (±1 m at 5 m) covers the middle; the corners and edges are sky.
+    EXPECT_GT(sky, size_t(info.width * info.height / 4));
+    EXPECT_LT(sky, size_t(info.width * info.height));
+    EXPECT_NEAR(depth.at(32, 24)[0], 5.0f, 1e-4f);
+}
+
+// Geometry far away (a depth-buffer value within 1e-6 of the cleared 1) is still drawn.
+TEST_F(GBuffer, AFarSurfaceCoversTheSky) {
+    const scene::Scene s = quad_scene(1e5f, -1e5f); // 100 km away, filling the view
+    const Result r = render(s, 32, 32);
+    for (uint32_t y : {0u, 16u, 31u})
+        for (uint32_t x : {0u, 16u, 31u})
+            EXPECT_NEAR(r.depth.at(x, y)[0], 1e5f, 1e5f * 1e-4f) << x << "," << y;
 }
