@@ -7,6 +7,7 @@
 #include "engine/graph/verifier.h"
 
 #include <algorithm>
+#include <chrono>
 
 namespace ag::graph {
 
@@ -46,7 +47,12 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
     m.slots = std::max(1u, options.frames_in_flight);
     m.slot_views.resize(m.slots);
     m.slot_frame.assign(m.slots, ~uint64_t(0));
+    using clock = std::chrono::steady_clock;
+    auto ms_since = [](clock::time_point t) {
+        return std::chrono::duration<double, std::milli>(clock::now() - t).count();
+    };
     // Allocation.
+    const auto t_alloc = clock::now();
     m.allocate_physicals(ctx, plan_);
     m.allocate_staging(ctx, plan_);
     // The parameters of long fused chains are the plan's own constants (fusion.h).
@@ -55,15 +61,21 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
             upload_buffer(plan_.graph.resource(f.params).name, f.param_bytes.data(),
                           f.param_bytes.size());
     m.create_samplers();
-    // Pipelines and descriptor writes, one set per step.
+    m.setup.allocate_ms = ms_since(t_alloc);
+    // Pipelines (in parallel), then the descriptor writes, one set per step.
+    m.create_step_pipelines(ctx, shaders, plan_, options.pipeline_threads);
+    const auto t_sets = clock::now();
     m.create_descriptor_pool(plan_);
-    m.steps.resize(plan_.steps.size());
     for (size_t i = 0; i < plan_.steps.size(); ++i) {
-        m.create_step_pipeline(ctx, shaders, plan_, i);
         m.write_step_descriptors(plan_, i);
         m.bind_step_targets(plan_, i);
     }
     m.create_timestamp_queries(ctx, plan_);
+    m.setup.descriptors_ms = ms_since(t_sets);
+}
+
+const SetupTimes& Executor::setup_times() const {
+    return impl_->setup;
 }
 
 Executor::~Executor() = default;

@@ -22,6 +22,16 @@ struct PassTiming {
     double ms = 0;
 };
 
+// Where the constructor's time went (wall ms), for the warm-start benchmark.
+struct SetupTimes {
+    double allocate_ms = 0;    // images, buffers, staging, samplers
+    double pipelines_ms = 0;   // every step's SPIR-V, shader modules and pipeline, on `threads`
+    double spirv_ms = 0;       // of which, summed over the threads: SPIR-V from the compiler
+    double create_ms = 0;      // and vkCreate*Pipelines (on lavapipe its LLVM compile)
+    double descriptors_ms = 0; // descriptor pool, sets and writes, attachments, queries
+    unsigned threads = 1;
+};
+
 struct ExecutorOptions {
     // Run the hazard verifier on the plan first (tests switch it off to prove that
     // validation catches what a broken plan does).
@@ -29,6 +39,8 @@ struct ExecutorOptions {
     // Frames the host records before waiting for the oldest (record()): descriptor sets and
     // timestamp queries are kept once per frame slot. 1 for the CPU path.
     uint32_t frames_in_flight = 1;
+    // Threads that create the steps' pipelines; 0: one per core, at most 4.
+    unsigned pipeline_threads = 0;
 };
 
 // One of the host's images, bound to a resource of Plan::host for one recorded frame.
@@ -79,6 +91,7 @@ class Executor {
     const Plan& plan() const { return plan_; }
     const std::vector<PassTiming>& timings() const { return timings_; }
     double gpu_frame_ms() const { return frame_ms_; }
+    const SetupTimes& setup_times() const;
 
     struct Impl; // Vulkan objects and the executor's steps, in executor_impl.h
 

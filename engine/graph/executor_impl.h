@@ -63,6 +63,7 @@ struct Executor::Impl {
     VkDescriptorPool pool = VK_NULL_HANDLE;
     std::vector<VkQueryPool> queries; // one per frame slot
     bool timestamps = false;
+    SetupTimes setup;
     uint64_t frames = 0; // frames run: history resources hold the last one's state after 1
 
     ~Impl();
@@ -77,9 +78,13 @@ struct Executor::Impl {
 
     // ---- pipelines and descriptors (executor_pipelines.cpp) ----
     void create_descriptor_pool(const Plan& plan);
-    // Set layout, pipeline layout and pipeline of step i; records its defines.
+    // Every step's pipeline, on `threads` threads (0: ExecutorOptions' default); sizes
+    // `steps` and fills setup's pipeline times.
+    void create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler& shaders, const Plan& plan,
+                               unsigned threads);
+    // Set layout, pipeline layout and pipeline of step i; adds its times to `t`.
     void create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Plan& plan,
-                              size_t i);
+                              size_t i, SetupTimes& t);
     // The sets of step i, every slot; bindings of host images are written by record.
     void write_step_descriptors(const Plan& plan, size_t i);
     // Points slot's descriptors of host physical `phys` at `view`.

@@ -5,8 +5,14 @@
 #include "engine/vk/check.h"
 #include "engine/vk/spirv_interface.h"
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstring>
+#include <exception>
 #include <functional>
+#include <system_error>
+#include <thread>
 
 namespace ag::graph {
 
@@ -53,15 +59,30 @@ const std::vector<uint32_t>& checked(const std::vector<uint32_t>& spirv, const G
     return spirv;
 }
 
+double now_ms() {
+    using namespace std::chrono;
+    return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// Adds the time `f` takes to `total` (one thread's share of SetupTimes).
+template <class F> auto timed(double& total, F&& f) {
+    const double t0 = now_ms();
+    auto r = f();
+    total += now_ms() - t0;
+    return r;
+}
+
 VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
                                  const Pass& pass, const std::vector<std::string>& defines,
-                                 VkPipelineLayout layout) {
+                                 VkPipelineLayout layout, SetupTimes& t) {
     // A fused pass brings its generated GLSL (engine/graph/fusion.cpp).
-    VkShaderModule module =
-        make_module(ctx, checked(pass.source.empty()
-                                     ? shaders.compile(pass.shader, defines)
-                                     : shaders.compile_source(pass.shader, pass.source, defines),
-                                 g, pass, pass.shader));
+    VkShaderModule module = make_module(
+        ctx, timed(t.spirv_ms, [&] {
+            return checked(pass.source.empty()
+                               ? shaders.compile(pass.shader, defines)
+                               : shaders.compile_source(pass.shader, pass.source, defines),
+                           g, pass, pass.shader);
+        }));
     VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -69,7 +90,9 @@ VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, 
     cp.stage.pName = "main";
     cp.layout = layout;
     VkPipeline pipeline = VK_NULL_HANDLE;
-    VkResult r = vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &cp, nullptr, &pipeline);
+    const VkResult r = timed(t.create_ms, [&] {
+        return vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &cp, nullptr, &pipeline);
+    });
     vkDestroyShaderModule(ctx.device(), module, nullptr);
     check(r, "vkCreateComputePipelines");
     return pipeline;
@@ -78,12 +101,14 @@ VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, 
 // Dynamic rendering, the fixed vertex layout of RasterDraw, viewport and scissor dynamic.
 VkPipeline make_raster_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
                                 const Pass& pass, const std::vector<std::string>& defines,
-                                VkPipelineLayout layout) {
+                                VkPipelineLayout layout, SetupTimes& t) {
     const RasterDraw& draw = pass.raster;
-    VkShaderModule vert = make_module(
-        ctx, checked(shaders.compile(draw.vertex_shader, defines), g, pass, draw.vertex_shader));
-    VkShaderModule frag = make_module(ctx, checked(shaders.compile(draw.fragment_shader, defines),
-                                                   g, pass, draw.fragment_shader));
+    auto module = [&](const std::string& file) {
+        return make_module(ctx, timed(t.spirv_ms, [&] {
+                               return checked(shaders.compile(file, defines), g, pass, file);
+                           }));
+    };
+    VkShaderModule vert = module(draw.vertex_shader), frag = module(draw.fragment_shader);
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
@@ -163,8 +188,10 @@ VkPipeline make_raster_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, c
     info.pDynamicState = &dyn;
     info.layout = layout;
     VkPipeline pipeline = VK_NULL_HANDLE;
-    VkResult r =
-        vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+    const VkResult r = timed(t.create_ms, [&] {
+        return vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr,
+                                         &pipeline);
+    });
     vkDestroyShaderModule(ctx.device(), vert, nullptr);
     vkDestroyShaderModule(ctx.device(), frag, nullptr);
     check(r, "vkCreateGraphicsPipelines");
@@ -196,8 +223,61 @@ void Executor::Impl::create_descriptor_pool(const Plan& plan) {
         check(vkCreateDescriptorPool(device, &pool_info, nullptr, &pool), "vkCreateDescriptorPool");
 }
 
+namespace {
+
+// Threads for the pipeline phase: pipeline creation is lavapipe's LLVM compile, CPU-bound
+// and independent per pipeline (vkCreate*Pipelines is thread-safe for distinct objects).
+unsigned pipeline_threads(size_t steps, unsigned asked) {
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    return unsigned(std::clamp<size_t>(steps, 1, asked ? asked : std::min(hw, 4u)));
+}
+
+} // namespace
+
+// Steps are handed out one at a time, so a slow compile does not hold up a thread's share;
+// each step writes only its own StepObjects. The first failure in step order is rethrown,
+// so a broken graph reports what the serial loop did.
+void Executor::Impl::create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler& shaders,
+                                           const Plan& plan, unsigned asked) {
+    const size_t n = plan.steps.size();
+    steps.resize(n);
+    std::vector<std::exception_ptr> errors(n);
+    const unsigned threads = pipeline_threads(n, asked);
+    std::vector<SetupTimes> times(threads); // each thread's share, summed after the join
+    std::atomic<size_t> next{0};
+    auto work = [&](unsigned t) {
+        for (size_t i; (i = next.fetch_add(1)) < n;) {
+            try {
+                create_step_pipeline(ctx, shaders, plan, i, times[t]);
+            } catch (...) {
+                errors[i] = std::current_exception();
+            }
+        }
+    };
+    const double t0 = now_ms();
+    std::vector<std::thread> workers;
+    for (unsigned t = 1; t < threads; ++t) {
+        try {
+            workers.emplace_back(work, t);
+        } catch (const std::system_error&) {
+            break; // no thread to be had: the ones running take the rest
+        }
+    }
+    work(0);
+    for (std::thread& th : workers)
+        th.join();
+    setup.pipelines_ms = now_ms() - t0;
+    setup.threads = threads;
+    for (const SetupTimes& t : times) {
+        setup.spirv_ms += t.spirv_ms;
+        setup.create_ms += t.create_ms;
+    }
+    for (const std::exception_ptr& e : errors)
+        if (e) std::rethrow_exception(e);
+}
+
 void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
-                                          const Plan& plan, size_t i) {
+                                          const Plan& plan, size_t i, SetupTimes& t) {
     const Graph& g = plan.graph;
     const Pass& pass = g.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
@@ -229,9 +309,9 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     check(vkCreatePipelineLayout(device, &pl, nullptr, &so.layout), "vkCreatePipelineLayout");
 
     if (raster)
-        so.pipeline = make_raster_pipeline(ctx, shaders, g, pass, defines, so.layout);
+        so.pipeline = make_raster_pipeline(ctx, shaders, g, pass, defines, so.layout, t);
     else
-        so.pipeline = make_compute_pipeline(ctx, shaders, g, pass, defines, so.layout);
+        so.pipeline = make_compute_pipeline(ctx, shaders, g, pass, defines, so.layout, t);
     ctx.set_name(uint64_t(so.pipeline), VK_OBJECT_TYPE_PIPELINE, pass.name);
 }
 

@@ -153,7 +153,8 @@ struct Args {
     std::string configs = "graph-configs";
 #endif
     bool nodes = true, whole_graph = true, quick = false;
-    std::string profile; // --profile G.json: only that graph's per-pass costs
+    std::string profile;    // --profile G.json: only that graph's per-pass costs
+    bool warm = false;      // --warm-start: only the default graph's warm start and setup split
     bool embedding = false; // --embedding: only the embedding section (embedding.cpp)
     std::string md;         // --md: the performance.md whose embedding section it rewrites
     uint32_t embed_width = 1920, embed_height = 1080;
@@ -205,6 +206,8 @@ int main(int argc, char** argv) {
             a.quick = true;
         } else if (s == "--profile") {
             a.profile = next();
+        } else if (s == "--warm-start") {
+            a.warm = true;
         } else if (s == "--embedding") {
             a.embedding = true;
         } else if (s == "--embedding-size") {
@@ -218,6 +221,7 @@ int main(int argc, char** argv) {
             std::cerr << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
                          "[--csv out.csv] [--cache dir] [--filter node] [--graph-csv out.csv] "
                          "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json] "
+                         "[--warm-start] "
                          "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
         }
@@ -235,6 +239,11 @@ int main(int argc, char** argv) {
             return 0;
         }
         const Settings& set = a.settings;
+        if (a.warm) {
+            warm_start(ctx, shaders, config::load_file(a.configs + "/default.json"), set.width,
+                       set.height, nullptr);
+            return 0;
+        }
         if (!a.profile.empty()) {
             profile_graph(ctx, shaders, a.profile, set.width, set.height, a.runs);
             return 0;

@@ -8,6 +8,8 @@
 
 #include "engine/config/config.h"
 #include "engine/graph/compiler.h"
+#include "engine/graph/executor.h"
+#include "engine/scene/demo_scene.h"
 #include "engine/scene/test_frame.h"
 
 #include <algorithm>
@@ -99,7 +101,12 @@ struct Case {
     std::string graph, label; // graph: a label; label: "fused" / "unfused"
     config::GraphConfig config;
     bool fusion = true, depth = false;
+    const scene::Scene* scene = nullptr; // drawn by the G-buffer pass instead of the test frame
 };
+
+// Every G-buffer slot of the scene as an output: the raster pass alone, all four attachments.
+const char* kGBuffer = R"({"version": "1.0", "passes": [], "outputs": {"color": "scene.color",
+  "depth": "scene.depth", "normal": "scene.normal", "material": "scene.material"}})";
 
 struct Result {
     double first_ms = 0, steady_ms = 0, steady_min = 0, copy_ms = 0;
@@ -119,11 +126,19 @@ std::vector<Result> run_cases(vk::Context& ctx, vk::ShaderCompiler& shaders,
     std::vector<Result> out(cases.size());
     std::vector<std::vector<double>> frames(cases.size());
     std::vector<std::map<std::string, std::vector<double>>> per_pass(cases.size());
+    auto input = [&](const Case& c) -> const FrameInputs& {
+        static const FrameInputs none;
+        return c.scene ? none : c.depth ? with_depth : colour_only;
+    };
     for (size_t i = 0; i < cases.size(); ++i) {
-        ps.push_back(std::make_unique<Pipeline>(ctx, shaders, cases[i].config,
-                                                scene_for(w, h, cases[i].depth),
+        config::SceneInfo info = scene_for(w, h, cases[i].depth);
+        if (cases[i].scene) {
+            info.scene = cases[i].scene;
+            info.camera = cases[i].scene->camera;
+        }
+        ps.push_back(std::make_unique<Pipeline>(ctx, shaders, cases[i].config, info,
                                                 graph::CompileOptions{.fusion = cases[i].fusion}));
-        ps.back()->run(cases[i].depth ? with_depth : colour_only);
+        ps.back()->run(input(cases[i]));
         out[i].first_ms = ps.back()->gpu_frame_ms();
         out[i].passes = ps.back()->plan().steps.size();
         out[i].fused_groups = ps.back()->plan().fused.size();
@@ -131,7 +146,7 @@ std::vector<Result> run_cases(vk::Context& ctx, vk::ShaderCompiler& shaders,
     }
     for (int r = 0; r < runs; ++r)
         for (size_t i = 0; i < cases.size(); ++i) {
-            ps[i]->run(cases[i].depth ? with_depth : colour_only);
+            ps[i]->run(input(cases[i]));
             frames[i].push_back(ps[i]->gpu_frame_ms());
             for (const auto& t : ps[i]->timings())
                 per_pass[i][t.name].push_back(t.ms);
@@ -268,10 +283,17 @@ void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const st
             << "," << groups << ",," << median_of(compile_ms) << ",ms\n";
     }
 
-    // Warm start: a new shader compiler (its memory cache empty, the disk cache filled by
-    // the runs above), the default graph's pipeline at 1080p, and its first frame read back.
+    warm_start(ctx, shaders, def, quick ? 960 : 1920, quick ? 540 : 1080, &csv);
+}
+
+void warm_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::GraphConfig& def,
+                uint32_t w, uint32_t h, std::ostream* csv) {
+    const std::string device = ctx.device_description();
+    // The disk cache filled first (a no-op after the whole-graph runs above).
+    { const Pipeline fill(ctx, shaders, def, scene_for(w, h, true)); }
+    // Warm start: a new shader compiler (its memory cache empty, the disk cache filled), the
+    // default graph's pipeline at w x h, and its first frame read back.
     {
-        const uint32_t w = quick ? 960 : 1920, h = quick ? 540 : 1080;
         const FrameInputs in = frame_with_depth(w, h);
         std::vector<double> ms, setup_ms, gpu_ms;
         for (int r = 0; r < 3; ++r) {
@@ -290,12 +312,44 @@ void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const st
         std::printf("warm start to the first frame (default graph, %ux%u): %.1f ms (setup %.1f ms, "
                     "first frame's GPU time %.1f ms)\n",
                     w, h, median_of(ms), median_of(setup_ms), median_of(gpu_ms));
-        csv << "warm_start,default,fused,\"" << device << "\"," << w << "," << h << ",,,,,,,,,,"
-            << median_of(ms) << ",ms\n";
-        csv << "warm_start_setup,default,fused,\"" << device << "\"," << w << "," << h
-            << ",,,,,,,,,," << median_of(setup_ms) << ",ms\n";
-        csv << "warm_start_gpu,default,fused,\"" << device << "\"," << w << "," << h << ",,,,,,,,,,"
-            << median_of(gpu_ms) << ",ms\n";
+        // The setup split: the executor alone (after building and compiling the graph), its
+        // pipelines made on one thread and on the default pool, back to back, fresh compilers.
+        const config::SceneInfo info = scene_for(w, h, true);
+        for (unsigned threads : {1u, 0u}) {
+            std::vector<double> build, alloc, pipes, spirv, create, sets;
+            unsigned used = 1;
+            size_t steps = 0;
+            for (int r = 0; r < 3; ++r) {
+                const double t0 = now_ms();
+                vk::ShaderCompiler fresh;
+                const config::BuiltGraph built = config::build_graph(def, info);
+                graph::Plan plan = graph::compile(built.graph);
+                build.push_back(now_ms() - t0);
+                steps = plan.steps.size();
+                graph::Executor ex(ctx, fresh, std::move(plan), {.pipeline_threads = threads});
+                const graph::SetupTimes& st = ex.setup_times();
+                alloc.push_back(st.allocate_ms);
+                pipes.push_back(st.pipelines_ms);
+                spirv.push_back(st.spirv_ms);
+                create.push_back(st.create_ms);
+                sets.push_back(st.descriptors_ms);
+                used = st.threads;
+            }
+            std::printf("  setup split, %u pipeline thread(s), %zu steps: build+compile %.1f ms, "
+                        "memory %.1f ms, pipelines %.1f ms (summed over threads: SPIR-V %.1f ms, "
+                        "vkCreate*Pipelines %.1f ms), descriptors %.1f ms\n",
+                        used, steps, median_of(build), median_of(alloc), median_of(pipes),
+                        median_of(spirv), median_of(create), median_of(sets));
+        }
+        if (csv)
+            *csv << "warm_start,default,fused,\"" << device << "\"," << w << "," << h
+                 << ",,,,,,,,,," << median_of(ms) << ",ms\n";
+        if (csv)
+            *csv << "warm_start_setup,default,fused,\"" << device << "\"," << w << "," << h
+                 << ",,,,,,,,,," << median_of(setup_ms) << ",ms\n";
+        if (csv)
+            *csv << "warm_start_gpu,default,fused,\"" << device << "\"," << w << "," << h
+                 << ",,,,,,,,,," << median_of(gpu_ms) << ",ms\n";
     }
 }
 
@@ -303,8 +357,11 @@ void profile_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::str
                    uint32_t w, uint32_t h, int runs) {
     const config::GraphConfig copy = config::parse(kCopy, "bench:copy");
     const config::GraphConfig g = config::load_file(graph_path);
+    const config::GraphConfig gbuffer = config::parse(kGBuffer, "bench:gbuffer");
+    const scene::Scene demo = scene::demo_scene();
     const std::vector<Case> cases = {{"copy", "unfused", copy, false, false},
-                                     {graph_path, "fused", g, true, true}};
+                                     {graph_path, "fused", g, true, true},
+                                     {"gbuffer", "fused", gbuffer, true, false, &demo}};
     std::vector<Result> res = run_cases(ctx, shaders, cases, w, h, runs);
     double copy_ms = 0;
     for (const auto& [name, ms] : res[0].pass_ms)
@@ -317,6 +374,12 @@ void profile_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::str
                      [](const auto& a, const auto& b) { return a.second > b.second; });
     for (const auto& [name, ms] : by_cost)
         std::printf("  %-32s %9.2f ms %7.2f copies\n", name.c_str(), ms, ms / copy_ms);
+    // The demo scene's raster pass (issue 13): steady, and in its first frame (fresh memory).
+    for (const auto& [name, ms] : res[2].pass_ms)
+        if (name == "scene")
+            std::printf("G-buffer of the demo scene (every slot): %.2f ms = %.2f copies steady; "
+                        "first frame %.2f ms = %.2f copies\n",
+                        ms, ms / copy_ms, res[2].first_ms, res[2].first_ms / copy_ms);
 }
 
 } // namespace ag::bench

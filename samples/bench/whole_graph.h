@@ -4,6 +4,7 @@
 #include "engine/vk/context.h"
 #include "engine/vk/shader_compiler.h"
 
+#include <ostream>
 #include <string>
 
 namespace ag::bench {
@@ -12,6 +13,12 @@ namespace ag::bench {
 // sizes only (a smoke run).
 void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& csv_path,
                          const std::string& config_dir, int runs, bool quick);
+
+// Warm start to the first frame of graph `def` at w x h (its rows go to csv when given), and
+// the executor's setup split with one pipeline thread and with the default pool
+// (afterglow-bench --warm-start).
+void warm_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::GraphConfig& def,
+                uint32_t w, uint32_t h, std::ostream* csv);
 
 // One graph (fused) beside the copy pass at w x h on the synthetic frame with depth: every
 // pass's median time, costliest first, in ms and copies (afterglow-bench --profile G.json).
