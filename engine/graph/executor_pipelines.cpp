@@ -225,11 +225,15 @@ void Executor::Impl::create_descriptor_pool(const Plan& plan) {
 
 namespace {
 
-// Threads for the pipeline phase: pipeline creation is lavapipe's LLVM compile, CPU-bound
-// and independent per pipeline (vkCreate*Pipelines is thread-safe for distinct objects).
-unsigned pipeline_threads(size_t steps, unsigned asked) {
+// Threads for the pipeline phase (vkCreate*Pipelines is thread-safe for distinct objects).
+// By default one per core (at most 4), except on a CPU device: on lavapipe (Mesa 22.3) two
+// threads were slower than one (default graph, 22 pipelines: 105-114 ms on one thread,
+// 150-195 ms on two, the summed create time tripling), so its creation serialises inside.
+unsigned pipeline_threads(const vk::Context& ctx, size_t steps, unsigned asked) {
     const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-    return unsigned(std::clamp<size_t>(steps, 1, asked ? asked : std::min(hw, 4u)));
+    const bool cpu = ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    const unsigned fallback = cpu ? 1u : std::min(hw, 4u);
+    return unsigned(std::clamp<size_t>(steps, 1, asked ? asked : fallback));
 }
 
 } // namespace
@@ -242,7 +246,7 @@ void Executor::Impl::create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler&
     const size_t n = plan.steps.size();
     steps.resize(n);
     std::vector<std::exception_ptr> errors(n);
-    const unsigned threads = pipeline_threads(n, asked);
+    const unsigned threads = pipeline_threads(ctx, n, asked);
     std::vector<SetupTimes> times(threads); // each thread's share, summed after the join
     std::atomic<size_t> next{0};
     auto work = [&](unsigned t) {

@@ -56,6 +56,23 @@ TEST_F(ExecutorTest, CopiesThroughTheGraphWithoutValidationMessages) {
     }
 }
 
+// The pipelines made on a pool of threads (the default on GPUs; lavapipe's default is one)
+// give the same pixels, without validation messages; run repeatedly to shake out races.
+TEST_F(ExecutorTest, PipelinesMadeOnSeveralThreadsRunTheSameGraph) {
+    const Image in = ramp(19, 5);
+    std::vector<float> serial;
+    for (unsigned threads : {1u, 3u, 3u, 3u}) {
+        graph::Executor ex(*ctx, *shaders, compile(copy_chain(19, 5)),
+                           {.pipeline_threads = threads});
+        EXPECT_EQ(ex.setup_times().threads, std::min(threads, 2u)) << "two steps, at most two";
+        ex.upload("in", in);
+        ex.run();
+        const Image out = ex.download("b");
+        if (serial.empty()) serial = out.data;
+        ASSERT_EQ(out.data, serial) << threads << " threads";
+    }
+}
+
 TEST_F(ExecutorTest, MissingRawBarrierTripsSynchronisationValidation) {
     Plan plan = compile(copy_chain(32, 32));
     // Step B's barriers: the RAW on 'a' (A wrote it) and the first write of 'b'.
