@@ -39,7 +39,7 @@ struct ExecutorOptions {
     // Frames the host records before waiting for the oldest (record()): descriptor sets and
     // timestamp queries are kept once per frame slot. 1 for the CPU path.
     uint32_t frames_in_flight = 1;
-    // Threads that create the steps' pipelines; 0: one per core, at most 4.
+    // Pipeline-creating threads; 0: one per core up to 4, one on a CPU device (measured).
     unsigned pipeline_threads = 0;
 };
 
