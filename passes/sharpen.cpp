@@ -1,7 +1,13 @@
 // sharpen: contrast-adaptive sharpening (after the idea of AMD FidelityFX CAS).
 #include "passes/node.h"
 
+#include <string>
+
 namespace ag::nodes {
+
+namespace {
+constexpr int kBlockX = 2, kBlockY = 2; // pixels per invocation
+} // namespace
 
 NodeType sharpen_node() {
     NodeType t;
@@ -22,8 +28,22 @@ NodeType sharpen_node() {
     t.build = [](BuildContext& ctx) {
         const double sharpness = ctx.params.number("sharpness");
         const float peak = float(-1.0 / (8.0 + (5.0 - 8.0) * sharpness));
-        ctx.outputs["color"] = ctx.pointwise("sharpen.comp", ctx.input("color"),
-                                             ctx.defines_of({"input"}), graph::push_bytes(peak));
+        const graph::ResourceId src = ctx.input("color");
+        const graph::ResourceId out = ctx.image_like("color", src);
+        graph::Pass p;
+        p.shader = "sharpen.comp";
+        p.defines = ctx.defines_of({"input"});
+        // A kBlockX x kBlockY block of pixels per invocation (sharpen.comp): the 3x3 gathers
+        // of neighbouring pixels share most taps, and lavapipe is bound by the loads.
+        p.defines.push_back("BX=" + std::to_string(kBlockX));
+        p.defines.push_back("BY=" + std::to_string(kBlockY));
+        p.uses = {{src, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+        p.push_constants = graph::push_bytes(peak);
+        p.dispatch.cover = out;
+        p.dispatch.local_x = 8 * kBlockX;
+        p.dispatch.local_y = 8 * kBlockY;
+        ctx.add_pass(std::move(p));
+        ctx.outputs["color"] = out;
     };
     return t;
 }

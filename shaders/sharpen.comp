@@ -27,6 +27,17 @@ layout(push_constant) uniform Params {
 }
 pc;
 
+// Each invocation sharpens a BX x BY block of pixels (passes/sharpen.cpp dispatches 8*BX x 8*BY
+// pixels per 8x8 group): neighbouring outputs share most of their 3x3 footprints, and on
+// lavapipe this kernel is bound by its imageLoads and the per-texel encode, so the block loads
+// and encodes each of its (BX+2) x (BY+2) texels once (16 for 4 pixels at 2x2, instead of 36).
+// Every output is computed by the same expressions as the one-pixel kernel: bit-identical.
+#ifndef BX
+#define BX 2
+#endif
+#ifndef BY
+#define BY 2
+#endif
 ivec2 g_size;
 vec3 encode(vec3 c) {
     c = max(ag_sanitize(c), vec3(0.0));
@@ -35,18 +46,9 @@ vec3 encode(vec3 c) {
 #endif
     return c;
 }
-vec3 at(ivec2 q) { return encode(imageLoad(src, clamp(q, ivec2(0), g_size - 1)).rgb); }
+vec4 raw(ivec2 q) { return imageLoad(src, clamp(q, ivec2(0), g_size - 1)); }
 
-void main() {
-    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-    g_size = imageSize(dst);
-    if (ag_outside(p, g_size)) return;
-    vec3 a = at(p + ivec2(-1, -1)), b = at(p + ivec2(0, -1)), c = at(p + ivec2(1, -1));
-    vec3 d = at(p + ivec2(-1, 0)), f = at(p + ivec2(1, 0));
-    vec3 g = at(p + ivec2(-1, 1)), h = at(p + ivec2(0, 1)), i = at(p + ivec2(1, 1));
-    vec4 center = imageLoad(src, p);
-    vec3 e = encode(center.rgb);
-
+vec3 cas(vec3 a, vec3 b, vec3 c, vec3 d, vec3 e, vec3 f, vec3 g, vec3 h, vec3 i) {
     vec3 mn_cross = min(min(min(b, d), min(f, h)), e);
     vec3 mx_cross = max(max(max(b, d), max(f, h)), e);
     vec3 mn = mn_cross + min(min(min(a, c), min(g, i)), mn_cross);
@@ -59,5 +61,29 @@ void main() {
 #if PERCEPTUAL
     y *= y;
 #endif
-    imageStore(dst, p, vec4(min(y, vec3(AG_HALF_MAX)), center.a));
+    return y;
+}
+
+void main() {
+    g_size = imageSize(dst);
+    ivec2 p0 = ivec2(gl_GlobalInvocationID.xy) * ivec2(BX, BY);
+    if (ag_outside(p0, g_size)) return;
+    // t[j][i] is the encoded texel at p0 + (i - 1, j - 1), edge-clamped; alpha of the inner
+    // texels only (the outputs keep their centre's alpha).
+    vec3 t[BY + 2][BX + 2];
+    float alpha[BY][BX];
+    for (int j = 0; j < BY + 2; ++j)
+        for (int i = 0; i < BX + 2; ++i) {
+            vec4 v = raw(p0 + ivec2(i - 1, j - 1));
+            t[j][i] = encode(v.rgb);
+            if (j >= 1 && j <= BY && i >= 1 && i <= BX) alpha[j - 1][i - 1] = v.a;
+        }
+    for (int j = 0; j < BY; ++j)
+        for (int i = 0; i < BX; ++i) {
+            ivec2 p = p0 + ivec2(i, j);
+            if (ag_outside(p, g_size)) continue;
+            vec3 y = cas(t[j][i], t[j][i + 1], t[j][i + 2], t[j + 1][i], t[j + 1][i + 1],
+                         t[j + 1][i + 2], t[j + 2][i], t[j + 2][i + 1], t[j + 2][i + 2]);
+            imageStore(dst, p, vec4(min(y, vec3(AG_HALF_MAX)), alpha[j][i]));
+        }
 }

@@ -559,10 +559,12 @@ TEST_F(FilmGrain, BlackStaysBlackAndTheTopOfHalfStaysFinite) {
 
 class Sharpen : public test::VulkanTest {};
 
-TEST_F(Sharpen, MatchesTheFp64ContrastAdaptiveKernel) {
-    // Smooth random structure in [0, 1] (a 4x4-box-blurred noise), a few HDR pixels (> 1: CAS's
-    // amplitude is 0 there) and a black corner (mx = 0).
-    Image in = random_image(96, 64, 1.0, 6);
+// Smooth random structure in [0, 1] (a 4x4-box-blurred noise), a few HDR pixels (> 1: CAS's
+// amplitude is 0 there) and a black corner (mx = 0), sharpened in both input modes at three
+// sharpness values and compared with the fp64 reference (camref::cas, edge-clamped 3x3).
+void expect_cas_matches_fp64(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_t width,
+                             uint32_t height) {
+    Image in = random_image(width, height, 1.0, 6);
     Image smooth = in;
     for (uint32_t y = 0; y < in.height; ++y)
         for (uint32_t x = 0; x < in.width; ++x)
@@ -584,8 +586,7 @@ TEST_F(Sharpen, MatchesTheFp64ContrastAdaptiveKernel) {
         for (double sharpness : {0.0, 0.5, 1.0}) {
             const std::string params = "{\"sharpness\": " + std::to_string(sharpness) +
                                        (perceptual ? "}" : R"(, "input": "encoded"})");
-            const camtest::Run r =
-                camtest::run(*ctx, *shaders, one_pass("sharpen", params), smooth);
+            const camtest::Run r = camtest::run(ctx, shaders, one_pass("sharpen", params), smooth);
             const Image want = camref::cas(r.stored, sharpness, perceptual);
             double max_err = 0, max_change = 0;
             for (size_t i = 0; i < want.pixel_count(); ++i)
@@ -601,10 +602,22 @@ TEST_F(Sharpen, MatchesTheFp64ContrastAdaptiveKernel) {
                     ASSERT_LE(std::abs(got - w), tol) << params << " at " << i;
                 }
             EXPECT_GT(max_change, 0.02); // the kernel does something here
-            std::printf("[ sharpen  ] %-8s sharpness %.1f: max |err| vs fp64 %.3g, largest change "
-                        "%.3f\n",
-                        perceptual ? "linear" : "encoded", sharpness, max_err, max_change);
+            std::printf("[ sharpen  ] %ux%u %-8s sharpness %.1f: max |err| vs fp64 %.3g, largest "
+                        "change %.3f\n",
+                        width, height, perceptual ? "linear" : "encoded", sharpness, max_err,
+                        max_change);
         }
+}
+
+TEST_F(Sharpen, MatchesTheFp64ContrastAdaptiveKernel) {
+    expect_cas_matches_fp64(*ctx, *shaders, 96, 64);
+}
+
+TEST_F(Sharpen, AnOddSizeMatchesTheFp64KernelUpToEveryEdge) {
+    // The kernel sharpens 2x2 pixels per invocation: 67x45 leaves partial blocks along the
+    // right and bottom edges (a last column and row of blocks with one pixel inside), whose
+    // outside pixels must be skipped and whose edge-clamped taps must still be the image's.
+    expect_cas_matches_fp64(*ctx, *shaders, 67, 45);
 }
 
 TEST_F(Sharpen, ABlurredStepGetsSteeper) {
