@@ -6,7 +6,9 @@
 namespace ag::nodes {
 
 namespace {
-constexpr int kBlockX = 2, kBlockY = 2; // pixels per invocation
+// Pixels per invocation. Measured on lavapipe at 1080p: 4x2 ~0.92x the time of 2x2 (3 loads
+// a pixel instead of 4); the one-pixel kernel ~2x.
+constexpr int kBlockX = 4, kBlockY = 2;
 } // namespace
 
 NodeType sharpen_node() {

@@ -30,7 +30,8 @@ pc;
 // Each invocation sharpens a BX x BY block of pixels (passes/sharpen.cpp dispatches 8*BX x 8*BY
 // pixels per 8x8 group): neighbouring outputs share most of their 3x3 footprints, and on
 // lavapipe this kernel is bound by its imageLoads and the per-texel encode, so the block loads
-// and encodes each of its (BX+2) x (BY+2) texels once (16 for 4 pixels at 2x2, instead of 36).
+// and encodes each of its (BX+2) x (BY+2) texels once (the node's 4x2: 24 for 8 pixels, instead
+// of 80 loads and 72 encodes).
 // Every output is computed by the same expressions as the one-pixel kernel: bit-identical.
 #ifndef BX
 #define BX 2

@@ -614,9 +614,9 @@ TEST_F(Sharpen, MatchesTheFp64ContrastAdaptiveKernel) {
 }
 
 TEST_F(Sharpen, AnOddSizeMatchesTheFp64KernelUpToEveryEdge) {
-    // The kernel sharpens 2x2 pixels per invocation: 67x45 leaves partial blocks along the
-    // right and bottom edges (a last column and row of blocks with one pixel inside), whose
-    // outside pixels must be skipped and whose edge-clamped taps must still be the image's.
+    // The kernel sharpens 4x2 pixels per invocation: 67x45 leaves partial blocks along the
+    // right edge (3 of 4 columns inside) and the bottom (1 of 2 rows), whose outside pixels
+    // must be skipped and whose edge-clamped taps must still be the image's.
     expect_cas_matches_fp64(*ctx, *shaders, 67, 45);
 }
 
