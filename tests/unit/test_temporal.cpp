@@ -55,7 +55,9 @@ double as_fp16(double v) {
 // relative each (lavapipe rounds toward zero; the reference rounds the input to nearest):
 // the sanitised input and the output; plus 1e-6 absolute for the fp32 sums.
 TEST_F(Temporal, TrailFollowsItsRecurrenceOverIrregularFrames) {
-    const uint32_t w = 37, h = 21; // odd: the history covers every pixel
+    // Odd: the history covers every pixel, and the kernel's 4x1 blocks of the last column
+    // hold one pixel inside the image (37 = 9 * 4 + 1).
+    const uint32_t w = 37, h = 21;
     const double alpha = 0.3;
     Pipeline p = make(R"({"id": "fx", "type": "trail", "inputs": {"color": "scene.color"},
                           "params": {"alpha": 0.3}})",
