@@ -9,27 +9,33 @@ MARK_END = "<!-- /whole-graph -->"
 
 # Targets of issue 13 (lavapipe, 1920x1080, steady state), and why a miss is a miss.
 WHY = {
-    "tail": "the bodies are ALU-bound on lavapipe (ACES, the grade's pow, the grain's hashes, "
-            "sRGB's pow): fusion removes the five intermediate loads and stores (about one copy "
-            "each) and the barriers between them, not the arithmetic; the six stages are one "
-            "kernel now (their 144 bytes of parameters travel in a storage buffer, not push "
-            "constants)",
+    "tail": "measured stage by stage (notes of issue 13): the long chain's parameters were in a "
+            "storage buffer, whose loads llvmpipe makes per lane (about 0.8 copies for this "
+            "chain); they are a uniform buffer now, and the vignette skips pow() at exponent 1, "
+            "which took the ratio from about 1.45x to about 2x; what is left is arithmetic spread "
+            "over all six bodies (the grain's lattice about 0.8 copies, sRGB's encode 0.5-1.3, "
+            "each stage's NaN and range guard, kept so a fused chain equals the unfused one "
+            "within one fp16 rounding per stage); the unfused side pays six loads, six stores "
+            "and five barriers, the fused one one of each plus all the arithmetic",
     "lecture": "the lecture graph is mostly multi-pass gathers (ssr, ssao, depth of field, bloom, "
                "glow, lens flare, fxaa, sharpen), which fusion cannot merge; on lavapipe each "
-               "imageLoad per full-resolution pixel costs roughly half a copy, and ssr alone "
-               "marches up to 64 dependent depth loads per pixel at full resolution; the per-pass "
-               "rows below show where the copies go",
-    "bloom": "the pyramid's first downsample (a 6x6-texel footprint of thresholded frame "
-             "pixels per half-resolution texel) and its full-resolution composite (a 4x5 tent "
-             "gather per pixel) are gathers; both now work on 2x2 outputs per invocation, which "
-             "loads each shared texel once, but at 1080p they still read the frame once and "
-             "write it once each, plus the levels",
+               "imageLoad per full-resolution pixel costs roughly half a copy. ssr now traces one "
+               "ray per 2x2 block (about half its old cost) but each ray still makes up to 64 "
+               "dependent depth loads; ssao's horizon search makes 36 guide loads per "
+               "half-resolution texel plus its trigonometry; the per-pass rows below show where "
+               "the copies go",
+    "bloom": "the pyramid's first downsample reads and thresholds the whole frame and its "
+             "composite reads the frame and writes it once at full resolution; both work on "
+             "blocks (4x4 and 2x2 outputs per invocation) and level 1 carries the composite's "
+             "tent, so what is left is about two full-resolution passes plus the levels",
     "compile": "",
-    "warm": "most of it is the first 1080p frame itself (its GPU time, listed beside it), "
-            "which costs what a steady one does on lavapipe; the rest is setup: the SPIR-V "
-            "comes from the disk cache, and a persisted VkPipelineCache cannot cut lavapipe's "
-            "pipeline creation because Mesa 22.3's lavapipe stores nothing in it "
-            "(vkGetPipelineCacheData returns a 32-byte header only)",
+    "warm": "most of it is the first 1080p frame itself (its GPU time, listed beside it: the "
+            "default graph's ~35 copies plus the first touch of every freshly allocated image, "
+            "and page faults are expensive on this VM); setup is mostly memory (the staging "
+            "buffers' first touch), then pipelines (~100 ms: lavapipe's VkPipelineCache stores "
+            "nothing in Mesa 22.3, and creating them on two threads measured slower than on "
+            "one, so a CPU device uses one); 200 ms would need the first frame to cost about 5 "
+            "copies, which is reachable on a GPU, not on a 2-thread CPU rasteriser",
 }
 
 
@@ -92,6 +98,17 @@ def section(rows, png_name):
             g = gframes.get((r["width"], r["height"]))
             out.append(f"| {r['width']}x{r['height']} | {f(g['steady_ms']):.1f} | {f(r['value']):.1f} | "
                        f"{f(g['steady_copies']):.2f} |")
+        out.append("")
+        per_mp = [f(r["value"]) for r in growth]
+        cps = [f(gframes[(r["width"], r["height"])]["steady_copies"]) for r in growth]
+        # The copy pass's own ms per megapixel at each size: the frame's ms over its copies.
+        copy_mp = [p / c for p, c in zip(per_mp, cps)]
+        out.append(f"From {growth[0]['width']}x{growth[0]['height']} to {growth[-1]['width']}x"
+                   f"{growth[-1]['height']} the time per megapixel grows {per_mp[-1] / per_mp[0]:.1f}x, "
+                   f"but so does a copy pass's ({copy_mp[-1] / copy_mp[0]:.1f}x: the small frames' "
+                   f"images fit the CPU's caches, a 1080p RGBA16F image is 16 MiB); in copies the "
+                   f"frame grows {cps[-1] / cps[0]:.2f}x, the graph's own growth.")
+        out.append("")
         out.append("")
     comp = {r["mode"]: f(r["value"]) for r in rows if r["section"] == "compile"}
     warm = [r for r in rows if r["section"] == "warm_start"]

@@ -160,6 +160,17 @@ struct Args {
     uint32_t embed_width = 1920, embed_height = 1080;
 };
 
+// --filter a,b,c: rows of any of the named nodes (one run, so their copy units agree).
+bool matches_filter(const std::string& filter, const std::string& node) {
+    size_t start = 0;
+    while (start <= filter.size()) {
+        const size_t comma = std::min(filter.find(',', start), filter.size());
+        if (filter.compare(start, comma - start, node) == 0) return true;
+        start = comma + 1;
+    }
+    return false;
+}
+
 bool parse_size(const std::string& v, uint32_t& w, uint32_t& h) {
     return std::sscanf(v.c_str(), "%ux%u", &w, &h) == 2 && w && h && w <= 16384 && h <= 16384;
 }
@@ -218,11 +229,12 @@ int main(int argc, char** argv) {
         } else if (s == "--md") {
             a.md = next();
         } else {
-            std::cerr << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
-                         "[--csv out.csv] [--cache dir] [--filter node] [--graph-csv out.csv] "
-                         "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json] "
-                         "[--warm-start] "
-                         "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
+            std::cerr
+                << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
+                   "[--csv out.csv] [--cache dir] [--filter node[,node...]] [--graph-csv out.csv] "
+                   "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json] "
+                   "[--warm-start] "
+                   "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
         }
     }
@@ -278,7 +290,7 @@ int main(int argc, char** argv) {
             std::vector<Live> live;
             for (size_t i = first; i < last; ++i) {
                 const Row& row = all[i];
-                if (!a.filter.empty() && row.node != a.filter) continue;
+                if (!a.filter.empty() && !matches_filter(a.filter, row.node)) continue;
                 Live l{&row, {}, {}, nullptr, {}, {}, 0};
                 setup(row, set, frame, l.scene, l.in);
                 const std::string text = R"({"version":"1.0","passes":[)" + row.pass_json +
