@@ -18,6 +18,8 @@
 // two texel loads (BILINEAR 0: exact, and about 2x cheaper on lavapipe, where a filtered tap
 // costs ~7 loads: 57 vs 121 ms at 1080p) give the same value. The search steps are whole
 // pixels for that reason.
+// The search's first step reads pairs inside the 3x3 already loaded (issue 13: fewer loads on
+// the edge path).
 // All-black or flat neighbourhoods stop at step 1 or divide only by quantities kept > 0.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -53,13 +55,12 @@ vec4 Cmix(ivec2 q, ivec2 a, float f) { return textureLod(color, (vec2(q) + 0.5 +
 float L(ivec2 q) { return imageLoad(luma, edge_clamp(q)).r; }
 vec4 C(ivec2 q) { return imageLoad(color, edge_clamp(q)); }
 float Lmid(ivec2 q, ivec2 a) { return 0.5 * (L(q) + L(q + a)); }
-vec4 Cmix(ivec2 q, ivec2 a, float f) { return mix(C(q), C(q + a), f); }
 #endif
 
 // Search step lengths in pixels (the first is the initial offset): fine near the pixel,
 // coarse far away, as the 3.11 quality presets do; 27 px reach each way.
 const int STEPS = 12;
-const int kStep[STEPS] = int[](1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 4, 8);
+const int kStep[STEPS] = int[](1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 4, 8); // kStep[0] == 1: see below
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
@@ -93,9 +94,10 @@ void main() {
     if (first) across = -across;
     ivec2 along = horizontal ? ivec2(1, 0) : ivec2(0, 1);
 
-    int k1 = kStep[0], k2 = kStep[0];
-    float e1 = Lmid(p - along * k1, across) - average;
-    float e2 = Lmid(p + along * k2, across) - average;
+    // The first step (one pixel each way) reads pairs inside the 3x3 already loaded.
+    int k1 = 1, k2 = 1;
+    float e1 = 0.5 * (horizontal ? w + (first ? nw : sw) : n + (first ? nw : ne)) - average;
+    float e2 = 0.5 * (horizontal ? e + (first ? ne : se) : s + (first ? sw : se)) - average;
     bool done1 = abs(e1) >= gradient, done2 = abs(e2) >= gradient;
     for (int i = 1; i < STEPS && !(done1 && done2); ++i) {
         if (!done1) {
@@ -123,6 +125,10 @@ void main() {
     sub = sub * sub * (3.0 - 2.0 * sub);
     offset = max(offset, sub * sub * pc.subpixel);
 
+#if BILINEAR
     vec4 c = Cmix(p, across, offset);
+#else
+    vec4 c = mix(center, C(p + across), offset); // the centre's colour is already loaded
+#endif
     imageStore(dst, p, vec4(ag_sanitize(c.rgb), center.a));
 }

@@ -6,6 +6,7 @@
 #include "support/reference.h"
 #include "support/vulkan_test.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
@@ -90,6 +91,38 @@ TEST_F(Fxaa, EncodedInputAlsoReducesTheError) {
     std::printf("[ fxaa     ] encoded input, 12 deg: RMSE (encoded) aliased %.5f, FXAA %.5f "
                 "(x%.3f)\n",
                 before, after, after / before);
+}
+
+TEST_F(Fxaa, TexelAndBilinearPathsAgree) {
+    // Two implementations of the same reads: the texel path (one pass, luma from its colour
+    // loads, the final mix from the cross it loaded) and the bilinear path (a separate R16F
+    // luma pass, sampler-filtered taps). They differ only by the luma image's half-float
+    // rounding and the sampler's 8-bit weights, which can flip a threshold or search decision
+    // at a few pixels; anywhere else they must match closely.
+    const uint32_t w = 160, h = 160;
+    const camref::Scene2D scene = camref::siemens_star(80.2, 79.6, 12, kBright, kDark);
+    const Image aliased = camref::render(scene, w, h, 1);
+    const camtest::Run t =
+        camtest::run(*ctx, *shaders, one_pass("fxaa", R"({"sampling": "texel"})"), aliased);
+    const camtest::Run b =
+        camtest::run(*ctx, *shaders, one_pass("fxaa", R"({"sampling": "bilinear"})"), aliased);
+    size_t changed = 0, differ = 0;
+    for (size_t i = 0; i < t.out.pixel_count(); ++i) {
+        double d = 0;
+        bool moved = false;
+        for (int c = 0; c < 3; ++c) {
+            d = std::max(d, double(std::abs(t.out.data[i * 4 + c] - b.out.data[i * 4 + c])));
+            moved = moved || t.out.data[i * 4 + c] != t.stored.data[i * 4 + c];
+        }
+        changed += moved;
+        // 0.01: above the sampler's weight precision (1/256 of a 0.74 step is 0.003).
+        differ += d > 0.01;
+    }
+    std::printf("[ fxaa     ] texel vs bilinear: %zu of %zu pixels differ by > 0.01 (%zu changed "
+                "by FXAA)\n",
+                differ, t.out.pixel_count(), changed);
+    EXPECT_GT(changed, t.out.pixel_count() / 20); // FXAA did work here
+    EXPECT_LT(differ, changed / 50);
 }
 
 TEST_F(Fxaa, LeavesFlatAndBlackImagesAloneWithoutNaN) {
