@@ -80,4 +80,22 @@ inline scene::Camera look_at(rt::Vec3d eye, rt::Vec3d target, double yfov = 0.8)
     return c;
 }
 
+// Planes, a sphere and a box without vertex normals, so the ray tracer's normals are the
+// facets' own: what normals reconstructed from depth can at best give. Seen by
+// facet_scene_camera().
+inline Builder facet_scene() {
+    Builder b;
+    const int grey = b.material({0.5f, 0.5f, 0.5f});
+    b.quad({-6, 0, 2}, {6, 0, 2}, {6, 0, -12}, {-6, 0, -12}, grey); // floor
+    b.quad({-6, 0, -8}, {6, 0, -8}, {6, 5, -6}, {-6, 5, -6}, grey); // a wall leaning back
+    b.sphere({-1.0f, 1.0f, -4.0f}, 1.0f, 96, 48, grey);
+    b.box({1.0f, 0.0f, -4.5f}, {2.0f, 1.2f, -3.5f}, grey);
+    for (scene::Mesh& m : b.s.meshes)
+        m.normals.clear();
+    return b;
+}
+inline scene::Camera facet_scene_camera() {
+    return look_at({0.3, 1.6, 3.0}, {0.0, 0.8, -4.0});
+}
+
 } // namespace ag::test

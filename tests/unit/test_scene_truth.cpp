@@ -113,16 +113,8 @@ TEST_F(SceneTruth, GBufferAgreesWithRayTracedPrimaryHitsOnTheDemoScene) {
 }
 
 TEST_F(SceneTruth, NormalsReconstructedFromDepthMatchTheTrueOnesOnPlanesAndSpheres) {
-    test::Builder b;
-    const int grey = b.material({0.5f, 0.5f, 0.5f});
-    b.quad({-6, 0, 2}, {6, 0, 2}, {6, 0, -12}, {-6, 0, -12}, grey); // floor
-    b.quad({-6, 0, -8}, {6, 0, -8}, {6, 5, -6}, {-6, 5, -6}, grey); // a wall leaning back
-    b.sphere({-1.0f, 1.0f, -4.0f}, 1.0f, 96, 48, grey);
-    b.box({1.0f, 0.0f, -4.5f}, {2.0f, 1.2f, -3.5f}, grey);
-    // Without vertex normals the tracer's normals are the facets' own: what depth can give.
-    for (scene::Mesh& m : b.s.meshes)
-        m.normals.clear();
-    const scene::Camera cam = test::look_at({0.3, 1.6, 3.0}, {0.0, 0.8, -4.0});
+    const test::Builder b = test::facet_scene();
+    const scene::Camera cam = test::facet_scene_camera();
     const uint32_t w = 160, h = 120;
     rt::Tracer tracer(b.s);
     rt::RenderOptions o;

@@ -566,15 +566,8 @@ TEST_F(Ssao, BlockedUpsampleMatchesAnFp64JointBilateralUpsample) {
 // across a box crease makes the tail, so the 95th percentile is < 3.75. The depth channel
 // is the input's, bit for bit, and the normals agree with the plain path's (RGBA16F).
 TEST_F(Ssao, GuideNormalsFromDepthMatchTheRayTracedFacets) {
-    test::Builder sb;
-    const int grey = sb.material({0.5f, 0.5f, 0.5f});
-    sb.quad({-6, 0, 2}, {6, 0, 2}, {6, 0, -12}, {-6, 0, -12}, grey);
-    sb.quad({-6, 0, -8}, {6, 0, -8}, {6, 5, -6}, {-6, 5, -6}, grey);
-    sb.sphere({-1.0f, 1.0f, -4.0f}, 1.0f, 96, 48, grey);
-    sb.box({1.0f, 0.0f, -4.5f}, {2.0f, 1.2f, -3.5f}, grey);
-    for (scene::Mesh& m : sb.s.meshes)
-        m.normals.clear();
-    const scene::Camera cam = test::look_at({0.3, 1.6, 3.0}, {0.0, 0.8, -4.0});
+    const test::Builder sb = test::facet_scene();
+    const scene::Camera cam = test::facet_scene_camera();
     const uint32_t w = 161, h = 121;
     const rt::Tracer tracer(sb.s);
     rt::RenderOptions o;
