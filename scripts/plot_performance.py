@@ -4,6 +4,10 @@
 usage: plot_performance.py [bench.csv] [performance.md] [performance.png] [bench_graph.csv]
        plot_performance.py --graph bench_graph.csv performance.md performance_graph.png
 
+       plot_performance.py --update partial.csv performance.md
+   (--update: from a partial run, afterglow-bench --filter copy,a,b: replaces only the
+   sections of the nodes it measured; the plot is not redrawn)
+
 The second form rewrites only the "Whole graph" section of an existing performance.md (from
 afterglow-bench --whole-graph-only), leaving the per-node rows as they are.
 
@@ -23,6 +27,9 @@ if len(sys.argv) > 1 and sys.argv[1] == "--graph":
     whole_graph_report.replace_section(sys.argv[2], sys.argv[3], sys.argv[4])
     sys.exit(0)
 
+UPDATE = len(sys.argv) > 1 and sys.argv[1] == "--update"
+if UPDATE:
+    sys.argv.pop(1)
 src = sys.argv[1] if len(sys.argv) > 1 else "build/bench.csv"
 md_path = sys.argv[2] if len(sys.argv) > 2 else "docs/performance.md"
 png_path = sys.argv[3] if len(sys.argv) > 3 else "docs/images/performance.png"
@@ -96,10 +103,9 @@ out.append("Pareto: whether a setting is on the speed/error front of its group (
            "approximate the same ground truth), its time against all of its measures together; "
            "times within 5 % count as a tie.")
 out.append("")
-notes = []
-for node, group in nodes.items():
-    out.append(f"## {node}")
-    out.append("")
+def node_section(node, group, copy, notes):
+    """One node's table (and its defaults off the front, appended to notes)."""
+    out = [f"## {node}", ""]
     out.append("| setting | default | size | ms (min-max) | x copy | passes | RMSE | max | unit | Pareto |")
     out.append("|---|---|---|---|---|---|---|---|---|---|")
     for r in group:
@@ -118,6 +124,38 @@ for node, group in nodes.items():
                    f"{rel} | {r['passes']} | {r['rmse']:.3g} | {r['max']:.3g} | {r['error_unit']} | "
                    f"{'yes' if front else 'no'} |")
     out.append("")
+    return out
+
+
+if UPDATE:
+    # Replace the sections of the nodes this CSV measured; every other node's rows stay.
+    import datetime
+    import re
+    text = open(md_path).read()
+    notes = []
+    stamp = datetime.date.today().isoformat()
+    for node, group in nodes.items():
+        if node == "copy":
+            continue
+        sec = node_section(node, group, copy, notes)
+        sec.insert(2, f"Re-measured on {stamp} by `afterglow-bench --filter` (a partial run: "
+                      f"its own copy pass, {copy['ms']:.2f} ms, is the `x copy` unit of this "
+                      f"table).\n" if copy else "")
+        pat = re.compile(r"^## " + re.escape(node) + r"\n.*?(?=^## |\Z)", re.S | re.M)
+        if not pat.search(text):
+            sys.exit(f"{md_path}: no section '## {node}' to update")
+        text = pat.sub(lambda m: "\n".join(sec) + "\n", text, count=1)
+        # The node's lines in the Defaults list are this run's now.
+        text = re.sub(r"^- " + re.escape(node) + r": .*\n", "", text, flags=re.M)
+    if notes:
+        text = text.replace("## Defaults\n\n", "## Defaults\n\n" + "\n".join(notes) + "\n", 1)
+    open(md_path, "w").write(text)
+    print("updated", md_path, "for", ", ".join(n for n in nodes if n != "copy"))
+    sys.exit(0)
+
+notes = []
+for node, group in nodes.items():
+    out += node_section(node, group, copy, notes)
 out.append("## Defaults")
 out.append("")
 out.append("\n".join(notes) if notes else "Every default is on the Pareto front of its group.")

@@ -29,9 +29,9 @@ WHY = {
              "blocks (4x4 and 2x2 outputs per invocation) and level 1 carries the composite's "
              "tent, so what is left is about two full-resolution passes plus the levels",
     "compile": "",
-    "warm": "most of it is the first 1080p frame itself (its GPU time, listed beside it: the "
-            "default graph's ~35 copies plus the first touch of every freshly allocated image, "
-            "and page faults are expensive on this VM); setup is mostly memory (the staging "
+    "warm": "most of it is the first 1080p frame itself (its GPU time, listed beside it: what a "
+            "steady frame of the default graph costs, plus the first touch of every freshly "
+            "allocated image, and page faults are expensive on this VM); setup is mostly memory (the staging "
             "buffers' first touch), then pipelines (~100 ms: lavapipe's VkPipelineCache stores "
             "nothing in Mesa 22.3, and creating them on two threads measured slower than on "
             "one, so a CPU device uses one); 200 ms would need the first frame to cost about 5 "
@@ -62,9 +62,8 @@ def section(rows, png_name):
                "exposure → tonemap → color_grade → vignette → film_grain → gamma.")
     out.append("")
     out.append("On a CPU device shared with other work the absolute times drift by tens of percent "
-               "within a run (the copy pass below is several times its quiet figure in the per-node "
-               "section): the fused/unfused pairs run round-robin, so their ratio and the copy units "
-               "are the comparable figures. The default graph's fused and unfused plans differ by one "
+               "within a run: the fused/unfused pairs run round-robin, so their ratio and the copy "
+               "units are the comparable figures. The default graph's fused and unfused plans differ by one "
                "fused pair (tonemap + gamma, about one copy): its ratio is within that drift.")
     out.append("")
     frame = [r for r in rows if r["section"] == "frame" and r["graph"] != "copy"]
@@ -104,10 +103,11 @@ def section(rows, png_name):
         # The copy pass's own ms per megapixel at each size: the frame's ms over its copies.
         copy_mp = [p / c for p, c in zip(per_mp, cps)]
         out.append(f"From {growth[0]['width']}x{growth[0]['height']} to {growth[-1]['width']}x"
-                   f"{growth[-1]['height']} the time per megapixel grows {per_mp[-1] / per_mp[0]:.1f}x, "
-                   f"but so does a copy pass's ({copy_mp[-1] / copy_mp[0]:.1f}x: the small frames' "
-                   f"images fit the CPU's caches, a 1080p RGBA16F image is 16 MiB); in copies the "
-                   f"frame grows {cps[-1] / cps[0]:.2f}x, the graph's own growth.")
+                   f"{growth[-1]['height']} the time per megapixel changes {per_mp[-1] / per_mp[0]:.2f}x "
+                   f"and a copy pass's {copy_mp[-1] / copy_mp[0]:.2f}x; in copies the frame grows "
+                   f"{cps[-1] / cps[0]:.2f}x. The screen-space passes' reach is set in metres or in "
+                   f"a fraction of the frame, so at a larger frame their taps lie more pixels "
+                   f"apart and further apart in memory (not profiled per size).")
         out.append("")
         out.append("")
     comp = {r["mode"]: f(r["value"]) for r in rows if r["section"] == "compile"}
@@ -185,7 +185,7 @@ def plot(rows, png_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     frame = [r for r in rows if r["section"] == "frame" and r["graph"] != "copy"]
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), dpi=90)
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), dpi=90)
     # 1: steady frame in copies, fused vs unfused, per graph and size.
     ax = axes[0]
     keys = list(OrderedDict.fromkeys((r["graph"], r["width"] + "x" + r["height"]) for r in frame))
@@ -199,7 +199,7 @@ def plot(rows, png_path):
         for b, v in zip(bars, vals):
             ax.text(b.get_x() + b.get_width() / 2, v, f"{v:.1f}", ha="center", va="bottom", fontsize=6)
     ax.set_xticks(list(xs))
-    ax.set_xticklabels([f"{g}\n{s}" for g, s in keys], fontsize=7)
+    ax.set_xticklabels([f"{g}\n{s}" for g, s in keys], fontsize=6)
     ax.set_ylabel("steady frame, copy passes", fontsize=8)
     ax.set_title("whole frame (steady, median)", fontsize=9)
     ax.tick_params(labelsize=7)
