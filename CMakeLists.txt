@@ -54,21 +54,34 @@ function(ag_embed out function base)
       COMMENT "Embedding ${function} from ${base}" VERBATIM)
 endfunction()
 set(AG_GENERATED ${PROJECT_BINARY_DIR}/generated)
+# The per-frame constants' C++ struct, from their one definition in GLSL (generated when
+# that file changes: it is a configure dependency).
+set(AG_FRAME_MEMBERS ${AG_SHADER_DIR}/include/frame_members.glsl)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${AG_FRAME_MEMBERS})
+execute_process(COMMAND ${CMAKE_COMMAND} -DINPUT=${AG_FRAME_MEMBERS}
+                        -DOUTPUT=${AG_GENERATED}/afterglow_generated/frame_constants.h
+                        -P ${PROJECT_SOURCE_DIR}/cmake/frame_constants.cmake
+                RESULT_VARIABLE ag_frame_result)
+if(NOT ag_frame_result EQUAL 0)
+  message(FATAL_ERROR "cmake/frame_constants.cmake failed on ${AG_FRAME_MEMBERS}")
+endif()
 ag_embed(${AG_GENERATED}/shipped_shaders.cpp shaders ${AG_SHADER_DIR} ${AG_SHADERS}
          ${AG_SHADER_INCLUDES})
 ag_embed(${AG_GENERATED}/shipped_configs.cpp configs ${AG_CONFIG_DIR} ${AG_CONFIGS})
 
 # The library in layers, each a target that links only the layers below it, so an include
-# that points up fails to link (cmake/check_layers.cmake also checks the includes):
-#   core    engine/graph, engine/vk, engine/io, engine/scene, engine/shipped: render graphs,
-#           the device, files, scenes, the built-in shaders and configs
-#   nodes   passes/: the node types, which turn parameters into compute passes
-#   engine  engine/config, engine/pipeline.cpp: graph configs built into render graphs, run
+# that points up fails to link (cmake/check_layers.cmake checks the includes, folder by
+# folder, against the ranks below; docs/architecture.md, "Layers"):
+#   core    engine/base (errors, message text), engine/io, engine/shipped, engine/vk,
+#           engine/scene, engine/graph, engine/nodes (the node interface and registry)
+#   nodes   passes/: the built-in node types, which turn parameters into passes
+#   engine  engine/config (configs built into render graphs), engine/pipeline.*: the API
 # afterglow::engine is the one target users link; it brings the layers below.
 file(GLOB AG_CORE_SOURCES CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/engine/graph/*.cpp ${PROJECT_SOURCE_DIR}/engine/vk/*.cpp
-     ${PROJECT_SOURCE_DIR}/engine/io/*.cpp ${PROJECT_SOURCE_DIR}/engine/scene/*.cpp
-     ${PROJECT_SOURCE_DIR}/engine/shipped/*.cpp)
+     ${PROJECT_SOURCE_DIR}/engine/base/*.cpp ${PROJECT_SOURCE_DIR}/engine/io/*.cpp
+     ${PROJECT_SOURCE_DIR}/engine/shipped/*.cpp ${PROJECT_SOURCE_DIR}/engine/vk/*.cpp
+     ${PROJECT_SOURCE_DIR}/engine/scene/*.cpp ${PROJECT_SOURCE_DIR}/engine/graph/*.cpp
+     ${PROJECT_SOURCE_DIR}/engine/nodes/*.cpp)
 file(GLOB AG_NODES_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/passes/*.cpp)
 file(GLOB AG_ENGINE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/config/*.cpp)
@@ -86,7 +99,8 @@ foreach(layer afterglow_core afterglow_nodes afterglow_engine)
   target_compile_options(${layer} PRIVATE ${AG_WARNINGS})
 endforeach()
 target_include_directories(afterglow_core PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/afterglow>)
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${AG_GENERATED}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/afterglow>)
 target_include_directories(afterglow_core SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(afterglow_nodes PUBLIC afterglow_core)
 target_link_libraries(afterglow_engine PUBLIC afterglow_nodes)

@@ -14,6 +14,8 @@ install(TARGETS afterglow_core afterglow_nodes afterglow_engine EXPORT afterglow
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/passes
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/afterglow
         FILES_MATCHING PATTERN "*.h" PATTERN "*_impl.h" EXCLUDE)
+install(FILES ${AG_GENERATED}/afterglow_generated/frame_constants.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/afterglow/afterglow_generated)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/graph-configs/
         DESTINATION ${CMAKE_INSTALL_DATADIR}/afterglow/graph-configs)
 if(TARGET afterglow)

@@ -1,6 +1,7 @@
 #include "engine/pipeline.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
+#include "engine/base/scene_slots.h"
 #include "engine/graph/verifier.h"
 #include "engine/scene/camera_math.h"
 
@@ -10,6 +11,25 @@
 #include <string>
 
 namespace ag {
+
+namespace {
+
+std::string known_scene_slots() {
+    std::string known;
+    for (const SceneSlot& s : kSceneSlots)
+        known += (known.empty() ? "" : ", ") + std::string(s.name);
+    return known;
+}
+
+} // namespace
+
+const Image* FrameInputs::slot(const std::string& name) const {
+    if (name == "color") return &color;
+    if (name == "depth" && depth) return &*depth;
+    if (name == "normal" && normal) return &*normal;
+    auto it = slots.find(name);
+    return it == slots.end() ? nullptr : &it->second;
+}
 
 graph::Plan plan_for(const config::GraphConfig& config, const config::SceneInfo& scene,
                      const graph::CompileOptions& options, std::vector<std::string>* notes) {
@@ -79,13 +99,25 @@ void Pipeline::upload_constants(graph::Executor& executor, const config::BuiltGr
     }
 }
 
-nodes::FrameConstants Pipeline::frame_constants(float dt_s, uint32_t shot_frame,
-                                                const std::optional<scene::Mat4>& pose) const {
-    if (!(dt_s >= 0.0f) || !std::isfinite(dt_s))
-        fail_input("frame time dt_s must be finite and >= 0, got " + std::to_string(dt_s));
-    nodes::FrameConstants c{dt_s, frames_, frames_ > 0 ? 1u : 0u, shot_frame};
+nodes::FrameConstants Pipeline::frame_constants(const FrameValues& v) const {
+    if (!(v.dt_s >= 0.0f) || !std::isfinite(v.dt_s))
+        fail_input("frame time dt_s must be finite and >= 0, got " + std::to_string(v.dt_s));
+    for (float j : v.jitter_px)
+        if (!std::isfinite(j) || std::fabs(j) > 1.0f)
+            fail_input("jitter_px must be finite and within one pixel, got " + std::to_string(j));
+    nodes::FrameConstants c{};
+    c.dt_s = v.dt_s;
+    c.frame_index = frames_;
+    c.history_valid = frames_ > 0 ? 1u : 0u;
+    c.shot_frame = v.shot_frame;
+    c.time_s = float(time_s_);
+    c.jitter_px[0] = v.jitter_px[0];
+    c.jitter_px[1] = v.jitter_px[1];
+    const scene::Mat4 identity = scene::identity();
+    std::copy(identity.begin(), identity.end(), c.view_from_world);
+    std::copy(identity.begin(), identity.end(), c.clip_from_view);
     const std::optional<scene::Mat4> world_from_camera =
-        pose            ? pose
+        v.camera_pose   ? v.camera_pose
         : scene_.camera ? std::optional(scene_.camera->world_from_camera)
                         : std::nullopt;
     if (world_from_camera) {
@@ -93,24 +125,47 @@ nodes::FrameConstants Pipeline::frame_constants(float dt_s, uint32_t shot_frame,
         if (!view) fail_input("camera pose: the matrix is singular or not finite");
         std::copy(view->begin(), view->end(), c.view_from_world);
     }
+    if (scene_.camera && scene_.width && scene_.height) {
+        const float aspect =
+            scene_.camera->aspect > 0 ? scene_.camera->aspect : float(scene_.width) / scene_.height;
+        const scene::Mat4 proj = scene::clip_from_view(*scene_.camera, aspect);
+        std::copy(proj.begin(), proj.end(), c.clip_from_view);
+    }
+    const float* prev = prev_view_ ? prev_view_->data() : c.view_from_world;
+    std::copy(prev, prev + 16, c.prev_view_from_world);
     return c;
+}
+
+void Pipeline::advance(const std::optional<nodes::FrameConstants>& ran) {
+    ++frames_;
+    if (!ran) return;
+    time_s_ += ran->dt_s;
+    prev_view_.emplace();
+    std::copy(ran->view_from_world, ran->view_from_world + 16, prev_view_->begin());
 }
 
 void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
                       const std::map<std::string, graph::HostImage>& images, float dt_s,
                       uint32_t shot_frame, const std::optional<scene::Mat4>& camera_pose) {
+    record(cmd, frame, images, FrameValues{dt_s, shot_frame, camera_pose});
+}
+
+void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
+                      const std::map<std::string, graph::HostImage>& images,
+                      const FrameValues& values) {
     if (!embed_) fail_runtime("record: this pipeline was built for the CPU path (run)");
-    const nodes::FrameConstants c = frame_constants(dt_s, shot_frame, camera_pose);
     graph::RecordInputs in;
     for (auto& [name, image] : images)
         in.images[host_resource(name)] = image;
+    std::optional<nodes::FrameConstants> c;
     if (built_.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
+        c = frame_constants(values);
         auto& bytes = in.buffers[nodes::kFrameConstants];
-        bytes.resize(sizeof c);
-        std::memcpy(bytes.data(), &c, sizeof c);
+        bytes.resize(sizeof *c);
+        std::memcpy(bytes.data(), &*c, sizeof *c);
     }
     executor_->record(cmd, frame, in);
-    ++frames_;
+    advance(c);
 }
 
 std::vector<graph::PassTiming> Pipeline::frame_timings(uint64_t frame) const {
@@ -153,6 +208,8 @@ std::string Pipeline::replace(const std::function<config::GraphConfig()>& config
         built_ = std::move(built);
         executor_ = std::move(executor);
         frames_ = 0;
+        time_s_ = 0;
+        prev_view_.reset();
         return "";
     } catch (const Error& e) {
         return e.what();
@@ -170,16 +227,20 @@ void Pipeline::run(const FrameInputs& frame) {
                        std::to_string(scene_.width) + "x" + std::to_string(scene_.height));
         executor_->upload(config::scene_resource(slot), img);
     };
-    upload("color", frame.color);
-    if (frame.depth) upload("depth", *frame.depth);
-    if (frame.normal) upload("normal", *frame.normal);
+    for (auto& [name, img] : frame.slots)
+        if (!find_scene_slot(name))
+            fail_config("FrameInputs: no scene slot '" + name + "' (have: " + known_scene_slots() +
+                        ")");
+    for (const SceneSlot& s : kSceneSlots)
+        if (const Image* img = frame.slot(std::string(s.name))) upload(std::string(s.name), *img);
+    // Checked (and so able to fail) only where a pass reads them, as before the channel grew.
+    std::optional<nodes::FrameConstants> c;
     if (built_.graph.find_resource(nodes::kFrameConstants) != graph::kNoResource) {
-        const nodes::FrameConstants c =
-            frame_constants(frame.dt_s, frame.shot_frame, frame.camera_pose);
-        executor_->upload_buffer(nodes::kFrameConstants, &c, sizeof c);
+        c = frame_constants({frame.dt_s, frame.shot_frame, frame.camera_pose, frame.jitter_px});
+        executor_->upload_buffer(nodes::kFrameConstants, &*c, sizeof *c);
     }
     executor_->run();
-    ++frames_;
+    advance(c);
 }
 
 Image Pipeline::output(const std::string& name) const {

@@ -19,6 +19,7 @@
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 
+#include <array>
 #include <functional>
 #include <map>
 #include <memory>
@@ -40,6 +41,24 @@ struct FrameInputs {
     // camera needs no rebuild. The projection (field of view, near/far, lens) stays the
     // built one: changing it is a rebuild (SceneInfo::camera). Ignored without a scene.
     std::optional<scene::Mat4> camera_pose;
+    // This frame's sub-pixel offset of the projection in pixels (frame constants'
+    // jitter_px), for temporal nodes; the host applies the same to its own projection.
+    std::array<float, 2> jitter_px = {0, 0};
+    // Any scene slot by its name in kSceneSlots (engine/base/scene_slots.h): "material",
+    // "motion", ... (color, depth and normal may be given here too; a field above wins).
+    // An unknown name is an error naming the known ones.
+    std::map<std::string, Image> slots;
+    // The image of slot `name` (the fields color, depth, normal, else `slots`), or null.
+    const Image* slot(const std::string& name) const;
+};
+
+// The per-frame values of a recorded frame (FrameInputs has the same for run()): they fill
+// the frame constants, so none of them rebuilds the graph.
+struct FrameValues {
+    float dt_s = 1.0f / 60.0f;               // FrameInputs::dt_s
+    uint32_t shot_frame = 0;                 // FrameInputs::shot_frame
+    std::optional<scene::Mat4> camera_pose;  // FrameInputs::camera_pose
+    std::array<float, 2> jitter_px = {0, 0}; // FrameInputs::jitter_px
 };
 
 // A scene input ("scene.color", "scene.depth", "scene.normal") or a graph output (its
@@ -78,6 +97,8 @@ class Pipeline {
                 const std::map<std::string, graph::HostImage>& images, float dt_s = 1.0f / 60.0f,
                 uint32_t shot_frame = 0, // FrameInputs::shot_frame
                 const std::optional<scene::Mat4>& camera_pose = std::nullopt); // and its pose
+    void record(VkCommandBuffer cmd, uint64_t frame,
+                const std::map<std::string, graph::HostImage>& images, const FrameValues& values);
     // Per-pass GPU timings of a recorded frame the host knows has finished (else empty).
     std::vector<graph::PassTiming> frame_timings(uint64_t frame) const;
     // The Vulkan format a host image bound to `name` must have: its binding's format if it
@@ -105,9 +126,10 @@ class Pipeline {
     uint64_t host_visible_bytes() const { return executor_->host_visible_bytes(); }
 
   private:
-    // This frame's constants; throws ag::Error (InputData) for a bad dt_s or pose.
-    nodes::FrameConstants frame_constants(float dt_s, uint32_t shot_frame,
-                                          const std::optional<scene::Mat4>& camera_pose) const;
+    // This frame's constants; throws ag::Error (InputData) for a bad dt_s, pose or jitter.
+    nodes::FrameConstants frame_constants(const FrameValues& values) const;
+    // After a frame ran: what the next frame's constants carry over from this one.
+    void advance(const std::optional<nodes::FrameConstants>& ran);
     static void upload_constants(graph::Executor& executor, const config::BuiltGraph& built);
     // Builds, compiles and prepares an executor for (config, scene) with this pipeline's
     // options; throws on error and leaves the pipeline as it was.
@@ -131,6 +153,8 @@ class Pipeline {
     config::BuiltGraph built_;
     std::unique_ptr<graph::Executor> executor_;
     uint32_t frames_ = 0; // frames run by this executor (a reload starts history afresh)
+    double time_s_ = 0;   // the sum of dt_s over those frames
+    std::optional<std::array<float, 16>> prev_view_; // the last frame's view_from_world
 };
 
 // Plan only (no device): what `afterglow plan` prints.

@@ -9,8 +9,8 @@
 // domain of top * 2^n texels per axis so every level is exactly half the one above, reflects
 // at every level's borders, and resamples back at the end. See shaders/bloom_*.comp for why
 // each step conserves energy.
-#include "engine/error.h"
-#include "passes/node.h"
+#include "engine/base/error.h"
+#include "engine/nodes/node.h"
 
 #include <algorithm>
 #include <cmath>

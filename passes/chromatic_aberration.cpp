@@ -1,5 +1,5 @@
 // chromatic_aberration: per-channel radial offsets (the lecture), or an N-tap spectral line.
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 namespace ag::nodes {
 

@@ -8,10 +8,10 @@
 // order (red fastest), supplied through BuildContext::constant_buffer and uploaded by the
 // pipeline, and the shader interpolates it itself: texelFetch-style exact addressing, no
 // 3D images (the graph has 2D images only), no filtered taps (dear on lavapipe).
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/cube.h"
 #include "engine/io/half.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <algorithm>
 #include <cmath>

@@ -8,9 +8,9 @@
 // the field of view stays the camera's yfov, and a point at planar depth z has the CoC
 // diameter aperture_m * |1/focus_m - 1/z| * pixels_per_tangent pixels, aperture = focal /
 // f_stop. The signed CoC (negative in front of the focus) is the debug output `coc`.
-#include "engine/error.h"
-#include "passes/node.h"
-#include "passes/view.h"
+#include "engine/base/error.h"
+#include "engine/nodes/node.h"
+#include "engine/nodes/view.h"
 
 #include <algorithm>
 #include <cmath>

@@ -6,8 +6,8 @@
 //   mean → EV100 → scale (a 16-byte buffer) → apply. All on the GPU, in the same frame.
 // auto_average: partial sums of ln(delta + L) → log-average → EV100 → scale → apply.
 #include "passes/exposure.h"
-#include "engine/error.h"
-#include "passes/node.h"
+#include "engine/base/error.h"
+#include "engine/nodes/node.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,7 +1,7 @@
 // film_grain: seeded per-frame grain with a luminance response; mean-preserving. The frame
 // is the shot's (FrameInputs::shot_frame, read from the frame constants each frame) plus
 // the `frame` parameter, so a sequence's grain moves and every shard agrees with one run.
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <cstdint>
 

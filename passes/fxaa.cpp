@@ -1,5 +1,5 @@
 // fxaa: FXAA 3.11-style post-process anti-aliasing on perceptual luma.
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 namespace ag::nodes {
 

@@ -1,5 +1,5 @@
 // gamma: display encoding (or decoding of sRGB-encoded inputs).
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 namespace ag::nodes {
 

@@ -6,9 +6,9 @@
 // constants (FrameConstants::view_from_world, set per frame by the pipeline), so a moving
 // camera records the next frame without a rebuild. The projection (field of view,
 // near/far) is a push constant of the build, like the screen-space nodes' tan_half.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/scene/camera_math.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <algorithm>
 #include <cstring>

@@ -3,7 +3,7 @@
 // added or screened onto the image. It runs on the bloom pyramid (passes/bloom.cpp):
 // level k's image is up^k(down^k(threshold(input))), and the accumulation weights are the
 // level weights.
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <cmath>
 #include <string>

@@ -3,8 +3,8 @@
 // screen-space pseudo lens flare (2013): threshold the frame at 1/4 resolution, build a
 // short mip chain, gather ghosts (scaled copies of the bright parts mirrored through the
 // centre) and a halo at 1/4 resolution, then add the result at full resolution.
-#include "engine/error.h"
-#include "passes/node.h"
+#include "engine/base/error.h"
+#include "engine/nodes/node.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // sharpen: contrast-adaptive sharpening (after the idea of AMD FidelityFX CAS).
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <string>
 

@@ -10,7 +10,7 @@
 // upsample. See shaders/ssao*.comp.
 #include "passes/ssao.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 
 #include <algorithm>
 

@@ -1,8 +1,8 @@
 #pragma once
 // ssao's bilateral filter as a building block, so the tests can run it on a synthetic AO
 // image and depth step directly (passes/ssao.cpp uses it inside the node).
-#include "passes/node.h"
-#include "passes/view.h"
+#include "engine/nodes/node.h"
+#include "engine/nodes/view.h"
 
 namespace ag::nodes {
 

@@ -5,9 +5,9 @@
 // GPU Screen-Space Ray Tracing", JCGT 3(4)) or a walk through a min-depth pyramid (Uludag,
 // "Hi-Z Screen-Space Cone-Traced Reflections", GPU Pro 5, 2014: shaders/ssr_hiz.comp builds
 // it). See shaders/ssr.comp.
-#include "engine/error.h"
-#include "passes/node.h"
-#include "passes/view.h"
+#include "engine/base/error.h"
+#include "engine/nodes/node.h"
+#include "engine/nodes/view.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // tonemap: HDR linear → display-referred linear [0, 1].
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 namespace ag::nodes {
 

@@ -5,7 +5,7 @@
 // blend per 1/60 s, and a frame of dt seconds blends a = 1 - (1 - alpha)^(60 dt), so two
 // frames of dt/2 land where one frame of dt does. The first frame (no history) is the
 // input itself.
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 namespace ag::nodes {
 

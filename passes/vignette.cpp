@@ -1,5 +1,5 @@
 // vignette: darkening towards the frame's edge, artistic or physical (cos^4).
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <cmath>
 

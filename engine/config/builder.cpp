@@ -1,8 +1,9 @@
 #include "engine/config/builder.h"
 
-#include "engine/error.h"
-#include "passes/node.h"
-#include "passes/view.h"
+#include "engine/base/error.h"
+#include "engine/base/scene_slots.h"
+#include "engine/nodes/node.h"
+#include "engine/nodes/view.h"
 
 #include <map>
 
@@ -18,8 +19,14 @@ std::string scene_resource(const std::string& slot) {
 namespace {
 
 Format scene_format(const std::string& slot) {
-    if (slot == "depth") return Format::R32F; // metres; the sky is 1e10, beyond half range
-    if (slot == "material") return Format::RGBA16F;
+    switch (find_scene_slot(slot)->storage) {
+    case SlotStorage::R32F:
+        return Format::R32F;
+    case SlotStorage::RGBA16F:
+        return Format::RGBA16F;
+    case SlotStorage::RGBA32F:
+        return Format::RGBA32F;
+    }
     return Format::RGBA32F;
 }
 
@@ -28,6 +35,7 @@ Format scene_format(const std::string& slot) {
 BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
     BuiltGraph out;
     graph::Graph& g = out.graph;
+    const nodes::Registry& types = registry_of(config);
     // What each reference resolves to; a missing entry with a reason = unavailable.
     std::map<std::string, ResourceId> available;
     std::map<std::string, std::string> unavailable;
@@ -54,7 +62,11 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
         // Render only the slots somebody reads.
         nodes::BuildContext ctx = context("scene", nodes::Params());
         ctx.wanted_outputs.assign(read.begin(), read.end());
-        nodes::find_node_type("gbuffer")->build(ctx);
+        const nodes::NodeType* gbuffer = types.find("gbuffer");
+        if (!gbuffer)
+            fail_config(config.path + ": the scene needs the node type 'gbuffer', which the "
+                                      "registry the config was loaded with does not have");
+        gbuffer->build(ctx);
         for (const std::string& slot : scene_slots()) {
             auto it = ctx.outputs.find(slot);
             if (it != ctx.outputs.end())
@@ -109,7 +121,7 @@ BuiltGraph build_graph(const GraphConfig& config, const SceneInfo& scene) {
     }
 
     for (const NodeDesc* n : dependency_order(config)) {
-        const nodes::NodeType* type = nodes::find_node_type(n->type);
+        const nodes::NodeType* type = types.find(n->type);
         nodes::BuildContext ctx = context(n->id, nodes::Params(n->params));
         ctx.type = type;
         std::string missing, missing_slot;

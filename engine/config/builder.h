@@ -3,7 +3,7 @@
 // bypasses disabled nodes and optional nodes whose inputs the scene lacks.
 #include "engine/config/config.h"
 #include "engine/graph/graph.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <optional>
 #include <set>

@@ -1,8 +1,8 @@
 #pragma once
 // Command-line values every CLI command parses the same way: an image size and an output
 // file's kind. Kept here, beside the config's own checks, so the CLI's files only call them.
-#include "engine/config/echo.h"
-#include "engine/error.h"
+#include "engine/base/echo.h"
+#include "engine/base/error.h"
 
 #include <cstdint>
 #include <filesystem>

@@ -1,6 +1,9 @@
 #pragma once
-// Graph configs (JSON, version 1.0): loading, validation against the node registry, and
-// overrides. Every error names the file and the JSON pointer (line:column for syntax).
+// Graph configs (JSON, version 1.0): loading (config.cpp), validation against a node registry
+// (config_check.cpp), and overrides (overrides.cpp); the generated schema and docs are
+// generators.h. Every error names the file and the JSON pointer (line:column for syntax).
+#include "engine/nodes/registry.h"
+
 #include <nlohmann/json.hpp>
 #include <string>
 #include <unordered_map>
@@ -9,7 +12,8 @@
 
 namespace ag::config {
 
-// The graph inputs a scene can provide: scene.<slot>.
+// The graph inputs a scene can provide, scene.<slot>: the names of kSceneSlots
+// (engine/base/scene_slots.h).
 const std::vector<std::string>& scene_slots();
 
 struct NodeDesc {
@@ -32,6 +36,9 @@ struct GraphConfig {
     std::string description;
     std::vector<NodeDesc> nodes;                              // in file order
     std::vector<std::pair<std::string, std::string>> outputs; // in file order
+    // The node types it was checked against (parse); the graph builder instantiates from
+    // the same. Null: the built-in ones.
+    const nodes::Registry* types = nullptr;
 
     const NodeDesc* find(const std::string& id) const;
 
@@ -39,9 +46,13 @@ struct GraphConfig {
     mutable std::unordered_map<std::string, size_t> index_; // id -> nodes[i], built by find
 };
 
-// Throw ag::Error (Config) on any problem.
-GraphConfig load_file(const std::string& path);
-GraphConfig parse(const std::string& text, const std::string& path);
+// Throw ag::Error (Config) on any problem. `types` must outlive the config.
+GraphConfig load_file(const std::string& path,
+                      const nodes::Registry& types = nodes::builtin_nodes());
+GraphConfig parse(const std::string& text, const std::string& path,
+                  const nodes::Registry& types = nodes::builtin_nodes());
+// The registry a config was checked against.
+const nodes::Registry& registry_of(const GraphConfig& config);
 // "pass.param=value": value is JSON (number, true/false, "string") or a bare word.
 void apply_override(GraphConfig& config, const std::string& assignment);
 // Nodes in dependency order; throws naming the passes of a cycle.
@@ -52,12 +63,5 @@ nlohmann::ordered_json to_json(const GraphConfig& config);
 
 // "did you mean" helper: the candidates closest to `word` by edit distance.
 std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
-
-// Generated from the node registry; committed as graph-configs/schema/graph.schema.json
-// and docs/passes.md (scripts/gen-docs.sh; tests fail when the committed files are stale).
-// The JSON Schema (draft-07) of the format, one if/then branch per node type.
-std::string json_schema_text();
-// The pass reference in Markdown.
-std::string passes_markdown();
 
 } // namespace ag::config

@@ -1,6 +1,6 @@
 #include "engine/config/shipped_config.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/shipped/shipped.h"
 
 namespace ag::shipped {

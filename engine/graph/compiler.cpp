@@ -1,6 +1,6 @@
 #include "engine/graph/compiler.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/access_override.h"
 #include "engine/graph/fusion.h"
 #include "engine/graph/host_targets.h"

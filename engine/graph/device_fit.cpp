@@ -1,6 +1,6 @@
 #include "engine/graph/device_fit.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/vk/context.h"
 
 #include <algorithm>

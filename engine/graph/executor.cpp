@@ -1,7 +1,7 @@
 // The executor's two entry points, each a sequence of the named steps of executor_impl.h.
 #include "engine/graph/executor.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/device_fit.h"
 #include "engine/graph/executor_impl.h"
 #include "engine/graph/verifier.h"

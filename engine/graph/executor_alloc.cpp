@@ -1,6 +1,6 @@
 // Allocation: the physical images and buffers of the plan, staging for the CPU path,
 // image views, samplers and the timestamp query pool.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/executor_impl.h"
 #include "engine/graph/host_targets.h"
 #include "engine/vk/check.h"

@@ -3,7 +3,7 @@
 // attachments (raster) or workgroup counts (compute) of each step.
 #include "engine/graph/executor_impl.h"
 #include "engine/vk/check.h"
-#include "engine/vk/spirv_interface.h"
+#include "engine/graph/spirv_interface.h"
 
 #include <algorithm>
 #include <atomic>
@@ -50,7 +50,7 @@ VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv)
     return module;
 }
 
-// The shader's interface checked against the pass (engine/vk/spirv_interface.h) before
+// The shader's interface checked against the pass (engine/graph/spirv_interface.h) before
 // Vulkan sees it: a mismatch is one message naming the pass and binding, not a validation
 // error or a wrong image.
 const std::vector<uint32_t>& checked(const std::vector<uint32_t>& spirv, const Graph& g,

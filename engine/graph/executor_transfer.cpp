@@ -1,6 +1,6 @@
 // The CPU side of the executor: images and buffers into staging (converted to the resource's
 // format), staging back into images, and the per-pass timestamps of the last frame.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/executor_impl.h"
 #include "engine/io/half.h"
 #include "engine/vk/check.h"

@@ -1,6 +1,6 @@
 #include "engine/graph/graph.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 
 #include <algorithm>
 

@@ -1,6 +1,6 @@
 #include "engine/graph/host_targets.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 
 namespace ag::graph {
 

@@ -1,7 +1,7 @@
 #include "engine/io/atomic_file.h"
 
-#include "engine/config/echo.h"
-#include "engine/error.h"
+#include "engine/base/echo.h"
+#include "engine/base/error.h"
 
 #include <cerrno>
 #include <cstdio>

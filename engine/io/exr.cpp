@@ -1,6 +1,6 @@
 #include "engine/io/exr.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/image_limits.h"
 

@@ -1,6 +1,6 @@
 #include "engine/io/exr_layers.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 
 #include <algorithm>
 #include <set>

@@ -3,9 +3,9 @@
 // a few bytes an attacker writes freely: a 67 KB EXR claiming 16384^2 x 64 channels made
 // the reader allocate ~19 GB, a 783 KB PNG of 16384^2 cost 5 GB. Every claim is checked
 // against a stated limit and against what a file of its size can hold.
-#include "engine/config/echo.h"
-#include "engine/config/json_messages.h"
-#include "engine/error.h"
+#include "engine/base/echo.h"
+#include "engine/base/json_messages.h"
+#include "engine/base/error.h"
 
 #include <algorithm>
 #include <cstdint>

@@ -1,6 +1,6 @@
 #include "engine/io/read_capped.h"
 
-#include "engine/config/echo.h"
+#include "engine/base/echo.h"
 
 #include <cerrno>
 #include <cstdio>

@@ -2,7 +2,7 @@
 // Reading a whole input file with a stated size cap, so an endless or huge input
 // (/dev/zero, a FIFO, a 10 GB file named by mistake) ends with one message instead of
 // growing until the allocator gives up.
-#include "engine/error.h"
+#include "engine/base/error.h"
 
 #include <cstddef>
 #include <string>

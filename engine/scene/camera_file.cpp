@@ -1,7 +1,7 @@
 #include "engine/scene/camera_file.h"
 
-#include "engine/config/json_messages.h"
-#include "engine/error.h"
+#include "engine/base/json_messages.h"
+#include "engine/base/error.h"
 #include "engine/scene/camera_math.h"
 
 #include <nlohmann/json.hpp>

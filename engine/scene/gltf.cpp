@@ -1,7 +1,7 @@
 #include "engine/scene/gltf.h"
 
-#include "engine/config/echo.h"
-#include "engine/error.h"
+#include "engine/base/echo.h"
+#include "engine/base/error.h"
 #include "engine/io/image_limits.h"
 #include "engine/io/read_capped.h"
 #include "engine/scene/camera_math.h"

@@ -1,9 +1,9 @@
 #include "engine/scene/gltf_check.h"
 
-#include "engine/config/echo.h"
-#include "engine/config/json_depth.h"
-#include "engine/config/json_messages.h"
-#include "engine/error.h"
+#include "engine/base/echo.h"
+#include "engine/base/json_depth.h"
+#include "engine/base/json_messages.h"
+#include "engine/base/error.h"
 
 #include <algorithm>
 #include <initializer_list>

@@ -1,6 +1,6 @@
 #include "engine/shipped/shipped.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 
 namespace ag::shipped {
 

@@ -1,7 +1,7 @@
 #pragma once
 // VK_CHECK turns a failed Vulkan call into an ag::Error of kind Runtime (exit code 4),
 // naming the call and the result.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include <string>
 #include <vulkan/vulkan.h>
 

@@ -1,6 +1,6 @@
 #include "engine/vk/context.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/vk/check.h"
 
 #include <cstdio>

@@ -1,6 +1,6 @@
 // Adopting a host's device: what afterglow needs of it, checked before anything is recorded,
 // so that a missing feature is one clear error instead of a validation message later.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/vk/context.h"
 
 #include <string>

@@ -1,6 +1,6 @@
 #include "engine/vk/shader_compiler.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/shipped/shipped.h"
 
 #include <algorithm>

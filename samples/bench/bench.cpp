@@ -6,7 +6,7 @@
 // docs/performance.md and a plot. A benchmark measures: nothing here asserts a time.
 #include "embedding.h"
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/exr.h"
 #include "engine/scene/test_frame.h"
 #include "rows.h"

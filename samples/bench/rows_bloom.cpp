@@ -3,7 +3,7 @@
 // gaussian and naive_2d; for the pyramid and glow, the weighted mixture of Gaussians with
 // the levels' variances (tests/support/bloom_reference.h) - the smooth, shift-invariant
 // blur the pyramid approximates. Computed in fp64 on the sanitised test frame.
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 #include "rows.h"
 #include "support/bloom_reference.h"
 
@@ -47,7 +47,7 @@ void blur_axis(std::vector<double>& v, int w, int h, double sigma, bool vertical
 
 nlohmann::json defaults(const std::string& type) {
     nlohmann::json j = nlohmann::json::object();
-    for (const nodes::ParamSpec& p : nodes::find_node_type(type)->params)
+    for (const nodes::ParamSpec& p : nodes::builtin_nodes().find(type)->params)
         if (!p.default_value.is_null()) j[p.name] = p.default_value;
     return j;
 }

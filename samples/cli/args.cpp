@@ -1,7 +1,7 @@
 #include "samples/cli/args.h"
 
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "samples/cli/lut_commands.h"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 #include "samples/cli/frame_range.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 
 #include <algorithm>
 #include <cctype>

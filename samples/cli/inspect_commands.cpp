@@ -1,10 +1,11 @@
 // The commands that look at graphs without running them: plan, passes, schema, validate.
 #include "engine/config/cli_values.h"
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/config/generators.h"
+#include "engine/base/error.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 #include "samples/cli/commands.h"
 #include "samples/cli/frame_range.h"
 #include "samples/cli/scene_input.h"
@@ -70,7 +71,7 @@ int cmd_passes(const Args& a) {
         return 0;
     }
     if (format != "text") fail_config("--format " + format + ": expected text or markdown");
-    for (const nodes::NodeType& t : nodes::node_types()) {
+    for (const nodes::NodeType& t : nodes::builtin_nodes().types()) {
         std::cout << t.name << ": " << t.doc << "\n  inputs:";
         for (const nodes::SlotSpec& s : t.inputs)
             std::cout << " " << s.name << (s.required ? "" : "?");

@@ -1,7 +1,7 @@
 #include "samples/cli/lut_commands.h"
 
 #include "engine/config/cli_values.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/cube.h"
 #include "engine/io/png.h"
 

@@ -3,7 +3,7 @@
 // One file per idea: args (parsing, usage), scene_input (what a command runs on),
 // run_command, inspect_commands (plan, passes, schema, validate), lut_commands.
 #include "engine/config/cli_values.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "samples/cli/args.h"
 #include "samples/cli/commands.h"
 #include "samples/cli/lut_commands.h"

@@ -1,7 +1,7 @@
 #include "samples/cli/outputs.h"
 
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/exr.h"
 #include "engine/io/exr_layers.h"
 #include "engine/io/png.h"

@@ -4,7 +4,7 @@
 // carried from frame to frame (dt = step / fps). Three things overlap: a reader thread
 // loads frame n+1 and a writer thread encodes frame n-1 while the GPU works on frame n
 // (the main thread records, submits, waits and reads back, the only one touching Vulkan).
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/pipeline.h"
 #include "samples/cli/commands.h"
 #include "samples/cli/frame_range.h"

@@ -2,7 +2,7 @@
 
 #include "engine/config/cli_values.h"
 #include "engine/config/shipped_config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/scene/camera_file.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/demo_scene.h"

@@ -16,7 +16,7 @@
 //
 // Exit 0: ok; 1: a check failed (or a validation message with AFTERGLOW_VALIDATION=1);
 // 4: afterglow or Vulkan refused (the message names why).
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/exr.h"
 #include "engine/io/half.h"
 #include "engine/io/png.h"

@@ -1,8 +1,8 @@
 #include "samples/viewer/graph_session.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/atomic_file.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <iostream>
 #include <system_error>
@@ -83,7 +83,7 @@ std::map<std::string, fs::file_time_type> GraphSession::watched_now() const {
     };
     add(graph_path_);
     for (const ag::config::NodeDesc& n : config_.nodes) {
-        const ag::nodes::NodeType* type = ag::nodes::find_node_type(n.type);
+        const ag::nodes::NodeType* type = ag::nodes::builtin_nodes().find(n.type);
         if (!type) continue;
         for (const ag::nodes::ParamSpec& p : type->params)
             if (p.type == ag::nodes::ParamType::Path && n.params.contains(p.name) &&

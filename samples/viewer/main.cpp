@@ -2,8 +2,8 @@
 // Exit codes as the CLI's: 0 done, 2 bad config or arguments, 3 bad input data, 4 no
 // display, no device, a Vulkan/runtime failure or validation messages.
 #include "engine/config/config.h"
-#include "engine/config/json_messages.h"
-#include "engine/error.h"
+#include "engine/base/json_messages.h"
+#include "engine/base/error.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/png.h"
 #include "samples/viewer/camera_control.h"

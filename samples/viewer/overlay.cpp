@@ -1,8 +1,8 @@
 #include "samples/viewer/overlay.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/vk/check.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_vulkan.h>
@@ -140,7 +140,7 @@ static bool param_widget(ag::config::NodeDesc& node, const ag::nodes::ParamSpec&
 bool Overlay::node_widgets(GraphSession& session) {
     bool changed = false;
     for (ag::config::NodeDesc& node : session.config().nodes) {
-        const ag::nodes::NodeType* type = ag::nodes::find_node_type(node.type);
+        const ag::nodes::NodeType* type = ag::nodes::builtin_nodes().find(node.type);
         ImGui::PushID(node.id.c_str());
         changed |= ImGui::Checkbox("##enabled", &node.enabled);
         ImGui::SameLine();

@@ -1,7 +1,7 @@
 #include "samples/viewer/presenter.h"
 #include "samples/viewer/image_barrier.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/vk/check.h"
 
 #define GLFW_INCLUDE_NONE

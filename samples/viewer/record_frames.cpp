@@ -2,7 +2,7 @@
 
 #include "samples/viewer/image_barrier.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/vk/check.h"
 
 #include <algorithm>

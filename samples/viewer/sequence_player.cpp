@@ -1,6 +1,6 @@
 #include "samples/viewer/sequence_player.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/exr.h"
 
 #include <cmath>

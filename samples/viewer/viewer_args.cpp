@@ -1,7 +1,7 @@
 #include "samples/viewer/viewer_args.h"
 
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/scene/camera_file.h"
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/gltf.h"

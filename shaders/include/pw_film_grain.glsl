@@ -1,7 +1,8 @@
 // Pointwise body of film_grain (see film_grain.comp for the method and its sources). The
-// frame constants (passes/node.h FrameConstants) are its buffer at binding AG_PW_B2: the
-// noise's frame is their shot_frame plus the frame parameter. Named per stage (AG_PW_ID),
-// not frame.glsl's block, so two grains fuse into one kernel.
+// frame constants (frame_members.glsl) are its buffer at binding AG_PW_B2: the noise's
+// frame is their shot_frame plus the frame parameter. Named per stage (AG_PW_ID), not
+// frame.glsl's block, so two grains fuse into one kernel.
+#include "frame_members.glsl"
 struct AG_PW_PARAMS {
     float intensity;
     float grain_size_px;
@@ -11,10 +12,7 @@ struct AG_PW_PARAMS {
 };
 // A uniform block: on lavapipe far cheaper to read than a storage buffer (engine/graph/fusion.cpp).
 layout(std140, binding = AG_PW_B2) uniform AG_PW_ID(FrameConstants) {
-    float dt_s;
-    uint frame_index;
-    uint history_valid;
-    uint shot_frame;
+    AG_FRAME_MEMBERS
 }
 AG_PW_ID(frame_constants);
 

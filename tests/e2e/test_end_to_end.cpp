@@ -1,7 +1,7 @@
 // Whole graphs on lavapipe against an fp64 CPU reference of the same three nodes
 // (sanitise → exposure → ACES fitted → sRGB), through the embedding API and the CLI.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/exr.h"
 #include "engine/io/png.h"
 #include "engine/pipeline.h"

@@ -9,7 +9,7 @@
 // sanitizer report) is a bug.
 #include "engine/config/builder.h"
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
 

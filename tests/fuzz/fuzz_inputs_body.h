@@ -5,7 +5,7 @@
 // For any bytes, each loader must either return a value or throw ag::Error of kind
 // InputData (bad input data, exit 3) with a message that names the file; anything else (a
 // crash, a sanitizer report, another exception, a message without the file) is a bug.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/cube.h"
 #include "engine/io/exr.h"
 #include "engine/scene/camera_file.h"

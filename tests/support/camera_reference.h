@@ -12,7 +12,7 @@
 #include "engine/io/image.h"
 #include "engine/vk/context.h"
 #include "engine/vk/shader_compiler.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 #include "support/graph_run.h"
 
 #include <algorithm>

@@ -9,7 +9,7 @@
 #include "engine/io/image.h"
 #include "engine/vk/context.h"
 #include "engine/vk/shader_compiler.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <cmath>
 #include <cstdint>

@@ -10,12 +10,12 @@
 // m stores has relative error <= m * 2^-10 of the value (first order). fp32 sums add ~1e-6
 // relative, which kFloor covers.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 #include "engine/pipeline.h"
 #include "engine/scene/test_frame.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 #include "support/bloom_psf.h"
 #include "support/bloom_reference.h"
 #include "support/vulkan_test.h"
@@ -102,7 +102,7 @@ class Bloom : public test::VulkanTest {
     // runs it once and reads its output back.
     Image run(const std::string& type, const json& params, const Image& input,
               graph::Format format = graph::Format::RGBA32F) {
-        const nodes::NodeType* t = nodes::find_node_type(type);
+        const nodes::NodeType* t = nodes::builtin_nodes().find(type);
         EXPECT_NE(t, nullptr);
         json full = json::object();
         for (const nodes::ParamSpec& p : t->params)

@@ -1,6 +1,6 @@
 // The camera description file (DESIGN.md "A camera file"): every key, the focal length +
 // sensor alternative to yfov, and each kind of bad input naming the file and JSON pointer.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/scene/camera_file.h"
 #include "engine/scene/camera_math.h"
 

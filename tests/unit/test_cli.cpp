@@ -2,8 +2,9 @@
 // 3 bad input data, 4 device/runtime), one clear message, and no output file left behind
 // on failure. Each test runs the real binary on tiny sizes.
 #include "engine/config/config.h"
+#include "engine/config/generators.h"
 #include "engine/io/exr.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 #include "support/run_command.h"
 #include "support/scratch_dir.h"
 
@@ -171,7 +172,7 @@ TEST_F(Cli, PlanReportsBypassedPasses) {
 TEST_F(Cli, PassesListsEveryRegisteredType) {
     const Result r = run_cli({"passes"});
     EXPECT_EQ(r.status, 0) << r.out;
-    for (const ag::nodes::NodeType& t : ag::nodes::node_types()) {
+    for (const ag::nodes::NodeType& t : ag::nodes::builtin_nodes().types()) {
         EXPECT_TRUE(r.out.rfind(t.name + ": ", 0) == 0 ||
                     r.out.find("\n" + t.name + ": ") != std::string::npos)
             << t.name << " missing from:\n"
@@ -179,8 +180,8 @@ TEST_F(Cli, PassesListsEveryRegisteredType) {
         for (const ag::nodes::ParamSpec& p : t.params)
             EXPECT_HAS(r.out, "  " + p.name + " (");
     }
-    if (!ag::nodes::node_types().empty()) {
-        EXPECT_EQ(r.out.rfind(ag::nodes::node_types().front().name + ": ", 0), 0u);
+    if (!ag::nodes::builtin_nodes().types().empty()) {
+        EXPECT_EQ(r.out.rfind(ag::nodes::builtin_nodes().types().front().name + ": ", 0), 0u);
     }
 }
 

@@ -10,7 +10,7 @@
 //    at most 2^-24 relative: under 2e-6 absolute.
 #include "engine/config/builder.h"
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/cube.h"
 #include "engine/io/half.h"
 #include "engine/io/png.h"

@@ -1,6 +1,6 @@
 // The graph compiler: order, culling, barriers, layouts, aliasing and its errors.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"

@@ -4,15 +4,16 @@
 // schema and pass reference are current and agree with the loader.
 #include "engine/config/builder.h"
 #include "engine/config/config.h"
-#include "engine/config/echo.h"
-#include "engine/config/json_messages.h"
-#include "engine/error.h"
+#include "engine/config/generators.h"
+#include "engine/base/echo.h"
+#include "engine/base/json_messages.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
 #include "engine/scene/test_frame.h"
 #include "fuzz/fuzz_config_body.h"
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 #include "support/run_command.h"
 #include "support/scratch_dir.h"
 #include "support/vulkan_test.h"
@@ -254,7 +255,7 @@ TEST(ConfigErrors, UnknownNodeTypeListsTheNearestNames) {
     EXPECT_TRUE(starts_with(
         e, kPath + ": /passes/1/type: unknown node type 'tonemapper'; did you mean 'tonemap'?"))
         << e;
-    for (const nodes::NodeType& t : nodes::node_types())
+    for (const nodes::NodeType& t : nodes::builtin_nodes().types())
         EXPECT_HAS(e, t.name);
 }
 
@@ -300,7 +301,7 @@ TEST(ConfigErrors, UnknownParameterSuggestsTheNearest) {
 }
 
 TEST(ConfigErrors, OutOfRangeNamesTheRange) {
-    const nodes::ParamSpec* spec = nodes::find_node_type("tonemap")->param("white");
+    const nodes::ParamSpec* spec = nodes::builtin_nodes().find("tonemap")->param("white");
     ASSERT_TRUE(spec && std::isfinite(spec->min) && std::isfinite(spec->max));
     json j = base_config();
     j["passes"][1]["params"]["white"] = -1;
@@ -316,7 +317,7 @@ TEST(ConfigErrors, BadEnumValueSuggestsTheNearest) {
     EXPECT_TRUE(starts_with(e, kPath + ": /passes/1/params/operator: 'acse' is not a valid "
                                        "operator; did you mean 'aces'? (valid: "))
         << e;
-    for (const std::string& c : nodes::find_node_type("tonemap")->param("operator")->choices)
+    for (const std::string& c : nodes::builtin_nodes().find("tonemap")->param("operator")->choices)
         EXPECT_HAS(e, c);
 }
 
@@ -324,7 +325,7 @@ TEST(ConfigErrors, BadEnumValueSuggestsTheNearest) {
 // covered the moment it is registered.
 TEST(ConfigErrors, EveryRegisteredParameterIsChecked) {
     int checked = 0;
-    for (const nodes::NodeType& t : nodes::node_types()) {
+    for (const nodes::NodeType& t : nodes::builtin_nodes().types()) {
         EXPECT_NO_THROW(config::parse(single_pass(t).dump(), kPath)) << t.name;
         for (const nodes::ParamSpec& p : t.params) {
             const std::string ptr = kPath + ": /passes/0/params/" + p.name + ": ";
@@ -725,7 +726,7 @@ TEST(ConfigOverride, Errors) {
             "mean 'white'? (valid: " +
             [] {
                 std::string s;
-                for (const auto& p : nodes::find_node_type("tonemap")->params)
+                for (const auto& p : nodes::builtin_nodes().find("tonemap")->params)
                     s += (s.empty() ? "" : ", ") + p.name;
                 return s;
             }() +
@@ -850,7 +851,7 @@ TEST(ConfigGenerated, PassesDocIsCurrent) {
 
 TEST(ConfigGenerated, PassesDocCoversTheRegistry) {
     const std::string md = config::passes_markdown();
-    for (const nodes::NodeType& t : nodes::node_types()) {
+    for (const nodes::NodeType& t : nodes::builtin_nodes().types()) {
         EXPECT_HAS(md, "\n## " + t.name + "\n");
         for (const nodes::ParamSpec& p : t.params)
             EXPECT_HAS(md, "| `" + p.name + "` | " + nodes::param_type_name(p.type) + " |");
@@ -870,7 +871,7 @@ TEST(ConfigGenerated, PassesDocExamplesParse) {
         // Wire inputs that name no scene slot to scene.color; parse checks references only.
         for (auto& [slot, ref] : pass["inputs"].items())
             if (ref.get<std::string>().rfind("PASS.", 0) == 0) ref = "scene.color";
-        const nodes::NodeType* t = nodes::find_node_type(pass["type"]);
+        const nodes::NodeType* t = nodes::builtin_nodes().find(pass["type"]);
         ASSERT_NE(t, nullptr);
         json cfg = {{"version", "1.0"},
                     {"passes", json::array({pass})},
@@ -879,7 +880,7 @@ TEST(ConfigGenerated, PassesDocExamplesParse) {
         EXPECT_NO_THROW(config::parse(cfg.dump(), kPath)) << pass.dump();
         ++n;
     }
-    EXPECT_EQ(n, int(nodes::node_types().size()));
+    EXPECT_EQ(n, int(nodes::builtin_nodes().types().size()));
 }
 
 // ---- docs/graph-format.md: its examples are tested ----------------------------------------
@@ -931,7 +932,7 @@ bool registry_has(std::string need) {
     need.erase(0, need.find_first_not_of(' '));
     need.erase(need.find_last_not_of(' ') + 1);
     const size_t dot = need.find('.'), eq = need.find('=');
-    const nodes::NodeType* t = nodes::find_node_type(need.substr(0, dot));
+    const nodes::NodeType* t = nodes::builtin_nodes().find(need.substr(0, dot));
     if (!t || dot == std::string::npos) return t != nullptr;
     const nodes::ParamSpec* p = t->param(need.substr(dot + 1, eq - dot - 1));
     if (!p || eq == std::string::npos) return p != nullptr;
@@ -1097,7 +1098,7 @@ TEST_F(ConfigFiles, SchemaAcceptsShippedConfigsAndRejectsBrokenOnes) {
     add("no-outputs", j);
     // Per node type and parameter, from the registry: the if/then branch of every type
     // is live.
-    for (const nodes::NodeType& t : nodes::node_types()) {
+    for (const nodes::NodeType& t : nodes::builtin_nodes().types()) {
         add(t.name + "-unknown-param", single_pass(t, {{"no_such_param", 1}}));
         for (const nodes::ParamSpec& p : t.params) {
             if (p.type == nodes::ParamType::Enum)

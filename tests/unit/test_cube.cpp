@@ -1,6 +1,6 @@
 // The .cube reader and writer against hand-written files, good and broken. Every broken
 // file must give an ag::Error (InputData) whose message names the file and the line.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/cube.h"
 #include "support/scratch_dir.h"
 

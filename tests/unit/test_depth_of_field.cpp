@@ -3,7 +3,7 @@
 // focus at the pixel's depth, tiny and odd sizes, no bleeding of a sharp foreground with
 // the gather method, a flat field, and the optional node on a frame without depth.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/png.h"
 #include "engine/pipeline.h"
 #include "engine/scene/demo_scene.h"

@@ -4,7 +4,7 @@
 // synchronisation validation (the fixture fails on any message), with no host-visible
 // memory left in the executor.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/half.h"
 #include "engine/pipeline.h"
 #include "engine/shipped/shipped.h"

@@ -1,7 +1,7 @@
 // The executor against validation: a clean plan runs without a single validation message
 // (the fixture checks), and a plan with its RAW barrier removed trips synchronisation
 // validation — which proves the validation gate the other tests rely on is live.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 #include "engine/graph/verifier.h"

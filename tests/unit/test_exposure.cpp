@@ -1,6 +1,6 @@
 // The exposure node's metering against an fp64 CPU histogram / percentile / log-average of
 // the same (stored, sanitised) image, read back from the node's result buffer.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/scene/test_frame.h"
 #include "passes/exposure.h"
 #include "support/hdr_reference.h"

@@ -1,7 +1,7 @@
 // glTF scenes: the camera conventions (camera_math.h) every consumer relies on, the node
 // hierarchy, meshes in every index form, materials and textures, cameras and lights, the
 // defaults, .glb round trips, and every kind of bad input as a clear ag::Error.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/image.h"
 #include "engine/io/png.h"
 #include "engine/scene/camera_math.h"

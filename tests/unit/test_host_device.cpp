@@ -1,7 +1,7 @@
 // ag::vk::Context adopting a host's device (embedding): it runs graphs on it, never destroys
 // it, and names the first missing requirement in one error. The host here is the fixture's
 // own device, described the way a host describes it.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/pipeline.h"
 #include "engine/shipped/shipped.h"
 #include "support/vulkan_test.h"

@@ -3,7 +3,7 @@
 // accept them as placed and object when the copy's barrier is dropped.
 #include "engine/config/builder.h"
 #include "engine/config/shipped_config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
 

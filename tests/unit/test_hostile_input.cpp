@@ -1,8 +1,8 @@
 // Hostile input that no single loader owns (issue 15): command-line values, capped reads,
 // the device-size check and the CLI's behaviour on them.
 #include "engine/config/cli_values.h"
-#include "engine/config/echo.h"
-#include "engine/error.h"
+#include "engine/base/echo.h"
+#include "engine/base/error.h"
 #include "engine/graph/device_fit.h"
 #include "engine/io/exr.h"
 #include "engine/io/read_capped.h"

@@ -1,5 +1,5 @@
 // File I/O: EXR read/write and channel mapping, PNG, atomic output, the procedural frame.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/exr.h"
 #include "engine/io/png.h"

@@ -1,9 +1,9 @@
-// The vocabulary a node is written in (passes/node.h): parameter helpers, choices bound to
+// The vocabulary a node is written in (engine/nodes/node.h): parameter helpers, choices bound to
 // shader defines, and the one size rule (graph::extent_of) nodes and the compiler share.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/shipped/shipped.h"
-#include "passes/node.h"
+#include "engine/nodes/registry.h"
 
 #include <gtest/gtest.h>
 
@@ -63,7 +63,7 @@ TEST(NodeParams, AChoiceWhoseDefaultIsNotAValueIsATableError) {
 TEST(NodeParams, EveryChoiceIsBoundToDefinesTheShadersKnow) {
     const std::string shaders = all_shader_text();
     int bound = 0;
-    for (const nodes::NodeType& t : nodes::node_types())
+    for (const nodes::NodeType& t : nodes::builtin_nodes().types())
         for (const nodes::ParamSpec& p : t.params) {
             if (p.type != nodes::ParamType::Enum) continue;
             ASSERT_EQ(p.defines.size(), p.choices.size()) << t.name << "." << p.name;
@@ -83,12 +83,12 @@ TEST(NodeParams, EveryChoiceIsBoundToDefinesTheShadersKnow) {
 
 TEST(NodeParams, DefinesOfFollowsTheChosenValue) {
     graph::Graph g;
-    const nodes::NodeType& tm = *nodes::find_node_type("tonemap");
+    const nodes::NodeType& tm = *nodes::builtin_nodes().find("tonemap");
     EXPECT_EQ(context_for(g, tm, {{"operator", "agx"}}).defines_of({"operator"}),
               (std::vector<std::string>{"OPERATOR=6"}));
     EXPECT_EQ(context_for(g, tm, {{"operator", "clamp"}}).defines_of({"operator"}),
               (std::vector<std::string>{"OPERATOR=0"}));
-    const nodes::NodeType& gm = *nodes::find_node_type("gamma");
+    const nodes::NodeType& gm = *nodes::builtin_nodes().find("gamma");
     EXPECT_EQ(context_for(g, gm, {{"direction", "encode"}}).defines_of({"curve", "direction"}),
               (std::vector<std::string>{"CURVE=0"}));
     EXPECT_EQ(context_for(g, gm, {{"curve", "power"}, {"direction", "decode"}})
@@ -150,7 +150,7 @@ TEST(SizeRule, AZeroRatioIsAnErrorNamingTheImage) {
                 << e.what();
         }
         // A node asking for it (lens_flare caps its mips by it) says the same.
-        const nodes::NodeType& lf = *nodes::find_node_type("lens_flare");
+        const nodes::NodeType& lf = *nodes::builtin_nodes().find("lens_flare");
         nodes::BuildContext ctx = context_for(g, lf, {});
         ctx.inputs["color"] = bad;
         EXPECT_THROW(lf.build(ctx), Error);

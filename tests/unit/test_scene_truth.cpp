@@ -2,7 +2,7 @@
 // the raster G-buffer's depth and normals against the tracer's primary hits, and normals
 // reconstructed from depth (inputs without a normal pass) against the true ones.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/pipeline.h"
 #include "engine/scene/demo_scene.h"
 #include "support/raytracer.h"

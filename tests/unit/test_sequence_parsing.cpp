@@ -1,7 +1,7 @@
 // Frame patterns, --frames ranges, shards and Slurm arrays, and warm-up counts: the CLI's
 // sequence arithmetic (samples/cli/frame_range.h, warmup.h), without a device.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "samples/cli/frame_range.h"
 #include "samples/cli/warmup.h"
 #include "support/scratch_dir.h"

@@ -1,5 +1,5 @@
 // Run-time GLSL compilation: includes, defines, the disk cache and error messages.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/vk/shader_compiler.h"
 
 #include <filesystem>

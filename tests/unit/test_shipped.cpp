@@ -1,7 +1,7 @@
 // What ships inside the library: shaders (compiled at run time from the built-in GLSL) and
 // the graph configs, so that an installed or moved program reads no source tree.
 #include "engine/config/shipped_config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/shipped/shipped.h"
 #include "engine/vk/shader_compiler.h"
 

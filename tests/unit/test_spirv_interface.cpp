@@ -1,14 +1,14 @@
-// The SPIR-V interface reader (engine/vk/spirv_interface.h) and the check the executor makes
+// The SPIR-V interface reader (engine/graph/spirv_interface.h) and the check the executor makes
 // with it at pipeline build: each kind of mismatch is caught with a message naming the pass,
 // the shader and the binding; every shipped config passes; a corrupt word stream is an
 // ag::Error, never a crash.
 #include "engine/config/builder.h"
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 #include "engine/vk/shader_compiler.h"
-#include "engine/vk/spirv_interface.h"
+#include "engine/graph/spirv_interface.h"
 #include "support/vulkan_test.h"
 
 #include <filesystem>

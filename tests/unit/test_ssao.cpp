@@ -2,7 +2,7 @@
 // radius_m), its hard cases (sky at 1e10 / Inf / NaN / 0, odd and tiny sizes, missing
 // normals, a frame without depth), and its bilateral filter on a synthetic depth step.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 #include "engine/io/png.h"

@@ -4,7 +4,7 @@
 // grazing / leaving it, backward normals, tiny sizes, missing normals, optional bypass).
 #include "engine/config/builder.h"
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 #include "engine/pipeline.h"

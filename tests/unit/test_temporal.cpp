@@ -4,7 +4,7 @@
 // under validation and synchronisation validation, which sees the end-of-frame copy and the
 // next frame's reads.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/io/half.h"
 #include "engine/pipeline.h"
 #include "passes/exposure.h"

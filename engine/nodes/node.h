@@ -6,6 +6,8 @@
 #include "engine/io/image.h"
 #include "engine/scene/scene.h"
 
+#include "afterglow_generated/frame_constants.h"
+
 #include <functional>
 #include <initializer_list>
 #include <limits>
@@ -83,19 +85,11 @@ struct ConstantData {
     std::vector<uint8_t> bytes; // for buffers
 };
 
-// Per-frame values the pipeline uploads into the imported buffer kFrameConstants before
-// every frame, for temporal nodes (std430 layout of shaders/include/frame.glsl).
+// Per-frame values the pipeline fills before every frame, with no rebuild, into the
+// imported buffer kFrameConstants (BuildContext::frame_constants()): the frame's index,
+// time, camera (this and the previous frame's), projection and jitter. The struct
+// FrameConstants is generated from shaders/include/frame_members.glsl, their one definition.
 inline constexpr const char* kFrameConstants = "frame";
-struct FrameConstants {
-    float dt_s;             // time since the previous frame, seconds
-    uint32_t frame_index;   // frames run before this one by this pipeline
-    uint32_t history_valid; // 0 on the first frame: history resources hold zeros
-    uint32_t shot_frame;    // the frame's absolute number in the shot (FrameInputs)
-    // The frame's camera pose as view-from-world (column-major; FrameInputs::camera_pose
-    // inverted, else the scene camera's): the G-buffer reads it every frame, so a camera
-    // move needs no rebuild. Identity when the frame has no camera.
-    float view_from_world[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-};
 
 struct NodeType;
 
@@ -168,9 +162,5 @@ struct NodeType {
     std::function<void(BuildContext&)> build;
     const ParamSpec* param(const std::string& n) const;
 };
-
-// Every node type, in documentation order.
-const std::vector<NodeType>& node_types();
-const NodeType* find_node_type(const std::string& name);
 
 } // namespace ag::nodes

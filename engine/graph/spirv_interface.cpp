@@ -1,6 +1,6 @@
-#include "engine/vk/spirv_interface.h"
+#include "engine/graph/spirv_interface.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 
 #include <map>
 #include <utility>

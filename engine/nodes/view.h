@@ -2,7 +2,7 @@
 // The camera as the screen-space nodes (ssao, ssr, depth_of_field, normal reconstruction)
 // see it: a pinhole looking down -Z, +Y up, planar view depth in metres. The same maths is
 // in shaders/include/view.glsl; the ray tracer's CameraModel (tests/support) is its oracle.
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <string>
 

@@ -1,6 +1,6 @@
-#include "passes/view.h"
+#include "engine/nodes/view.h"
 
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/scene/camera_math.h"
 
 #include <cmath>
