@@ -68,7 +68,8 @@ ag_embed(${AG_GENERATED}/shipped_configs.cpp configs ${AG_CONFIG_DIR} ${AG_CONFI
 file(GLOB AG_CORE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/graph/*.cpp ${PROJECT_SOURCE_DIR}/engine/vk/*.cpp
      ${PROJECT_SOURCE_DIR}/engine/io/*.cpp ${PROJECT_SOURCE_DIR}/engine/scene/*.cpp
-     ${PROJECT_SOURCE_DIR}/engine/shipped/*.cpp)
+     ${PROJECT_SOURCE_DIR}/engine/shipped/*.cpp
+     ${PROJECT_SOURCE_DIR}/engine/metrics/*.cpp)
 file(GLOB AG_NODES_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/passes/*.cpp)
 file(GLOB AG_ENGINE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/config/*.cpp)

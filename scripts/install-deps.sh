@@ -12,6 +12,9 @@ pkgs=(build-essential cmake pkg-config
       ccache)  # lets the add_subdirectory package test reuse this build's objects
 # The benchmark's plot also needs matplotlib.
 if [ "${1:-}" = "--bench" ]; then pkgs+=(python3-matplotlib); fi
+# The metrics' npm oracle test (tests/metrics) runs node and npm; neither is in a fresh
+# Debian 12, and a Node from elsewhere (NodeSource) already brings its own npm.
+command -v npm >/dev/null 2>&1 || pkgs+=(nodejs npm)
 missing=()
 for p in "${pkgs[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

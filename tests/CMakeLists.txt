@@ -89,3 +89,14 @@ add_subdirectory(viewer)
 # ---- the library's layers: no include points up (cmake/check_layers.cmake) ----------------
 add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
                              -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+
+# ---- perceptual metrics against npm's colorjs.io and ssim.js (tests/metrics) -------------
+# `ctest -L metrics_node`; needs node and npm, and the npm registry the first time (the
+# pinned packages stay in build/npm-oracle). It fails, never skips, when npm cannot install.
+add_executable(afterglow_metrics_oracle metrics/check_oracle.cpp)
+target_compile_options(afterglow_metrics_oracle PRIVATE ${AG_WARNINGS})
+target_link_libraries(afterglow_metrics_oracle PRIVATE afterglow::core)
+add_test(NAME metrics_node
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/metrics/run_oracle.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:afterglow_metrics_oracle>)
+set_tests_properties(metrics_node PROPERTIES LABELS metrics_node TIMEOUT 300)
