@@ -2,6 +2,7 @@
 
 #include "engine/config/config.h"
 #include "engine/error.h"
+#include "samples/cli/commands.h"
 #include "samples/cli/lut_commands.h"
 
 #include <algorithm>
@@ -112,6 +113,8 @@ scene with every input, and runs the hazard verifier. Exit 2 if any config is ba
          {"--help"},
          {"--set"},
          {"--set"}},
+        {"compare", kCompareUsage, {"--help"},
+         {"--threshold", "--heatmap", "--heatmap-metric", "--ppd"}, {"--threshold"}},
         {"lut", std::string("usage:\n") + kLutUsage, {"--help"}, {}, {}},
     };
     return specs;

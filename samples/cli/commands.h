@@ -10,5 +10,7 @@ int cmd_plan(const Args& a);     // inspect_commands.cpp
 int cmd_passes(const Args& a);   // inspect_commands.cpp
 int cmd_schema(const Args& a);   // inspect_commands.cpp
 int cmd_validate(const Args& a); // inspect_commands.cpp
+int cmd_compare(const Args& a);  // compare_command.cpp
+extern const char* const kCompareUsage;
 
 } // namespace ag::cli

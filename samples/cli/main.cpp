@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
         if (a.command == "plan") return cli::cmd_plan(a);
         if (a.command == "passes") return cli::cmd_passes(a);
         if (a.command == "validate") return cli::cmd_validate(a);
+        if (a.command == "compare") return cli::cmd_compare(a);
         return cli::cmd_schema(a);
     } catch (const Error& e) {
         std::cerr << "afterglow: error: " << config::printable_message(e.what()) << "\n";
