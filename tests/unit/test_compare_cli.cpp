@@ -43,7 +43,15 @@ double printed(const std::string& out, const std::string& name) {
     return NAN;
 }
 
-class CompareCli : public ScratchDir {};
+class CompareCli : public ScratchDir {
+  protected:
+    // a.png (the square at 0.8) and b.png (the square at `square`) in the scratch directory.
+    std::pair<std::string, std::string> two_pictures(float square) {
+        write_png(file("a.png"), picture(0.8f));
+        write_png(file("b.png"), picture(square));
+        return {file("a.png"), file("b.png")};
+    }
+};
 
 } // namespace
 
@@ -61,9 +69,7 @@ TEST_F(CompareCli, IdenticalImagesScoreZeroAndPass) {
 }
 
 TEST_F(CompareCli, PrintsTheLibrarysMetrics) {
-    const std::string a = file("a.png"), b = file("b.png");
-    write_png(a, picture(0.8f));
-    write_png(b, picture(0.6f));
+    const auto [a, b] = two_pictures(0.6f);
     const CommandResult r = run_cli({"compare", a, b});
     ASSERT_EQ(r.status, 0) << r.out;
     // What the files hold after 8-bit rounding, through the library directly.
@@ -86,9 +92,7 @@ TEST_F(CompareCli, PrintsTheLibrarysMetrics) {
 }
 
 TEST_F(CompareCli, ThresholdsSetTheExitCode) {
-    const std::string a = file("a.png"), b = file("b.png");
-    write_png(a, picture(0.8f));
-    write_png(b, picture(0.7f));
+    const auto [a, b] = two_pictures(0.7f);
     const CommandResult base = run_cli({"compare", a, b});
     ASSERT_EQ(base.status, 0) << base.out;
     const double flip = printed(base.out, "flip_mean"), ssim = printed(base.out, "ssim");
@@ -110,9 +114,8 @@ TEST_F(CompareCli, ThresholdsSetTheExitCode) {
 }
 
 TEST_F(CompareCli, HeatmapIsTheErrorMapInMagma) {
-    const std::string a = file("a.png"), b = file("b.png"), h = file("heat.png");
-    write_png(a, picture(0.8f));
-    write_png(b, picture(0.4f));
+    const auto [a, b] = two_pictures(0.4f);
+    const std::string h = file("heat.png");
     const CommandResult r = run_cli({"compare", a, b, "--heatmap", h});
     ASSERT_EQ(r.status, 0) << r.out;
     const Image heat = read_png(h);
