@@ -113,8 +113,11 @@ scene with every input, and runs the hazard verifier. Exit 2 if any config is ba
          {"--help"},
          {"--set"},
          {"--set"}},
-        {"compare", kCompareUsage, {"--help"},
-         {"--threshold", "--heatmap", "--heatmap-metric", "--ppd"}, {"--threshold"}},
+        {"compare",
+         kCompareUsage,
+         {"--help"},
+         {"--threshold", "--heatmap", "--heatmap-metric", "--ppd"},
+         {"--threshold"}},
         {"lut", std::string("usage:\n") + kLutUsage, {"--help"}, {}, {}},
     };
     return specs;
