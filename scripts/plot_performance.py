@@ -13,7 +13,9 @@ afterglow-bench --whole-graph-only), leaving the per-node rows as they are.
 
 Rows are compared for the Pareto front only within their group (the CSV's `group` column):
 settings that approximate the same ground truth. Operators that are different looks (the
-tone-mapping curves) each form their own group.
+tone-mapping curves) each form their own group. Two marks: Pareto (RMSE) for every row, and
+Pareto (FLIP) on mean FLIP for the display-referred rows (the CSV's flip_mean column, empty
+for the others).
 """
 import csv
 import os
@@ -41,6 +43,9 @@ for r in rows:
     r["ms"] = float(r["node_ms_median"])
     r["rmse"] = float(r["rmse"])
     r["max"] = float(r["max_error"])
+    # Perceptual columns (display-referred rows only; absent in older CSVs).
+    r["flip"] = float(r["flip_mean"]) if r.get("flip_mean") else None
+    r["de99"] = float(r["de2000_p99"]) if r.get("de2000_p99") else None
     r["group"] = r.get("group") or r["node"]
     r["measure"] = r.get("measure") or ""
     r["key"] = (r["group"], r["setting"])
@@ -61,23 +66,34 @@ for r in rows:
 TIME_NOISE = 0.05
 
 
-def on_front(key):
+def on_front(key, metric="rmse"):
     """Not dominated: no other setting of its group is at least as fast and at least as
-    accurate in every measure, and better in one."""
+    accurate in every measure (by `metric`: "rmse", or "flip" for mean FLIP), and better in
+    one. None where the setting has no such metric."""
     mine = settings[key]
+    if any(r[metric] is None for r in mine.values()):
+        return None
     ms = next(iter(mine.values()))["ms"]
     for other in groups[key[0]]:
-        if other == key or set(settings[other]) != set(mine):
-            continue
         theirs = settings[other]
+        if other == key or set(theirs) != set(mine) or any(theirs[m][metric] is None for m in mine):
+            continue
         o_ms = next(iter(theirs.values()))["ms"]
         # Times within TIME_NOISE of each other are a tie (the runs' min-max spread on a
         # CPU device is a few percent).
-        le = o_ms <= ms * (1 + TIME_NOISE) and all(theirs[m]["rmse"] <= mine[m]["rmse"] for m in mine)
-        lt = o_ms < ms * (1 - TIME_NOISE) or any(theirs[m]["rmse"] < mine[m]["rmse"] for m in mine)
+        le = o_ms <= ms * (1 + TIME_NOISE) and all(theirs[m][metric] <= mine[m][metric] for m in mine)
+        lt = o_ms < ms * (1 - TIME_NOISE) or any(theirs[m][metric] < mine[m][metric] for m in mine)
         if le and lt:
             return False
     return True
+
+
+def mark(front):
+    return "" if front is None else ("yes" if front else "no")
+
+
+def opt(v):
+    return "" if v is None else f"{v:.3g}"
 
 
 copy = next((r for r in rows if r["node"] == "copy"), None)
@@ -99,21 +115,29 @@ if copy:
                f"{copy['width']}x{copy['height']} on this device: the `x copy` column is each row's "
                "time in units of it (at the row's own size).")
     out.append("")
+out.append("Error as seen, for display-referred rows (display-encoded outputs, and linear ones "
+           "meant for display as they are: tone maps, FXAA), on the display encoding of output and "
+           "truth (sRGB, clamped to [0,1]): mean FLIP (LDR-FLIP, Andersson et al. 2020, at 67 pixels "
+           "per degree) and the 99th percentile of CIEDE2000 (engine/metrics, what `afterglow "
+           "compare` prints); empty for the other rows.")
+out.append("")
 out.append("Pareto: whether a setting is on the speed/error front of its group (settings that "
            "approximate the same ground truth), its time against all of its measures together; "
-           "times within 5 % count as a tie.")
+           "times within 5 % count as a tie. Pareto (RMSE) judges the error by RMSE, Pareto (FLIP) "
+           "by mean FLIP (display-referred rows only).")
 out.append("")
 def node_section(node, group, copy, notes):
     """One node's table (and its defaults off the front, appended to notes)."""
     out = [f"## {node}", ""]
-    out.append("| setting | default | size | ms (min-max) | x copy | passes | RMSE | max | unit | Pareto |")
-    out.append("|---|---|---|---|---|---|---|---|---|---|")
+    out.append("| setting | default | size | ms (min-max) | x copy | passes | RMSE | max | unit | "
+               "mean FLIP | p99 ΔE00 | Pareto (RMSE) | Pareto (FLIP) |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in group:
         front = on_front(r["key"])
         if r["default"] == "yes" and not front and r["measure"] == next(iter(settings[r["key"]])):
             why = r.get("note") or ""
             notes.append(f"- {node}: the default ({r['setting']}) is not on the "
-                         f"Pareto front of its group" + (f": {why}." if why else "."))
+                         f"Pareto front (RMSE) of its group" + (f": {why}." if why else "."))
         rel = ""
         if copy:
             scale = (int(r["width"]) * int(r["height"])) / (int(copy["width"]) * int(copy["height"]))
@@ -122,7 +146,8 @@ def node_section(node, group, copy, notes):
         out.append(f"| {label} | {r['default']} | {r['width']}x{r['height']} | "
                    f"{r['ms']:.2f} ({float(r['node_ms_min']):.2f}-{float(r['node_ms_max']):.2f}) | "
                    f"{rel} | {r['passes']} | {r['rmse']:.3g} | {r['max']:.3g} | {r['error_unit']} | "
-                   f"{'yes' if front else 'no'} |")
+                   f"{opt(r['flip'])} | {opt(r['de99'])} | {mark(front)} | "
+                   f"{mark(on_front(r['key'], 'flip'))} |")
     out.append("")
     return out
 

@@ -8,6 +8,8 @@
 #include "engine/config/config.h"
 #include "engine/error.h"
 #include "engine/io/exr.h"
+#include "engine/metrics/colour.h"
+#include "engine/metrics/compare.h"
 #include "engine/scene/test_frame.h"
 #include "rows.h"
 #include "support/reference.h"
@@ -86,10 +88,30 @@ std::vector<Row> rows(const Settings& s) {
     return r;
 }
 
+// A CSV cell: empty for a value not measured.
+std::string csv_cell(double v) {
+    if (std::isnan(v)) return "";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// What a display shows of a row's output: display-encoded values as they are, a
+// display-referred linear image sRGB-encoded (both clamped to [0,1]), RGB.
+Image display_image(const Image& img, const Row& row) {
+    Image d(img.width, img.height, 3);
+    for (size_t i = 0; i < img.pixel_count(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            const double v = std::clamp(double(img.data[i * img.channels + c]), 0.0, 1.0);
+            d.data[i * 3 + c] = float(row.display_encoded ? v : metrics::linear_to_srgb(v));
+        }
+    return d;
 }
 
 // The error of an image row: against a per-pixel reference or a whole expected image.
@@ -113,7 +135,14 @@ std::vector<Measure> measure_image_row(const Row& row, const Image& input, const
     }
     // The expected image is fp32; an fp64 reference rounded to fp32 is far below any
     // node's fp16 error.
-    return {compare("", out, expected, 3, nullptr, row.display_encoded ? 255.0 : 1.0)};
+    Measure m = compare("", out, expected, 3, nullptr, row.display_encoded ? 255.0 : 1.0);
+    if (row.display_encoded || row.display_referred) {
+        const metrics::Perceptual p =
+            metrics::perceptual(display_image(expected, row), display_image(out, row));
+        m.flip_mean = p.flip_mean;
+        m.de2000_p99 = p.de2000_p99;
+    }
+    return {m};
 }
 
 // The row's scene and frame: a scene to render, given images with their camera, or an
@@ -268,9 +297,10 @@ int main(int argc, char** argv) {
         std::ofstream csv; // not opened for --whole-graph-only: bench.csv stays as it was
         if (a.nodes) csv.open(a.csv);
         csv << "node,setting,default,device,width,height,node_ms_median,node_ms_min,node_ms_max,"
-               "passes,frame_ms_median,rmse,max_error,error_unit,group,note,measure\n";
-        std::printf("%-12s %-52s %9s %9s %11s %11s\n", "node", "setting", "ms", "frame ms", "rmse",
-                    "max");
+               "passes,frame_ms_median,rmse,max_error,error_unit,group,note,measure,flip_mean,"
+               "de2000_p99\n";
+        std::printf("%-12s %-52s %9s %9s %11s %11s %9s %9s\n", "node", "setting", "ms", "frame ms",
+                    "rmse", "max", "FLIP", "dE00 p99");
         // Rows run node by node; within a node, round-robin (run 1 of every row, then run 2,
         // ...), so a drift of the machine's speed during the benchmark (CPU devices drift by
         // tens of percent over minutes) affects the rows it compares alike.
@@ -330,9 +360,9 @@ int main(int argc, char** argv) {
                     const std::string group = row.group.empty() ? row.node : row.group;
                     const std::string setting =
                         m.label.empty() ? row.setting : row.setting + " [" + m.label + "]";
-                    std::printf("%-12s %-52s %9.3f %9.3f %11.3g %11.3g %s\n", row.node.c_str(),
-                                setting.c_str(), med, median(l.frame_ms), m.rmse, m.max,
-                                unit.c_str());
+                    std::printf("%-12s %-52s %9.3f %9.3f %11.3g %11.3g %9.3g %9.3g %s\n",
+                                row.node.c_str(), setting.c_str(), med, median(l.frame_ms), m.rmse,
+                                m.max, m.flip_mean, m.de2000_p99, unit.c_str());
                     std::fflush(stdout);
                     csv << row.node << ",\"" << row.setting << "\","
                         << (row.is_default ? "yes" : "no") << ",\"" << ctx.device_description()
@@ -340,7 +370,8 @@ int main(int argc, char** argv) {
                         << *std::min_element(l.node_ms.begin(), l.node_ms.end()) << ","
                         << *std::max_element(l.node_ms.begin(), l.node_ms.end()) << "," << l.passes
                         << "," << median(l.frame_ms) << "," << m.rmse << "," << m.max << "," << unit
-                        << ",\"" << group << "\",\"" << row.note << "\",\"" << m.label << "\"\n";
+                        << ",\"" << group << "\",\"" << row.note << "\",\"" << m.label << "\","
+                        << csv_cell(m.flip_mean) << "," << csv_cell(m.de2000_p99) << "\n";
                 }
             }
             first = last;

@@ -6,6 +6,7 @@
 #include "engine/pipeline.h"
 #include "engine/scene/scene.h"
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -21,6 +22,9 @@ struct Measure {
     std::string label;
     double rmse = 0, max = 0;
     std::string unit = {}; // empty: the row's ("linear" or "8-bit codes")
+    // Error as seen, for display-referred rows (engine/metrics; NaN: not measured): mean
+    // LDR-FLIP at 67 PPD and the 99th percentile of CIEDE2000, on the display encoding.
+    double flip_mean = NAN, de2000_p99 = NAN;
 };
 
 struct Row {
@@ -59,6 +63,9 @@ struct Row {
     // Optional: measures the output itself (scene rows must set it); overrides
     // reference/image_reference. Each Measure becomes a line of the report, same timing.
     std::function<std::vector<Measure>(const Image& out)> measure = {};
+    // Linear output meant for display as it is (after a tone map, in [0,1]): its perceptual
+    // columns are measured on its sRGB encoding. Rows with display_encoded get them as is.
+    bool display_referred = false;
 };
 
 // What the row families may depend on.

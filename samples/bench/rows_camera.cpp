@@ -81,6 +81,7 @@ void camera_rows(std::vector<Row>& r, const Settings&) {
         r.back().input = [star](uint32_t w, uint32_t h) {
             return camref::render(star(w, h), w, h, 1);
         };
+        r.back().display_referred = true;
     };
     fxaa_row("off (thresholds 1: the aliased input's error)",
              R"({"edge_threshold":1,"edge_threshold_min":1})", false);

@@ -163,6 +163,8 @@ void hdr_rows(std::vector<Row>& r, const Settings&) {
                      out[c] = y[c];
              },
              false, op == "aces"});
+    for (Row& row : r)
+        if (row.node == "tonemap") row.display_referred = true; // a tone map's output is shown
     r.push_back({"gamma", "srgb", R"({"id":"fx","type":"gamma","inputs":{"color":"scene.color"}})",
                  [](const double in[3], double out[3]) {
                      for (int i = 0; i < 3; ++i)
