@@ -73,7 +73,8 @@ ag_embed(${AG_GENERATED}/shipped_configs.cpp configs ${AG_CONFIG_DIR} ${AG_CONFI
 # that points up fails to link (cmake/check_layers.cmake checks the includes, folder by
 # folder, against the ranks below; docs/architecture.md, "Layers"):
 #   core    engine/base (errors, message text), engine/io, engine/shipped, engine/vk,
-#           engine/scene, engine/graph, engine/nodes (the node interface and registry)
+#           engine/scene, engine/metrics, engine/graph, engine/nodes (the node interface
+#           and registry)
 #   nodes   passes/: the built-in node types, which turn parameters into passes
 #   engine  engine/config (configs built into render graphs), engine/pipeline.*: the API
 # afterglow::engine is the one target users link; it brings the layers below.
@@ -81,7 +82,7 @@ file(GLOB AG_CORE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/base/*.cpp ${PROJECT_SOURCE_DIR}/engine/io/*.cpp
      ${PROJECT_SOURCE_DIR}/engine/shipped/*.cpp ${PROJECT_SOURCE_DIR}/engine/vk/*.cpp
      ${PROJECT_SOURCE_DIR}/engine/scene/*.cpp ${PROJECT_SOURCE_DIR}/engine/graph/*.cpp
-     ${PROJECT_SOURCE_DIR}/engine/nodes/*.cpp)
+     ${PROJECT_SOURCE_DIR}/engine/nodes/*.cpp ${PROJECT_SOURCE_DIR}/engine/metrics/*.cpp)
 file(GLOB AG_NODES_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/passes/*.cpp)
 file(GLOB AG_ENGINE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/config/*.cpp)

@@ -9,6 +9,7 @@ set(ranks
     "engine/shipped=1"  # the built-in shaders and configs
     "engine/vk=2"       # the device, shader compilation
     "engine/scene=2"    # glTF, cameras, the demo scene
+    "engine/metrics=2"  # image error metrics: CIEDE2000, SSIM, FLIP
     "engine/graph=3"    # render graphs: description, compiler, plan, verifier, executor
     "engine/nodes=4"    # the node interface and registry (filled by passes/)
     "passes=5"          # the built-in node types
