@@ -47,6 +47,60 @@ const NodeDesc* GraphConfig::find(const std::string& id) const {
     return it == index_.end() ? nullptr : &nodes[it->second];
 }
 
+namespace {
+
+// A pass's "inputs": slots its type has, references as strings, every required one given.
+void parse_inputs(const Ctx& c, const ojson& p, const std::string& ptr, const nodes::NodeType& type,
+                  NodeDesc& n) {
+    std::vector<std::string> slot_names;
+    for (const nodes::SlotSpec& s : type.inputs)
+        slot_names.push_back(s.name);
+    if (p.contains("inputs")) {
+        if (!p["inputs"].is_object())
+            c.fail(ptr + "/inputs", "expected an object, got " + type_of(p["inputs"]));
+        for (auto& [slot, ref] : p["inputs"].items()) {
+            const std::string sp = ptr + "/inputs/" + escape_pointer(slot);
+            if (std::find(slot_names.begin(), slot_names.end(), slot) == slot_names.end())
+                c.fail(sp, n.type + " has no input slot " + quote_word(slot) +
+                               nearest(slot, slot_names));
+            if (!ref.is_string()) c.fail(sp, "expected a reference string, got " + type_of(ref));
+            n.inputs.emplace_back(slot, ref.get<std::string>());
+        }
+    }
+    for (const nodes::SlotSpec& s : type.inputs) {
+        const bool given = std::any_of(n.inputs.begin(), n.inputs.end(),
+                                       [&](auto& in) { return in.first == s.name; });
+        if (s.required && !given)
+            c.fail(ptr + "/inputs",
+                   "pass '" + n.id + "' (" + n.type + ") needs input '" + s.name + "'");
+    }
+}
+
+// A pass's "params": each checked against its spec; defaults filled in for the rest.
+void parse_params(const Ctx& c, const ojson& p, const std::string& ptr, const nodes::NodeType& type,
+                  NodeDesc& n) {
+    std::vector<std::string> param_names;
+    for (const nodes::ParamSpec& s : type.params)
+        param_names.push_back(s.name);
+    if (p.contains("params")) {
+        if (!p["params"].is_object())
+            c.fail(ptr + "/params", "expected an object, got " + type_of(p["params"]));
+        for (auto& [k, v] : p["params"].items()) {
+            const nodes::ParamSpec* spec = type.param(k);
+            const std::string pp = ptr + "/params/" + escape_pointer(k);
+            if (!spec)
+                c.fail(pp, n.type + " has no parameter " + quote_word(k) + nearest(k, param_names));
+            n.params[k] = check_param(c, *spec, json(v), pp);
+            n.written_params[k] = n.params[k];
+        }
+    }
+    for (const nodes::ParamSpec& s : type.params)
+        if (!n.params.contains(s.name) && !s.default_value.is_null())
+            n.params[s.name] = s.default_value;
+}
+
+} // namespace
+
 GraphConfig parse(const std::string& text, const std::string& path, const nodes::Registry& types) {
     Ctx c{path};
     const ojson root = parse_json(text, path);
@@ -97,49 +151,8 @@ GraphConfig parse(const std::string& text, const std::string& path, const nodes:
         n.optional = p.value("optional", false);
         if (p.contains("comment")) n.comment = string_field(c, p, "comment", ptr);
 
-        std::vector<std::string> slot_names;
-        for (const nodes::SlotSpec& s : t->inputs)
-            slot_names.push_back(s.name);
-        if (p.contains("inputs")) {
-            if (!p["inputs"].is_object())
-                c.fail(ptr + "/inputs", "expected an object, got " + type_of(p["inputs"]));
-            for (auto& [slot, ref] : p["inputs"].items()) {
-                const std::string sp = ptr + "/inputs/" + escape_pointer(slot);
-                if (std::find(slot_names.begin(), slot_names.end(), slot) == slot_names.end())
-                    c.fail(sp, n.type + " has no input slot " + quote_word(slot) +
-                                   nearest(slot, slot_names));
-                if (!ref.is_string())
-                    c.fail(sp, "expected a reference string, got " + type_of(ref));
-                n.inputs.emplace_back(slot, ref.get<std::string>());
-            }
-        }
-        for (const nodes::SlotSpec& s : t->inputs) {
-            const bool given = std::any_of(n.inputs.begin(), n.inputs.end(),
-                                           [&](auto& in) { return in.first == s.name; });
-            if (s.required && !given)
-                c.fail(ptr + "/inputs",
-                       "pass '" + n.id + "' (" + n.type + ") needs input '" + s.name + "'");
-        }
-
-        std::vector<std::string> param_names;
-        for (const nodes::ParamSpec& s : t->params)
-            param_names.push_back(s.name);
-        if (p.contains("params")) {
-            if (!p["params"].is_object())
-                c.fail(ptr + "/params", "expected an object, got " + type_of(p["params"]));
-            for (auto& [k, v] : p["params"].items()) {
-                const nodes::ParamSpec* spec = t->param(k);
-                const std::string pp = ptr + "/params/" + escape_pointer(k);
-                if (!spec)
-                    c.fail(pp,
-                           n.type + " has no parameter " + quote_word(k) + nearest(k, param_names));
-                n.params[k] = check_param(c, *spec, json(v), pp);
-                n.written_params[k] = n.params[k];
-            }
-        }
-        for (const nodes::ParamSpec& s : t->params)
-            if (!n.params.contains(s.name) && !s.default_value.is_null())
-                n.params[s.name] = s.default_value;
+        parse_inputs(c, p, ptr, *t, n);
+        parse_params(c, p, ptr, *t, n);
         g.nodes.push_back(std::move(n));
     }
 

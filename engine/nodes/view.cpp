@@ -33,4 +33,17 @@ graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth)
     return out;
 }
 
+graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth) {
+    const ViewProjection v = view_projection(ctx, "motion from depth");
+    const graph::ResourceId out =
+        ctx.image_like("motion.from_depth", depth, graph::Format::RGBA32F);
+    ctx.compute("motion_from_depth", {.shader = "motion_from_depth.comp",
+                                      .uses = {{depth, graph::Usage::StorageRead},
+                                               {out, graph::Usage::StorageWrite},
+                                               {ctx.frame_constants(), graph::Usage::BufferRead}},
+                                      .push = graph::push_bytes(v),
+                                      .cover = out});
+    return out;
+}
+
 } // namespace ag::nodes

@@ -21,4 +21,9 @@ ViewProjection view_projection(const BuildContext& ctx, const std::string& type)
 // sky) reconstructed from a planar depth image, for inputs that have no normals.
 graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth);
 
+// Adds the pass "<ctx.id>.motion_from_depth": screen-space motion (RGBA32F, the scene.motion
+// convention of docs/scene-input.md) of still surfaces seen by a moving camera, from planar
+// depth and the frame constants' camera of this and the previous frame.
+graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth);
+
 } // namespace ag::nodes
