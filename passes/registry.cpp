@@ -11,6 +11,8 @@ namespace ag::nodes {
 
 NodeType gbuffer_node();
 NodeType ssr_node();
+NodeType fog_node();
+NodeType light_shafts_node();
 NodeType exposure_node();
 NodeType bloom_node();
 NodeType glow_node();
@@ -128,6 +130,8 @@ const std::vector<NodeType>& node_types() {
         gbuffer_node(),
         ssao_node(),
         ssr_node(),
+        fog_node(),
+        light_shafts_node(),
         exposure_node(),
         depth_of_field_node(),
         bloom_node(),

@@ -1,0 +1,122 @@
+// light_shafts: crepuscular rays by the screen-space radial gather of Mitchell (GPU Gems 3
+// ch. 13) towards the sun's projected position, occluded by depth (the sky is what lets
+// light through), at a reduced resolution, then a depth-guided upsample added to the
+// colour (fusable with what follows). See shaders/light_shafts*.comp. The sun's convention
+// is fog's (passes/fog.h): world +Y up, azimuth from -Z towards +X.
+#include "engine/error.h"
+#include "passes/fog.h"
+#include "passes/view.h"
+
+namespace ag::nodes {
+
+namespace {
+struct GatherPush {
+    float sun[4];     // rgb illuminance x weight, w = g
+    float sun_dir[4]; // xyz towards the sun, w = density
+    float tan_half[2];
+    float decay;
+    int32_t samples;
+};
+struct CompositePush {
+    float scale, inv_depth_sigma;
+};
+} // namespace
+
+NodeType light_shafts_node() {
+    NodeType t;
+    t.name = "light_shafts";
+    t.doc = "Light shafts (crepuscular rays): Mitchell's screen-space radial gather (GPU Gems "
+            "3 ch. 13) of the sky's visibility along the line towards the sun's projected "
+            "position, occluded by depth, at reduced resolution with a depth-guided upsample; "
+            "fades out as the sun leaves the frame or goes behind the camera.";
+    t.inputs = {{"color", "linear scene colour (HDR, before exposure)"},
+                {"depth", "planar view depth in metres (the sky: 1e10, Inf, NaN or <= 0)"}};
+    t.outputs = {{"color", "the colour plus the shafts"}};
+    t.params = {
+        choice("resolution", "half", {{"full", ""}, {"half", ""}, {"quarter", ""}},
+               "the mask's and the gather's resolution (the upsample is depth-guided)"),
+        integer("samples", 48, {1, 256}, "", "mask taps along each line towards the sun"),
+        number("density", 0.9, {0, 1}, "",
+               "how much of the way to the sun's projected position the taps cover"),
+        number("decay", 0.5, {0.01, 1}, "",
+               "the weight of the tap nearest the sun relative to the first (1: all equal)"),
+        number("weight", 0.6, {0, 100}, "",
+               "scale of the shafts: roughly the medium's opacity to the sun's light (0.6 fits "
+               "the colonnade's haze best, docs/performance.md)"),
+        number("sun_intensity", 3.0, {0, 10000}, "lux", "the sun's illuminance, times its colour"),
+        number("sun_color_r", 1.0, {0, 1}, "", "sun colour, red"),
+        number("sun_color_g", 0.96, {0, 1}, "", "sun colour, green"),
+        number("sun_color_b", 0.9, {0, 1}, "", "sun colour, blue"),
+        number("sun_azimuth_deg", 132.0, {-360, 360}, "deg",
+               "direction towards the sun about +Y, from -Z towards +X (fog's convention)"),
+        number("sun_elevation_deg", 53.0, {-90, 90}, "deg",
+               "angle of the direction towards the sun above the horizon"),
+        number("g", 0.6, {-0.95, 0.95}, "",
+               "Henyey-Greenstein asymmetry of the glow around the sun"),
+        number("depth_sigma", 0.1, {0.001, 10}, "",
+               "upsample: the relative depth difference at which a gather texel's weight falls "
+               "to 1/e"),
+    };
+    t.build = [](BuildContext& ctx) {
+        const Params& p = ctx.params;
+        const ViewProjection v = view_projection(ctx, "light_shafts");
+        const graph::ResourceId src = ctx.input("color");
+        const graph::ResourceId depth = ctx.input("depth");
+        const graph::Extent ce = ctx.extent(src), de = ctx.extent(depth);
+        if (ce.width != de.width || ce.height != de.height)
+            fail_config("pass '" + ctx.id + "' (light_shafts): the depth is " +
+                        std::to_string(de.width) + "x" + std::to_string(de.height) +
+                        " but the colour " + std::to_string(ce.width) + "x" +
+                        std::to_string(ce.height));
+        const std::string res = p.text("resolution");
+        const int scale = res == "full" ? 1 : res == "half" ? 2 : 4;
+        const graph::Use depth_read{depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest};
+
+        const graph::ResourceId mask =
+            ctx.image_like("mask", depth, graph::Format::RGBA16F, 1, uint32_t(scale));
+        ctx.compute("mask", {.shader = "light_shafts_mask.comp",
+                             .uses = {depth_read, {mask, graph::Usage::StorageWrite}},
+                             .push = graph::push_bytes(int32_t(scale)),
+                             .cover = mask});
+
+        GatherPush g{};
+        const double e = p.number("sun_intensity") * p.number("weight");
+        g.sun[0] = float(e * p.number("sun_color_r"));
+        g.sun[1] = float(e * p.number("sun_color_g"));
+        g.sun[2] = float(e * p.number("sun_color_b"));
+        g.sun[3] = float(p.number("g"));
+        const auto s =
+            fog_sun_direction(p.number("sun_azimuth_deg"), p.number("sun_elevation_deg"));
+        for (int i = 0; i < 3; ++i)
+            g.sun_dir[i] = float(s[i]);
+        g.sun_dir[3] = float(p.number("density"));
+        g.tan_half[0] = v.tan_half[0];
+        g.tan_half[1] = v.tan_half[1];
+        g.decay = float(p.number("decay"));
+        g.samples = p.integer("samples");
+        const graph::ResourceId shafts = ctx.image_like("shafts", mask);
+        ctx.compute("gather", {.shader = "light_shafts.comp",
+                               .uses = {{mask, graph::Usage::Sampled},
+                                        {ctx.frame_constants(), graph::Usage::Uniform},
+                                        {shafts, graph::Usage::StorageWrite}},
+                               .push = graph::push_bytes(g),
+                               .cover = shafts});
+
+        const CompositePush c{float(scale), float(1.0 / p.number("depth_sigma"))};
+        const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
+        graph::Pass pass;
+        pass.shader = "light_shafts_composite.comp";
+        pass.uses = {{src, graph::Usage::StorageRead},
+                     {out, graph::Usage::StorageWrite},
+                     depth_read,
+                     {shafts, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest}};
+        pass.push_constants = graph::push_bytes(c);
+        pass.dispatch.cover = out;
+        pass.pointwise = "light_shafts";
+        ctx.add_pass(std::move(pass), "composite");
+        ctx.outputs["color"] = out;
+    };
+    return t;
+}
+
+} // namespace ag::nodes
