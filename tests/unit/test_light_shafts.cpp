@@ -226,3 +226,36 @@ TEST_F(LightShafts, ColonnadeAgainstTheRayMarchedTruth) {
     EXPECT_LT(rms(shafts), 0.75 * rms(unshadowed));
     EXPECT_LT(rms(shafts), 0.23);
 }
+
+// The depth-guided upsample: a near post (depth 2 m, 5 px wide, at odd columns so half
+// resolution straddles its edges) against the sky, the sun just beside it. At half
+// resolution the guided upsample must stay nearer the full-resolution shafts than a plain
+// bilinear one (depth_sigma 10: every tap's weight ~1), measured on the pixels within 2 px
+// of the post's edges. Measured rms 0.199 guided, 0.218 plain: most of the difference from
+// full resolution is the half-resolution mask's (the shadow of the post itself is sharper
+// than a gather texel), which no upsample recovers; the bound 0.95 keeps the gain honest.
+TEST_F(LightShafts, TheUpsampleFollowsDepthEdges) {
+    test::PrimaryInput in = level_frame(48, 32, 1e10f);
+    for (uint32_t y = 0; y < 32; ++y)
+        for (uint32_t x = 21; x < 26; ++x)
+            in.frame.depth->at(x, y)[0] = 2.0f;
+    const std::string sun = R"("sun_azimuth_deg": 8, "sun_elevation_deg": 4, "g": 0.8)";
+    const Image full = run(shafts_json(sun + R"(, "resolution": "full")"), in);
+    auto edge_rms = [&](const Image& a) {
+        double s = 0;
+        int n = 0;
+        for (uint32_t y = 0; y < 32; ++y)
+            for (uint32_t x : {19u, 20u, 21u, 22u, 24u, 25u, 26u, 27u}) {
+                for (int c = 0; c < 3; ++c)
+                    s += std::pow(double(a.at(x, y)[c]) - double(full.at(x, y)[c]), 2);
+                n += 3;
+            }
+        return std::sqrt(s / n);
+    };
+    const double guided = edge_rms(run(shafts_json(sun + R"(, "resolution": "half")"), in));
+    const double plain =
+        edge_rms(run(shafts_json(sun + R"(, "resolution": "half", "depth_sigma": 10)"), in));
+    std::printf("upsample at the post's edges, rms vs full resolution: guided %.4f, plain %.4f\n",
+                guided, plain);
+    EXPECT_LT(guided, 0.95 * plain);
+}
