@@ -106,7 +106,7 @@ NodeType fog_node() {
         pass.uses = {{src, graph::Usage::StorageRead},
                      {out, graph::Usage::StorageWrite},
                      {depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
-                     {ctx.frame_constants(), graph::Usage::Uniform}};
+                     {ctx.frame_constants(), graph::Usage::BufferRead}};
         pass.push_constants = graph::push_bytes(push);
         pass.dispatch.cover = out;
         pass.pointwise = "fog";

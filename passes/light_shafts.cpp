@@ -97,7 +97,7 @@ NodeType light_shafts_node() {
         const graph::ResourceId shafts = ctx.image_like("shafts", mask);
         ctx.compute("gather", {.shader = "light_shafts.comp",
                                .uses = {{mask, graph::Usage::Sampled},
-                                        {ctx.frame_constants(), graph::Usage::Uniform},
+                                        {ctx.frame_constants(), graph::Usage::BufferRead},
                                         {shafts, graph::Usage::StorageWrite}},
                                .push = graph::push_bytes(g),
                                .cover = shafts});

@@ -14,13 +14,8 @@
 #include "view.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D mask;
-layout(std140, binding = 1) uniform FrameConstants {
-    float dt_s;
-    uint frame_index;
-    uint history_valid;
-    uint shot_frame;
-    mat4 view_from_world;
-} frame;
+#define AG_FRAME_BINDING 1
+#include "frame.glsl" // a storage block, as in pw_fog.glsl (the compiler's visibility masks)
 layout(binding = 2, AG_FMT_2) uniform writeonly image2D shafts;
 layout(push_constant) uniform Push {
     vec4 sun;     // rgb: illuminance x weight; w: HG asymmetry g
@@ -36,7 +31,7 @@ void main() {
     if (ag_outside(q, size)) return;
     float guide = texelFetch(mask, q, 0).a;
     // The sun in view space (the pose's rotation; normalised, so a scaled pose works).
-    vec3 s = normalize(mat3(frame.view_from_world) * pc.sun_dir.xyz);
+    vec3 s = normalize(mat3(ag_frame.view_from_world) * pc.sun_dir.xyz);
     // Behind the camera or beside it: no projected position (-s.z is the cosine to the axis).
     float facing = smoothstep(0.0, 0.1, -s.z);
     vec3 result = vec3(0.0);

@@ -5,6 +5,7 @@
 // rays (tests/support/fog_truth.h) on the demo scene.
 #include "engine/config/config.h"
 #include "engine/error.h"
+#include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/demo_scene.h"
@@ -349,5 +350,38 @@ TEST_F(Fog, AgainstTheRayMarchedTruthOnTheDemoScene) {
         std::printf("fog vs truth (sun %d): rms %.4f, no fog %.4f\n", int(sun), err, none);
         EXPECT_LT(err, 2e-3);
         EXPECT_GT(none, 0.1); // the fog is there to be missed
+    }
+}
+
+// The shipped graphs with fog and light shafts on the rendered demo scene (the G-buffer's
+// depth and its per-frame pose): they build, the hazard verifier accepts their plans (the
+// frame constants are read by the G-buffer, fog, the shafts, exposure, grain and trail in
+// turn), and every output pixel is finite; fog.json changes the image where lecture.json
+// bypasses nothing.
+TEST_F(Fog, ShippedGraphsRunOnTheRenderedDemoScene) {
+    const std::string dir = AG_SOURCE_CONFIG_DIR;
+    const scene::Scene s = scene::demo_scene();
+    config::SceneInfo info;
+    info.width = 96;
+    info.height = 54;
+    info.scene = &s;
+    info.camera = s.camera;
+    info.slots = {};
+    for (const char* file : {"fog.json", "lecture.json"}) {
+        SCOPED_TRACE(file);
+        config::GraphConfig with = config::load_file(dir + "/" + file);
+        config::GraphConfig without = with;
+        config::apply_override(without, "fog.density_per_m=0");
+        Pipeline a(*ctx, *shaders, with, info), b(*ctx, *shaders, without, info);
+        EXPECT_TRUE(graph::verify(a.plan()).empty());
+        a.run({});
+        b.run({});
+        const Image x = a.output("final"), y = b.output("final");
+        double diff = 0;
+        for (size_t i = 0; i < x.data.size(); ++i) {
+            ASSERT_TRUE(std::isfinite(x.data[i])) << i;
+            diff += std::abs(x.data[i] - y.data[i]);
+        }
+        EXPECT_GT(diff / double(x.data.size()), 1e-3);
     }
 }
