@@ -44,11 +44,13 @@ vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
     const vec2 ndc = (vec2(p) + 0.5) / vec2(size) * 2.0 - 1.0;
     const vec3 v = vec3(ndc.x * prm.tan_half.x, -ndc.y * prm.tan_half.y, -1.0);
     const float t1 = ag_is_sky(depth) ? prm.sky_m : depth * length(v); // distance along the ray
-    // World from view: the pose's inverse (a general 3x3 inverse, so a scaled pose works).
+    // World from view: the pose is a rotation times a uniform scale 1/s (glTF cameras may
+    // be scaled), whose inverse is its transpose times s^2 = 1 / |column|^2: no general 3x3
+    // inverse per pixel. The direction is normalised, so it needs no s at all.
     const mat4 m = AG_PW_ID(frame).view_from_world;
-    const mat3 world_from_view = inverse(mat3(m));
-    const vec3 eye = -(world_from_view * m[3].xyz);
-    const vec3 d = normalize(world_from_view * v);
+    const mat3 rt = transpose(mat3(m));
+    const vec3 eye = -(rt * m[3].xyz) / dot(m[0].xyz, m[0].xyz);
+    const vec3 d = normalize(rt * v);
     // Optical depth of sigma(h) = density e^(-k (h - fog_height)) over [t0, t1] along
     // h(s) = eye.y + s d.y: tau = sigma(lower end) * L * (1 - e^-x) / x with x = k L |d.y|,
     // the closed form written from the denser end, so no exponential grows (a ray going down

@@ -385,3 +385,35 @@ TEST_F(Fog, ShippedGraphsRunOnTheRenderedDemoScene) {
         EXPECT_GT(diff / double(x.data.size()), 1e-3);
     }
 }
+
+// The pose comes from the frame constants every frame, not from the build: a frame whose
+// FrameInputs::camera_pose moves the camera 20 m up and turns it matches the closed form
+// for the moved camera, without a rebuild; so does that pose scaled by 2 (a glTF camera node
+// may carry a uniform scale, which the pinhole ignores).
+TEST_F(Fog, FollowsThePerFramePose) {
+    test::PrimaryInput in = frame(29, 19, {0.0f, 1.7f, 0.0f}, {4.0f, 0.2f, -10.0f});
+    const std::string params = R"("height_falloff_per_m": 0.3, "density_per_m": 0.1)";
+    Pipeline p(*ctx, *shaders, config::parse(graph_json(params), "t"), in.info);
+    p.run(in.frame);
+    const Image before = p.output("final");
+    const scene::Mat4 pose = scene::look_at({3.0f, 20.0f, 5.0f}, {-6.0f, 0.0f, -30.0f});
+    for (const float scale : {1.0f, 2.0f}) {
+        in.frame.camera_pose = pose;
+        for (int i = 0; i < 12; ++i)
+            (*in.frame.camera_pose)[size_t(i)] *= scale;
+        p.run(in.frame);
+        const Image got = p.output("final");
+        scene::Camera moved = *in.info.camera;
+        moved.world_from_camera = pose;
+        const Image want = fogref::apply_image(medium_of(nlohmann::json::parse("{" + params + "}")),
+                                               sanitized(in.frame.color), *in.frame.depth, moved);
+        EXPECT_NE(before.data, got.data);
+        for (uint32_t y = 0; y < got.height; ++y)
+            for (uint32_t x = 0; x < got.width; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    const double w = want.at(x, y)[c];
+                    EXPECT_NEAR(got.at(x, y)[c], w, 1e-4 * std::abs(w) + test::half_ulp(w))
+                        << "scale " << scale << " at " << x << "," << y;
+                }
+    }
+}
