@@ -7,6 +7,7 @@
 #include "engine/error.h"
 #include "passes/view.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ag::nodes {
@@ -25,6 +26,45 @@ std::array<double, 3> fog_sun_direction(double azimuth_deg, double elevation_deg
     const double k = 3.14159265358979323846 / 180.0;
     const double az = azimuth_deg * k, el = elevation_deg * k;
     return {std::cos(el) * std::sin(az), std::sin(el), -std::cos(el) * std::cos(az)};
+}
+
+std::vector<ParamSpec> sun_params(const std::string& what) {
+    return {
+        number("sun_intensity", 3.0, {0, 10000}, "lux",
+               "the sun's illuminance, times its colour: " + what),
+        number("sun_color_r", 1.0, {0, 1}, "", "sun colour, red"),
+        number("sun_color_g", 0.96, {0, 1}, "", "sun colour, green"),
+        number("sun_color_b", 0.9, {0, 1}, "", "sun colour, blue"),
+        number("sun_azimuth_deg", 132.0, {-360, 360}, "deg",
+               "direction towards the sun about +Y, from -Z towards +X (the demo scene's sun)"),
+        number("sun_elevation_deg", 53.0, {-90, 90}, "deg",
+               "angle of the direction towards the sun above the horizon"),
+        number("g", 0.6, {-0.95, 0.95}, "",
+               "Henyey-Greenstein asymmetry: > 0 scatters forwards (a halo around the sun)"),
+    };
+}
+
+Sun sun_of(const Params& p, double scale) {
+    Sun s{};
+    const double e = scale * p.number("sun_intensity");
+    s.rgb[0] = float(e * p.number("sun_color_r"));
+    s.rgb[1] = float(e * p.number("sun_color_g"));
+    s.rgb[2] = float(e * p.number("sun_color_b"));
+    s.rgb[3] = float(p.number("g"));
+    const auto d = fog_sun_direction(p.number("sun_azimuth_deg"), p.number("sun_elevation_deg"));
+    for (int i = 0; i < 3; ++i)
+        s.dir[i] = float(d[i]);
+    return s;
+}
+
+void require_depth_like_color(const BuildContext& ctx, graph::ResourceId color,
+                              graph::ResourceId depth) {
+    const graph::Extent ce = ctx.extent(color), de = ctx.extent(depth);
+    if (ce.width != de.width || ce.height != de.height)
+        fail_config("pass '" + ctx.id + "' (" + ctx.type->name + "): the depth is " +
+                    std::to_string(de.width) + "x" + std::to_string(de.height) +
+                    " but the colour " + std::to_string(ce.width) + "x" +
+                    std::to_string(ce.height));
 }
 
 NodeType fog_node() {
@@ -54,41 +94,22 @@ NodeType fog_node() {
         number("color_r", 0.30, {0, 1000}, "", "ambient in-scattered radiance, red"),
         number("color_g", 0.34, {0, 1000}, "", "ambient in-scattered radiance, green"),
         number("color_b", 0.40, {0, 1000}, "", "ambient in-scattered radiance, blue"),
-        number("sun_intensity", 3.0, {0, 10000}, "lux",
-               "the sun's illuminance (0: no sun term), times its colour"),
-        number("sun_color_r", 1.0, {0, 1}, "", "sun colour, red"),
-        number("sun_color_g", 0.96, {0, 1}, "", "sun colour, green"),
-        number("sun_color_b", 0.9, {0, 1}, "", "sun colour, blue"),
-        number("sun_azimuth_deg", 132.0, {-360, 360}, "deg",
-               "direction towards the sun about +Y, from -Z towards +X (the demo scene's sun)"),
-        number("sun_elevation_deg", 53.0, {-90, 90}, "deg",
-               "angle of the direction towards the sun above the horizon"),
-        number("g", 0.6, {-0.95, 0.95}, "",
-               "Henyey-Greenstein asymmetry: > 0 scatters forwards (a halo around the sun)"),
     };
+    for (ParamSpec& q : sun_params("the in-scattered sun term (0: none)"))
+        t.params.push_back(std::move(q));
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
         const ViewProjection v = view_projection(ctx, "fog");
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId depth = ctx.input("depth");
-        const graph::Extent ce = ctx.extent(src), de = ctx.extent(depth);
-        if (ce.width != de.width || ce.height != de.height)
-            fail_config("pass '" + ctx.id + "' (fog): the depth is " + std::to_string(de.width) +
-                        "x" + std::to_string(de.height) + " but the colour " +
-                        std::to_string(ce.width) + "x" + std::to_string(ce.height));
+        require_depth_like_color(ctx, src, depth);
         FogPush push{};
         push.inscatter[0] = float(p.number("color_r"));
         push.inscatter[1] = float(p.number("color_g"));
         push.inscatter[2] = float(p.number("color_b"));
-        const double e = p.number("sun_intensity");
-        push.sun[0] = float(e * p.number("sun_color_r"));
-        push.sun[1] = float(e * p.number("sun_color_g"));
-        push.sun[2] = float(e * p.number("sun_color_b"));
-        push.sun[3] = float(p.number("g"));
-        const auto s =
-            fog_sun_direction(p.number("sun_azimuth_deg"), p.number("sun_elevation_deg"));
-        for (int i = 0; i < 3; ++i)
-            push.sun_dir[i] = float(s[i]);
+        const Sun sun = sun_of(p);
+        std::copy(sun.rgb, sun.rgb + 4, push.sun);
+        std::copy(sun.dir, sun.dir + 3, push.sun_dir);
         push.sun_dir[3] = float(p.number("max_opacity"));
         push.tan_half[0] = v.tan_half[0];
         push.tan_half[1] = v.tan_half[1];

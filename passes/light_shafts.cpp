@@ -7,6 +7,8 @@
 #include "passes/fog.h"
 #include "passes/view.h"
 
+#include <algorithm>
+
 namespace ag::nodes {
 
 namespace {
@@ -33,8 +35,9 @@ NodeType light_shafts_node() {
                 {"depth", "planar view depth in metres (the sky: 1e10, Inf, NaN or <= 0)"}};
     t.outputs = {{"color", "the colour plus the shafts"}};
     t.params = {
-        choice("resolution", "half", {{"full", ""}, {"half", ""}, {"quarter", ""}},
-               "the mask's and the gather's resolution (the upsample is depth-guided)"),
+        choice("resolution", "quarter", {{"full", ""}, {"half", ""}, {"quarter", ""}},
+               "the mask's and the gather's resolution (the upsample is depth-guided; on the "
+               "colonnade quarter is as near the truth as half, docs/performance.md)"),
         integer("samples", 48, {1, 256}, "", "mask taps along each line towards the sun"),
         number("density", 0.9, {0, 1}, "",
                "how much of the way to the sun's projected position the taps cover"),
@@ -43,31 +46,18 @@ NodeType light_shafts_node() {
         number("weight", 0.6, {0, 100}, "",
                "scale of the shafts: roughly the medium's opacity to the sun's light (0.6 fits "
                "the colonnade's haze best, docs/performance.md)"),
-        number("sun_intensity", 3.0, {0, 10000}, "lux", "the sun's illuminance, times its colour"),
-        number("sun_color_r", 1.0, {0, 1}, "", "sun colour, red"),
-        number("sun_color_g", 0.96, {0, 1}, "", "sun colour, green"),
-        number("sun_color_b", 0.9, {0, 1}, "", "sun colour, blue"),
-        number("sun_azimuth_deg", 132.0, {-360, 360}, "deg",
-               "direction towards the sun about +Y, from -Z towards +X (fog's convention)"),
-        number("sun_elevation_deg", 53.0, {-90, 90}, "deg",
-               "angle of the direction towards the sun above the horizon"),
-        number("g", 0.6, {-0.95, 0.95}, "",
-               "Henyey-Greenstein asymmetry of the glow around the sun"),
         number("depth_sigma", 0.1, {0.001, 10}, "",
                "upsample: the relative depth difference at which a gather texel's weight falls "
                "to 1/e"),
     };
+    for (ParamSpec& q : sun_params("the shafts' source (with weight)"))
+        t.params.push_back(std::move(q));
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
         const ViewProjection v = view_projection(ctx, "light_shafts");
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId depth = ctx.input("depth");
-        const graph::Extent ce = ctx.extent(src), de = ctx.extent(depth);
-        if (ce.width != de.width || ce.height != de.height)
-            fail_config("pass '" + ctx.id + "' (light_shafts): the depth is " +
-                        std::to_string(de.width) + "x" + std::to_string(de.height) +
-                        " but the colour " + std::to_string(ce.width) + "x" +
-                        std::to_string(ce.height));
+        require_depth_like_color(ctx, src, depth);
         const std::string res = p.text("resolution");
         const int scale = res == "full" ? 1 : res == "half" ? 2 : 4;
         const graph::Use depth_read{depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest};
@@ -80,15 +70,9 @@ NodeType light_shafts_node() {
                              .cover = mask});
 
         GatherPush g{};
-        const double e = p.number("sun_intensity") * p.number("weight");
-        g.sun[0] = float(e * p.number("sun_color_r"));
-        g.sun[1] = float(e * p.number("sun_color_g"));
-        g.sun[2] = float(e * p.number("sun_color_b"));
-        g.sun[3] = float(p.number("g"));
-        const auto s =
-            fog_sun_direction(p.number("sun_azimuth_deg"), p.number("sun_elevation_deg"));
-        for (int i = 0; i < 3; ++i)
-            g.sun_dir[i] = float(s[i]);
+        const Sun sun = sun_of(p, p.number("weight"));
+        std::copy(sun.rgb, sun.rgb + 4, g.sun);
+        std::copy(sun.dir, sun.dir + 3, g.sun_dir);
         g.sun_dir[3] = float(p.number("density"));
         g.tan_half[0] = v.tan_half[0];
         g.tan_half[1] = v.tan_half[1];

@@ -182,8 +182,8 @@ TEST_F(LightShafts, CompositeFusesWithWhatFollows) {
 // The colonnade (tests/support/fog_truth.h): a homogeneous haze, the low sun behind the
 // pillars. The truth marches it with shadow rays; the node graph is fog's ambient part
 // (sun_intensity 0) plus the shafts, against fog with its unshadowed sun term and fog
-// without any sun. Measured rms (64x40, defaults): shafts 0.193, unshadowed 0.320, no sun
-// 0.342; the largest error is in the gaps, where the sky behind the pillars is lit over its
+// without any sun. Measured rms (64x40, defaults: quarter resolution): shafts 0.204 (0.193
+// at half), unshadowed 0.320, no sun 0.342; the largest error is in the gaps, where the sky behind the pillars is lit over its
 // whole 1000 m and the gather (which skips the pixel itself, as Mitchell's does) sees only
 // part of it. Claimed: the shafts beat both by a margin (under 0.75 of either), and a guard
 // (0.23) catches a change.
