@@ -34,6 +34,7 @@ Images render(const rt::Tracer& tracer, const scene::Camera& camera,
 
 } // namespace ag::fogtruth
 
+#include "support/screen_space.h"
 #include "support/test_scenes.h"
 
 namespace ag::fogtruth {
@@ -43,6 +44,19 @@ namespace ag::fogtruth {
 // kColonnadeSunElevationDeg, inside the view: the light reaches the eye only through the
 // gaps, so the shafts are the whole image. No ambient light; the floor is lit by the sun.
 inline constexpr double kColonnadeSunElevationDeg = 8.0;
+
+// A frame of colour and planar depth seen by `camera`, as a pipeline's input (the fog and
+// light_shafts tests' frames: synthetic ones, and the truth's own primary images).
+inline test::PrimaryInput frame_input(Image color, Image depth, const scene::Camera& camera) {
+    test::PrimaryInput in;
+    in.info.width = color.width;
+    in.info.height = color.height;
+    in.info.slots = {"color", "depth"};
+    in.info.camera = camera;
+    in.frame.color = std::move(color);
+    in.frame.depth = std::move(depth);
+    return in;
+}
 inline test::Builder colonnade() {
     test::Builder b;
     const int stone = b.material({0.5f, 0.45f, 0.4f});

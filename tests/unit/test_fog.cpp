@@ -36,16 +36,10 @@ std::string graph_json(const std::string& params, const std::string& after = "")
 // (1e10, Inf, NaN, 0, -1), colours exactly representable in fp16 (so the sanitiser's copy is
 // the input) with NaN, Inf and 65504 in the first row.
 test::PrimaryInput frame(uint32_t w, uint32_t h, const scene::Vec3& eye, const scene::Vec3& at) {
-    test::PrimaryInput in;
-    in.info.width = w;
-    in.info.height = h;
-    in.info.slots = {"color", "depth"};
     scene::Camera cam;
     cam.yfov = 1.0f;
     cam.world_from_camera = scene::look_at(eye, at);
-    in.info.camera = cam;
-    in.frame.color = Image(w, h, 4, 1.0f);
-    in.frame.depth = Image(w, h, 1);
+    test::PrimaryInput in = fogtruth::frame_input(Image(w, h, 4, 1.0f), Image(w, h, 1), cam);
     const float inf = std::numeric_limits<float>::infinity();
     const float sky[5] = {1e10f, inf, std::numeric_limits<float>::quiet_NaN(), 0.0f, -1.0f};
     for (uint32_t y = 0; y < h; ++y)
@@ -338,13 +332,7 @@ TEST_F(Fog, AgainstTheRayMarchedTruthOnTheDemoScene) {
         else
             m.sun = {3.0, 2.88, 2.7};
         const fogtruth::Images t = fogtruth::render(tracer, s.camera, o, m, {512, true});
-        test::PrimaryInput in;
-        in.info.width = o.width;
-        in.info.height = o.height;
-        in.info.slots = {"color", "depth"};
-        in.info.camera = s.camera;
-        in.frame.color = t.primary;
-        in.frame.depth = t.depth;
+        const test::PrimaryInput in = fogtruth::frame_input(t.primary, t.depth, s.camera);
         const Image got = run(sun ? "" : R"("sun_intensity": 0)", in);
         const double err = rms(got, t.color), none = rms(t.primary, t.color);
         std::printf("fog vs truth (sun %d): rms %.4f, no fog %.4f\n", int(sun), err, none);

@@ -39,17 +39,10 @@ std::string shafts_json(const std::string& params, const std::string& before = "
 
 // A level camera 1.6 m up looking down -Z; colour 0.25 grey (exact in fp16); depth `d`.
 test::PrimaryInput level_frame(uint32_t w, uint32_t h, float d) {
-    test::PrimaryInput in;
-    in.info.width = w;
-    in.info.height = h;
-    in.info.slots = {"color", "depth"};
     scene::Camera cam;
     cam.yfov = 1.0f;
     cam.world_from_camera = scene::look_at({0.0f, 1.6f, 0.0f}, {0.0f, 1.6f, -10.0f});
-    in.info.camera = cam;
-    in.frame.color = Image(w, h, 4, 0.25f);
-    in.frame.depth = Image(w, h, 1, d);
-    return in;
+    return fogtruth::frame_input(Image(w, h, 4, 0.25f), Image(w, h, 1, d), cam);
 }
 
 double added_light(const Image& out, const Image& in) {
@@ -183,10 +176,10 @@ TEST_F(LightShafts, CompositeFusesWithWhatFollows) {
 // pillars. The truth marches it with shadow rays; the node graph is fog's ambient part
 // (sun_intensity 0) plus the shafts, against fog with its unshadowed sun term and fog
 // without any sun. Measured rms (64x40, defaults: quarter resolution): shafts 0.204 (0.193
-// at half), unshadowed 0.320, no sun 0.342; the largest error is in the gaps, where the sky behind the pillars is lit over its
-// whole 1000 m and the gather (which skips the pixel itself, as Mitchell's does) sees only
-// part of it. Claimed: the shafts beat both by a margin (under 0.75 of either), and a guard
-// (0.23) catches a change.
+// at half), unshadowed 0.320, no sun 0.342; the largest error is in the gaps, where the sky behind
+// the pillars is lit over its whole 1000 m and the gather (which skips the pixel itself, as
+// Mitchell's does) sees only part of it. Claimed: the shafts beat both by a margin (under 0.75 of
+// either), and a guard (0.23) catches a change.
 TEST_F(LightShafts, ColonnadeAgainstTheRayMarchedTruth) {
     const test::Builder b = fogtruth::colonnade();
     const rt::Tracer tracer(b.s);
@@ -199,13 +192,7 @@ TEST_F(LightShafts, ColonnadeAgainstTheRayMarchedTruth) {
     m.ambient = {0.0, 0.0, 0.0};
     m.sun_dir = fogref::sun_direction(0.0, fogtruth::kColonnadeSunElevationDeg);
     const fogtruth::Images t = fogtruth::render(tracer, b.s.camera, o, m, {256, true});
-    test::PrimaryInput in;
-    in.info.width = o.width;
-    in.info.height = o.height;
-    in.info.slots = {"color", "depth"};
-    in.info.camera = b.s.camera;
-    in.frame.color = t.primary;
-    in.frame.depth = t.depth;
+    const test::PrimaryInput in = fogtruth::frame_input(t.primary, t.depth, b.s.camera);
     const std::string fog = R"("density_profile": "homogeneous", "density_per_m": 0.04, )"
                             R"("color_r": 0, "color_g": 0, "color_b": 0, "sun_azimuth_deg": 0, )"
                             R"("sun_elevation_deg": 8)";
