@@ -83,6 +83,7 @@ std::vector<Row> rows(const Settings& s) {
     dof_rows(r, s);
     ssao_rows(r, s);
     ssr_rows(r, s);
+    fog_rows(r, s);
     return r;
 }
 
