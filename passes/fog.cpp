@@ -61,10 +61,10 @@ void require_depth_like_color(const BuildContext& ctx, graph::ResourceId color,
                               graph::ResourceId depth) {
     const graph::Extent ce = ctx.extent(color), de = ctx.extent(depth);
     if (ce.width != de.width || ce.height != de.height)
-        fail_config("pass '" + ctx.id + "' (" + ctx.type->name + "): the depth is " +
-                    std::to_string(de.width) + "x" + std::to_string(de.height) +
-                    " but the colour " + std::to_string(ce.width) + "x" +
-                    std::to_string(ce.height));
+        fail_config("pass '" + ctx.id + "' (" + (ctx.type ? ctx.type->name : "?") +
+                    "): the depth is " + std::to_string(de.width) + "x" +
+                    std::to_string(de.height) + " but the colour " + std::to_string(ce.width) +
+                    "x" + std::to_string(ce.height));
 }
 
 NodeType fog_node() {
