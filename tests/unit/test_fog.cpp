@@ -259,6 +259,16 @@ TEST_F(Fog, NeedsTheCameraAndTheDepth) {
         EXPECT_EQ(e.exit_code(), 2);
         EXPECT_NE(std::string(e.what()).find("'fog'"), std::string::npos) << e.what();
     }
+    in = frame(8, 8, {0.0f, 1.7f, 0.0f}, {0.0f, 1.0f, -10.0f});
+    in.info.slots = {"color"};
+    in.frame.depth.reset();
+    try {
+        run("", in);
+        ADD_FAILURE() << "no error without a depth";
+    } catch (const ag::Error& e) {
+        EXPECT_EQ(e.exit_code(), 2);
+        EXPECT_NE(std::string(e.what()).find("depth"), std::string::npos) << e.what();
+    }
 }
 
 namespace {
