@@ -7,6 +7,8 @@ namespace ag::nodes {
 
 NodeType gbuffer_node();
 NodeType ssr_node();
+NodeType fog_node();
+NodeType light_shafts_node();
 NodeType exposure_node();
 NodeType bloom_node();
 NodeType glow_node();
@@ -30,6 +32,8 @@ const Registry& builtin_nodes() {
         gbuffer_node(),
         ssao_node(),
         ssr_node(),
+        fog_node(),
+        light_shafts_node(),
         exposure_node(),
         depth_of_field_node(),
         bloom_node(),
