@@ -4,8 +4,8 @@
 // sun is given by azimuth and elevation in world space (fog_sun_direction).
 #include "passes/fog.h"
 
-#include "engine/error.h"
-#include "passes/view.h"
+#include "engine/base/error.h"
+#include "engine/nodes/view.h"
 
 #include <algorithm>
 #include <cmath>

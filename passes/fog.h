@@ -3,7 +3,7 @@
 // the direction towards the sun from an azimuth about +Y, measured from -Z towards +X, and
 // an elevation above the horizon, in degrees), and the check that the depth matches the
 // colour.
-#include "passes/node.h"
+#include "engine/nodes/node.h"
 
 #include <array>
 

@@ -3,9 +3,9 @@
 // light through), at a reduced resolution, then a depth-guided upsample added to the
 // colour (fusable with what follows). See shaders/light_shafts*.comp. The sun's convention
 // is fog's (passes/fog.h): world +Y up, azimuth from -Z towards +X.
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "passes/fog.h"
-#include "passes/view.h"
+#include "engine/nodes/view.h"
 
 #include <algorithm>
 

@@ -21,12 +21,9 @@ struct AG_PW_PARAMS {
 // read (the G-buffer's) a compute uniform read here would make a later compute storage read
 // (exposure's meter, trail) look visible when it is not; the verifier objects. As a storage
 // read it gets the barrier those passes need. Named per stage so two fog stages fuse.
+#include "frame_members.glsl"
 layout(std430, binding = AG_PW_B3) readonly buffer AG_PW_ID(FogFrame) {
-    float dt_s;
-    uint frame_index;
-    uint history_valid;
-    uint shot_frame;
-    mat4 view_from_world;
+    AG_FRAME_MEMBERS
 }
 AG_PW_ID(frame);
 layout(binding = AG_PW_B2) uniform sampler2D AG_PW_ID(depth);

@@ -4,7 +4,7 @@
 // 1x1 and odd sizes), its fusion with what follows, and the ray-marched truth with shadow
 // rays (tests/support/fog_truth.h) on the demo scene.
 #include "engine/config/config.h"
-#include "engine/error.h"
+#include "engine/base/error.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
 #include "engine/scene/camera_math.h"
