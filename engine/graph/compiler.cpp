@@ -302,8 +302,11 @@ struct SubState {
     VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
     VkPipelineStageFlags2 write_stage = 0;
     VkAccessFlags2 write_access = 0;
-    VkPipelineStageFlags2 visible_stages = 0; // stages the last write is visible to
-    VkAccessFlags2 visible_access = 0;
+    // What the last write was made visible to, barrier by barrier: each made its accesses
+    // visible to its stages (a product, stages x accesses). Two masks would be their union
+    // product, which claims too much: after a vertex-stage storage read and a compute
+    // uniform read, a compute storage read is covered by neither.
+    std::vector<std::pair<VkPipelineStageFlags2, VkAccessFlags2>> visible;
     VkPipelineStageFlags2 read_stages = 0; // reads since the last write (for WAR)
 };
 
@@ -342,26 +345,27 @@ bool plan_access(SubState& s, ResourceId resident, const Access& a, bool image, 
         need = b.src_stage != 0 || (image && s.layout != a.layout);
     } else {
         const bool transition = image && s.layout != a.layout;
-        const bool visible = s.write_stage == 0 || ((s.visible_stages & a.stage) == a.stage &&
-                                                    (s.visible_access & a.access) == a.access);
+        const bool visible =
+            s.write_stage == 0 ||
+            std::any_of(s.visible.begin(), s.visible.end(), [&](const auto& v) {
+                return (v.first & a.stage) == a.stage && (v.second & a.access) == a.access;
+            });
         b.src_stage = s.write_stage | (transition ? s.read_stages : 0);
         b.src_access = s.write_access;
         b.old_layout = s.layout;
         need = transition || !visible;
         if (transition) {
-            s.visible_stages = a.stage;
-            s.visible_access = a.access;
+            s.visible = {{a.stage, a.access}};
             s.read_stages = 0;
         } else if (need) {
-            s.visible_stages |= a.stage;
-            s.visible_access |= a.access;
+            s.visible.emplace_back(a.stage, a.access);
         }
     }
     if (!b.src_stage) b.src_stage = VK_PIPELINE_STAGE_2_NONE;
     if (a.write) {
         s.write_stage = a.stage;
         s.write_access = a.access & kWriteBits;
-        s.visible_stages = s.visible_access = 0;
+        s.visible.clear();
         s.read_stages = 0; // a read-write pass's own read happens inside its dispatch
     } else {
         s.read_stages |= a.stage;

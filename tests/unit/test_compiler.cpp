@@ -4,6 +4,7 @@
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
+#include "engine/scene/demo_scene.h"
 #include "support/graphs.h"
 
 #include <fstream>
@@ -305,3 +306,32 @@ TEST(Compiler, PlanDumpsAreDeterministicAndParse) {
     const std::string dot = dump_dot(a);
     EXPECT_EQ(dot.rfind("digraph plan {", 0), 0u);
 }
+
+namespace ag {
+
+// Visibility is tracked barrier by barrier (stages x accesses each), not as two masks: on a
+// rendered scene the G-buffer reads the frame constants as storage in its vertex and
+// fragment stages, film grain's body then as a uniform in compute, and automatic exposure
+// as storage in compute. Two masks (vertex|fragment|compute, storage|uniform) claimed the
+// last was visible already and left it without a barrier; the verifier objected.
+TEST(Compiler, AComputeStorageReadAfterAGraphicsStorageAndAComputeUniformReadGetsItsBarrier) {
+    const scene::Scene demo = scene::demo_scene();
+    config::SceneInfo scene;
+    scene.width = 64;
+    scene.height = 32;
+    scene.scene = &demo;
+    scene.camera = demo.camera;
+    const config::GraphConfig c = config::parse(R"({"version": "1.0", "passes": [
+        {"id": "grain", "type": "film_grain", "inputs": {"color": "scene.color"}},
+        {"id": "expose", "type": "exposure", "inputs": {"color": "grain.color"},
+         "params": {"mode": "auto_histogram"}}],
+        "outputs": {"final": "expose.color"}})",
+                                                "grain-then-expose.json");
+    for (bool fusion : {false, true}) {
+        const graph::Plan plan = plan_for(c, scene, {.fusion = fusion});
+        const std::vector<std::string> problems = graph::verify(plan);
+        EXPECT_TRUE(problems.empty()) << (fusion ? "fused: " : "unfused: ") << problems.front();
+    }
+}
+
+} // namespace ag

@@ -78,9 +78,10 @@ TEST_F(Motion, ATranslationMovesAPlaneByTheClosedForm) {
     const double dx = 0.25, z = 4.0;
     p.run(frame(float(z), moved(0, 0)));
     const Image first = p.output("motion");
+    // The first frame is its own previous one: 0, up to the rounding of view * view^-1.
     for (size_t i = 0; i < first.pixel_count(); ++i) {
-        ASSERT_EQ(first.data[i * 4 + 0], 0.0f) << "the first frame has no previous one";
-        ASSERT_EQ(first.data[i * 4 + 1], 0.0f);
+        ASSERT_NEAR(first.data[i * 4 + 0], 0.0f, 1e-4) << "the first frame has no previous one";
+        ASSERT_NEAR(first.data[i * 4 + 1], 0.0f, 1e-4);
     }
     p.run(frame(float(z), moved(dx, 0)));
     const Image m = p.output("motion");
