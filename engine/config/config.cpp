@@ -1,8 +1,10 @@
 #include "engine/config/config.h"
 
 #include "engine/config/echo.h"
+#include "engine/config/json_depth.h"
 #include "engine/config/json_messages.h"
 #include "engine/error.h"
+#include "engine/io/path_policy.h"
 #include "engine/io/read_capped.h"
 #include "passes/node.h"
 
@@ -86,6 +88,7 @@ namespace {
 
 struct Ctx {
     std::string path;
+    std::string dir; // the config's directory, for the path policy's symlink check
     [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
         fail_config(echo(path) + ": " + (pointer.empty() ? "/" : echo(pointer)) + ": " + what);
     }
@@ -149,25 +152,11 @@ bool valid_id(const std::string& id) {
                        [&](char ch) { return alpha(ch) || (ch >= '0' && ch <= '9') || ch == '-'; });
 }
 
-// The path policy (docs/graph-format.md): a file a config names (a LUT) is relative to
-// the config and stays inside its directory, so a config from elsewhere cannot make
-// afterglow read /etc/passwd or ../../secret and echo its first token in a parse error.
-// AFTERGLOW_ALLOW_OUTSIDE_PATHS=1 lifts it for configs one trusts. (Lexical: a symlink
-// inside the directory is followed.)
-bool outside_paths_allowed() {
-    const char* e = std::getenv("AFTERGLOW_ALLOW_OUTSIDE_PATHS");
-    return e && std::string(e) == "1";
-}
-
+// The path policy (engine/io/path_policy.h, docs/graph-format.md): a file a config names
+// (a LUT) is relative to the config and stays inside its directory, symlinks resolved.
 void check_path(const Ctx& c, const std::string& s, const std::string& pointer) {
-    if (outside_paths_allowed()) return;
-    const std::filesystem::path p(s);
-    const char* why = nullptr;
-    if (p.is_absolute() || p.has_root_name() || p.has_root_directory())
-        why = " is an absolute path";
-    else if (const auto n = p.lexically_normal(); !n.empty() && *n.begin() == "..")
-        why = " climbs out of the config's directory";
-    if (why)
+    const std::string why = path_policy_violation(c.dir, s, "config");
+    if (!why.empty())
         c.fail(pointer, quote_word(s) + why +
                             "; paths in a config are relative to it and stay inside its "
                             "directory (AFTERGLOW_ALLOW_OUTSIDE_PATHS=1 allows others)");
@@ -254,72 +243,16 @@ void check_ref(const Ctx& c, const GraphConfig& g, const std::string& ref,
                             n->type + ") has no output " + quote_word(slot) + nearest(slot, outs));
 }
 
-// Skips whitespace and comments from i; returns the index of the next other character.
-size_t skip_blank(const std::string& text, size_t i) {
-    while (i < text.size()) {
-        const char ch = text[i];
-        if (ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r') {
-            ++i;
-        } else if (ch == '/' && i + 1 < text.size() && text[i + 1] == '/') {
-            while (i < text.size() && text[i] != '\n')
-                ++i;
-        } else if (ch == '/' && i + 1 < text.size() && text[i + 1] == '*') {
-            const size_t end = text.find("*/", i + 2);
-            i = end == std::string::npos ? text.size() : end + 2;
-        } else {
-            break;
-        }
-    }
-    return i;
-}
-
-// One pass over the text before the parser sees it: fails at the first bracket nested
-// deeper than kMaxDepth, and at the second use of a key in one object (nlohmann keeps the
-// last silently; a config that says a thing twice is a mistake, so both places are named).
-// Strings and comments are skipped as the parser skips them; anything malformed is left to
-// the parser. Used for --set values too (no duplicates possible there that matter).
+// Before the parser sees the text (json_depth.h): fails at the first bracket nested deeper
+// than kMaxDepth, then at the second use of a key in one object (nlohmann keeps the last
+// silently; a config that says a thing twice is a mistake, so both places are named). Used
+// for --set values too.
 void check_structure(const std::string& text, const std::string& path) {
-    struct Level {
-        bool object;
-        std::unordered_map<std::string, size_t> keys; // key as written -> offset
-    };
-    std::vector<Level> stack;
-    for (size_t i = 0; i < text.size(); ++i) {
-        const char ch = text[i];
-        if (ch == '"') {
-            const size_t start = i;
-            for (++i; i < text.size() && text[i] != '"'; ++i)
-                if (text[i] == '\\') ++i;
-            if (stack.empty() || !stack.back().object) continue;
-            const size_t after = skip_blank(text, i + 1);
-            if (after >= text.size() || text[after] != ':') continue;
-            std::string key = text.substr(start, std::min(i, text.size() - 1) - start + 1);
-            if (key.find('\\') != std::string::npos) {
-                // "\u0061" and "a" are the same key: compare decoded names.
-                try {
-                    key = json::parse(key).get<std::string>();
-                } catch (const json::exception&) {
-                    continue; // a bad escape: the parser reports it
-                }
-            } else {
-                key = key.substr(1, key.size() - 2);
-            }
-            const auto [it, fresh] = stack.back().keys.emplace(key, start);
-            if (!fresh)
-                fail_config(echo(path) + ":" + line_column(text, start) + ": duplicate key " +
-                            quote_word(key) + " (first at " + line_column(text, it->second) +
-                            "); each key may appear once in an object");
-        } else if (ch == '/' && i + 1 < text.size() && (text[i + 1] == '/' || text[i + 1] == '*')) {
-            i = skip_blank(text, i) - 1;
-        } else if (ch == '[' || ch == '{') {
-            if (stack.size() >= size_t(kMaxDepth))
-                fail_config(echo(path) + ":" + line_column(text, i) + ": JSON nested deeper than " +
-                            std::to_string(kMaxDepth) + " levels");
-            stack.push_back({ch == '{', {}});
-        } else if (ch == ']' || ch == '}') {
-            if (!stack.empty()) stack.pop_back();
-        }
-    }
+    if (const size_t at = first_too_deep(text, size_t(kMaxDepth)); at != std::string::npos)
+        fail_config(echo(path) + ":" + line_column(text, at) + ": JSON nested deeper than " +
+                    std::to_string(kMaxDepth) + " levels");
+    if (const DuplicateKey d = first_duplicate_key(text); d.at != std::string::npos)
+        fail_config(echo(path) + ":" + duplicate_key_message(text, d));
 }
 
 ojson parse_json(const std::string& text, const std::string& path) {
@@ -359,7 +292,7 @@ std::string string_field(const Ctx& c, const ojson& obj, const std::string& key,
 } // namespace
 
 GraphConfig parse(const std::string& text, const std::string& path) {
-    Ctx c{path};
+    Ctx c{path, std::filesystem::path(path).parent_path().string()};
     const ojson root = parse_json(text, path);
     if (!root.is_object()) c.fail("", "expected an object, got " + type_of(root));
     check_keys(c, root, "", {"$schema", "version", "description", "passes", "outputs"});
@@ -580,7 +513,7 @@ void apply_override(GraphConfig& g, const std::string& assignment) {
     const nodes::NodeType* t = nodes::find_node_type(n->type);
     // Checked exactly as the file is: same messages, with the pointer the value would have
     // in the file.
-    Ctx c{head + ": " + g.path};
+    Ctx c{head + ": " + g.path, g.dir};
     if (name == "enabled" || name == "optional") {
         if (text != "true" && text != "false")
             c.fail(n->pointer + "/" + name, "expected true or false, got " + quote_word(text));

@@ -1,5 +1,7 @@
 #include "engine/scene/camera_file.h"
 
+#include "engine/config/echo.h"
+#include "engine/config/json_depth.h"
 #include "engine/config/json_messages.h"
 #include "engine/error.h"
 #include "engine/scene/camera_math.h"
@@ -44,6 +46,10 @@ json parse(const std::string& text, const std::string& path) {
     if (text.size() > kMaxBytes)
         fail_input(path + ": too large for a camera file (more than " + std::to_string(kMaxBytes) +
                    " bytes)");
+    // nlohmann keeps the last of a repeated key silently (json_depth.h); configs and glTF
+    // files refuse them too.
+    if (const config::DuplicateKey d = config::first_duplicate_key(text); d.at != std::string::npos)
+        fail_input(config::echo(path) + ":" + config::duplicate_key_message(text, d));
     try {
         return json::parse(text, nullptr, true, /*ignore_comments=*/true);
     } catch (const json::parse_error& e) {
