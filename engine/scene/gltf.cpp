@@ -3,6 +3,7 @@
 #include "engine/config/echo.h"
 #include "engine/error.h"
 #include "engine/io/image_limits.h"
+#include "engine/io/path_policy.h"
 #include "engine/io/read_capped.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/gltf_check.h"
@@ -26,6 +27,8 @@
 #include <numbers>
 #include <sstream>
 
+#include <sys/stat.h>
+
 namespace ag::scene {
 
 namespace {
@@ -36,10 +39,6 @@ namespace tg = tinygltf;
 // the attribute reader takes, which it takes anyway.
 const char* const kSupportedExtensions[] = {
     "KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_mesh_quantization"};
-
-// An accessor without a bufferView is all zeros (until sparse values replace some): its
-// size is not bounded by the file, so bound it here.
-constexpr size_t kMaxZeroAccessorCount = size_t(1) << 26;
 
 // The default light (no KHR_lights_punctual in the file): a key light from above, left and
 // behind the camera, in the camera's frame, at the illuminance the demo scene's sun has.
@@ -285,9 +284,10 @@ struct Loader {
     bool have_camera = false;
 
     [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-        fail_input(path + ": " + where + ": " + what);
+        fail_input(config::echo(path) + ": " + where + ": " + what);
     }
-    void warn(const std::string& w) {
+    void warn(const std::string& text) {
+        const std::string w = config::echo(text, 1000); // names and URIs come from the file
         if (std::find(scene.warnings.begin(), scene.warnings.end(), w) == scene.warnings.end())
             scene.warnings.push_back(w);
     }
@@ -309,7 +309,7 @@ struct Loader {
         const bool magic = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
         const bool binary = magic || ext == ".glb";
         if (binary) check_glb_header(bytes);
-        check_external_buffers(bytes, binary);
+        check_before_tinygltf(bytes, binary);
 
         tg::TinyGLTF loader;
         loader.SetImageLoader(&keep_image_bytes, &model);
@@ -335,14 +335,16 @@ struct Loader {
                 msg = w.empty() ? "tinygltf could not load the file" : w;
             else if (!w.empty())
                 msg += " (warnings: " + w + ")";
-            fail_input(path + ": " + msg);
+            fail_input(config::echo(path) + ": " + config::echo(msg, 1000));
         }
     }
 
-    // tinygltf reports a missing .bin as "File not found : x.bin" without the element: look
-    // for buffers whose file is missing first (the JSON is parsed once more for this, which
-    // costs little beside loading).
-    void check_external_buffers(const std::vector<unsigned char>& bytes, bool binary) {
+    // Everything tinygltf would act on unchecked, before it runs (the JSON is parsed once
+    // more for this, which costs little beside loading): the text's depth and keys, the
+    // version and required extensions, the fields' types, the files the URIs name (tinygltf
+    // says "File not found" without the element, blocks forever on a FIFO and reads outside
+    // the folder), and every size the loader would allocate from (gltf_check.h).
+    void check_before_tinygltf(const std::vector<unsigned char>& bytes, bool binary) {
         const char* begin = reinterpret_cast<const char*>(bytes.data());
         size_t size = bytes.size();
         if (binary) {
@@ -353,26 +355,86 @@ struct Loader {
         }
         // tinygltf recurses into nested values (extras): 20,000 nested arrays overflowed the
         // stack. Checked before anything parses the JSON.
-        check_gltf_depth(std::string_view(begin, size), path);
+        check_gltf_text(std::string_view(begin, size), path);
         const nlohmann::json j = nlohmann::json::parse(begin, begin + size, nullptr, false);
         if (j.is_discarded()) return; // a syntax error: tinygltf's message says where
+        check_gltf_version_and_extensions(
+            j, path, {std::begin(kSupportedExtensions), std::end(kSupportedExtensions)});
         std::vector<std::string> field_warnings;
         check_gltf_fields(j, path, field_warnings);
         for (const std::string& w : field_warnings)
-            scene.warnings.push_back(w);
-        if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return;
-        const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-        for (size_t i = 0; i < j["buffers"].size(); ++i) {
-            const auto& b = j["buffers"][i];
-            if (!b.is_object() || !b.contains("uri") || !b["uri"].is_string()) continue;
-            const std::string uri = b["uri"].get<std::string>();
-            if (uri.rfind("data:", 0) == 0) continue;
-            const std::filesystem::path file = dir / uri_decode(uri);
-            std::error_code ec;
-            if (!std::filesystem::is_regular_file(file, ec))
-                fail("buffers[" + str(i) + "] ('" + uri + "')",
-                     "file not found (looked for " + file.string() + ")");
+            scene.warnings.push_back(config::echo(w, 1000));
+        if (!j.is_object()) return;
+        std::vector<uint64_t> buffer_bytes;
+        uint64_t external_bytes = 0;
+        if (j.contains("buffers"))
+            for (size_t i = 0; i < j["buffers"].size(); ++i) {
+                const auto& b = j["buffers"][i];
+                uint64_t n = 0;
+                if (b.contains("uri")) {
+                    const std::string uri = b["uri"].get<std::string>();
+                    if (uri.rfind("data:", 0) == 0)
+                        n = uri.size(); // base64 decodes to fewer bytes than it has
+                    else
+                        n = external_file(item("buffers", i), uri, true);
+                } else if (binary && i == 0) {
+                    n = glb_bin_chunk_bytes(bytes);
+                }
+                external_bytes += b.contains("uri") ? n : 0;
+                buffer_bytes.push_back(n);
+            }
+        if (j.contains("images"))
+            for (size_t i = 0; i < j["images"].size(); ++i)
+                if (const auto& im = j["images"][i]; im.contains("uri")) {
+                    const std::string uri = im["uri"].get<std::string>();
+                    if (uri.rfind("data:", 0) != 0)
+                        external_bytes += external_file(item("images", i), uri, false);
+                }
+        if (external_bytes > kMaxSceneBytes)
+            fail_input(config::echo(path) + ": the files its buffers and images name hold " +
+                       str(external_bytes) + " bytes, more than the " + str(kMaxSceneBytes) +
+                       " a scene may have");
+        check_gltf_sizes(j, path, buffer_bytes, bytes.size() + external_bytes);
+    }
+
+    // The size of the file a buffer or image URI names, after the path policy
+    // (path_policy.h) and the checks that keep tinygltf from blocking or failing with a
+    // misleading message: a regular file (not a FIFO, device or directory) that exists. A
+    // missing image is 0 bytes (tinygltf warns; an unused one is no error).
+    uint64_t external_file(const std::string& element, const std::string& uri, bool needed) {
+        namespace fs = std::filesystem;
+        const std::string where = element + " ('" + config::echo(uri) + "')";
+        const std::string decoded = uri_decode(uri);
+        const fs::path dir = fs::path(path).parent_path();
+        if (const std::string why = path_policy_violation(dir, decoded, "glTF file"); !why.empty())
+            fail(where, "the URI" + why +
+                            "; URIs in a glTF file are relative to it and stay inside its "
+                            "directory (AFTERGLOW_ALLOW_OUTSIDE_PATHS=1 allows others)");
+        const fs::path file = dir / decoded;
+        struct stat st {};
+        if (::stat(file.c_str(), &st) != 0) {
+            if (!needed) return 0;
+            fail(where, "file not found (looked for " + config::echo(file.string()) + ")");
         }
+        if (!S_ISREG(st.st_mode))
+            fail(where, std::string("not a regular file (") +
+                            (S_ISDIR(st.st_mode)    ? "a directory"
+                             : S_ISFIFO(st.st_mode) ? "a FIFO"
+                                                    : "a device or socket") +
+                            "): " + config::echo(file.string()));
+        return uint64_t(st.st_size);
+    }
+
+    // The bytes of a GLB's BIN chunk, the data of its first buffer when that has no URI.
+    static uint64_t glb_bin_chunk_bytes(const std::vector<unsigned char>& b) {
+        uint32_t json_len, bin_len, type;
+        std::memcpy(&json_len, b.data() + 12, 4); // checked by check_glb_header
+        const size_t at = 20 + size_t(json_len);
+        if (b.size() < at + 8) return 0;
+        std::memcpy(&bin_len, b.data() + at, 4);
+        std::memcpy(&type, b.data() + at + 4, 4);
+        if (type != 0x004E4942u) return 0; // "BIN\0"
+        return std::min<uint64_t>(bin_len, b.size() - at - 8);
     }
 
     // The 12-byte GLB header and the first chunk's header, with messages that say what is
@@ -1126,15 +1188,6 @@ struct Loader {
                  return v;
              }())
             warn(line);
-        for (const std::string& e : model.extensionsRequired)
-            if (std::find_if(std::begin(kSupportedExtensions), std::end(kSupportedExtensions),
-                             [&](const char* s) { return e == s; }) ==
-                std::end(kSupportedExtensions)) {
-                std::string all;
-                for (const char* s : kSupportedExtensions)
-                    all += (all.empty() ? "" : ", ") + std::string(s);
-                fail("extensionsRequired", "'" + e + "' is not supported (supported: " + all + ")");
-            }
         for (const std::string& e : model.extensionsUsed)
             if (std::find_if(std::begin(kSupportedExtensions), std::end(kSupportedExtensions),
                              [&](const char* s) { return e == s; }) ==

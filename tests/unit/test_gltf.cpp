@@ -648,7 +648,9 @@ TEST_F(Gltf, ImagesInBufferViewsAsInGlb) {
     d.j["bufferViews"][size_t(view)]["byteLength"] = 1 << 20;
     const std::string path = write("bad-img.glb", d.glb());
     const std::string msg = input_error([&] { load_gltf(path); });
-    EXPECT_TRUE(contains(msg, "runs past the end of buffers[0]")) << msg;
+    EXPECT_TRUE(contains(msg, "/bufferViews/3: byteOffset 108 + byteLength 1048576 runs past "
+                              "the end of /buffers/0"))
+        << msg;
 }
 
 TEST_F(Gltf, PrimitiveWithoutMaterialGetsTheGltfDefault) {
@@ -862,13 +864,14 @@ TEST_F(Gltf, AccessorsAndViewsOutOfBounds) {
     Doc d = quad_doc();
     d.j["accessors"][0]["count"] = 5; // 4 positions in the view
     std::string msg = load_error(d);
-    EXPECT_TRUE(contains(msg, "attributes.POSITION (accessors[0])")) << msg;
-    EXPECT_TRUE(contains(msg, "run past the end of bufferViews[0]")) << msg;
+    // Checked before tinygltf runs (gltf_check.h), by JSON pointer.
+    EXPECT_TRUE(contains(msg, "/accessors/0/count: 5 elements of 12 bytes")) << msg;
+    EXPECT_TRUE(contains(msg, "but /bufferViews/0 holds 48")) << msg;
 
     d = quad_doc();
     d.j["bufferViews"][0]["byteOffset"] = 4000;
     msg = load_error(d, "view.gltf");
-    EXPECT_TRUE(contains(msg, "bufferViews[0]: byteOffset 4000")) << msg;
+    EXPECT_TRUE(contains(msg, "/bufferViews/0: byteOffset 4000")) << msg;
 
     d = quad_doc();
     d.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 17;
