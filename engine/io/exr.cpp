@@ -1,7 +1,9 @@
 #include "engine/io/exr.h"
 
+#include "engine/config/echo.h"
 #include "engine/error.h"
 #include "engine/io/atomic_file.h"
+#include "engine/io/exr_header.h"
 #include "engine/io/image_limits.h"
 
 #include <Imath/half.h>
@@ -97,9 +99,11 @@ ExrFrame read_exr_unchecked(const std::string& path, const ChannelOverrides* ov)
         if (!read(it.name())) continue;
         const Imf::Channel& c = it.channel();
         if (c.type != Imf::HALF && c.type != Imf::FLOAT && c.type != Imf::UINT)
-            fail_input(path + ": channel " + it.name() + " has an unknown pixel type");
+            fail_input(path + ": channel " + config::echo(it.name()) +
+                       " has an unknown pixel type");
         if (c.xSampling < 1 || c.ySampling < 1)
-            fail_input(path + ": channel " + it.name() + " has an invalid sampling rate");
+            fail_input(path + ": channel " + config::echo(it.name()) +
+                       " has an invalid sampling rate");
         std::vector<float>& buf = f.channels[it.name()];
         buf.assign(size_t(w * h), 0.0f);
         // Strides scaled by the sampling put sample (x, y) at its own full-resolution index,
@@ -168,8 +172,8 @@ std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
 std::string available(const ExrFrame& f) {
     std::vector<std::string> names;
     for (const auto& [name, data] : f.channels)
-        names.push_back(name);
-    return names.empty() ? std::string("(none)") : join(names);
+        names.push_back(config::echo(name, 60)); // names come from the file
+    return names.empty() ? std::string("(none)") : config::echo(join(names), 2000);
 }
 
 bool ends_with(std::string_view s, std::string_view suffix) {
@@ -246,6 +250,8 @@ ExrFrame read_exr_checked(const std::string& path, const ChannelOverrides* ov) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) fail_input(path + ": file not found");
     if (!std::filesystem::is_regular_file(path, ec)) fail_input(path + ": not a regular file");
+    const uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+    if (!ec) check_exr_header_sizes(path, uint64_t(file_bytes));
     // OpenEXR checks these limits while parsing the header, before it sizes any table from
     // it; a corrupt header can otherwise claim billions of lines. Process-wide, and matching
     // the limit read_exr enforces anyway.
@@ -293,10 +299,11 @@ SceneFrame map_channels(const ExrFrame& f, const std::string& path, const Channe
         if (used) used->insert(name);
         const auto it = f.channels.find(name);
         if (it == f.channels.end())
-            fail_input(path + ": channel '" + name + "' (named with --channels) is not in the " +
+            fail_input(path + ": channel '" + config::echo(name) +
+                       "' (named with --channels) is not in the " +
                        "file; channels are: " + available(f));
         if (it->second.size() != n)
-            fail_input(path + ": channel '" + name + "' holds " +
+            fail_input(path + ": channel '" + config::echo(name) + "' holds " +
                        std::to_string(it->second.size()) + " values, expected " +
                        std::to_string(n));
         return it->second;
@@ -375,6 +382,9 @@ SceneFrame map_channels(const ExrFrame& f, const std::string& path, const Channe
     if (!overridden.empty())
         source += (source.empty() ? "" : "; ") + std::string("--channels for ") + join(overridden);
     s.mapping += " (" + source + ")";
+    // Printed on success: channel and layer names come from the file (an ESC in a layer
+    // name reached the terminal raw).
+    s.mapping = config::echo(s.mapping, 2000);
     return s;
 }
 
