@@ -4,6 +4,8 @@
 #include "engine/error.h"
 #include "engine/io/atomic_file.h"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -173,6 +175,14 @@ class Parser {
         const bool size3 = k == "LUT_3D_SIZE", size1 = k == "LUT_1D_SIZE";
         const bool dmin = k == "DOMAIN_MIN", dmax = k == "DOMAIN_MAX";
         const bool range = k == "LUT_1D_INPUT_RANGE" || k == "LUT_3D_INPUT_RANGE";
+        // Quoted only when it looks like a keyword: a file that is no LUT at all (a path to
+        // /etc/passwd, "root:x:0:0:...") must not have its content shown in the message.
+        const bool word = k.size() <= 32 && std::all_of(k.begin(), k.end(), [](char c) {
+                              return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                          });
+        if (!size3 && !size1 && !dmin && !dmax && !range && !word)
+            fail(line_, "not a .cube keyword or table line (expected one of " +
+                            std::string(kKeywords) + ")");
         if (!size3 && !size1 && !dmin && !dmax && !range)
             fail(line_, "unknown keyword '" + k + "' (expected one of " + kKeywords + ")");
         keyword_line(k);

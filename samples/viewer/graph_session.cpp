@@ -3,6 +3,7 @@
 #include "engine/error.h"
 #include "engine/io/atomic_file.h"
 #include "passes/node.h"
+#include "samples/viewer/print_line.h"
 
 #include <iostream>
 #include <system_error>
@@ -116,14 +117,13 @@ bool GraphSession::poll_files() {
         ag::config::GraphConfig next = ag::config::load_file(graph_path_);
         const bool ok = build(std::move(next));
         if (ok) watched_ = watched_now(); // the new graph may name other LUT files
-        std::cerr << (ok ? "afterglow-view: reloaded " + graph_path_
-                         : "afterglow-view: error: " + last_error_ +
-                               " (keeping the last good graph)")
-                  << std::endl;
+        print_line(std::cerr,
+                   ok ? "afterglow-view: reloaded " + graph_path_
+                      : "afterglow-view: error: " + last_error_ + " (keeping the last good graph)");
     } catch (const ag::Error& e) {
         last_error_ = e.what();
-        std::cerr << "afterglow-view: error: " << last_error_ << " (keeping the last good graph)"
-                  << std::endl;
+        print_line(std::cerr,
+                   "afterglow-view: error: " + last_error_ + " (keeping the last good graph)");
     }
     return true;
 }
@@ -171,7 +171,7 @@ ag::Pipeline* GraphSession::compare_pipeline(const std::string& node) {
         raw_frames_ = 0;
     } catch (const ag::Error& e) {
         raw_failed_ = true;
-        std::cerr << "afterglow-view: error: the raw view: " << e.what() << std::endl;
+        print_line(std::cerr, std::string("afterglow-view: error: the raw view: ") + e.what());
     }
     return raw_.get();
 }
@@ -219,7 +219,7 @@ void GraphSession::set_size(uint32_t width, uint32_t height) {
     if (!is_scene()) return; // an EXR frame has its own size; the presenter letterboxes
     width_ = width;
     height_ = height;
-    if (!build(config_)) std::cerr << "afterglow-view: error: " << last_error_ << std::endl;
+    if (!build(config_)) print_line(std::cerr, "afterglow-view: error: " + last_error_);
 }
 
 void GraphSession::set_camera_pose(const ag::scene::Mat4& world_from_camera) {

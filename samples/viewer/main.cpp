@@ -10,6 +10,7 @@
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/overlay.h"
 #include "samples/viewer/presenter.h"
+#include "samples/viewer/print_line.h"
 #include "samples/viewer/record_frames.h"
 #include "samples/viewer/sequence_player.h"
 #include "samples/viewer/viewer_args.h"
@@ -64,7 +65,7 @@ void save_camera(const ag::scene::Camera& camera, const std::string& path, ViewS
     } catch (const ag::Error& e) {
         view.status = std::string("saving the camera failed: ") + e.what();
     }
-    std::cerr << "afterglow-view: " << view.status << std::endl;
+    print_line(std::cerr, "afterglow-view: " + view.status);
 }
 
 double median(std::vector<double> v) {
@@ -119,10 +120,11 @@ int run(const ViewerArgs& args) {
     session.use_record_path(Presenter::kFramesInFlight, [&] { presenter.wait_idle(); });
     session.start(po.width, po.height);
     RecordedFrames frames(presenter, session);
-    std::cout << "afterglow-view: pid " << ::getpid() << ", " << session.source().description
-              << ", graph " << args.graph << "\n  device: " << ctx.device_description()
-              << " (adopted from the presenter; frames recorded into its command buffers)"
-              << std::endl;
+    print_line(std::cout, "afterglow-view: pid " + std::to_string(::getpid()) + ", " +
+                              session.source().description + ", graph " + args.graph +
+                              "\n  device: " + ctx.device_description() +
+                              " (adopted from the presenter; frames recorded into its command "
+                              "buffers)");
 
     std::unique_ptr<Overlay> overlay;
     if (args.overlay) overlay = std::make_unique<Overlay>(presenter);
@@ -171,7 +173,7 @@ int run(const ViewerArgs& args) {
                 } catch (const ag::Error& e) {
                     view.status = std::string("save failed: ") + e.what();
                 }
-                std::cerr << "afterglow-view: " << view.status << std::endl;
+                print_line(std::cerr, "afterglow-view: " + view.status);
             }
         }
         g_keys.clear();
@@ -206,7 +208,7 @@ int run(const ViewerArgs& args) {
                     frames.set_input(player->pixels());
                 } catch (const ag::Error& e) {
                     view.status = e.what(); // the last good frame stays on screen
-                    std::cerr << "afterglow-view: error: " << e.what() << std::endl;
+                    print_line(std::cerr, std::string("afterglow-view: error: ") + e.what());
                 }
             }
             // The grain of a played shot follows its frame numbers, as `afterglow run` does.
@@ -218,7 +220,7 @@ int run(const ViewerArgs& args) {
                             (player->paused() ? ", paused (space)" : "");
         }
         if (overlay && overlay->build(session, view) && !session.rebuild())
-            std::cerr << "afterglow-view: error: " << session.last_error() << std::endl;
+            print_line(std::cerr, "afterglow-view: error: " + session.last_error());
         // The B side (built here, outside the frame's recording, when first needed).
         ag::Pipeline* raw = (!view.graph_on || view.split)
                                 ? session.compare_pipeline(view.graph_on ? view.compare_node : "")
@@ -264,8 +266,9 @@ int run(const ViewerArgs& args) {
                 path = path.empty() ? "afterglow-view-" + std::to_string(++shots) + ".png" : path;
             write_screenshot(path, shot);
             view.status = "wrote " + path;
-            std::cout << "afterglow-view: wrote " << path << " (" << shot.width << "x"
-                      << shot.height << ")" << std::endl;
+            print_line(std::cout, "afterglow-view: wrote " + path + " (" +
+                                      std::to_string(shot.width) + "x" +
+                                      std::to_string(shot.height) + ")");
             save_shot = false;
         }
         if (args.verbose)
@@ -303,13 +306,14 @@ int run(const ViewerArgs& args) {
     // The last frame's per-pass GPU times (samples/viewer/bench.sh reads a copy-like pass).
     if (args.verbose)
         for (const ag::graph::PassTiming& t : session.timings())
-            std::printf("afterglow-view: pass %s %.3f ms\n", t.name.c_str(), t.ms);
+            std::printf("afterglow-view: pass %s %.3f ms\n", ag::config::echo(t.name).c_str(),
+                        t.ms);
     const size_t messages = ctx.validation_error_count() + presenter.validation_message_count();
     if (co.validation && messages > 0) {
         for (const std::string& m : ctx.validation_messages())
-            std::cerr << "validation: " << m << "\n";
+            print_line(std::cerr, "validation: " + m);
         for (const std::string& m : presenter.validation_messages())
-            std::cerr << "validation (present): " << m << "\n";
+            print_line(std::cerr, "validation (present): " + m);
         std::cerr << "afterglow-view: error: " << messages << " validation messages\n";
         return 4;
     }
@@ -328,10 +332,10 @@ int main(int argc, char** argv) {
         }
         return run(args);
     } catch (const ag::Error& e) {
-        std::cerr << "afterglow-view: error: " << e.what() << "\n";
+        print_line(std::cerr, std::string("afterglow-view: error: ") + e.what());
         return e.exit_code();
     } catch (const std::exception& e) {
-        std::cerr << "afterglow-view: internal error: " << e.what() << "\n";
+        print_line(std::cerr, std::string("afterglow-view: internal error: ") + e.what());
         return 4;
     }
 }
