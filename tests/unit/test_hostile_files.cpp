@@ -11,6 +11,7 @@
 #include "engine/scene/camera_file.h"
 #include "engine/scene/gltf.h"
 #include "engine/scene/gltf_check.h"
+#include "samples/viewer/print_line.h"
 #include "support/run_command.h"
 #include "support/scratch_dir.h"
 
@@ -23,6 +24,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -370,6 +372,14 @@ TEST_F(HostileFiles, GltfUrisAndNamesAreEscaped) {
     ASSERT_FALSE(s.warnings.empty());
     for (const std::string& w : s.warnings)
         EXPECT_TRUE(printable(w)) << w;
+}
+
+// The viewer prints every line through the CLI's escaping (samples/viewer/print_line.h).
+TEST(HostileViewerText, LinesAreEscapedAndKeepTheirBreaks) {
+    std::ostringstream out;
+    print_line(out, "afterglow-view: error: f.gltf: buffers[0] ('\x1b]0;t\x07.bin')\n  next");
+    EXPECT_EQ(out.str(),
+              "afterglow-view: error: f.gltf: buffers[0] ('\\x1b]0;t\\x07.bin')\n  next\n");
 }
 
 // ---- the small file items -----------------------------------------------------------------------
