@@ -3,8 +3,12 @@
 #include "engine/config/echo.h"
 #include "engine/error.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <memory>
+#include <string_view>
+#include <utility>
 
 namespace ag {
 
@@ -38,6 +42,20 @@ struct File {
     }
 };
 
+// The bytes OpenEXR 3.1 reads for a value of these types whatever the size field says
+// (its typed readers read the type's layout, not `size`). Skipping `size` instead leaves
+// the scan out of step with the reader, which then takes what follows for another
+// attribute: a fuzzed chlist led OpenEXR to a 1.6 GB "opaque" one this scan never saw.
+constexpr std::pair<std::string_view, uint32_t> kFixedSize[] = {
+    {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+    {"compression", 1}, {"double", 8},   {"envmap", 1},
+    {"float", 4},       {"int", 4},      {"keycode", 28},
+    {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+    {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+    {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+    {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+    {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+
 } // namespace
 
 void check_exr_header_sizes(const std::string& path, uint64_t file_bytes) {
@@ -61,13 +79,39 @@ void check_exr_header_sizes(const std::string& path, uint64_t file_bytes) {
         uint32_t size = 0;
         if (!in.name(type) || !in.u32(size)) return;
         const uint64_t left = file_bytes > in.pos ? file_bytes - in.pos : 0;
-        if (int32_t(size) < 0 || size > left)
+        const auto claim = [&](const std::string& what) {
             fail_input(config::echo(path) + ": header attribute '" + config::echo(name, 60) +
-                       "' (" + config::echo(type, 40) + ") claims " +
-                       std::to_string(int32_t(size)) + " bytes, but the file has " +
-                       std::to_string(left) + " after it");
-        if (std::fseek(f.get(), long(size), SEEK_CUR) != 0) return;
-        in.pos += size;
+                       "' (" + config::echo(type, 40) + ") claims " + what + ", but the file has " +
+                       std::to_string(left) + " bytes after it");
+        };
+        if (int32_t(size) < 0) claim(std::to_string(int32_t(size)) + " bytes");
+        uint64_t skip = size;
+        if (const auto* t = std::find_if(std::begin(kFixedSize), std::end(kFixedSize),
+                                         [&](const auto& e) { return e.first == type; });
+            t != std::end(kFixedSize)) {
+            skip = t->second;
+        } else if (type == "chlist") {
+            // Channels (a name, then 16 bytes) up to an empty name, as OpenEXR reads them.
+            std::string channel;
+            for (;;) {
+                if (!in.name(channel)) return;
+                if (channel.empty()) break;
+                if (std::fseek(f.get(), 16, SEEK_CUR) != 0) return;
+                in.pos += 16;
+            }
+            skip = 0;
+        } else if (type == "preview") {
+            // Its width and height size the pixels OpenEXR allocates (4 bytes each).
+            uint32_t w = 0, h = 0;
+            if (!in.u32(w) || !in.u32(h)) return;
+            skip = 4 * uint64_t(w) * h;
+            if (skip + 8 > left)
+                claim(std::to_string(w) + "x" + std::to_string(h) + " preview pixels");
+        } else if (size > left) {
+            claim(std::to_string(size) + " bytes"); // strings, vectors, opaque types
+        }
+        if (skip > left || std::fseek(f.get(), long(skip), SEEK_CUR) != 0) return;
+        in.pos += skip;
     }
 }
 

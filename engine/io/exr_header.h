@@ -8,11 +8,13 @@
 namespace ag {
 
 // Walks every header (all parts of a multi-part file) attribute by attribute (name, type,
-// size, value; the layout of the OpenEXR file format's "Header" section) and throws
-// ag::Error (InputData) "<path>: header attribute '<name>' (<type>) claims N bytes, but the
-// file has M after it" at the first whose value would run past the end of the file. Reads
-// the names only (at most 256 bytes each) and seeks over the values. What is not an EXR
-// or malformed otherwise is left to OpenEXR, whose messages say what.
+// size, value; the layout of the OpenEXR file format's "Header" section), stepping over
+// each value as OpenEXR 3.1 reads it (fixed-size types and chlists by their layout, the
+// rest by the size field), and throws ag::Error (InputData) "<path>: header attribute
+// '<name>' (<type>) claims N bytes, but the file has M bytes after it" at the first whose
+// value (or preview image) would run past the end of the file. Reads names (at most 256
+// bytes each) and a preview's size only, and seeks over the values. What is not an EXR or
+// malformed otherwise is left to OpenEXR, whose messages say what.
 void check_exr_header_sizes(const std::string& path, uint64_t file_bytes);
 
 } // namespace ag

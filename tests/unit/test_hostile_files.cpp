@@ -82,14 +82,17 @@ class HostileFiles : public test::ScratchDir {
             "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
                            "min": [0, 0, 0], "max": [1, 1, 0]}]})");
     }
+    static std::string bytes_of(const std::string& path) {
+        std::ifstream in(path, std::ios::binary);
+        return std::string((std::istreambuf_iterator<char>(in)), {});
+    }
     // An EXR whose first header attribute is `name` of `type` claiming `claim` bytes, then
     // a real 1x1 file's header and pixels (332 bytes for a short name).
     std::string exr_claiming(const std::string& path, const std::string& name,
                              const std::string& type, uint32_t claim) {
         const std::string real = file("real-1x1.exr");
         write_exr(real, Image(1, 1, 3, 0.5f), true);
-        std::ifstream in(real, std::ios::binary);
-        const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        const std::string bytes = bytes_of(real);
         std::string attr = name + '\0' + type + '\0';
         for (int i = 0; i < 4; ++i)
             attr += char((claim >> (8 * i)) & 0xff);
@@ -333,6 +336,23 @@ TEST_F(HostileFiles, ExrAttributeClaimingGigabytesFailsFromTheFileSize) {
         EXPECT_HAS(r.out,
                    file("f.000" + std::to_string(f) + ".exr") + ": header attribute 'comments'");
     EXPECT_FALSE(fs::exists(file("o.png")));
+    // OpenEXR reads a chlist up to its terminator and fixed-size types by their layout,
+    // whatever the size field says: the scan follows it there (skipping the size field's
+    // bytes instead, it missed a 1.6 GB attribute a fuzzed chlist led OpenEXR to).
+    std::string chlist = std::string("xchannels\0chlist\0", 17) + std::string(4, '\0') +
+                         std::string("R\0", 2) + std::string(16, '\0') + std::string(1, '\0');
+    const std::string desync = exr_claiming(file("desync.exr"), "comments", "string", 0x7fffffff);
+    std::string dbytes = bytes_of(desync);
+    dbytes.insert(8, chlist);
+    EXPECT_HAS(input_error([&] { read_exr(write("desync2.exr", dbytes)); }),
+               "header attribute 'comments' (string) claims 2147483647 bytes");
+    // A preview's width and height size its pixels.
+    std::string preview = std::string("thumb\0preview\0", 14) + std::string("\x08\0\0\0", 4) +
+                          std::string("\xff\xff\0\0\xff\xff\0\0", 8);
+    dbytes = bytes_of(file("real-1x1.exr"));
+    dbytes.insert(8, preview);
+    EXPECT_HAS(input_error([&] { read_exr(write("preview.exr", dbytes)); }),
+               "header attribute 'thumb' (preview) claims 65535x65535 preview pixels");
     // A negative size is refused the same way; a real file still reads.
     const std::string neg = exr_claiming(file("neg.exr"), "comments", "string", 0xffffff00u);
     EXPECT_HAS(input_error([&] { read_exr(neg); }), "claims -256 bytes");
