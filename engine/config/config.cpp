@@ -102,7 +102,7 @@ void parse_params(const Ctx& c, const ojson& p, const std::string& ptr, const no
 } // namespace
 
 GraphConfig parse(const std::string& text, const std::string& path, const nodes::Registry& types) {
-    Ctx c{path};
+    Ctx c{path, std::filesystem::path(path).parent_path().string()};
     const ojson root = parse_json(text, path);
     if (!root.is_object()) c.fail("", "expected an object, got " + type_of(root));
     check_keys(c, root, "", {"$schema", "version", "description", "passes", "outputs"});

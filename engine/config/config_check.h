@@ -25,6 +25,7 @@ constexpr int kMaxDepth = 64;
 
 struct Ctx {
     std::string path;
+    std::string dir; // the config's directory, for the path policy's symlink check
     [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
         fail_config(echo(path) + ": " + (pointer.empty() ? "/" : echo(pointer)) + ": " + what);
     }

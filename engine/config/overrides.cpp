@@ -25,7 +25,7 @@ void apply_override(GraphConfig& g, const std::string& assignment) {
     const nodes::NodeType* t = registry_of(g).find(n->type);
     // Checked exactly as the file is: same messages, with the pointer the value would have
     // in the file.
-    Ctx c{head + ": " + g.path};
+    Ctx c{head + ": " + g.path, g.dir};
     if (name == "enabled" || name == "optional") {
         if (text != "true" && text != "false")
             c.fail(n->pointer + "/" + name, "expected true or false, got " + quote_word(text));
