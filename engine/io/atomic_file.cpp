@@ -31,7 +31,8 @@ std::string random_suffix() {
 void write_file_atomic(const std::string& path, const std::function<void(int fd)>& writer) {
     const std::string name = config::echo(path);
     struct stat st {};
-    if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISLNK(st.st_mode))
+    const bool exists = ::lstat(path.c_str(), &st) == 0;
+    if (exists && !S_ISREG(st.st_mode) && !S_ISLNK(st.st_mode))
         fail_runtime(name + ": exists and is not a regular file (a device, FIFO or directory); "
                             "afterglow replaces outputs whole and will not replace that");
     // Same directory as the target so the rename never crosses a file system.
@@ -47,6 +48,9 @@ void write_file_atomic(const std::string& path, const std::function<void(int fd)
     }
     if (fd < 0) fail_runtime(name + ": cannot create a temporary file beside it");
     try {
+        // A replaced file keeps its permission bits (the temporary file has the umask's).
+        if (exists && S_ISREG(st.st_mode) && ::fchmod(fd, st.st_mode & 07777) != 0)
+            fail_runtime(name + ": cannot keep the file's mode: " + std::strerror(errno));
         writer(fd);
     } catch (...) {
         ::close(fd);
@@ -66,7 +70,7 @@ void write_file_atomic(const std::string& path, const std::function<void(int fd)
     }
 }
 
-void write_file_atomic(const std::string& path, const void* data, size_t size) {
+void write_file_atomic(const std::string& path, const void* data, size_t size, bool durable) {
     write_file_atomic(path, [&](int fd) {
         const char* p = static_cast<const char*>(data);
         for (size_t left = size; left > 0;) {
@@ -78,6 +82,8 @@ void write_file_atomic(const std::string& path, const void* data, size_t size) {
             p += n;
             left -= size_t(n);
         }
+        if (durable && ::fsync(fd) != 0)
+            fail_runtime(config::echo(path) + ": cannot write the file: " + std::strerror(errno));
     });
 }
 

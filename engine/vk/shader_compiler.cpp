@@ -1,6 +1,7 @@
 #include "engine/vk/shader_compiler.h"
 
 #include "engine/error.h"
+#include "engine/io/atomic_file.h"
 #include "engine/shipped/shipped.h"
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <glslang/Public/ShaderLang.h>
 #include <glslang/SPIRV/GlslangToSpv.h>
 #include <glslang/build_info.h>
+#include <optional>
 #include <sstream>
 #include <unistd.h>
 
@@ -93,6 +95,58 @@ std::string default_cache_dir() {
     return "";
 }
 
+// A cache file is this header, then the SPIR-V words. `key` is the hash the file is named
+// by (source, defines, includes, compiler identity): a file copied from another shader has
+// another key. `spirv_hash` covers the words, so a cut, zeroed or flipped file is caught
+// before a driver sees it (lavapipe crashes on some truncated modules).
+struct CacheHeader {
+    char magic[8];
+    uint64_t key, spirv_hash, words;
+};
+constexpr char kCacheMagic[8] = {'A', 'G', 'S', 'P', 'V', '\0', '\0', '\2'};
+// Far above any shader here (the largest is ~60 KiB); a bigger file is not read at all.
+constexpr uint64_t kMaxCachedBytes = 16u << 20;
+
+uint64_t hash_words(const std::vector<uint32_t>& w) {
+    return fnv1a(std::string(reinterpret_cast<const char*>(w.data()), w.size() * 4));
+}
+
+// The cached SPIR-V of `key`, or nullopt when the file is absent or fails any check.
+std::optional<std::vector<uint32_t>> read_cached(const fs::path& path, uint64_t key) {
+    std::error_code ec;
+    const uintmax_t size = fs::file_size(path, ec);
+    if (ec || size < sizeof(CacheHeader) + 20 || size > kMaxCachedBytes) return std::nullopt;
+    std::ifstream in(path, std::ios::binary);
+    CacheHeader h{};
+    if (!in.read(reinterpret_cast<char*>(&h), sizeof h)) return std::nullopt;
+    if (std::memcmp(h.magic, kCacheMagic, sizeof h.magic) != 0 || h.key != key ||
+        h.words * 4 != size - sizeof h)
+        return std::nullopt;
+    std::vector<uint32_t> spirv(h.words);
+    if (!in.read(reinterpret_cast<char*>(spirv.data()), std::streamsize(h.words * 4)) ||
+        hash_words(spirv) != h.spirv_hash || spirv[0] != 0x07230203u)
+        return std::nullopt;
+    return spirv;
+}
+
+// Best effort (a cache that cannot be written only costs a recompile), but only a checked,
+// complete, synced file is renamed into place: a full disk leaves the old file or none.
+void write_cached(const fs::path& path, uint64_t key, const std::vector<uint32_t>& spirv) {
+    CacheHeader h{};
+    std::memcpy(h.magic, kCacheMagic, sizeof h.magic);
+    h.key = key;
+    h.spirv_hash = hash_words(spirv);
+    h.words = spirv.size();
+    std::string bytes(reinterpret_cast<const char*>(&h), sizeof h);
+    bytes.append(reinterpret_cast<const char*>(spirv.data()), spirv.size() * 4);
+    std::error_code ec;
+    fs::create_directories(path.parent_path(), ec);
+    try {
+        write_file_atomic(path.string(), bytes.data(), bytes.size(), true);
+    } catch (const Error&) {
+    }
+}
+
 std::string default_shader_dir() {
     if (const char* d = std::getenv("AFTERGLOW_SHADER_DIR")) return d;
     return "";
@@ -128,16 +182,17 @@ ShaderCompiler::ShaderCompiler(std::string shader_dir, std::string cache_dir)
 }
 
 std::vector<uint32_t> ShaderCompiler::compile(const std::string& file,
-                                              const std::vector<std::string>& defines) {
+                                              const std::vector<std::string>& defines, bool fresh) {
     std::string source;
     if (!read_shader(shader_dir_, file, source))
         fail_runtime("shader " + shader_location(shader_dir_, file) + " cannot be read");
-    return compile_source(file, source, defines);
+    return compile_source(file, source, defines, fresh);
 }
 
 std::vector<uint32_t> ShaderCompiler::compile_source(const std::string& file,
                                                      const std::string& source,
-                                                     const std::vector<std::string>& defines) {
+                                                     const std::vector<std::string>& defines,
+                                                     bool fresh) {
     const std::string location = shader_location(shader_dir_, file);
     std::string preamble;
     for (const std::string& d : defines) {
@@ -151,20 +206,19 @@ std::vector<uint32_t> ShaderCompiler::compile_source(const std::string& file,
     const std::string key_text = hex;
 
     std::lock_guard lock(mutex_);
-    if (auto it = memory_.find(key_text); it != memory_.end()) return it->second;
+    if (fresh)
+        memory_.erase(key_text);
+    else if (auto it = memory_.find(key_text); it != memory_.end())
+        return it->second;
 
     const fs::path cached =
         cache_dir_.empty() ? fs::path() : fs::path(cache_dir_) / (key_text + ".spv");
-    if (!cache_dir_.empty()) {
-        std::string bytes;
-        if (read_text(cached, bytes) && bytes.size() >= 20 && bytes.size() % 4 == 0) {
-            std::vector<uint32_t> spirv(bytes.size() / 4);
-            std::memcpy(spirv.data(), bytes.data(), bytes.size());
-            if (spirv[0] == 0x07230203u) {
-                ++disk_hits_;
-                return memory_[key_text] = spirv;
-            }
+    if (!cache_dir_.empty() && !fresh) {
+        if (std::optional<std::vector<uint32_t>> spirv = read_cached(cached, key)) {
+            ++disk_hits_;
+            return memory_[key_text] = std::move(*spirv);
         }
+        ++disk_misses_; // absent or damaged: compiled again below and rewritten
     }
 
     // The stage follows the file name: .vert, .frag, else compute.
@@ -194,19 +248,7 @@ std::vector<uint32_t> ShaderCompiler::compile_source(const std::string& file,
     glslang::GlslangToSpv(*program.getIntermediate(stage), spirv, &options);
     ++compiles_;
 
-    if (!cache_dir_.empty()) {
-        // Best effort: a cache that cannot be written only costs a recompile.
-        std::error_code ec;
-        fs::create_directories(cache_dir_, ec);
-        const fs::path tmp = cached.string() + ".tmp" + std::to_string(::getpid());
-        {
-            std::ofstream out(tmp, std::ios::binary);
-            out.write(reinterpret_cast<const char*>(spirv.data()),
-                      std::streamsize(spirv.size() * 4));
-        }
-        fs::rename(tmp, cached, ec);
-        if (ec) fs::remove(tmp, ec);
-    }
+    if (!cache_dir_.empty()) write_cached(cached, key, spirv);
     return memory_[key_text] = spirv;
 }
 
