@@ -94,6 +94,9 @@ struct Ctx {
 // Deeper nesting than any graph needs; the limit keeps recursive JSON copies and dumps of
 // hostile input (a megabyte of '[') off the stack.
 constexpr int kMaxDepth = 64;
+// Nodes in one graph at most: a 10,000-node chain builds and compiles in about a second;
+// 100,000 took 24 s and 330 MB (issue 29), far past any real graph.
+constexpr size_t kMaxPasses = 20000;
 
 // A value for a message: scalars as written (shortened), containers by their type.
 template <class J> std::string describe(const J& j) {
@@ -376,6 +379,9 @@ GraphConfig parse(const std::string& text, const std::string& path) {
     if (!root.contains("passes")) c.fail("/passes", "missing: a graph needs a list of passes");
     if (!root["passes"].is_array())
         c.fail("/passes", "expected an array, got " + type_of(root["passes"]));
+    if (root["passes"].size() > kMaxPasses) // issue 29: build and compile stay within seconds
+        c.fail("/passes", std::to_string(root["passes"].size()) + " passes; a graph has at most " +
+                              std::to_string(kMaxPasses));
 
     std::vector<std::string> type_names;
     for (const nodes::NodeType& t : nodes::node_types())

@@ -30,6 +30,7 @@ struct SetupTimes {
     double create_ms = 0;      // and vkCreate*Pipelines (on lavapipe its LLVM compile)
     double descriptors_ms = 0; // descriptor pool, sets and writes, attachments, queries
     unsigned threads = 1;
+    unsigned pipelines = 0; // created: steps of one shape share one
 };
 
 struct ExecutorOptions {

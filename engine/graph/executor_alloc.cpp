@@ -14,6 +14,7 @@ using vk::check;
 Executor::Impl::~Impl() {
     if (!device) return;
     for (auto& s : steps) {
+        if (s.shares_pipeline) continue;
         vkDestroyPipeline(device, s.pipeline, nullptr);
         vkDestroyPipelineLayout(device, s.layout, nullptr);
         vkDestroyDescriptorSetLayout(device, s.set_layout, nullptr);

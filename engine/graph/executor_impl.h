@@ -35,6 +35,9 @@ struct Executor::Impl {
         std::vector<VkDescriptorSet> sets; // one per frame slot; empty without bindings
         uint32_t groups[3] = {1, 1, 1};
         VkShaderStageFlags stages = VK_SHADER_STAGE_COMPUTE_BIT;
+        // The layouts and pipeline are an earlier step's of the same shape (not destroyed
+        // with this step): see create_step_pipelines.
+        bool shares_pipeline = false;
         // Raster passes only:
         std::vector<VkImageView> color_views;
         std::vector<VkClearColorValue> clears;

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <exception>
 #include <functional>
+#include <map>
 #include <system_error>
 #include <thread>
 
@@ -75,25 +76,33 @@ template <class F> auto timed(double& total, F&& f) {
 VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
                                  const Pass& pass, const std::vector<std::string>& defines,
                                  VkPipelineLayout layout, SetupTimes& t) {
-    // A fused pass brings its generated GLSL (engine/graph/fusion.cpp).
-    VkShaderModule module = make_module(
-        ctx, timed(t.spirv_ms, [&] {
-            return checked(pass.source.empty()
-                               ? shaders.compile(pass.shader, defines)
-                               : shaders.compile_source(pass.shader, pass.source, defines),
-                           g, pass, pass.shader);
-        }));
-    VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-    cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-    cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    cp.stage.module = module;
-    cp.stage.pName = "main";
-    cp.layout = layout;
+    // A fused pass brings its generated GLSL (engine/graph/fusion.cpp). fresh: the driver
+    // refused the module, which may be a cached file gone bad: compile it again, once.
+    auto create = [&](bool fresh, VkPipeline& pipeline) {
+        VkShaderModule module =
+            make_module(ctx, timed(t.spirv_ms, [&] {
+                            return checked(pass.source.empty()
+                                               ? shaders.compile(pass.shader, defines, fresh)
+                                               : shaders.compile_source(pass.shader, pass.source,
+                                                                        defines, fresh),
+                                           g, pass, pass.shader);
+                        }));
+        VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+        cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+        cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+        cp.stage.module = module;
+        cp.stage.pName = "main";
+        cp.layout = layout;
+        const VkResult r = timed(t.create_ms, [&] {
+            return vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &cp, nullptr,
+                                            &pipeline);
+        });
+        vkDestroyShaderModule(ctx.device(), module, nullptr);
+        return r;
+    };
     VkPipeline pipeline = VK_NULL_HANDLE;
-    const VkResult r = timed(t.create_ms, [&] {
-        return vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &cp, nullptr, &pipeline);
-    });
-    vkDestroyShaderModule(ctx.device(), module, nullptr);
+    VkResult r = create(false, pipeline);
+    if (r != VK_SUCCESS) r = create(true, pipeline);
     check(r, "vkCreateComputePipelines");
     return pipeline;
 }
@@ -236,6 +245,25 @@ unsigned pipeline_threads(const vk::Context& ctx, size_t steps, unsigned asked) 
     return unsigned(std::clamp<size_t>(steps, 1, asked ? asked : fallback));
 }
 
+// What makes a compute step's layouts and pipeline: its shader text, defines, descriptor
+// bindings (with the images' formats) and push-constant size. Steps of one key share them:
+// a long chain fused into many kernels of one text, or thousands of one node type
+// unfused, would otherwise create (and on lavapipe, compile) one pipeline each.
+std::string pipeline_key(const Graph& g, const Pass& pass) {
+    std::string k =
+        pass.shader + '\n' + pass.source + '\n' + std::to_string(pass.push_constants.size());
+    for (const std::string& d : pass.defines)
+        k += '\n' + d;
+    for (uint32_t b = 0; b < pass.uses.size(); ++b) {
+        const Use& u = pass.uses[b];
+        if (!usage_is_descriptor(u.usage)) continue;
+        k += '\n' + std::to_string(b) + ' ' + usage_name(u.usage);
+        if (usage_is_image(u.usage))
+            k += std::string(" ") + glsl_format(g.resource(u.resource).image.format);
+    }
+    return k;
+}
+
 } // namespace
 
 // Steps are handed out one at a time, so a slow compile does not hold up a thread's share;
@@ -245,12 +273,22 @@ void Executor::Impl::create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler&
                                            const Plan& plan, unsigned asked) {
     const size_t n = plan.steps.size();
     steps.resize(n);
+    // Each distinct compute shape is created once, by its first step.
+    std::vector<size_t> owner(n);
+    std::map<std::string, size_t> first_of;
+    for (size_t i = 0; i < n; ++i) {
+        const Pass& pass = plan.graph.passes()[plan.steps[i].pass];
+        owner[i] = pass.kind == PassKind::Compute
+                       ? first_of.emplace(pipeline_key(plan.graph, pass), i).first->second
+                       : i;
+    }
     std::vector<std::exception_ptr> errors(n);
     const unsigned threads = pipeline_threads(ctx, n, asked);
     std::vector<SetupTimes> times(threads); // each thread's share, summed after the join
     std::atomic<size_t> next{0};
     auto work = [&](unsigned t) {
         for (size_t i; (i = next.fetch_add(1)) < n;) {
+            if (owner[i] != i) continue;
             try {
                 create_step_pipeline(ctx, shaders, plan, i, times[t]);
             } catch (...) {
@@ -278,6 +316,18 @@ void Executor::Impl::create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler&
     }
     for (const std::exception_ptr& e : errors)
         if (e) std::rethrow_exception(e);
+    for (size_t i = 0; i < n; ++i)
+        setup.pipelines += owner[i] == i && steps[i].pipeline != VK_NULL_HANDLE;
+    for (size_t i = 0; i < n; ++i)
+        if (owner[i] != i) {
+            const StepObjects& o = steps[owner[i]];
+            StepObjects& so = steps[i];
+            so.set_layout = o.set_layout;
+            so.layout = o.layout;
+            so.pipeline = o.pipeline;
+            so.stages = o.stages;
+            so.shares_pipeline = true;
+        }
 }
 
 void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,

@@ -28,6 +28,12 @@ constexpr size_t kMaxFusedPushBytes = 128;
 // buffer the executor uploads each frame).
 constexpr size_t kMaxFusedParamBytes = 16384;
 
+// Stages in one fused kernel at most: lavapipe's compile of a kernel grows faster than its
+// length (Mesa 22.3: a 400-stage kernel took minutes), so a longer chain becomes several
+// kernels, each of this length but the last; those of the same bodies are one text, one
+// compile and one pipeline. Each kernel still loads and stores once.
+constexpr size_t kMaxFusedStages = 16;
+
 // `plan` has its graph, steps and culled passes; `extents` are the graph's image sizes.
 // Appends the generated passes to plan.graph, rewrites plan.steps, fills plan.fused.
 void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents);

@@ -153,10 +153,11 @@ struct Args {
     std::string configs = "graph-configs";
 #endif
     bool nodes = true, whole_graph = true, quick = false;
-    std::string profile;    // --profile G.json: only that graph's per-pass costs
-    bool warm = false;      // --warm-start: only the default graph's warm start and setup split
-    bool embedding = false; // --embedding: only the embedding section (embedding.cpp)
-    std::string md;         // --md: the performance.md whose embedding section it rewrites
+    std::string profile;     // --profile G.json: only that graph's per-pass costs
+    bool warm = false;       // --warm-start: only the default graph's warm start and setup split
+    bool long_chain = false; // --long-chain: only the long gamma chains (whole_graph.cpp)
+    bool embedding = false;  // --embedding: only the embedding section (embedding.cpp)
+    std::string md;          // --md: the performance.md whose embedding section it rewrites
     uint32_t embed_width = 1920, embed_height = 1080;
 };
 
@@ -219,6 +220,8 @@ int main(int argc, char** argv) {
             a.profile = next();
         } else if (s == "--warm-start") {
             a.warm = true;
+        } else if (s == "--long-chain") {
+            a.long_chain = true;
         } else if (s == "--embedding") {
             a.embedding = true;
         } else if (s == "--embedding-size") {
@@ -233,7 +236,7 @@ int main(int argc, char** argv) {
                 << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
                    "[--csv out.csv] [--cache dir] [--filter node[,node...]] [--graph-csv out.csv] "
                    "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json] "
-                   "[--warm-start] "
+                   "[--warm-start] [--long-chain] "
                    "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
         }
@@ -251,6 +254,10 @@ int main(int argc, char** argv) {
             return 0;
         }
         const Settings& set = a.settings;
+        if (a.long_chain) {
+            long_chains(ctx, nullptr);
+            return 0;
+        }
         if (a.warm) {
             warm_start(ctx, shaders, config::load_file(a.configs + "/default.json"), set.width,
                        set.height, nullptr);

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <sys/resource.h>
 
 namespace ag::bench {
 
@@ -181,7 +182,65 @@ std::string generated_graph(int n) {
     return R"({"version": "1.0", "passes": [)" + passes + "], \"outputs\": {" + outputs + "}}";
 }
 
+// A chain of n gamma nodes, the shape issue 29 found super-linear.
+std::string gamma_chain(int n) {
+    std::string passes, prev = "scene.color";
+    for (int i = 0; i < n; ++i) {
+        const std::string id = "g" + std::to_string(i);
+        passes += std::string(i ? ",\n" : "") + R"({"id": ")" + id +
+                  R"(", "type": "gamma", "inputs": {"color": ")" + prev + R"("}})";
+        prev = id + ".color";
+    }
+    return R"({"version": "1.0", "passes": [)" + passes + "], \"outputs\": {\"final\": \"" + prev +
+           "\"}}";
+}
+
 } // namespace
+
+// CPU seconds of this process so far, every thread (lavapipe's too): on a shared machine
+// the wall time of a row also holds other processes' turns.
+double cpu_ms() {
+    rusage ru{};
+    ::getrusage(RUSAGE_SELF, &ru);
+    return (double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 +
+            double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e3);
+}
+
+void long_chains(vk::Context& ctx, std::ostream* csv) {
+    const std::string device = ctx.device_description();
+    const uint32_t w = 64, h = 64;
+    std::printf("\nchains of N gamma nodes at %ux%u, cold (no shader cache), one run each "
+                "(device: %s)\n",
+                w, h, device.c_str());
+    std::printf("%7s %10s %10s %13s %10s %10s %8s %7s %7s\n", "nodes", "build ms", "compile ms",
+                "pipeline ms", "frame ms", "total ms", "CPU ms", "steps", "fused");
+    const FrameInputs in = frame_with_depth(w, h);
+    for (int n : {100, 400, 2000, 10000}) {
+        const double c0 = cpu_ms();
+        const double t0 = now_ms();
+        const config::GraphConfig cfg = config::parse(gamma_chain(n), "bench:chain");
+        const config::SceneInfo scene = scene_for(w, h, true);
+        const config::BuiltGraph built = config::build_graph(cfg, scene);
+        const double t1 = now_ms();
+        const graph::Plan plan = graph::compile(built.graph);
+        const double t2 = now_ms();
+        // What `afterglow run` does: build, compile, shaders, pipelines, one frame read back.
+        vk::ShaderCompiler cold("", "");
+        Pipeline p(ctx, cold, cfg, scene);
+        const double t3 = now_ms();
+        p.run(in);
+        const Image out = p.output("final");
+        const double t4 = now_ms();
+        const double total = (t1 - t0) + (t4 - t2);
+        const double cpu = cpu_ms() - c0; // includes the plan compiled twice
+        std::printf("%7d %10.1f %10.1f %13.1f %10.1f %10.1f %8.1f %7zu %7zu\n", n, t1 - t0, t2 - t1,
+                    t3 - t2, t4 - t3, total, cpu, plan.steps.size(), plan.fused.size());
+        if (csv)
+            *csv << "long_chain,gamma-" << n << ",total,\"" << device << "\"," << w << "," << h
+                 << ",,,,,,," << plan.steps.size() << "," << plan.fused.size() << ",," << total
+                 << ",ms\n";
+    }
+}
 
 void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& csv_path,
                          const std::string& config_dir, int runs, bool quick) {
@@ -283,6 +342,7 @@ void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const st
             << "," << groups << ",," << median_of(compile_ms) << ",ms\n";
     }
 
+    long_chains(ctx, &csv);
     warm_start(ctx, shaders, def, quick ? 960 : 1920, quick ? 540 : 1080, &csv);
 }
 

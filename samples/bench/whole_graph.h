@@ -14,6 +14,10 @@ namespace ag::bench {
 void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& csv_path,
                          const std::string& config_dir, int runs, bool quick);
 
+// Chains of 100 .. 10,000 gamma nodes at 64x64: build, compile, pipelines (no shader
+// cache) and the first frame, each timed once (afterglow-bench --long-chain).
+void long_chains(vk::Context& ctx, std::ostream* csv);
+
 // Warm start to the first frame of graph `def` at w x h (its rows go to csv when given), and
 // the executor's setup split with one pipeline thread and with the default pool
 // (afterglow-bench --warm-start).
