@@ -615,6 +615,8 @@ void apply_override(GraphConfig& g, const std::string& assignment) {
         try {
             check_structure(text, head);
             v = json::parse(text);
+        } catch (const json::out_of_range&) { // 1e999: a number, but no double holds it
+            c.fail(pointer, "the number " + quote_word(text) + " is out of range");
         } catch (const json::exception&) {
             v = text; // not JSON: a bare word, reported as a string of the wrong type
         }

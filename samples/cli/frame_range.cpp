@@ -1,5 +1,6 @@
 #include "samples/cli/frame_range.h"
 
+#include "engine/config/echo.h"
 #include "engine/error.h"
 
 #include <algorithm>
@@ -58,6 +59,29 @@ void check_no_holes(const std::vector<int64_t>& frames, const std::string& what)
 
 } // namespace
 
+// The frames whose files the pattern names exactly (its padding), sorted.
+std::vector<int64_t> frames_on_disk(const FramePattern& pattern) {
+    std::vector<int64_t> frames;
+    const fs::path dir = fs::path(pattern.prefix).parent_path();
+    const std::string head = fs::path(pattern.prefix + "0").filename().string();
+    const std::string name_prefix = head.substr(0, head.size() - 1);
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir.empty() ? "." : dir, ec)) {
+        const std::string name = e.path().filename().string();
+        if (name.size() <= name_prefix.size() + pattern.suffix.size() ||
+            name.compare(0, name_prefix.size(), name_prefix) != 0 ||
+            !name.ends_with(pattern.suffix) || !e.is_regular_file(ec))
+            continue;
+        int64_t n = 0;
+        const std::string digits = name.substr(
+            name_prefix.size(), name.size() - name_prefix.size() - pattern.suffix.size());
+        if (parse_int(digits, n) && fs::path(frame_path(pattern, n)).filename().string() == name)
+            frames.push_back(n);
+    }
+    std::sort(frames.begin(), frames.end());
+    return frames;
+}
+
 std::optional<FramePattern> find_frame_token(const std::string& path, const std::string& what) {
     std::optional<FramePattern> found;
     auto add = [&](size_t begin, size_t end, int width) {
@@ -69,6 +93,12 @@ std::optional<FramePattern> find_frame_token(const std::string& path, const std:
             size_t j = i;
             while (j < path.size() && path[j] == '#')
                 ++j;
+            // The same cap as %Nd: a frame number is at most 12 digits (parse_int), and
+            // frame_path's buffer holds that.
+            if (j - i > kMaxFramePadding)
+                fail_config(what + " " + config::echo(path) + ": " + std::to_string(j - i) +
+                            " # in a frame token; the padding is at most " +
+                            std::to_string(kMaxFramePadding));
             add(i, j, int(j - i));
             i = j - 1;
         } else if (path[i] == '%') {
@@ -77,8 +107,13 @@ std::optional<FramePattern> find_frame_token(const std::string& path, const std:
                 ++j;
             if (j < path.size() && path[j] == 'd') {
                 const std::string digits = path.substr(i + 1, j - i - 1);
-                const int width = digits.empty() ? 0 : std::stoi(digits);
-                if (width > 12) fail_config(what + " " + path + ": frame padding over 12");
+                // Three digits or more are over the cap (and could overflow stoi).
+                const int width = digits.size() > 2 ? int(kMaxFramePadding) + 1
+                                  : digits.empty()  ? 0
+                                                    : std::stoi(digits);
+                if (width > int(kMaxFramePadding))
+                    fail_config(what + " " + config::echo(path) + ": frame padding over " +
+                                std::to_string(kMaxFramePadding));
                 add(i, j + 1, width);
                 i = j;
             }
@@ -88,8 +123,9 @@ std::optional<FramePattern> find_frame_token(const std::string& path, const std:
 }
 
 std::string frame_path(const FramePattern& p, int64_t frame) {
-    char digits[32];
-    std::snprintf(digits, sizeof digits, "%0*lld", p.width, static_cast<long long>(frame));
+    char digits[32]; // 12 digits of padding, or 20 of a negative int64, fit
+    std::snprintf(digits, sizeof digits, "%0*lld", std::min(p.width, int(kMaxFramePadding)),
+                  static_cast<long long>(frame));
     return p.prefix + digits + p.suffix;
 }
 
@@ -119,7 +155,8 @@ FrameRange parse_frame_range(const std::string& s) {
                !parse_int(body.substr(dash + 1), r.last) || r.last < r.first) {
         fail_config(bad);
     }
-    if ((r.last - r.first) / r.step > 10'000'000) fail_config(bad + " (too many frames)");
+    if ((r.last - r.first) / r.step >= kMaxFrames)
+        fail_config(bad + " (at most " + std::to_string(kMaxFrames) + " frames)");
     return r;
 }
 
@@ -133,34 +170,20 @@ SequenceInput resolve_sequence(const std::string& input, const std::string& fram
         if (range) {
             seq.frames = range->frames();
             seq.step = range->step;
-        } else {
-            // Every frame on disk that the pattern matches, which must run without holes.
-            const fs::path dir = fs::path(pattern->prefix).parent_path();
-            const std::string head = fs::path(pattern->prefix + "0").filename().string();
-            const std::string name_prefix = head.substr(0, head.size() - 1);
-            for (const auto& e : fs::directory_iterator(dir.empty() ? "." : dir, ec)) {
-                const std::string name = e.path().filename().string();
-                if (name.size() <= name_prefix.size() + pattern->suffix.size() ||
-                    name.compare(0, name_prefix.size(), name_prefix) != 0 ||
-                    !name.ends_with(pattern->suffix))
-                    continue;
-                int64_t n = 0;
-                const std::string digits = name.substr(
-                    name_prefix.size(), name.size() - name_prefix.size() - pattern->suffix.size());
-                // Exactly the pattern's spelling of n (its padding), nothing else.
-                if (parse_int(digits, n) &&
-                    fs::path(frame_path(*pattern, n)).filename().string() == name)
-                    seq.frames.push_back(n);
-            }
-            if (seq.frames.empty())
-                fail_input("--input " + input + ": the pattern matches no file");
-            std::sort(seq.frames.begin(), seq.frames.end());
-            check_no_holes(seq.frames, "--input " + input);
         }
-        for (int64_t f : seq.frames)
+        // One listing of the directory, not a stat per frame: a range of a million frames
+        // that do not exist costs what the directory holds.
+        const std::vector<int64_t> on_disk = frames_on_disk(*pattern);
+        if (!range) {
+            if (on_disk.empty()) fail_input("--input " + input + ": the pattern matches no file");
+            check_no_holes(on_disk, "--input " + input);
+            seq.frames = on_disk;
+        }
+        for (int64_t f : seq.frames) {
             seq.paths.push_back(frame_path(*pattern, f));
-        if (range && std::none_of(seq.paths.begin(), seq.paths.end(),
-                                  [](const std::string& p) { return fs::exists(p); }))
+            seq.found.push_back(std::binary_search(on_disk.begin(), on_disk.end(), f));
+        }
+        if (std::find(seq.found.begin(), seq.found.end(), true) == seq.found.end())
             fail_input("--input " + input + ": the pattern matches no file for frames " + frames);
     } else if (fs::is_directory(input, ec)) {
         std::vector<fs::path> files;
@@ -190,6 +213,7 @@ SequenceInput resolve_sequence(const std::string& input, const std::string& fram
         }
         for (int64_t f : seq.frames) {
             auto it = numbered.find(f);
+            seq.found.push_back(it != numbered.end());
             // A frame the directory lacks: a path that names it, reported when it is read.
             seq.paths.push_back(
                 it != numbered.end()
@@ -205,6 +229,7 @@ SequenceInput resolve_sequence(const std::string& input, const std::string& fram
         seq.numbered = false;
         seq.frames = {range ? range->first : 0};
         seq.paths = {input};
+        seq.found = {fs::is_regular_file(input, ec)};
     }
     seq.description =
         input + (seq.frames.size() > 1 ? ", frames " + range_text(seq.frames) +
@@ -216,8 +241,11 @@ SequenceInput resolve_sequence(const std::string& input, const std::string& fram
 double parse_fps(const std::string& s) {
     char* end = nullptr;
     const double fps = std::strtod(s.c_str(), &end);
-    if (s.empty() || *end != '\0' || !std::isfinite(fps) || fps <= 0 || fps > 1e6)
-        fail_config("--fps " + s + ": expected a number of frames per second > 0");
+    // Below 1e-3 the time step (STEP / fps, a float) runs past what the temporal nodes
+    // integrate meaningfully, and 1e-300 would make it infinite.
+    if (s.empty() || *end != '\0' || !std::isfinite(fps) || fps < 1e-3 || fps > 1e6)
+        fail_config("--fps " + config::echo(s) +
+                    ": expected a number of frames per second from 0.001 to 1000000");
     return fps;
 }
 
@@ -232,19 +260,32 @@ Shard parse_shard(const std::string& s) {
 
 std::optional<Shard> shard_from_slurm(const std::function<const char*(const char*)>& getenv) {
     const char* id = getenv("SLURM_ARRAY_TASK_ID");
-    const char* count = getenv("SLURM_ARRAY_TASK_COUNT");
-    const char* min = getenv("SLURM_ARRAY_TASK_MIN");
-    if (!id || !count || !min) return std::nullopt;
-    const char* step_text = getenv("SLURM_ARRAY_TASK_STEP");
+    if (!id) return std::nullopt;
+    // In an array: each variable must be there and be a number, or the task would silently
+    // render the whole range (or another task's chunk).
     int64_t i = 0, n = 0, m = 0, step = 1;
-    if (!parse_int(id, i) || !parse_int(count, n) || !parse_int(min, m) || n < 1 || i < m ||
-        (step_text && (!parse_int(step_text, step) || step < 1)))
-        fail_config(std::string("Slurm array variables: SLURM_ARRAY_TASK_ID=") + id +
+    const auto number = [&](const char* name, bool required, int64_t& v) {
+        const char* text = getenv(name);
+        if (!text && !required) return std::string();
+        if (!text)
+            fail_config(std::string("SLURM_ARRAY_TASK_ID is set but ") + name +
+                        " is not (a Slurm job array sets both; use --shard I/N outside one)");
+        if (!parse_int(text, v))
+            fail_config(std::string(name) + "=" + config::echo(text) +
+                        ": expected a whole number (a Slurm job array variable)");
+        return std::string(text);
+    };
+    number("SLURM_ARRAY_TASK_ID", true, i);
+    const std::string count = number("SLURM_ARRAY_TASK_COUNT", true, n);
+    const std::string min = number("SLURM_ARRAY_TASK_MIN", true, m);
+    const std::string step_text = number("SLURM_ARRAY_TASK_STEP", false, step);
+    if (n < 1 || i < m || (!step_text.empty() && step < 1))
+        fail_config(std::string("Slurm array variables: SLURM_ARRAY_TASK_ID=") + config::echo(id) +
                     " SLURM_ARRAY_TASK_COUNT=" + count + " SLURM_ARRAY_TASK_MIN=" + min +
                     ": expected MIN <= ID and COUNT >= 1");
     Shard s{(i - m) / step, n};
     if (s.index >= s.count)
-        fail_config("Slurm array task " + std::string(id) + " is past SLURM_ARRAY_TASK_COUNT=" +
+        fail_config("Slurm array task " + config::echo(id) + " is past SLURM_ARRAY_TASK_COUNT=" +
                     count + " (an array with holes, such as --array=0,5? use --shard I/N)");
     return s;
 }

@@ -10,6 +10,12 @@
 
 namespace ag::cli {
 
+// A frame token pads to at most this many digits (#### or %0Nd alike).
+inline constexpr size_t kMaxFramePadding = 12;
+// A --frames range holds at most this many frames (11.5 hours at 24 fps): each costs a
+// path in memory and a line in a --keep-going report, bounded by this.
+inline constexpr int64_t kMaxFrames = 1'000'000;
+
 // A path with one frame token: "####" (zero-padded to the number of #) or "%d" / "%0Nd".
 struct FramePattern {
     std::string prefix, suffix;
@@ -34,6 +40,7 @@ double parse_fps(const std::string& s);
 struct SequenceInput {
     std::vector<int64_t> frames;
     std::vector<std::string> paths;
+    std::vector<bool> found; // per frame: its file was there when the input was listed
     bool numbered = true;    // false for a single file (no frame token, not a directory)
     int64_t step = 1;        // between consecutive frames (the temporal nodes' dt is step / fps)
     std::string description; // "shot/beauty.####.exr, frames 1001-1024"
@@ -45,6 +52,9 @@ struct SequenceInput {
 // range with holes (naming the first missing frame); Config for --frames without a
 // pattern or a directory.
 SequenceInput resolve_sequence(const std::string& input, const std::string& frames);
+// The frames on disk whose file names are the pattern's spelling of them, sorted: one
+// listing of the pattern's directory.
+std::vector<int64_t> frames_on_disk(const FramePattern& pattern);
 
 // A shard: the index-th (0-based) of count contiguous chunks.
 struct Shard {

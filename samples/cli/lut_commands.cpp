@@ -36,6 +36,8 @@ int marker_bit(uint32_t x, uint32_t n) {
     return int((x - kHeaderBits + 1) & 1u); // 1, 0, 1, 0, ...
 }
 
+constexpr uint32_t kMaxEmbedSide = 8192;
+
 std::string size_text(uint32_t w, uint32_t h) {
     return std::to_string(w) + "x" + std::to_string(h);
 }
@@ -105,7 +107,9 @@ int embed(const LutArgs& a) {
         img = read_png(from);
     } else {
         uint32_t w = 0, h = 0;
-        config::parse_size_value(a.get("--size"), w, h);
+        // A new strip image is made in memory (16 bytes a pixel) and written as a PNG: at
+        // 16384x16384 that was 34 s and 6 GB. 8192 a side holds an 8K UHD (7680) frame.
+        config::parse_size_value(a.get("--size"), w, h, kMaxEmbedSide);
         img = Image(w, h, 4, 0.5f);
         for (size_t i = 3; i < img.data.size(); i += 4)
             img.data[i] = 1.0f;

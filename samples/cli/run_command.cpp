@@ -4,8 +4,10 @@
 // carried from frame to frame (dt = step / fps). Three things overlap: a reader thread
 // loads frame n+1 and a writer thread encodes frame n-1 while the GPU works on frame n
 // (the main thread records, submits, waits and reads back, the only one touching Vulkan).
+#include "engine/config/echo.h"
 #include "engine/error.h"
 #include "engine/pipeline.h"
+#include "engine/scene/test_frame.h"
 #include "samples/cli/commands.h"
 #include "samples/cli/frame_range.h"
 #include "samples/cli/outputs.h"
@@ -124,12 +126,16 @@ int run_single(const Args& a, Progress& progress) {
     const std::vector<OutputFile> files =
         plan_outputs(a.all("--output"), output_names(graph), false);
     progress.stage("loading the input");
-    Loaded l = load(a, true);
+    // The test frame's pixels are made once the device has accepted the plan: at
+    // --size 16384x16384 they alone are 4 GiB, for a plan the device refuses.
+    const bool test_frame = a.has("--test-frame");
+    Loaded l = load(a, !test_frame);
     progress.stage("building the graph and compiling shaders");
     vk::Context ctx(context_options(a));
     vk::ShaderCompiler shaders;
     const graph::CompileOptions opts = compile_options(a);
     Pipeline pipeline(ctx, shaders, l.config, l.scene, opts);
+    if (test_frame) l.frame.color = make_test_frame(l.scene.width, l.scene.height);
     progress.stage("rendering");
     pipeline.run(l.frame);
     progress.stage("writing");
@@ -151,14 +157,34 @@ std::string frame_label(const SequenceInput& seq, size_t index) {
     return seq.numbered ? "frame " + std::to_string(seq.frames[index]) + ": " : "";
 }
 
-// --keep-going's summary: every frame that failed, and exit 3.
+// --keep-going's summary: the frames that failed (the first kListedFailures of them, so a
+// range of a million missing frames is a short message), and exit 3.
+constexpr size_t kListedFailures = 20;
 int report_failures(const std::vector<std::pair<int64_t, std::string>>& failed, size_t total) {
     std::string list;
-    for (const auto& [f, why] : failed)
-        list += "\n  " + why;
+    for (size_t i = 0; i < std::min(failed.size(), kListedFailures); ++i)
+        list += "\n  " + failed[i].second;
+    if (failed.size() > kListedFailures)
+        list += "\n  ... and " + std::to_string(failed.size() - kListedFailures) + " more";
     std::cerr << "afterglow: error: " << failed.size() << " of " << total
               << " frames failed:" << list << "\n";
     return 3;
+}
+
+// An output that names an input file would replace a frame before (or while) it is read.
+// Checked on the chunk's first frame, by name and by identity (a link to the input): the
+// same pattern for both names every frame alike.
+void refuse_overwriting_input(const SequenceInput& seq, const std::vector<OutputFile>& files,
+                              size_t index) {
+    const fs::path in = fs::absolute(seq.paths[index]).lexically_normal();
+    for (const OutputFile& f : files) {
+        const fs::path out = fs::absolute(f.path_for(seq.frames[index])).lexically_normal();
+        std::error_code ec;
+        if (out == in || fs::equivalent(out, in, ec))
+            fail_config("--output " + config::echo(f.path) + ": it is the input frame " +
+                        config::echo(seq.paths[index]) +
+                        ", which would be overwritten; write the outputs elsewhere");
+    }
 }
 
 struct FrameRead {
@@ -178,6 +204,7 @@ int cmd_run(const Args& a) {
     const config::GraphConfig graph = load_graph(a);
     const std::vector<OutputFile> files =
         plan_outputs(a.all("--output"), output_names(graph), seq.frames.size() > 1);
+    if (!seq.frames.empty()) refuse_overwriting_input(seq, files, 0);
     const double fps = parse_fps(a.get("--fps", "24"));
     const float dt = float(double(seq.step) / fps);
     const std::optional<Shard> shard = shard_of(a);
@@ -194,8 +221,7 @@ int cmd_run(const Args& a) {
     std::vector<bool> missing(seq.frames.size(), false);
     size_t missing_writes = 0;
     for (const Step& s : steps) {
-        std::error_code ec;
-        if (fs::is_regular_file(seq.paths[s.index], ec)) continue;
+        if (seq.found[s.index]) continue; // one that vanished since fails when it is read
         const std::string why = frame_label(seq, s.index) + seq.paths[s.index] + ": file not found";
         if (!keep_going) fail_input(why);
         missing[s.index] = true;

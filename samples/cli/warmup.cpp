@@ -40,8 +40,9 @@ WarmUp warm_up_frames(const config::GraphConfig& config, double dt_s) {
             const double alpha = n.params.value("alpha", 0.25);
             const double a = 1.0 - std::pow(1.0 - alpha, 60.0 * dt_s);
             why << "trail '" << n.id << "' (alpha " << alpha << ", " << a
-                << " per frame) decays below half a code";
-            add(frames_to_decay(1.0 - a, 1.0, kHalfCode), why.str());
+                << " per frame) decays from an HDR gap of " << int64_t(kTrailGap)
+                << " below half a code after the graph's tail";
+            add(frames_to_decay(1.0 - a, kTrailGap, kHalfCode / kTailGain), why.str());
         } else if (n.type == "exposure") {
             const std::string mode = n.params.value("mode", std::string("fixed"));
             const std::string adaptation = n.params.value("adaptation", std::string("progressive"));

@@ -6,6 +6,7 @@
 #include "engine/io/exr_layers.h"
 #include "engine/io/png.h"
 #include "support/camera_reference.h"
+#include "support/cli_checks.h"
 #include "support/run_command.h"
 #include "support/scratch_dir.h"
 
@@ -18,14 +19,11 @@
 #include <vector>
 
 namespace fs = std::filesystem;
+using ag::test::code_difference;
 using ag::test::run_cli;
 using Result = ag::test::CommandResult;
 
 namespace {
-
-#define EXPECT_HAS(haystack, needle)                                                               \
-    EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                               \
-        << "expected to find: " << (needle) << "\nin: " << (haystack)
 
 void make_parent(const std::string& path) {
     fs::create_directories(fs::path(path).parent_path());
@@ -90,15 +88,6 @@ class Sequence : public ag::test::ScratchDir {
         char b[16];
         std::snprintf(b, sizeof b, ".%04d", n);
         return file(stem + b + ext);
-    }
-    // Largest difference in 8-bit codes between two PNGs of one size.
-    static int code_difference(const std::string& a, const std::string& b) {
-        const ag::Image x = ag::read_png(a), y = ag::read_png(b);
-        if (x.width != y.width || x.height != y.height) return 1000;
-        int worst = 0;
-        for (size_t i = 0; i < x.data.size(); ++i)
-            worst = std::max(worst, int(std::lround(std::fabs(x.data[i] - y.data[i]) * 255)));
-        return worst;
     }
 };
 
@@ -280,7 +269,7 @@ TEST_F(Sequence, KeepGoingAndResume) {
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_HAS(r.out, "wrote 4 frames");
     EXPECT_HAS(r.out,
-               "4 frames already complete; 4 warm-up frames first (the temporal nodes need 12)");
+               "4 frames already complete; 4 warm-up frames first (the temporal nodes need 17)");
     for (int k = 1; k <= 8; ++k)
         EXPECT_EQ(code_difference(frame("o/s", k, ".png"), frame("full/s", k, ".png")), 0)
             << "frame " << k;
@@ -296,9 +285,9 @@ TEST_F(Sequence, KeepGoingAndResume) {
 }
 
 // The test: 4 shards of a 24-frame shot through exposure adaptation, a trail and
-// film grain give the files of one run. The plan states 12 warm-up frames (exposure: 10 EV
-// to half a code at 24 halvings/s, 24 fps); shards 1 and 2 warm up from frame 1 and must
-// be bit-identical; shard 3 warms up from frame 7 and is allowed 1 code (its exposure and
+// film grain give the files of one run. The plan states 17 warm-up frames (the trail's, from
+// an HDR gap of 65504, warmup.h; exposure needs 12); shards 1 and 2 warm up from frame 1 and
+// must be bit-identical; shard 3 warms up from frame 2 and is allowed 1 code (its exposure and
 // trail history differ by under half a code each, by construction of the warm-up count).
 // Without warm-up shard 3 differs by tens of codes (checked by setting it to 0). The grain
 // is seeded by each frame's absolute number, so it moves from frame to frame and the
@@ -311,7 +300,7 @@ TEST_F(Sequence, ShardsEqualOneRun) {
         write_shot_frame(frame("in/s", k, ".exr"), 64, k);
     Result r = run_cli({"plan", "--graph", file("g.json"), "--input", frame("in/s", 1, ".exr")});
     ASSERT_EQ(r.status, 0) << r.out;
-    EXPECT_HAS(r.out, "warm-up: 12 frames before a shard's first frame at 24 fps");
+    EXPECT_HAS(r.out, "warm-up: 17 frames before a shard's first frame at 24 fps");
 
     r = run_cli({"run", "--graph", file("g.json"), "--input", file("in/s.####.exr"), "--output",
                  file("one/s.####.png")});

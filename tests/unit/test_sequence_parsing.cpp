@@ -135,9 +135,9 @@ TEST(WarmUp, FromTheNodesTimeConstants) {
     const WarmUp w = warm_up_frames(c, 1.0 / 24);
     ASSERT_EQ(w.reasons.size(), 2u);
     // exposure: 10 EV * 2^-k <= log2(1 + 0.5/255) -> k = ceil(log2(10 / 0.002821)) = 12.
-    // trail: a = 1 - 0.5^2.5 = 0.8232, 0.1768^k <= 0.5/255 -> k = 4.
-    EXPECT_EQ(w.frames, 12);
-    EXPECT_NE(w.reasons[1].find(": 4 frames"), std::string::npos) << w.reasons[1];
+    // trail: a = 1 - 0.5^2.5 = 0.8232, 65504 * 0.1768^k <= 0.5/255 / 2^16 -> k = 17.
+    EXPECT_EQ(w.frames, 17);
+    EXPECT_NE(w.reasons[1].find(": 17 frames"), std::string::npos) << w.reasons[1];
     const ag::config::GraphConfig still = ag::config::parse(
         R"({"version": "1.0", "passes": [{"id": "g", "type": "film_grain",
             "inputs": {"color": "scene.color"}}], "outputs": {"final": "g.color"}})",
