@@ -119,8 +119,9 @@ std::optional<std::vector<uint32_t>> read_cached(const fs::path& path, uint64_t 
     std::ifstream in(path, std::ios::binary);
     CacheHeader h{};
     if (!in.read(reinterpret_cast<char*>(&h), sizeof h)) return std::nullopt;
+    // The word count is checked by division: a damaged count times 4 could wrap to the size.
     if (std::memcmp(h.magic, kCacheMagic, sizeof h.magic) != 0 || h.key != key ||
-        h.words * 4 != size - sizeof h)
+        (size - sizeof h) % 4 != 0 || h.words != (size - sizeof h) / 4)
         return std::nullopt;
     std::vector<uint32_t> spirv(h.words);
     if (!in.read(reinterpret_cast<char*>(spirv.data()), std::streamsize(h.words * 4)) ||

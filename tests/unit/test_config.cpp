@@ -746,7 +746,7 @@ TEST(ConfigOverride, Errors) {
     EXPECT_EQ(override_error("tm.enabled=maybe"),
               "--set tm.enabled=maybe: " + kPath +
                   ": /passes/1/enabled: expected true or false, got 'maybe'");
-    EXPECT_HAS(override_error("tm.white=1e999"), "expected a number, got a string");
+    EXPECT_HAS(override_error("tm.white=1e999"), "the number '1e999' is out of range");
     EXPECT_HAS(override_error("tm.white=" + std::string(100, '[')), "nested deeper");
 }
 

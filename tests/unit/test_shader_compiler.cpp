@@ -2,6 +2,7 @@
 #include "engine/error.h"
 #include "engine/vk/shader_compiler.h"
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
@@ -115,10 +116,14 @@ TEST(ShaderCompiler, DamagedCacheFilesAreCompiledAgainAndRewritten) {
     std::string flipped = good, zeroed = good;
     flipped[good.size() / 2] = char(flipped[good.size() / 2] ^ 0x5a);
     std::fill(zeroed.begin() + 40, zeroed.end(), '\0'); // header kept, body zeroed
+    std::string wrapped = good; // a word count that, times 4, wraps round to the size
+    const uint64_t words = (uint64_t(1) << 62) + (good.size() - 32) / 4;
+    std::memcpy(wrapped.data() + 24, &words, 8);
     const std::vector<std::pair<const char*, std::string>> damage = {
         {"cut to half", good.substr(0, good.size() / 2)},
         {"a byte flipped", flipped},
         {"the body zeroed", zeroed},
+        {"a word count that wraps", wrapped},
         {"another shader's file", foreign},
         {"a short file (a full disk's)",
          good.substr(0, 4096 < good.size() ? 4096 : good.size() - 4)},
