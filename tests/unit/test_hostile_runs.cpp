@@ -367,8 +367,9 @@ TEST_F(HostileCli, AReplacedOutputKeepsItsMode) {
 // A chain of 400 gamma nodes: the compiler's work is counted, not timed. Fusion splits it
 // into kernels of at most kMaxFusedStages, all of one text; the executor creates one
 // pipeline per shape and glslang compiles each (text, defines) once. Before, it was one 400-stage
-// kernel that lavapipe took minutes over, and 400 unfused pipelines. Checked live for the split
-// only: the tree before this change planned the chain as one 400-member group.
+// kernel that lavapipe took minutes over, and 400 unfused pipelines. Checked live: the tree
+// before this change planned the chain as one 400-member group; with the sharing switched
+// off, 26 pipelines are created.
 class LongChains : public ag::test::VulkanTest {};
 
 TEST_F(LongChains, BecomeKernelsOfOneTextAndOnePipeline) {
