@@ -49,6 +49,10 @@ const NodeDesc* GraphConfig::find(const std::string& id) const {
 
 namespace {
 
+// Nodes in one graph at most: a 10,000-node chain builds and compiles in about a second;
+// 100,000 took 24 s and 330 MB (issue 29), far past any real graph.
+constexpr size_t kMaxPasses = 20000;
+
 // A pass's "inputs": slots its type has, references as strings, every required one given.
 void parse_inputs(const Ctx& c, const ojson& p, const std::string& ptr, const nodes::NodeType& type,
                   NodeDesc& n) {
@@ -120,6 +124,9 @@ GraphConfig parse(const std::string& text, const std::string& path, const nodes:
     if (!root.contains("passes")) c.fail("/passes", "missing: a graph needs a list of passes");
     if (!root["passes"].is_array())
         c.fail("/passes", "expected an array, got " + type_of(root["passes"]));
+    if (root["passes"].size() > kMaxPasses) // issue 29: build and compile stay within seconds
+        c.fail("/passes", std::to_string(root["passes"].size()) + " passes; a graph has at most " +
+                              std::to_string(kMaxPasses));
 
     const std::vector<std::string> type_names = types.names();
 
