@@ -21,6 +21,8 @@ include(GNUInstallDirs)
 
 find_package(Vulkan REQUIRED)
 find_package(glslang REQUIRED)
+find_package(spirv_cross_c_shared REQUIRED) # SPIR-V reflection (engine/vk/spirv_reflect.cpp)
+find_package(SPIRV-Tools REQUIRED) # its validator, before reflection
 find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(TinyGLTF REQUIRED)
@@ -110,15 +112,26 @@ set(AG_SOURCE_DIR_DEFINES AG_SOURCE_SHADER_DIR="${AG_SHADER_DIR}"
     AG_SOURCE_CONFIG_DIR="${AG_CONFIG_DIR}")
 target_link_libraries(afterglow_core PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json
     PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
+            spirv-cross-c-shared SPIRV-Tools-static
             OpenEXR::OpenEXR Threads::Threads TinyGLTF::TinyGLTF)
 
 # ---- build-time shader check: every shipped shader must compile -------------------
 set(AG_SPV_STAMPS)
-# The executor defines AG_FMT_<binding> per image binding; check with a plausible format.
+# The executor defines AG_FMT_<name> per named image use (AG_FMT_<i> for a pass not yet
+# bound by name); check with a plausible format for every name the shaders spell.
 set(AG_FMT_DEFINES)
 foreach(i RANGE 0 11)
   list(APPEND AG_FMT_DEFINES -DAG_FMT_${i}=rgba16f)
 endforeach()
+foreach(src ${AG_SHADERS} ${AG_SHADER_INCLUDES})
+  file(STRINGS ${src} fmt_lines REGEX "AG_FMT_[A-Za-z_][A-Za-z0-9_]*")
+  string(REGEX MATCHALL "AG_FMT_[A-Za-z_][A-Za-z0-9_]*" fmt_names "${fmt_lines}")
+  foreach(f ${fmt_names})
+    list(APPEND AG_FMT_DEFINES -D${f}=rgba16f)
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES AG_FMT_DEFINES)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${AG_SHADERS} ${AG_SHADER_INCLUDES})
 foreach(src ${AG_SHADERS})
   get_filename_component(name ${src} NAME)
   set(out ${PROJECT_BINARY_DIR}/shader-check/${name}.spv)

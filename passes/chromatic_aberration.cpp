@@ -49,9 +49,10 @@ NodeType chromatic_aberration_node() {
         pass.defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")};
         if (p.text("mode") == "spectral")
             pass.defines.push_back("TAPS=" + std::to_string(p.integer("taps")));
-        pass.uses = {{src, bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead, 0, 1,
+        pass.uses = {{graph::kPointwiseIn, src,
+                      bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead, 0, 1,
                       graph::Filter::Linear},
-                     {out, graph::Usage::StorageWrite}};
+                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite}};
         pass.push_constants = graph::push_bytes(push);
         pass.dispatch.cover = out;
         pass.pointwise = "head_chromatic_aberration"; // a gather: it may begin a fused chain

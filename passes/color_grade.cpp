@@ -122,7 +122,8 @@ NodeType color_grade_node() {
         pass.shader = "color_grade.comp";
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId out = ctx.image_like("color", src);
-        pass.uses = {{src, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+        pass.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite}};
 
         if (p.has("lut")) {
             if (shaper == "log2" && !(min_ev < max_ev))
@@ -174,7 +175,7 @@ NodeType color_grade_node() {
             push.shaper_inv_range = float(1.0 / (max_ev - min_ev));
             push.size[0] = int32_t(lut.size);
             const graph::ResourceId table = ctx.constant_buffer("lut", std::move(bytes));
-            pass.uses.push_back({table, graph::Usage::BufferRead});
+            pass.uses.push_back({"Lut", table, graph::Usage::BufferRead}); // its block's name
         }
         pass.defines = std::move(defines);
         pass.push_constants = graph::push_bytes(push);

@@ -192,9 +192,9 @@ NodeType exposure_node() {
         graph::Pass apply;
         apply.shader = "exposure_apply.comp";
         apply.defines = {"AUTO"};
-        apply.uses = {{src, graph::Usage::StorageRead},
-                      {out, graph::Usage::StorageWrite},
-                      {result, graph::Usage::Uniform}};
+        apply.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                      {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                      {"result", result, graph::Usage::Uniform}};
         apply.push_constants = graph::push_bytes(1.0f); // unused: the scale is in `result`
         apply.dispatch.cover = out;
         apply.pointwise = "exposure"; // the apply step fuses with what follows

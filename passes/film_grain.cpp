@@ -50,9 +50,9 @@ NodeType film_grain_node() {
         const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
         graph::Pass pass;
         pass.shader = "film_grain.comp";
-        pass.uses = {{src, graph::Usage::StorageRead},
-                     {out, graph::Usage::StorageWrite},
-                     {ctx.frame_constants(), graph::Usage::Uniform}};
+        pass.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                     {"frame_constants", ctx.frame_constants(), graph::Usage::Uniform}};
         pass.push_constants = graph::push_bytes(push);
         pass.dispatch.cover = out;
         pass.pointwise = "film_grain";

@@ -128,9 +128,9 @@ NodeType lens_flare_node() {
         // A pointwise body (colour in, colour out, then the flare it samples): it fuses with
         // the pointwise nodes after it.
         composite.pointwise = "lens_flare_composite";
-        composite.uses = {{src, graph::Usage::StorageRead},
-                          {out, graph::Usage::StorageWrite},
-                          {flare, graph::Usage::Sampled}};
+        composite.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                          {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                          {"flare", flare, graph::Usage::Sampled}};
         const float max_value = 65504.0f; // RGBA16F's largest finite value
         composite.push_constants = graph::push_bytes(max_value);
         composite.dispatch.cover = out;

@@ -43,6 +43,168 @@ constexpr float kPlaneTolerance = 0.02f;
 
 } // namespace
 
+namespace {
+
+// The member tables of the push structs, checked against the shaders' blocks.
+std::vector<graph::PushMember> push_members() {
+    return {AG_PUSH_MEMBER(Push, tan_half),     AG_PUSH_MEMBER(Push, size),
+            AG_PUSH_MEMBER(Push, stride_px),    AG_PUSH_MEMBER(Push, max_steps),
+            AG_PUSH_MEMBER(Push, thickness_m),  AG_PUSH_MEMBER(Push, max_distance_m),
+            AG_PUSH_MEMBER(Push, near_m),       AG_PUSH_MEMBER(Push, edge_fade),
+            AG_PUSH_MEMBER(Push, roughness),    AG_PUSH_MEMBER(Push, fade_start),
+            AG_PUSH_MEMBER(Push, cutoff),       AG_PUSH_MEMBER(Push, intensity),
+            AG_PUSH_MEMBER(Push, refine_steps), AG_PUSH_MEMBER(Push, hiz_levels)};
+}
+std::vector<graph::PushMember> upsample_push_members() {
+    return {AG_PUSH_MEMBER(UpsamplePush, tan_half),  AG_PUSH_MEMBER(UpsamplePush, size),
+            AG_PUSH_MEMBER(UpsamplePush, roughness), AG_PUSH_MEMBER(UpsamplePush, fade_start),
+            AG_PUSH_MEMBER(UpsamplePush, cutoff),    AG_PUSH_MEMBER(UpsamplePush, intensity),
+            AG_PUSH_MEMBER(UpsamplePush, plane_tol)};
+}
+
+// The trace's push constants from the parameters (hiz_levels is set with the pyramid).
+Push trace_push(const BuildContext& ctx) {
+    const ViewProjection v = view_projection(ctx, "ssr");
+    Push push{};
+    std::copy(v.tan_half, v.tan_half + 2, push.tan_half);
+    std::copy(v.size, v.size + 2, push.size);
+    const Params& pr = ctx.params;
+    push.max_steps = pr.integer("max_steps");
+    const double stride = pr.number("stride_px");
+    if (stride > 0 && stride < 1)
+        fail_config("pass '" + ctx.id + "' (ssr): stride_px " + std::to_string(stride) +
+                    " is below one pixel; use 0 (automatic) or at least 1");
+    push.stride_px = stride > 0
+                         ? float(stride)
+                         : float(std::max(1.0, std::round(double(ctx.height) / push.max_steps)));
+    push.thickness_m = float(pr.number("thickness_m"));
+    push.max_distance_m = float(pr.number("max_distance_m"));
+    push.near_m = std::max(ctx.camera->znear, 1e-4f);
+    push.edge_fade = float(pr.number("edge_fade"));
+    push.roughness = float(pr.number("roughness"));
+    push.fade_start = float(pr.number("roughness_fade_start"));
+    push.cutoff = float(pr.number("roughness_cutoff"));
+    push.intensity = float(pr.number("intensity"));
+    if (!(push.fade_start < push.cutoff))
+        fail_config("pass '" + ctx.id + "' (ssr): roughness_fade_start (" +
+                    std::to_string(push.fade_start) + ") must be below roughness_cutoff (" +
+                    std::to_string(push.cutoff) + ")");
+    // Bisection down to about a pixel: log2(stride) halvings.
+    push.refine_steps = int32_t(std::ceil(std::log2(double(push.stride_px))));
+    return push;
+}
+
+// hiz: the min-depth pyramid, one compiler-scheduled pass per level (no barriers here); mip
+// m holds the nearest depth over 2^(m+1) px cells. Sets push.hiz_levels.
+graph::ResourceId hiz_pyramid(BuildContext& ctx, graph::ResourceId depth, Push& push) {
+    graph::ImageDesc desc;
+    desc.format = graph::Format::R32F;
+    desc.size = graph::SizeSpec::like(depth, 1, 2);
+    const uint32_t levels = std::min(uint32_t(ctx.params.integer("hiz_levels")),
+                                     graph::full_mip_count(graph::scaled(ctx.extent(depth), 1, 2)));
+    desc.mips = std::max(levels, 1u); // the shader binds the image even without levels
+    const graph::ResourceId hiz = ctx.graph.create_image(ctx.id + ".hiz", desc);
+    push.hiz_levels = int32_t(levels);
+    ctx.compute("hiz0", {.shader = "ssr_hiz.comp",
+                         .defines = {"LEVEL0=1"},
+                         .uses = {{"src", depth, graph::Usage::StorageRead},
+                                  {"dst", hiz, graph::Usage::StorageWrite, 0, 1}},
+                         .cover = hiz});
+    for (uint32_t m = 1; m < desc.mips; ++m) {
+        graph::Pass down;
+        down.shader = "ssr_hiz.comp";
+        down.defines = {"LEVEL0=0"};
+        down.uses = {{"src", hiz, graph::Usage::StorageRead, m - 1, 1},
+                     {"dst", hiz, graph::Usage::StorageWrite, m, 1}};
+        down.dispatch.cover = hiz;
+        down.dispatch.mip = m;
+        ctx.add_pass(std::move(down), "hiz" + std::to_string(m));
+    }
+    return hiz;
+}
+
+// The upsample's push constants: the trace's view and roughness fade.
+UpsamplePush upsample_push(const Push& push) {
+    UpsamplePush up{};
+    std::copy(push.tan_half, push.tan_half + 2, up.tan_half);
+    std::copy(push.size, push.size + 2, up.size);
+    up.roughness = push.roughness;
+    up.fade_start = push.fade_start;
+    up.cutoff = push.cutoff;
+    up.intensity = push.intensity;
+    up.plane_tol = kPlaneTolerance;
+    return up;
+}
+
+void outputs_of(BuildContext& ctx, graph::ResourceId color, graph::ResourceId reflection) {
+    ctx.outputs["color"] = color;
+    ctx.outputs["reflection"] = reflection;
+}
+
+void build(BuildContext& ctx) {
+    const Params& pr = ctx.params;
+    Push push = trace_push(ctx);
+    const graph::ResourceId color = ctx.input("color");
+    const graph::ResourceId depth = ctx.input("depth");
+    const graph::ResourceId normal = ctx.input("normal");
+    const graph::ResourceId out = ctx.image_like("color", color);
+    const graph::ResourceId refl = ctx.image_like("reflection", color);
+    const auto material = ctx.inputs.find("material");
+    const bool has_material = material != ctx.inputs.end();
+    const bool half = pr.text("resolution") == "half";
+    std::vector<std::string> defines = ctx.defines_of({"method"});
+    defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
+    const graph::ResourceId hiz =
+        pr.text("method") == "hiz" ? hiz_pyramid(ctx, depth, push) : graph::kNoResource;
+    // Every pass of the node reads the inputs; the uses keep the order plans show.
+    const std::vector<graph::Use> inputs = {{"color_img", color, graph::Usage::StorageRead},
+                                            {"depth_img", depth, graph::Usage::StorageRead},
+                                            {"normal_img", normal, graph::Usage::StorageRead}};
+    auto uses_of = [&](std::vector<graph::Use> own, bool with_hiz) {
+        std::vector<graph::Use> uses = inputs;
+        uses.insert(uses.end(), own.begin(), own.end());
+        if (has_material)
+            uses.push_back({"material_img", material->second, graph::Usage::StorageRead});
+        if (with_hiz && hiz != graph::kNoResource)
+            uses.push_back({"hiz_img", hiz, graph::Usage::Sampled, 0,
+                            std::max(uint32_t(push.hiz_levels), 1u), graph::Filter::Nearest});
+        return uses;
+    };
+    const graph::Use out_color{"out_color", out, graph::Usage::StorageWrite};
+    const graph::Use out_reflection{"out_reflection", refl, graph::Usage::StorageWrite};
+    if (!half) {
+        defines.push_back("HALF_RES=0");
+        ctx.compute("", {.shader = "ssr.comp",
+                         .defines = defines,
+                         .uses = uses_of({out_color, out_reflection}, true),
+                         .push = graph::push_bytes(push),
+                         .push_members = push_members(),
+                         .cover = out});
+        return outputs_of(ctx, out, refl);
+    }
+    // The rays at half resolution, then the depth/normal-aware upsample + composite.
+    const graph::ResourceId rays = ctx.image_like("rays", color, graph::Format::RGBA16F, 1, 2);
+    defines.push_back("HALF_RES=1");
+    ctx.compute("trace", {.shader = "ssr.comp",
+                          .defines = defines,
+                          .uses = uses_of({{"out_trace", rays, graph::Usage::StorageWrite}}, true),
+                          .push = graph::push_bytes(push),
+                          .push_members = push_members(),
+                          .cover = rays});
+    ctx.compute(
+        "",
+        {.shader = "ssr_upsample.comp",
+         .defines = {has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0"},
+         .uses = uses_of(
+             {{"trace_img", rays, graph::Usage::StorageRead}, out_color, out_reflection}, false),
+         .push = graph::push_bytes(upsample_push(push)),
+         .push_members = upsample_push_members(),
+         .cover = out});
+    outputs_of(ctx, out, refl);
+}
+
+} // namespace
+
 NodeType ssr_node() {
     NodeType t;
     t.name = "ssr";
@@ -99,136 +261,7 @@ NodeType ssr_node() {
                "brought back to full resolution by a depth/normal-aware upsample that never "
                "blends rays from another surface (about a quarter of the rays' cost)"),
     };
-    t.build = [](BuildContext& ctx) {
-        const ViewProjection v = view_projection(ctx, "ssr");
-        const Params& pr = ctx.params;
-        Push push{};
-        std::copy(v.tan_half, v.tan_half + 2, push.tan_half);
-        std::copy(v.size, v.size + 2, push.size);
-        push.max_steps = pr.integer("max_steps");
-        const double stride = pr.number("stride_px");
-        if (stride > 0 && stride < 1)
-            fail_config("pass '" + ctx.id + "' (ssr): stride_px " + std::to_string(stride) +
-                        " is below one pixel; use 0 (automatic) or at least 1");
-        push.stride_px =
-            stride > 0 ? float(stride)
-                       : float(std::max(1.0, std::round(double(ctx.height) / push.max_steps)));
-        push.thickness_m = float(pr.number("thickness_m"));
-        push.max_distance_m = float(pr.number("max_distance_m"));
-        push.near_m = std::max(ctx.camera->znear, 1e-4f);
-        push.edge_fade = float(pr.number("edge_fade"));
-        push.roughness = float(pr.number("roughness"));
-        push.fade_start = float(pr.number("roughness_fade_start"));
-        push.cutoff = float(pr.number("roughness_cutoff"));
-        push.intensity = float(pr.number("intensity"));
-        if (!(push.fade_start < push.cutoff))
-            fail_config("pass '" + ctx.id + "' (ssr): roughness_fade_start (" +
-                        std::to_string(push.fade_start) + ") must be below roughness_cutoff (" +
-                        std::to_string(push.cutoff) + ")");
-        // Bisection down to about a pixel: log2(stride) halvings.
-        push.refine_steps = int32_t(std::ceil(std::log2(double(push.stride_px))));
-
-        const graph::ResourceId color = ctx.input("color");
-        const graph::ResourceId depth = ctx.input("depth");
-        const graph::ResourceId normal = ctx.input("normal");
-        const graph::ResourceId out = ctx.image_like("color", color);
-        const graph::ResourceId refl = ctx.image_like("reflection", color);
-        const auto material = ctx.inputs.find("material");
-        const bool has_material = material != ctx.inputs.end();
-        const bool half = pr.text("resolution") == "half";
-        std::vector<std::string> defines = ctx.defines_of({"method"});
-        defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
-        // hiz: the min-depth pyramid, one compiler-scheduled pass per level (no barriers
-        // here); mip m holds the nearest depth over 2^(m+1) px cells.
-        graph::ResourceId hiz = graph::kNoResource;
-        if (pr.text("method") == "hiz") {
-            graph::ImageDesc desc;
-            desc.format = graph::Format::R32F;
-            desc.size = graph::SizeSpec::like(depth, 1, 2);
-            const uint32_t levels =
-                std::min(uint32_t(pr.integer("hiz_levels")),
-                         graph::full_mip_count(graph::scaled(ctx.extent(depth), 1, 2)));
-            desc.mips = std::max(levels, 1u); // the shader binds the image even without levels
-            hiz = ctx.graph.create_image(ctx.id + ".hiz", desc);
-            push.hiz_levels = int32_t(levels);
-            ctx.compute("hiz0", {.shader = "ssr_hiz.comp",
-                                 .defines = {"LEVEL0=1"},
-                                 .uses = {{depth, graph::Usage::StorageRead},
-                                          {hiz, graph::Usage::StorageWrite, 0, 1}},
-                                 .cover = hiz});
-            for (uint32_t m = 1; m < desc.mips; ++m) {
-                graph::Pass down;
-                down.shader = "ssr_hiz.comp";
-                down.defines = {"LEVEL0=0"};
-                down.uses = {{hiz, graph::Usage::StorageRead, m - 1, 1},
-                             {hiz, graph::Usage::StorageWrite, m, 1}};
-                down.dispatch.cover = hiz;
-                down.dispatch.mip = m;
-                ctx.add_pass(std::move(down), "hiz" + std::to_string(m));
-            }
-        }
-        auto with_material = [&](std::vector<graph::Use> uses) {
-            if (has_material) uses.push_back({material->second, graph::Usage::StorageRead});
-            return uses;
-        };
-        // The trace's bindings: its own uses, then the material, then the pyramid.
-        auto trace_uses = [&](std::vector<graph::Use> uses) {
-            uses = with_material(std::move(uses));
-            if (hiz != graph::kNoResource) {
-                defines.push_back("HIZ_BINDING=" + std::to_string(uses.size()));
-                uses.push_back({hiz, graph::Usage::Sampled, 0,
-                                std::max(uint32_t(push.hiz_levels), 1u), graph::Filter::Nearest});
-            }
-            return uses;
-        };
-        if (!half) {
-            defines.push_back("HALF_RES=0");
-            std::vector<graph::Use> uses = trace_uses({{color, graph::Usage::StorageRead},
-                                                       {depth, graph::Usage::StorageRead},
-                                                       {normal, graph::Usage::StorageRead},
-                                                       {out, graph::Usage::StorageWrite},
-                                                       {refl, graph::Usage::StorageWrite}});
-            ctx.compute("", {.shader = "ssr.comp",
-                             .defines = defines,
-                             .uses = std::move(uses),
-                             .push = graph::push_bytes(push),
-                             .cover = out});
-        } else {
-            // The rays at half resolution, then the depth/normal-aware upsample + composite.
-            const graph::ResourceId rays =
-                ctx.image_like("rays", color, graph::Format::RGBA16F, 1, 2);
-            defines.push_back("HALF_RES=1");
-            std::vector<graph::Use> uses = trace_uses({{color, graph::Usage::StorageRead},
-                                                       {depth, graph::Usage::StorageRead},
-                                                       {normal, graph::Usage::StorageRead},
-                                                       {rays, graph::Usage::StorageWrite}});
-            ctx.compute("trace", {.shader = "ssr.comp",
-                                  .defines = defines,
-                                  .uses = std::move(uses),
-                                  .push = graph::push_bytes(push),
-                                  .cover = rays});
-            UpsamplePush up{};
-            std::copy(v.tan_half, v.tan_half + 2, up.tan_half);
-            std::copy(v.size, v.size + 2, up.size);
-            up.roughness = push.roughness;
-            up.fade_start = push.fade_start;
-            up.cutoff = push.cutoff;
-            up.intensity = push.intensity;
-            up.plane_tol = kPlaneTolerance;
-            ctx.compute("", {.shader = "ssr_upsample.comp",
-                             .defines = {has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0"},
-                             .uses = with_material({{color, graph::Usage::StorageRead},
-                                                    {depth, graph::Usage::StorageRead},
-                                                    {normal, graph::Usage::StorageRead},
-                                                    {rays, graph::Usage::StorageRead},
-                                                    {out, graph::Usage::StorageWrite},
-                                                    {refl, graph::Usage::StorageWrite}}),
-                             .push = graph::push_bytes(up),
-                             .cover = out});
-        }
-        ctx.outputs["color"] = out;
-        ctx.outputs["reflection"] = refl;
-    };
+    t.build = build;
     return t;
 }
 

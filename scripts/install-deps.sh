@@ -5,6 +5,7 @@ set -euo pipefail
 pkgs=(build-essential cmake pkg-config
       mesa-vulkan-drivers libvulkan-dev vulkan-validationlayers
       glslang-dev glslang-tools spirv-tools
+      libspirv-cross-c-shared-dev  # SPIR-V reflection
       libglfw3-dev libglm-dev libtinygltf-dev libopenexr-dev nlohmann-json3-dev
       libstb-dev libgtest-dev python3 python3-jsonschema
       slurm-wlm munge  # the farm test's single-node Slurm (tests/farm)

@@ -24,9 +24,9 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #if BILINEAR
 layout(binding = 0) uniform sampler2D ag_pw_src; // linear, clamp to edge
 #else
-layout(binding = 0, AG_FMT_0) uniform readonly image2D ag_pw_src;
+layout(binding = 0, AG_FMT_ag_pw_src) uniform readonly image2D ag_pw_src;
 #endif
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D ag_pw_dst;
+layout(binding = 1, AG_FMT_ag_pw_dst) uniform writeonly image2D ag_pw_dst;
 #define AG_PW_FN ag_chromatic_aberration
 #define AG_PW_PARAMS AgChromaticAberrationParams
 #define AG_PW_ID(x) x

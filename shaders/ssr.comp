@@ -26,23 +26,21 @@
 #include "common.glsl"
 #include "view.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D color_img;
-layout(binding = 1, AG_FMT_1) uniform readonly image2D depth_img;
-layout(binding = 2, AG_FMT_2) uniform readonly image2D normal_img;
+// The pass binds these by name (Use::binding); the numbers are this file's own.
+layout(binding = 0, AG_FMT_color_img) uniform readonly image2D color_img;
+layout(binding = 1, AG_FMT_depth_img) uniform readonly image2D depth_img;
+layout(binding = 2, AG_FMT_normal_img) uniform readonly image2D normal_img;
 #if HALF_RES
-layout(binding = 3, AG_FMT_3) uniform writeonly image2D out_trace;
-#if HAS_MATERIAL
-layout(binding = 4, AG_FMT_4) uniform readonly image2D material_img;
-#endif
+layout(binding = 3, AG_FMT_out_trace) uniform writeonly image2D out_trace;
 #else
-layout(binding = 3, AG_FMT_3) uniform writeonly image2D out_color;
-layout(binding = 4, AG_FMT_4) uniform writeonly image2D out_reflection;
-#if HAS_MATERIAL
-layout(binding = 5, AG_FMT_5) uniform readonly image2D material_img;
+layout(binding = 3, AG_FMT_out_color) uniform writeonly image2D out_color;
+layout(binding = 4, AG_FMT_out_reflection) uniform writeonly image2D out_reflection;
 #endif
+#if HAS_MATERIAL
+layout(binding = 5, AG_FMT_material_img) uniform readonly image2D material_img;
 #endif
 #if MARCHER == 2
-layout(binding = HIZ_BINDING) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells
+layout(binding = 6) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells
 #endif
 layout(push_constant) uniform Push {
     vec2 tan_half;

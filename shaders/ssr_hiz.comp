@@ -9,8 +9,8 @@
 #include "common.glsl"
 #include "view.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
+layout(binding = 1, AG_FMT_dst) uniform writeonly image2D dst;
 
 const float AG_HIZ_SKY = 1e30; // nearer than nothing: a sky-only cell never stops a ray
 

@@ -33,6 +33,7 @@ struct Executor::Impl {
         VkPipelineLayout layout = VK_NULL_HANDLE;
         VkPipeline pipeline = VK_NULL_HANDLE;
         std::vector<VkDescriptorSet> sets; // one per frame slot; empty without bindings
+        std::vector<uint32_t> binding_of;  // each use's binding number, from the SPIR-V
         uint32_t groups[3] = {1, 1, 1};
         VkShaderStageFlags stages = VK_SHADER_STAGE_COMPUTE_BIT;
         // Raster passes only:

@@ -2,8 +2,8 @@
 // step, the descriptor writes that point each set at the step's physical resources, and the
 // attachments (raster) or workgroup counts (compute) of each step.
 #include "engine/graph/executor_impl.h"
-#include "engine/vk/check.h"
 #include "engine/graph/spirv_interface.h"
+#include "engine/vk/check.h"
 
 #include <algorithm>
 #include <atomic>
@@ -50,15 +50,6 @@ VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv)
     return module;
 }
 
-// The shader's interface checked against the pass (engine/graph/spirv_interface.h) before
-// Vulkan sees it: a mismatch is one message naming the pass and binding, not a validation
-// error or a wrong image.
-const std::vector<uint32_t>& checked(const std::vector<uint32_t>& spirv, const Graph& g,
-                                     const Pass& pass, const std::string& file) {
-    vk::check_shader_interface(g, pass, file, vk::reflect_spirv(spirv, file));
-    return spirv;
-}
-
 double now_ms() {
     using namespace std::chrono;
     return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
@@ -72,17 +63,9 @@ template <class F> auto timed(double& total, F&& f) {
     return r;
 }
 
-VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
-                                 const Pass& pass, const std::vector<std::string>& defines,
+VkPipeline make_compute_pipeline(vk::Context& ctx, const std::vector<uint32_t>& spirv,
                                  VkPipelineLayout layout, SetupTimes& t) {
-    // A fused pass brings its generated GLSL (engine/graph/fusion.cpp).
-    VkShaderModule module = make_module(
-        ctx, timed(t.spirv_ms, [&] {
-            return checked(pass.source.empty()
-                               ? shaders.compile(pass.shader, defines)
-                               : shaders.compile_source(pass.shader, pass.source, defines),
-                           g, pass, pass.shader);
-        }));
+    VkShaderModule module = make_module(ctx, spirv);
     VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -99,16 +82,11 @@ VkPipeline make_compute_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, 
 }
 
 // Dynamic rendering, the fixed vertex layout of RasterDraw, viewport and scissor dynamic.
-VkPipeline make_raster_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const Graph& g,
-                                const Pass& pass, const std::vector<std::string>& defines,
-                                VkPipelineLayout layout, SetupTimes& t) {
-    const RasterDraw& draw = pass.raster;
-    auto module = [&](const std::string& file) {
-        return make_module(ctx, timed(t.spirv_ms, [&] {
-                               return checked(shaders.compile(file, defines), g, pass, file);
-                           }));
-    };
-    VkShaderModule vert = module(draw.vertex_shader), frag = module(draw.fragment_shader);
+VkPipeline make_raster_pipeline(vk::Context& ctx, const Graph& g, const Pass& pass,
+                                const std::vector<uint32_t>& vert_spirv,
+                                const std::vector<uint32_t>& frag_spirv, VkPipelineLayout layout,
+                                SetupTimes& t) {
+    VkShaderModule vert = make_module(ctx, vert_spirv), frag = make_module(ctx, frag_spirv);
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
@@ -280,31 +258,78 @@ void Executor::Impl::create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler&
         if (e) std::rethrow_exception(e);
 }
 
+namespace {
+
+// The storage format of each image use, for the shader's layout qualifier: AG_FMT_<name> of
+// a named use (the GLSL variable), AG_FMT_<i> of a pass not yet bound by name.
+std::vector<std::string> format_defines(const Graph& g, const Pass& pass) {
+    std::vector<std::string> defines = pass.defines;
+    for (uint32_t i = 0; i < pass.uses.size(); ++i) {
+        const Use& u = pass.uses[i];
+        if (!usage_is_descriptor(u.usage) || !usage_is_image(u.usage)) continue;
+        defines.push_back("AG_FMT_" + (u.binding.empty() ? std::to_string(i) : u.binding) + "=" +
+                          glsl_format(g.resource(u.resource).image.format));
+    }
+    return defines;
+}
+
+struct Stage {
+    std::string shader;
+    std::vector<uint32_t> spirv;
+};
+
+// The pass's stages compiled: a fused pass brings its generated GLSL
+// (engine/graph/fusion.cpp), a raster pass its two files.
+std::vector<Stage> compile_stages(vk::ShaderCompiler& shaders, const Pass& pass,
+                                  const std::vector<std::string>& defines, SetupTimes& t) {
+    return timed(t.spirv_ms, [&] {
+        std::vector<Stage> out;
+        if (pass.kind == PassKind::Raster) {
+            for (const std::string& file : {pass.raster.vertex_shader, pass.raster.fragment_shader})
+                out.push_back({file, shaders.compile(file, defines)});
+        } else {
+            out.push_back(
+                {pass.shader, pass.source.empty()
+                                  ? shaders.compile(pass.shader, defines)
+                                  : shaders.compile_source(pass.shader, pass.source, defines)});
+        }
+        return out;
+    });
+}
+
+// The uses bound to the stages' variables by name (engine/graph/spirv_interface.h), checked
+// before Vulkan sees them: a mismatch is one message naming the pass and binding, not a
+// validation error or a wrong image.
+std::vector<uint32_t> bind_stages(const Graph& g, const Pass& pass,
+                                  const std::vector<Stage>& stages) {
+    std::vector<StageInterface> ifaces;
+    for (const Stage& st : stages)
+        ifaces.push_back({st.shader, vk::reflect_spirv(st.spirv, st.shader)});
+    return bind_shader_interface(g, pass, ifaces);
+}
+
+} // namespace
+
 void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders,
                                           const Plan& plan, size_t i, SetupTimes& t) {
     const Graph& g = plan.graph;
     const Pass& pass = g.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
     if (pass.kind == PassKind::Copy) return; // recorded as vkCmdCopyImage: nothing to bind
+    const std::vector<Stage> stages = compile_stages(shaders, pass, format_defines(g, pass), t);
+    so.binding_of = bind_stages(g, pass, stages);
+    so.stages = stages_of(pass);
     std::vector<VkDescriptorSetLayoutBinding> bindings;
-    std::vector<std::string> defines = pass.defines;
-    const bool raster = pass.kind == PassKind::Raster;
-    const VkShaderStageFlags stages = stages_of(pass);
-    so.stages = stages;
-    for (uint32_t b = 0; b < pass.uses.size(); ++b) {
-        const Use& u = pass.uses[b];
-        if (!usage_is_descriptor(u.usage)) continue; // attachments, vertex input
-        bindings.push_back({b, descriptor_type(u.usage), 1, stages, nullptr});
-        if (usage_is_image(u.usage))
-            defines.push_back("AG_FMT_" + std::to_string(b) + "=" +
-                              glsl_format(g.resource(u.resource).image.format));
-    }
+    for (uint32_t u = 0; u < pass.uses.size(); ++u)
+        if (usage_is_descriptor(pass.uses[u].usage))
+            bindings.push_back(
+                {so.binding_of[u], descriptor_type(pass.uses[u].usage), 1, so.stages, nullptr});
     VkDescriptorSetLayoutCreateInfo dsl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     dsl.bindingCount = uint32_t(bindings.size());
     dsl.pBindings = bindings.data();
     check(vkCreateDescriptorSetLayout(device, &dsl, nullptr, &so.set_layout),
           "vkCreateDescriptorSetLayout");
-    VkPushConstantRange range{stages, 0, uint32_t(pass.push_constants.size())};
+    VkPushConstantRange range{so.stages, 0, uint32_t(pass.push_constants.size())};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 1;
     pl.pSetLayouts = &so.set_layout;
@@ -312,10 +337,11 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     pl.pPushConstantRanges = &range;
     check(vkCreatePipelineLayout(device, &pl, nullptr, &so.layout), "vkCreatePipelineLayout");
 
-    if (raster)
-        so.pipeline = make_raster_pipeline(ctx, shaders, g, pass, defines, so.layout, t);
+    if (pass.kind == PassKind::Raster)
+        so.pipeline =
+            make_raster_pipeline(ctx, g, pass, stages[0].spirv, stages[1].spirv, so.layout, t);
     else
-        so.pipeline = make_compute_pipeline(ctx, shaders, g, pass, defines, so.layout, t);
+        so.pipeline = make_compute_pipeline(ctx, stages[0].spirv, so.layout, t);
     ctx.set_name(uint64_t(so.pipeline), VK_OBJECT_TYPE_PIPELINE, pass.name);
 }
 
@@ -370,7 +396,7 @@ void Executor::Impl::write_descriptors(const Plan& plan, size_t i,
         const Use& u = pass.uses[b];
         if (!usage_is_descriptor(u.usage) || !which(u)) continue;
         VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        w.dstBinding = b;
+        w.dstBinding = so.binding_of[b];
         w.descriptorCount = 1;
         w.descriptorType = descriptor_type(u.usage);
         if (usage_is_image(u.usage)) {

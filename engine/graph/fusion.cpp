@@ -62,8 +62,8 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
     if (head.uses[0].usage == Usage::Sampled)
         o << "layout(binding = 0) uniform sampler2D ag_pw_src;\n";
     else
-        o << "layout(binding = 0, AG_FMT_0) uniform readonly image2D ag_pw_src;\n";
-    o << "layout(binding = 1, AG_FMT_1) uniform writeonly image2D ag_pw_dst;\n";
+        o << "layout(binding = 0, AG_FMT_ag_pw_src) uniform readonly image2D ag_pw_src;\n";
+    o << "layout(binding = 1, AG_FMT_ag_pw_dst) uniform writeonly image2D ag_pw_dst;\n";
     uint32_t binding = 2; // the members' own reads follow the colour in and out
     for (size_t k = 0; k < members.size(); ++k) {
         const Pass& p = g.passes()[members[k]];
@@ -200,9 +200,13 @@ void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
         fused.name = name;
         fused.shader = "fused.comp";
         fused.uses = {head.uses[0], last.uses[1]};
-        for (PassId m : group.members)
-            for (size_t i = 2; i < g.passes()[m].uses.size(); ++i)
-                fused.uses.push_back(g.passes()[m].uses[i]);
+        // Member k's own reads are its body's variables, renamed by AG_PW_ID to <name>_s<k>.
+        for (size_t k = 0; k < group.members.size(); ++k)
+            for (size_t i = 2; i < g.passes()[group.members[k]].uses.size(); ++i) {
+                Use u = g.passes()[group.members[k]].uses[i];
+                u.binding += "_s" + std::to_string(k);
+                fused.uses.push_back(std::move(u));
+            }
         fused.dispatch = last.dispatch;
         int params_binding = -1;
         if (fused.push_constants.size() > kMaxFusedPushBytes) {
@@ -212,7 +216,7 @@ void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
             fused.push_constants.clear();
             group.params = g.import_buffer(name + ".params", group.param_bytes.size());
             params_binding = int(fused.uses.size());
-            fused.uses.push_back({group.params, Usage::Uniform});
+            fused.uses.push_back({"ag_pw_pc", group.params, Usage::Uniform});
         }
         fused.source = fused_source(g, group.members, offsets, params_binding);
         group.pass = g.add_pass(std::move(fused));

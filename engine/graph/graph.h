@@ -5,8 +5,12 @@
 // Resources are single-assignment per subresource (image mip): exactly one pass writes
 // each mip (StorageWrite or ReadWrite), every other use reads it. Imported resources are
 // written before the graph runs (upload) and are never written by a pass.
+#include "engine/vk/spirv_reflect.h"
+
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -92,12 +96,25 @@ bool usage_is_descriptor(Usage u); // takes a binding in the pass's descriptor s
 enum class Filter { Linear, Nearest };
 
 struct Use {
+    // The shader's variable this use binds to, by its GLSL name (engine/graph/spirv_interface.h):
+    // the executor takes the binding number from the SPIR-V. Attachments and vertex input
+    // have none.
+    std::string binding;
     ResourceId resource = kNoResource;
     Usage usage = Usage::Sampled;
     uint32_t base_mip = 0;
     uint32_t mip_count = 1;
     Filter filter = Filter::Linear; // for Sampled
     float clear[4] = {0, 0, 0, 0};  // for ColorAttachment
+
+    Use() = default;
+    Use(std::string binding_name, ResourceId r, Usage u, uint32_t base = 0, uint32_t mips = 1,
+        Filter f = Filter::Linear)
+        : binding(std::move(binding_name)), resource(r), usage(u), base_mip(base), mip_count(mips),
+          filter(f) {}
+    // A use not bound to a shader variable: an attachment, vertex input, a copy's end.
+    Use(ResourceId r, Usage u, uint32_t base = 0, uint32_t mips = 1, Filter f = Filter::Linear)
+        : Use("", r, u, base, mips, f) {}
 };
 
 // Workgroup count: either fixed, or enough groups of local_x*local_y to cover an image mip.
@@ -126,22 +143,31 @@ struct Pass {
     std::string name;                    // unique, shown in plans, labels and timings
     std::string shader;                  // file name under shaders/, e.g. "tonemap.comp"
     std::vector<std::string> defines;    // "NAME" or "NAME=VALUE"
-    std::vector<Use> uses;               // binding i of set 0 is uses[i]
+    std::vector<Use> uses;               // bound by Use::binding, their order free
     std::vector<uint8_t> push_constants; // at most 128 bytes
+    // The C++ struct behind push_constants, member by member (AG_PUSH_MEMBER): checked by
+    // name, offset and type against the shader's block. Empty: only the size is checked.
+    std::vector<struct PushMember> push_members;
     Dispatch dispatch;
     bool never_cull = false;
     PassKind kind = PassKind::Compute;
     RasterDraw raster; // for PassKind::Raster (`shader` then names the pass in plans)
     // Fusion (engine/graph/fusion.cpp). A per-pixel pass names its body,
     // shaders/include/pw_<name>.glsl that defines vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size,
-    // AG_PW_PARAMS prm) over the push constants; uses[0] is its colour in (StorageRead),
-    // uses[1] its colour out (StorageWrite), later uses (buffers, samplers) are the body's.
+    // AG_PW_PARAMS prm) over the push constants; uses[0] is its colour in (StorageRead,
+    // bound to kPointwiseIn), uses[1] its colour out (StorageWrite, kPointwiseOut), later
+    // uses (buffers, samplers) are the body's, bound to the names it gives in AG_PW_ID(x).
     // Empty: never fused.
     std::string pointwise;
     // A fused pass carries its generated GLSL here; the executor compiles it instead of
     // reading `shader` (which then only names the kind of pass in plans).
     std::string source;
 };
+
+// The colour in and out of a pointwise pass: their names in shaders/include/pw_main.glsl
+// and in the fused kernels.
+inline constexpr const char* kPointwiseIn = "ag_pw_src";
+inline constexpr const char* kPointwiseOut = "ag_pw_dst";
 
 class Graph {
   public:
@@ -180,6 +206,32 @@ class Graph {
     std::vector<Pass> passes_;
     std::vector<std::pair<ResourceId, ResourceId>> histories_; // (prev, next)
 };
+
+// One member of a C++ push-constant struct: `count` scalars (a float[2] is 2 floats, like
+// a vec2) from `offset`.
+struct PushMember {
+    std::string name;
+    uint32_t offset = 0;
+    vk::Scalar scalar = vk::Scalar::Other;
+    uint32_t count = 0;
+};
+
+template <class M> constexpr vk::Scalar push_scalar() {
+    using E = std::remove_all_extents_t<M>;
+    static_assert(std::is_same_v<E, float> || std::is_same_v<E, int32_t> ||
+                      std::is_same_v<E, uint32_t>,
+                  "push-constant members are 32-bit floats and integers");
+    return std::is_same_v<E, float>     ? vk::Scalar::Float
+           : std::is_same_v<E, int32_t> ? vk::Scalar::Int
+                                        : vk::Scalar::Uint;
+}
+
+// The member table entry of T::m, its name as the GLSL block spells it.
+#define AG_PUSH_MEMBER(T, m)                                                                       \
+    ::ag::graph::PushMember {                                                                      \
+#m, uint32_t(offsetof(T, m)), ::ag::graph::push_scalar < decltype(T::m)>(),                \
+            uint32_t(sizeof(T::m) / sizeof(std::remove_all_extents_t <decltype(T::m)>))            \
+    }
 
 // Helpers for pass authors: push constants from a trivially copyable struct.
 template <class T> std::vector<uint8_t> push_bytes(const T& value) {

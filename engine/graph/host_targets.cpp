@@ -69,7 +69,7 @@ ResourceId add_swizzle(Graph& g, ResourceId src) {
     Pass p;
     p.name = "host_swizzle." + name;
     p.shader = "host_swizzle.comp";
-    p.uses = {{src, Usage::StorageRead}, {out, Usage::StorageWrite}};
+    p.uses = {{kPointwiseIn, src, Usage::StorageRead}, {kPointwiseOut, out, Usage::StorageWrite}};
     p.push_constants = push_bytes(0.0f); // the body's parameter block is never empty
     p.dispatch.cover = out;
     p.pointwise = "host_swizzle";

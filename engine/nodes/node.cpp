@@ -171,6 +171,7 @@ graph::PassId BuildContext::compute(const std::string& suffix, PassSpec spec) {
     p.defines = std::move(spec.defines);
     p.uses = std::move(spec.uses);
     p.push_constants = std::move(spec.push);
+    p.push_members = std::move(spec.push_members);
     p.dispatch.cover = spec.cover;
     return add_pass(std::move(p), suffix);
 }
@@ -183,7 +184,8 @@ graph::ResourceId BuildContext::pointwise(const std::string& shader, graph::Reso
     graph::Pass p;
     p.shader = shader;
     p.defines = std::move(defines);
-    p.uses = {{src, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+    p.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+              {graph::kPointwiseOut, out, graph::Usage::StorageWrite}};
     p.push_constants = std::move(push);
     p.dispatch.cover = out;
     p.pointwise = body;

@@ -94,13 +94,16 @@ inline constexpr const char* kFrameConstants = "frame";
 struct NodeType;
 
 // The common compute pass, for BuildContext::compute: `shader` over `cover` (its extent in
-// 8x8 groups), `uses` in binding order, push constants and defines. Written with designated
-// initializers, in this order: {.shader = ..., .uses = ..., .cover = out}.
+// 8x8 groups), `uses` bound by their names (graph::Use::binding), push constants (with the
+// C++ struct's member table, AG_PUSH_MEMBER, checked against the shader's block) and
+// defines. Written with designated initializers, in this order:
+// {.shader = ..., .uses = ..., .cover = out}.
 struct PassSpec {
     std::string shader;
     std::vector<std::string> defines;
     std::vector<graph::Use> uses;
     std::vector<uint8_t> push;
+    std::vector<graph::PushMember> push_members;
     graph::ResourceId cover = graph::kNoResource;
 };
 

@@ -2,8 +2,8 @@
 // AG_PW_ID, then includes its body and this): load, the body, store. A fused chain gets
 // the same kernel from engine/graph/fusion.cpp, with one call per member instead.
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D ag_pw_src;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D ag_pw_dst;
+layout(binding = 0, AG_FMT_ag_pw_src) uniform readonly image2D ag_pw_src;
+layout(binding = 1, AG_FMT_ag_pw_dst) uniform writeonly image2D ag_pw_dst;
 layout(push_constant) uniform AgPwPush { AG_PW_PARAMS prm; } ag_pw_pc;
 
 void main() {

@@ -1,14 +1,15 @@
-// The SPIR-V interface reader (engine/graph/spirv_interface.h) and the check the executor makes
-// with it at pipeline build: each kind of mismatch is caught with a message naming the pass,
-// the shader and the binding; every shipped config passes; a corrupt word stream is an
-// ag::Error, never a crash.
+// The SPIR-V reflection (engine/vk/spirv_reflect.h) and the binding by name the executor
+// makes with it at pipeline build (engine/graph/spirv_interface.h): each kind of mismatch is
+// caught with a message naming the pass, the shader and the binding or member, both sides;
+// every shipped config passes; a corrupt word stream is an ag::Error, never a crash.
+#include "engine/base/error.h"
 #include "engine/config/builder.h"
 #include "engine/config/config.h"
-#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
-#include "engine/vk/shader_compiler.h"
 #include "engine/graph/spirv_interface.h"
+#include "engine/vk/shader_compiler.h"
+#include "engine/vk/spirv_reflect.h"
 #include "support/vulkan_test.h"
 
 #include <filesystem>
@@ -49,6 +50,12 @@ const std::vector<uint32_t>& shader_words() {
     return words;
 }
 
+// The C++ side of kShader's push block, as a pass author writes it.
+struct Push {
+    float m[16];
+    float f[3];
+};
+
 // A graph whose one pass matches kShader; tests break one side of it.
 struct Fixture {
     graph::Graph g;
@@ -62,23 +69,24 @@ struct Fixture {
             g.create_image("dst", {Format::RGBA16F, graph::SizeSpec::absolute(16, 16)});
         pass.name = "t.pass";
         pass.shader = "iface.comp";
-        pass.uses = {{src, Usage::StorageRead},
-                     {lut, Usage::Sampled},
-                     {ubo, Usage::Uniform},
-                     {table, Usage::BufferRead},
-                     {dst, Usage::StorageWrite}};
+        pass.uses = {{"src", src, Usage::StorageRead},
+                     {"lut", lut, Usage::Sampled},
+                     {"ubo", ubo, Usage::Uniform},
+                     {"table", table, Usage::BufferRead},
+                     {"dst", dst, Usage::StorageWrite}};
         pass.push_constants.assign(76, 0);
+        pass.push_members = {AG_PUSH_MEMBER(Push, m), AG_PUSH_MEMBER(Push, f)};
         pass.dispatch.cover = dst;
     }
-    void check() const {
-        vk::check_shader_interface(g, pass, pass.shader,
-                                   vk::reflect_spirv(shader_words(), pass.shader));
+    std::vector<uint32_t> bind() const {
+        return graph::bind_shader_interface(
+            g, pass, {{pass.shader, vk::reflect_spirv(shader_words(), pass.shader)}});
     }
 };
 
 std::string error_of(const Fixture& f) {
     try {
-        f.check();
+        f.bind();
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::Runtime);
         return e.what();
@@ -93,47 +101,150 @@ std::string error_of(const Fixture& f) {
 TEST(SpirvInterface, ReadsBindingsPushBlockAndWorkgroup) {
     const vk::ShaderInterface s = vk::reflect_spirv(shader_words(), "iface.comp");
     ASSERT_EQ(s.bindings.size(), 5u);
-    std::map<uint32_t, vk::ShaderBinding> by;
+    std::map<std::string, vk::ShaderBinding> by;
     for (const auto& b : s.bindings)
-        by[b.binding] = b;
-    EXPECT_EQ(by[0].kind, vk::BindingKind::StorageImage);
-    EXPECT_EQ(vk::spirv_format_name(by[0].image_format), "rgba16f");
-    EXPECT_EQ(by[0].name, "src");
-    EXPECT_EQ(by[1].kind, vk::BindingKind::SampledImage);
-    EXPECT_EQ(by[2].kind, vk::BindingKind::UniformBuffer);
-    EXPECT_EQ(by[3].kind, vk::BindingKind::StorageBuffer);
-    EXPECT_EQ(by[4].kind, vk::BindingKind::StorageImage);
+        by[b.name] = b;
+    EXPECT_EQ(by["src"].kind, vk::BindingKind::StorageImage);
+    EXPECT_EQ(by["src"].binding, 0u);
+    EXPECT_EQ(graph::spirv_format_name(by["src"].image_format), "rgba16f");
+    EXPECT_EQ(by["src"].access, vk::Access::ReadOnly);
+    EXPECT_EQ(by["lut"].kind, vk::BindingKind::SampledImage);
+    EXPECT_EQ(by["lut"].binding, 1u);
+    EXPECT_EQ(by["ubo"].kind, vk::BindingKind::UniformBuffer);
+    EXPECT_EQ(by["table"].kind, vk::BindingKind::StorageBuffer);
+    EXPECT_EQ(by["table"].access, vk::Access::ReadOnly);
+    EXPECT_EQ(by["dst"].kind, vk::BindingKind::StorageImage);
+    EXPECT_EQ(by["dst"].binding, 4u);
+    EXPECT_EQ(by["dst"].access, vk::Access::WriteOnly);
     for (const auto& b : s.bindings)
         EXPECT_EQ(b.set, 0u);
     EXPECT_TRUE(s.has_push_constants);
     EXPECT_EQ(s.push_constant_bytes, 76u);
+    ASSERT_EQ(s.push_members.size(), 2u);
+    EXPECT_EQ(s.push_members[0].name, "m");
+    EXPECT_EQ(s.push_members[0].offset, 0u);
+    EXPECT_EQ(s.push_members[0].scalar, vk::Scalar::Float);
+    EXPECT_EQ(s.push_members[0].count, 16u);
+    EXPECT_EQ(s.push_members[1].name, "f");
+    EXPECT_EQ(s.push_members[1].offset, 64u);
+    EXPECT_EQ(s.push_members[1].count, 3u);
     EXPECT_TRUE(s.compute);
     EXPECT_EQ(s.local_size[0], 8u);
     EXPECT_EQ(s.local_size[1], 8u);
     EXPECT_EQ(s.local_size[2], 1u);
     Fixture f;
-    EXPECT_NO_THROW(f.check());
+    EXPECT_EQ(f.bind(), (std::vector<uint32_t>{0, 1, 2, 3, 4}));
+}
+
+// The uses bind by name, so their order is free: the binding numbers follow the names.
+TEST(SpirvInterface, UsesBindByNameInAnyOrder) {
+    Fixture f;
+    std::swap(f.pass.uses[0], f.pass.uses[4]);
+    std::swap(f.pass.uses[1], f.pass.uses[2]);
+    EXPECT_EQ(f.bind(), (std::vector<uint32_t>{4, 2, 1, 3, 0}));
 }
 
 TEST(SpirvInterface, BindingKindMismatchNamesPassShaderBindingAndBothSides) {
     Fixture f;
-    std::swap(f.pass.uses[1], f.pass.uses[2]); // the sampler and the uniform buffer swapped
-    const std::string m = error_of(f);
-    EXPECT_HAS(m, "pass 't.pass' (iface.comp): binding 1 ('lut') is a sampled image in the shader, "
-                  "the pass binds 'ubo' as a uniform buffer");
+    f.pass.uses[1].usage = Usage::Uniform;
+    EXPECT_HAS(error_of(f), "pass 't.pass' (iface.comp): binding 1 ('lut') is a sampled image in "
+                            "the shader, the pass binds 'lut' as a uniform buffer (uniform)");
 }
 
-TEST(SpirvInterface, BindingThePassLacks) {
+TEST(SpirvInterface, ADescriptorThePassDoesNotBind) {
     Fixture f;
     f.pass.uses.pop_back();
-    EXPECT_HAS(error_of(f), "binding 4 ('dst') is a storage image in the shader, the pass binds "
-                            "nothing there");
+    EXPECT_HAS(error_of(f), "pass 't.pass' (iface.comp): binding 4 ('dst') is a storage image in "
+                            "the shader, the pass binds nothing to 'dst'");
+    Fixture g; // a misspelt name: the shader's variable has no use
+    g.pass.uses[4].binding = "dest";
+    EXPECT_HAS(error_of(g), "binding 4 ('dst') is a storage image in the shader, the pass binds "
+                            "nothing to 'dst'");
+}
+
+TEST(SpirvInterface, AUseNamingNoVariable) {
+    Fixture f;
+    f.pass.uses.push_back({"extra", f.pass.uses[0].resource, Usage::StorageRead});
+    EXPECT_HAS(error_of(f), "pass 't.pass' (iface.comp): the pass binds 'src' to 'extra', the "
+                            "shader declares no descriptor of that name");
+}
+
+TEST(SpirvInterface, NamesMustBeGivenOnceAndByEveryUse) {
+    Fixture f;
+    f.pass.uses[3].binding = "src";
+    EXPECT_HAS(error_of(f), "pass 't.pass': uses 0 and 3 both bind 'src'");
+    Fixture g;
+    g.pass.uses[2].binding.clear();
+    EXPECT_HAS(error_of(g), "pass 't.pass': use 2 ('ubo') names no shader variable, its other "
+                            "uses do");
 }
 
 TEST(SpirvInterface, StorageImageFormatMismatch) {
     Fixture f(Format::RGBA32F);
     EXPECT_HAS(error_of(f), "pass 't.pass' (iface.comp): binding 0 ('src') is a storage image of "
                             "format rgba16f in the shader, the pass binds 'src' as rgba32f");
+}
+
+// readonly / writeonly in the shader must be what the use says the pass does.
+TEST(SpirvInterface, AccessMismatch) {
+    Fixture f;
+    f.pass.uses[0].usage = Usage::ReadWrite;
+    EXPECT_HAS(error_of(f), "binding 0 ('src') is a storage image declared readonly in the "
+                            "shader, the pass binds 'src' read_write, which needs it read-write");
+    Fixture g;
+    g.pass.uses[3].usage = Usage::BufferWrite;
+    EXPECT_HAS(error_of(g), "binding 3 ('table') is a storage buffer declared readonly in the "
+                            "shader, the pass binds 'table' buffer_write, which needs it "
+                            "writeonly");
+}
+
+// Each side of the push block broken once: a name, an offset, a type, a member only one
+// side has.
+TEST(SpirvInterface, PushMembersByNameOffsetAndType) {
+    const std::string at = "pass 't.pass' (iface.comp): push-constant member ";
+    Fixture f;
+    f.pass.push_members[1].name = "g";
+    EXPECT_HAS(error_of(f), at + "'f' (GLSL: offset 64, float x3) is not in the pass's C++ "
+                                 "push struct");
+    Fixture g;
+    g.pass.push_members[1].offset = 68;
+    EXPECT_HAS(error_of(g), at + "'f' (GLSL: offset 64, float x3) differs from the C++ member "
+                                 "(offset 68, float x3)");
+    Fixture h;
+    h.pass.push_members[1].scalar = vk::Scalar::Int;
+    EXPECT_HAS(error_of(h), "differs from the C++ member (offset 64, int x3)");
+    Fixture k;
+    k.pass.push_members[0].count = 12;
+    EXPECT_HAS(error_of(k), at + "'m' (GLSL: offset 0, float x16) differs from the C++ member "
+                                 "(offset 0, float x12)");
+    Fixture c;
+    c.pass.push_members.push_back({"extra", 76, vk::Scalar::Float, 1});
+    EXPECT_HAS(error_of(c), "pass 't.pass' (iface.comp): the C++ push struct's member 'extra' is "
+                            "not in the shader's push-constant block");
+    Fixture none; // no member table: the size alone is checked
+    none.pass.push_members.clear();
+    EXPECT_NO_THROW(none.bind());
+}
+
+// AG_PUSH_MEMBER reads the C++ struct's layout.
+TEST(SpirvInterface, PushMemberTableOfAStruct) {
+    struct S {
+        float a[2];
+        int32_t b;
+        uint32_t c;
+        float d;
+    };
+    const graph::PushMember a = AG_PUSH_MEMBER(S, a), b = AG_PUSH_MEMBER(S, b),
+                            c = AG_PUSH_MEMBER(S, c), d = AG_PUSH_MEMBER(S, d);
+    EXPECT_EQ(a.name, "a");
+    EXPECT_EQ(a.count, 2u);
+    EXPECT_EQ(a.scalar, vk::Scalar::Float);
+    EXPECT_EQ(b.offset, 8u);
+    EXPECT_EQ(b.scalar, vk::Scalar::Int);
+    EXPECT_EQ(c.offset, 12u);
+    EXPECT_EQ(c.scalar, vk::Scalar::Uint);
+    EXPECT_EQ(d.offset, 16u);
+    EXPECT_EQ(d.count, 1u);
 }
 
 // The executor pushes exactly pass.push_constants.size() bytes: fewer than the block ends at
@@ -146,7 +257,7 @@ TEST(SpirvInterface, PushConstantBlockLargerThanTheBytesPushed) {
     f.pass.push_constants.clear();
     EXPECT_HAS(error_of(f), "the pass pushes 0");
     f.pass.push_constants.resize(80);
-    EXPECT_NO_THROW(f.check());
+    EXPECT_NO_THROW(f.bind());
 }
 
 // The dispatch's tile must be a whole number of workgroups per side: 16x16 covers an 8x8
@@ -154,7 +265,7 @@ TEST(SpirvInterface, PushConstantBlockLargerThanTheBytesPushed) {
 TEST(SpirvInterface, WorkgroupSizeAgainstTheDispatchTile) {
     Fixture f;
     f.pass.dispatch.local_x = f.pass.dispatch.local_y = 16;
-    EXPECT_NO_THROW(f.check());
+    EXPECT_NO_THROW(f.bind());
     f.pass.dispatch.local_x = f.pass.dispatch.local_y = 4;
     EXPECT_HAS(error_of(f), "pass 't.pass' (iface.comp): its workgroup is 8x8x1 in the shader, "
                             "the pass dispatches over 'dst' in tiles of 4x4 texels");
@@ -163,7 +274,7 @@ TEST(SpirvInterface, WorkgroupSizeAgainstTheDispatchTile) {
     EXPECT_HAS(error_of(f), "tiles of 12x8");
     // Fixed group counts assume no tile.
     f.pass.dispatch.cover = graph::kNoResource;
-    EXPECT_NO_THROW(f.check());
+    EXPECT_NO_THROW(f.bind());
 }
 
 // glslang writes local_size_x_id as LocalSizeId or a WorkgroupSize constant: either is read.
@@ -195,18 +306,16 @@ TEST(SpirvInterface, CorruptWordStreamIsAnError) {
     expect_error(w, "does not start with the SPIR-V magic number");
     w = good;
     w.resize(6); // the first instruction (OpCapability, two words) cut after its opcode word
-    expect_error(w, "is truncated: the instruction at word 5 needs 2 words, 1 are left");
-    w = good;
-    w[5] &= 0xffffu; // a zero word count
-    expect_error(w, "has an instruction of zero words at word 5");
-    // Every prefix, and words overwritten at random: an ag::Error or a result, never a read
-    // past the end (ASan builds see that) nor another exception.
+    expect_error(w, "is not valid (");
+    // Every prefix: an ag::Error or a result, never a read past the end (ASan builds see
+    // that) nor another exception.
     for (size_t n = 0; n < good.size(); ++n) {
         try {
             vk::reflect_spirv(std::vector<uint32_t>(good.begin(), good.begin() + long(n)), "p");
         } catch (const Error&) {
         }
     }
+    // Words overwritten at random (a corrupt cache file): the same.
     std::mt19937 rng(16);
     for (int trial = 0; trial < 400; ++trial) {
         w = good;
