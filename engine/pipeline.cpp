@@ -250,7 +250,7 @@ Image Pipeline::output(const std::string& name) const {
 }
 
 std::string Pipeline::reload(const std::string& path) {
-    return replace([&] { return config::load_file(path); }, scene_);
+    return replace([&] { return config::load_file(path, config::registry_of(config_)); }, scene_);
 }
 
 } // namespace ag
