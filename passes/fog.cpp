@@ -124,10 +124,10 @@ NodeType fog_node() {
         const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
         graph::Pass pass;
         pass.shader = "fog.comp";
-        pass.uses = {{src, graph::Usage::StorageRead},
-                     {out, graph::Usage::StorageWrite},
-                     {depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
-                     {ctx.frame_constants(), graph::Usage::BufferRead}};
+        pass.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                     {"depth", depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
+                     {"frame", ctx.frame_constants(), graph::Usage::BufferRead}};
         pass.push_constants = graph::push_bytes(push);
         pass.dispatch.cover = out;
         pass.pointwise = "fog";

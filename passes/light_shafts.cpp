@@ -90,10 +90,11 @@ NodeType light_shafts_node() {
         const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
         graph::Pass pass;
         pass.shader = "light_shafts_composite.comp";
-        pass.uses = {{src, graph::Usage::StorageRead},
-                     {out, graph::Usage::StorageWrite},
-                     depth_read,
-                     {shafts, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest}};
+        // By name: the fusable body's reads (pw_light_shafts.glsl) and pw_main's colour.
+        pass.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                     {"depth", depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
+                     {"shafts", shafts, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest}};
         pass.push_constants = graph::push_bytes(c);
         pass.dispatch.cover = out;
         pass.pointwise = "light_shafts";

@@ -226,7 +226,7 @@ std::string pipeline_key(const Graph& g, const Pass& pass) {
     for (uint32_t b = 0; b < pass.uses.size(); ++b) {
         const Use& u = pass.uses[b];
         if (!usage_is_descriptor(u.usage)) continue;
-        k += '\n' + std::to_string(b) + ' ' + usage_name(u.usage);
+        k += '\n' + std::to_string(b) + ' ' + u.binding + ' ' + usage_name(u.usage);
         if (usage_is_image(u.usage))
             k += std::string(" ") + glsl_format(g.resource(u.resource).image.format);
     }
@@ -295,6 +295,7 @@ void Executor::Impl::create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler&
             so.layout = o.layout;
             so.pipeline = o.pipeline;
             so.stages = o.stages;
+            so.binding_of = o.binding_of; // same key: the same names at the same positions
             so.shares_pipeline = true;
         }
 }
