@@ -125,10 +125,9 @@ nodes::FrameConstants Pipeline::frame_constants(const FrameValues& v) const {
         if (!view) fail_input("camera pose: the matrix is singular or not finite");
         std::copy(view->begin(), view->end(), c.view_from_world);
     }
-    if (scene_.camera && scene_.width && scene_.height) {
-        const float aspect =
-            scene_.camera->aspect > 0 ? scene_.camera->aspect : float(scene_.width) / scene_.height;
-        const scene::Mat4 proj = scene::clip_from_view(*scene_.camera, aspect);
+    if (scene_.camera) { // the G-buffer's projection (passes/gbuffer.cpp), the same way
+        const scene::Mat4 proj = scene::clip_from_view(
+            *scene_.camera, scene::aspect_for(*scene_.camera, scene_.width, scene_.height));
         std::copy(proj.begin(), proj.end(), c.clip_from_view);
     }
     const float* prev = prev_view_ ? prev_view_->data() : c.view_from_world;
