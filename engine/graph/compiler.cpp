@@ -1,7 +1,6 @@
 #include "engine/graph/compiler.h"
 
 #include "engine/base/error.h"
-#include "engine/graph/access_override.h"
 #include "engine/graph/fusion.h"
 #include "engine/graph/host_targets.h"
 
@@ -13,30 +12,7 @@
 
 namespace ag::graph {
 
-namespace {
-std::function<void(Usage, PassKind, Access&)>* g_access_override = nullptr;
-Access standard_access(Usage u, PassKind kind);
-} // namespace
-
-AccessOverride::AccessOverride(std::function<void(Usage, PassKind, Access&)> mutate) {
-    if (g_access_override) fail_runtime("AccessOverride: one at a time");
-    g_access_override = new std::function<void(Usage, PassKind, Access&)>(std::move(mutate));
-}
-
-AccessOverride::~AccessOverride() {
-    delete g_access_override;
-    g_access_override = nullptr;
-}
-
 Access access_for(Usage u, PassKind kind) {
-    Access a = standard_access(u, kind);
-    if (g_access_override) (*g_access_override)(u, kind, a);
-    return a;
-}
-
-namespace {
-
-Access standard_access(Usage u, PassKind kind) {
     // Descriptor reads happen in the compute shader, or in a raster pass's vertex and
     // fragment shaders.
     const VkPipelineStageFlags2 sh =
@@ -88,8 +64,6 @@ Access standard_access(Usage u, PassKind kind) {
     }
     return {};
 }
-
-} // namespace
 
 Access import_access() {
     return {VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
@@ -243,47 +217,29 @@ void validate_uses(const Graph& g) {
     }
 }
 
+// Every resource's extent (graph::image_extents: the one walk of the size chains), checked
+// against the side limit and the mip counts.
 std::vector<Extent> resolve_extents(const Graph& g) {
-    const size_t n = g.resources().size();
-    std::vector<Extent> out(n);
-    std::vector<int> state(n, 0); // 0 todo, 1 in progress, 2 done
-    std::function<Extent(ResourceId)> resolve = [&](ResourceId id) -> Extent {
-        if (state[id] == 2) return out[id];
+    std::vector<Extent> out = image_extents(g);
+    for (ResourceId id = 0; id < out.size(); ++id) {
         const Resource& r = g.resource(id);
-        if (state[id] == 1)
-            fail_config("render graph: the size of '" + r.name + "' depends on itself");
-        state[id] = 1;
-        Extent e;
-        if (r.kind == ResourceKind::Image) {
-            const SizeSpec& s = r.image.size;
-            if (s.relative_to == kNoResource) {
-                e = {s.width, s.height};
-            } else {
-                if (s.relative_to >= n || g.resource(s.relative_to).kind != ResourceKind::Image)
-                    fail_config("render graph: '" + r.name + "' is sized relative to a non-image");
-                if (s.num == 0 || s.den == 0)
-                    fail_config("render graph: '" + r.name + "' has a zero size ratio");
-                e = scaled(resolve(s.relative_to), s.num, s.den);
-            }
-            if (e.width == 0 || e.height == 0 || e.width > kMaxImageSide ||
-                e.height > kMaxImageSide)
-                fail_config("render graph: image '" + r.name + "' is " + std::to_string(e.width) +
-                            "x" + std::to_string(e.height) + " (each side must be 1.." +
-                            std::to_string(kMaxImageSide) + ")");
-            if (r.image.mips == 0) fail_config("render graph: image '" + r.name + "' has 0 mips");
-            const uint32_t full = full_mip_count(e);
-            if (r.image.mips > full)
-                fail_config("render graph: image '" + r.name + "' asks for " +
-                            std::to_string(r.image.mips) + " mips; its size allows " +
-                            std::to_string(full));
-        } else if (r.buffer_bytes == 0) {
-            fail_config("render graph: buffer '" + r.name + "' has size 0");
+        const Extent e = out[id];
+        if (r.kind != ResourceKind::Image) {
+            if (r.buffer_bytes == 0)
+                fail_config("render graph: buffer '" + r.name + "' has size 0");
+            continue;
         }
-        state[id] = 2;
-        return out[id] = e;
-    };
-    for (ResourceId i = 0; i < n; ++i)
-        resolve(i);
+        if (e.width == 0 || e.height == 0 || e.width > kMaxImageSide || e.height > kMaxImageSide)
+            fail_config("render graph: image '" + r.name + "' is " + std::to_string(e.width) + "x" +
+                        std::to_string(e.height) + " (each side must be 1.." +
+                        std::to_string(kMaxImageSide) + ")");
+        if (r.image.mips == 0) fail_config("render graph: image '" + r.name + "' has 0 mips");
+        const uint32_t full = full_mip_count(e);
+        if (r.image.mips > full)
+            fail_config("render graph: image '" + r.name + "' asks for " +
+                        std::to_string(r.image.mips) + " mips; its size allows " +
+                        std::to_string(full));
+    }
     return out;
 }
 
@@ -643,7 +599,8 @@ void place_barriers(CompileState& st) {
         for (const Use& u : g.passes()[step.pass].uses) {
             const bool image = g.resource(u.resource).kind == ResourceKind::Image;
             const PassKind kind = g.passes()[step.pass].kind;
-            const Access a = access_for(u.usage, kind);
+            const Access a = st.options.access_table ? st.options.access_table(u.usage, kind)
+                                                     : access_for(u.usage, kind);
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                 Barrier b;
                 b.resource = u.resource;

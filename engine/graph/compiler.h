@@ -4,6 +4,7 @@
 // aliasing of transient images with disjoint lifetimes, and barrier placement (sync2).
 #include "engine/graph/plan.h"
 
+#include <functional>
 
 namespace ag::graph {
 
@@ -12,6 +13,10 @@ struct CompileOptions {
     // Host images at the boundary: their first and last barriers go from / to these states.
     std::vector<HostBoundary> host;
     bool fusion = true; // fuse chains of pointwise passes into one kernel (--no-fusion)
+    // The usage -> stage / access / layout table barriers are placed from; empty: access_for()
+    // (plan.h). Tests give a wrong one to prove the hazard verifier keeps its own statement
+    // of what each usage requires (Verifier.ObjectsToAMutatedCompilerAccessTable).
+    std::function<Access(Usage, PassKind)> access_table;
 };
 
 // Throws ag::Error (Config) with a message naming the passes and resources involved.

@@ -3,6 +3,7 @@
 #include "engine/base/error.h"
 
 #include <algorithm>
+#include <optional>
 
 namespace ag::graph {
 
@@ -199,30 +200,59 @@ uint32_t full_mip_count(Extent e) {
     return mips;
 }
 
-Extent extent_of(const Graph& g, ResourceId id) {
-    // Iterative, so a long chain cannot overflow the stack; a chain longer than the graph
-    // has resources loops.
-    std::vector<const Resource*> chain;
+namespace {
+
+// Follows id's SizeSpec chain to an absolute size, iteratively (a 20,000-pass chain must not
+// overflow the stack), reusing and filling `known` (extents already resolved; may be null).
+Extent walk_size_chain(const Graph& g, ResourceId id, std::vector<std::optional<Extent>>* known) {
+    std::vector<ResourceId> chain;
+    Extent e{};
     for (ResourceId r = id;;) {
         if (r >= g.resources().size() || g.resource(r).kind != ResourceKind::Image)
             fail_config("render graph: '" +
-                        (chain.empty() ? "#" + std::to_string(r) : chain.back()->name) + "' is " +
+                        (chain.empty() ? "#" + std::to_string(r) : g.resource(chain.back()).name) +
+                        "' is " +
                         (chain.empty() ? "not an image" : "sized relative to a non-image"));
+        if (known && (*known)[r]) {
+            e = *(*known)[r];
+            break;
+        }
         const Resource& res = g.resource(r);
         if (chain.size() > g.resources().size())
             fail_config("render graph: the size of '" + res.name + "' depends on itself");
-        chain.push_back(&res);
-        if (res.image.size.relative_to == kNoResource) break;
+        chain.push_back(r);
+        if (res.image.size.relative_to == kNoResource) {
+            e = {res.image.size.width, res.image.size.height};
+            if (known) (*known)[r] = e;
+            chain.pop_back();
+            break;
+        }
         r = res.image.size.relative_to;
     }
-    Extent e{chain.back()->image.size.width, chain.back()->image.size.height};
-    for (size_t i = chain.size() - 1; i-- > 0;) {
-        const SizeSpec& s = chain[i]->image.size;
+    for (size_t i = chain.size(); i-- > 0;) {
+        const Resource& res = g.resource(chain[i]);
+        const SizeSpec& s = res.image.size;
         if (s.num == 0 || s.den == 0)
-            fail_config("render graph: '" + chain[i]->name + "' has a zero size ratio");
+            fail_config("render graph: '" + res.name + "' has a zero size ratio");
         e = scaled(e, s.num, s.den);
+        if (known) (*known)[chain[i]] = e;
     }
     return e;
+}
+
+} // namespace
+
+Extent extent_of(const Graph& g, ResourceId id) {
+    return walk_size_chain(g, id, nullptr);
+}
+
+std::vector<Extent> image_extents(const Graph& g) {
+    const size_t n = g.resources().size();
+    std::vector<std::optional<Extent>> known(n);
+    std::vector<Extent> out(n);
+    for (ResourceId r = 0; r < n; ++r)
+        if (g.resource(r).kind == ResourceKind::Image) out[r] = walk_size_chain(g, r, &known);
+    return out;
 }
 
 } // namespace ag::graph

@@ -245,5 +245,7 @@ template <class T> std::vector<uint8_t> push_bytes(const T& value) {
 // size that depends on itself are errors (fail_config) naming the image, the same that
 // compile() reports.
 Extent extent_of(const Graph& g, ResourceId id);
+// The same for every resource at once (buffers get {0, 0}), each chain walked once.
+std::vector<Extent> image_extents(const Graph& g);
 
 } // namespace ag::graph

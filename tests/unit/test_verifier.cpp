@@ -1,7 +1,6 @@
 // The hazard verifier, tested by mutation: a compiled plan passes; drop or weaken any one
 // barrier and it must object. lavapipe and validation 1.3.239 cannot be relied on for this.
 #include "engine/config/config.h"
-#include "engine/graph/access_override.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
 #include "engine/pipeline.h"
@@ -198,12 +197,13 @@ TEST(Verifier, ObjectsToAMutatedCompilerAccessTable) {
         {Usage::Uniform, "stage", fragment},
     };
     for (const Mutation& m : mutations) {
-        // access_for() itself answers the mutated entry: what a verifier reading the
-        // compiler's table would read too.
-        const AccessOverride mutated([&](Usage u, PassKind, Access& a) {
+        CompileOptions mutated;
+        mutated.access_table = [&](Usage u, PassKind kind) {
+            Access a = access_for(u, kind);
             if (u == m.usage) m.change(a);
-        });
-        EXPECT_FALSE(verify(compile(g)).empty())
+            return a;
+        };
+        EXPECT_FALSE(verify(compile(g, mutated)).empty())
             << usage_name(m.usage) << " with the wrong " << m.what << " went unnoticed";
     }
 }
