@@ -90,8 +90,8 @@ bool linear_kernel(const Params& p) {
     return p.text("kernel") == "linear";
 }
 
-graph::Use read_use(ResourceId r, bool sampled) {
-    graph::Use u{r, sampled ? graph::Usage::Sampled : graph::Usage::StorageRead};
+graph::Use read_use(const char* binding, ResourceId r, bool sampled) {
+    graph::Use u{binding, r, sampled ? graph::Usage::Sampled : graph::Usage::StorageRead};
     u.filter = graph::Filter::Linear;
     return u;
 }
@@ -128,12 +128,12 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
                         "' (bloom): method naive_2d gathers (2r+1)^2 taps; it allows radius_px "
                         "up to 16 (use gaussian, the same blur, for more)");
         const ResourceId out = ctx.image_like("color", in);
-        ctx.compute("",
-                    {.shader = "bloom_naive.comp",
-                     .defines = {"BLEND=" + std::to_string(blend), mode},
-                     .uses = {{in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}},
-                     .push = graph::push_bytes(push),
-                     .cover = out});
+        ctx.compute("", {.shader = "bloom_naive.comp",
+                         .defines = {"BLEND=" + std::to_string(blend), mode},
+                         .uses = {{"src", in, graph::Usage::StorageRead},
+                                  {"dst", out, graph::Usage::StorageWrite}},
+                         .push = graph::push_bytes(push),
+                         .cover = out});
         return out;
     }
 
@@ -145,12 +145,12 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
         GaussPush pre = push;
         pre.g0 = 1.0f;
         pre.radius = 0;
-        ctx.compute("prefilter",
-                    {.shader = "bloom_gauss.comp",
-                     .defines = {"AXIS=0", "PREFILTER=1", mode},
-                     .uses = {{in, graph::Usage::StorageRead}, {t, graph::Usage::StorageWrite}},
-                     .push = graph::push_bytes(pre),
-                     .cover = t});
+        ctx.compute("prefilter", {.shader = "bloom_gauss.comp",
+                                  .defines = {"AXIS=0", "PREFILTER=1", mode},
+                                  .uses = {{"src", in, graph::Usage::StorageRead},
+                                           {"dst", t, graph::Usage::StorageWrite}},
+                                  .push = graph::push_bytes(pre),
+                                  .cover = t});
         src = t;
         src_is_input = false;
     }
@@ -162,7 +162,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
         p.defines = {"AXIS=0", mode};
         if (src_is_input) p.defines.push_back("PREFILTER=1");
         if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
-        p.uses = {read_use(src, sampled), {h, graph::Usage::StorageWrite}};
+        p.uses = {read_use("src", src, sampled), {"dst", h, graph::Usage::StorageWrite}};
         p.push_constants = graph::push_bytes(push);
         p.dispatch.cover = h;
         ctx.add_pass(std::move(p), "blur_h");
@@ -173,9 +173,9 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
         p.shader = "bloom_gauss.comp";
         p.defines = {"AXIS=1", "COMPOSITE=1", "BLEND=" + std::to_string(blend), mode};
         if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
-        p.uses = {read_use(h, sampled),
-                  {out, graph::Usage::StorageWrite},
-                  {in, graph::Usage::StorageRead}};
+        p.uses = {read_use("src", h, sampled),
+                  {"dst", out, graph::Usage::StorageWrite},
+                  {"base", in, graph::Usage::StorageRead}};
         p.push_constants = graph::push_bytes(push);
         p.dispatch.cover = out;
         ctx.add_pass(std::move(p), "blur_v");
@@ -255,8 +255,8 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
             p.defines.push_back("KERNEL_LINEAR=1");
         else
             p.defines.push_back("BLOCK=" + std::to_string(kDownBlock));
-        p.uses = {read_use(down[size_t(k - 1)], sampled),
-                  {down[size_t(k)], graph::Usage::StorageWrite}};
+        p.uses = {read_use("src", down[size_t(k - 1)], sampled),
+                  {"dst", down[size_t(k)], graph::Usage::StorageWrite}};
         p.push_constants = graph::push_bytes(push);
         p.dispatch.cover = down[size_t(k)];
         // The loads kernel: a block of texels per invocation (bloom_down.comp's down_block).
@@ -293,9 +293,9 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
             p.defines.push_back("BLOCK=1"); // 2x2 texels per invocation (up_block)
             p.dispatch.local_x = p.dispatch.local_y = 16;
         }
-        p.uses = {read_use(acc, linear),
-                  {down[size_t(k)], graph::Usage::StorageRead},
-                  {next, graph::Usage::StorageWrite}};
+        p.uses = {read_use("low", acc, linear),
+                  {"other", down[size_t(k)], graph::Usage::StorageRead},
+                  {"dst", next, graph::Usage::StorageWrite}};
         p.push_constants = graph::push_bytes(push);
         p.dispatch.cover = next;
         ctx.add_pass(std::move(p), "up" + std::to_string(k));
@@ -322,8 +322,9 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
                  "SPAN_Y=" + std::to_string(full.h == ay.domain ? reach : reach + 1)};
     if (pre_tent) p.defines.push_back("PRE_TENT=1");
     if (linear) p.defines.push_back("KERNEL_LINEAR=1");
-    p.uses = {
-        read_use(acc, linear), {in, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+    p.uses = {read_use("low", acc, linear),
+              {"other", in, graph::Usage::StorageRead},
+              {"dst", out, graph::Usage::StorageWrite}};
     p.push_constants = graph::push_bytes(push);
     p.dispatch.cover = out;
     // Each invocation composites 2x2 pixels (bloom_up.comp's light_block).

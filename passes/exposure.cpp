@@ -43,6 +43,21 @@ struct ReducePush {
     uint32_t partial_count;
     float speed_up, speed_down; // adaptation: halvings of the gap per second
 };
+// The shaders' push blocks, member by member (checked against their SPIR-V).
+std::vector<graph::PushMember> histogram_push_members() {
+    return {AG_PUSH_MEMBER(HistogramPush, min_log2), AG_PUSH_MEMBER(HistogramPush, bins_per_stop),
+            AG_PUSH_MEMBER(HistogramPush, centre_weight)};
+}
+std::vector<graph::PushMember> average_push_members() {
+    return {AG_PUSH_MEMBER(AveragePush, delta), AG_PUSH_MEMBER(AveragePush, centre_weight)};
+}
+std::vector<graph::PushMember> reduce_push_members() {
+    return {AG_PUSH_MEMBER(ReducePush, min_log2), AG_PUSH_MEMBER(ReducePush, bin_width),
+            AG_PUSH_MEMBER(ReducePush, low),      AG_PUSH_MEMBER(ReducePush, high),
+            AG_PUSH_MEMBER(ReducePush, log2_key), AG_PUSH_MEMBER(ReducePush, min_ev),
+            AG_PUSH_MEMBER(ReducePush, max_ev),   AG_PUSH_MEMBER(ReducePush, partial_count),
+            AG_PUSH_MEMBER(ReducePush, speed_up), AG_PUSH_MEMBER(ReducePush, speed_down)};
+}
 
 std::string num(double v) {
     std::ostringstream s;
@@ -148,32 +163,36 @@ NodeType exposure_node() {
                 ctx.graph.create_buffer(ctx.id + ".histogram", kBins * 4);
             graph::Pass clear;
             clear.shader = "exposure_clear.comp";
-            clear.uses = {{hist, graph::Usage::BufferWrite}};
+            clear.uses = {{"histogram", hist, graph::Usage::BufferWrite}};
             ctx.add_pass(std::move(clear), "clear");
 
             graph::Pass accumulate;
             accumulate.shader = "exposure_histogram.comp";
-            accumulate.uses = {{src, graph::Usage::StorageRead},
-                               {hist, graph::Usage::BufferReadWrite}};
+            accumulate.uses = {{"src", src, graph::Usage::StorageRead},
+                               {"histogram", hist, graph::Usage::BufferReadWrite}};
+            accumulate.push_members = histogram_push_members();
             accumulate.push_constants = graph::push_bytes(
                 HistogramPush{float(lo_ev), float(kBins / (hi_ev - lo_ev)), centre});
             accumulate.dispatch.groups_x = kMeterGroups;
             ctx.add_pass(std::move(accumulate), "histogram");
 
             meter.defines = {"HISTOGRAM"};
-            meter.uses = {{hist, graph::Usage::BufferRead}, {result, graph::Usage::BufferWrite}};
+            meter.uses = {{"histogram", hist, graph::Usage::BufferRead},
+                          {"result", result, graph::Usage::BufferWrite}};
         } else {
             const graph::ResourceId partials =
                 ctx.graph.create_buffer(ctx.id + ".partials", kMeterGroups * 8);
             graph::Pass sums;
             sums.shader = "exposure_average.comp";
-            sums.uses = {{src, graph::Usage::StorageRead}, {partials, graph::Usage::BufferWrite}};
+            sums.uses = {{"src", src, graph::Usage::StorageRead},
+                         {"partials", partials, graph::Usage::BufferWrite}};
+            sums.push_members = average_push_members();
             sums.push_constants = graph::push_bytes(AveragePush{float(p.number("delta")), centre});
             sums.dispatch.groups_x = kMeterGroups;
             ctx.add_pass(std::move(sums), "average");
 
-            meter.uses = {{partials, graph::Usage::BufferRead},
-                          {result, graph::Usage::BufferWrite}};
+            meter.uses = {{"partials", partials, graph::Usage::BufferRead},
+                          {"result", result, graph::Usage::BufferWrite}};
         }
         if (p.text("adaptation") == "progressive") {
             // The adapted EV100 is the node's state: read last frame's, write this frame's.
@@ -181,10 +200,11 @@ NodeType exposure_node() {
             reduce.speed_down = float(p.number("speed_down"));
             auto [prev, next] = ctx.history_buffer("adapted_ev", 16);
             meter.defines.push_back("ADAPT");
-            meter.uses.push_back({prev, graph::Usage::BufferRead});
-            meter.uses.push_back({next, graph::Usage::BufferWrite});
-            meter.uses.push_back({ctx.frame_constants(), graph::Usage::BufferRead});
+            meter.uses.push_back({"prev", prev, graph::Usage::BufferRead});
+            meter.uses.push_back({"next", next, graph::Usage::BufferWrite});
+            meter.uses.push_back({kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead});
         }
+        meter.push_members = reduce_push_members();
         meter.push_constants = graph::push_bytes(reduce);
         ctx.add_pass(std::move(meter), "meter");
 

@@ -7,6 +7,10 @@ namespace {
 struct FxaaPush {
     float edge_threshold, edge_threshold_min, subpixel;
 };
+std::vector<graph::PushMember> fxaa_push_members() {
+    return {AG_PUSH_MEMBER(FxaaPush, edge_threshold), AG_PUSH_MEMBER(FxaaPush, edge_threshold_min),
+            AG_PUSH_MEMBER(FxaaPush, subpixel)};
+}
 } // namespace
 
 NodeType fxaa_node() {
@@ -38,23 +42,24 @@ NodeType fxaa_node() {
         const Params& p = ctx.params;
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId luma = ctx.image_like("luma", src, graph::Format::R16F);
-        ctx.compute("luma",
-                    {.shader = "fxaa_luma.comp",
-                     .defines = ctx.defines_of({"input"}),
-                     .uses = {{src, graph::Usage::StorageRead}, {luma, graph::Usage::StorageWrite}},
-                     .cover = luma});
+        ctx.compute("luma", {.shader = "fxaa_luma.comp",
+                             .defines = ctx.defines_of({"input"}),
+                             .uses = {{"src", src, graph::Usage::StorageRead},
+                                      {"dst", luma, graph::Usage::StorageWrite}},
+                             .cover = luma});
 
         const graph::ResourceId out = ctx.image_like("color", src);
         const bool bilinear = p.text("sampling") == "bilinear";
         const graph::Usage read = bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead;
         ctx.compute("", {.shader = "fxaa.comp",
                          .defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")},
-                         .uses = {{src, read, 0, 1, graph::Filter::Linear},
-                                  {luma, read, 0, 1, graph::Filter::Linear},
-                                  {out, graph::Usage::StorageWrite}},
+                         .uses = {{"color", src, read, 0, 1, graph::Filter::Linear},
+                                  {"luma", luma, read, 0, 1, graph::Filter::Linear},
+                                  {"dst", out, graph::Usage::StorageWrite}},
                          .push = graph::push_bytes(FxaaPush{float(p.number("edge_threshold")),
                                                             float(p.number("edge_threshold_min")),
                                                             float(p.number("subpixel"))}),
+                         .push_members = fxaa_push_members(),
                          .cover = out});
         ctx.outputs["color"] = out;
     };

@@ -83,15 +83,15 @@ NodeType lens_flare_node() {
         const graph::ResourceId bright = ctx.graph.create_image(ctx.id + ".bright", bright_desc);
 
         ctx.compute("threshold", {.shader = "lens_flare_threshold.comp",
-                                  .uses = {{src, graph::Usage::Sampled},
-                                           {bright, graph::Usage::StorageWrite, 0, 1}},
+                                  .uses = {{"src", src, graph::Usage::Sampled},
+                                           {"bright", bright, graph::Usage::StorageWrite, 0, 1}},
                                   .push = graph::push_bytes(float(p.number("threshold"))),
                                   .cover = bright});
         for (uint32_t m = 1; m < bright_desc.mips; ++m) {
             graph::Pass down;
             down.shader = "lens_flare_down.comp";
-            down.uses = {{bright, graph::Usage::Sampled, m - 1, 1},
-                         {bright, graph::Usage::StorageWrite, m, 1}};
+            down.uses = {{"src", bright, graph::Usage::Sampled, m - 1, 1},
+                         {"dst", bright, graph::Usage::StorageWrite, m, 1}};
             down.dispatch.cover = bright;
             down.dispatch.mip = m;
             ctx.add_pass(std::move(down), "down" + std::to_string(m));
@@ -116,8 +116,8 @@ NodeType lens_flare_node() {
         graph::Pass ghosts;
         ghosts.shader = "lens_flare_ghosts.comp";
         if (push.chroma > 0) ghosts.defines = {"CHROMA"};
-        ghosts.uses = {{bright, graph::Usage::Sampled, 0, bright_desc.mips},
-                       {flare, graph::Usage::StorageWrite}};
+        ghosts.uses = {{"bright", bright, graph::Usage::Sampled, 0, bright_desc.mips},
+                       {"flare", flare, graph::Usage::StorageWrite}};
         ghosts.push_constants = graph::push_bytes(push);
         ghosts.dispatch.cover = flare;
         ctx.add_pass(std::move(ghosts), "ghosts");

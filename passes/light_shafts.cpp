@@ -4,8 +4,8 @@
 // colour (fusable with what follows). See shaders/light_shafts*.comp. The sun's convention
 // is fog's (passes/fog.h): world +Y up, azimuth from -Z towards +X.
 #include "engine/base/error.h"
-#include "passes/fog.h"
 #include "engine/nodes/view.h"
+#include "passes/fog.h"
 
 #include <algorithm>
 
@@ -60,12 +60,13 @@ NodeType light_shafts_node() {
         require_depth_like_color(ctx, src, depth);
         const std::string res = p.text("resolution");
         const int scale = res == "full" ? 1 : res == "half" ? 2 : 4;
-        const graph::Use depth_read{depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest};
+        const graph::Use depth_read{"depth", depth, graph::Usage::Sampled,
+                                    0,       1,     graph::Filter::Nearest};
 
         const graph::ResourceId mask =
             ctx.image_like("mask", depth, graph::Format::RGBA16F, 1, uint32_t(scale));
         ctx.compute("mask", {.shader = "light_shafts_mask.comp",
-                             .uses = {depth_read, {mask, graph::Usage::StorageWrite}},
+                             .uses = {depth_read, {"mask", mask, graph::Usage::StorageWrite}},
                              .push = graph::push_bytes(int32_t(scale)),
                              .cover = mask});
 
@@ -79,12 +80,13 @@ NodeType light_shafts_node() {
         g.decay = float(p.number("decay"));
         g.samples = p.integer("samples");
         const graph::ResourceId shafts = ctx.image_like("shafts", mask);
-        ctx.compute("gather", {.shader = "light_shafts.comp",
-                               .uses = {{mask, graph::Usage::Sampled},
-                                        {ctx.frame_constants(), graph::Usage::BufferRead},
-                                        {shafts, graph::Usage::StorageWrite}},
-                               .push = graph::push_bytes(g),
-                               .cover = shafts});
+        ctx.compute("gather",
+                    {.shader = "light_shafts.comp",
+                     .uses = {{"mask", mask, graph::Usage::Sampled},
+                              {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead},
+                              {"shafts", shafts, graph::Usage::StorageWrite}},
+                     .push = graph::push_bytes(g),
+                     .cover = shafts});
 
         const CompositePush c{float(scale), float(1.0 / p.number("depth_sigma"))};
         const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);

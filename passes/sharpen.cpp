@@ -39,7 +39,8 @@ NodeType sharpen_node() {
         // of neighbouring pixels share most taps, and lavapipe is bound by the loads.
         p.defines.push_back("BX=" + std::to_string(kBlockX));
         p.defines.push_back("BY=" + std::to_string(kBlockY));
-        p.uses = {{src, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+        p.uses = {{"src", src, graph::Usage::StorageRead},
+                  {"dst", out, graph::Usage::StorageWrite}};
         p.push_constants = graph::push_bytes(peak);
         p.dispatch.cover = out;
         p.dispatch.local_x = 8 * kBlockX;

@@ -46,7 +46,8 @@ ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId dep
     if (normal == graph::kNoResource) {
         p.shader = "normals_from_depth.comp";
         p.defines = {"GUIDE=1"};
-        p.uses = {{depth, Usage::StorageRead}, {guide, Usage::StorageWrite}};
+        p.uses = {{"depth_img", depth, Usage::StorageRead},
+                  {"normal_img", guide, Usage::StorageWrite}};
     } else {
         p.shader = "ssao_guide.comp";
         p.uses = {{depth, Usage::StorageRead},

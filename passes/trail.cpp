@@ -30,11 +30,11 @@ NodeType trail_node() {
         // 4x1 pixels per invocation (trail.comp): measured on lavapipe at 1080p ~0.75x the
         // time of one pixel (the per-invocation work and the blend factor's pow amortised).
         p.defines = {"BX=4"};
-        p.uses = {{src, graph::Usage::StorageRead},
-                  {prev, graph::Usage::StorageRead},
-                  {next, graph::Usage::StorageWrite},
-                  {out, graph::Usage::StorageWrite},
-                  {ctx.frame_constants(), graph::Usage::BufferRead}};
+        p.uses = {{"src", src, graph::Usage::StorageRead},
+                  {"prev", prev, graph::Usage::StorageRead},
+                  {"next", next, graph::Usage::StorageWrite},
+                  {"dst", out, graph::Usage::StorageWrite},
+                  {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}};
         p.push_constants = graph::push_bytes(float(ctx.params.number("alpha")));
         p.dispatch.cover = out;
         p.dispatch.local_x = 8 * 4;

@@ -31,12 +31,12 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D src;
 vec3 load_src(ivec2 q) { return texelFetch(src, q, 0).rgb; }
 #else
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
 vec3 load_src(ivec2 q) { return imageLoad(src, q).rgb; }
 #endif
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst;
+layout(binding = 1, AG_FMT_dst) uniform writeonly image2D dst;
 #if COMPOSITE
-layout(binding = 2, AG_FMT_2) uniform readonly image2D base;
+layout(binding = 2, AG_FMT_base) uniform readonly image2D base;
 #endif
 layout(push_constant) uniform Params {
     float g0; // centre weight (1 / sum of all weights)

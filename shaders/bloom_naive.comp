@@ -5,8 +5,8 @@
 #extension GL_GOOGLE_include_directive : require
 #include "bloom.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
+layout(binding = 1, AG_FMT_dst) uniform writeonly image2D dst;
 layout(push_constant) uniform Params {
     float g0; // 1D centre weight (1 / sum of the 1D weights)
     float r0; // g(1) / g(0) = exp(-1 / (2 sigma^2))

@@ -36,12 +36,12 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D low;
 vec3 load_low(ivec2 q) { return texelFetch(low, q, 0).rgb; }
 #else
-layout(binding = 0, AG_FMT_0) uniform readonly image2D low;
+layout(binding = 0, AG_FMT_low) uniform readonly image2D low;
 vec3 load_low(ivec2 q) { return imageLoad(low, q).rgb; }
 #endif
 // COMPOSITE: the node input; otherwise this level's downsample.
-layout(binding = 1, AG_FMT_1) uniform readonly image2D other;
-layout(binding = 2, AG_FMT_2) uniform writeonly image2D dst;
+layout(binding = 1, AG_FMT_other) uniform readonly image2D other;
+layout(binding = 2, AG_FMT_dst) uniform writeonly image2D dst;
 layout(push_constant) uniform Params {
     ivec2 low_size;
     ivec2 size;   // the destination image

@@ -6,8 +6,8 @@
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 layout(local_size_x = 256) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
-layout(std430, binding = 1) writeonly buffer Partials { vec2 sums[]; } part;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
+layout(std430, binding = 1) writeonly buffer Partials { vec2 sums[]; } partials;
 layout(push_constant) uniform Params {
     float delta;
     float centre_weight;
@@ -33,5 +33,5 @@ void main() {
         barrier();
         if (lane < k) partial[lane] += partial[lane + k];
     }
-    if (lane == 0u) part.sums[gl_WorkGroupID.x] = partial[0];
+    if (lane == 0u) partials.sums[gl_WorkGroupID.x] = partial[0];
 }

@@ -8,8 +8,8 @@
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 layout(local_size_x = 256) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
-layout(std430, binding = 1) buffer Histogram { uint bins[256]; } h;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
+layout(std430, binding = 1) buffer Histogram { uint bins[256]; } histogram;
 layout(push_constant) uniform Params {
     float min_log2;
     float bins_per_stop; // 256 / (max_log2 - min_log2)
@@ -42,5 +42,5 @@ void main() {
     }
     barrier();
     const uint count = local_bins[lane];
-    if (count != 0u) atomicAdd(h.bins[lane], count);
+    if (count != 0u) atomicAdd(histogram.bins[lane], count);
 }

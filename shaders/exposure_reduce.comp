@@ -15,9 +15,9 @@
 #include "common.glsl"
 layout(local_size_x = 1) in;
 #ifdef HISTOGRAM
-layout(std430, binding = 0) readonly buffer Histogram { uint bins[256]; } h;
+layout(std430, binding = 0) readonly buffer Histogram { uint bins[256]; } histogram;
 #else
-layout(std430, binding = 0) readonly buffer Partials { vec2 sums[]; } part;
+layout(std430, binding = 0) readonly buffer Partials { vec2 sums[]; } partials;
 #endif
 layout(std430, binding = 1) writeonly buffer Result {
     float scale;        // what exposure_apply multiplies by
@@ -56,11 +56,11 @@ void main() {
     float mean_log2 = pc.min_log2, total = 0.0;
 #ifdef HISTOGRAM
     for (uint b = 0u; b < 256u; ++b)
-        total += float(h.bins[b]);
+        total += float(histogram.bins[b]);
     const float lo = total * pc.low, hi = total * pc.high;
     float cum = 0.0, sum = 0.0, wsum = 0.0;
     for (uint b = 0u; b < 256u; ++b) {
-        const float c = float(h.bins[b]);
+        const float c = float(histogram.bins[b]);
         const float inside = min(cum + c, hi) - max(cum, lo);
         if (inside > 0.0) {
             sum += inside * (pc.min_log2 + (float(b) + 0.5) * pc.bin_width);
@@ -73,8 +73,8 @@ void main() {
 #else
     float sum = 0.0;
     for (uint g = 0u; g < pc.partial_count; ++g) {
-        sum += part.sums[g].x;
-        total += part.sums[g].y;
+        sum += partials.sums[g].x;
+        total += partials.sums[g].y;
     }
     if (total > 0.0) mean_log2 = sum / total * 1.4426950408889634; // ln → log2
 #endif

@@ -31,10 +31,10 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D color; // linear, clamp to edge
 layout(binding = 1) uniform sampler2D luma;  // linear, clamp to edge
 #else
-layout(binding = 0, AG_FMT_0) uniform readonly image2D color;
-layout(binding = 1, AG_FMT_1) uniform readonly image2D luma;
+layout(binding = 0, AG_FMT_color) uniform readonly image2D color;
+layout(binding = 1, AG_FMT_luma) uniform readonly image2D luma;
 #endif
-layout(binding = 2, AG_FMT_2) uniform writeonly image2D dst;
+layout(binding = 2, AG_FMT_dst) uniform writeonly image2D dst;
 layout(push_constant) uniform Params {
     float edge_threshold;
     float edge_threshold_min;

@@ -10,8 +10,8 @@
 #define ENCODED 0
 #endif
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
+layout(binding = 1, AG_FMT_dst) uniform writeonly image2D dst;
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);

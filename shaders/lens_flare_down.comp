@@ -3,7 +3,7 @@
 // the shrunk ghosts read a prefiltered source instead of skipping over small lights.
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D src; // the previous mip only
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst;
+layout(binding = 1, AG_FMT_dst) uniform writeonly image2D dst;
 
 void main() {
     const ivec2 p = ivec2(gl_GlobalInvocationID.xy);

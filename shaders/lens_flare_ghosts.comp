@@ -12,7 +12,7 @@
 #include "common.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D bright; // all mips
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D flare;
+layout(binding = 1, AG_FMT_flare) uniform writeonly image2D flare;
 layout(push_constant) uniform Params {
     vec4 t[2];   // 1 / s_k for k < count
     vec4 lod[2]; // max(0, log2 |t_k|), clamped to the mips there are

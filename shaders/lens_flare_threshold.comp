@@ -7,7 +7,7 @@
 #include "common.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D src;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D bright;
+layout(binding = 1, AG_FMT_bright) uniform writeonly image2D bright;
 layout(push_constant) uniform Params { float threshold; } pc;
 
 void main() {

@@ -8,7 +8,7 @@
 #include "view.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D depth;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D mask;
+layout(binding = 1, AG_FMT_mask) uniform writeonly image2D mask;
 layout(push_constant) uniform Push { int scale; } pc;
 
 float guide_depth(float d) { return ag_is_sky(d) ? AG_HALF_MAX : min(d, AG_HALF_MAX); }

@@ -20,8 +20,8 @@
 #define PERCEPTUAL 1
 #endif
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
+layout(binding = 1, AG_FMT_dst) uniform writeonly image2D dst;
 layout(push_constant) uniform Params {
     float peak; // -1 / lerp(8, 5, sharpness)
 }

@@ -5,10 +5,10 @@
 #include "common.glsl"
 #include "frame.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
-layout(binding = 1, AG_FMT_1) uniform readonly image2D prev;
-layout(binding = 2, AG_FMT_2) uniform writeonly image2D next;
-layout(binding = 3, AG_FMT_3) uniform writeonly image2D dst;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
+layout(binding = 1, AG_FMT_prev) uniform readonly image2D prev;
+layout(binding = 2, AG_FMT_next) uniform writeonly image2D next;
+layout(binding = 3, AG_FMT_dst) uniform writeonly image2D dst;
 layout(push_constant) uniform Params { float alpha; } pc;
 
 // BX pixels of a row per invocation (passes/trail.cpp dispatches 8*BX x 8 per group); every

@@ -131,8 +131,8 @@ class GraphBuild {
             const ResourceId raw = available_["scene.color"];
             const ResourceId clean = ctx.image_like("color.sanitized", raw);
             ctx.compute("sanitize", {.shader = "sanitize.comp",
-                                     .uses = {{raw, graph::Usage::StorageRead},
-                                              {clean, graph::Usage::StorageWrite}},
+                                     .uses = {{"src", raw, graph::Usage::StorageRead},
+                                              {"dst", clean, graph::Usage::StorageWrite}},
                                      .cover = clean});
             available_["scene.color"] = clean;
         }

@@ -90,6 +90,8 @@ struct ConstantData {
 // time, camera (this and the previous frame's), projection and jitter. The struct
 // FrameConstants is generated from shaders/include/frame_members.glsl, their one definition.
 inline constexpr const char* kFrameConstants = "frame";
+// The shader variable of that buffer (frame.glsl), the name a pass bound by name gives its use.
+inline constexpr const char* kFrameVariable = "ag_frame";
 
 struct NodeType;
 

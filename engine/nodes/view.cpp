@@ -26,7 +26,8 @@ graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth)
     graph::Pass p;
     p.shader = "normals_from_depth.comp";
     const graph::ResourceId out = ctx.image_like("normal.reconstructed", depth);
-    p.uses = {{depth, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+    p.uses = {{"depth_img", depth, graph::Usage::StorageRead},
+              {"normal_img", out, graph::Usage::StorageWrite}};
     p.dispatch.cover = out;
     p.push_constants = graph::push_bytes(v);
     ctx.add_pass(std::move(p), "normals_from_depth");
@@ -37,12 +38,13 @@ graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth) 
     const ViewProjection v = view_projection(ctx, "motion from depth");
     const graph::ResourceId out =
         ctx.image_like("motion.from_depth", depth, graph::Format::RGBA32F);
-    ctx.compute("motion_from_depth", {.shader = "motion_from_depth.comp",
-                                      .uses = {{depth, graph::Usage::StorageRead},
-                                               {out, graph::Usage::StorageWrite},
-                                               {ctx.frame_constants(), graph::Usage::BufferRead}},
-                                      .push = graph::push_bytes(v),
-                                      .cover = out});
+    ctx.compute("motion_from_depth",
+                {.shader = "motion_from_depth.comp",
+                 .uses = {{"depth_img", depth, graph::Usage::StorageRead},
+                          {"motion_img", out, graph::Usage::StorageWrite},
+                          {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
+                 .push = graph::push_bytes(v),
+                 .cover = out});
     return out;
 }
 

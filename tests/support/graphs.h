@@ -28,6 +28,12 @@ struct GraphBuilder {
         p.name = name;
         p.shader = shader;
         p.uses = std::move(uses);
+        // The copy shader binds by name: a two-use pass on it is its src and dst.
+        if (shader == "sanitize.comp" && p.uses.size() == 2 && p.uses[0].binding.empty() &&
+            p.uses[1].binding.empty()) {
+            p.uses[0].binding = "src";
+            p.uses[1].binding = "dst";
+        }
         p.never_cull = never_cull;
         for (auto& u : p.uses)
             if (graph::usage_writes(u.usage) && graph::usage_is_image(u.usage))

@@ -13,7 +13,7 @@ TEST(Shipped, ShadersAndConfigsAreBuiltIntoTheLibrary) {
     // The default compiler reads no directory: every source comes from the library.
     vk::ShaderCompiler c("", "");
     EXPECT_TRUE(c.shader_dir().empty());
-    EXPECT_FALSE(c.compile("bloom_down.comp", {"AG_FMT_0=rgba16f", "AG_FMT_1=rgba16f"}).empty());
+    EXPECT_FALSE(c.compile("bloom_down.comp", {"AG_FMT_src=rgba16f", "AG_FMT_dst=rgba16f"}).empty());
     EXPECT_TRUE(shipped::shader("include/common.glsl").has_value());
     EXPECT_EQ(shipped::load_config("default.json").nodes.size(), 5u);
     try {
