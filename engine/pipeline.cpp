@@ -2,6 +2,7 @@
 
 #include "engine/base/error.h"
 #include "engine/base/scene_slots.h"
+#include "engine/frame_jitter.h"
 #include "engine/graph/verifier.h"
 #include "engine/scene/camera_math.h"
 
@@ -102,7 +103,9 @@ void Pipeline::upload_constants(graph::Executor& executor, const config::BuiltGr
 nodes::FrameConstants Pipeline::frame_constants(const FrameValues& v) const {
     if (!(v.dt_s >= 0.0f) || !std::isfinite(v.dt_s))
         fail_input("frame time dt_s must be finite and >= 0, got " + std::to_string(v.dt_s));
-    for (float j : v.jitter_px)
+    // The host's, else the sequence's where the graph wants it (engine/frame_jitter.h).
+    const std::array<float, 2> jitter = frame_jitter(config_, scene_, v.jitter_px, frames_);
+    for (float j : jitter)
         if (!std::isfinite(j) || std::fabs(j) > 1.0f)
             fail_input("jitter_px must be finite and within one pixel, got " + std::to_string(j));
     nodes::FrameConstants c{};
@@ -111,8 +114,8 @@ nodes::FrameConstants Pipeline::frame_constants(const FrameValues& v) const {
     c.history_valid = frames_ > 0 ? 1u : 0u;
     c.shot_frame = v.shot_frame;
     c.time_s = float(time_s_);
-    c.jitter_px[0] = v.jitter_px[0];
-    c.jitter_px[1] = v.jitter_px[1];
+    c.jitter_px[0] = jitter[0];
+    c.jitter_px[1] = jitter[1];
     const scene::Mat4 identity = scene::identity();
     std::copy(identity.begin(), identity.end(), c.view_from_world);
     std::copy(identity.begin(), identity.end(), c.clip_from_view);

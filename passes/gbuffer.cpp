@@ -7,8 +7,8 @@
 // camera records the next frame without a rebuild. The projection (field of view,
 // near/far) is a push constant of the build, like the screen-space nodes' tan_half.
 #include "engine/base/error.h"
-#include "engine/scene/camera_math.h"
 #include "engine/nodes/node.h"
+#include "engine/scene/camera_math.h"
 
 #include <algorithm>
 #include <cstring>
@@ -157,6 +157,8 @@ NodeType gbuffer_node() {
         if (location == 0) attach("color", graph::Format::RGBA16F, {0, 0, 0, 1}, "OUT_COLOR");
         p.uses.push_back({image("zbuffer", graph::Format::D32F), graph::Usage::DepthAttachment});
         p.defines.push_back("LIGHT_COUNT=" + std::to_string(lights.size()));
+        p.defines.push_back("AG_WIDTH_PX=" + std::to_string(ctx.width)); // jitter_px to clip
+        p.defines.push_back("AG_HEIGHT_PX=" + std::to_string(ctx.height));
 
         Push push{};
         const scene::Mat4 clip = scene::clip_from_view(cam, aspect);

@@ -4,6 +4,11 @@
 // view matrix is the frame's (frame constants), the projection the build's (push constant).
 #define AG_FRAME_BINDING 4
 #include "frame.glsl"
+// The frame's size (passes/gbuffer.cpp), to take jitter_px (engine/nodes/jitter.h) to clip.
+#ifndef AG_WIDTH_PX
+#define AG_WIDTH_PX 1
+#define AG_HEIGHT_PX 1
+#endif
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
@@ -42,4 +47,5 @@ void main() {
     emissive = m.emissive;
     metal_rough = m.metal_rough.xy;
     gl_Position = pc.clip * v;
+    gl_Position.xy += 2.0 * ag_frame.jitter_px / vec2(AG_WIDTH_PX, AG_HEIGHT_PX) * gl_Position.w;
 }

@@ -21,7 +21,9 @@ layout(push_constant) uniform Push {
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(p, ivec2(pc.size)))) return;
-    vec2 pixel = vec2(p) + 0.5;
+    // The unjittered image point this pixel's sample shows (engine/nodes/jitter.h), so the
+    // motion is the unjittered one: history on the pixel grid is fetched at pixel + motion.
+    vec2 pixel = vec2(p) + 0.5 - ag_frame.jitter_px;
     float d = imageLoad(depth_img, p).r;
     bool sky = ag_is_sky(d);
     // Both views are rigid, so the product is too; one inverse per invocation.

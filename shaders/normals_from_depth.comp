@@ -14,6 +14,18 @@
 #if GUIDE
 #include "ssao.glsl"
 #endif
+// UNJITTER (engine/nodes/view.cpp): positions from the unjittered image point each pixel's
+// sample shows, p + 0.5 - jitter_px (engine/nodes/jitter.h), read from the frame constants.
+#ifndef UNJITTER
+#define UNJITTER 0
+#endif
+#if UNJITTER
+#define AG_FRAME_BINDING 2
+#include "frame.glsl"
+vec2 ag_jitter() { return ag_frame.jitter_px; }
+#else
+vec2 ag_jitter() { return vec2(0.0); }
+#endif
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_0) uniform readonly image2D depth_img;
 layout(binding = 1, AG_FMT_1) uniform writeonly image2D normal_img;
@@ -28,7 +40,9 @@ float depth_at(ivec2 p) {
     return imageLoad(depth_img, p).r;
 }
 
-vec3 position_at(ivec2 p, float d) { return ag_view_position(vec2(p) + 0.5, d, pc.tan_half, pc.size); }
+vec3 position_at(ivec2 p, float d) {
+    return ag_view_position(vec2(p) + 0.5 - ag_jitter(), d, pc.tan_half, pc.size);
+}
 
 // The tangent along one axis: from the centre to the neighbour that fits better. A missing
 // neighbour (sky, outside) loses; with both missing the axis has no tangent.

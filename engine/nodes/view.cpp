@@ -26,7 +26,10 @@ graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth)
     graph::Pass p;
     p.shader = "normals_from_depth.comp";
     const graph::ResourceId out = ctx.image_like("normal.reconstructed", depth);
-    p.uses = {{depth, graph::Usage::StorageRead}, {out, graph::Usage::StorageWrite}};
+    p.defines = {"UNJITTER=1"}; // a jittered depth's positions (engine/nodes/jitter.h)
+    p.uses = {{depth, graph::Usage::StorageRead},
+              {out, graph::Usage::StorageWrite},
+              {ctx.frame_constants(), graph::Usage::BufferRead}};
     p.dispatch.cover = out;
     p.push_constants = graph::push_bytes(v);
     ctx.add_pass(std::move(p), "normals_from_depth");
