@@ -24,6 +24,7 @@ NodeType fxaa_node();
 NodeType sharpen_node();
 NodeType depth_of_field_node();
 NodeType ssao_node();
+NodeType taa_node();
 
 const Registry& builtin_nodes() {
     // One per line, in documentation order (the lecture's pipeline order).
@@ -34,6 +35,7 @@ const Registry& builtin_nodes() {
         ssr_node(),
         fog_node(),
         light_shafts_node(),
+        taa_node(),
         exposure_node(),
         depth_of_field_node(),
         bloom_node(),

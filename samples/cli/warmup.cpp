@@ -43,6 +43,12 @@ WarmUp warm_up_frames(const config::GraphConfig& config, double dt_s) {
                 << " per frame) decays from an HDR gap of " << int64_t(kTrailGap)
                 << " below half a code after the graph's tail";
             add(frames_to_decay(1.0 - a, kTrailGap, kHalfCode / kTailGain), why.str());
+        } else if (n.type == "taa") {
+            const double feedback = n.params.value("feedback", 0.12);
+            why << "taa '" << n.id << "' (feedback " << feedback
+                << " per frame) converges from a history gap of 1 in its weighted space below "
+                   "half a code after the graph's tail";
+            add(frames_to_decay(1.0 - feedback, 1.0, kHalfCode / kTailGain), why.str());
         } else if (n.type == "exposure") {
             const std::string mode = n.params.value("mode", std::string("fixed"));
             const std::string adaptation = n.params.value("adaptation", std::string("progressive"));

@@ -32,6 +32,15 @@ struct WarmUp {
 //   exposure (auto, progressive): the EV gap shrinks by 2^(-dt speed) per frame, speed the
 //     slower of speed_up and speed_down; from a gap of kExposureGapEv (a cut from interior
 //     to daylight) to below log2(1 + 0.5/255) EV, half a code at white.
+//   taa (shaders/taa.comp): its history lives in the 1/(1 + luma)-weighted YCoCg space,
+//     luma in [0, 1), so a cold and a warm history differ by at most 1 there; both are
+//     clipped to the same frame's box (toward its centre: taken as not widening the gap,
+//     which the shard test checks) and blended with the same frame, so the gap shrinks by
+//     (1 - feedback) per frame, whatever dt. Back in linear light a gap d grows by the inverse
+//     weighting's slope 1 / (1 - luma)^2 (2^16 at a linear luma of 255) and the tail's; kTailGain
+//     stands for both (a highlight above 255 in front of a steep tail may keep a code of
+//     difference). W is the least k with (1 - feedback)^k <= 0.5/255 / kTailGain: 136 frames at the
+//     default 0.12. (The CLI's sequences are EXR frames, which nothing jitters.)
 // Nodes without history (film grain is seeded per frame, not carried) need none.
 inline constexpr double kExposureGapEv = 10.0;
 inline constexpr double kTrailGap = 65504.0;

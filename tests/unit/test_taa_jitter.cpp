@@ -82,6 +82,10 @@ config::SceneInfo info_for(const scene::Scene& s) {
 
 const char* kDepthGraph = R"({"version": "1.0", "passes": [],
   "outputs": {"depth": "scene.depth"}})";
+const char* kTaaGraph = R"({"version": "1.0",
+  "passes": [{"id": "aa", "type": "taa", "inputs": {"color": "scene.color"}}],
+  "outputs": {"final": "aa.color", "depth": "scene.depth"}})";
+
 class TaaJitterRaster : public test::VulkanTest {};
 
 // The worst difference between the rendered depth and the plane's closed form seen through
@@ -116,6 +120,30 @@ TEST_F(TaaJitterRaster, AJitteredRenderMovesByTheOffset) {
         EXPECT_LT(worst_error(d, j), 1e-4) << j[0] << "," << j[1];
         EXPECT_GT(worst_error(d, {0, 0}), 2e-3) << "the offset did move the image";
     }
+}
+
+// A graph with taa wants jitter: with none given, the pipeline takes the sequence's offset
+// for its frame count; a host's own wins; taa with "jitter": false asks for none.
+TEST_F(TaaJitterRaster, ThePipelinePicksTheSequenceUnlessTheHostGivesOne) {
+    const scene::Scene s = tilted_plane();
+    Pipeline p(*ctx, *shaders, config::parse(kTaaGraph, "jitter.json"), info_for(s));
+    EXPECT_TRUE(wants_jitter(p.config()));
+    for (uint64_t f = 0; f < 3; ++f) {
+        p.run({});
+        EXPECT_LT(worst_error(p.output("depth"), nodes::jitter_for_frame(f)), 1e-4) << f;
+    }
+    FrameInputs host;
+    host.jitter_px = {0.125f, -0.25f};
+    p.run(host);
+    EXPECT_LT(worst_error(p.output("depth"), host.jitter_px), 1e-4) << "the host's own wins";
+
+    config::GraphConfig off = config::parse(kTaaGraph, "jitter.json");
+    off.nodes[0].params["jitter"] = false;
+    Pipeline q(*ctx, *shaders, off, info_for(s));
+    EXPECT_FALSE(wants_jitter(q.config()));
+    q.run({});
+    q.run({});
+    EXPECT_LT(worst_error(q.output("depth"), {0, 0}), 1e-4) << "jitter off: none";
 }
 
 // Motion from depth under jitter (shaders/motion_from_depth.comp): a pixel's sample shows the
