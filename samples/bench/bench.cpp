@@ -5,8 +5,8 @@
 // Writes a CSV (and prints a table); scripts/plot_performance.py turns the CSV into
 // docs/performance.md and a plot. A benchmark measures: nothing here asserts a time.
 #include "embedding.h"
-#include "engine/config/config.h"
 #include "engine/base/error.h"
+#include "engine/config/config.h"
 #include "engine/io/exr.h"
 #include "engine/metrics/colour.h"
 #include "engine/metrics/compare.h"
@@ -26,6 +26,11 @@
 #include <vector>
 
 namespace ag::bench {
+
+// The taa section (rows_taa.cpp, --taa): speed in copies at w x h, the error against the
+// supersampled truth at measure_w x measure_h.
+void taa_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_t w, uint32_t h,
+                 uint32_t measure_w, uint32_t measure_h, int runs);
 
 Image cached_truth(const Settings& s, const std::string& key, const std::function<Image()>& make) {
     const std::filesystem::path path = std::filesystem::path(s.cache_dir) / (key + ".exr");
@@ -187,6 +192,7 @@ struct Args {
     bool warm = false;       // --warm-start: only the default graph's warm start and setup split
     bool long_chain = false; // --long-chain: only the long gamma chains (whole_graph.cpp)
     bool embedding = false;  // --embedding: only the embedding section (embedding.cpp)
+    bool taa = false;        // --taa: only the taa section (rows_taa.cpp), at --size
     std::string md;          // --md: the performance.md whose embedding section it rewrites
     uint32_t embed_width = 1920, embed_height = 1080;
 };
@@ -254,6 +260,8 @@ int main(int argc, char** argv) {
             a.long_chain = true;
         } else if (s == "--embedding") {
             a.embedding = true;
+        } else if (s == "--taa") {
+            a.taa = true;
         } else if (s == "--embedding-size") {
             if (!parse_size(next(), a.embed_width, a.embed_height)) {
                 std::cerr << "--embedding-size: expected WxH\n";
@@ -266,7 +274,7 @@ int main(int argc, char** argv) {
                 << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
                    "[--csv out.csv] [--cache dir] [--filter node[,node...]] [--graph-csv out.csv] "
                    "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json] "
-                   "[--warm-start] [--long-chain] "
+                   "[--warm-start] [--long-chain] [--taa] "
                    "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
         }
@@ -284,6 +292,11 @@ int main(int argc, char** argv) {
             return 0;
         }
         const Settings& set = a.settings;
+        if (a.taa) {
+            taa_section(ctx, shaders, set.width, set.height, set.scene_width, set.scene_height,
+                        a.runs);
+            return 0;
+        }
         if (a.long_chain) {
             long_chains(ctx, nullptr);
             return 0;
