@@ -28,9 +28,10 @@
 namespace ag::bench {
 
 // The taa section (rows_taa.cpp, --taa): speed in copies at w x h, the error against the
-// supersampled truth at measure_w x measure_h.
+// supersampled truth at measure_w x measure_h; `image`: where to write the still camera's
+// images side by side ("": nowhere).
 void taa_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_t w, uint32_t h,
-                 uint32_t measure_w, uint32_t measure_h, int runs);
+                 uint32_t measure_w, uint32_t measure_h, int runs, const std::string& image);
 
 Image cached_truth(const Settings& s, const std::string& key, const std::function<Image()>& make) {
     const std::filesystem::path path = std::filesystem::path(s.cache_dir) / (key + ".exr");
@@ -193,6 +194,7 @@ struct Args {
     bool long_chain = false; // --long-chain: only the long gamma chains (whole_graph.cpp)
     bool embedding = false;  // --embedding: only the embedding section (embedding.cpp)
     bool taa = false;        // --taa: only the taa section (rows_taa.cpp), at --size
+    std::string taa_image;   // --taa-image: its still-camera picture
     std::string md;          // --md: the performance.md whose embedding section it rewrites
     uint32_t embed_width = 1920, embed_height = 1080;
 };
@@ -262,6 +264,8 @@ int main(int argc, char** argv) {
             a.embedding = true;
         } else if (s == "--taa") {
             a.taa = true;
+        } else if (s == "--taa-image") {
+            a.taa_image = next();
         } else if (s == "--embedding-size") {
             if (!parse_size(next(), a.embed_width, a.embed_height)) {
                 std::cerr << "--embedding-size: expected WxH\n";
@@ -274,7 +278,7 @@ int main(int argc, char** argv) {
                 << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
                    "[--csv out.csv] [--cache dir] [--filter node[,node...]] [--graph-csv out.csv] "
                    "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json] "
-                   "[--warm-start] [--long-chain] [--taa] "
+                   "[--warm-start] [--long-chain] [--taa [--taa-image out.png]] "
                    "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
         }
@@ -294,7 +298,7 @@ int main(int argc, char** argv) {
         const Settings& set = a.settings;
         if (a.taa) {
             taa_section(ctx, shaders, set.width, set.height, set.scene_width, set.scene_height,
-                        a.runs);
+                        a.runs, a.taa_image);
             return 0;
         }
         if (a.long_chain) {

@@ -1,5 +1,5 @@
-// The TAA section of afterglow-bench (--taa: speed at --size, errors at --scene-size, whose
-// truth renders every frame 64 times): the taa node's cost per frame in
+// The TAA section of afterglow-bench (--taa [--taa-image out.png]: speed at --size, errors
+// at --scene-size, whose truth renders every frame 64 times): the taa node's cost per frame in
 // copies beside FXAA's and the motion it reads, and its error against the supersampled truth
 // (tests/support/taa_measures.h) on the demo scene: a still camera after 1, 4, 8 and 16
 // frames, the orbit of 24 frames (edges, disoccluded pixels), and the thin lines'
@@ -7,6 +7,8 @@
 #include "rows.h"
 #include "support/taa_measures.h"
 
+#include "engine/io/png.h"
+#include "engine/metrics/colour.h"
 #include "engine/scene/demo_scene.h"
 
 #include <algorithm>
@@ -24,6 +26,25 @@ struct Timed {
     std::vector<std::vector<double>> ms;                   // per row, per run
 };
 
+// The still camera's images side by side (no AA, FXAA, TAA after 16 frames, the truth), a
+// crop of `crop` pixels around the image centre, each pixel `zoom` x zoom, sRGB-encoded.
+void write_strip(const std::string& path, const test::taa::Still& st, uint32_t crop, int zoom) {
+    const Image* parts[4] = {&st.none_img, &st.fxaa_img, &st.taa_img, &st.truth_img};
+    const uint32_t cw = std::min(crop, st.none_img.width), ch = std::min(crop, st.none_img.height);
+    const uint32_t x0 = (st.none_img.width - cw) / 2, y0 = (st.none_img.height - ch) / 2;
+    const uint32_t gap = 2, z = uint32_t(zoom);
+    Image out(4 * cw * z + 3 * gap, ch * z, 3, 1.0f);
+    for (int k = 0; k < 4; ++k)
+        for (uint32_t y = 0; y < ch * z; ++y)
+            for (uint32_t x = 0; x < cw * z; ++x) {
+                const float* v = parts[k]->at(x0 + x / z, y0 + y / z);
+                float* o = out.at(uint32_t(k) * (cw * z + gap) + x, y);
+                for (int c = 0; c < 3; ++c)
+                    o[c] = float(metrics::linear_to_srgb(std::clamp(double(v[c]), 0.0, 1.0)));
+            }
+    write_png(path, out);
+}
+
 double median_of(std::vector<double> v) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
@@ -37,7 +58,7 @@ std::string graph(const std::string& passes, const std::string& out) {
 } // namespace
 
 void taa_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_t w, uint32_t h,
-                 uint32_t measure_w, uint32_t measure_h, int runs) {
+                 uint32_t measure_w, uint32_t measure_h, int runs, const std::string& image) {
     const scene::Scene s = scene::demo_scene();
     const config::SceneInfo info = test::taa::scene_info(s, w, h);
     std::vector<Timed> timed;
@@ -92,6 +113,10 @@ void taa_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_t w, uint
                 st.fxaa);
     for (int i = 0; i < 4; ++i)
         std::printf("| TAA, %d frames | %.4f |\n", test::taa::kStillFrames[i], st.taa[i]);
+    if (!image.empty()) {
+        write_strip(image, st, 96, 3);
+        std::printf("\nwrote %s (no AA | FXAA | TAA, 16 frames | truth)\n", image.c_str());
+    }
     const test::taa::Path p = test::taa::orbit(ctx, shaders, s, {0.0f, 0.5f, -4.0f}, 0.5, w, h);
     std::printf("\nOrbit, 24 frames at 0.5 deg/frame, mean over frames %d-23:\n\n"
                 "| method | edge RMSE | RMSE in pixels disoccluded in the last %d frames |\n"

@@ -198,7 +198,8 @@ inline Pipeline aa_pipeline(vk::Context& ctx, vk::ShaderCompiler& shaders, const
 struct Still {
     size_t edge_px = 0;
     double none = 0, fxaa = 0;
-    double taa[4] = {}; // after kStillFrames[i] frames
+    double taa[4] = {};                           // after kStillFrames[i] frames
+    Image none_img, fxaa_img, taa_img, truth_img; // the outputs (TAA's after 16 frames)
 };
 inline constexpr int kStillFrames[4] = {1, 4, 8, 16};
 inline Still still_camera(vk::Context& ctx, vk::ShaderCompiler& shaders, const scene::Scene& s,
@@ -212,12 +213,16 @@ inline Still still_camera(vk::Context& ctx, vk::ShaderCompiler& shaders, const s
     Pipeline taa = aa_pipeline(ctx, shaders, s, "taa", w, h);
     none.run({});
     fxaa.run({});
-    r.none = rmse(none.output("final"), truth.mean, truth.edges);
-    r.fxaa = rmse(fxaa.output("final"), truth.mean, truth.edges);
+    r.none_img = none.output("final");
+    r.fxaa_img = fxaa.output("final");
+    r.none = rmse(r.none_img, truth.mean, truth.edges);
+    r.fxaa = rmse(r.fxaa_img, truth.mean, truth.edges);
     for (int n = 1, i = 0; n <= kStillFrames[3]; ++n) {
         taa.run({}); // the pipeline's own jitter phase for frame n - 1
         if (n == kStillFrames[i]) r.taa[i++] = rmse(taa.output("final"), truth.mean, truth.edges);
     }
+    r.taa_img = taa.output("final");
+    r.truth_img = truth.mean;
     return r;
 }
 

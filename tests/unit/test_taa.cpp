@@ -125,7 +125,22 @@ std::vector<Weighted> taa_step(const std::vector<Weighted>& history, const Image
     return out;
 }
 
-class Taa : public test::VulkanTest {};
+class Taa : public test::VulkanTest {
+  protected:
+    // taa reading the host's motion, and a first frame for it: the texture, standing still.
+    Pipeline motion_pipeline(double gamma) {
+        return Pipeline(
+            *ctx, *shaders,
+            config::parse(taa_graph(R"(, "motion": "scene.motion")", 0.12, gamma), "taa.json"),
+            host_scene({"color", "motion"}));
+    }
+    static FrameInputs still_frame() {
+        FrameInputs f;
+        f.slots["motion"] = Image(kW, kH, 4, 0.0f);
+        f.color = texture(0);
+        return f;
+    }
+};
 
 } // namespace
 
@@ -182,12 +197,8 @@ TEST_F(Taa, BlendsTheClippedHistoryByTheFeedbackAndResetsOnACut) {
 // With the motion left out, the stale history shows.
 TEST_F(Taa, ReprojectsTheHistoryByTheMotion) {
     auto run = [&](bool with_motion) {
-        Pipeline p(*ctx, *shaders,
-                   config::parse(taa_graph(R"(, "motion": "scene.motion")", 0.12, 4.0), "taa.json"),
-                   host_scene({"color", "motion"}));
-        FrameInputs f;
-        f.slots["motion"] = Image(kW, kH, 4, 0.0f);
-        f.color = texture(0);
+        Pipeline p = motion_pipeline(4.0);
+        FrameInputs f = still_frame();
         p.run(f);
         f.color = texture(3);
         if (with_motion)
@@ -233,7 +244,9 @@ TEST_F(Taa, RejectsTheHistoryWhereTheDepthSaysDisoccluded) {
             const bool deep_inside = x >= 17 && x < 31 && y >= 11 && y < 29;
             const bool deep_outside = !(x >= 15 && x < 33 && y >= 9 && y < 31);
             const double d = std::fabs(out.at(x, y)[1] - f.color.at(x, y)[1]) / f.color.at(x, y)[1];
-            if (deep_inside) ASSERT_LT(d, kTol) << x << "," << y << ": disoccluded, no history";
+            if (deep_inside) {
+                ASSERT_LT(d, kTol) << x << "," << y << ": disoccluded, no history";
+            }
             if (deep_outside) {
                 ++outside;
                 kept += d > 0.01;
@@ -246,12 +259,8 @@ TEST_F(Taa, RejectsTheHistoryWhereTheDepthSaysDisoccluded) {
 // this frame, nothing non-finite reaches the output or the history (the next frames stay
 // finite), and the colour's NaN and Inf (sanitised by the graph's first pass) neither.
 TEST_F(Taa, NonFiniteMotionOrColourDoesNotPoisonTheHistory) {
-    Pipeline p(*ctx, *shaders,
-               config::parse(taa_graph(R"(, "motion": "scene.motion")", 0.12, 1.0), "taa.json"),
-               host_scene({"color", "motion"}));
-    FrameInputs f;
-    f.slots["motion"] = Image(kW, kH, 4, 0.0f);
-    f.color = texture(0);
+    Pipeline p = motion_pipeline(1.0);
+    FrameInputs f = still_frame();
     p.run(f);
     Image& m = f.slots["motion"];
     const float bad[4] = {NAN, INFINITY, -INFINITY, 3e38f};

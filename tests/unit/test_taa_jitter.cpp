@@ -6,6 +6,7 @@
 #include "engine/nodes/jitter.h"
 #include "engine/pipeline.h"
 #include "engine/scene/camera_math.h"
+#include "support/taa_measures.h"
 #include "support/vulkan_test.h"
 
 #include <cmath>
@@ -72,12 +73,7 @@ double plane_depth(double u, double v) {
 }
 
 config::SceneInfo info_for(const scene::Scene& s) {
-    config::SceneInfo info;
-    info.width = kW;
-    info.height = kH;
-    info.scene = &s;
-    info.camera = s.camera;
-    return info;
+    return test::taa::scene_info(s, kW, kH);
 }
 
 const char* kDepthGraph = R"({"version": "1.0", "passes": [],
