@@ -26,8 +26,10 @@ graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth)
     graph::Pass p;
     p.shader = "normals_from_depth.comp";
     const graph::ResourceId out = ctx.image_like("normal.reconstructed", depth);
+    p.defines = {"UNJITTER=1"}; // a jittered depth's positions (engine/nodes/jitter.h)
     p.uses = {{"depth_img", depth, graph::Usage::StorageRead},
-              {"normal_img", out, graph::Usage::StorageWrite}};
+              {"normal_img", out, graph::Usage::StorageWrite},
+              {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}};
     p.dispatch.cover = out;
     p.push_constants = graph::push_bytes(v);
     ctx.add_pass(std::move(p), "normals_from_depth");
