@@ -24,6 +24,7 @@ NodeType fxaa_node();
 NodeType sharpen_node();
 NodeType depth_of_field_node();
 NodeType ssao_node();
+NodeType motion_blur_node();
 
 const Registry& builtin_nodes() {
     // One per line, in documentation order (the lecture's pipeline order).
@@ -36,6 +37,7 @@ const Registry& builtin_nodes() {
         light_shafts_node(),
         exposure_node(),
         depth_of_field_node(),
+        motion_blur_node(),
         bloom_node(),
         glow_node(),
         lens_flare_node(),
