@@ -86,6 +86,7 @@ std::vector<Row> rows(const Settings& s) {
     ssao_rows(r, s);
     ssr_rows(r, s);
     fog_rows(r, s);
+    motion_blur_rows(r, s);
     return r;
 }
 
@@ -164,6 +165,7 @@ void setup(const Row& row, const Settings& set, const Image& frame, config::Scen
         scene.slots = {"color"};
         if (in.depth) scene.slots.insert("depth");
         if (in.normal) scene.slots.insert("normal");
+        for (const auto& [slot, img] : in.slots) scene.slots.insert(slot);
     } else {
         scene.width = set.width;
         scene.height = set.height;
