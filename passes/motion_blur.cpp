@@ -12,7 +12,8 @@
 // trailing, so the blurred image stays registered on the frame's sharp colour and depth
 // (the blur's centroid is where the surface is in this frame), at the cost of extrapolating
 // the motion half a shutter forward at constant velocity. NaN or Inf motion is no blur;
-// longer than max_radius_px keeps its direction (shaders/include/motion_blur.glsl).
+// longer than max_radius_px keeps its direction (shaders/include/motion_blur.glsl). The
+// slot's .w (no previous position) is not read: the convention puts motion 0 there.
 #include "engine/nodes/node.h"
 
 #include <cstdint>
