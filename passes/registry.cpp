@@ -25,6 +25,7 @@ NodeType sharpen_node();
 NodeType depth_of_field_node();
 NodeType ssao_node();
 NodeType taa_node();
+NodeType motion_blur_node();
 
 const Registry& builtin_nodes() {
     // One per line, in documentation order (the lecture's pipeline order).
@@ -38,6 +39,7 @@ const Registry& builtin_nodes() {
         taa_node(),
         exposure_node(),
         depth_of_field_node(),
+        motion_blur_node(),
         bloom_node(),
         glow_node(),
         lens_flare_node(),
