@@ -206,7 +206,7 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
                               .uses = {{color, graph::Usage::StorageRead},
                                        {depth, graph::Usage::StorageRead},
                                        linear_read(near),
-                                       linear_read(far),
+                                       {far, graph::Usage::StorageRead},
                                        {out, graph::Usage::StorageWrite}},
                               .push = graph::push_bytes(c),
                               .cover = out});

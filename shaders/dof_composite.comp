@@ -1,18 +1,17 @@
 #version 460
 // depth_of_field (gather): full resolution composite. The background is the sharp input,
 // blended into the far field over CoC diameters IN_FOCUS .. 2 IN_FOCUS; the near field
-// (premultiplied) goes over it: out = near.rgb + (1 - near.a) * background. Both fields are
-// upsampled bilinearly, one linear-filtered fetch each (lavapipe filters in fp32; the
-// weights here are 1/4 and 3/4, exact at any sub-texel precision); the far field only from
-// texels where it was computed: dof_gather.comp stores it as (rgb, 1) or (0, 0, 0, 0), which
-// is premultiplied by its alpha, so the filtered fetch is the alpha-weighted sum.
+// (premultiplied) goes over it: out = near.rgb + (1 - near.a) * background. The near field
+// is upsampled bilinearly, one linear-filtered fetch (lavapipe filters in fp32; the
+// weights here are 1/4 and 3/4, exact at any sub-texel precision). The far field is
+// upsampled by the same weights over the texels of this pixel's layer only (far_field).
 #extension GL_GOOGLE_include_directive : require
 #include "dof.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_0) uniform readonly image2D color_img;
 layout(binding = 1, AG_FMT_1) uniform readonly image2D depth_img;
 layout(binding = 2) uniform sampler2D near_img;
-layout(binding = 3) uniform sampler2D far_img;
+layout(binding = 3, AG_FMT_3) uniform readonly image2D far_img; // rgb, a = the texel's CoC
 layout(binding = 4, AG_FMT_4) uniform writeonly image2D out_img;
 layout(push_constant) uniform Push {
     float scale, inv_focus, max_coc, sharp, wide;
@@ -45,6 +44,60 @@ vec3 small_field(ivec2 p, float coc, vec3 centre) {
     return wsum > 0.0 ? sum / wsum : centre;
 }
 
+const float PI = 3.14159265358979;
+
+// The far field at pixel p of CoC `coc`: the bilinear weights of the four texels around
+// it, each texel kept only where it belongs to p's layer by the far field's rule of
+// dof_gather.comp (at p's depth or behind: its CoC no smaller than p's, less a pixel). A
+// 2x2 block an object in front touches carries that object's CoC (dof_prefilter.comp), so
+// its colour is not spread over the blurred background around the object (issue 25: a
+// 40x highlight behind the focus grew by 2-3 px); what of that object does reach p is
+// spill()'s. `boundary`: a texel was left out. Returns the weight kept (0: none).
+float far_field(ivec2 p, float coc, out vec3 rgb, out bool boundary) {
+    ivec2 hs = imageSize(far_img);
+    vec2 u = (vec2(p) + 0.5) * 0.5 - 0.5; // p in texel units, texel centres at integers
+    ivec2 base = ivec2(floor(u));
+    vec2 f = u - vec2(base);
+    vec3 sum = vec3(0.0);
+    float wsum = 0.0;
+    boundary = false;
+    for (int k = 0; k < 4; ++k) {
+        ivec2 o = ivec2(k & 1, k >> 1);
+        vec4 s = imageLoad(far_img, clamp(base + o, ivec2(0), hs - 1));
+        bool layer = s.a > 0.5 * AG_DOF_NO_FIELD && s.a >= coc - 1.0;
+        boundary = boundary || !layer;
+        vec2 bw = mix(vec2(1.0) - f, f, vec2(o));
+        float w = layer ? bw.x * bw.y : 0.0;
+        sum += w * s.rgb;
+        wsum += w;
+    }
+    rgb = wsum > 0.0 ? sum / wsum : vec3(0.0);
+    return wsum;
+}
+
+// Scatter as gather for the pixels in front of p's layer and not in the near field (CoC
+// within +-wide): each pixel q within 2 px whose own disc (radius |CoC_q| / 2) reaches p
+// gives it cover / disc area of its colour, premultiplied (Jimenez 2014's coverage rule),
+// laid over p's background. An in-focus object then spreads by its own CoC only: not at
+// all under half a pixel (issue 25's highlight), a little for a 1.5 px one.
+vec4 spill(ivec2 p, float coc) {
+    ivec2 size = imageSize(color_img);
+    vec4 acc = vec4(0.0);
+    for (int j = -2; j <= 2; ++j)
+        for (int i = -2; i <= 2; ++i) {
+            float d = length(vec2(i, j));
+            ivec2 q = clamp(p + ivec2(i, j), ivec2(0), size - 1);
+            float cq = ag_dof_coc(imageLoad(depth_img, q).r, pc.scale, pc.inv_focus, pc.max_coc);
+            float r = 0.5 * abs(cq);
+            if (!(cq < coc - 1.0) || cq < -pc.wide || r + 0.5 <= d) continue;
+            float rr = max(r, 0.5);
+            float w = ag_dof_cover(r, d) / (PI * rr * rr);
+            acc += vec4(imageLoad(color_img, q).rgb * w, w);
+        }
+    // More than full coverage is the estimate's noise (as in the near field).
+    return acc.a > 1.0 ? acc / acc.a : acc;
+}
+
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (ag_outside(p, imageSize(out_img))) return;
@@ -56,15 +109,21 @@ void main() {
     float ac = abs(coc);
     // The far field only where the crossfade to it has begun (fetches are what costs here).
     vec4 near = textureLod(near_img, uv, 0.0);
-    vec4 far = ac > pc.wide - 1.0 ? textureLod(far_img, uv, 0.0) : vec4(0.0);
+    vec3 far = vec3(0.0);
+    bool boundary = false;
+    float far_w = ac > pc.wide - 1.0 ? far_field(p, coc, far, boundary) : 0.0;
     // Small CoCs: the full-resolution field; wide ones: the half-resolution field, whose
     // gather radius is reduced so its 2x2 box and bilinear upsample make up the rest of
     // the disc's variance; a one-pixel crossfade between them.
     vec3 bg = sharp.rgb;
     if (ac > pc.sharp) {
-        float t = far.a > 0.0 ? clamp(ac - (pc.wide - 1.0), 0.0, 1.0) : 0.0;
+        float t = far_w > 0.0 ? clamp(ac - (pc.wide - 1.0), 0.0, 1.0) : 0.0;
         vec3 small = t < 1.0 ? small_field(p, coc, sharp.rgb) : vec3(0.0);
-        bg = t > 0.0 ? mix(small, far.rgb / far.a, t) : small;
+        bg = t > 0.0 ? mix(small, far, t) : small;
+        if (boundary) {
+            vec4 s = spill(p, coc);
+            bg = s.rgb + (1.0 - s.a) * bg;
+        }
     }
     vec3 c = near.rgb + (1.0 - near.a) * bg;
     imageStore(out_img, p, vec4(c, sharp.a));

@@ -11,7 +11,9 @@
 //         within its radius at its depth or behind it, each radius clamped to the pixel's
 //         (Jimenez: a sample behind the pixel is hidden by it), normalised. Samples in front
 //         of it are left out, so a sharp foreground never bleeds into the blurred
-//         background behind it.
+//         background behind it. Stored as (rgb, the texel's signed CoC), or kNoField where
+//         it was not computed: the composite's upsample keeps a texel only where its layer
+//         reaches the pixel (dof_composite.comp).
 // Samples lie on up to RINGS concentric rings of 8k samples (ring k), an even density over
 // the disc, fewer rings for small discs; distances are measured to the texel actually read.
 #extension GL_GOOGLE_include_directive : require
@@ -96,7 +98,7 @@ void main() {
         if (near.a > 1.0) near /= near.a;
     }
 
-    vec4 far = vec4(0.0);
+    vec4 far = vec4(0.0, 0.0, 0.0, AG_DOF_NO_FIELD);
     if (abs(centre.a) > pc.sharp) {
         // The pixel's own field: samples at its depth or behind it (CoC no smaller than its
         // own, less a pixel), radii clamped to its own.
@@ -119,7 +121,7 @@ void main() {
                 acc += vec4(s.rgb * w, w);
             }
         }
-        if (acc.a > 0.0) far = vec4(acc.rgb / acc.a, 1.0);
+        if (acc.a > 0.0) far = vec4(acc.rgb / acc.a, centre.a);
     }
     imageStore(near_img, p, near);
     imageStore(far_img, p, far);

@@ -20,4 +20,8 @@ float ag_dof_coc(float depth, float scale, float inv_focus, float max_coc) {
 // ramp at its rim, so coverage is continuous in r and d.
 float ag_dof_cover(float r, float d) { return clamp(r - d + 0.5, 0.0, 1.0); }
 
+// The far field's alpha where it was not computed (dof_gather.comp); CoCs are capped at
+// +-256 px, so no CoC is this low.
+const float AG_DOF_NO_FIELD = -1024.0;
+
 #endif

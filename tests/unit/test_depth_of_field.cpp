@@ -2,8 +2,8 @@
 // its thin-lens render (silhouettes and interiors apart), and the hard cases: the sky,
 // focus at the pixel's depth, tiny and odd sizes, no bleeding of a sharp foreground with
 // the gather method, a flat field, and the optional node on a frame without depth.
-#include "engine/config/config.h"
 #include "engine/base/error.h"
+#include "engine/config/config.h"
 #include "engine/io/png.h"
 #include "engine/pipeline.h"
 #include "engine/scene/demo_scene.h"
@@ -348,9 +348,10 @@ Truth ray_trace(const scene::Scene& s, uint32_t w, uint32_t h, const Lens& lens,
 // ray tracer's own primary colour and depth as the input, so the error is the method's.
 // Each must beat the pinhole input's own error (the "no depth of field" answer) on
 // interiors and silhouettes alike, and the gather must beat the blend on silhouettes.
-// Measured at 160x90 / 128x96 (RMSE, linear): demo blend 0.074 / 0.011, gather 0.069 /
-// 0.010, pinhole 0.079 / 0.013; corner blend 0.076 / 0.020, gather 0.058 / 0.017,
-// pinhole 0.109 / 0.026 (silhouettes / interiors).
+// Measured at 160x90 / 128x96 (RMSE, linear): demo blend 0.074 / 0.011, gather 0.070 /
+// 0.010, pinhole 0.079 / 0.013; corner blend 0.076 / 0.020, gather 0.054 / 0.017,
+// pinhole 0.109 / 0.026 (silhouettes / interiors). (Gather before issue 25's layer rule in
+// the far field's upsample: demo 0.069, corner 0.058.)
 // Bounds "measured + 10 %": they catch a change in the figures, they claim no accuracy.
 constexpr double kRegressionGuard = 1.1;
 
@@ -368,13 +369,13 @@ TEST_F(DepthOfField, BothMethodsApproachTheThinLensRender) {
     // aperture (focal / 0.35) makes sky CoC ~ 4.5 px and the near ball ~ 12 px.
     const Lens demo_lens{derived_focal_mm(demo.camera, dw, dh), 0.35,
                          double(*demo.camera.focus_distance_m)};
-    const Case cases[] = {{"demo", demo, dw, dh, demo_lens, {{0.0736, 0.0109}, {0.0687, 0.0100}}},
+    const Case cases[] = {{"demo", demo, dw, dh, demo_lens, {{0.0736, 0.0109}, {0.0695, 0.0100}}},
                           {"corner",
                            corner_scene(),
                            128,
                            96,
                            Lens{50.0, 0.25, 3.2},
-                           {{0.0755, 0.0202}, {0.0579, 0.0171}}}};
+                           {{0.0755, 0.0202}, {0.0544, 0.0171}}}};
     for (const Case& c : cases) {
         // 144 lens samples: the thin-lens render's own noise (a 12x12 stratified disc) is
         // ~1 % of a contrast, well below the errors compared here.
@@ -681,4 +682,144 @@ TEST_F(DepthOfField, BeatsThePinholeAtARealisticSize) {
     EXPECT_LT(inr[0].rmse, 0.95 * pin_i.rmse) << "blend, interiors";
     EXPECT_GT(sil[0].rmse, pin_s.rmse) << "blend, silhouettes: the known failure now passes; "
                                           "turn this into the claim";
+}
+
+namespace {
+
+// Issue 25's hard case: a 40x-white emissive sphere 0.3 m *behind* the focus plane (its
+// CoC under a pixel) in front of a striped background 3 m further back, 35 mm at f/0.35
+// focused at 4.6 m, the field of view of a 36 mm sensor. The thin lens keeps the sphere
+// sharp: a lens ray through a focus-plane point beside the sphere diverges from it by at
+// most its CoC radius (0.3 px) at the sphere's depth. `shift_px` moves the sphere on the
+// image (sub-pixel, or to the border) at the case's size.
+struct BehindFocusCase {
+    const char* name;
+    uint32_t w, h;
+    double shift_x_px, shift_y_px;
+};
+
+constexpr double kFocusM = 4.6, kSphereDepthM = 4.9, kSphereRadiusM = 0.11;
+
+scene::Scene behind_focus_scene(const BehindFocusCase& c, double* centre_px) {
+    test::Builder b;
+    const int dim = b.material({0, 0, 0}, {0.25f, 0.3f, 0.35f});
+    const int lit = b.material({0, 0, 0}, {0.9f, 0.85f, 0.7f});
+    const int hot = b.material({0, 0, 0}, {40.0f, 40.0f, 40.0f});
+    // Vertical stripes 0.15 m wide (~9 px at 480x270), so the background's 4 px blur
+    // differs from its pinhole image everywhere, not only at the sphere.
+    const float zb = -float(kSphereDepthM + 3.0);
+    for (int i = -40; i < 40; ++i) {
+        const float x0 = 0.15f * float(i), x1 = x0 + 0.15f;
+        b.quad({x0, -6, zb}, {x1, -6, zb}, {x1, 6, zb}, {x0, 6, zb}, i % 2 ? dim : lit);
+    }
+    // yfov of a 35 mm lens on a 36 mm-wide sensor at this aspect.
+    const double tan_half_y = 18.0 / 35.0 * double(c.h) / double(c.w);
+    const double ppt = 0.5 * double(c.h) / tan_half_y;
+    const double sx = c.shift_x_px * kSphereDepthM / ppt, sy = -c.shift_y_px * kSphereDepthM / ppt;
+    b.sphere({float(sx), float(sy), -float(kSphereDepthM)}, float(kSphereRadiusM), 48, 24, hot);
+    b.s.camera = test::look_at({0, 0, 0}, {0, 0, -1}, 2.0 * std::atan(tan_half_y));
+    centre_px[0] = 0.5 * c.w + c.shift_x_px;
+    centre_px[1] = 0.5 * c.h + c.shift_y_px;
+    return b.s;
+}
+
+// Mean over rgb of the pixels whose centres lie within [r0, r1) of `centre`.
+double ring_mean(const Image& img, const double* centre, double r0, double r1) {
+    double sum = 0;
+    size_t n = 0;
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x) {
+            const double d = std::hypot(x + 0.5 - centre[0], y + 0.5 - centre[1]);
+            if (d < r0 || d >= r1) continue;
+            for (int k = 0; k < 3; ++k)
+                sum += img.at(x, y)[k];
+            n += 3;
+        }
+    return n ? sum / double(n) : 0.0;
+}
+
+// Sum over rgb / 3 in the square of side `side` around `centre` (clipped to the image).
+double window_energy(const Image& img, const double* centre, double side) {
+    double e = 0;
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x)
+            if (std::fabs(x + 0.5 - centre[0]) < 0.5 * side &&
+                std::fabs(y + 0.5 - centre[1]) < 0.5 * side)
+                for (int k = 0; k < 3; ++k)
+                    e += img.at(x, y)[k] / 3.0;
+    return e;
+}
+
+} // namespace
+
+// The gather must keep the sphere sharp: a background pixel may take a sample only where
+// that sample's own disc reaches it (scatter as gather, Jimenez 2014); before, the half-
+// resolution field of the 2x2 blocks the sphere touched was spread over the background by
+// the upsample (issue 25: profile at 13 px 2.35 against the truth's 0.69, +4 % energy in a
+// 40-px window, whole frame 1.04x the pinhole's error).
+TEST_F(DepthOfField, HighlightBehindTheFocusStaysSharp) {
+    const Lens lens{35.0, 0.35, kFocusM};
+    const BehindFocusCase cases[] = {{"480x270", 480, 270, 0.0, 0.0},
+                                     {"481x271 shifted 0.37 px", 481, 271, 20.37, -10.71},
+                                     {"480x270 at the border", 480, 270, -236.0, 40.5},
+                                     {"241x137 shifted 0.5 px", 241, 137, 0.5, 0.5}};
+    for (const BehindFocusCase& c : cases) {
+        SCOPED_TRACE(c.name);
+        double centre[2];
+        const scene::Scene s = behind_focus_scene(c, centre);
+        const Truth t = ray_trace(s, c.w, c.h, lens, 64);
+        const test::PrimaryInput in = test::primary_input(t.prim, s.camera, false);
+        const Image out = run(lens.params("gather", 24), in.info, in.frame).color;
+        const double r_px = kSphereRadiusM / kSphereDepthM * 0.5 * c.h / (18.0 / 35.0 * c.h / c.w);
+        // The profile 2.5 px outside the rim (13 px at 480x270), and the energy in a window
+        // of 4 sphere radii (40 px at 480x270).
+        const double ring = r_px + 2.5, side = 4.0 * r_px;
+        const double prof_t = ring_mean(t.thin_lens, centre, ring - 0.5, ring + 0.5);
+        const double prof_o = ring_mean(out, centre, ring - 0.5, ring + 0.5);
+        const double prof_p = ring_mean(t.prim.color, centre, ring - 0.5, ring + 0.5);
+        const double e_t = window_energy(t.thin_lens, centre, side);
+        const double gain = window_energy(out, centre, side) / e_t - 1.0;
+        const double pin_gain = window_energy(t.prim.color, centre, side) / e_t - 1.0;
+        const double err = error_of(out, t.thin_lens).rmse;
+        const double pin = error_of(t.prim.color, t.thin_lens).rmse;
+        Image away(c.w, c.h, 1, 1.0f);
+        for (uint32_t y = 0; y < c.h; ++y)
+            for (uint32_t x = 0; x < c.w; ++x)
+                if (std::hypot(x + 0.5 - centre[0], y + 0.5 - centre[1]) < 0.5 * side)
+                    away.at(x, y)[0] = 0.0f;
+        const double err_away = error_of(out, t.thin_lens, &away).rmse;
+        const double pin_away = error_of(t.prim.color, t.thin_lens, &away).rmse;
+        std::printf("[dof] behind focus %s: profile at %.1f px %.3f (truth %.3f, pinhole %.3f), "
+                    "window energy %+.2f %% (pinhole %+.2f %%), frame rmse %.4f = %.2fx the "
+                    "pinhole's %.4f; away from the sphere %.4f = %.2fx\n",
+                    c.name, ring, prof_o, prof_t, prof_p, 100 * gain, 100 * pin_gain, err,
+                    err / pin, pin, err_away, err_away / pin_away);
+        // No halo: the profile within the truth's by what the pinhole input is off there
+        // plus 5 % (the background's own blur error, 0.037 RMSE away from the sphere, is
+        // ~5 % of its level), and the energy in the window within 1 % of the truth's beyond
+        // what the input already misses (its one sample per pixel on the rim of a 40x
+        // sphere: -2.6 % centred). Before the fix: 2.29 against 0.63 at the border, +5.7 %
+        // and +7.3 % energy.
+        EXPECT_LE(std::fabs(prof_o - prof_t), std::fabs(prof_p - prof_t) + 0.05 * prof_t);
+        EXPECT_LE(std::fabs(gain), std::fabs(pin_gain) + 0.01);
+        // Better than no depth of field on the whole frame, and clearly away from the sphere
+        // (measured 0.87-0.91x and 0.38x at 480x270, 0.73x and 0.57x at 241x137; before the
+        // fix up to 1.42x). Not the issue's 0.5x on the whole frame: the sphere's rim
+        // dominates it, and there the truth's 0.3 px lens blur of a 40x edge cannot be
+        // recovered from one pinhole sample per pixel.
+        EXPECT_LT(err, pin);
+        EXPECT_LT(err_away, 0.65 * pin_away);
+        if (const char* dump = std::getenv("AG_DOF_DUMP")) {
+            const Image* tiles[3] = {&t.prim.color, &t.thin_lens, &out};
+            Image sheet(3 * c.w, c.h, 3);
+            for (uint32_t y = 0; y < c.h; ++y)
+                for (uint32_t x = 0; x < 3 * c.w; ++x)
+                    for (int k = 0; k < 3; ++k)
+                        sheet.at(x, y)[k] = std::pow(
+                            std::clamp(tiles[x / c.w]->at(x % c.w, y)[k], 0.0f, 1.0f), 1 / 2.2f);
+            write_png(std::string(dump) + "/behind_focus_" + std::to_string(c.w) + "_" +
+                          std::to_string(int(c.shift_x_px)) + ".png",
+                      sheet);
+        }
+    }
 }
