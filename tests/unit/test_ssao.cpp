@@ -1,8 +1,8 @@
 // ssao against the ray-traced ground truth (render_ao: cosine-weighted, rays limited to
 // radius_m), its hard cases (sky at 1e10 / Inf / NaN / 0, odd and tiny sizes, missing
 // normals, a frame without depth), and its bilateral filter on a synthetic depth step.
-#include "engine/config/config.h"
 #include "engine/base/error.h"
+#include "engine/config/config.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 #include "engine/io/png.h"
@@ -773,6 +773,75 @@ TEST_F(Ssao, NoBlotchesOrSteppedSilhouettesAgainstTheRayTracer) {
         EXPECT_LT(m.edge, kBeatWrongEdge * c.edge) << "vs a constant";
         if (full_resolution) {
             EXPECT_LT(m.edge, kBeatBlockyEdge * mb.edge) << "vs itself, blocky";
+        }
+    }
+}
+
+// Issue 25: a lone sphere against the sky at a realistic size (480x270), half resolution,
+// framed so its silhouette runs diagonally across the pixel grid at every angle (5 pixels
+// at AO 0.000-0.047 on a path tracer's frame). Truth: AO = 1 (a convex object occludes
+// none of its points; the ray tracer gives >= 0.95, its facets,
+// LoneConvexObjectIsOpenEverywhere). Metrics: the lowest AO over the sphere's pixels
+// (bound 0.95, the truth's own floor), and at the silhouette pixels (a sky 4-neighbour)
+// the largest drop below the full-resolution estimate of the same settings (bound 0.05:
+// what the upsample may add); sky pixels exactly 1. Framings: centred, sub-pixel shifts
+// at odd sizes, and the sphere cut by the image border. The dot found here (245x139: AO
+// 0.0006 at one rim pixel, at full resolution too) was the estimator's: an interpolated
+// normal just past edge-on was negated into the sphere (shaders/include/ssao.glsl).
+// Measured now: lowest 0.985-0.998, drop <= 0.015.
+TEST_F(Ssao, LoneSphereSilhouetteHasNoDarkDotsAtHalfResolution) {
+    struct Framing {
+        const char* name;
+        uint32_t w, h;
+        float x, y, z; // the sphere's centre (r 1 m) in view space
+    };
+    const Framing framings[] = {{"centred", 480, 270, 0.0f, 0.0f, -4.0f},
+                                {"481x271, shifted", 481, 271, 0.613f, -0.217f, -5.3f},
+                                {"at the border", 480, 270, -2.9f, 0.731f, -4.5f},
+                                {"245x139, near", 245, 139, 0.0371f, 0.0113f, -2.6f}};
+    for (const Framing& f : framings) {
+        SCOPED_TRACE(f.name);
+        test::Builder b;
+        b.sphere({f.x, f.y, f.z}, 1.0f, 96, 48, b.material({0.7f, 0.7f, 0.7f}));
+        b.s.ambient = {0.3f, 0.3f, 0.35f};
+        b.s.camera = test::look_at({0, 0, 0}, {0, 0, -1}, 0.8);
+        const rt::Tracer tracer(b.s);
+        rt::RenderOptions o;
+        o.width = f.w;
+        o.height = f.h;
+        const rt::PrimaryImages prim = rt::render_primary(tracer, b.s.camera, o);
+        const test::PrimaryInput in = test::primary_input(prim, b.s.camera);
+        for (const char* filter : {"true", "false"}) {
+            SCOPED_TRACE(filter);
+            const std::string common = std::string(R"("filter": )") + filter;
+            const Image half = run(common, in).ao;
+            const Image full = run(common + R"(, "resolution": "full")", in).ao;
+            float lowest = 1.0f, worst_drop = 0.0f;
+            uint32_t lx = 0, ly = 0, sil = 0;
+            for (uint32_t y = 0; y < f.h; ++y)
+                for (uint32_t x = 0; x < f.w; ++x) {
+                    const float a = half.at(x, y)[0];
+                    if (!(prim.depth.at(x, y)[0] < 1e9f)) {
+                        ASSERT_EQ(a, 1.0f) << "sky at " << x << "," << y;
+                        continue;
+                    }
+                    if (a < lowest) lowest = a, lx = x, ly = y;
+                    bool edge = false;
+                    for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+                        const int nx = int(x) + dx, ny = int(y) + dy;
+                        if (nx >= 0 && ny >= 0 && nx < int(f.w) && ny < int(f.h))
+                            edge |= !(prim.depth.at(uint32_t(nx), uint32_t(ny))[0] < 1e9f);
+                    }
+                    if (!edge) continue;
+                    ++sil;
+                    worst_drop = std::max(worst_drop, full.at(x, y)[0] - a);
+                }
+            std::printf("[ssao] lone sphere %s filter %s: lowest AO %.4f at %u,%u; %u silhouette "
+                        "pixels, worst drop below full resolution %.4f\n",
+                        f.name, filter, lowest, lx, ly, sil, worst_drop);
+            EXPECT_GT(sil, 100u);
+            EXPECT_GE(lowest, 0.95f) << "at " << lx << "," << ly;
+            EXPECT_LE(worst_drop, 0.05f);
         }
     }
 }
