@@ -845,3 +845,61 @@ TEST_F(Ssao, LoneSphereSilhouetteHasNoDarkDotsAtHalfResolution) {
         }
     }
 }
+
+namespace {
+
+// Pearson correlation and mean absolute error of an AO estimate against the truth over the
+// pixels that hit geometry (issue 25's measures of SSAO against path-traced AO).
+struct AoAgreement {
+    double correlation = 0, mae = 0;
+};
+AoAgreement agreement(const Image& got, const Image& truth, const Image& depth) {
+    double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, abs_sum = 0;
+    for (size_t i = 0; i < truth.pixel_count(); ++i) {
+        if (!(depth.data[i] < 1e9f)) continue;
+        const double a = got.data[i], b = truth.data[i];
+        n += 1, sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
+        abs_sum += std::fabs(a - b);
+    }
+    const double cov = sab / n - sa / n * (sb / n);
+    const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
+    return {cov / std::sqrt(va * vb), abs_sum / n};
+}
+
+} // namespace
+
+// The defaults against the ray-traced AO (render_ao: cosine-weighted rays capped at the
+// radius, 1 m, 256 rays: its noise, <= 0.031 per pixel, averages out of both measures) on
+// the demo scene and two of support/ssao_scenes.h at 240x135: the Pearson correlation and
+// the mean absolute error over the pixels that hit geometry (issue 25's measures; its goal,
+// correlation >= 0.95 and MAE <= 0.025, is open). Measured (defaults | 12 steps):
+// demo 0.897 / 0.034 | 0.899 / 0.031, corner 0.956 / 0.027 | 0.969 / 0.019, occluded
+// sphere 0.960 / 0.031 | 0.961 / 0.024. The error is mostly a bias towards open (+0.016 to
+// +0.023 with the defaults, +0.000 to +0.013 with 12 steps): 6 steps per side miss
+// occluders between them. Tried without gain: bias_m 0, 6 slices, a per-slice step jitter.
+constexpr double kRegressionGuardCorrelation[] = {0.88, 0.94, 0.94};
+constexpr double kRegressionGuardMae[] = {0.039, 0.032, 0.036};
+
+TEST_F(Ssao, DefaultsCorrelateWithRayTracedAo) {
+    const scene::Scene scenes[] = {scene::demo_scene(), test::corner_scene(),
+                                   test::occluded_sphere_scene()};
+    for (int k = 0; k < 3; ++k) {
+        const scene::Scene& s = scenes[k];
+        SCOPED_TRACE(s.name);
+        const Truth t = truth(s, 240, 135);
+        const test::PrimaryInput in = test::primary_input(t.primary, t.camera);
+        AoAgreement a[2];
+        const char* params[] = {"", R"("steps": 12)"};
+        for (int m = 0; m < 2; ++m) {
+            const Image ao = run(params[m], in).ao;
+            a[m] = agreement(ao, t.ao, t.primary.depth);
+            std::printf("[ssao] %s {%s}: correlation %.4f, MAE %.4f, bias %+.4f\n", s.name.c_str(),
+                        params[m], a[m].correlation, a[m].mae,
+                        test::ao_error(ao, t.ao, t.primary.depth).mean_signed);
+        }
+        EXPECT_GT(a[0].correlation, kRegressionGuardCorrelation[k]) << "regression guard";
+        EXPECT_LT(a[0].mae, kRegressionGuardMae[k]) << "regression guard";
+        // The bias is the steps' (the claim above): more of them, less error.
+        EXPECT_LT(a[1].mae, a[0].mae);
+    }
+}
