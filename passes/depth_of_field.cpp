@@ -93,11 +93,11 @@ CocPush lens_push(const BuildContext& ctx) {
 
 ResourceId add_coc(BuildContext& ctx, ResourceId depth, const CocPush& lens) {
     const ResourceId coc = ctx.image_like("coc", depth, graph::Format::R32F);
-    ctx.compute("coc",
-                {.shader = "dof_coc.comp",
-                 .uses = {{depth, graph::Usage::StorageRead}, {coc, graph::Usage::StorageWrite}},
-                 .push = graph::push_bytes(lens),
-                 .cover = coc});
+    ctx.compute("coc", {.shader = "dof_coc.comp",
+                        .uses = {{"depth_img", depth, graph::Usage::StorageRead},
+                                 {"coc_img", coc, graph::Usage::StorageWrite}},
+                        .push = graph::push_bytes(lens),
+                        .cover = coc});
     return coc;
 }
 
@@ -105,9 +105,9 @@ ResourceId add_prefilter(BuildContext& ctx, ResourceId color, ResourceId depth,
                          const CocPush& lens) {
     const ResourceId half = ctx.image_like("half", color, graph::Format::RGBA16F, 1, 2);
     ctx.compute("prefilter", {.shader = "dof_prefilter.comp",
-                              .uses = {{color, graph::Usage::StorageRead},
-                                       {depth, graph::Usage::StorageRead},
-                                       {half, graph::Usage::StorageWrite}},
+                              .uses = {{"color_img", color, graph::Usage::StorageRead},
+                                       {"depth_img", depth, graph::Usage::StorageRead},
+                                       {"half_img", half, graph::Usage::StorageWrite}},
                               .push = graph::push_bytes(lens),
                               .cover = half});
     return half;
@@ -121,12 +121,12 @@ ResourceId add_blur(BuildContext& ctx, ResourceId src, double sigma, const std::
         BlurPush b;
         b.sigma = float(sigma);
         b.radius = sigma > 0 ? int32_t(std::ceil(3.0 * sigma)) : 0;
-        ctx.compute(n,
-                    {.shader = "dof_blur.comp",
-                     .defines = {"AXIS=" + std::to_string(axis)},
-                     .uses = {{cur, graph::Usage::StorageRead}, {dst, graph::Usage::StorageWrite}},
-                     .push = graph::push_bytes(b),
-                     .cover = dst});
+        ctx.compute(n, {.shader = "dof_blur.comp",
+                        .defines = {"AXIS=" + std::to_string(axis)},
+                        .uses = {{"src_img", cur, graph::Usage::StorageRead},
+                                 {"dst_img", dst, graph::Usage::StorageWrite}},
+                        .push = graph::push_bytes(b),
+                        .cover = dst});
         cur = dst;
     }
     return cur;
@@ -154,12 +154,12 @@ ResourceId build_blend(BuildContext& ctx, ResourceId color, ResourceId depth, co
     }
     const ResourceId out = ctx.image_like("color", color);
     ctx.compute("blend", {.shader = "dof_blend.comp",
-                          .uses = {{color, graph::Usage::StorageRead},
-                                   {depth, graph::Usage::StorageRead},
-                                   {copies[0], graph::Usage::StorageRead},
-                                   {copies[1], graph::Usage::StorageRead},
-                                   {copies[2], graph::Usage::StorageRead},
-                                   {out, graph::Usage::StorageWrite}},
+                          .uses = {{"color_img", color, graph::Usage::StorageRead},
+                                   {"depth_img", depth, graph::Usage::StorageRead},
+                                   {"blur1_img", copies[0], graph::Usage::StorageRead},
+                                   {"blur2_img", copies[1], graph::Usage::StorageRead},
+                                   {"blur3_img", copies[2], graph::Usage::StorageRead},
+                                   {"out_img", out, graph::Usage::StorageWrite}},
                           .push = graph::push_bytes(lens),
                           .cover = out});
     return out;
@@ -167,8 +167,8 @@ ResourceId build_blend(BuildContext& ctx, ResourceId color, ResourceId depth, co
 
 // The composite's bilinear upsample of a field: one linear-filtered fetch instead of four
 // loads.
-graph::Use linear_read(ResourceId r) {
-    graph::Use u{r, graph::Usage::Sampled};
+graph::Use linear_read(const char* binding, ResourceId r) {
+    graph::Use u{binding, r, graph::Usage::Sampled};
     u.filter = graph::Filter::Linear;
     return u;
 }
@@ -183,8 +183,8 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
     {
         TilePush t{lens.scale, lens.inv_focus, lens.max_coc, tile};
         ctx.compute("tiles", {.shader = "dof_tiles.comp",
-                              .uses = {{depth, graph::Usage::StorageRead},
-                                       {tiles, graph::Usage::StorageWrite}},
+                              .uses = {{"depth_img", depth, graph::Usage::StorageRead},
+                                       {"tile_img", tiles, graph::Usage::StorageWrite}},
                               .push = graph::push_bytes(t),
                               .cover = tiles});
     }
@@ -193,21 +193,21 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
         GatherPush g{kSharpPx, kWidePx, tile};
         ctx.compute("gather", {.shader = "dof_gather.comp",
                                .defines = {"RINGS=" + std::to_string(ctx.params.integer("rings"))},
-                               .uses = {{half, graph::Usage::StorageRead},
-                                        {tiles, graph::Usage::StorageRead},
-                                        {near, graph::Usage::StorageWrite},
-                                        {far, graph::Usage::StorageWrite}},
+                               .uses = {{"half_img", half, graph::Usage::StorageRead},
+                                        {"tile_img", tiles, graph::Usage::StorageRead},
+                                        {"near_img", near, graph::Usage::StorageWrite},
+                                        {"far_img", far, graph::Usage::StorageWrite}},
                                .push = graph::push_bytes(g),
                                .cover = half});
     }
     const ResourceId out = ctx.image_like("color", color);
     CompositePush c{lens.scale, lens.inv_focus, lens.max_coc, kSharpPx, kWidePx};
     ctx.compute("composite", {.shader = "dof_composite.comp",
-                              .uses = {{color, graph::Usage::StorageRead},
-                                       {depth, graph::Usage::StorageRead},
-                                       linear_read(near),
-                                       {far, graph::Usage::StorageRead},
-                                       {out, graph::Usage::StorageWrite}},
+                              .uses = {{"color_img", color, graph::Usage::StorageRead},
+                                       {"depth_img", depth, graph::Usage::StorageRead},
+                                       linear_read("near_img", near),
+                                       {"far_img", far, graph::Usage::StorageRead},
+                                       {"out_img", out, graph::Usage::StorageWrite}},
                               .push = graph::push_bytes(c),
                               .cover = out});
     return out;

@@ -49,9 +49,9 @@ ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId dep
         p.uses = {{depth, Usage::StorageRead}, {guide, Usage::StorageWrite}};
     } else {
         p.shader = "ssao_guide.comp";
-        p.uses = {{depth, Usage::StorageRead},
-                  {normal, Usage::StorageRead},
-                  {guide, Usage::StorageWrite}};
+        p.uses = {{"depth_img", depth, Usage::StorageRead},
+                  {"normal_img", normal, Usage::StorageRead},
+                  {"guide_img", guide, Usage::StorageWrite}};
     }
     p.dispatch.cover = guide;
     p.push_constants = graph::push_bytes(v);
@@ -82,13 +82,14 @@ ResourceId ssao_bilateral(BuildContext& ctx, const ViewProjection& v, ResourceId
         graph::Pass p;
         p.shader = "ssao_bilateral.comp";
         p.defines = {"AXIS=" + std::to_string(axis)};
-        p.uses = {
-            {src, Usage::StorageRead}, {guide, Usage::StorageRead}, {out, Usage::StorageWrite}};
+        p.uses = {{"ao_in", src, Usage::StorageRead},
+                  {"guide_img", guide, Usage::StorageRead},
+                  {"ao_out", out, Usage::StorageWrite}};
         if (last && composite) {
             p.defines.push_back("COMPOSITE=1");
             *color_out = ctx.image_like("color", color);
-            p.uses.push_back({color, Usage::StorageRead});
-            p.uses.push_back({*color_out, Usage::StorageWrite});
+            p.uses.push_back({"color_in", color, Usage::StorageRead});
+            p.uses.push_back({"color_out", *color_out, Usage::StorageWrite});
         }
         p.push_constants = graph::push_bytes(push);
         p.dispatch.cover = out;
@@ -111,11 +112,11 @@ ResourceId ssao_upsample(BuildContext& ctx, const ViewProjection& v, ResourceId 
     // One invocation per AO texel, writing its 2x2 frame pixels: they share the same four
     // texels (see the shader), so those are loaded once for four outputs.
     ctx.compute("upsample", {.shader = "ssao_upsample.comp",
-                             .uses = {{ao, Usage::StorageRead},
-                                      {guide, Usage::StorageRead},
-                                      {full, Usage::StorageWrite},
-                                      {color, Usage::StorageRead},
-                                      {*color_out, Usage::StorageWrite}},
+                             .uses = {{"ao_in", ao, Usage::StorageRead},
+                                      {"guide_img", guide, Usage::StorageRead},
+                                      {"ao_out", full, Usage::StorageWrite},
+                                      {"color_in", color, Usage::StorageRead},
+                                      {"color_out", *color_out, Usage::StorageWrite}},
                              .push = graph::push_bytes(up),
                              .cover = ao});
     return full;
@@ -214,13 +215,13 @@ NodeType ssao_node() {
         graph::Pass ao;
         ao.shader = "ssao.comp";
         ao.defines = {hemisphere ? "METHOD=0" : "METHOD=1"};
-        ao.uses = {{guide, Usage::StorageRead}, {raw, Usage::StorageWrite}};
+        ao.uses = {{"guide_img", guide, Usage::StorageRead}, {"ao_img", raw, Usage::StorageWrite}};
         ResourceId color_out = graph::kNoResource, ao_out = raw;
         if (fused) {
             color_out = ctx.image_like("color", color);
             ao.defines.push_back("FUSED=1");
-            ao.uses.push_back({color, Usage::StorageRead});
-            ao.uses.push_back({color_out, Usage::StorageWrite});
+            ao.uses.push_back({"color_in", color, Usage::StorageRead});
+            ao.uses.push_back({"color_out", color_out, Usage::StorageWrite});
         }
         ao.push_constants = graph::push_bytes(ap);
         ao.dispatch.cover = raw;

@@ -7,8 +7,8 @@
 #define AXIS 0
 #endif
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src_img;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst_img;
+layout(binding = 0, AG_FMT_src_img) uniform readonly image2D src_img;
+layout(binding = 1, AG_FMT_dst_img) uniform writeonly image2D dst_img;
 layout(push_constant) uniform Push {
     float sigma;
     int radius;

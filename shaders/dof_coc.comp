@@ -3,8 +3,8 @@
 #extension GL_GOOGLE_include_directive : require
 #include "dof.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D depth_img;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D coc_img;
+layout(binding = 0, AG_FMT_depth_img) uniform readonly image2D depth_img;
+layout(binding = 1, AG_FMT_coc_img) uniform writeonly image2D coc_img;
 layout(push_constant) uniform Push {
     float scale, inv_focus, max_coc;
 } pc;

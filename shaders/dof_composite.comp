@@ -8,11 +8,11 @@
 #extension GL_GOOGLE_include_directive : require
 #include "dof.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D color_img;
-layout(binding = 1, AG_FMT_1) uniform readonly image2D depth_img;
+layout(binding = 0, AG_FMT_color_img) uniform readonly image2D color_img;
+layout(binding = 1, AG_FMT_depth_img) uniform readonly image2D depth_img;
 layout(binding = 2) uniform sampler2D near_img;
-layout(binding = 3, AG_FMT_3) uniform readonly image2D far_img; // rgb, a = the texel's CoC
-layout(binding = 4, AG_FMT_4) uniform writeonly image2D out_img;
+layout(binding = 3, AG_FMT_far_img) uniform readonly image2D far_img; // rgb, a = the texel's CoC
+layout(binding = 4, AG_FMT_out_img) uniform writeonly image2D out_img;
 layout(push_constant) uniform Push {
     float scale, inv_focus, max_coc, sharp, wide;
 } pc;

@@ -22,10 +22,10 @@
 #define RINGS 3
 #endif
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D half_img; // rgb, a = signed CoC
-layout(binding = 1, AG_FMT_1) uniform readonly image2D tile_img; // r = near radius
-layout(binding = 2, AG_FMT_2) uniform writeonly image2D near_img;
-layout(binding = 3, AG_FMT_3) uniform writeonly image2D far_img;
+layout(binding = 0, AG_FMT_half_img) uniform readonly image2D half_img; // rgb, a = signed CoC
+layout(binding = 1, AG_FMT_tile_img) uniform readonly image2D tile_img; // r = near radius
+layout(binding = 2, AG_FMT_near_img) uniform writeonly image2D near_img;
+layout(binding = 3, AG_FMT_far_img) uniform writeonly image2D far_img;
 layout(push_constant) uniform Push {
     float sharp; // CoC diameter (px) below which a pixel is left sharp
     float wide;  // near samples with a CoC wider than this (px) form the near field

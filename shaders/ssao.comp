@@ -28,11 +28,11 @@
 #define FUSED 0
 #endif
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D guide_img;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D ao_img;
+layout(binding = 0, AG_FMT_guide_img) uniform readonly image2D guide_img;
+layout(binding = 1, AG_FMT_ao_img) uniform writeonly image2D ao_img;
 #if FUSED
-layout(binding = 2, AG_FMT_2) uniform readonly image2D color_in;
-layout(binding = 3, AG_FMT_3) uniform writeonly image2D color_out;
+layout(binding = 2, AG_FMT_color_in) uniform readonly image2D color_in;
+layout(binding = 3, AG_FMT_color_out) uniform writeonly image2D color_out;
 #endif
 layout(push_constant) uniform Push {
     vec2 tan_half;

@@ -6,9 +6,9 @@
 #include "common.glsl"
 #include "ssao.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D depth_img;
-layout(binding = 1, AG_FMT_1) uniform readonly image2D normal_img;
-layout(binding = 2, AG_FMT_2) uniform writeonly image2D guide_img;
+layout(binding = 0, AG_FMT_depth_img) uniform readonly image2D depth_img;
+layout(binding = 1, AG_FMT_normal_img) uniform readonly image2D normal_img;
+layout(binding = 2, AG_FMT_guide_img) uniform writeonly image2D guide_img;
 layout(push_constant) uniform Push {
     vec2 tan_half;
     vec2 size;

@@ -15,11 +15,11 @@
 #include "common.glsl"
 #include "ssao.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D ao_in; // half resolution
-layout(binding = 1, AG_FMT_1) uniform readonly image2D guide_img; // passes/ssao.h
-layout(binding = 2, AG_FMT_2) uniform writeonly image2D ao_out;
-layout(binding = 3, AG_FMT_3) uniform readonly image2D color_in;
-layout(binding = 4, AG_FMT_4) uniform writeonly image2D color_out;
+layout(binding = 0, AG_FMT_ao_in) uniform readonly image2D ao_in; // half resolution
+layout(binding = 1, AG_FMT_guide_img) uniform readonly image2D guide_img; // passes/ssao.h
+layout(binding = 2, AG_FMT_ao_out) uniform writeonly image2D ao_out;
+layout(binding = 3, AG_FMT_color_in) uniform readonly image2D color_in;
+layout(binding = 4, AG_FMT_color_out) uniform writeonly image2D color_out;
 layout(push_constant) uniform Push {
     vec2 tan_half;
     vec2 size;
