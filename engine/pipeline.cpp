@@ -1,7 +1,9 @@
 #include "engine/pipeline.h"
 
+#include "engine/base/echo.h"
 #include "engine/base/error.h"
 #include "engine/base/scene_slots.h"
+#include "engine/graph/host_targets.h"
 #include "engine/graph/verifier.h"
 #include "engine/scene/camera_math.h"
 
@@ -153,6 +155,7 @@ void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
                       const std::map<std::string, graph::HostImage>& images,
                       const FrameValues& values) {
     if (!embed_) fail_runtime("record: this pipeline was built for the CPU path (run)");
+    check_host_images(images);
     graph::RecordInputs in;
     for (auto& [name, image] : images)
         in.images[host_resource(name)] = image;
@@ -173,12 +176,73 @@ std::vector<graph::PassTiming> Pipeline::frame_timings(uint64_t frame) const {
 
 std::string Pipeline::host_resource(const std::string& name) const {
     const graph::ResourceId r = bound_resource(built_, name); // throws for an unknown name
-    // make_executor appended the bindings after options_.host, in order.
-    const std::vector<graph::HostBoundary>& host = executor_->plan().host;
     for (size_t i = 0; embed_ && i < embed_->images.size(); ++i)
-        if (embed_->images[i].name == name && options_.host.size() + i < host.size())
-            return executor_->plan().graph.resource(host[options_.host.size() + i].resource).name;
+        if (embed_->images[i].name == name)
+            return executor_->plan().graph.resource(host_boundary(i).resource).name;
     return built_.graph.resource(r).name;
+}
+
+const graph::HostBoundary& Pipeline::host_boundary(size_t i) const {
+    const std::vector<graph::HostBoundary>& host = executor_->plan().host;
+    if (!embed_ || options_.host.size() + i >= host.size())
+        fail_runtime("host binding " + std::to_string(i) + " has no entry in the plan");
+    return host[options_.host.size() + i];
+}
+
+HostRequirements Pipeline::host_requirements(const std::string& name) const {
+    if (!embed_) fail_config("host_requirements: this pipeline was built for the CPU path (run)");
+    std::string bound;
+    for (size_t i = 0; i < embed_->images.size(); ++i) {
+        const HostBinding& b = embed_->images[i];
+        bound += (bound.empty() ? "" : ", ") + b.name;
+        if (b.name != name) continue;
+        const graph::Plan& plan = executor_->plan();
+        const graph::HostBoundary& h = host_boundary(i);
+        const graph::Resource& res = plan.graph.resource(h.resource);
+        HostRequirements req;
+        req.name = name;
+        req.format = host_format(name);
+        // An input is read in its graph format; an output may be written in any host format.
+        req.formats = res.imported ? std::vector<VkFormat>{graph::vk_format(res.image.format)}
+                                   : graph::host_output_formats();
+        req.extent = {plan.resources[h.resource].extent.width,
+                      plan.resources[h.resource].extent.height};
+        req.usage = graph::host_usage(plan, h);
+        req.before = b.before;
+        req.after = b.after;
+        return req;
+    }
+    fail_config("host image '" + config::echo(name) +
+                "': not bound in EmbedOptions::images (bound: " + config::echo(bound) + ")");
+}
+
+void Pipeline::check_host_images(const std::map<std::string, graph::HostImage>& images) const {
+    for (auto& [name, image] : images) {
+        bound_resource(built_, name); // an unknown name: the graph's names in the message
+        host_requirements(name);      // a known one the pipeline was not built to bind
+    }
+    for (const HostBinding& b : embed_->images) {
+        const HostRequirements req = host_requirements(b.name);
+        if (req.usage == 0) continue; // culled: nothing reads or writes it
+        const std::string what = "record: host image '" + config::echo(b.name) + "'";
+        auto it = images.find(b.name);
+        if (it == images.end() || !it->second.image || !it->second.view)
+            fail_config(what + ": no image (or no view) given; EmbedOptions::images binds it");
+        const graph::HostImage& img = it->second;
+        if (img.format != VK_FORMAT_UNDEFINED && img.format != req.format)
+            fail_config(what + ": format " + graph::vk_format_name(img.format) + ", expected " +
+                        graph::vk_format_name(req.format));
+        const auto size = [](VkExtent2D e) {
+            return std::to_string(e.width) + "x" + std::to_string(e.height);
+        };
+        if ((img.extent.width || img.extent.height) &&
+            (img.extent.width != req.extent.width || img.extent.height != req.extent.height))
+            fail_config(what + ": size " + size(img.extent) + ", expected " + size(req.extent));
+        if (img.usage && (img.usage & req.usage) != req.usage)
+            fail_config(what + ": usage " + graph::image_usage_names(img.usage) + " lacks " +
+                        graph::image_usage_names(req.usage & ~img.usage) +
+                        " (needed: " + graph::image_usage_names(req.usage) + ")");
+    }
 }
 
 VkFormat Pipeline::host_format(const std::string& name) const {

@@ -6,7 +6,8 @@
 //   ag::EmbedOptions embed;                    // frames in flight, host images + states
 //   embed.images = {{"scene.color", before, after}, {"final", before, after}};
 //   ag::Pipeline p(ctx, shaders, ag::shipped::load_config("default.json"), {w, h}, embed);
-//   p.record(cmd, frame, {{"scene.color", {img, view}}, {"final", {out, out_view}}});
+//   p.record(cmd, frame, {{"scene.color", {img, view, format, {w, h}, usage}},  // checked
+//                         {"final", {out, out_view, out_format, {w, h}, out_usage}}});
 //
 // The CPU path, layered on the same executor:
 //   ag::vk::Context ctx;                       // device, validation from the environment
@@ -75,6 +76,17 @@ struct HostBinding {
     VkFormat format = VK_FORMAT_UNDEFINED;
 };
 
+// What a host image bound to one name must be (Pipeline::host_requirements): record()
+// checks a described graph::HostImage against it before it records anything.
+struct HostRequirements {
+    std::string name;                      // as the host names it ("final", "scene.color")
+    VkFormat format = VK_FORMAT_UNDEFINED; // the one format record() accepts now
+    std::vector<VkFormat> formats;         // what a HostBinding may name instead (a rebuild)
+    VkExtent2D extent = {0, 0};            // mip 0; one mip level, one layer, 2D
+    VkImageUsageFlags usage = 0;           // at least these (0: culled, record() ignores the name)
+    graph::Access before, after; // the binding's layouts, stages and accesses at the boundary
+};
+
 struct EmbedOptions {
     uint32_t frames_in_flight = 2; // 1..3 (descriptor sets and timestamps per frame)
     std::vector<HostBinding> images;
@@ -104,6 +116,9 @@ class Pipeline {
     // The Vulkan format a host image bound to `name` must have: its binding's format if it
     // names one, else the graph resource's.
     VkFormat host_format(const std::string& name) const;
+    // What a host image bound to `name` (one of EmbedOptions::images) must be; the GPU path
+    // only. Throws ag::Error (Config) for a name that is not bound.
+    HostRequirements host_requirements(const std::string& name) const;
     // A new extent: rebuilds the graph (history starts afresh). The host must have waited
     // for every frame it recorded. On error keeps the old graph and returns the message.
     std::string resize(uint32_t width, uint32_t height);
@@ -150,6 +165,13 @@ class Pipeline {
     // The plan resource record() binds a host image name to (the host phase may have moved
     // an output onto a copy of it).
     std::string host_resource(const std::string& name) const;
+    // The plan's host entry of EmbedOptions::images[i] (make_executor appends them after
+    // options_.host, in order).
+    const graph::HostBoundary& host_boundary(size_t i) const;
+    // Every binding has an image, every image a binding, each as described (HostImage's
+    // format, extent, usage) matching host_requirements; else one ag::Error (Config) naming
+    // the binding as the host named it, the expected and the given value.
+    void check_host_images(const std::map<std::string, graph::HostImage>& images) const;
     config::BuiltGraph built_;
     std::unique_ptr<graph::Executor> executor_;
     uint32_t frames_ = 0; // frames run by this executor (a reload starts history afresh)

@@ -44,6 +44,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
     check_fits_device(plan_, device_limits(ctx)); // before anything is created
     Impl& m = *impl_;
     m.device = ctx.device();
+    m.namer = &ctx;
     m.slots = std::max(1u, options.frames_in_flight);
     m.slot_views.resize(m.slots);
     m.slot_frame.assign(m.slots, ~uint64_t(0));
@@ -95,9 +96,10 @@ void Executor::seal_for_recording() {
     Impl& m = *impl_;
     if (m.sealed) return;
     for (auto& [r, staging] : m.staging_in)
-        m.resident_in[r] = detail::make_buffer(
-            ctx_, staging.bytes,
-            VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+        m.resident_in[r] =
+            detail::make_buffer(ctx_, staging.bytes,
+                                VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                false, plan_.graph.resource(r).name + " (resident upload)");
     // Once, at setup: the host's writes to coherent staging are visible to this submission.
     ctx_.submit_and_wait([&](VkCommandBuffer cmd) {
         for (auto& [r, staging] : m.staging_in) {

@@ -47,7 +47,7 @@ Executor::Impl::~Impl() {
 namespace detail {
 
 Executor::Impl::Buffer make_buffer(vk::Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage,
-                                   bool host) {
+                                   bool host, const std::string& name) {
     Executor::Impl::Buffer b;
     b.bytes = bytes;
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
@@ -64,6 +64,8 @@ Executor::Impl::Buffer make_buffer(vk::Context& ctx, VkDeviceSize bytes, VkBuffe
                                                       : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
     check(vkAllocateMemory(ctx.device(), &alloc, nullptr, &b.mem.memory), "vkAllocateMemory");
     check(vkBindBufferMemory(ctx.device(), b.buffer, b.mem.memory, 0), "vkBindBufferMemory");
+    ctx.set_name(uint64_t(b.buffer), VK_OBJECT_TYPE_BUFFER, name);
+    ctx.set_name(uint64_t(b.mem.memory), VK_OBJECT_TYPE_DEVICE_MEMORY, name);
     if (host)
         check(vkMapMemory(ctx.device(), b.mem.memory, 0, bytes, 0, &b.mem.mapped), "vkMapMemory");
     return b;
@@ -113,6 +115,14 @@ void check_host_format(vk::Context& ctx, const Plan& plan, const HostBoundary& h
         }
 }
 
+// The resources a physical image or buffer holds, "a+b": its debug name.
+std::string physical_name(const Plan& plan, uint32_t phys) {
+    std::string names;
+    for (ResourceId r : plan.physicals[phys].residents)
+        names += (names.empty() ? "" : "+") + plan.graph.resource(r).name;
+    return names;
+}
+
 } // namespace
 
 void Executor::Impl::allocate_physicals(vk::Context& ctx, const Plan& plan) {
@@ -139,17 +149,14 @@ void Executor::Impl::allocate_physicals(vk::Context& ctx, const Plan& plan) {
     for (size_t i = 0; i < plan_.physicals.size(); ++i) {
         const Physical& p = plan_.physicals[i];
         if (m.host_of[i] >= 0) continue;
-        std::string names;
-        for (ResourceId r : p.residents)
-            names += (names.empty() ? "" : "+") + g.resource(r).name;
+        const std::string names = physical_name(plan, uint32_t(i));
         if (p.kind == ResourceKind::Buffer) {
             m.buffers[i] = make_buffer(
                 ctx, p.bytes,
                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
                     VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
-                false);
-            ctx.set_name(uint64_t(m.buffers[i].buffer), VK_OBJECT_TYPE_BUFFER, names);
+                false, names);
             continue;
         }
         const VkFormat format = vk_format(p.format);
@@ -190,6 +197,7 @@ void Executor::Impl::allocate_physicals(vk::Context& ctx, const Plan& plan) {
         check(vkBindImageMemory(m.device, m.images[i].image, m.images[i].mem.memory, 0),
               "vkBindImageMemory");
         ctx.set_name(uint64_t(m.images[i].image), VK_OBJECT_TYPE_IMAGE, names);
+        ctx.set_name(uint64_t(m.images[i].mem.memory), VK_OBJECT_TYPE_DEVICE_MEMORY, names);
         m.bound[i] = m.images[i].image;
     }
 }
@@ -204,10 +212,12 @@ void Executor::Impl::allocate_staging(vk::Context& ctx, const Plan& plan) {
         if (!plan_.resources[r].used || plan.host_boundary(r)) continue;
         if (res.imported)
             m.staging_in[r] =
-                make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+                make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true,
+                            res.name + " (upload staging)");
         if (res.exported && !res.history)
             m.staging_out[r] =
-                make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+                make_buffer(ctx, mip0_bytes(plan_, r), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true,
+                            res.name + " (readback staging)");
         if (res.imported) std::memset(m.staging_in[r].mem.mapped, 0, mip0_bytes(plan_, r));
     }
 }
@@ -223,6 +233,8 @@ void Executor::Impl::create_samplers() {
     check(vkCreateSampler(m.device, &sampler, nullptr, &m.linear), "vkCreateSampler");
     sampler.magFilter = sampler.minFilter = VK_FILTER_NEAREST;
     check(vkCreateSampler(m.device, &sampler, nullptr, &m.nearest), "vkCreateSampler");
+    namer->set_name(uint64_t(m.linear), VK_OBJECT_TYPE_SAMPLER, "afterglow linear clamp");
+    namer->set_name(uint64_t(m.nearest), VK_OBJECT_TYPE_SAMPLER, "afterglow nearest clamp");
 }
 
 VkImageView Executor::Impl::view_of(const Plan& plan, ResourceId r, uint32_t base, uint32_t count) {
@@ -240,6 +252,9 @@ VkImageView Executor::Impl::view_of(const Plan& plan, ResourceId r, uint32_t bas
     info.subresourceRange = {aspect_of(plan.physicals[phys].format), base, count, 0, 1};
     VkImageView v;
     check(vkCreateImageView(device, &info, nullptr, &v), "vkCreateImageView");
+    namer->set_name(uint64_t(v), VK_OBJECT_TYPE_IMAGE_VIEW,
+                    physical_name(plan, phys) + " mips " + std::to_string(base) + "+" +
+                        std::to_string(count));
     return views[key] = v;
 }
 
@@ -253,8 +268,10 @@ void Executor::Impl::create_timestamp_queries(vk::Context& ctx, const Plan& plan
         q.queryType = VK_QUERY_TYPE_TIMESTAMP;
         q.queryCount = uint32_t(plan_.steps.size() * 2);
         m.queries.assign(m.slots, VK_NULL_HANDLE);
-        for (VkQueryPool& slot_pool : m.queries)
+        for (VkQueryPool& slot_pool : m.queries) {
             check(vkCreateQueryPool(m.device, &q, nullptr, &slot_pool), "vkCreateQueryPool");
+            ctx.set_name(uint64_t(slot_pool), VK_OBJECT_TYPE_QUERY_POOL, "afterglow timestamps");
+        }
     }
 }
 

@@ -48,9 +48,10 @@ struct Executor::Impl {
     };
 
     VkDevice device = VK_NULL_HANDLE;
-    uint32_t slots = 1;            // frame slots (ExecutorOptions::frames_in_flight)
-    std::vector<PhysImage> images; // by physical index (empty for buffers and host images)
-    std::vector<Buffer> buffers;   // by physical index (empty for images)
+    const vk::Context* namer = nullptr; // debug names where no Context is passed (views, sets)
+    uint32_t slots = 1;                 // frame slots (ExecutorOptions::frames_in_flight)
+    std::vector<PhysImage> images;      // by physical index (empty for buffers and host images)
+    std::vector<Buffer> buffers;        // by physical index (empty for images)
     // The image each physical is this frame: its own, or the host's for Plan::host ones.
     std::vector<VkImage> bound;
     std::vector<int> host_of; // by physical index: index into Plan::host, or -1
@@ -115,8 +116,9 @@ struct Executor::Impl {
 };
 
 namespace detail {
+// `name`: its debug name (the buffer and its memory).
 Executor::Impl::Buffer make_buffer(vk::Context& ctx, VkDeviceSize bytes, VkBufferUsageFlags usage,
-                                   bool host);
+                                   bool host, const std::string& name);
 VkImageAspectFlags aspect_of(Format f);
 uint64_t mip0_bytes(const Plan& plan, ResourceId r);
 VkDescriptorType descriptor_type(Usage u);

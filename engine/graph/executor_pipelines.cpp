@@ -42,12 +42,14 @@ namespace {
 
 using detail::descriptor_type;
 
-VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv) {
+VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv,
+                           const std::string& name) {
     VkShaderModuleCreateInfo sm{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     sm.codeSize = spirv.size() * 4;
     sm.pCode = spirv.data();
     VkShaderModule module;
     check(vkCreateShaderModule(ctx.device(), &sm, nullptr, &module), "vkCreateShaderModule");
+    ctx.set_name(uint64_t(module), VK_OBJECT_TYPE_SHADER_MODULE, name);
     return module;
 }
 
@@ -66,8 +68,9 @@ template <class F> auto timed(double& total, F&& f) {
 
 // VK_SUCCESS or the driver's refusal (the caller may retry with freshly compiled SPIR-V).
 VkResult make_compute_pipeline(vk::Context& ctx, const std::vector<uint32_t>& spirv,
-                               VkPipelineLayout layout, SetupTimes& t, VkPipeline& pipeline) {
-    VkShaderModule module = make_module(ctx, spirv);
+                               VkPipelineLayout layout, SetupTimes& t, VkPipeline& pipeline,
+                               const std::string& name) {
+    VkShaderModule module = make_module(ctx, spirv, name);
     VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     cp.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -86,7 +89,8 @@ VkPipeline make_raster_pipeline(vk::Context& ctx, const Graph& g, const Pass& pa
                                 const std::vector<uint32_t>& vert_spirv,
                                 const std::vector<uint32_t>& frag_spirv, VkPipelineLayout layout,
                                 SetupTimes& t) {
-    VkShaderModule vert = make_module(ctx, vert_spirv), frag = make_module(ctx, frag_spirv);
+    VkShaderModule vert = make_module(ctx, vert_spirv, pass.name + " vertex"),
+                   frag = make_module(ctx, frag_spirv, pass.name + " fragment");
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
@@ -197,8 +201,10 @@ void Executor::Impl::create_descriptor_pool(const Plan& plan) {
     pool_info.maxSets = uint32_t(std::max<size_t>(1, plan.steps.size() * slots));
     pool_info.poolSizeCount = uint32_t(sizes.size());
     pool_info.pPoolSizes = sizes.data();
-    if (!sizes.empty())
+    if (!sizes.empty()) {
         check(vkCreateDescriptorPool(device, &pool_info, nullptr, &pool), "vkCreateDescriptorPool");
+        namer->set_name(uint64_t(pool), VK_OBJECT_TYPE_DESCRIPTOR_POOL, "afterglow descriptors");
+    }
 }
 
 namespace {
@@ -373,6 +379,7 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     dsl.pBindings = bindings.data();
     check(vkCreateDescriptorSetLayout(device, &dsl, nullptr, &so.set_layout),
           "vkCreateDescriptorSetLayout");
+    ctx.set_name(uint64_t(so.set_layout), VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, pass.name);
     VkPushConstantRange range{so.stages, 0, uint32_t(pass.push_constants.size())};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 1;
@@ -380,18 +387,20 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     pl.pushConstantRangeCount = pass.push_constants.empty() ? 0 : 1;
     pl.pPushConstantRanges = &range;
     check(vkCreatePipelineLayout(device, &pl, nullptr, &so.layout), "vkCreatePipelineLayout");
+    ctx.set_name(uint64_t(so.layout), VK_OBJECT_TYPE_PIPELINE_LAYOUT, pass.name);
 
     if (pass.kind == PassKind::Raster)
         so.pipeline =
             make_raster_pipeline(ctx, g, pass, stages[0].spirv, stages[1].spirv, so.layout, t);
     else {
-        VkResult r = make_compute_pipeline(ctx, stages[0].spirv, so.layout, t, so.pipeline);
+        VkResult r =
+            make_compute_pipeline(ctx, stages[0].spirv, so.layout, t, so.pipeline, pass.name);
         // The driver refused the module, which may be a cached file gone bad: compile it
         // again, once.
         if (r != VK_SUCCESS)
             r = make_compute_pipeline(
                 ctx, compile_stages(shaders, pass, format_defines(g, pass), t, true)[0].spirv,
-                so.layout, t, so.pipeline);
+                so.layout, t, so.pipeline, pass.name);
         check(r, "vkCreateComputePipelines");
     }
     ctx.set_name(uint64_t(so.pipeline), VK_OBJECT_TYPE_PIPELINE, pass.name);
@@ -419,6 +428,8 @@ void Executor::Impl::write_step_descriptors(const Plan& plan, size_t i) {
         alloc.descriptorSetCount = 1;
         alloc.pSetLayouts = &so.set_layout;
         check(vkAllocateDescriptorSets(device, &alloc, &set), "vkAllocateDescriptorSets");
+        namer->set_name(uint64_t(set), VK_OBJECT_TYPE_DESCRIPTOR_SET,
+                        pass.name + " slot " + std::to_string(&set - so.sets.data()));
     }
     write_descriptors(
         plan, i, [&](const Use& u) { return !host_use(*this, plan, u); },

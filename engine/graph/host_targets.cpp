@@ -98,6 +98,64 @@ std::string vk_format_name(VkFormat f) {
     return "VkFormat " + std::to_string(int(f));
 }
 
+std::vector<VkFormat> host_output_formats() {
+    std::vector<VkFormat> out;
+    for (const HostFormat& h : kHostFormats)
+        out.push_back(h.vk);
+    return out;
+}
+
+VkImageUsageFlags host_usage(const Plan& plan, const HostBoundary& h) {
+    if (h.resource >= plan.resources.size() || !plan.resources[h.resource].used) return 0;
+    const uint32_t phys = plan.resources[h.resource].physical;
+    VkImageUsageFlags usage = 0;
+    for (const Step& s : plan.steps)
+        for (const Use& u : plan.graph.passes()[s.pass].uses) {
+            if (u.resource >= plan.resources.size() || !plan.resources[u.resource].used ||
+                plan.resources[u.resource].physical != phys)
+                continue;
+            switch (u.usage) {
+            case Usage::Sampled:
+                usage |= VK_IMAGE_USAGE_SAMPLED_BIT;
+                break;
+            case Usage::StorageRead:
+            case Usage::StorageWrite:
+            case Usage::ReadWrite:
+                usage |= VK_IMAGE_USAGE_STORAGE_BIT;
+                break;
+            case Usage::CopySource:
+                usage |= VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+                break;
+            case Usage::CopyDest:
+                usage |= VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+                break;
+            default:
+                break; // attachments and buffers: refused for host images elsewhere
+            }
+        }
+    return usage;
+}
+
+std::string image_usage_names(VkImageUsageFlags usage) {
+    constexpr std::pair<VkImageUsageFlagBits, const char*> kNames[] = {
+        {VK_IMAGE_USAGE_TRANSFER_SRC_BIT, "TRANSFER_SRC"},
+        {VK_IMAGE_USAGE_TRANSFER_DST_BIT, "TRANSFER_DST"},
+        {VK_IMAGE_USAGE_SAMPLED_BIT, "SAMPLED"},
+        {VK_IMAGE_USAGE_STORAGE_BIT, "STORAGE"},
+        {VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT, "COLOR_ATTACHMENT"},
+        {VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, "DEPTH_STENCIL_ATTACHMENT"},
+    };
+    std::string s;
+    VkImageUsageFlags rest = usage;
+    for (auto [bit, name] : kNames)
+        if (usage & bit) {
+            s += (s.empty() ? "" : "|") + std::string(name);
+            rest &= ~VkImageUsageFlags(bit);
+        }
+    if (rest) s += (s.empty() ? "" : "|") + ("other bits " + std::to_string(rest));
+    return s.empty() ? "none" : s;
+}
+
 bool host_targets_differ(const Graph& g, const std::vector<HostBoundary>& host) {
     for (const HostBoundary& h : host)
         if (differs(g, h)) return true;

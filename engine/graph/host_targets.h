@@ -20,5 +20,14 @@ bool host_targets_differ(const Graph& g, const std::vector<HostBoundary>& host);
 void retarget_host_outputs(Graph& g, std::vector<HostBoundary>& host);
 // "VK_FORMAT_R8G8B8A8_SRGB" for the formats above and the graph's own, else "VkFormat <n>".
 std::string vk_format_name(VkFormat f);
+// The formats a host binding of an output may name (a host input takes its resource's).
+std::vector<VkFormat> host_output_formats();
+
+// The usage flags the host image of boundary `h` must have been created with: what the
+// plan's steps do with its physical image (STORAGE, SAMPLED, TRANSFER_SRC/DST). 0 when
+// every pass touching it was culled.
+VkImageUsageFlags host_usage(const Plan& plan, const HostBoundary& h);
+// "STORAGE|TRANSFER_SRC" (Vulkan's names without VK_IMAGE_USAGE_ and _BIT); "none" for 0.
+std::string image_usage_names(VkImageUsageFlags usage);
 
 } // namespace ag::graph

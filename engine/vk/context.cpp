@@ -328,6 +328,7 @@ void Context::create_command_pool() {
     pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pool.queueFamilyIndex = queue_family_;
     check(vkCreateCommandPool(device_, &pool, nullptr, &command_pool_), "vkCreateCommandPool");
+    set_name(uint64_t(command_pool_), VK_OBJECT_TYPE_COMMAND_POOL, "afterglow command pool");
 }
 
 uint32_t Context::find_memory_type(uint32_t type_bits, VkMemoryPropertyFlags flags) const {
@@ -345,6 +346,7 @@ void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record
     alloc.commandBufferCount = 1;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     check(vkAllocateCommandBuffers(device_, &alloc, &cmd), "vkAllocateCommandBuffers");
+    set_name(uint64_t(cmd), VK_OBJECT_TYPE_COMMAND_BUFFER, "afterglow submit_and_wait");
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VkFence fence = VK_NULL_HANDLE;
@@ -354,6 +356,7 @@ void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record
         check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
         VkFenceCreateInfo fence_info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
         check(vkCreateFence(device_, &fence_info, nullptr, &fence), "vkCreateFence");
+        set_name(uint64_t(fence), VK_OBJECT_TYPE_FENCE, "afterglow submit_and_wait");
         VkCommandBufferSubmitInfo cmd_info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
         cmd_info.commandBuffer = cmd;
         VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
@@ -378,6 +381,13 @@ void Context::set_name(uint64_t handle, VkObjectType type, const std::string& na
     info.objectHandle = handle;
     info.pObjectName = name.c_str();
     set_name_fn_(device_, &info);
+    std::lock_guard lock(names_mutex_);
+    names_[handle] = {type, name};
+}
+
+std::map<uint64_t, std::pair<VkObjectType, std::string>> Context::object_names() const {
+    std::lock_guard lock(names_mutex_);
+    return names_;
 }
 
 void Context::begin_label(VkCommandBuffer cmd, const std::string& name) const {

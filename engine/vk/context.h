@@ -3,6 +3,7 @@
 // (headless, no surface: the CLI and the tests) or the host application's own, adopted
 // without taking ownership (embedding; docs/embedding.md).
 #include <functional>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -80,6 +81,10 @@ class Context {
     void set_name(uint64_t handle, VkObjectType type, const std::string& name) const;
     void begin_label(VkCommandBuffer cmd, const std::string& name) const;
     void end_label(VkCommandBuffer cmd) const;
+    // Every name set_name gave, by handle (the last one wins: a handle the driver reuses
+    // after a destroy is named again), so tests can check that what afterglow creates is
+    // named. Empty without VK_EXT_debug_utils.
+    std::map<uint64_t, std::pair<VkObjectType, std::string>> object_names() const;
 
     // Called by the debug messenger.
     void on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
@@ -110,6 +115,9 @@ class Context {
     PFN_vkSetDebugUtilsObjectNameEXT set_name_fn_ = nullptr;
     PFN_vkCmdBeginDebugUtilsLabelEXT begin_label_fn_ = nullptr;
     PFN_vkCmdEndDebugUtilsLabelEXT end_label_fn_ = nullptr;
+
+    mutable std::mutex names_mutex_; // set_name runs on the pipeline threads too
+    mutable std::map<uint64_t, std::pair<VkObjectType, std::string>> names_;
 
     mutable std::mutex messages_mutex_;
     std::vector<std::string> messages_;
