@@ -4,6 +4,7 @@
 #include "engine/base/error.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/exr_header.h"
+#include "engine/io/exr_layers.h"
 #include "engine/io/image_limits.h"
 
 #include <Imath/half.h>
@@ -72,6 +73,8 @@ ExrFrame read_exr_unchecked(const std::string& path, const ChannelOverrides* ov)
         for (auto it = hdr.channels().begin(); it != hdr.channels().end(); ++it)
             names.push_back(it.name());
         wanted = exr_channels_mapped(names, path, *ov);
+        // Motion vectors (exr_layers.h) are read beside the scene mapping's channels.
+        if (const auto m = find_motion_channels(names, ov->motion)) wanted->insert({m->x, m->y});
     }
     const auto read = [&](const char* name) { return !wanted || wanted->count(name) != 0; };
     // Before any pixel buffer exists: the header's claim against the stated limit and the

@@ -44,6 +44,7 @@ struct ChannelOverrides {
     std::vector<std::string> color;  // 3 or 4 names (R, G, B[, A])
     std::string depth;               // 1 name
     std::vector<std::string> normal; // 3 names (X, Y, Z)
+    std::vector<std::string> motion; // 2 names (x, y); found and read by exr_layers.h
 };
 
 // Chooses channels, first fit wins: user overrides; plain R,G,B[,A] (+Z, +N.X/N.Y/N.Z or

@@ -1,8 +1,10 @@
 #include "engine/io/exr_layers.h"
 
+#include "engine/base/echo.h"
 #include "engine/base/error.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 namespace ag {
@@ -43,6 +45,74 @@ void write_exr_layers(const std::string& path, const std::vector<ExrLayer>& laye
         }
     }
     write_exr_channels(path, w, h, channels, half);
+}
+
+namespace {
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() &&
+           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// The convention of a pair of channel names, by their suffixes (Blender's and Nuke's).
+MotionChannels convention_of(const std::string& x, const std::string& y) {
+    if (ends_with(x, ".Vector.X") && ends_with(y, ".Vector.Y"))
+        return {x, y, 1, -1, x + "," + y + " (Blender Vector pass: y flipped)"};
+    if (x == "backward.u" && y == "backward.v")
+        return {x, y, 1, -1, "backward.u,backward.v (Nuke: y flipped)"};
+    if (x == "forward.u" && y == "forward.v")
+        return {x, y, -1, 1,
+                "forward.u,forward.v (Nuke, towards the next frame: negated and y flipped, "
+                "a constant-velocity guess)"};
+    return {x, y, 1, 1, x + "," + y + " (as given: pixels to the previous frame, y down)"};
+}
+
+} // namespace
+
+std::optional<MotionChannels> find_motion_channels(const std::vector<std::string>& names,
+                                                   const std::vector<std::string>& chosen) {
+    if (!chosen.empty()) {
+        if (chosen.size() != 2)
+            fail_config("--channels: motion takes 2 channel names (x, y), got " +
+                        std::to_string(chosen.size()));
+        return convention_of(chosen[0], chosen[1]);
+    }
+    const std::set<std::string> have(names.begin(), names.end());
+    for (const std::string& n : have) // in name order: the first layer's pass
+        if (ends_with(n, ".Vector.X")) {
+            const std::string y = n.substr(0, n.size() - 1) + "Y";
+            if (have.count(y)) return convention_of(n, y);
+        }
+    for (const char* side : {"backward", "forward"}) {
+        const std::string u = std::string(side) + ".u", v = std::string(side) + ".v";
+        if (have.count(u) && have.count(v)) return convention_of(u, v);
+    }
+    return std::nullopt;
+}
+
+Image motion_image(const ExrFrame& frame, const std::string& path, const MotionChannels& m) {
+    Image out(frame.width, frame.height, 4, 0.0f);
+    const size_t n = out.pixel_count();
+    for (int c = 0; c < 2; ++c) {
+        const std::string& name = c == 0 ? m.x : m.y;
+        const float scale = c == 0 ? m.sx : m.sy;
+        auto it = frame.channels.find(name);
+        if (it == frame.channels.end() || it->second.size() != n)
+            fail_input(path + ": motion channel '" + config::echo(name) + "' is not in the file");
+        for (size_t i = 0; i < n; ++i) {
+            const float v = it->second[i];
+            if (!std::isfinite(v))
+                fail_input(path + ": motion channel '" + config::echo(name) + "' holds " +
+                           (std::isnan(v) ? "NaN" : "Inf") + " at pixel (" +
+                           std::to_string(i % frame.width) + ", " +
+                           std::to_string(i / frame.width) +
+                           "); motion must be finite (it moves history)");
+            out.data[i * 4 + size_t(c)] = scale * v;
+        }
+    }
+    for (size_t i = 0; i < n; ++i)
+        out.data[i * 4 + 3] = 1.0f;
+    return out;
 }
 
 std::map<std::string, Image> exr_layers(const ExrFrame& frame) {

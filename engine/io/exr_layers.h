@@ -6,6 +6,7 @@
 #include "engine/io/image.h"
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,33 @@ struct ExrLayer {
 // throw ag::Error (Runtime) naming path.
 void write_exr_layers(const std::string& path, const std::vector<ExrLayer>& layers,
                       bool half = true);
+
+// Motion vectors in a file, as the `motion` scene slot wants them (docs/scene-input.md:
+// pixels, x right, y down, from this frame's pixel to where the surface was in the previous
+// frame). Found from the channel names alone, so read_exr decodes only these two:
+//   Blender's Vector pass, <layer>.Vector.X/Y/Z/W (first layer in name order). Cycles
+//     writes (previous - current, current - next) raster positions in pixels, raster y up
+//     (Blender's images are bottom-up; its EXR writer flips the rows, not the values):
+//     Cycles' primitive_motion_vector, intern/cycles/kernel/geom/primitive.h. So
+//     motion = (X, -Y); Z and W (towards the next frame) are not read.
+//   Nuke's backward.u/v (current to previous, pixels, y up: Nuke's origin is bottom left):
+//     motion = (u, -v); with only forward.u/v (current to next) the constant-velocity
+//     guess motion = (-u, v), which the description says.
+//   Two names the user gives (--channels motion=X,Y): read as Blender's or Nuke's when
+//     they are those passes' channels (as the CLI's world-space normals), else as already
+//     in the slot's convention.
+struct MotionChannels {
+    std::string x, y;        // the channels read
+    float sx = 1, sy = 1;    // motion = (sx * x, sy * y)
+    std::string description; // for the user: which channels, which convention
+};
+std::optional<MotionChannels> find_motion_channels(const std::vector<std::string>& names,
+                                                   const std::vector<std::string>& chosen = {});
+// The slot image (4 channels: x, y, 0, 1; .w = 1: every pixel has a previous position).
+// A channel missing from `frame` or a value that is not finite (NaN, Inf) throws ag::Error
+// (InputData) naming path, the channel and the pixel: motion feeds reprojected history,
+// where one NaN spreads over every later frame, so it is refused, not patched.
+Image motion_image(const ExrFrame& frame, const std::string& path, const MotionChannels& m);
 
 // The layers of a frame read with read_exr: channels "L.X" grouped by L, in R, G, B, A
 // (or Y) order. Channels without a layer prefix are skipped.

@@ -1,8 +1,10 @@
 #include "samples/cli/scene_input.h"
 
+#include "engine/base/echo.h"
+#include "engine/base/error.h"
 #include "engine/config/cli_values.h"
 #include "engine/config/shipped_config.h"
-#include "engine/base/error.h"
+#include "engine/io/exr_layers.h"
 #include "engine/scene/camera_file.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/demo_scene.h"
@@ -43,13 +45,32 @@ config::GraphConfig load_graph(const Args& a) {
     return c;
 }
 
+// "R,G,B" names colour; "slot=A,B" switches to another slot, so
+// "R,G,B,motion=Vec.X,Vec.Y" names colour and motion, "depth=Z" depth alone.
 ChannelOverrides channel_overrides(const Args& a) {
     ChannelOverrides ov;
-    if (a.has("--channels")) {
-        std::stringstream ss(a.get("--channels"));
-        for (std::string c; std::getline(ss, c, ',');)
-            ov.color.push_back(c);
+    if (!a.has("--channels")) return ov;
+    std::vector<std::string>* slot = &ov.color;
+    std::vector<std::string> depth;
+    std::stringstream ss(a.get("--channels"));
+    for (std::string c; std::getline(ss, c, ',');) {
+        if (const size_t eq = c.find('='); eq != std::string::npos) {
+            const std::string key = c.substr(0, eq);
+            slot = key == "color"    ? &ov.color
+                   : key == "depth"  ? &depth
+                   : key == "normal" ? &ov.normal
+                   : key == "motion" ? &ov.motion
+                                     : nullptr;
+            if (!slot)
+                fail_config("--channels: no slot '" + config::echo(key) +
+                            "' (color, depth, normal, motion)");
+            c = c.substr(eq + 1);
+        }
+        slot->push_back(c);
     }
+    if (depth.size() > 1)
+        fail_config("--channels: depth takes 1 channel name, got " + std::to_string(depth.size()));
+    if (!depth.empty()) ov.depth = depth.front();
     return ov;
 }
 
@@ -60,7 +81,8 @@ std::optional<scene::Camera> camera_for(const Args& a, float aspect) {
 
 ExrInput read_exr_input(const std::string& path, const ChannelOverrides& channels) {
     ExrInput in;
-    SceneFrame sf = map_exr_channels(read_exr(path, channels), path, channels);
+    const ExrFrame file = read_exr(path, channels);
+    SceneFrame sf = map_exr_channels(file, path, channels);
     in.scene.width = sf.color.width;
     in.scene.height = sf.color.height;
     in.description = path + " (" + sf.mapping + ")";
@@ -68,6 +90,11 @@ ExrInput read_exr_input(const std::string& path, const ChannelOverrides& channel
     in.scene.slots = {"color"};
     if (sf.depth) in.scene.slots.insert("depth");
     if (sf.normal) in.scene.slots.insert("normal");
+    if (const auto motion = find_motion_channels(file.channel_names, channels.motion)) {
+        in.frame.slots["motion"] = motion_image(file, path, *motion);
+        in.scene.slots.insert("motion");
+        in.description += "; motion=" + config::echo(motion->description, 400);
+    }
     in.frame.color = std::move(sf.color);
     in.frame.depth = std::move(sf.depth);
     in.frame.normal = std::move(sf.normal);
