@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.25)
+cmake_minimum_required(VERSION 3.22) # Ubuntu 22.04's; nothing newer is used
 project(afterglow VERSION 0.1.0 LANGUAGES CXX)
 
 # Paths are PROJECT_*/CMAKE_CURRENT_*, never CMAKE_SOURCE_DIR, so that another project can
@@ -7,8 +7,12 @@ project(afterglow VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# This directory's scope only: under add_subdirectory the programs afterglow builds land in
+# its own binary folder, never in a parent's bin/.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 if(PROJECT_IS_TOP_LEVEL)
-  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   if(NOT CMAKE_BUILD_TYPE)
     set(CMAKE_BUILD_TYPE RelWithDebInfo)
   endif()
@@ -17,6 +21,10 @@ endif()
 option(AFTERGLOW_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(AFTERGLOW_BUILD_TOOLS "Build the CLI and the benchmark" ${PROJECT_IS_TOP_LEVEL})
 option(AFTERGLOW_INSTALL "Install the library, headers and CMake package" ${PROJECT_IS_TOP_LEVEL})
+option(AFTERGLOW_BUILD_VIEWER "Build the sample viewer (GLFW, Dear ImGui)" ${PROJECT_IS_TOP_LEVEL})
+option(AFTERGLOW_BUILD_SAMPLES "Build the embedding sample" ${PROJECT_IS_TOP_LEVEL})
+option(AFTERGLOW_SHADER_CHECK "Compile every shipped shader with glslangValidator at build time"
+       ${PROJECT_IS_TOP_LEVEL})
 include(GNUInstallDirs)
 
 find_package(Vulkan REQUIRED)
@@ -27,7 +35,9 @@ find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(Threads REQUIRED)
-find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+if(AFTERGLOW_SHADER_CHECK)
+  find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+endif()
 
 # -Wno-missing-field-initializers: `VkFooInfo info{VK_STRUCTURE_TYPE_FOO}` (sType set, the rest
 # zero) is the Vulkan idiom and exactly what we mean.
@@ -80,11 +90,20 @@ ag_embed(${AG_GENERATED}/shipped_configs.cpp configs ${AG_CONFIG_DIR} ${AG_CONFI
 #   nodes   passes/: the built-in node types, which turn parameters into passes
 #   engine  engine/config (configs built into render graphs), engine/pipeline.*: the API
 # afterglow::engine is the one target users link; it brings the layers below.
+# Beside them, afterglow::scene: the file readers that need OpenEXR and tinygltf (EXR in
+# and out, glTF scenes), so a post-processing-only host links neither (find_package
+# COMPONENTS core). In this build tree afterglow::engine brings it too; the installed
+# package adds it to afterglow::engine when the scene component is found.
+set(AG_SCENE_SOURCES
+    ${PROJECT_SOURCE_DIR}/engine/io/exr.cpp ${PROJECT_SOURCE_DIR}/engine/io/exr_header.cpp
+    ${PROJECT_SOURCE_DIR}/engine/io/exr_layers.cpp ${PROJECT_SOURCE_DIR}/engine/scene/gltf.cpp
+    ${PROJECT_SOURCE_DIR}/engine/scene/gltf_check.cpp)
 file(GLOB AG_CORE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/base/*.cpp ${PROJECT_SOURCE_DIR}/engine/io/*.cpp
      ${PROJECT_SOURCE_DIR}/engine/shipped/*.cpp ${PROJECT_SOURCE_DIR}/engine/vk/*.cpp
      ${PROJECT_SOURCE_DIR}/engine/scene/*.cpp ${PROJECT_SOURCE_DIR}/engine/graph/*.cpp
      ${PROJECT_SOURCE_DIR}/engine/nodes/*.cpp ${PROJECT_SOURCE_DIR}/engine/metrics/*.cpp)
+list(REMOVE_ITEM AG_CORE_SOURCES ${AG_SCENE_SOURCES})
 file(GLOB AG_NODES_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/passes/*.cpp)
 file(GLOB AG_ENGINE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/config/*.cpp)
@@ -92,13 +111,16 @@ add_library(afterglow_core STATIC ${AG_CORE_SOURCES} ${AG_GENERATED}/shipped_sha
             ${AG_GENERATED}/shipped_configs.cpp)
 add_library(afterglow_nodes STATIC ${AG_NODES_SOURCES})
 add_library(afterglow_engine STATIC ${AG_ENGINE_SOURCES})
+add_library(afterglow_scene STATIC ${AG_SCENE_SOURCES})
+add_library(afterglow::scene ALIAS afterglow_scene)
+set_target_properties(afterglow_scene PROPERTIES EXPORT_NAME scene OUTPUT_NAME afterglow_scene)
 add_library(afterglow::core ALIAS afterglow_core)
 add_library(afterglow::nodes ALIAS afterglow_nodes)
 add_library(afterglow::engine ALIAS afterglow_engine)
 set_target_properties(afterglow_core PROPERTIES EXPORT_NAME core OUTPUT_NAME afterglow_core)
 set_target_properties(afterglow_nodes PROPERTIES EXPORT_NAME nodes OUTPUT_NAME afterglow_nodes)
 set_target_properties(afterglow_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME afterglow)
-foreach(layer afterglow_core afterglow_nodes afterglow_engine)
+foreach(layer afterglow_core afterglow_nodes afterglow_engine afterglow_scene)
   target_compile_options(${layer} PRIVATE ${AG_WARNINGS})
 endforeach()
 target_include_directories(afterglow_core PUBLIC
@@ -106,17 +128,20 @@ target_include_directories(afterglow_core PUBLIC
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/afterglow>)
 target_include_directories(afterglow_core SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(afterglow_nodes PUBLIC afterglow_core)
-target_link_libraries(afterglow_engine PUBLIC afterglow_nodes)
+target_link_libraries(afterglow_engine PUBLIC afterglow_nodes $<BUILD_INTERFACE:afterglow_scene>)
+target_include_directories(afterglow_scene SYSTEM PRIVATE /usr/include/stb)
+target_link_libraries(afterglow_scene PUBLIC afterglow_core
+    PRIVATE OpenEXR::OpenEXR Threads::Threads TinyGLTF::TinyGLTF)
 # The source tree's configs, for the tests and tools of this build only (never installed:
 # an installed program uses the shipped copies).
 set(AG_SOURCE_DIR_DEFINES AG_SOURCE_SHADER_DIR="${AG_SHADER_DIR}"
     AG_SOURCE_CONFIG_DIR="${AG_CONFIG_DIR}")
 target_link_libraries(afterglow_core PUBLIC Vulkan::Vulkan nlohmann_json::nlohmann_json
     PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
-            spirv-cross-c-shared SPIRV-Tools-static
-            OpenEXR::OpenEXR Threads::Threads TinyGLTF::TinyGLTF)
+            spirv-cross-c-shared SPIRV-Tools-static Threads::Threads)
 
 # ---- build-time shader check: every shipped shader must compile -------------------
+if(AFTERGLOW_SHADER_CHECK)
 set(AG_SPV_STAMPS)
 # The executor defines AG_FMT_<name> per named image use (AG_FMT_<i> for a pass not yet
 # bound by name); check with a plausible format for every name the shaders spell.
@@ -146,6 +171,7 @@ foreach(src ${AG_SHADERS})
 endforeach()
 add_custom_target(afterglow_shader_check ALL DEPENDS ${AG_SPV_STAMPS})
 add_dependencies(afterglow_core afterglow_shader_check)
+endif()
 
 if(AFTERGLOW_BUILD_TOOLS OR AFTERGLOW_BUILD_TESTS)
   # ---- the CLI --------------------------------------------------------------------
@@ -154,12 +180,16 @@ if(AFTERGLOW_BUILD_TOOLS OR AFTERGLOW_BUILD_TESTS)
   target_compile_options(afterglow PRIVATE ${AG_WARNINGS})
   target_compile_definitions(afterglow PRIVATE ${AG_SOURCE_DIR_DEFINES})
   target_link_libraries(afterglow PRIVATE afterglow::engine)
-  # ---- the embedding sample (a host program; samples/embed) -----------------------
+endif()
+# ---- the embedding sample (a host program; samples/embed); the tests run it ----------
+if(AFTERGLOW_BUILD_SAMPLES OR AFTERGLOW_BUILD_TESTS)
   add_subdirectory(samples/embed)
 endif()
 
 # ---- the sample viewer (a window; GLFW + Dear ImGui) --------------------------------
-add_subdirectory(samples/viewer)
+if(AFTERGLOW_BUILD_VIEWER)
+  add_subdirectory(samples/viewer)
+endif()
 
 if(AFTERGLOW_BUILD_TESTS)
   enable_testing()

@@ -1,13 +1,19 @@
 # `cmake --install`: the engine library, its headers, the CLI (when built), the shipped graph
 # configs with their LUTs (the library carries its own copies of the configs and shaders; these
 # are for reading and for configs that name a LUT file), and the CMake package
-# afterglowConfig.cmake + afterglowConfigVersion.cmake exporting afterglow::engine (with the
-# layers below it, afterglow::nodes and afterglow::core, which it links).
+# afterglowConfig.cmake + afterglowConfigVersion.cmake in two components, each its own export
+# set so a host that asks for one does not need the other's dependencies:
+#   core   afterglow::engine with the layers below it (afterglow::nodes, afterglow::core):
+#          post-processing on the host's images; Vulkan, glslang, SPIRV-Cross/-Tools, json
+#   scene  afterglow::scene: EXR in and out, glTF scenes; adds OpenEXR and tinygltf
 include(CMakePackageConfigHelpers)
 
 set(AG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/afterglow)
 
-install(TARGETS afterglow_core afterglow_nodes afterglow_engine EXPORT afterglowTargets
+install(TARGETS afterglow_core afterglow_nodes afterglow_engine EXPORT afterglowCoreTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS afterglow_scene EXPORT afterglowSceneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # The public headers keep their layout: #include "engine/pipeline.h" etc.
@@ -22,7 +28,9 @@ if(TARGET afterglow)
   install(TARGETS afterglow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
-install(EXPORT afterglowTargets NAMESPACE afterglow:: FILE afterglowTargets.cmake
+install(EXPORT afterglowCoreTargets NAMESPACE afterglow:: FILE afterglowCoreTargets.cmake
+        DESTINATION ${AG_CMAKE_DIR})
+install(EXPORT afterglowSceneTargets NAMESPACE afterglow:: FILE afterglowSceneTargets.cmake
         DESTINATION ${AG_CMAKE_DIR})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/afterglowConfig.cmake.in
     ${PROJECT_BINARY_DIR}/afterglowConfig.cmake INSTALL_DESTINATION ${AG_CMAKE_DIR})

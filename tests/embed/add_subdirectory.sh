@@ -26,9 +26,33 @@ cmake -S "$src/tests/embed/consumer" -B "$work/build" -DAFTERGLOW_SOURCE="$src" 
   { cat "$work/configure.log"; exit 1; }
 # The engine's targets live where the consumer put them, not in this build.
 test -f "$engine/Makefile" || test -f "$engine/build.ninja"
-cmake --build "$work/build" --target afterglow-embed -j2 > "$work/build.log" 2>&1 ||
+# Under add_subdirectory the viewer, the samples, the tools and the build-time shader check
+# are off by default (the consumer adds the embedding sample itself, below).
+for opt in AFTERGLOW_BUILD_VIEWER AFTERGLOW_BUILD_SAMPLES AFTERGLOW_SHADER_CHECK \
+           AFTERGLOW_BUILD_TOOLS AFTERGLOW_BUILD_TESTS; do
+  grep -q "consumer: $opt=OFF" "$work/configure.log" ||
+    { echo "$opt is not OFF under add_subdirectory" >&2; cat "$work/configure.log"; exit 1; }
+done
+# The consumer's whole `all`: afterglow adds its libraries and nothing else to it.
+cmake --build "$work/build" -j2 > "$work/build.log" 2>&1 ||
   { tail -50 "$work/build.log"; exit 1; }
-sample=$work/build/embed/afterglow-embed
+if grep -q "Checking shader" "$work/build.log"; then
+  echo "glslangValidator ran in the consumer's build" >&2
+  exit 1
+fi
+cmake --build "$work/build" --target help > "$work/targets.log"
+for t in afterglow-view afterglow_shader_check afterglow-bench afterglow_tests; do
+  if grep -q "\.\.\. $t\$" "$work/targets.log"; then
+    echo "target $t exists in the consumer's build" >&2
+    exit 1
+  fi
+done
+# Nothing of afterglow's in the consumer's bin/ (only what the consumer builds itself).
+if [ -d "$work/build/bin" ] && ls "$work/build/bin" | grep -v '^afterglow-embed$' | grep -q .; then
+  echo "afterglow wrote into the consumer's bin/: $(ls "$work/build/bin")" >&2
+  exit 1
+fi
+sample=$work/build/bin/afterglow-embed
 mkdir -p "$work/run"
 cd "$work/run"
 "$sample" --out "$work/run" --size 64x48 --frames 3 > sample.log 2>&1 || { cat sample.log; exit 1; }

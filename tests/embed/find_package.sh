@@ -15,6 +15,28 @@ cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
 test -f "$work/prefix/lib/cmake/afterglow/afterglowConfig.cmake"
 test -f "$work/prefix/lib/cmake/afterglow/afterglowConfigVersion.cmake"
 test -f "$work/prefix/include/afterglow/engine/pipeline.h"
+# Every header under include/afterglow/: none at generic top-level paths a host may have.
+for d in engine passes afterglow_generated; do
+  test ! -e "$work/prefix/include/$d" || { echo "include/$d installed outside include/afterglow/" >&2; exit 1; }
+done
+# COMPONENTS core: a post-processing-only host builds and runs without OpenEXR or tinygltf
+# on its configure or link line.
+cmake -S "$src/tests/embed/core_only" -B "$work/core-build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/core-configure.log"
+cmake --build "$work/core-build" -j2 > "$work/core-build.log"
+if grep -qi "openexr\|tinygltf" "$work/core-build/CMakeCache.txt" \
+     "$work/core-build/CMakeFiles/core-only.dir/link.txt"; then
+  echo "COMPONENTS core still finds or links OpenEXR/tinygltf" >&2
+  exit 1
+fi
+"$work/core-build/core-only" | grep -q "core-only: [1-9]"
+# An unknown component is refused by name.
+if cmake -S "$src/tests/embed/core_only" -B "$work/bad-build" -DAFTERGLOW_COMPONENTS=colour \
+     -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/bad-configure.log" 2>&1; then
+  echo "COMPONENTS colour was accepted" >&2
+  exit 1
+fi
+grep -q "no component 'colour'" "$work/bad-configure.log"
 # The sample's sources, copied out of the checkout: only the prefix supplies afterglow.
 mkdir -p "$work/sample"
 cp "$src/samples/embed/CMakeLists.txt" "$src/samples/embed/main.cpp" "$src/samples/embed/host.h" "$work/sample/"
