@@ -238,7 +238,8 @@ void Pipeline::check_host_images(const std::map<std::string, graph::HostImage>& 
         const std::string what = "record: host image '" + config::echo(b.name) + "'";
         auto it = images.find(b.name);
         if (it == images.end() || !it->second.image || !it->second.view)
-            fail_config(what + ": no image (or no view) given; EmbedOptions::images binds it");
+            fail_config("record: no host image given for '" + config::echo(b.name) +
+                        "' (or no view); EmbedOptions::images binds it");
         const graph::HostImage& img = it->second;
         if (img.format != VK_FORMAT_UNDEFINED && img.format != req.format)
             fail_config(what + ": format " + graph::vk_format_name(img.format) + ", expected " +

@@ -139,7 +139,7 @@ TEST_F(HostImages, AMissingOrUnknownBindingIsNamedAsTheHostNamedIt) {
     const host::Image out = image(p.host_format("final"), kW, kH, kStorage);
     // The output left out: named 'final', never by its resource ('out.color').
     const std::string missing = record_error(p, {{"scene.color", described(color, kStorage)}});
-    EXPECT_TRUE(has(missing, "host image 'final': no image")) << missing;
+    EXPECT_TRUE(has(missing, "no host image given for 'final'")) << missing;
     EXPECT_FALSE(has(missing, "out.color")) << missing;
     // A misspelt output: the graph's names in the message.
     const std::string unknown = record_error(p, {{"scene.color", described(color, kStorage)},
