@@ -4,6 +4,7 @@
 #include "engine/base/scene_slots.h"
 #include "engine/graph/verifier.h"
 #include "engine/scene/camera_math.h"
+#include "engine/scene/objects.h"
 
 #include <algorithm>
 #include <cmath>
@@ -135,6 +136,16 @@ nodes::FrameConstants Pipeline::frame_constants(const FrameValues& v) const {
     return c;
 }
 
+std::vector<uint8_t> Pipeline::object_constants(const std::vector<scene::Mat4>& poses) {
+    const graph::ResourceId r = built_.graph.find_resource(scene::kObjectsResource);
+    if (r == graph::kNoResource) return {};
+    const size_t count = built_.graph.resource(r).buffer_bytes / scene::kObjectBytes;
+    std::vector<uint8_t> bytes =
+        scene::object_bytes(count, poses, prev_objects_ ? &*prev_objects_ : nullptr);
+    prev_objects_ = poses;
+    return bytes;
+}
+
 void Pipeline::advance(const std::optional<nodes::FrameConstants>& ran) {
     ++frames_;
     if (!ran) return;
@@ -163,6 +174,8 @@ void Pipeline::record(VkCommandBuffer cmd, uint64_t frame,
         bytes.resize(sizeof *c);
         std::memcpy(bytes.data(), &*c, sizeof *c);
     }
+    if (std::vector<uint8_t> objects = object_constants(values.object_poses); !objects.empty())
+        in.buffers[scene::kObjectsResource] = std::move(objects);
     executor_->record(cmd, frame, in);
     advance(c);
 }
@@ -209,6 +222,7 @@ std::string Pipeline::replace(const std::function<config::GraphConfig()>& config
         frames_ = 0;
         time_s_ = 0;
         prev_view_.reset();
+        prev_objects_.reset();
         return "";
     } catch (const Error& e) {
         return e.what();
@@ -238,6 +252,8 @@ void Pipeline::run(const FrameInputs& frame) {
         c = frame_constants({frame.dt_s, frame.shot_frame, frame.camera_pose, frame.jitter_px});
         executor_->upload_buffer(nodes::kFrameConstants, &*c, sizeof *c);
     }
+    if (const std::vector<uint8_t> objects = object_constants(frame.object_poses); !objects.empty())
+        executor_->upload_buffer(scene::kObjectsResource, objects.data(), objects.size());
     executor_->run();
     advance(c);
 }

@@ -44,6 +44,10 @@ struct FrameInputs {
     // This frame's sub-pixel offset of the projection in pixels (frame constants'
     // jitter_px), for temporal nodes; the host applies the same to its own projection.
     std::array<float, 2> jitter_px = {0, 0};
+    // A rendered scene's moving objects: pose i (world from rest pose, affine) moves the
+    // meshes whose Mesh::object is i (engine/scene/objects.h); absent ones stay at rest. Per
+    // frame, no rebuild; the G-buffer's motion follows them. Ignored without a scene.
+    std::vector<scene::Mat4> object_poses;
     // Any scene slot by its name in kSceneSlots (engine/base/scene_slots.h): "material",
     // "motion", ... (color, depth and normal may be given here too; a field above wins).
     // An unknown name is an error naming the known ones.
@@ -59,6 +63,7 @@ struct FrameValues {
     uint32_t shot_frame = 0;                 // FrameInputs::shot_frame
     std::optional<scene::Mat4> camera_pose;  // FrameInputs::camera_pose
     std::array<float, 2> jitter_px = {0, 0}; // FrameInputs::jitter_px
+    std::vector<scene::Mat4> object_poses;   // FrameInputs::object_poses
 };
 
 // A scene input ("scene.color", "scene.depth", "scene.normal") or a graph output (its
@@ -155,6 +160,10 @@ class Pipeline {
     uint32_t frames_ = 0; // frames run by this executor (a reload starts history afresh)
     double time_s_ = 0;   // the sum of dt_s over those frames
     std::optional<std::array<float, 16>> prev_view_; // the last frame's view_from_world
+    // The G-buffer's object transforms for this frame (scene/objects.h), or empty when the
+    // graph draws no scene; the poses are kept for the next frame's previous ones.
+    std::vector<uint8_t> object_constants(const std::vector<scene::Mat4>& poses);
+    std::optional<std::vector<scene::Mat4>> prev_objects_;
 };
 
 // Plan only (no device): what `afterglow plan` prints.

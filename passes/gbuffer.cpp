@@ -6,8 +6,12 @@
 // constants (FrameConstants::view_from_world, set per frame by the pipeline), so a moving
 // camera records the next frame without a rebuild. The projection (field of view,
 // near/far) is a push constant of the build, like the screen-space nodes' tan_half.
+// Objects move the same way: each mesh is drawn with its object's transform of this frame
+// (scene/objects.h, a buffer the pipeline fills per frame), and the motion slot is the
+// difference of this and the previous frame's projected positions (both unjittered).
 #include "engine/base/error.h"
 #include "engine/scene/camera_math.h"
+#include "engine/scene/objects.h"
 #include "engine/nodes/node.h"
 
 #include <algorithm>
@@ -37,8 +41,12 @@ struct GpuLight {
 };
 struct Push {
     float clip[16]; // clip from view: the projection
+    float size[2];  // the frame in pixels (motion)
 };
-static_assert(sizeof(Push) == 64);
+static_assert(sizeof(Push) == 72);
+// Vertex::material carries the mesh's object in its upper half (the vertex layout has one
+// integer): 16 bits each.
+constexpr uint32_t kObjectShift = 16, kMaxMaterials = 1u << kObjectShift;
 
 template <class T> std::vector<uint8_t> bytes_of(const std::vector<T>& v) {
     std::vector<uint8_t> out(v.size() * sizeof(T));
@@ -56,7 +64,9 @@ NodeType gbuffer_node() {
     t.outputs = {{"color", "linear HDR colour: direct lighting (no shadows) + ambient + emissive"},
                  {"depth", "planar view depth in metres (r32f); 1e10 where nothing was hit"},
                  {"normal", "view-space unit normal (xyz), 0 where nothing was hit"},
-                 {"material", "roughness, metallic"}};
+                 {"material", "roughness, metallic"},
+                 {"motion", "screen-space motion in pixels to the previous frame (rgba32f: xy, "
+                            "w = 1 where it exists), from the camera and object transforms"}};
     t.build = [](BuildContext& ctx) {
         if (!ctx.scene || !ctx.camera)
             fail_config("pass '" + ctx.id +
@@ -66,6 +76,10 @@ NodeType gbuffer_node() {
         const scene::Camera& cam = *ctx.camera;
         const float aspect = scene::aspect_for(cam, ctx.width, ctx.height);
 
+        const size_t objects = scene::object_count(sc);
+        if (sc.materials.size() > kMaxMaterials)
+            fail_input("scene '" + sc.name + "' has " + std::to_string(sc.materials.size()) +
+                       " materials; the G-buffer draws at most " + std::to_string(kMaxMaterials));
         std::vector<Vertex> vertices;
         std::vector<uint32_t> indices;
         for (const scene::Mesh& m : sc.meshes) {
@@ -76,7 +90,7 @@ NodeType gbuffer_node() {
                 if (i < m.normals.size())
                     std::copy(m.normals[i].begin(), m.normals[i].end(), v.normal);
                 if (i < m.uvs.size()) std::copy(m.uvs[i].begin(), m.uvs[i].end(), v.uv);
-                v.material = uint32_t(std::max(0, m.material));
+                v.material = uint32_t(std::max(0, m.material)) | uint32_t(m.object) << kObjectShift;
                 vertices.push_back(v);
             }
             for (uint32_t idx : m.indices)
@@ -114,6 +128,9 @@ NodeType gbuffer_node() {
         const graph::ResourceId ibuf = ctx.constant_buffer("indices", bytes_of(indices));
         const graph::ResourceId mbuf = ctx.constant_buffer("materials", bytes_of(materials));
         const graph::ResourceId lbuf = ctx.constant_buffer("lights", bytes_of(lights));
+        // At rest until the pipeline's first frame fills it (Pipeline::run / record).
+        const graph::ResourceId obuf =
+            ctx.constant_buffer("objects", scene::object_bytes(objects, {}, nullptr));
 
         auto wanted = [&](const std::string& slot) {
             return ctx.wanted_outputs.empty() ||
@@ -136,7 +153,8 @@ NodeType gbuffer_node() {
                   {ibuf, graph::Usage::IndexBuffer},
                   {mbuf, graph::Usage::BufferRead},
                   {lbuf, graph::Usage::BufferRead},
-                  {ctx.frame_constants(), graph::Usage::BufferRead}}; // binding 4: the view
+                  {ctx.frame_constants(), graph::Usage::BufferRead}, // binding 4: the view
+                  {obuf, graph::Usage::BufferRead}};                 // binding 5: the objects
         // Colour attachments in this order: location = its index among them.
         int location = 0;
         auto attach = [&](const std::string& slot, graph::Format f, std::array<float, 4> clear,
@@ -154,6 +172,7 @@ NodeType gbuffer_node() {
         attach("depth", graph::Format::R32F, {1e10f, 0, 0, 0}, "OUT_DEPTH");
         attach("normal", graph::Format::RGBA16F, {0, 0, 0, 0}, "OUT_NORMAL");
         attach("material", graph::Format::RGBA16F, {1, 0, 0, 0}, "OUT_MATERIAL");
+        attach("motion", graph::Format::RGBA32F, {0, 0, 0, 0}, "OUT_MOTION");
         if (location == 0) attach("color", graph::Format::RGBA16F, {0, 0, 0, 1}, "OUT_COLOR");
         p.uses.push_back({image("zbuffer", graph::Format::D32F), graph::Usage::DepthAttachment});
         p.defines.push_back("LIGHT_COUNT=" + std::to_string(lights.size()));
@@ -161,6 +180,8 @@ NodeType gbuffer_node() {
         Push push{};
         const scene::Mat4 clip = scene::clip_from_view(cam, aspect);
         std::copy(clip.begin(), clip.end(), push.clip);
+        push.size[0] = float(ctx.width);
+        push.size[1] = float(ctx.height);
         p.push_constants = graph::push_bytes(push);
         ctx.add_pass(std::move(p));
     };

@@ -18,6 +18,8 @@ layout(location = 3) flat in uint material;
 layout(location = 4) flat in vec4 base_color; // the material (gbuffer.vert)
 layout(location = 5) flat in vec4 emissive;
 layout(location = 6) flat in vec2 metal_rough;
+layout(location = 7) in vec4 clip_now; // unjittered (gbuffer.vert)
+layout(location = 8) in vec4 clip_before;
 
 struct Light {
     vec4 position_type;
@@ -38,6 +40,13 @@ layout(location = OUT_NORMAL) out vec4 out_normal;
 #endif
 #ifdef OUT_MATERIAL
 layout(location = OUT_MATERIAL) out vec4 out_material;
+#endif
+#ifdef OUT_MOTION
+layout(location = OUT_MOTION) out vec4 out_motion;
+layout(push_constant) uniform Push {
+    mat4 clip;
+    vec2 size;
+} pc;
 #endif
 
 const float PI = 3.14159265358979;
@@ -105,5 +114,15 @@ void main() {
 #endif
 #ifdef OUT_MATERIAL
     out_material = vec4(rough, metallic, 0.0, 1.0);
+#endif
+#ifdef OUT_MOTION
+    // docs/scene-input.md: this pixel + motion = where the surface was the frame before, in
+    // pixels; none (w = 0) where it lay behind the previous camera. Both ends come from the
+    // interpolated clip positions, not gl_FragCoord, so jitter does not enter.
+    out_motion = vec4(0);
+    if (clip_before.w > 0.0) {
+        vec2 ndc_offset = clip_before.xy / clip_before.w - clip_now.xy / clip_now.w;
+        out_motion = vec4(ndc_offset * 0.5 * pc.size, 0.0, 1.0);
+    }
 #endif
 }

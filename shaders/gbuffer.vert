@@ -11,6 +11,7 @@ layout(location = 3) in uint in_material;
 
 layout(push_constant) uniform Push {
     mat4 clip;
+    vec2 size;
 } pc;
 
 layout(location = 0) out vec3 view_position;
@@ -22,6 +23,9 @@ layout(location = 3) flat out uint material;
 layout(location = 4) flat out vec4 base_color;
 layout(location = 5) flat out vec4 emissive;
 layout(location = 6) flat out vec2 metal_rough;
+// Motion (gbuffer.frag): this and the previous frame's position in unjittered clip space.
+layout(location = 7) out vec4 clip_now;
+layout(location = 8) out vec4 clip_before;
 
 struct Material {
     vec4 base_color;
@@ -29,15 +33,32 @@ struct Material {
     vec4 metal_rough;
 };
 layout(std430, binding = 2) readonly buffer Materials { Material materials[]; };
+// Per object, world from rest pose, this frame's and the previous one's (scene/objects.h).
+struct Object {
+    mat4 world_from_rest;
+    mat4 prev_world_from_rest;
+};
+layout(std430, binding = 5) readonly buffer Objects { Object objects[]; };
 
 void main() {
-    vec4 v = ag_frame.view_from_world * vec4(in_position, 1.0);
+    // The vertex's material in the low 16 bits, its object in the high (passes/gbuffer.cpp).
+    Object o = objects[in_material >> 16];
+    uint mat = in_material & 0xFFFFu;
+    vec4 world = o.world_from_rest * vec4(in_position, 1.0);
+    vec4 v = ag_frame.view_from_world * world;
     view_position = v.xyz;
-    // The view matrix is rigid, so it transforms normals too.
-    view_normal = mat3(ag_frame.view_from_world) * in_normal;
+    // Normals by the object's cofactor matrix (the inverse transpose up to a positive scale,
+    // which the fragment's normalize removes); the view matrix is rigid, so it turns them too.
+    mat3 a = mat3(o.world_from_rest);
+    mat3 cofactor = mat3(cross(a[1], a[2]), cross(a[2], a[0]), cross(a[0], a[1]));
+    if (determinant(a) < 0.0) cofactor = -cofactor; // a mirror: keep the normal's side
+    view_normal = mat3(ag_frame.view_from_world) * (cofactor * in_normal);
+    clip_now = pc.clip * v;
+    clip_before = pc.clip * (ag_frame.prev_view_from_world *
+                             (o.prev_world_from_rest * vec4(in_position, 1.0)));
     uv = in_uv;
-    material = in_material;
-    Material m = materials[in_material];
+    material = mat;
+    Material m = materials[mat];
     base_color = m.base_color;
     emissive = m.emissive;
     metal_rough = m.metal_rough.xy;

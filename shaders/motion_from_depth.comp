@@ -13,6 +13,11 @@
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_0) uniform readonly image2D depth_img;
 layout(binding = 1, AG_FMT_1) uniform writeonly image2D motion_img;
+#ifdef SURFACE_MOTION
+// The G-buffer's motion (passes/gbuffer.cpp): right for every drawn pixel, moving objects
+// included; only the sky's is derived here.
+layout(binding = 3, AG_FMT_3) uniform readonly image2D surface_img;
+#endif
 layout(push_constant) uniform Push {
     vec2 tan_half;
     vec2 size;
@@ -24,6 +29,12 @@ void main() {
     vec2 pixel = vec2(p) + 0.5;
     float d = imageLoad(depth_img, p).r;
     bool sky = ag_is_sky(d);
+#ifdef SURFACE_MOTION
+    if (!sky) {
+        imageStore(motion_img, p, imageLoad(surface_img, p));
+        return;
+    }
+#endif
     // Both views are rigid, so the product is too; one inverse per invocation.
     mat4 prev_from_view = ag_frame.prev_view_from_world * inverse(ag_frame.view_from_world);
     vec3 v = ag_view_position(pixel, sky ? 1.0 : d, pc.tan_half, pc.size);

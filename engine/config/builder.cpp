@@ -78,7 +78,7 @@ class GraphBuild {
     void render_scene() {
         nodes::BuildContext ctx = context("scene", nodes::Params());
         std::set<std::string> read = read_slots();
-        if (read.count("motion")) read.insert("depth"); // derive_motion reads it
+        if (read.count("motion")) read.insert("depth"); // the sky's motion reads it
         ctx.wanted_outputs.assign(read.begin(), read.end());
         const nodes::NodeType* gbuffer = types_.find("gbuffer");
         if (!gbuffer)
@@ -91,6 +91,14 @@ class GraphBuild {
                 available_["scene." + slot] = it->second;
             else
                 unavailable_["scene." + slot] = "the scene renders no " + slot;
+        }
+        // The raster's motion knows the objects' transforms but not the sky's: that one
+        // comes from the camera's rotation, as derive_motion's does.
+        if (auto m = ctx.outputs.find("motion"); m != ctx.outputs.end()) {
+            available_["scene.motion"] =
+                nodes::motion_from_depth(ctx, available_.at("scene.depth"), m->second);
+            out_.notes.push_back("scene.motion from the G-buffer's camera and object transforms "
+                                 "(the sky's from the camera's rotation)");
         }
     }
 

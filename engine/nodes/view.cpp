@@ -33,16 +33,22 @@ graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth)
     return out;
 }
 
-graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth) {
+graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth,
+                                    graph::ResourceId surfaces) {
     const ViewProjection v = view_projection(ctx, "motion from depth");
     const graph::ResourceId out =
         ctx.image_like("motion.from_depth", depth, graph::Format::RGBA32F);
-    ctx.compute("motion_from_depth", {.shader = "motion_from_depth.comp",
-                                      .uses = {{depth, graph::Usage::StorageRead},
-                                               {out, graph::Usage::StorageWrite},
-                                               {ctx.frame_constants(), graph::Usage::BufferRead}},
-                                      .push = graph::push_bytes(v),
-                                      .cover = out});
+    PassSpec spec{.shader = "motion_from_depth.comp",
+                  .uses = {{depth, graph::Usage::StorageRead},
+                           {out, graph::Usage::StorageWrite},
+                           {ctx.frame_constants(), graph::Usage::BufferRead}},
+                  .push = graph::push_bytes(v),
+                  .cover = out};
+    if (surfaces != graph::kNoResource) {
+        spec.uses.push_back({surfaces, graph::Usage::StorageRead});
+        spec.defines.push_back("SURFACE_MOTION");
+    }
+    ctx.compute("motion_from_depth", std::move(spec));
     return out;
 }
 

@@ -23,7 +23,10 @@ graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth)
 
 // Adds the pass "<ctx.id>.motion_from_depth": screen-space motion (RGBA32F, the scene.motion
 // convention of docs/scene-input.md) of still surfaces seen by a moving camera, from planar
-// depth and the frame constants' camera of this and the previous frame.
-graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth);
+// depth and the frame constants' camera of this and the previous frame. With `surfaces` (the
+// G-buffer's motion, which knows moving objects but writes nothing where nothing was drawn)
+// its surface pixels are kept and only the sky's are derived.
+graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth,
+                                    graph::ResourceId surfaces = graph::kNoResource);
 
 } // namespace ag::nodes

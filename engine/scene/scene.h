@@ -38,6 +38,9 @@ struct Mesh {
     std::vector<std::array<float, 2>> uvs; // may be empty
     std::vector<uint32_t> indices; // triangle list
     int material = 0;
+    // Which per-frame transform moves it (engine/scene/objects.h): the positions above are
+    // its rest pose; FrameInputs::object_poses[object] (world from rest) moves them.
+    int object = 0;
 };
 
 struct Camera {
