@@ -1,16 +1,13 @@
 #include "engine/scene/camera_file.h"
 
-#include "engine/base/echo.h"
-#include "engine/base/json_depth.h"
 #include "engine/base/json_messages.h"
 #include "engine/base/error.h"
 #include "engine/scene/camera_math.h"
+#include "engine/scene/json_file.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -19,13 +16,11 @@ namespace ag::scene {
 
 namespace {
 
-using config::line_column;
 using config::number_text;
 using config::type_of;
 using nlohmann::json;
 
-// A camera file is a few hundred bytes; the cap keeps a hostile file (a megabyte of '[')
-// away from the parser's recursion.
+// A camera file is a few hundred bytes.
 constexpr size_t kMaxBytes = 64 * 1024;
 
 // Camera files may be written by hand: a pose a little off orthonormal (rounded digits) is
@@ -41,32 +36,6 @@ struct Ctx {
         fail_input(path + ": " + pointer + ": " + what);
     }
 };
-
-json parse(const std::string& text, const std::string& path) {
-    if (text.size() > kMaxBytes)
-        fail_input(path + ": too large for a camera file (more than " + std::to_string(kMaxBytes) +
-                   " bytes)");
-    // nlohmann keeps the last of a repeated key silently (json_depth.h); configs and glTF
-    // files refuse them too.
-    if (const config::DuplicateKey d = config::first_duplicate_key(text); d.at != std::string::npos)
-        fail_input(config::echo(path) + ":" + config::duplicate_key_message(text, d));
-    try {
-        return json::parse(text, nullptr, true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& e) {
-        // e.byte is one past the last character read: the position of the error.
-        std::string what = e.what();
-        const size_t colon = what.find(": ", what.find("parse error"));
-        if (colon != std::string::npos) what = what.substr(colon + 2);
-        fail_input(path + ":" + line_column(text, e.byte ? e.byte - 1 : 0) +
-                   ": JSON syntax error: " + what);
-    } catch (const json::exception& e) {
-        // Number overflow (1e999) has no position; the message says which literal.
-        std::string what = e.what();
-        const size_t bracket = what.find("] ");
-        if (bracket != std::string::npos) what = what.substr(bracket + 2);
-        fail_input(path + ": JSON error: " + what);
-    }
-}
 
 // A number > lo (or >= lo when inclusive) and < hi.
 double number(const Ctx& c, const json& obj, const char* key, double lo, double hi,
@@ -122,7 +91,7 @@ Mat4 pose(const Ctx& c, const json& v) {
 
 Camera parse_camera_json(const std::string& text, const std::string& path, float image_aspect) {
     const Ctx c{path};
-    const json j = parse(text, path);
+    const json j = parse_json_text(text, path, kMaxBytes, "camera file");
     if (!j.is_object()) c.fail("/", "expected an object, got " + type_of(j));
 
     static const char* const kKeys[] = {"$schema",         "yfov",
@@ -200,17 +169,7 @@ Camera parse_camera_json(const std::string& text, const std::string& path, float
 }
 
 Camera load_camera_file(const std::string& path, float image_aspect) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec))
-        fail_input(path + ": is a directory, not a camera file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail_input(path + ": cannot open camera file");
-    // Read one byte past the cap, so an endless stream (/dev/zero) still ends.
-    std::string text(kMaxBytes + 1, '\0');
-    in.read(text.data(), std::streamsize(text.size()));
-    if (in.bad()) fail_input(path + ": cannot read camera file");
-    text.resize(size_t(in.gcount()));
-    return parse_camera_json(text, path, image_aspect);
+    return parse_camera_json(read_small_file(path, kMaxBytes, "camera file"), path, image_aspect);
 }
 
 } // namespace ag::scene

@@ -5,8 +5,10 @@
 #include "engine/io/image_limits.h"
 #include "engine/io/path_policy.h"
 #include "engine/io/read_capped.h"
+#include "engine/scene/animation.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/gltf_check.h"
+#include "engine/scene/objects.h"
 
 #include <nlohmann/json.hpp>
 
@@ -282,6 +284,12 @@ struct Loader {
     std::map<int, int> materials;                 // glTF material (-1: default) -> Scene
     std::vector<char> visited;
     bool have_camera = false;
+    // Animation (read only when the caller asks for it): per glTF node, its index in
+    // Animation::nodes (-1: not in the scene), its parent, and whether a channel moves it
+    // or an ancestor.
+    Animation* animation = nullptr;
+    std::vector<int> anim_index, parent_of;
+    std::vector<char> targeted, moves;
 
     [[noreturn]] void fail(const std::string& where, const std::string& what) const {
         fail_input(config::echo(path) + ": " + where + ": " + what);
@@ -849,6 +857,9 @@ struct Loader {
         for (float v : world)
             if (!std::isfinite(v)) fail(w, "the world transform overflows (not finite)");
         if (n.skin >= 0) warn(w + ": skin ignored (the mesh is drawn in its bind pose)");
+        if (animation) add_anim_node(index);
+        const size_t first_mesh = scene.meshes.size();
+        const bool had_camera = have_camera;
         if (n.mesh >= 0) {
             if (size_t(n.mesh) >= model.meshes.size())
                 fail(w + ".mesh", "mesh " + std::to_string(n.mesh) + " out of range (" +
@@ -879,6 +890,10 @@ struct Loader {
                                         str(model.lights.size()) + " lights)");
             add_light(size_t(li), world);
         }
+        if (animation && moves[index]) {
+            if (scene.meshes.size() > first_mesh) add_anim_object(index, world, first_mesh);
+            if (!had_camera && have_camera) animation->camera_node = anim_index[index];
+        }
     }
 
     void set_camera(const tg::PerspectiveCamera& p, const std::string& cw, const Mat4& world,
@@ -899,14 +914,9 @@ struct Loader {
         c.aspect = float(p.aspectRatio);
         // The camera's pose without scale (glTF cameras ignore it): orthonormal axes from the
         // node's -Z (view direction) and +Y (up), translation kept.
-        const Vec3 back = normalize(Vec3{world[8], world[9], world[10]});
-        const Vec3 up0{world[4], world[5], world[6]};
-        const Vec3 right = normalize(cross(up0, back));
-        if (!(std::fabs(length(back) - 1) < 1e-3f) || !(std::fabs(length(right) - 1) < 1e-3f))
-            fail(node, "the camera node's transform is singular (no view direction)");
-        const Vec3 up = cross(back, right);
-        c.world_from_camera = {right[0], right[1], right[2], 0, up[0],     up[1],     up[2],     0,
-                               back[0],  back[1],  back[2],  0, world[12], world[13], world[14], 1};
+        const std::optional<Mat4> pose = camera_pose_from(world);
+        if (!pose) fail(node, "the camera node's transform is singular (no view direction)");
+        c.world_from_camera = *pose;
         scene.camera = c;
         have_camera = true;
     }
@@ -1140,6 +1150,140 @@ struct Loader {
         scene.meshes.push_back(std::move(out));
     }
 
+    // ---- animation ------------------------------------------------------------------------
+
+    // Every channel of every animation (they play together, as one shot), before the scene
+    // is traversed: which nodes they move decides which meshes become objects.
+    void read_channels() {
+        targeted.assign(model.nodes.size(), 0);
+        moves.assign(model.nodes.size(), 0);
+        anim_index.assign(model.nodes.size(), -1);
+        parent_of.assign(model.nodes.size(), -1);
+        for (size_t i = 0; i < model.nodes.size(); ++i)
+            for (int c : model.nodes[i].children)
+                if (c >= 0 && size_t(c) < model.nodes.size()) parent_of[size_t(c)] = int(i);
+        std::map<std::pair<int, TrsPath>, std::string> seen; // a second channel would fight
+        for (size_t ai = 0; ai < model.animations.size(); ++ai) {
+            const tg::Animation& an = model.animations[ai];
+            const std::string aw = item("animations", ai);
+            if (animation->name.empty()) animation->name = an.name;
+            for (size_t ci = 0; ci < an.channels.size(); ++ci) {
+                const tg::AnimationChannel& ch = an.channels[ci];
+                const std::string cw = aw + ".channels[" + str(ci) + "]";
+                if (ch.target_node < 0 || size_t(ch.target_node) >= model.nodes.size())
+                    fail(cw + ".target.node", "node " + std::to_string(ch.target_node) +
+                                                  " out of range (" + str(model.nodes.size()) +
+                                                  " nodes)");
+                if (ch.target_path == "weights") {
+                    warn(cw + ": morph target weights ignored");
+                    continue;
+                }
+                Channel c;
+                c.node = ch.target_node; // a glTF index until the traversal renumbers it
+                if (ch.target_path == "translation")
+                    c.path = TrsPath::Translation;
+                else if (ch.target_path == "rotation")
+                    c.path = TrsPath::Rotation;
+                else if (ch.target_path == "scale")
+                    c.path = TrsPath::Scale;
+                else
+                    fail(cw + ".target.path", "'" + ch.target_path +
+                                                  "' is not translation, rotation, scale or "
+                                                  "weights");
+                if (model.nodes[size_t(c.node)].matrix.size() == 16)
+                    fail(cw + ".target.node", item("nodes", size_t(c.node)) +
+                                                  " has a matrix; glTF animates only TRS nodes");
+                if (ch.sampler < 0 || size_t(ch.sampler) >= an.samplers.size())
+                    fail(cw + ".sampler", "sampler " + std::to_string(ch.sampler) +
+                                              " out of range (" + str(an.samplers.size()) +
+                                              " samplers)");
+                read_sampler(an.samplers[size_t(ch.sampler)],
+                             aw + ".samplers[" + str(size_t(ch.sampler)) + "]", c);
+                const auto key = std::make_pair(c.node, c.path);
+                if (auto it = seen.find(key); it != seen.end())
+                    warn(cw + ": drives the same " + ch.target_path + " as " + it->second +
+                         "; the later one wins");
+                seen[key] = cw;
+                targeted[size_t(c.node)] = 1;
+                animation->channels.push_back(std::move(c));
+            }
+        }
+    }
+
+    void read_sampler(const tg::AnimationSampler& s, const std::string& sw, Channel& c) {
+        if (s.interpolation == "LINEAR" || s.interpolation.empty())
+            c.interpolation = Interpolation::Linear;
+        else if (s.interpolation == "STEP")
+            c.interpolation = Interpolation::Step;
+        else if (s.interpolation == "CUBICSPLINE")
+            c.interpolation = Interpolation::CubicSpline;
+        else
+            fail(sw + ".interpolation",
+                 "'" + s.interpolation + "' is not LINEAR, STEP or CUBICSPLINE");
+        const std::vector<float> times = read_accessor<float>(
+            sw + ".input", s.input, TINYGLTF_TYPE_SCALAR, {TINYGLTF_COMPONENT_TYPE_FLOAT});
+        // Rotations may be normalised integers (glTF 2.0, and KHR_mesh_quantization).
+        const bool rotation = c.path == TrsPath::Rotation;
+        const std::vector<float> values = read_accessor<float>(
+            sw + ".output", s.output, rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,
+            rotation ? std::initializer_list<int>{TINYGLTF_COMPONENT_TYPE_FLOAT,
+                                                  TINYGLTF_COMPONENT_TYPE_BYTE,
+                                                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                                  TINYGLTF_COMPONENT_TYPE_SHORT,
+                                                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT}
+                     : std::initializer_list<int>{TINYGLTF_COMPONENT_TYPE_FLOAT});
+        c.times.assign(times.begin(), times.end());
+        c.values.assign(values.begin(), values.end());
+        if (const std::string problem = channel_problem(c); !problem.empty()) fail(sw, problem);
+    }
+
+    // Called in traversal order (parents first): the node joins Animation::nodes.
+    void add_anim_node(size_t index) {
+        const tg::Node& n = model.nodes[index];
+        AnimNode a;
+        const int parent = parent_of[index];
+        a.parent = parent >= 0 ? anim_index[size_t(parent)] : -1;
+        moves[index] = targeted[index] || (parent >= 0 && moves[size_t(parent)]);
+        if (n.matrix.size() == 16) {
+            a.matrix = local_matrix(index);
+        } else {
+            std::copy_n(n.translation.begin(), std::min<size_t>(n.translation.size(), 3),
+                        a.translation.begin());
+            std::copy_n(n.rotation.begin(), std::min<size_t>(n.rotation.size(), 4),
+                        a.rotation.begin());
+            std::copy_n(n.scale.begin(), std::min<size_t>(n.scale.size(), 3), a.scale.begin());
+        }
+        anim_index[index] = int(animation->nodes.size());
+        animation->nodes.push_back(a);
+    }
+
+    // The meshes this node added from `first` on move with it: one object.
+    void add_anim_object(size_t index, const Mat4& world, size_t first) {
+        const std::string w = item("nodes", index);
+        const int object = int(animation->objects.size()) + 1; // 0: the still world
+        if (size_t(object) >= kMaxObjects)
+            fail(w, "more than " + str(kMaxObjects - 1) + " animated nodes draw meshes");
+        const std::optional<Mat4> rest_inverse = invert(world);
+        if (!rest_inverse)
+            fail(w, "an animated node's rest transform is singular (scale 0?); its meshes are "
+                    "stored in that pose");
+        animation->objects.push_back({object, anim_index[index], *rest_inverse});
+        for (size_t m = first; m < scene.meshes.size(); ++m)
+            scene.meshes[m].object = object;
+    }
+
+    // After the traversal: channels renumbered to Animation::nodes; those on nodes outside
+    // the scene drawn are dropped.
+    void finish_animation() {
+        std::vector<Channel> kept;
+        for (Channel& c : animation->channels)
+            if (anim_index[size_t(c.node)] >= 0) {
+                c.node = anim_index[size_t(c.node)];
+                kept.push_back(std::move(c));
+            }
+        animation->channels = std::move(kept);
+    }
+
     // ---- defaults -------------------------------------------------------------------------
 
     void default_camera() {
@@ -1193,7 +1337,9 @@ struct Loader {
                              [&](const char* s) { return e == s; }) ==
                 std::end(kSupportedExtensions))
                 warn("extension " + e + " is not supported; ignored");
-        if (!model.animations.empty()) warn("animations ignored");
+        if (!model.animations.empty() && !animation)
+            warn("animations ignored (a sequence, --frames, plays them)");
+        if (animation) read_channels();
 
         if (model.scenes.empty()) fail("scenes", "the file has no scene (nothing to render)");
         size_t si = 0;
@@ -1206,6 +1352,7 @@ struct Loader {
         scene.name = model.scenes[si].name.empty() ? std::filesystem::path(path).stem().string()
                                                    : model.scenes[si].name;
         traverse(si);
+        if (animation) finish_animation();
         if (scene.meshes.empty())
             fail(item("scenes", si), "no meshes with triangles (nothing to render)");
         if (!have_camera) default_camera();
@@ -1215,9 +1362,11 @@ struct Loader {
 
 } // namespace
 
-Scene load_gltf(const std::string& path) {
+Scene load_gltf(const std::string& path, Animation* animation) {
     Loader l;
     l.path = path;
+    l.animation = animation;
+    if (animation) *animation = Animation();
     try {
         l.run();
     } catch (const Error&) {

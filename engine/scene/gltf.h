@@ -13,7 +13,8 @@
 // (its world pose, scale removed) and KHR_lights_punctual lights.
 // Defaults: with no camera, one that looks down -Z at the bounding box and frames it;
 // with no light, a directional light from above and behind the camera.
-// Ignored, each noted in Scene::warnings: animations, skins, morph targets, normal and
+// Animations when asked for (animation.h). Ignored, each noted in Scene::warnings: animations
+// otherwise, skins, morph targets, normal and
 // occlusion textures, KHR_texture_transform, texture coordinate sets other than 0, alpha
 // modes other than OPAQUE, orthographic cameras and extensions used but not required.
 // Ignored silently: texture samplers (wrap and filter modes are the renderer's choice).
@@ -24,12 +25,16 @@
 // point and line primitives, ...) is an ag::Error (InputData) naming the file and the
 // element, e.g. "scene.gltf: meshes[2].primitives[0]: index 9 out of range (8 vertices)
 // at indices[5]"; tinygltf's own errors and warnings are part of the message.
+#include "engine/scene/animation.h"
 #include "engine/scene/scene.h"
 
 #include <string>
 
 namespace ag::scene {
 
-Scene load_gltf(const std::string& path);
+// With `animation`: the file's animations too (every channel of every animation, played
+// together; docs/scene-input.md), and the meshes of animated nodes get their own
+// Mesh::object. Without, they are ignored with a warning.
+Scene load_gltf(const std::string& path, Animation* animation = nullptr);
 
 } // namespace ag::scene

@@ -301,6 +301,22 @@ struct Checker {
                          config::number_text(r) + " must be > 0 (or absent: the image's)");
             }
         });
+        each(root, "animations", [&](const json& a, const std::string& p) {
+            fields(a, p, {{"channels", Kind::Array}, {"samplers", Kind::Array}});
+            each(a, "channels", [&](const json& c, const std::string& cp0) {
+                const std::string cp = p + cp0;
+                fields(c, cp, {{"sampler", Kind::Index}, {"target", Kind::Object}});
+                if (c.contains("target"))
+                    fields(c["target"], cp + "/target",
+                           {{"node", Kind::Index}, {"path", Kind::String}});
+            });
+            each(a, "samplers", [&](const json& s, const std::string& sp0) {
+                fields(s, p + sp0,
+                       {{"input", Kind::Index},
+                        {"output", Kind::Index},
+                        {"interpolation", Kind::String}});
+            });
+        });
         if (root.contains("extensions") && root["extensions"].is_object() &&
             root["extensions"].contains("KHR_lights_punctual")) {
             const std::string p = "/extensions/KHR_lights_punctual";

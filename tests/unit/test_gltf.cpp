@@ -6,6 +6,7 @@
 #include "engine/io/png.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/gltf.h"
+#include "support/input_error.h"
 #include "support/scratch_dir.h"
 
 #include <gtest/gtest.h>
@@ -37,20 +38,7 @@ bool contains(const std::string& s, const std::string& part) {
     return s.find(part) != std::string::npos;
 }
 
-// Runs f, expects an ag::Error of kind InputData, and returns its message.
-std::string input_error(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        EXPECT_EQ(int(e.kind()), int(ErrorKind::InputData)) << e.what();
-        return e.what();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected ag::Error, got another exception: " << e.what();
-        return e.what();
-    }
-    ADD_FAILURE() << "expected ag::Error, nothing was thrown";
-    return {};
-}
+using test::input_error;
 
 std::string base64(const std::vector<uint8_t>& b) {
     static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -1044,3 +1032,105 @@ TEST_F(Gltf, TextureHeaderClaimsAreCheckedBeforeDecoding) {
 }
 
 } // namespace
+
+// ---- animation (engine/scene/animation.h) -------------------------------------------------
+
+namespace {
+
+// The quad (node 0) slides 2 m along +X over a second, its parent-less camera (node 1) turns
+// by STEP; one animation, two samplers.
+Doc animated_doc() {
+    Doc d = quad_doc();
+    d.j["scenes"][0]["nodes"] = {0, 1};
+    d.j["nodes"].push_back({{"camera", 0}, {"translation", {0.5, 0.5, 5}}});
+    d.j["cameras"] = {{{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}}}}};
+    const int times = d.accessor(std::vector<float>{0, 1}, 5126, "SCALAR", 1);
+    const int moves = d.accessor(std::vector<float>{0, 0, 0, 2, 0, 0}, 5126, "VEC3", 3);
+    const float s = std::sin(kPi / 8), c = std::cos(kPi / 8);
+    const int turns = d.accessor(std::vector<float>{0, 0, 0, 1, 0, s, 0, c}, 5126, "VEC4", 4);
+    d.j["animations"] = {{{"name", "Take"},
+                          {"channels",
+                           {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}},
+                            {{"sampler", 1}, {"target", {{"node", 1}, {"path", "rotation"}}}}}},
+                          {"samplers",
+                           {{{"input", times}, {"output", moves}},
+                            {{"input", times}, {"output", turns}, {"interpolation", "STEP"}}}}}};
+    return d;
+}
+
+} // namespace
+
+TEST_F(Gltf, AnimationMovesItsMeshesAndCamera) {
+    const std::string path = write("anim.gltf", animated_doc().gltf());
+    Animation a;
+    const Scene s = load_gltf(path, &a);
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_EQ(s.meshes[0].object, 1) << "the animated node's mesh is its own object";
+    EXPECT_EQ(a.name, "Take");
+    EXPECT_EQ(a.channels.size(), 2u);
+    EXPECT_DOUBLE_EQ(a.duration(), 1.0);
+    const FramePose p = pose_at(a, 0.25);
+    ASSERT_EQ(p.object_poses.size(), 2u);
+    // A quarter of the way: the quad's rest pose moved by 0.5 m in X.
+    expect_near3(transform_point(p.object_poses[1], {1, 1, 0}), {1.5f, 1, 0}, kTol, "moved");
+    // STEP: the camera keeps its first key until t = 1, then turns 45 degrees about +Y.
+    ASSERT_TRUE(p.camera);
+    expect_near3(transform_direction(*p.camera, {0, 0, -1}), {0, 0, -1}, kTol, "before");
+    const Mat4 turned = *pose_at(a, 1).camera;
+    expect_near3(transform_direction(turned, {0, 0, -1}),
+                 {-std::sin(kPi / 4), 0, -std::cos(kPi / 4)}, kTol, "after");
+    expect_near3({turned[12], turned[13], turned[14]}, {0.5f, 0.5f, 5}, kTol, "its position");
+    // Without asking for the animation: the rest pose and a warning.
+    const Scene still = load_gltf(path);
+    EXPECT_EQ(still.meshes[0].object, 0);
+    bool warned = false;
+    for (const std::string& w : still.warnings)
+        warned = warned || contains(w, "animations ignored");
+    EXPECT_TRUE(warned);
+}
+
+TEST_F(Gltf, BadAnimationsNameTheSamplerOrChannel) {
+    auto error = [&](const std::function<void(Doc&)>& spoil) {
+        Doc d = animated_doc();
+        spoil(d);
+        const std::string path = write("bad_anim.gltf", d.gltf());
+        Animation a;
+        const std::string msg = input_error([&] { load_gltf(path, &a); });
+        EXPECT_TRUE(contains(msg, path)) << msg;
+        return msg;
+    };
+    std::string m = error([](Doc& d) {
+        d.j["animations"][0]["samplers"][0]["input"] =
+            d.accessor(std::vector<float>{0.5f, 0.5f}, 5126, "SCALAR", 1);
+    });
+    EXPECT_TRUE(contains(m, "animations[0].samplers[0]: times[1] (0.5) is not after times[0]"))
+        << m;
+    m = error([](Doc& d) {
+        d.j["animations"][0]["samplers"][0]["output"] =
+            d.accessor(std::vector<float>{0, 0, 0}, 5126, "VEC3", 3);
+    });
+    EXPECT_TRUE(contains(m, "animations[0].samplers[0]: 1 output values for 2 keys")) << m;
+    m = error([](Doc& d) {
+        d.j["animations"][0]["samplers"][0]["output"] =
+            d.accessor(std::vector<float>{0, 0, 0, std::nanf(""), 0, 0}, 5126, "VEC3", 3);
+    });
+    EXPECT_TRUE(contains(m, "animations[0].samplers[0]: values[1] is not finite")) << m;
+    m = error([](Doc& d) { d.j["animations"][0]["samplers"][1]["interpolation"] = "SMOOTH"; });
+    EXPECT_TRUE(contains(m, "animations[0].samplers[1].interpolation: 'SMOOTH' is not")) << m;
+    m = error([](Doc& d) { d.j["animations"][0]["channels"][1]["sampler"] = 7; });
+    EXPECT_TRUE(contains(m, "animations[0].channels[1].sampler: sampler 7 out of range")) << m;
+    m = error([](Doc& d) { d.j["animations"][0]["channels"][0]["target"]["node"] = 9; });
+    EXPECT_TRUE(contains(m, "animations[0].channels[0].target.node: node 9 out of range")) << m;
+    m = error([](Doc& d) {
+        d.j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    });
+    EXPECT_TRUE(contains(m, "has a matrix; glTF animates only TRS nodes")) << m;
+    // The input accessor claims more keys than its bufferView holds: refused before reading.
+    m = error([](Doc& d) {
+        d.j["accessors"][d.j["animations"][0]["samplers"][0]["input"].get<int>()]["count"] = 1000;
+    });
+    EXPECT_TRUE(contains(m, "/count: 1000 elements")) << m;
+    // A channel that is not an object is a type error naming the JSON pointer.
+    m = error([](Doc& d) { d.j["animations"][0]["channels"][0]["target"] = "node 0"; });
+    EXPECT_TRUE(contains(m, "/animations/0/channels/0/target: expected an object")) << m;
+}
