@@ -40,6 +40,8 @@ const std::vector<CommandSpec>& command_specs() {
                   --output 'out/final.####.png' [--fps 24] [--shard I/N] [--resume]
                   [--keep-going] [--quiet]
   afterglow run   ... --output final=a.png --output ao=b.exr   (one per graph output)
+  afterglow run   [--scene shot.glb] --frames A-B[xS] [--fps 24] [--camera-path path.json]
+                  --output 'out/final.####.png'   (a scene's animation, or the demo scene)
 
 Runs the graph on a frame or a sequence and writes every output of the graph.
 )") + kCommonInput +
@@ -52,6 +54,10 @@ Runs the graph on a frame or a sequence and writes every output of the graph.
                         matches); a directory --input takes its sorted .exr files
   --fps N               frames per second of the sequence (default 24): the temporal
                         nodes' time step is STEP/fps
+                        With a scene (--scene, or the demo scene), --frames A-B renders its
+                        animation: frame f is the scene at (f - A) / fps seconds
+  --camera-path P.json  keyframed camera poses (times, position, rotation or look_at;
+                        docs/scene-input.md) moving a scene's camera over --frames
   --shard I/N           render the I-th (0-based) of N contiguous chunks of the range,
                         after warm-up frames for temporal nodes; without it a Slurm job
                         array's SLURM_ARRAY_TASK_ID/COUNT/MIN pick the chunk
@@ -65,7 +71,7 @@ Runs the graph on a frame or a sequence and writes every output of the graph.
          {"--timings", "--no-aliasing", "--no-fusion", "--validation", "--help", "--test-frame", "--resume",
           "--keep-going", "--quiet"},
          {"--graph", "--input", "--output", "--size", "--device", "--channels", "--scene",
-          "--camera", "--set", "--frames", "--fps", "--shard"},
+          "--camera", "--set", "--frames", "--fps", "--shard", "--camera-path"},
          {"--output", "--set"}},
         {"plan",
          std::string(R"(usage:

@@ -13,6 +13,7 @@
 #include "samples/cli/outputs.h"
 #include "samples/cli/progress.h"
 #include "samples/cli/scene_input.h"
+#include "samples/cli/scene_sequence.h"
 #include "samples/cli/warmup.h"
 
 #include <algorithm>
@@ -118,8 +119,53 @@ int validation_status(const vk::Context& ctx) {
     return 0;
 }
 
+// A rendered scene over --frames A-B (scene_sequence.h: frame f at (f - A) / fps), one
+// set of outputs per frame; the graph is built once and every pose is per-frame data.
+int run_scene_sequence(const Args& a, Progress& progress) {
+    if (a.has("--test-frame")) fail_config("--frames needs an --input sequence or a scene");
+    if (!a.has("--frames")) fail_config("--camera-path needs --frames A-B (the frames to render)");
+    for (const char* f : {"--shard", "--resume", "--keep-going"})
+        if (a.has(f)) fail_config(std::string(f) + " needs an --input sequence");
+    const FrameRange range = parse_frame_range(a.get("--frames"));
+    const std::vector<int64_t> frames = range.frames();
+    const double fps = parse_fps(a.get("--fps", "24"));
+    const config::GraphConfig graph = load_graph(a);
+    const std::vector<OutputFile> files =
+        plan_outputs(a.all("--output"), output_names(graph), frames.size() > 1);
+    progress.stage("loading the scene");
+    Loaded l = load(a, true);
+    const SceneMotion motion = scene_motion(a, std::move(l.animation), fps);
+    progress.stage("building the graph and compiling shaders");
+    vk::Context ctx(context_options(a));
+    vk::ShaderCompiler shaders;
+    Pipeline pipeline(ctx, shaders, l.config, l.scene, compile_options(a));
+    progress.message("afterglow: " + l.input_description + ", frames " + a.get("--frames") +
+                     " at " + a.get("--fps", "24") + " fps; " + motion.description);
+    progress.start(frames.size());
+    for (const int64_t f : frames) {
+        const scene::FramePose pose = motion.at(double(f - range.first) / fps);
+        FrameInputs in;
+        in.dt_s = float(double(range.step) / fps);
+        in.shot_frame = uint32_t(f); // wraps like the hash it seeds
+        in.camera_pose = pose.camera;
+        in.object_poses = pose.object_poses;
+        pipeline.run(in);
+        const std::vector<std::string> written = write_outputs(files, f, read_outputs(pipeline));
+        progress.frame_done(f, written, pipeline.gpu_frame_ms(), "");
+    }
+    progress.finish();
+    std::printf("wrote %zu frames of %s (%ux%u) from %s\n", frames.size(),
+                files.front().path.c_str(), l.scene.width, l.scene.height,
+                l.input_description.c_str());
+    for (const std::string& n : pipeline.notes())
+        std::cout << "note: " << n << "\n";
+    if (a.has("--timings")) print_timings(ctx, pipeline);
+    return validation_status(ctx);
+}
+
 // A scene, the demo scene or the test frame: one frame, rendered by the graph itself.
 int run_single(const Args& a, Progress& progress) {
+    if (a.has("--frames") || a.has("--camera-path")) return run_scene_sequence(a, progress);
     for (const char* f : {"--frames", "--shard", "--resume", "--keep-going"})
         if (a.has(f)) fail_config(std::string(f) + " needs an --input sequence");
     const config::GraphConfig graph = load_graph(a);
@@ -199,6 +245,9 @@ int cmd_run(const Args& a) {
     if (!a.has("--output")) fail_config("run: --output out.png|out.exr is required");
     if (!a.has("--input")) return run_single(a, progress);
     if (a.has("--scene")) fail_config("--scene and --input: give one of them");
+    if (a.has("--camera-path"))
+        fail_config("--camera-path moves a rendered scene's camera (--scene or the demo scene), "
+                    "not an --input sequence's");
 
     const SequenceInput seq = resolve_sequence(a.get("--input"), a.get("--frames"));
     const config::GraphConfig graph = load_graph(a);

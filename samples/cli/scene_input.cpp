@@ -121,8 +121,10 @@ Loaded load(const Args& a, bool need_pixels) {
     } else {
         // A glTF scene, or the built-in demo scene: rendered by the G-buffer pass.
         const std::string path = a.get("--scene");
-        l.rendered = std::make_unique<scene::Scene>(path.empty() ? scene::demo_scene()
-                                                                 : scene::load_gltf(path));
+        // A sequence plays the file's animation; a single frame shows the rest pose.
+        scene::Animation* animation = a.has("--frames") ? &l.animation : nullptr;
+        l.rendered = std::make_unique<scene::Scene>(
+            path.empty() ? scene::demo_scene() : scene::load_gltf(path, animation));
         for (const std::string& w : l.rendered->warnings) // the loader's notes reach the user
             std::cerr << "afterglow: warning: " << config::echo(path) << ": "
                       << config::echo(w, 400) << "\n";

@@ -4,6 +4,7 @@
 #include "engine/config/builder.h"
 #include "engine/io/exr.h"
 #include "engine/pipeline.h"
+#include "engine/scene/animation.h"
 #include "samples/cli/args.h"
 
 #include <memory>
@@ -23,6 +24,7 @@ struct Loaded {
     config::SceneInfo scene;
     FrameInputs frame;
     std::string input_description;
+    scene::Animation animation; // a glTF scene's, read only for a sequence (--frames)
 };
 
 // The graph config named by --graph (or the default) with every --set applied.
