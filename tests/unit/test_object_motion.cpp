@@ -108,6 +108,16 @@ std::optional<std::array<double, 2>> reference(const Frame& now, const Frame& be
     return std::array<double, 2>{p[0] - x, p[1] - y};
 }
 
+// The sky's expected motion: its direction, seen by this camera and the previous one (only
+// their rotations matter).
+std::array<double, 2> sky_reference(const Frame& now, const Frame& before, double x, double y) {
+    const Pinhole cam;
+    const std::array<double, 3> world = apply(to64(now.camera), cam.ray(x, y), 0);
+    const std::array<double, 2> p =
+        cam.project(apply(rigid_inverse(to64(before.camera)), world, 0));
+    return {p[0] - x, p[1] - y};
+}
+
 class ObjectMotion : public test::VulkanTest {
   protected:
     scene::Scene box_scene() {
@@ -154,9 +164,10 @@ class ObjectMotion : public test::VulkanTest {
                 if (edge) continue;
                 const float* m = &motion.data[(size_t(y) * kW + x) * 4];
                 EXPECT_EQ(drawn(int(x), int(y)), expect.has_value()) << x << "," << y;
-                if (!expect) { // the sky, under a camera that only translates: still
-                    EXPECT_NEAR(m[0], 0.0, 1e-4) << x << "," << y;
-                    EXPECT_NEAR(m[1], 0.0, 1e-4) << x << "," << y;
+                if (!expect) { // the sky: moved by the camera's rotation alone
+                    const std::array<double, 2> sky = sky_reference(now, before, cx, cy);
+                    EXPECT_NEAR(m[0], sky[0], 2e-3) << x << "," << y << " (sky)";
+                    EXPECT_NEAR(m[1], sky[1], 2e-3) << x << "," << y << " (sky)";
                     continue;
                 }
                 ++box_pixels;
@@ -191,14 +202,15 @@ TEST_F(ObjectMotion, ATranslatingBoxMatchesTheClosedForm) {
     EXPECT_NEAR((*centre)[1], f * 0.05 / 3.4, 1e-6);
 }
 
-// The box turns 4 degrees about a tilted axis through its centre while the camera pans:
-// every face moves differently, and the silhouette pixels keep the box's own motion.
+// The box turns 4 degrees about a tilted axis through its centre while the camera moves
+// and turns 2 degrees: every face moves differently, the silhouette pixels keep the box's
+// own motion, and the sky moves with the camera's turn.
 TEST_F(ObjectMotion, ARotatingBoxUnderAMovingCameraMatchesTheReference) {
     const double k = 1 / std::sqrt(3.0), deg = 3.14159265358979 / 180;
     Frame before, now;
     before.box = pose(20 * deg, {k, k, k}, {0, 0, -4}, {0, 0, 0});
     now.box = pose(24 * deg, {k, k, k}, {0, 0, -4}, {0, 0, 0});
-    now.camera = pose(0, {0, 1, 0}, {0, 0, 0}, {0.05, 0, 0});
+    now.camera = pose(2 * deg, {0, 1, 0}, {0, 0, 0}, {0.05, 0, 0});
     EXPECT_GT(check(before, now), 40);
 }
 
