@@ -22,7 +22,7 @@ constexpr size_t kMaxBytes = 8 * 1024 * 1024;
 struct Reader {
     std::string path;
     [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
-        fail_input(path + ": " + pointer + ": " + what);
+        fail_input(config::echo(path) + ": " + pointer + ": " + what);
     }
     double number(const json& v, const std::string& ptr) const {
         if (!v.is_number()) fail(ptr, "expected a number, got " + type_of(v));

@@ -1187,7 +1187,7 @@ struct Loader {
                 else if (ch.target_path == "scale")
                     c.path = TrsPath::Scale;
                 else
-                    fail(cw + ".target.path", "'" + ch.target_path +
+                    fail(cw + ".target.path", "'" + config::echo(ch.target_path) +
                                                   "' is not translation, rotation, scale or "
                                                   "weights");
                 if (model.nodes[size_t(c.node)].matrix.size() == 16)
@@ -1219,7 +1219,7 @@ struct Loader {
             c.interpolation = Interpolation::CubicSpline;
         else
             fail(sw + ".interpolation",
-                 "'" + s.interpolation + "' is not LINEAR, STEP or CUBICSPLINE");
+                 "'" + config::echo(s.interpolation) + "' is not LINEAR, STEP or CUBICSPLINE");
         const std::vector<float> times = read_accessor<float>(
             sw + ".input", s.input, TINYGLTF_TYPE_SCALAR, {TINYGLTF_COMPONENT_TYPE_FLOAT});
         // Rotations may be normalised integers (glTF 2.0, and KHR_mesh_quantization).
