@@ -170,7 +170,7 @@ if(AFTERGLOW_BUILD_TOOLS)
   # ---- the speed-against-error benchmark (a program, not a test) -------------------
   file(GLOB AG_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/samples/bench/*.cpp)
   add_executable(afterglow-bench ${AG_BENCH_SOURCES} tests/support/raytracer.cpp
-                 tests/support/fog_truth.cpp)
+                 tests/support/fog_truth.cpp tests/support/texture_sampler.cpp)
   target_compile_options(afterglow-bench PRIVATE ${AG_WARNINGS})
   target_compile_definitions(afterglow-bench PRIVATE ${AG_SOURCE_DIR_DEFINES})
   target_include_directories(afterglow-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -7,8 +7,9 @@
 // camera records the next frame without a rebuild. The projection (field of view,
 // near/far) is a push constant of the build, like the screen-space nodes' tan_half.
 #include "engine/base/error.h"
-#include "engine/scene/camera_math.h"
 #include "engine/nodes/node.h"
+#include "engine/scene/camera_math.h"
+#include "passes/gbuffer_textures.h"
 
 #include <algorithm>
 #include <cstring>
@@ -157,6 +158,21 @@ NodeType gbuffer_node() {
         if (location == 0) attach("color", graph::Format::RGBA16F, {0, 0, 0, 1}, "OUT_COLOR");
         p.uses.push_back({image("zbuffer", graph::Format::D32F), graph::Usage::DepthAttachment});
         p.defines.push_back("LIGHT_COUNT=" + std::to_string(lights.size()));
+        if (scene_uses_material_textures(sc)) {
+            // Bindings 5-8 of gbuffer.vert and material_textures.glsl: uses 5-8 (unnamed
+            // uses bind by position), ahead of the attachments.
+            GBufferTextureData tex = gbuffer_texture_data(sc);
+            const std::pair<const char*, std::vector<uint8_t>*> buffers[] = {
+                {"vertex_extras", &tex.vertex_extras},
+                {"material_textures", &tex.materials},
+                {"textures", &tex.textures},
+                {"texels", &tex.texels}};
+            for (size_t k = 0; k < 4; ++k)
+                p.uses.insert(p.uses.begin() + 5 + ptrdiff_t(k),
+                              {ctx.constant_buffer(buffers[k].first, std::move(*buffers[k].second)),
+                               graph::Usage::BufferRead});
+            p.defines.push_back("MATERIAL_TEXTURES");
+        }
 
         Push push{};
         const scene::Mat4 clip = scene::clip_from_view(cam, aspect);

@@ -18,6 +18,11 @@ layout(location = 3) flat in uint material;
 layout(location = 4) flat in vec4 base_color; // the material (gbuffer.vert)
 layout(location = 5) flat in vec4 emissive;
 layout(location = 6) flat in vec2 metal_rough;
+#ifdef MATERIAL_TEXTURES
+layout(location = 7) in vec4 view_tangent; // xyz view space, w the bitangent's sign
+layout(location = 8) in vec2 uv1;
+#include "material_textures.glsl"
+#endif
 
 struct Light {
     vec4 position_type;
@@ -45,21 +50,29 @@ const float PI = 3.14159265358979;
 void main() {
     vec3 n = normalize(view_normal);
     vec3 v = normalize(-view_position);
-    if (dot(n, v) < 0.0) n = -n; // two-sided: face the camera
-    vec3 albedo = base_color.rgb;
-    float metallic = clamp(metal_rough.x, 0.0, 1.0);
-    float rough = clamp(metal_rough.y, 0.045, 1.0);
+    bool flipped = dot(n, v) < 0.0;
+    if (flipped) n = -n; // two-sided: face the camera
+    vec4 base = base_color;
+    vec2 mr = metal_rough;
+    vec3 emit = emissive.rgb;
+    float occlusion = 1.0; // the material's, on the ambient term only
+#ifdef MATERIAL_TEXTURES
+    ag_apply_textures(material, uv, uv1, view_tangent, flipped, base, mr, emit, occlusion, n);
+#endif
+    vec3 albedo = base.rgb;
+    float metallic = clamp(mr.x, 0.0, 1.0);
+    float rough = clamp(mr.y, 0.045, 1.0);
     float a2 = rough * rough * rough * rough;
     vec3 f0 = mix(vec3(0.04), albedo, metallic);
 
-    vec3 color = emissive.rgb;
+    vec3 color = emit;
     for (int i = 0; i < LIGHT_COUNT; ++i) {
         Light l = lights[i];
         float type = l.position_type.w;
         l.position_type.xyz = (ag_frame.view_from_world * vec4(l.position_type.xyz, 1.0)).xyz;
         l.direction.xyz = mat3(ag_frame.view_from_world) * l.direction.xyz;
         if (type > 2.5) { // ambient
-            color += l.color.rgb * albedo * (1.0 - 0.5 * metallic);
+            color += l.color.rgb * albedo * (1.0 - 0.5 * metallic) * occlusion;
             continue;
         }
         vec3 to_light;

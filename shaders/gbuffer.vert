@@ -29,6 +29,16 @@ struct Material {
     vec4 metal_rough;
 };
 layout(std430, binding = 2) readonly buffer Materials { Material materials[]; };
+#ifdef MATERIAL_TEXTURES
+// What textured materials add to a vertex, by its index (the vertex layout is fixed).
+struct VertexExtra {
+    vec4 tangent; // world space, w the bitangent's sign
+    vec4 uv1;     // TEXCOORD_1, unused, unused
+};
+layout(std430, binding = 5) readonly buffer VertexExtras { VertexExtra vertex_extras[]; };
+layout(location = 7) out vec4 view_tangent;
+layout(location = 8) out vec2 uv1;
+#endif
 
 void main() {
     vec4 v = ag_frame.view_from_world * vec4(in_position, 1.0);
@@ -41,5 +51,10 @@ void main() {
     base_color = m.base_color;
     emissive = m.emissive;
     metal_rough = m.metal_rough.xy;
+#ifdef MATERIAL_TEXTURES
+    VertexExtra e = vertex_extras[gl_VertexIndex];
+    view_tangent = vec4(mat3(ag_frame.view_from_world) * e.tangent.xyz, e.tangent.w);
+    uv1 = e.uv1.xy;
+#endif
     gl_Position = pc.clip * v;
 }

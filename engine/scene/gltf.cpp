@@ -7,6 +7,7 @@
 #include "engine/io/read_capped.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/gltf_check.h"
+#include "engine/scene/tangents.h"
 
 #include <nlohmann/json.hpp>
 
@@ -37,8 +38,15 @@ namespace tg = tinygltf;
 
 // What extensionsRequired may name. KHR_mesh_quantization only widens the accessor types
 // the attribute reader takes, which it takes anyway.
-const char* const kSupportedExtensions[] = {
-    "KHR_lights_punctual", "KHR_materials_emissive_strength", "KHR_mesh_quantization"};
+const char* const kSupportedExtensions[] = {"KHR_lights_punctual",
+                                            "KHR_materials_emissive_strength",
+                                            "KHR_mesh_quantization", "KHR_texture_transform"};
+
+// Textures a scene may use, and their texels together (mip 0): the G-buffer holds them as
+// RGBA fp16 with their mips (8 bytes x 4/3 a texel, 171 MiB at the limit) and the loader as
+// RGBA fp32 (256 MiB).
+constexpr size_t kMaxTextures = 256;
+constexpr uint64_t kMaxTextureTexels = uint64_t(1) << 24;
 
 // The default light (no KHR_lights_punctual in the file): a key light from above, left and
 // behind the camera, in the camera's frame, at the illuminance the demo scene's sun has.
@@ -280,6 +288,7 @@ struct Loader {
     Scene scene;
     std::map<std::pair<int, bool>, int> textures; // (glTF texture, sRGB) -> Scene texture
     std::map<int, int> materials;                 // glTF material (-1: default) -> Scene
+    uint64_t texels = 0;                          // in scene.textures, mip 0
     std::vector<char> visited;
     bool have_camera = false;
 
@@ -583,21 +592,114 @@ struct Loader {
 
     // ---- materials and textures -----------------------------------------------------------
 
-    int texture(const tg::TextureInfo& info, bool srgb, const std::string& where) {
-        if (info.index < 0) return -1;
-        if (info.texCoord != 0)
-            warn(where + ": texCoord " + std::to_string(info.texCoord) +
-                 " is not supported; TEXCOORD_0 is used");
-        if (info.extensions.count("KHR_texture_transform"))
-            warn(where + ": KHR_texture_transform is ignored");
-        const auto key = std::make_pair(info.index, srgb);
-        if (auto it = textures.find(key); it != textures.end()) return it->second;
+    // A textureInfo (or normal/occlusion textureInfo): its texture, TEXCOORD_n and
+    // KHR_texture_transform.
+    TextureRef texture_ref(int index, int texcoord, const tg::ExtensionMap& ext, bool srgb,
+                           const std::string& where) {
+        TextureRef ref;
+        if (index < 0) return ref;
+        ref.texcoord = texcoord;
+        if (auto it = ext.find("KHR_texture_transform"); it != ext.end())
+            ref.transform = texture_transform(
+                it->second, where + ".extensions.KHR_texture_transform", ref.texcoord);
+        if (ref.texcoord != 0 && ref.texcoord != 1)
+            fail(where + ".texCoord",
+                 std::to_string(ref.texcoord) + " is not supported (TEXCOORD_0 or TEXCOORD_1)");
+        ref.texture = texture(index, srgb, where);
+        return ref;
+    }
 
-        if (size_t(info.index) >= model.textures.size())
-            fail(where, "texture " + std::to_string(info.index) + " out of range (" +
+    // KHR_texture_transform: uv' = T * R * S * uv, R turning by -rotation (the extension's
+    // matrices), as the rows of a 2x3 matrix. Its texCoord, when given, replaces the info's.
+    std::array<float, 6> texture_transform(const tg::Value& v, const std::string& where,
+                                           int& texcoord) {
+        if (!v.IsObject()) fail(where, "expected an object");
+        auto number = [&](const tg::Value& n, const std::string& w) {
+            if (!n.IsNumber()) fail(w, "expected a number");
+            const double d = n.GetNumberAsDouble();
+            if (!std::isfinite(d) || std::fabs(d) > 1e6)
+                fail(w, num(d) + " is not a finite number within ±1e6");
+            return d;
+        };
+        auto pair = [&](const char* key, double fallback, double out[2]) {
+            out[0] = out[1] = fallback;
+            if (!v.Has(key)) return;
+            const tg::Value& a = v.Get(key);
+            if (!a.IsArray() || a.ArrayLen() != 2) fail(where + "." + key, "expected 2 numbers");
+            for (int i = 0; i < 2; ++i)
+                out[i] = number(a.Get(i), where + "." + key + "[" + std::to_string(i) + "]");
+        };
+        double offset[2], scale[2];
+        pair("offset", 0.0, offset);
+        pair("scale", 1.0, scale);
+        const double r = v.Has("rotation") ? number(v.Get("rotation"), where + ".rotation") : 0.0;
+        if (v.Has("texCoord")) texcoord = int(number(v.Get("texCoord"), where + ".texCoord"));
+        const double c = std::cos(r), sn = std::sin(r);
+        return {float(c * scale[0]),   float(sn * scale[1]), float(offset[0]),
+                float(-sn * scale[0]), float(c * scale[1]),  float(offset[1])};
+    }
+
+    Sampler sampler(int index, const std::string& where) {
+        Sampler out;
+        if (index < 0) return out; // glTF: repeat, filters the renderer's choice
+        if (size_t(index) >= model.samplers.size())
+            fail(where + ".sampler", "sampler " + std::to_string(index) + " out of range (" +
+                                         str(model.samplers.size()) + " samplers)");
+        const tg::Sampler& s = model.samplers[size_t(index)];
+        const std::string sw = item("samplers", size_t(index));
+        auto wrap = [&](int mode, const char* field) {
+            switch (mode) {
+            case TINYGLTF_TEXTURE_WRAP_REPEAT:
+                return Sampler::Wrap::Repeat;
+            case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+                return Sampler::Wrap::ClampToEdge;
+            case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+                return Sampler::Wrap::MirroredRepeat;
+            default:
+                fail(sw + "." + field,
+                     std::to_string(mode) + " is not a wrap mode (10497, 33071 or 33648)");
+            }
+        };
+        out.wrap_s = wrap(s.wrapS, "wrapS");
+        out.wrap_t = wrap(s.wrapT, "wrapT");
+        if (s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST)
+            out.mag_linear = false;
+        else if (s.magFilter != -1 && s.magFilter != TINYGLTF_TEXTURE_FILTER_LINEAR)
+            fail(sw + ".magFilter", std::to_string(s.magFilter) + " is not 9728 or 9729");
+        switch (s.minFilter) {
+        case -1:
+        case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR:
+            break;
+        case TINYGLTF_TEXTURE_FILTER_NEAREST:
+        case TINYGLTF_TEXTURE_FILTER_LINEAR:
+            out.min_linear = s.minFilter == TINYGLTF_TEXTURE_FILTER_LINEAR;
+            out.mipmaps = false;
+            break;
+        case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST:
+        case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST:
+        case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR:
+            out.min_linear = s.minFilter == TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST;
+            out.mip_linear = s.minFilter == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR;
+            break;
+        default:
+            fail(sw + ".minFilter",
+                 std::to_string(s.minFilter) + " is not a filter (9728, 9729, 9984-9987)");
+        }
+        return out;
+    }
+
+    // The scene's texture for glTF texture `index`, decoded once per (index, sRGB).
+    int texture(int index, bool srgb, const std::string& where) {
+        const auto key = std::make_pair(index, srgb);
+        if (auto it = textures.find(key); it != textures.end()) return it->second;
+        if (scene.textures.size() >= kMaxTextures)
+            fail(where, "more than " + str(kMaxTextures) + " textures (the limit a scene may use)");
+
+        if (size_t(index) >= model.textures.size())
+            fail(where, "texture " + std::to_string(index) + " out of range (" +
                             str(model.textures.size()) + " textures)");
-        const tg::Texture& t = model.textures[size_t(info.index)];
-        const std::string tw = item("textures", size_t(info.index));
+        const tg::Texture& t = model.textures[size_t(index)];
+        const std::string tw = item("textures", size_t(index));
         if (t.source < 0) {
             std::string ext;
             for (const auto& [name, v] : t.extensions)
@@ -619,8 +721,10 @@ struct Loader {
             fail(iw, "image could not be loaded (missing file?)" + (w.empty() ? "" : ": " + w));
         }
         // The header's size first: a small file may claim a huge image (image_limits.h).
-        if (const auto hd = peek_image_header(img.image.data(), img.image.size()))
+        if (const auto hd = peek_image_header(img.image.data(), img.image.size())) {
             check_8bit_image(path, iw, hd->width, hd->height, img.image.size());
+            check_texel_budget(iw, hd->width, hd->height);
+        }
         // Decode the kept bytes now (stb through tinygltf), expanded to RGBA.
         tg::Image decoded;
         decoded.name = img.name;
@@ -643,9 +747,12 @@ struct Loader {
                          "x" + std::to_string(decoded.height) + ", " + str(comp) + " channels, " +
                          std::to_string(decoded.bits) + " bits)");
 
+        check_texel_budget(iw, w, h);
+        texels += uint64_t(w) * h;
         Texture out;
         out.width = uint32_t(w);
         out.height = uint32_t(h);
+        out.sampler = sampler(t.sampler, tw);
         out.rgba.resize(w * h * 4);
         // An 8-bit image has 256 possible values per channel: decode each once.
         float lut8[256];
@@ -674,6 +781,15 @@ struct Loader {
         scene.textures.push_back(std::move(out));
         textures[key] = int(scene.textures.size() - 1);
         return textures[key];
+    }
+
+    // Every texture's texels together (mip 0) stay within kMaxTextureTexels, checked from the
+    // image header before decoding and from the decoded size before converting.
+    void check_texel_budget(const std::string& where, uint64_t w, uint64_t h) const {
+        if (texels + w * h > kMaxTextureTexels)
+            fail(where, str(w) + "x" + str(h) + " texels would bring the scene's textures to " +
+                            str(texels + w * h) + " texels, over the limit of " +
+                            str(kMaxTextureTexels) + " (four 2048x2048 textures)");
     }
 
     float unit_factor(double v, const std::string& where) {
@@ -732,16 +848,33 @@ struct Loader {
                 out.emissive[c] =
                     float(unit_factor(m.emissiveFactor[c], mw + ".emissiveFactor[" + str(c) + "]") *
                           strength);
+            auto ref = [&](const auto& info, bool srgb, const std::string& w) {
+                return texture_ref(info.index, info.texCoord, info.extensions, srgb, w);
+            };
             out.base_color_texture =
-                texture(pbr.baseColorTexture, true, mw + ".pbrMetallicRoughness.baseColorTexture");
+                ref(pbr.baseColorTexture, true, mw + ".pbrMetallicRoughness.baseColorTexture");
             out.metallic_roughness_texture =
-                texture(pbr.metallicRoughnessTexture, false,
-                        mw + ".pbrMetallicRoughness.metallicRoughnessTexture");
-            out.emissive_texture = texture(m.emissiveTexture, true, mw + ".emissiveTexture");
-            if (m.normalTexture.index >= 0) warn(mw + ": normalTexture is ignored");
-            if (m.occlusionTexture.index >= 0) warn(mw + ": occlusionTexture is ignored");
-            if (m.alphaMode != "OPAQUE")
-                warn(mw + ": alphaMode " + m.alphaMode + " is rendered opaque");
+                ref(pbr.metallicRoughnessTexture, false,
+                    mw + ".pbrMetallicRoughness.metallicRoughnessTexture");
+            out.emissive_texture = ref(m.emissiveTexture, true, mw + ".emissiveTexture");
+            out.normal_texture = ref(m.normalTexture, false, mw + ".normalTexture");
+            out.occlusion_texture = ref(m.occlusionTexture, false, mw + ".occlusionTexture");
+            if (!std::isfinite(m.normalTexture.scale))
+                fail(mw + ".normalTexture.scale", "not a finite number");
+            out.normal_scale = float(m.normalTexture.scale);
+            out.occlusion_strength =
+                unit_factor(m.occlusionTexture.strength, mw + ".occlusionTexture.strength");
+            if (m.alphaMode == "MASK") {
+                out.alpha_mode = Material::Alpha::Mask;
+                if (!std::isfinite(m.alphaCutoff) || m.alphaCutoff < 0)
+                    fail(mw + ".alphaCutoff", num(m.alphaCutoff) + " must be a number >= 0");
+                out.alpha_cutoff = float(m.alphaCutoff);
+            } else if (m.alphaMode == "BLEND") {
+                out.alpha_mode = Material::Alpha::Blend;
+                warn(mw + ": alphaMode BLEND is drawn opaque (no sorting, no blending)");
+            } else if (m.alphaMode != "OPAQUE") {
+                fail(mw + ".alphaMode", "'" + m.alphaMode + "' is not OPAQUE, MASK or BLEND");
+            }
         }
         scene.materials.push_back(out);
         materials[index] = int(scene.materials.size() - 1);
@@ -956,6 +1089,42 @@ struct Loader {
 
     // ---- primitives -----------------------------------------------------------------------
 
+    // TANGENT (object space, xyz a direction) into world space: by the node's 3x3 (a
+    // tangent lies in the surface, unlike the normal), made orthogonal to the world normal;
+    // w flips with a mirroring transform, which flips cross(normal, tangent) against the
+    // bitangent. A zero or non-finite tangent becomes any unit vector normal to the normal.
+    static std::vector<Vec4> world_tangents(const std::vector<float>& tan, const Mat4& world,
+                                            float mirror, const std::vector<Vec3>& normals) {
+        std::vector<Vec4> out(normals.size());
+        for (size_t i = 0; i < out.size(); ++i) {
+            const Vec3& n = normals[i];
+            Vec3 t = transform_direction(world, Vec3{tan[i * 4], tan[i * 4 + 1], tan[i * 4 + 2]});
+            const float d = t[0] * n[0] + t[1] * n[1] + t[2] * n[2];
+            t = normalize(Vec3{t[0] - d * n[0], t[1] - d * n[1], t[2] - d * n[2]});
+            if (!(std::fabs(length(t) - 1.0f) < 1e-3f))
+                t = normalize(std::fabs(n[0]) < 0.9f ? cross(n, Vec3{1, 0, 0})
+                                                     : cross(n, Vec3{0, 1, 0}));
+            out[i] = {t[0], t[1], t[2], (tan[i * 4 + 3] < 0 ? -1.0f : 1.0f) * mirror};
+        }
+        return out;
+    }
+
+    // The UV sets a material samples (a missing one is all zeros, as glTF viewers do) and,
+    // for a normal map, tangents: generated (tangents.h) where the file has none.
+    void normal_map_inputs(Mesh& m, const std::string& where) {
+        const Material& mat = scene.materials[size_t(m.material)];
+        for (const TextureRef* r :
+             {&mat.base_color_texture, &mat.metallic_roughness_texture, &mat.emissive_texture,
+              &mat.normal_texture, &mat.occlusion_texture})
+            if (auto& uvs = r->texcoord == 1 ? m.uvs1 : m.uvs; r->texture >= 0 && uvs.empty()) {
+                warn(where + ": material '" + mat.name + "' samples TEXCOORD_" +
+                     std::to_string(r->texcoord) + ", which the primitive lacks: (0, 0) is used");
+                uvs.assign(m.positions.size(), {0.0f, 0.0f});
+            }
+        if (mat.normal_texture.texture < 0 || !m.tangents.empty()) return;
+        generate_tangents(m, mat.normal_texture.texcoord);
+    }
+
     void add_primitive(size_t mesh_index, size_t prim_index, size_t node, const Mat4& world) {
         const tg::Mesh& gm = model.meshes[mesh_index];
         const tg::Primitive& p = gm.primitives[prim_index];
@@ -996,6 +1165,22 @@ struct Loader {
                 fail(w, "TEXCOORD_0 has " + str(uv.size() / 2) + " elements, POSITION " + str(nv));
             for (float& v : uv)
                 if (!std::isfinite(v)) v = 0;
+        }
+        std::vector<float> uv1, tan;
+        if (auto it = p.attributes.find("TEXCOORD_1"); it != p.attributes.end()) {
+            uv1 = read_accessor<float>(w + ".attributes.TEXCOORD_1", it->second, TINYGLTF_TYPE_VEC2,
+                                       quantized);
+            if (uv1.size() / 2 != nv)
+                fail(w, "TEXCOORD_1 has " + str(uv1.size() / 2) + " elements, POSITION " + str(nv));
+            for (float& v : uv1)
+                if (!std::isfinite(v)) v = 0;
+        }
+        if (auto it = p.attributes.find("TANGENT"); it != p.attributes.end() && !nrm.empty()) {
+            tan = read_accessor<float>(w + ".attributes.TANGENT", it->second, TINYGLTF_TYPE_VEC4,
+                                       {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+                                        TINYGLTF_COMPONENT_TYPE_SHORT});
+            if (tan.size() / 4 != nv)
+                fail(w, "TANGENT has " + str(tan.size() / 4) + " elements, POSITION " + str(nv));
         }
         if (!p.targets.empty()) warn(w + ": morph targets ignored");
 
@@ -1116,6 +1301,12 @@ struct Loader {
                 for (size_t i = 0; i < nv; ++i)
                     out.uvs[i] = {uv[i * 2], uv[i * 2 + 1]};
             }
+            if (!uv1.empty()) {
+                out.uvs1.resize(nv);
+                for (size_t i = 0; i < nv; ++i)
+                    out.uvs1[i] = {uv1[i * 2], uv1[i * 2 + 1]};
+            }
+            if (!tan.empty()) out.tangents = world_tangents(tan, world, sign, out.normals);
             out.positions = std::move(wp); // last: face_normal above reads wp
             out.indices = std::move(tris);
         } else {
@@ -1124,6 +1315,7 @@ struct Loader {
             out.positions.resize(n);
             out.normals.resize(n);
             if (!uv.empty()) out.uvs.resize(n);
+            if (!uv1.empty()) out.uvs1.resize(n);
             out.indices.resize(n);
             for (size_t t = 0; t + 2 < n; t += 3) {
                 const Vec3 fn = unit_or(face_normal(tris[t], tris[t + 1], tris[t + 2]), kUp);
@@ -1132,11 +1324,13 @@ struct Loader {
                     out.positions[t + k] = wp[v];
                     out.normals[t + k] = fn;
                     if (!uv.empty()) out.uvs[t + k] = {uv[v * 2], uv[v * 2 + 1]};
+                    if (!uv1.empty()) out.uvs1[t + k] = {uv1[v * 2], uv1[v * 2 + 1]};
                     out.indices[t + k] = uint32_t(t + k);
                 }
             }
         }
         if (out.indices.empty()) return;
+        normal_map_inputs(out, w);
         scene.meshes.push_back(std::move(out));
     }
 

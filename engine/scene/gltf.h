@@ -6,17 +6,19 @@
 // Read: the node hierarchy (TRS or matrix, parents applied; normals by the inverse
 // transpose; mirrored nodes keep their front faces), triangle lists, strips and fans
 // (indexed with u8/u16/u32 indices, or not), POSITION, NORMAL (flat normals generated when
-// absent), TEXCOORD_0, sparse accessors, KHR_mesh_quantization's integer attributes,
+// absent), TEXCOORD_0 and _1, sparse accessors, KHR_mesh_quantization's integer attributes,
 // metallic-roughness materials with their base colour, metallic-roughness and emissive
 // textures (decoded to linear floats: sRGB decode for the colour ones), emissiveFactor
 // times KHR_materials_emissive_strength, the first perspective camera node of the scene
 // (its world pose, scale removed) and KHR_lights_punctual lights.
 // Defaults: with no camera, one that looks down -Z at the bounding box and frames it;
 // with no light, a directional light from above and behind the camera.
-// Ignored, each noted in Scene::warnings: animations, skins, morph targets, normal and
-// occlusion textures, KHR_texture_transform, texture coordinate sets other than 0, alpha
-// modes other than OPAQUE, orthographic cameras and extensions used but not required.
-// Ignored silently: texture samplers (wrap and filter modes are the renderer's choice).
+// Materials also read: normal and occlusion textures, TEXCOORD_1, TANGENT (generated in
+// the MikkTSpace convention for normal maps without it, tangents.h), every texture's
+// sampler, KHR_texture_transform and alpha modes (MASK with its cutoff; BLEND drawn
+// opaque, noted); at most 256 textures and 2^24 texels (docs/scene-input.md).
+// Ignored, each noted in Scene::warnings: animations, skins, morph targets, orthographic
+// cameras and extensions used but not required.
 //
 // Bad input (missing .bin or image files, an index or accessor out of range, NaN or
 // infinite positions, a node that is its own ancestor, no scene or no triangles,

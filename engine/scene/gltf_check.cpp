@@ -151,6 +151,18 @@ struct Checker {
                 {"scale", Kind::Number},
                 {"strength", Kind::Number}});
         if (!m[key].contains("index")) fail(p + "/index", "missing (a texture needs an index)");
+        if (m[key].contains("extensions") && m[key]["extensions"].is_object() &&
+            m[key]["extensions"].contains("KHR_texture_transform")) {
+            const json& t = m[key]["extensions"]["KHR_texture_transform"];
+            const std::string pt = p + "/extensions/KHR_texture_transform";
+            fields(t, pt,
+                   {{"offset", Kind::Array},
+                    {"rotation", Kind::Number},
+                    {"scale", Kind::Array},
+                    {"texCoord", Kind::Index}});
+            numbers(t, pt, "offset", 2);
+            numbers(t, pt, "scale", 2);
+        }
     }
 
     void run(const json& root) const {

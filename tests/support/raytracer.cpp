@@ -151,7 +151,11 @@ Tracer::Tracer(const scene::Scene& scene) : scene_(&scene) {
                  " floats for " + std::to_string(tex.width) + "x" + std::to_string(tex.height) +
                  " RGBA texels");
     }
-    auto check_texture = [&](int index, size_t m, const char* what) {
+    auto check_texture = [&](const scene::TextureRef& ref, size_t m, const char* what) {
+        const int index = ref.texture;
+        if (ref.texcoord != 0 && ref.texcoord != 1)
+            fail("material " + std::to_string(m) + " " + what + " uses TEXCOORD_" +
+                 std::to_string(ref.texcoord));
         if (index < -1 || index >= int(scene.textures.size()))
             fail("material " + std::to_string(m) + " ('" + scene.materials[m].name + "') " + what +
                  " " + std::to_string(index) + " is out of range (" +
@@ -162,7 +166,11 @@ Tracer::Tracer(const scene::Scene& scene) : scene_(&scene) {
         check_texture(mat.base_color_texture, m, "base_color_texture");
         check_texture(mat.metallic_roughness_texture, m, "metallic_roughness_texture");
         check_texture(mat.emissive_texture, m, "emissive_texture");
+        check_texture(mat.normal_texture, m, "normal_texture");
+        check_texture(mat.occlusion_texture, m, "occlusion_texture");
     }
+    for (const scene::Texture& t : scene.textures)
+        samplers_.emplace_back(t);
     for (size_t l = 0; l < scene.lights.size(); ++l) {
         const auto& light = scene.lights[l];
         if (!finite(to_d(light.color)) || !std::isfinite(light.intensity) ||
@@ -369,6 +377,7 @@ bool Tracer::hit_triangle(uint32_t index, const Ray& ray, double tmax, Hit& out)
     if (v < -kSlack || u + v > 1.0 + kSlack) return false;
     const double t = dot(tri.e2, q) * inv;
     if (!(t > ray.tmin && t < tmax)) return false;
+    if (masked(index, u, v)) return false;
     out.t = t;
     out.triangle = index;
     out.u = u;
@@ -481,29 +490,52 @@ BvhStats Tracer::stats() const {
 
 // ---- Tracer: shading -------------------------------------------------------------------
 
-// Bilinear, repeat-wrapped, texel centres at (i + 0.5) / size; row 0 is v = 0 (glTF).
-Vec3d Tracer::sample_texture(int texture, const double uv[2], int channel, Vec3d fallback) const {
-    if (texture < 0) return fallback;
-    const scene::Texture& tex = scene_->textures[size_t(texture)];
-    const double u = uv[0] - std::floor(uv[0]), v = uv[1] - std::floor(uv[1]);
-    const double x = u * tex.width - 0.5, y = v * tex.height - 0.5;
-    const double x0 = std::floor(x), y0 = std::floor(y);
-    const double fx = x - x0, fy = y - y0;
-    auto wrap = [](double i, uint32_t n) {
-        const int64_t k = int64_t(i) % int64_t(n);
-        return uint32_t(k < 0 ? k + n : k);
-    };
-    const uint32_t xa = wrap(x0, tex.width), xb = wrap(x0 + 1, tex.width);
-    const uint32_t ya = wrap(y0, tex.height), yb = wrap(y0 + 1, tex.height);
-    auto texel = [&](uint32_t tx, uint32_t ty) {
-        const float* p = &tex.rgba[(size_t(ty) * tex.width + tx) * 4 + size_t(channel)];
-        return Vec3d{p[0], channel + 1 < 4 ? p[1] : 0.0, channel + 2 < 4 ? p[2] : 0.0};
-    };
-    return (texel(xa, ya) * ((1 - fx) * (1 - fy)) + texel(xb, ya) * (fx * (1 - fy))) +
-           (texel(xa, yb) * ((1 - fx) * fy) + texel(xb, yb) * (fx * fy));
+void Tracer::texcoords(const scene::Mesh& mesh, uint32_t first, double u, double v, double uv0[2],
+                       double uv1[2]) const {
+    const uint32_t i0 = mesh.indices[first], i1 = mesh.indices[first + 1],
+                   i2 = mesh.indices[first + 2];
+    const double w = 1.0 - u - v;
+    for (int c = 0; c < 2; ++c) {
+        uv0[c] = mesh.uvs.empty() ? 0.0
+                                  : mesh.uvs[i0][size_t(c)] * w + mesh.uvs[i1][size_t(c)] * u +
+                                        mesh.uvs[i2][size_t(c)] * v;
+        uv1[c] = mesh.uvs1.empty() ? 0.0
+                                   : mesh.uvs1[i0][size_t(c)] * w + mesh.uvs1[i1][size_t(c)] * u +
+                                         mesh.uvs1[i2][size_t(c)] * v;
+    }
 }
 
-Surface Tracer::surface(const Ray& ray, const Hit& hit) const {
+std::array<double, 4> Tracer::sample_texture(const scene::TextureRef& ref, const Surface& s,
+                                             std::array<double, 4> fallback) const {
+    if (ref.texture < 0) return fallback;
+    const int set = ref.texcoord == 1 ? 1 : 0;
+    const double* uv = set ? s.uv1 : s.uv;
+    const auto& m = ref.transform;
+    // uv' = M (u, v, 1); the footprint by M's 2x2 part.
+    auto apply = [&](const double in[2], double out[2], bool translate) {
+        out[0] = m[0] * in[0] + m[1] * in[1] + (translate ? m[2] : 0.0);
+        out[1] = m[3] * in[0] + m[4] * in[1] + (translate ? m[5] : 0.0);
+    };
+    double t[2], dx[2], dy[2];
+    apply(uv, t, true);
+    apply(s.duv_dx[set], dx, false);
+    apply(s.duv_dy[set], dy, false);
+    return samplers_[size_t(ref.texture)].sample(t, dx, dy);
+}
+
+bool Tracer::masked(uint32_t triangle, double u, double v) const {
+    const Triangle& tri = tris_[triangle];
+    const scene::Mesh& mesh = scene_->meshes[tri.mesh];
+    const scene::Material& m = scene_->materials[size_t(mesh.material)];
+    if (m.alpha_mode != scene::Material::Alpha::Mask) return false;
+    Surface s;
+    texcoords(mesh, tri.first_index, u, v, s.uv, s.uv1);
+    const double alpha = m.base_color[3] * sample_texture(m.base_color_texture, s, {1, 1, 1, 1})[3];
+    return alpha < m.alpha_cutoff;
+}
+
+Surface Tracer::surface(const Ray& ray, const Hit& hit, const Ray* ray_dx,
+                        const Ray* ray_dy) const {
     const Triangle& tri = tris_[hit.triangle];
     const scene::Mesh& mesh = scene_->meshes[tri.mesh];
     const uint32_t i0 = mesh.indices[tri.first_index], i1 = mesh.indices[tri.first_index + 1],
@@ -517,28 +549,77 @@ Surface Tracer::surface(const Ray& ray, const Hit& hit) const {
     if (dot(ng, ray.dir) > 0.0) ng = -ng;
     s.geometric_normal = ng;
     s.shading_normal = ng;
+    bool flipped = false;
+    Vec3d n_file = ng; // the interpolated normal before it is turned to the ray
     if (!mesh.normals.empty()) {
         const Vec3d n = to_d(mesh.normals[i0]) * w + to_d(mesh.normals[i1]) * hit.u +
                         to_d(mesh.normals[i2]) * hit.v;
         const double len = length(n);
-        if (len > 1e-12) s.shading_normal = dot(n, ng) < 0.0 ? n * (-1.0 / len) : n * (1.0 / len);
+        if (len > 1e-12) {
+            flipped = dot(n, ng) < 0.0;
+            n_file = n * (1.0 / len);
+            s.shading_normal = flipped ? -n_file : n_file;
+        }
     }
-    if (!mesh.uvs.empty()) {
-        s.uv[0] = mesh.uvs[i0][0] * w + mesh.uvs[i1][0] * hit.u + mesh.uvs[i2][0] * hit.v;
-        s.uv[1] = mesh.uvs[i0][1] * w + mesh.uvs[i1][1] * hit.u + mesh.uvs[i2][1] * hit.v;
-    }
+    texcoords(mesh, tri.first_index, hit.u, hit.v, s.uv, s.uv1);
+    // The footprint: each neighbouring ray met with the triangle's plane, in barycentrics.
+    auto footprint = [&](const Ray* r, double duv[2][2]) {
+        if (!r) return;
+        const Vec3d n = cross(tri.e1, tri.e2);
+        const double denom = dot(n, r->dir);
+        if (denom == 0.0) return;
+        const Vec3d p = r->origin + r->dir * (dot(n, tri.v0 - r->origin) / denom);
+        // Solve p - v0 = a e1 + b e2 in the least-squares sense (p lies in the plane).
+        const Vec3d d = p - tri.v0;
+        const double e11 = dot(tri.e1, tri.e1), e12 = dot(tri.e1, tri.e2),
+                     e22 = dot(tri.e2, tri.e2);
+        const double det = e11 * e22 - e12 * e12;
+        if (det == 0.0) return;
+        const double a = (e22 * dot(d, tri.e1) - e12 * dot(d, tri.e2)) / det;
+        const double b = (e11 * dot(d, tri.e2) - e12 * dot(d, tri.e1)) / det;
+        double uv0[2], uv1[2];
+        texcoords(mesh, tri.first_index, a, b, uv0, uv1);
+        for (int c = 0; c < 2; ++c) {
+            duv[0][c] = uv0[c] - s.uv[c];
+            duv[1][c] = uv1[c] - s.uv1[c];
+        }
+    };
+    footprint(ray_dx, s.duv_dx);
+    footprint(ray_dy, s.duv_dy);
+
     s.material = mesh.material;
     const scene::Material& m = scene_->materials[size_t(mesh.material)];
-    const Vec3d base = {m.base_color[0], m.base_color[1], m.base_color[2]};
-    s.albedo = mul(base, sample_texture(m.base_color_texture, s.uv, 0, {1, 1, 1}));
-    s.emissive = mul(to_d(m.emissive), sample_texture(m.emissive_texture, s.uv, 0, {1, 1, 1}));
-    // glTF: roughness in the green channel of the metallic-roughness texture.
-    s.roughness = m.roughness * sample_texture(m.metallic_roughness_texture, s.uv, 1, {1, 1, 1}).x;
+    const auto base = sample_texture(m.base_color_texture, s, {1, 1, 1, 1});
+    s.albedo = {m.base_color[0] * base[0], m.base_color[1] * base[1], m.base_color[2] * base[2]};
+    s.alpha = m.base_color[3] * base[3];
+    const auto e = sample_texture(m.emissive_texture, s, {1, 1, 1, 1});
+    s.emissive = mul(to_d(m.emissive), Vec3d{e[0], e[1], e[2]});
+    // glTF: roughness in the green channel of the metallic-roughness texture, metallic blue.
+    const auto mr = sample_texture(m.metallic_roughness_texture, s, {1, 1, 1, 1});
+    s.roughness = m.roughness * mr[1];
+    s.metallic = m.metallic * mr[2];
+    s.occlusion = 1.0 + m.occlusion_strength *
+                            (sample_texture(m.occlusion_texture, s, {1, 1, 1, 1})[0] - 1.0);
+    if (m.normal_texture.texture >= 0 && mesh.tangents.size() == mesh.positions.size()) {
+        const auto& t0 = mesh.tangents[i0];
+        const auto& t1 = mesh.tangents[i1];
+        const auto& t2 = mesh.tangents[i2];
+        Vec3d t = Vec3d{t0[0], t0[1], t0[2]} * w + Vec3d{t1[0], t1[1], t1[2]} * hit.u +
+                  Vec3d{t2[0], t2[1], t2[2]} * hit.v;
+        const double sign = t0[3] * w + t1[3] * hit.u + t2[3] * hit.v < 0 ? -1.0 : 1.0;
+        t = normalize(t - n_file * dot(n_file, t));
+        const Vec3d b = cross(n_file, t) * sign;
+        const auto c = sample_texture(m.normal_texture, s, {0.5, 0.5, 1, 1});
+        const double x = (2 * c[0] - 1) * m.normal_scale, y = (2 * c[1] - 1) * m.normal_scale,
+                     z = 2 * c[2] - 1;
+        const Vec3d mapped = normalize(t * x + b * y + n_file * z);
+        if (finite(mapped)) s.shading_normal = flipped ? -mapped : mapped;
+    }
     return s;
 }
 
 Vec3d Tracer::shade(const Surface& s) const {
-    Vec3d irradiance_over_pi = to_d(scene_->ambient);
+    Vec3d irradiance_over_pi = to_d(scene_->ambient) * s.occlusion;
     for (const scene::Light& light : scene_->lights) {
         const Vec3d color = to_d(light.color) * double(light.intensity);
         Vec3d l;
@@ -799,9 +880,12 @@ PrimaryImages render_primary(const Tracer& tracer, const scene::Camera& camera,
                              const RenderOptions& o) {
     check_options(o);
     const CameraModel cam(camera, o.width, o.height);
-    PrimaryImages out{Image(o.width, o.height, 1, kSkyDepth), Image(o.width, o.height, 3),
-                      Image(o.width, o.height, 1, -1.0f), Image(o.width, o.height, 4),
-                      Image(o.width, o.height, 4)};
+    PrimaryImages out{Image(o.width, o.height, 1, kSkyDepth),
+                      Image(o.width, o.height, 3),
+                      Image(o.width, o.height, 1, -1.0f),
+                      Image(o.width, o.height, 4),
+                      Image(o.width, o.height, 4),
+                      Image(o.width, o.height, 2)};
     for_each_pixel(o, [&](uint32_t x, uint32_t y) {
         const Ray ray = cam.primary_ray(x + 0.5, y + 0.5);
         const auto hit = tracer.intersect(ray);
@@ -809,13 +893,16 @@ PrimaryImages render_primary(const Tracer& tracer, const scene::Camera& camera,
             put(out.color, x, y, {o.sky_radiance[0], o.sky_radiance[1], o.sky_radiance[2], 0});
             return;
         }
-        const Surface s = tracer.surface(ray, *hit);
+        const Ray ray_dx = cam.primary_ray(x + 1.5, y + 0.5),
+                  ray_dy = cam.primary_ray(x + 0.5, y + 1.5);
+        const Surface s = tracer.surface(ray, *hit, &ray_dx, &ray_dy);
         const Vec3d p = cam.to_view_point(s.position);
         const Vec3d n = cam.to_view_direction(s.shading_normal);
         const Vec3d c = tracer.shade(s);
         put(out.depth, x, y, {-p.z});
         put(out.normal, x, y, {n.x, n.y, n.z});
         put(out.material, x, y, {double(s.material)});
+        put(out.pbr, x, y, {s.roughness, s.metallic});
         put(out.position, x, y, {p.x, p.y, p.z, 1});
         put(out.color, x, y, {c.x, c.y, c.z, 1});
     });

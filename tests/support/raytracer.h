@@ -34,17 +34,25 @@
 //
 //     L = emissive + albedo * (ambient + sum over lights of E_i * max(0, n . l_i) / pi)
 //
-//   albedo   = base_color.rgb * base colour texture (bilinear, repeat, at the hit's uv)
+//   albedo   = base_color.rgb * base colour texture
 //   emissive = Material::emissive * emissive texture
 //   ambient  = Scene::ambient (a uniform radiance, so a Lambertian surface returns albedo
-//              times it; no occlusion: the SSAO node applies AO itself)
+//              times it) times the material's occlusion texture, 1 + strength * (ao - 1)
+//              (no geometric occlusion: the SSAO node applies AO itself)
 //   n        = the shading normal (interpolated vertex normals; the geometric normal where
-//              the mesh has none), facing the incoming ray
+//              the mesh has none), facing the incoming ray, bent by the normal texture in
+//              the frame (t, w * cross(n, t), n) of the interpolated tangent made
+//              orthogonal to n, the frame turned with n on a back face (as gbuffer.frag)
+//   Textures are sampled through their glTF sampler at their TEXCOORD set and
+//   KHR_texture_transform (texture_sampler.h); primary rays pass their pixel footprint,
+//   other rays sample level 0. metallic and roughness take the metallic-roughness texture
+//   (blue, green). Alpha MASK materials are cut away where alpha < cutoff (rays pass
+//   through); BLEND is opaque, as the G-buffer draws it.
 //   E_i, l_i (KHR_lights_punctual): directional: E = color * intensity (lux), l = -direction;
 //            point: E = color * intensity / d^2 (candela), windowed by
 //            clamp(1 - (d/range)^4, 0, 1)^2 when range is set; spot: a point light times
 //            clamp((cos_angle - cos(outer)) / (cos(inner) - cos(outer)), 0, 1)^2.
-//   No shadows, no specular term; metallic is ignored, alpha is ignored (all opaque), and
+//   No shadows, no specular term; metallic is ignored by the shading, and
 //   a scene with no lights gets no direct term (the glTF loader adds the default light).
 //   A ray that hits nothing returns RenderOptions::sky_radiance (default black).
 //
@@ -58,6 +66,7 @@
 // the element.
 #include "engine/io/image.h"
 #include "engine/scene/scene.h"
+#include "support/texture_sampler.h"
 
 #include <array>
 #include <cstdint>
@@ -101,6 +110,13 @@ struct Surface {
     Vec3d albedo;   // base colour times its texture
     Vec3d emissive; // emissive times its texture
     double roughness = 0.5;
+    double metallic = 0.0;
+    double occlusion = 1.0; // the material's occlusion texture, by its strength (ambient only)
+    double alpha = 1.0;     // base colour alpha times its texture's
+    // TEXCOORD_0 and _1 at the hit and their change over one pixel step in x and y (zero
+    // where no neighbouring rays were given: textures then sample level 0).
+    double uv1[2] = {0, 0};
+    double duv_dx[2][2] = {{0, 0}, {0, 0}}, duv_dy[2][2] = {{0, 0}, {0, 0}};
 };
 
 struct BvhStats {
@@ -131,7 +147,12 @@ class Tracer {
     // Any hit in (tmin, tmax), for shadow/occlusion rays.
     bool occluded(const Ray& ray) const;
 
-    Surface surface(const Ray& ray, const Hit& hit) const;
+    // ray_dx, ray_dy: the rays through the next pixel in x and in y, for the texture
+    // footprint (ray differentials by finite differences, as a rasteriser's 2x2 quads take
+    // them; Igehy 1999, "Tracing Ray Differentials"): where they cross the hit triangle's
+    // plane gives the uv change. Absent: level 0.
+    Surface surface(const Ray& ray, const Hit& hit, const Ray* ray_dx = nullptr,
+                    const Ray* ray_dy = nullptr) const;
     // The shading model above (radiance leaving the surface, any direction).
     Vec3d shade(const Surface& s) const;
     // Radiance along a ray: shade() of what it hits, or `sky`.
@@ -178,11 +199,20 @@ class Tracer {
     template <bool AnyHit> bool traverse(const Ray& ray, Hit& out) const;
     uint32_t build(uint32_t begin, uint32_t end, std::vector<std::array<double, 3>>& centroids,
                    std::vector<std::array<double, 6>>& bounds, size_t depth);
-    Vec3d sample_texture(int texture, const double uv[2], int channels_from, Vec3d fallback) const;
+    // RGBA of texture slot `ref` at the surface's uv (its set and transform), through the
+    // texture's sampler (texture_sampler.h); `fallback` where the slot has no texture.
+    std::array<double, 4> sample_texture(const scene::TextureRef& ref, const Surface& s,
+                                         std::array<double, 4> fallback) const;
+    // Alpha MASK: whether the hit is cut away (base colour alpha below the cutoff, sampled at
+    // level 0 through the magnification filter: a hit has no footprint before shading).
+    bool masked(uint32_t triangle, double u, double v) const;
+    void texcoords(const scene::Mesh& mesh, uint32_t first_index, double u, double v, double uv0[2],
+                   double uv1[2]) const;
 
     const scene::Scene* scene_;
     std::vector<Triangle> tris_;
-    std::vector<uint32_t> order_; // triangle indices in leaf order
+    std::vector<TextureSampler> samplers_; // one per scene texture
+    std::vector<uint32_t> order_;          // triangle indices in leaf order
     std::vector<Node> nodes_;
     size_t max_depth_ = 0;
 };
@@ -218,6 +248,7 @@ struct RenderOptions {
 
 struct PrimaryImages {
     Image depth, normal, material, position, color; // see the header comment
+    Image pbr; // 2 channels: roughness, metallic after their texture (0, 0 for the sky)
 };
 PrimaryImages render_primary(const Tracer& tracer, const scene::Camera& camera,
                              const RenderOptions& options);

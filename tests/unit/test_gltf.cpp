@@ -606,12 +606,13 @@ TEST_F(Gltf, MaterialsAndTexturesDecodeToLinear) {
         v /= 255.0;
         return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
     };
-    ASSERT_GE(m.base_color_texture, 0);
-    ASSERT_GE(m.metallic_roughness_texture, 0);
-    EXPECT_NE(m.base_color_texture, m.metallic_roughness_texture);
-    EXPECT_EQ(m.emissive_texture, m.base_color_texture) << "same image, same decode: shared";
-    const Texture& colour = s.textures[size_t(m.base_color_texture)];
-    const Texture& linear = s.textures[size_t(m.metallic_roughness_texture)];
+    ASSERT_GE(m.base_color_texture.texture, 0);
+    ASSERT_GE(m.metallic_roughness_texture.texture, 0);
+    EXPECT_NE(m.base_color_texture.texture, m.metallic_roughness_texture.texture);
+    EXPECT_EQ(m.emissive_texture.texture, m.base_color_texture.texture)
+        << "same image, same decode: shared";
+    const Texture& colour = s.textures[size_t(m.base_color_texture.texture)];
+    const Texture& linear = s.textures[size_t(m.metallic_roughness_texture.texture)];
     ASSERT_EQ(colour.width, 2u);
     ASSERT_EQ(colour.height, 1u);
     ASSERT_EQ(colour.rgba.size(), 8u);
@@ -676,8 +677,8 @@ TEST_F(Gltf, HandWrittenFileWithEmbeddedImageCameraAndLights) {
     // Emissive [1, .5, .25] x strength 4; the embedded 2x2 PNG: red, green, blue, 128 grey.
     const Material& m = s.materials[0];
     EXPECT_FLOAT_EQ(m.emissive[1], 2.0f);
-    ASSERT_GE(m.base_color_texture, 0);
-    const Texture& t = s.textures[size_t(m.base_color_texture)];
+    ASSERT_GE(m.base_color_texture.texture, 0);
+    const Texture& t = s.textures[size_t(m.base_color_texture.texture)];
     ASSERT_EQ(t.width, 2u);
     EXPECT_FLOAT_EQ(t.rgba[0], 1.0f);
     EXPECT_FLOAT_EQ(t.rgba[1], 0.0f);

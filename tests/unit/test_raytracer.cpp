@@ -275,7 +275,7 @@ TEST(RayTracer, ShadingFollowsTheDocumentedModel) {
     tex.width = tex.height = 2;
     tex.rgba = {1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1, 1, 1, 1, 1}; // row 0: red, green
     b.s.textures.push_back(tex);
-    b.s.materials[0].base_color_texture = 0;
+    b.s.materials[0].base_color_texture.texture = 0;
     b.quad({-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, {-1, 0, -1}, m);
     for (const auto& p : b.s.meshes[0].positions) // u along +x, v along +z
         b.s.meshes[0].uvs.push_back({(p[0] + 1) / 2, (p[2] + 1) / 2});
@@ -884,7 +884,7 @@ TEST(RayTracer, BadInputIsAClearError) {
     s.meshes[0].material = 3;
     EXPECT_NE(message(s).find("material 3 is out of range"), std::string::npos) << message(s);
     s = b.s;
-    s.materials[0].base_color_texture = 0;
+    s.materials[0].base_color_texture.texture = 0;
     EXPECT_NE(message(s).find("base_color_texture 0 is out of range"), std::string::npos)
         << message(s);
 
