@@ -1158,23 +1158,22 @@ struct Loader {
             if (nrm.size() != pos.size())
                 fail(w, "NORMAL has " + str(nrm.size() / 3) + " elements, POSITION " + str(nv));
         }
-        if (auto it = p.attributes.find("TEXCOORD_0"); it != p.attributes.end()) {
-            uv = read_accessor<float>(w + ".attributes.TEXCOORD_0", it->second, TINYGLTF_TYPE_VEC2,
-                                      quantized);
-            if (uv.size() / 2 != nv)
-                fail(w, "TEXCOORD_0 has " + str(uv.size() / 2) + " elements, POSITION " + str(nv));
-            for (float& v : uv)
-                if (!std::isfinite(v)) v = 0;
-        }
-        std::vector<float> uv1, tan;
-        if (auto it = p.attributes.find("TEXCOORD_1"); it != p.attributes.end()) {
-            uv1 = read_accessor<float>(w + ".attributes.TEXCOORD_1", it->second, TINYGLTF_TYPE_VEC2,
-                                       quantized);
-            if (uv1.size() / 2 != nv)
-                fail(w, "TEXCOORD_1 has " + str(uv1.size() / 2) + " elements, POSITION " + str(nv));
-            for (float& v : uv1)
-                if (!std::isfinite(v)) v = 0;
-        }
+        auto texcoords = [&](const std::string& name) {
+            std::vector<float> out;
+            if (auto it = p.attributes.find(name); it != p.attributes.end()) {
+                out = read_accessor<float>(w + ".attributes." + name, it->second,
+                                           TINYGLTF_TYPE_VEC2, quantized);
+                if (out.size() / 2 != nv)
+                    fail(w,
+                         name + " has " + str(out.size() / 2) + " elements, POSITION " + str(nv));
+                for (float& v : out)
+                    if (!std::isfinite(v)) v = 0;
+            }
+            return out;
+        };
+        uv = texcoords("TEXCOORD_0");
+        const std::vector<float> uv1 = texcoords("TEXCOORD_1");
+        std::vector<float> tan;
         if (auto it = p.attributes.find("TANGENT"); it != p.attributes.end() && !nrm.empty()) {
             tan = read_accessor<float>(w + ".attributes.TANGENT", it->second, TINYGLTF_TYPE_VEC4,
                                        {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,

@@ -164,6 +164,13 @@ class TexturesOnDevice : public test::VulkanTest {
         return r;
     }
 
+    // The quad written to this test's folder, loaded and rendered.
+    Renders render(const QuadFile& q) {
+        q.write(dir());
+        scene::Scene s = scene::load_gltf(dir() + "/quad.gltf");
+        return render(s);
+    }
+
     std::filesystem::path dir_;
 };
 
@@ -410,9 +417,7 @@ TEST_F(TexturesOnDevice, CheckerTexturesMatchTheTracerForEverySamplerAndTransfor
         q.material()["emissiveFactor"] = {1.0, 1.0, 1.0};
         q.material()["emissiveTexture"] = {{"index", te}};
         q.material()["occlusionTexture"] = {{"index", to}, {"strength", 0.5}};
-        q.write(dir());
-        scene::Scene s = scene::load_gltf(dir() + "/quad.gltf");
-        const Renders r = render(s);
+        const Renders r = render(q);
         const auto px = interior(r.truth);
         ASSERT_GT(px.size(), 2000u);
         const ColourError e = colour_error(r.color, r.truth.color, px);
@@ -433,9 +438,7 @@ TEST_F(TexturesOnDevice, AMinifiedCheckerIsFilteredThroughTheMips) {
     png("c", checker(64, 1, {0, 0, 0, 1}, {1, 1, 1, 1}));
     QuadFile q(20.0);
     q.material()["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", q.texture("c")}};
-    q.write(dir());
-    scene::Scene s = scene::load_gltf(dir() + "/quad.gltf");
-    const Renders r = render(s);
+    const Renders r = render(q);
     const auto px = interior(r.truth);
     ASSERT_GT(px.size(), 16u);
     const ColourError e = colour_error(r.color, r.truth.color, px);
@@ -462,9 +465,7 @@ TEST_F(TexturesOnDevice, NormalMapsBendTheNormalAsTheTracerDoes) {
         SCOPED_TRACE(mirrored ? "mirrored UVs" : "plain UVs");
         QuadFile q(3.0, mirrored);
         q.material()["normalTexture"] = {{"index", q.texture("n")}};
-        q.write(dir());
-        scene::Scene s = scene::load_gltf(dir() + "/quad.gltf");
-        const Renders r = render(s);
+        const Renders r = render(q);
         const auto px = interior(r.truth);
         ASSERT_GT(px.size(), 2000u);
         double worst_deg = 0;
@@ -505,9 +506,7 @@ TEST_F(TexturesOnDevice, MetallicRoughnessAndAlphaMaskMatchTheTracer) {
         {"metallicRoughnessTexture", {{"index", q.texture("mr", {{"magFilter", 9728}})}}},
         {"baseColorTexture", {{"index", q.texture("a", {{"magFilter", 9728}})}}}};
     q.material()["alphaMode"] = "MASK";
-    q.write(dir());
-    scene::Scene s = scene::load_gltf(dir() + "/quad.gltf");
-    const Renders r = render(s);
+    const Renders r = render(q);
     size_t hits = 0, cut = 0, coverage_bad = 0, pbr_bad = 0, pixels = 0;
     for (uint32_t y = 1; y + 1 < 95; ++y)
         for (uint32_t x = 1; x + 1 < 95; ++x) {
