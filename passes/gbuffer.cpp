@@ -13,8 +13,7 @@
 #include "engine/nodes/node.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/objects.h"
-#include "engine/nodes/node.h"
-#include "engine/scene/camera_math.h"
+#include "passes/gbuffer_textures.h"
 
 #include <algorithm>
 #include <cstring>
@@ -180,6 +179,21 @@ NodeType gbuffer_node() {
         p.defines.push_back("LIGHT_COUNT=" + std::to_string(lights.size()));
         p.defines.push_back("AG_WIDTH_PX=" + std::to_string(ctx.width)); // jitter_px to clip
         p.defines.push_back("AG_HEIGHT_PX=" + std::to_string(ctx.height));
+        if (scene_uses_material_textures(sc)) {
+            // Bindings 6-9 of gbuffer.vert and material_textures.glsl: uses 6-9 (unnamed
+            // uses bind by position), ahead of the attachments.
+            GBufferTextureData tex = gbuffer_texture_data(sc);
+            const std::pair<const char*, std::vector<uint8_t>*> buffers[] = {
+                {"vertex_extras", &tex.vertex_extras},
+                {"material_textures", &tex.materials},
+                {"textures", &tex.textures},
+                {"texels", &tex.texels}};
+            for (size_t k = 0; k < 4; ++k)
+                p.uses.insert(p.uses.begin() + 6 + ptrdiff_t(k),
+                              {ctx.constant_buffer(buffers[k].first, std::move(*buffers[k].second)),
+                               graph::Usage::BufferRead});
+            p.defines.push_back("MATERIAL_TEXTURES");
+        }
 
         Push push{};
         const scene::Mat4 clip = scene::clip_from_view(cam, aspect);

@@ -44,6 +44,16 @@ struct Object {
     mat4 prev_world_from_rest;
 };
 layout(std430, binding = 5) readonly buffer Objects { Object objects[]; };
+#ifdef MATERIAL_TEXTURES
+// What textured materials add to a vertex, by its index (the vertex layout is fixed).
+struct VertexExtra {
+    vec4 tangent; // world space, w the bitangent's sign
+    vec4 uv1;     // TEXCOORD_1, unused, unused
+};
+layout(std430, binding = 6) readonly buffer VertexExtras { VertexExtra vertex_extras[]; };
+layout(location = 9) out vec4 view_tangent;
+layout(location = 10) out vec2 uv1;
+#endif
 
 void main() {
     // The vertex's material in the low 16 bits, its object in the high (passes/gbuffer.cpp).
@@ -67,6 +77,13 @@ void main() {
     base_color = m.base_color;
     emissive = m.emissive;
     metal_rough = m.metal_rough.xy;
+#ifdef MATERIAL_TEXTURES
+    VertexExtra e = vertex_extras[gl_VertexIndex];
+    // Tangents move with the object as its surface does (a linear map; the fragment
+    // normalises and re-orthogonalises them against the normal).
+    view_tangent = vec4(mat3(ag_frame.view_from_world) * (a * e.tangent.xyz), e.tangent.w);
+    uv1 = e.uv1.xy;
+#endif
     gl_Position = pc.clip * v;
     gl_Position.xy += 2.0 * ag_frame.jitter_px / vec2(AG_WIDTH_PX, AG_HEIGHT_PX) * gl_Position.w;
 }
