@@ -25,17 +25,6 @@ std::string known_scene_slots() {
     return known;
 }
 
-// Motion moves history (temporal nodes reproject by it): one NaN would spread over every
-// later frame, so a host's is refused, as an EXR's is (engine/io/exr_layers.h).
-void require_finite_motion(const Image& img) {
-    for (size_t i = 0; i < img.data.size(); ++i)
-        if (!std::isfinite(img.data[i])) {
-            const size_t p = i / img.channels;
-            fail_input("scene motion holds a value that is not finite at pixel (" +
-                       std::to_string(p % img.width) + ", " + std::to_string(p / img.width) + ")");
-        }
-}
-
 } // namespace
 
 const Image* FrameInputs::slot(const std::string& name) const {
@@ -317,7 +306,6 @@ void Pipeline::run(const FrameInputs& frame) {
             fail_input("scene " + slot + " is " + std::to_string(img.width) + "x" +
                        std::to_string(img.height) + ", the pipeline was built for " +
                        std::to_string(scene_.width) + "x" + std::to_string(scene_.height));
-        if (slot == "motion") require_finite_motion(img);
         executor_->upload(config::scene_resource(slot), img);
     };
     for (auto& [name, img] : frame.slots)

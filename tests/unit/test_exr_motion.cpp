@@ -239,15 +239,12 @@ TEST_F(HostMotion, FrameInputsSlotsCarryTheHostsMotionUnchanged) {
 
     in.slots["motion"] = Image(kW / 2, kH / 2, 4, 0.0f);
     EXPECT_THROW(p.run(in), Error) << "a half-size motion image";
+    // A host's non-finite motion is passed on, as it is on the GPU path where afterglow
+    // cannot read it: the nodes that read motion take it as unknown (no history, no blur;
+    // Taa.NonFiniteMotionOrColourDoesNotPoisonTheHistory, MotionBlur.NanAndInfMotionIsNoBlur).
     motion.data[4 * 9 + 1] = std::numeric_limits<float>::quiet_NaN();
     in.slots["motion"] = motion;
-    try {
-        p.run(in);
-        FAIL() << "NaN motion from the host";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("not finite at pixel (9, 0)"), std::string::npos)
-            << e.what();
-    }
+    EXPECT_NO_THROW(p.run(in));
 }
 
 TEST_F(HostMotion, AHostImageBindsSceneMotionOnTheGpuPath) {
