@@ -442,3 +442,41 @@ TEST_F(Viewer, ExitCodesAsTheCli) {
 }
 
 } // namespace
+
+// The temporal nodes on a moving camera (issue 22, item 6): motion_blur blurs what the
+// orbit moves (scene.motion comes from the raster and this and the last frame's pose), so
+// the last frame differs from the CLI's sharp single frame at the same camera, and with
+// the camera still it equals that frame (zero motion: the node copies). taa runs on the
+// same orbit with its jitter picked by the pipeline. Each is built once, under validation.
+TEST_F(Viewer, MotionBlurAndTaaRunOnAMovingCamera) {
+    const std::string blur = std::string(AG_SOURCE_DIR) + "/graph-configs/motion_blur.json";
+    const std::string taa = std::string(AG_SOURCE_DIR) + "/graph-configs/taa.json";
+    auto view = [&](const std::string& graph, const char* orbit, const std::string& shot,
+                    const std::string& cam) {
+        const auto v = run_command(
+            viewer_command({"--graph", graph, "--size", "96x64", "--frames", "4", "--orbit", orbit,
+                            "--save-camera", cam, "--no-overlay", "--screenshot", shot}));
+        EXPECT_EQ(v.status, 0) << v.out;
+        EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+        EXPECT_NE(v.out.find("graph builds 1, device waits in the frame loop 0\n"),
+                  std::string::npos)
+            << v.out;
+    };
+    auto cli_at = [&](const std::string& graph, const std::string& cam, const std::string& out) {
+        ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--camera", cam, "--output",
+                           file(out)})
+                      .status,
+                  0);
+    };
+    view(blur, "6", file("moving.png"), file("moving.json"));
+    cli_at(blur, file("moving.json"), "sharp.png");
+    EXPECT_GT(
+        max_code_difference(ag::read_png(file("moving.png")), ag::read_png(file("sharp.png"))), 8)
+        << "the orbit left no blur";
+    view(blur, "0", file("still.png"), file("still.json"));
+    cli_at(blur, file("still.json"), "still_cli.png");
+    EXPECT_LE(
+        max_code_difference(ag::read_png(file("still.png")), ag::read_png(file("still_cli.png"))),
+        1);
+    view(taa, "6", file("taa.png"), file("taa.json"));
+}
