@@ -1,6 +1,6 @@
 #pragma once
-// Runs f, expects an ag::Error of kind InputData, and returns its message (for the tests of
-// files and formats that check what a bad input is told).
+// Runs f, expects an ag::Error (of a given kind; input_error: InputData) and returns its
+// message, for the tests that check what a bad input is told.
 #include "engine/base/error.h"
 
 #include <gtest/gtest.h>
@@ -10,11 +10,12 @@
 
 namespace ag::test {
 
-inline std::string input_error(const std::function<void()>& f) {
+// Runs f, expects an ag::Error of the given kind, and returns its message.
+inline std::string error_of(const std::function<void()>& f, ErrorKind kind) {
     try {
         f();
     } catch (const Error& e) {
-        EXPECT_EQ(int(e.kind()), int(ErrorKind::InputData)) << e.what();
+        EXPECT_EQ(int(e.kind()), int(kind)) << e.what();
         return e.what();
     } catch (const std::exception& e) {
         ADD_FAILURE() << "expected ag::Error, got another exception: " << e.what();
@@ -22,6 +23,10 @@ inline std::string input_error(const std::function<void()>& f) {
     }
     ADD_FAILURE() << "expected ag::Error, nothing was thrown";
     return {};
+}
+
+inline std::string input_error(const std::function<void()>& f) {
+    return error_of(f, ErrorKind::InputData);
 }
 
 } // namespace ag::test

@@ -4,6 +4,7 @@
 #include "engine/io/exr.h"
 #include "engine/io/png.h"
 #include "engine/scene/test_frame.h"
+#include "support/input_error.h"
 #include "support/scratch_dir.h"
 
 #include <OpenEXR/ImfChannelList.h>
@@ -35,24 +36,10 @@ namespace fs = std::filesystem;
 namespace {
 
 class IoFiles : public ag::test::ScratchDir {};
+using ag::test::error_of;
 
 bool contains(const std::string& s, const std::string& part) {
     return s.find(part) != std::string::npos;
-}
-
-// Runs f, expects an ag::Error of the given kind, and returns its message.
-std::string error_of(const std::function<void()>& f, ag::ErrorKind kind) {
-    try {
-        f();
-    } catch (const ag::Error& e) {
-        EXPECT_EQ(int(e.kind()), int(kind)) << e.what();
-        return e.what();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected ag::Error, got another exception: " << e.what();
-        return e.what();
-    }
-    ADD_FAILURE() << "expected ag::Error, nothing was thrown";
-    return {};
 }
 
 std::vector<char> read_bytes(const std::string& path) {
