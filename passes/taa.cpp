@@ -24,6 +24,7 @@ struct Push {
     float clip_gamma;
     float depth_tolerance;
     float still_clip_gamma;
+    float temporal_gamma;
 };
 
 } // namespace
@@ -53,6 +54,11 @@ NodeType taa_node() {
                "the clip box's half-width where nothing moves (motion under a pixel blends "
                "the two): the jitter alone changes a still pixel's samples, so its box is "
                "wider (docs/performance.md measures it)"),
+        number("temporal_gamma", 2.0, {0, 8}, "",
+               "where nothing moves (under a quarter pixel), a sample within this many of the "
+               "history's own standard deviations (its spread over the jitter phases) keeps "
+               "the history unclipped: one phase's 3x3 cannot show a sub-pixel feature the "
+               "others did (0: the variance box alone)"),
         number("depth_tolerance", 0.05, {0.001, 1}, "",
                "relative change of depth at the reprojected point that counts as a "
                "disocclusion (the history there is dropped)"),
@@ -66,21 +72,26 @@ NodeType taa_node() {
                         std::to_string(ctx.width) + "x" + std::to_string(ctx.height) +
                         " (the history is the frame's size)");
         auto [prev, next] = ctx.history_image("history", graph::Format::RGBA32F);
+        auto [vprev, vnext] = ctx.history_image("variance", graph::Format::RGBA16F);
         const graph::ResourceId out = ctx.image_like("color", src);
         PassSpec p{.shader = "taa.comp",
                    .uses = {{"src_img", src, graph::Usage::StorageRead},
                             {"history_prev", prev, graph::Usage::StorageRead},
                             {"history_next", next, graph::Usage::StorageWrite},
                             {"dst_img", out, graph::Usage::StorageWrite},
+                            {"variance_prev", vprev, graph::Usage::StorageRead},
+                            {"variance_next", vnext, graph::Usage::StorageWrite},
                             {"ag_frame", ctx.frame_constants(), graph::Usage::BufferRead}},
                    .push = graph::push_bytes(Push{float(ctx.params.number("feedback")),
                                                   float(ctx.params.number("clip_gamma")),
                                                   float(ctx.params.number("depth_tolerance")),
-                                                  float(ctx.params.number("still_clip_gamma"))}),
+                                                  float(ctx.params.number("still_clip_gamma")),
+                                                  float(ctx.params.number("temporal_gamma"))}),
                    .push_members = {AG_PUSH_MEMBER(Push, feedback),
                                     AG_PUSH_MEMBER(Push, clip_gamma),
                                     AG_PUSH_MEMBER(Push, depth_tolerance),
-                                    AG_PUSH_MEMBER(Push, still_clip_gamma)},
+                                    AG_PUSH_MEMBER(Push, still_clip_gamma),
+                                    AG_PUSH_MEMBER(Push, temporal_gamma)},
                    .cover = out};
         if (ctx.inputs.count("motion")) {
             p.defines.push_back("HAS_MOTION=1");

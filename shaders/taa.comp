@@ -26,6 +26,10 @@ layout(binding = 0, AG_FMT_src_img) uniform readonly image2D src_img;
 layout(binding = 1, AG_FMT_history_prev) uniform readonly image2D history_prev;
 layout(binding = 2, AG_FMT_history_next) uniform writeonly image2D history_next;
 layout(binding = 3, AG_FMT_dst_img) uniform writeonly image2D dst_img;
+// The per-pixel standard deviation of the working-space samples the history has taken (rgb;
+// fp16 holds a deviation of ~1e-3 to 11 bits, where its square would be subnormal).
+layout(binding = 9, AG_FMT_variance_prev) uniform readonly image2D variance_prev;
+layout(binding = 10, AG_FMT_variance_next) uniform writeonly image2D variance_next;
 #if HAS_MOTION
 layout(binding = 4, AG_FMT_motion_img) uniform readonly image2D motion_img;
 #endif
@@ -39,6 +43,8 @@ layout(push_constant) uniform Params {
     float clip_gamma;      // the variance box's half-width in standard deviations
     float depth_tolerance; // relative depth change that counts as a disocclusion
     float still_clip_gamma; // the box's half-width where nothing moves
+    float temporal_gamma;   // the width, in the history's own standard deviations, that a
+                            // still pixel's sample may lie from the history and keep it
 } pc;
 
 vec3 to_ycocg(vec3 c) {
@@ -177,14 +183,35 @@ void main() {
     // falls to the feedback, frames average uniformly, so a fresh history takes the mean of
     // the 8 jitter phases after 8 frames instead of an exponential tail of its first frame
     // (the first frame of a plain blend still weighs 0.88^15 = 15% after 16).
-    vec3 result = cur;
+    //
+    // A still pixel's box also spans the history's own spread: the samples it has taken
+    // over the jitter phases have a variance (kept beside it, updated as West 1979's
+    // weighted running variance, the temporal moments of Schied et al. 2017's SVGF), and a
+    // history whose mean lies within temporal_gamma of its standard deviations of this
+    // frame's sample is one this sample could belong to. Without it, a phase that misses a
+    // sub-pixel feature shows a flat 3x3 (a box of width zero) and snaps the history to
+    // itself. A real change (light, an image without motion) lies outside both and is
+    // clipped, and the variance then grows by at most the clipped distance. Only pixels
+    // moving less than a quarter pixel take it in full (none from 0.25 px on): along a
+    // moving path it let a disoccluded pixel's new history ghost (measured on the orbit:
+    // 0.0578 against 0.0523 there, docs/performance.md).
+    vec3 result = cur, variance = vec3(0.0);
     float n = 0.0;
     if (valid) {
-        vec3 h = clip_to_box(history_at(q, size), box_lo, box_hi);
-        n = imageLoad(history_prev, clamp_px(ivec2(floor(q)), size)).w;
-        result = mix(h, cur, max(pc.feedback, 1.0 / (n + 1.0)));
+        ivec2 b = clamp_px(ivec2(floor(q)), size);
+        vec3 h = history_at(q, size);
+        vec3 sd_prev = max(imageLoad(variance_prev, b).rgb, vec3(0.0));
+        float still_t = 1.0 - clamp(4.0 * length(motion), 0.0, 1.0);
+        vec3 spread = still_t * pc.temporal_gamma * sd_prev;
+        h = clip_to_box(h, min(box_lo, cur - spread), max(box_hi, cur + spread));
+        n = imageLoad(history_prev, b).w;
+        float a = max(pc.feedback, 1.0 / (n + 1.0));
+        vec3 d = cur - h;
+        result = mix(h, cur, a);
+        variance = (1.0 - a) * (sd_prev * sd_prev + a * d * d);
     }
     imageStore(history_next, p, vec4(result, min(n + 1.0, 1024.0)));
+    imageStore(variance_next, p, vec4(sqrt(variance), 0.0));
 #if HAS_DEPTH
     imageStore(depth_next, p, vec4(depth_at(p)));
 #endif

@@ -81,11 +81,17 @@ bool near(double got, double want) {
     return std::fabs(got - want) <= kTol * std::fabs(want) + 1e-6;
 }
 
+// The node's default temporal_gamma: a still pixel's box also spans this many of the
+// history's own standard deviations around the sample.
+constexpr double kTemporalGamma = 2.0;
+
 // One step of the node at zero motion in fp64 (shaders/taa.comp): the history clipped to the
 // still variance box of this frame's 3x3 (edges repeat; mean +- gamma sigma, not cut to the
-// 3x3's range), then blended by the feedback. `clipped` counts the pixels whose history the
-// box moved.
-std::vector<Weighted> taa_step(const std::vector<Weighted>& history, const Image& cur,
+// 3x3's range) widened to the sample +- kTemporalGamma of the history's standard deviation,
+// then blended by the feedback, and the history's variance updated (West 1979). `clipped`
+// counts the pixels whose history the box moved.
+std::vector<Weighted> taa_step(const std::vector<Weighted>& history,
+                               std::vector<std::array<double, 3>>& variance, const Image& cur,
                                double feedback, double gamma, size_t& clipped) {
     std::vector<Weighted> out(history.size());
     clipped = 0;
@@ -104,10 +110,15 @@ std::vector<Weighted> taa_step(const std::vector<Weighted>& history, const Image
                     }
                 }
             const Weighted hw = history[size_t(y) * kW + x];
+            const Weighted cw = weigh(cur.at(x, y));
+            const double cv[3] = {cw.y, cw.co, cw.cg};
+            std::array<double, 3>& var = variance[size_t(y) * kW + x];
             double h[3] = {hw.y, hw.co, hw.cg}, centre[3], ext[3], worst = 0;
             for (int c = 0; c < 3; ++c) {
                 const double mu = m1[c] / 9, sigma = std::sqrt(std::max(m2[c] / 9 - mu * mu, 0.0));
-                const double blo = mu - gamma * sigma, bhi = mu + gamma * sigma;
+                const double spread = kTemporalGamma * std::sqrt(var[c]);
+                const double blo = std::min(mu - gamma * sigma, cv[c] - spread);
+                const double bhi = std::max(mu + gamma * sigma, cv[c] + spread);
                 centre[c] = 0.5 * (blo + bhi);
                 ext[c] = 0.5 * (bhi - blo) + 1e-7;
                 worst = std::max(worst, std::fabs((h[c] - centre[c]) / ext[c]));
@@ -117,7 +128,10 @@ std::vector<Weighted> taa_step(const std::vector<Weighted>& history, const Image
                 for (int c = 0; c < 3; ++c)
                     h[c] = centre[c] + (h[c] - centre[c]) / worst;
             }
-            const Weighted cw = weigh(cur.at(x, y));
+            for (int c = 0; c < 3; ++c) {
+                const double d = cv[c] - h[c];
+                var[c] = (1 - feedback) * (var[c] + feedback * d * d);
+            }
             out[size_t(y) * kW + x] = {h[0] + feedback * (cw.y - h[0]),
                                        h[1] + feedback * (cw.co - h[1]),
                                        h[2] + feedback * (cw.cg - h[2])};
@@ -155,6 +169,7 @@ TEST_F(Taa, BlendsTheClippedHistoryByTheFeedbackAndResetsOnACut) {
     const Image frames[5] = {texture(0), texture(0, 1.05f), texture(0, 0.9f), texture(0, 1.1f),
                              texture(0, 0.95f)};
     std::vector<Weighted> history;
+    std::vector<std::array<double, 3>> variance(size_t(kW) * kH);
     size_t clipped_total = 0;
     for (int f = 0; f < 5; ++f) {
         p.run({.color = frames[f]});
@@ -166,8 +181,8 @@ TEST_F(Taa, BlendsTheClippedHistoryByTheFeedbackAndResetsOnACut) {
         } else {
             size_t clipped = 0;
             // The history holds f frames: they average uniformly until 1 / (f + 1) < feedback.
-            history =
-                taa_step(history, frames[f], std::max(feedback, 1.0 / (f + 1)), gamma, clipped);
+            history = taa_step(history, variance, frames[f], std::max(feedback, 1.0 / (f + 1)),
+                               gamma, clipped);
             clipped_total += clipped;
         }
         for (uint32_t y = 0; y < kH; ++y)

@@ -22,20 +22,24 @@ constexpr double kDegPerFrame = 0.5;
 
 } // namespace
 
-// Still camera, 128x96. Goal (issue 22): TAA's edge error at most half FXAA's; asserted after
-// 8 frames, when a fresh history holds the mean of the 8 phases (measured 0.0328 against
-// FXAA's 0.0672). Later the feedback blend weighs the phases unevenly and it settles a little
-// higher (0.0343 at 16 frames, 1.96x: printed, not asserted, docs/performance.md). Frame 1 is
-// one jittered sample, as aliased as no AA.
+// Still camera at two sizes. Goal (issue 22): TAA's edge error at most half FXAA's, asserted
+// after 8 frames (a fresh history holds the mean of the 8 phases) and after 16, when the
+// feedback blend has taken over. Without the history's own variance in the still box, a
+// phase that misses a sub-pixel feature snapped the history to itself: 0.0343 at 16 frames
+// (1.96x) at 128x96, 1.61x at 256x192; with it 0.0243 (2.76x) and 2.27x (docs/performance.md).
+// Frame 1 is one jittered sample, as aliased as no AA.
 TEST_F(TaaTruth, StillCameraEdgesConvergeWellBelowFxaa) {
-    const Still r = still_camera(*ctx, *shaders, scene::demo_scene(), 128, 96);
-    std::printf("still 128x96, %zu edge px: no AA %.4f, FXAA %.4f, TAA after 1/4/8/16 frames "
-                "%.4f %.4f %.4f %.4f\n",
-                r.edge_px, r.none, r.fxaa, r.taa[0], r.taa[1], r.taa[2], r.taa[3]);
-    ASSERT_GT(r.edge_px, size_t(128 * 96 / 50)) << "the demo scene has silhouettes";
-    EXPECT_LT(r.fxaa, r.none) << "FXAA helps at all";
-    EXPECT_LT(r.taa[2], r.taa[0]) << "the history converges";
-    EXPECT_LE(r.taa[2], 0.5 * r.fxaa) << "goal: half FXAA's edge error, still camera";
+    for (auto [w, h] : {std::pair{128u, 96u}, std::pair{256u, 192u}}) {
+        const Still r = still_camera(*ctx, *shaders, scene::demo_scene(), w, h);
+        std::printf("still %ux%u, %zu edge px: no AA %.4f, FXAA %.4f, TAA after 1/4/8/16 frames "
+                    "%.4f %.4f %.4f %.4f\n",
+                    w, h, r.edge_px, r.none, r.fxaa, r.taa[0], r.taa[1], r.taa[2], r.taa[3]);
+        ASSERT_GT(r.edge_px, size_t(w * h / 50)) << "the demo scene has silhouettes";
+        EXPECT_LT(r.fxaa, r.none) << "FXAA helps at all";
+        EXPECT_LT(r.taa[2], r.taa[0]) << "the history converges";
+        EXPECT_LE(r.taa[2], 0.5 * r.fxaa) << w << "x" << h << ": half FXAA's error, 8 frames";
+        EXPECT_LE(r.taa[3], 0.5 * r.fxaa) << w << "x" << h << ": and 16";
+    }
 }
 
 // The orbit, 96x64, 24 frames, measured from frame 4. Goal: TAA's edge error below no AA's
