@@ -40,10 +40,9 @@ test-sanitize: deps
 		-DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
 		> /dev/null
 	@cmake --build $(SAN_BUILD) -j $(JOBS) --target afterglow_tests
-	@# Leak checking is off for now: with debug-utils object names the validation layer and
-	@# lavapipe keep allocations that are reported after the loader unloads them, from an
-	@# "<unknown module>" no suppression can name (issue 24's note). ASan and UBSan stay on.
-	@cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+	@# Leak checking is on: the driver and the layers stay loaded to the end in this build
+	@# (engine/vk/context.cpp, keep_vulkan_libraries), so lsan.supp can name what they keep.
+	@cd $(SAN_BUILD) && ASAN_OPTIONS=abort_on_error=1 \
 		LSAN_OPTIONS=suppressions=$(CURDIR)/tests/support/lsan.supp \
 		UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 		ctest --output-on-failure -j $(JOBS) -LE fuzz -R '$(SANITIZE_TESTS)'

@@ -259,6 +259,9 @@ void Pipeline::check_host_images(const std::map<std::string, graph::HostImage>& 
             fail_config(what + ": usage " + graph::image_usage_names(img.usage) + " lacks " +
                         graph::image_usage_names(req.usage & ~img.usage) +
                         " (needed: " + graph::image_usage_names(req.usage) + ")");
+        if (img.after && img.after->layout == VK_IMAGE_LAYOUT_UNDEFINED)
+            fail_config(what + ": its `after` layout is UNDEFINED (a state an image can be "
+                               "left in has a layout)");
     }
 }
 

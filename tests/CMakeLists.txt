@@ -17,9 +17,13 @@ add_dependencies(afterglow_tests afterglow afterglow-embed)
 # `make test-sanitize` (AFTERGLOW_SANITIZE=ON with -fsanitize=address,undefined in the
 # flags): glslang is built without RTTI, so UBSan's vptr check cannot read its type info
 # in the one file that uses it.
+# The driver and the layers stay loaded to the end there, so LeakSanitizer can name what
+# they hold (engine/vk/context.cpp, keep_vulkan_libraries).
 if(AFTERGLOW_SANITIZE)
   set_source_files_properties(${PROJECT_SOURCE_DIR}/engine/vk/shader_compiler.cpp
       DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+  set_property(SOURCE ${PROJECT_SOURCE_DIR}/engine/vk/context.cpp DIRECTORY ${PROJECT_SOURCE_DIR}
+      APPEND PROPERTY COMPILE_DEFINITIONS AFTERGLOW_KEEP_VULKAN_LIBRARIES)
 endif()
 
 # Every Vulkan test runs on lavapipe with validation and synchronisation validation.

@@ -11,6 +11,7 @@ DeviceLimits device_limits(const vk::Context& ctx) {
     DeviceLimits l;
     l.device_name = ctx.device_name();
     l.max_image_dimension = ctx.properties().limits.maxImageDimension2D;
+    l.memory_budget = ctx.memory_budget();
     VkPhysicalDeviceMaintenance3Properties m3{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
     VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
@@ -45,23 +46,41 @@ std::string mib(uint64_t bytes) {
            " MiB)";
 }
 
+// "image 'a+b' (WxH FORMAT, N bytes (M MiB))": a physical and the resources that share it.
+std::string describe(const Graph& g, const Physical& p) {
+    std::string names;
+    for (ResourceId r : p.residents)
+        names += (names.empty() ? "" : "+") + g.resource(r).name;
+    const bool image = p.kind == ResourceKind::Image;
+    return (image ? "image '" : "buffer '") + names + "' (" +
+           (image ? std::to_string(p.extent.width) + "x" + std::to_string(p.extent.height) + " " +
+                        format_name(p.format) + ", "
+                  : std::string()) +
+           mib(p.bytes) + ")";
+}
+
+// The three largest physicals, largest first.
+std::string largest(const Graph& g, const std::vector<Physical>& physicals) {
+    std::vector<const Physical*> by_size;
+    for (const Physical& p : physicals)
+        by_size.push_back(&p);
+    std::sort(by_size.begin(), by_size.end(),
+              [](const Physical* a, const Physical* b) { return a->bytes > b->bytes; });
+    std::string out;
+    for (size_t i = 0; i < std::min<size_t>(3, by_size.size()); ++i)
+        out += (i ? ", " : "") + describe(g, *by_size[i]);
+    return out;
+}
+
 } // namespace
 
 void check_fits_device(const Plan& plan, const DeviceLimits& l) {
     const Graph& g = plan.graph;
     uint64_t total = 0;
     for (const Physical& p : plan.physicals) {
-        std::string names;
-        for (ResourceId r : p.residents)
-            names += (names.empty() ? "" : "+") + g.resource(r).name;
         total += p.bytes;
         const bool image = p.kind == ResourceKind::Image;
-        const std::string what =
-            l.device_name + ": " + (image ? "image '" : "buffer '") + names + "' (" +
-            (image ? std::to_string(p.extent.width) + "x" + std::to_string(p.extent.height) + " " +
-                         format_name(p.format) + ", "
-                   : std::string()) +
-            mib(p.bytes) + ")";
+        const std::string what = l.device_name + ": " + describe(g, p);
         if (image && l.max_image_dimension &&
             std::max(p.extent.width, p.extent.height) > l.max_image_dimension)
             fail_runtime(what + " is larger than the " + std::to_string(l.max_image_dimension) +
@@ -83,6 +102,11 @@ void check_fits_device(const Plan& plan, const DeviceLimits& l) {
         fail_runtime(l.device_name + ": the graph's images and buffers need " + mib(total) +
                      " together, over the device's memory heap of " + mib(l.device_local_heap) +
                      "; use a smaller --size");
+    if (l.memory_budget && total > l.memory_budget)
+        fail_runtime(l.device_name + ": the graph's images and buffers need " + mib(total) +
+                     " together, over the memory budget of " + mib(l.memory_budget) +
+                     " (HostDevice::memory_budget or AFTERGLOW_MEMORY_BUDGET); the largest: " +
+                     largest(g, plan.physicals) + "; nothing was allocated");
 }
 
 } // namespace ag::graph

@@ -18,9 +18,10 @@ namespace ag::graph {
 
 struct DeviceLimits {
     std::string device_name;
-    uint32_t max_image_dimension = 0;             // VkPhysicalDeviceLimits::maxImageDimension2D
-    uint64_t max_allocation = 0;                  // maxMemoryAllocationSize (maintenance3)
-    uint64_t device_local_heap = 0;               // the largest device-local heap
+    uint32_t max_image_dimension = 0; // VkPhysicalDeviceLimits::maxImageDimension2D
+    uint64_t max_allocation = 0;      // maxMemoryAllocationSize (maintenance3)
+    uint64_t device_local_heap = 0;   // the largest device-local heap
+    uint64_t memory_budget = 0;       // what the host (or AFTERGLOW_MEMORY_BUDGET) allows; 0: none
     std::map<Format, uint64_t> max_resource_size; // per format, optimal tiling, our usages
 };
 
@@ -29,7 +30,8 @@ DeviceLimits device_limits(const vk::Context& ctx);
 
 // Throws ag::Error (Runtime) "<device>: image '<name>' (<W>x<H> <format>, <bytes> bytes)
 // is over ..." for the first physical image or buffer that cannot exist on the device, and
-// when all of them together exceed the device-local heap.
+// when all of them together exceed the device-local heap or the memory budget (the message
+// then names the largest ones, which is where a smaller size or a culled output helps).
 void check_fits_device(const Plan& plan, const DeviceLimits& limits);
 
 } // namespace ag::graph

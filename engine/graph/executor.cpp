@@ -44,6 +44,7 @@ Executor::Executor(vk::Context& ctx, vk::ShaderCompiler& shaders, Plan plan,
     check_fits_device(plan_, device_limits(ctx)); // before anything is created
     Impl& m = *impl_;
     m.device = ctx.device();
+    m.allocator = ctx.allocator();
     m.namer = &ctx;
     m.slots = std::max(1u, options.frames_in_flight);
     m.slot_views.resize(m.slots);
@@ -119,8 +120,8 @@ void Executor::seal_for_recording() {
     });
     auto free_all = [&](std::map<ResourceId, Impl::Buffer>& buffers) {
         for (auto& [r, b] : buffers) {
-            vkDestroyBuffer(m.device, b.buffer, nullptr);
-            vkFreeMemory(m.device, b.mem.memory, nullptr);
+            vkDestroyBuffer(m.device, b.buffer, m.allocator);
+            vkFreeMemory(m.device, b.mem.memory, m.allocator);
         }
         buffers.clear();
     };
@@ -142,6 +143,10 @@ void Executor::record(VkCommandBuffer cmd, uint64_t frame, const RecordInputs& i
             fail_runtime("record: no host image given for '" + name + "'");
         const uint32_t phys = plan_.resources[h.resource].physical;
         m.bound[phys] = it->second.image;
+        if (it->second.after && it->second.after->layout == VK_IMAGE_LAYOUT_UNDEFINED)
+            fail_runtime("record: host image '" + name +
+                         "': its `after` layout is UNDEFINED (a state an image can be left in "
+                         "has a layout)");
         // The slot's sets are not in use: the host has seen frame - frames_in_flight finish.
         VkImageView& written = m.slot_views[slot][phys];
         if (written != it->second.view) {
@@ -164,6 +169,7 @@ void Executor::record(VkCommandBuffer cmd, uint64_t frame, const RecordInputs& i
     }
     Impl::FrameSource source;
     source.slot = slot;
+    source.host_images = &inputs.images;
     source.uploads = &m.resident_in;
     source.inline_buffers = &inline_buffers;
     source.readback = false;

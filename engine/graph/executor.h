@@ -12,6 +12,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,12 @@ struct HostImage {
     VkFormat format = VK_FORMAT_UNDEFINED;
     VkExtent2D extent = {0, 0};
     VkImageUsageFlags usage = 0;
+    // This frame's states at the boundary, where they differ from the ones the pipeline was
+    // built with (HostBinding::before/after; e.g. an input the host wrote by a copy this
+    // frame and by a shader the next): record() adds a barrier from `before` to the built
+    // state ahead of the graph, and one from the built `after` to `after` behind it. The
+    // plan the verifier checked stays as it is. `after` may not be UNDEFINED.
+    std::optional<Access> before, after;
 };
 
 struct RecordInputs {

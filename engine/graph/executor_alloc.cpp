@@ -15,24 +15,24 @@ Executor::Impl::~Impl() {
     if (!device) return;
     for (auto& s : steps) {
         if (s.shares_pipeline) continue;
-        vkDestroyPipeline(device, s.pipeline, nullptr);
-        vkDestroyPipelineLayout(device, s.layout, nullptr);
-        vkDestroyDescriptorSetLayout(device, s.set_layout, nullptr);
+        vkDestroyPipeline(device, s.pipeline, allocator);
+        vkDestroyPipelineLayout(device, s.layout, allocator);
+        vkDestroyDescriptorSetLayout(device, s.set_layout, allocator);
     }
-    vkDestroyDescriptorPool(device, pool, nullptr);
+    vkDestroyDescriptorPool(device, pool, allocator);
     for (VkQueryPool q : queries)
-        vkDestroyQueryPool(device, q, nullptr);
+        vkDestroyQueryPool(device, q, allocator);
     for (auto& [k, v] : views)
-        vkDestroyImageView(device, v, nullptr);
-    vkDestroySampler(device, linear, nullptr);
-    vkDestroySampler(device, nearest, nullptr);
+        vkDestroyImageView(device, v, allocator);
+    vkDestroySampler(device, linear, allocator);
+    vkDestroySampler(device, nearest, allocator);
     for (auto& i : images) {
-        vkDestroyImage(device, i.image, nullptr);
-        vkFreeMemory(device, i.mem.memory, nullptr);
+        vkDestroyImage(device, i.image, allocator);
+        vkFreeMemory(device, i.mem.memory, allocator);
     }
     auto free_buffer = [&](Buffer& b) {
-        vkDestroyBuffer(device, b.buffer, nullptr);
-        vkFreeMemory(device, b.mem.memory, nullptr);
+        vkDestroyBuffer(device, b.buffer, allocator);
+        vkFreeMemory(device, b.mem.memory, allocator);
     };
     for (auto& b : buffers)
         free_buffer(b);
@@ -53,7 +53,7 @@ Executor::Impl::Buffer make_buffer(vk::Context& ctx, VkDeviceSize bytes, VkBuffe
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = bytes;
     info.usage = usage;
-    check(vkCreateBuffer(ctx.device(), &info, nullptr, &b.buffer), "vkCreateBuffer");
+    check(vkCreateBuffer(ctx.device(), &info, ctx.allocator(), &b.buffer), "vkCreateBuffer");
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(ctx.device(), b.buffer, &req);
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
@@ -62,7 +62,8 @@ Executor::Impl::Buffer make_buffer(vk::Context& ctx, VkDeviceSize bytes, VkBuffe
         ctx.find_memory_type(req.memoryTypeBits, host ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
                                                             VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
                                                       : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    check(vkAllocateMemory(ctx.device(), &alloc, nullptr, &b.mem.memory), "vkAllocateMemory");
+    check(vkAllocateMemory(ctx.device(), &alloc, ctx.allocator(), &b.mem.memory),
+          "vkAllocateMemory");
     check(vkBindBufferMemory(ctx.device(), b.buffer, b.mem.memory, 0), "vkBindBufferMemory");
     ctx.set_name(uint64_t(b.buffer), VK_OBJECT_TYPE_BUFFER, name);
     ctx.set_name(uint64_t(b.mem.memory), VK_OBJECT_TYPE_DEVICE_MEMORY, name);
@@ -185,14 +186,14 @@ void Executor::Impl::allocate_physicals(vk::Context& ctx, const Plan& plan) {
             (depth ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT : VK_IMAGE_USAGE_STORAGE_BIT) |
             (attachment ? VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT : 0);
         info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-        check(vkCreateImage(m.device, &info, nullptr, &m.images[i].image), "vkCreateImage");
+        check(vkCreateImage(m.device, &info, m.allocator, &m.images[i].image), "vkCreateImage");
         VkMemoryRequirements req;
         vkGetImageMemoryRequirements(m.device, m.images[i].image, &req);
         VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
         alloc.allocationSize = req.size;
         alloc.memoryTypeIndex =
             ctx.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-        check(vkAllocateMemory(m.device, &alloc, nullptr, &m.images[i].mem.memory),
+        check(vkAllocateMemory(m.device, &alloc, m.allocator, &m.images[i].mem.memory),
               "vkAllocateMemory");
         check(vkBindImageMemory(m.device, m.images[i].image, m.images[i].mem.memory, 0),
               "vkBindImageMemory");
@@ -230,9 +231,9 @@ void Executor::Impl::create_samplers() {
     sampler.addressModeU = sampler.addressModeV = sampler.addressModeW =
         VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     sampler.maxLod = VK_LOD_CLAMP_NONE;
-    check(vkCreateSampler(m.device, &sampler, nullptr, &m.linear), "vkCreateSampler");
+    check(vkCreateSampler(m.device, &sampler, m.allocator, &m.linear), "vkCreateSampler");
     sampler.magFilter = sampler.minFilter = VK_FILTER_NEAREST;
-    check(vkCreateSampler(m.device, &sampler, nullptr, &m.nearest), "vkCreateSampler");
+    check(vkCreateSampler(m.device, &sampler, m.allocator, &m.nearest), "vkCreateSampler");
     namer->set_name(uint64_t(m.linear), VK_OBJECT_TYPE_SAMPLER, "afterglow linear clamp");
     namer->set_name(uint64_t(m.nearest), VK_OBJECT_TYPE_SAMPLER, "afterglow nearest clamp");
 }
@@ -251,7 +252,7 @@ VkImageView Executor::Impl::view_of(const Plan& plan, ResourceId r, uint32_t bas
     info.format = vk_format(plan.physicals[phys].format);
     info.subresourceRange = {aspect_of(plan.physicals[phys].format), base, count, 0, 1};
     VkImageView v;
-    check(vkCreateImageView(device, &info, nullptr, &v), "vkCreateImageView");
+    check(vkCreateImageView(device, &info, allocator, &v), "vkCreateImageView");
     namer->set_name(uint64_t(v), VK_OBJECT_TYPE_IMAGE_VIEW,
                     physical_name(plan, phys) + " mips " + std::to_string(base) + "+" +
                         std::to_string(count));
@@ -269,7 +270,7 @@ void Executor::Impl::create_timestamp_queries(vk::Context& ctx, const Plan& plan
         q.queryCount = uint32_t(plan_.steps.size() * 2);
         m.queries.assign(m.slots, VK_NULL_HANDLE);
         for (VkQueryPool& slot_pool : m.queries) {
-            check(vkCreateQueryPool(m.device, &q, nullptr, &slot_pool), "vkCreateQueryPool");
+            check(vkCreateQueryPool(m.device, &q, m.allocator, &slot_pool), "vkCreateQueryPool");
             ctx.set_name(uint64_t(slot_pool), VK_OBJECT_TYPE_QUERY_POOL, "afterglow timestamps");
         }
     }

@@ -48,6 +48,7 @@ struct Executor::Impl {
     };
 
     VkDevice device = VK_NULL_HANDLE;
+    const VkAllocationCallbacks* allocator = nullptr; // the host's (HostDevice), else none
     const vk::Context* namer = nullptr; // debug names where no Context is passed (views, sets)
     uint32_t slots = 1;                 // frame slots (ExecutorOptions::frames_in_flight)
     std::vector<PhysImage> images;      // by physical index (empty for buffers and host images)
@@ -106,6 +107,8 @@ struct Executor::Impl {
     // the GPU path uploads from resident copies (and inline buffers) and reads nothing back.
     struct FrameSource {
         uint32_t slot = 0;
+        // The GPU path's host images, for their per-frame boundary states (HostImage).
+        const std::map<std::string, HostImage>* host_images = nullptr;
         const std::map<ResourceId, Buffer>* uploads = nullptr;
         const std::map<ResourceId, const std::vector<uint8_t>*>* inline_buffers = nullptr;
         bool readback = true;

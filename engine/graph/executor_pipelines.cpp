@@ -48,7 +48,8 @@ VkShaderModule make_module(vk::Context& ctx, const std::vector<uint32_t>& spirv,
     sm.codeSize = spirv.size() * 4;
     sm.pCode = spirv.data();
     VkShaderModule module;
-    check(vkCreateShaderModule(ctx.device(), &sm, nullptr, &module), "vkCreateShaderModule");
+    check(vkCreateShaderModule(ctx.device(), &sm, ctx.allocator(), &module),
+          "vkCreateShaderModule");
     ctx.set_name(uint64_t(module), VK_OBJECT_TYPE_SHADER_MODULE, name);
     return module;
 }
@@ -78,9 +79,10 @@ VkResult make_compute_pipeline(vk::Context& ctx, const std::vector<uint32_t>& sp
     cp.stage.pName = "main";
     cp.layout = layout;
     const VkResult r = timed(t.create_ms, [&] {
-        return vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &cp, nullptr, &pipeline);
+        return vkCreateComputePipelines(ctx.device(), ctx.pipeline_cache(), 1, &cp, ctx.allocator(),
+                                        &pipeline);
     });
-    vkDestroyShaderModule(ctx.device(), module, nullptr);
+    vkDestroyShaderModule(ctx.device(), module, ctx.allocator());
     return r;
 }
 
@@ -171,11 +173,11 @@ VkPipeline make_raster_pipeline(vk::Context& ctx, const Graph& g, const Pass& pa
     info.layout = layout;
     VkPipeline pipeline = VK_NULL_HANDLE;
     const VkResult r = timed(t.create_ms, [&] {
-        return vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr,
-                                         &pipeline);
+        return vkCreateGraphicsPipelines(ctx.device(), ctx.pipeline_cache(), 1, &info,
+                                         ctx.allocator(), &pipeline);
     });
-    vkDestroyShaderModule(ctx.device(), vert, nullptr);
-    vkDestroyShaderModule(ctx.device(), frag, nullptr);
+    vkDestroyShaderModule(ctx.device(), vert, ctx.allocator());
+    vkDestroyShaderModule(ctx.device(), frag, ctx.allocator());
     check(r, "vkCreateGraphicsPipelines");
     return pipeline;
 }
@@ -202,7 +204,8 @@ void Executor::Impl::create_descriptor_pool(const Plan& plan) {
     pool_info.poolSizeCount = uint32_t(sizes.size());
     pool_info.pPoolSizes = sizes.data();
     if (!sizes.empty()) {
-        check(vkCreateDescriptorPool(device, &pool_info, nullptr, &pool), "vkCreateDescriptorPool");
+        check(vkCreateDescriptorPool(device, &pool_info, allocator, &pool),
+              "vkCreateDescriptorPool");
         namer->set_name(uint64_t(pool), VK_OBJECT_TYPE_DESCRIPTOR_POOL, "afterglow descriptors");
     }
 }
@@ -377,7 +380,7 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     VkDescriptorSetLayoutCreateInfo dsl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     dsl.bindingCount = uint32_t(bindings.size());
     dsl.pBindings = bindings.data();
-    check(vkCreateDescriptorSetLayout(device, &dsl, nullptr, &so.set_layout),
+    check(vkCreateDescriptorSetLayout(device, &dsl, allocator, &so.set_layout),
           "vkCreateDescriptorSetLayout");
     ctx.set_name(uint64_t(so.set_layout), VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, pass.name);
     VkPushConstantRange range{so.stages, 0, uint32_t(pass.push_constants.size())};
@@ -386,7 +389,7 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     pl.pSetLayouts = &so.set_layout;
     pl.pushConstantRangeCount = pass.push_constants.empty() ? 0 : 1;
     pl.pPushConstantRanges = &range;
-    check(vkCreatePipelineLayout(device, &pl, nullptr, &so.layout), "vkCreatePipelineLayout");
+    check(vkCreatePipelineLayout(device, &pl, allocator, &so.layout), "vkCreatePipelineLayout");
     ctx.set_name(uint64_t(so.layout), VK_OBJECT_TYPE_PIPELINE_LAYOUT, pass.name);
 
     if (pass.kind == PassKind::Raster)

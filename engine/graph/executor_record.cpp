@@ -188,11 +188,64 @@ void record_copy(const Impl& m, const Plan& plan, VkCommandBuffer cmd, const Pas
                    &copy);
 }
 
-// The graph: exactly the plan's barriers, then the final ones.
+bool same(const Access& a, const Access& b) {
+    return a.stage == b.stage && a.access == b.access && a.layout == b.layout;
+}
+
+// A host image's per-frame boundary states (HostImage::before/after) against those the plan
+// was built with: barriers from this frame's `before` to the built one, or from the built
+// `after` to this frame's. A graph that discards the image at its first use (built before
+// UNDEFINED) needs no layout from the host, only its accesses done: `global` then carries
+// them, to everything after.
+void boundary_adapters(const Plan& plan, const Impl::FrameSource& source, bool before,
+                       BarrierBatch& batch, VkMemoryBarrier2& global, bool& use_global) {
+    if (!source.host_images) return;
+    const Graph& g = plan.graph;
+    for (const HostBoundary& h : plan.host) {
+        if (!plan.resources[h.resource].used) continue;
+        auto it = source.host_images->find(g.resource(h.resource).name);
+        if (it == source.host_images->end()) continue;
+        const std::optional<Access>& given = before ? it->second.before : it->second.after;
+        const Access& built = before ? h.before : h.after;
+        if (!given || same(*given, built)) continue;
+        const Access& from = before ? *given : built;
+        const Access& to = before ? built : *given;
+        if (before && built.layout == VK_IMAGE_LAYOUT_UNDEFINED) {
+            global.srcStageMask |= from.stage;
+            global.srcAccessMask |= from.access;
+            use_global = true;
+            continue;
+        }
+        Barrier b;
+        b.resource = h.resource;
+        b.src_stage = from.stage;
+        b.src_access = from.access;
+        b.old_layout = from.layout;
+        b.dst_stage = to.stage ? to.stage : VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+        b.dst_access = to.access;
+        b.new_layout = to.layout;
+        batch.add(b);
+    }
+}
+
+void emit_boundary_adapters(const Impl& m, const Plan& plan, VkCommandBuffer cmd,
+                            const Impl::FrameSource& source, bool before) {
+    BarrierBatch batch(m, plan);
+    VkMemoryBarrier2 global{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    global.dstStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    global.dstAccessMask = VK_ACCESS_2_MEMORY_READ_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT;
+    bool use_global = false;
+    boundary_adapters(plan, source, before, batch, global, use_global);
+    batch.emit(cmd, use_global ? &global : nullptr);
+}
+
+// The graph: exactly the plan's barriers, then the final ones (with a host's per-frame
+// boundary states, the adapters of boundary_adapters before and after them).
 void record_steps(const Impl& m, const vk::Context& ctx, const Plan& plan, VkCommandBuffer cmd,
                   const Impl::FrameSource& source) {
     const Graph& g = plan.graph;
     const uint32_t slot = source.slot;
+    emit_boundary_adapters(m, plan, cmd, source, true);
     BarrierBatch batch(m, plan, source.after_previous_frame);
     for (size_t i = 0; i < plan.steps.size(); ++i) {
         const Step& step = plan.steps[i];
@@ -215,6 +268,7 @@ void record_steps(const Impl& m, const vk::Context& ctx, const Plan& plan, VkCom
     }
     batch.add(plan.final_barriers);
     batch.emit(cmd);
+    emit_boundary_adapters(m, plan, cmd, source, false);
 }
 
 // History: next -> prev. The final barriers left both in export_access (transfer source);

@@ -1,11 +1,15 @@
 #include "engine/vk/context.h"
 
+#include "engine/base/echo.h"
 #include "engine/base/error.h"
 #include "engine/vk/check.h"
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#ifdef AFTERGLOW_KEEP_VULKAN_LIBRARIES
+#include <dlfcn.h>
+#endif
 
 namespace ag::vk {
 
@@ -40,11 +44,35 @@ const char* result_name(VkResult r) {
     }
 }
 
+// "1048576", "512K", "512M", "2G" (binary units) -> bytes; anything else is a config error.
+static uint64_t parse_byte_count(const char* name, const std::string& text) {
+    size_t used = 0;
+    unsigned long long n = 0;
+    try {
+        n = std::stoull(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    const std::string unit = used ? text.substr(used) : "";
+    const int shift = unit.empty()  ? 0
+                      : unit == "K" ? 10
+                      : unit == "M" ? 20
+                      : unit == "G" ? 30
+                                    : -1;
+    if (!used || text[0] == '-' || shift < 0 || n == 0 || n > (~0ull >> shift))
+        fail_config(std::string(name) + ": '" + config::echo(text) +
+                    "' is not a byte count (a positive whole number, optionally with K, M or G: "
+                    "512M, 2G)");
+    return uint64_t(n) << shift;
+}
+
 ContextOptions ContextOptions::from_environment() {
     ContextOptions o;
     if (const char* v = std::getenv("AFTERGLOW_VALIDATION"))
         o.validation = std::strcmp(v, "0") != 0;
     if (const char* d = std::getenv("AFTERGLOW_DEVICE")) o.device = d;
+    if (const char* b = std::getenv("AFTERGLOW_MEMORY_BUDGET"); b && *b)
+        o.memory_budget = parse_byte_count("AFTERGLOW_MEMORY_BUDGET", b);
     return o;
 }
 
@@ -78,7 +106,8 @@ void Context::clear_validation_messages() {
     messages_.clear();
 }
 
-Context::Context(const ContextOptions& options) : validation_(options.validation) {
+Context::Context(const ContextOptions& options)
+    : validation_(options.validation), memory_budget_(options.memory_budget) {
     create_instance();
     pick_device(options.device);
     create_device();
@@ -96,6 +125,9 @@ Context::Context(const HostDevice& host) : owns_(false) {
     queue_family_ = host.queue_family;
     vkGetDeviceQueue(device_, queue_family_, host.queue_index, &queue_);
     debug_utils_ = host.debug_utils;
+    allocator_ = host.allocator;
+    pipeline_cache_ = host.pipeline_cache;
+    memory_budget_ = host.memory_budget;
     load_debug_utils();
     create_command_pool();
 }
@@ -104,12 +136,12 @@ Context::~Context() {
     if (!owns_) {
         // Every submit_and_wait has waited for its own fence: nothing of ours is in flight
         // but what the host submitted, which the host waits for before destroying us.
-        if (device_) vkDestroyCommandPool(device_, command_pool_, nullptr);
+        if (device_) vkDestroyCommandPool(device_, command_pool_, allocator_);
         return;
     }
     if (device_) {
         vkDeviceWaitIdle(device_);
-        vkDestroyCommandPool(device_, command_pool_, nullptr);
+        vkDestroyCommandPool(device_, command_pool_, allocator_);
         vkDestroyDevice(device_, nullptr);
     }
     if (messenger_) {
@@ -126,7 +158,22 @@ static bool has_extension(const std::vector<VkExtensionProperties>& list, const 
     return false;
 }
 
+#ifdef AFTERGLOW_KEEP_VULKAN_LIBRARIES
+// The sanitizer build (make test-sanitize): the loader unloads the driver and the layers when
+// the instance goes, and what they still hold (LLVM's and the layer's caches) is then
+// reported at exit from an "<unknown module>" no suppression can name. Opened here first
+// with RTLD_NODELETE, they stay mapped, so tests/support/lsan.supp names them and a leak of
+// afterglow's own is still found.
+static void keep_vulkan_libraries() {
+    for (const char* lib : {"libvulkan_lvp.so", "libVkLayer_khronos_validation.so"})
+        dlopen(lib, RTLD_NOW | RTLD_NODELETE); // absent: nothing to keep
+}
+#endif
+
 void Context::create_instance() {
+#ifdef AFTERGLOW_KEEP_VULKAN_LIBRARIES
+    keep_vulkan_libraries();
+#endif
     uint32_t version = 0;
     if (vkEnumerateInstanceVersion(&version) != VK_SUCCESS || version < VK_API_VERSION_1_3)
         fail_runtime("no Vulkan 1.3 loader found (install libvulkan1 and a driver, e.g. "
@@ -327,7 +374,7 @@ void Context::create_command_pool() {
     VkCommandPoolCreateInfo pool{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pool.queueFamilyIndex = queue_family_;
-    check(vkCreateCommandPool(device_, &pool, nullptr, &command_pool_), "vkCreateCommandPool");
+    check(vkCreateCommandPool(device_, &pool, allocator_, &command_pool_), "vkCreateCommandPool");
     set_name(uint64_t(command_pool_), VK_OBJECT_TYPE_COMMAND_POOL, "afterglow command pool");
 }
 
@@ -355,7 +402,7 @@ void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record
         record(cmd);
         check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
         VkFenceCreateInfo fence_info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-        check(vkCreateFence(device_, &fence_info, nullptr, &fence), "vkCreateFence");
+        check(vkCreateFence(device_, &fence_info, allocator_, &fence), "vkCreateFence");
         set_name(uint64_t(fence), VK_OBJECT_TYPE_FENCE, "afterglow submit_and_wait");
         VkCommandBufferSubmitInfo cmd_info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
         cmd_info.commandBuffer = cmd;
@@ -366,11 +413,11 @@ void Context::submit_and_wait(const std::function<void(VkCommandBuffer)>& record
         check(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
     } catch (...) {
         vkQueueWaitIdle(queue_);
-        if (fence) vkDestroyFence(device_, fence, nullptr);
+        if (fence) vkDestroyFence(device_, fence, allocator_);
         vkFreeCommandBuffers(device_, command_pool_, 1, &cmd);
         throw;
     }
-    vkDestroyFence(device_, fence, nullptr);
+    vkDestroyFence(device_, fence, allocator_);
     vkFreeCommandBuffers(device_, command_pool_, 1, &cmd);
 }
 

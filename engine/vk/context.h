@@ -18,6 +18,9 @@ struct ContextOptions {
     // Substring of the device name, or its index; empty: AFTERGLOW_DEVICE from the
     // environment, else the first discrete GPU, else the first CPU device (lavapipe).
     std::string device;
+    // Bytes of images and buffers one pipeline may allocate; 0: the device-local heap. Default:
+    // AFTERGLOW_MEMORY_BUDGET from the environment (bytes, or with a K, M or G suffix).
+    uint64_t memory_budget = 0;
     static ContextOptions from_environment();
 };
 
@@ -39,6 +42,14 @@ struct HostDevice {
     // VK_EXT_debug_utils is enabled on the instance: pass names and labels are then set
     // (validation messages stay with the host's own messenger).
     bool debug_utils = false;
+    // Host hooks for what afterglow creates on the host's device (optional; docs/embedding.md):
+    // the allocation callbacks every vkCreate*/vkAllocate* and its destroy get; the cache
+    // every compute and graphics pipeline is created through (the host saves it between
+    // runs); and the bytes of images and buffers one pipeline may allocate (0: the
+    // device-local heap), checked before anything is allocated.
+    const VkAllocationCallbacks* allocator = nullptr;
+    VkPipelineCache pipeline_cache = VK_NULL_HANDLE;
+    uint64_t memory_budget = 0;
 };
 
 class Context {
@@ -66,6 +77,11 @@ class Context {
     // False for an adopted host device: the destructor then destroys only afterglow's own
     // command pool.
     bool owns_device() const { return owns_; }
+    // The host's hooks (HostDevice), or none (nullptr, VK_NULL_HANDLE, 0) for a device
+    // afterglow created itself (its memory budget then comes from ContextOptions).
+    const VkAllocationCallbacks* allocator() const { return allocator_; }
+    VkPipelineCache pipeline_cache() const { return pipeline_cache_; }
+    uint64_t memory_budget() const { return memory_budget_; }
 
     // Validation messages of VALIDATION type at WARNING or above since the last clear.
     size_t validation_error_count() const;
@@ -101,6 +117,9 @@ class Context {
 
     bool validation_ = false;
     bool owns_ = true;
+    const VkAllocationCallbacks* allocator_ = nullptr;
+    VkPipelineCache pipeline_cache_ = VK_NULL_HANDLE;
+    uint64_t memory_budget_ = 0;
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;

@@ -4,6 +4,7 @@
 #include "engine/base/error.h"
 #include "engine/pipeline.h"
 #include "engine/shipped/shipped.h"
+#include "support/host_device.h"
 #include "support/vulkan_test.h"
 
 using namespace ag;
@@ -15,22 +16,9 @@ class HostDeviceTest : public test::VulkanTest {};
 // The host's device, adopted: afterglow runs on it and leaves it alive; a feature the host
 // did not enable is one error naming it.
 TEST_F(HostDeviceTest, AdoptsAHostDeviceAndNamesAMissingFeature) {
-    VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    f13.synchronization2 = VK_TRUE;
-    f13.dynamicRendering = VK_TRUE;
-    VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-    f2.pNext = &f13;
-    VkPhysicalDeviceFeatures supported;
-    vkGetPhysicalDeviceFeatures(ctx->physical_device(), &supported);
-    f2.features.shaderStorageImageExtendedFormats = supported.shaderStorageImageExtendedFormats;
-    vk::HostDevice host{ctx->instance(),
-                        ctx->physical_device(),
-                        ctx->device(),
-                        ctx->queue_family(),
-                        0,
-                        VK_API_VERSION_1_3,
-                        &f2,
-                        true};
+    test::FixtureHost fixture(*ctx);
+    VkPhysicalDeviceVulkan13Features& f13 = fixture.f13;
+    const vk::HostDevice& host = fixture.host;
     {
         vk::Context adopted(host);
         EXPECT_FALSE(adopted.owns_device());

@@ -191,3 +191,64 @@ TEST_F(HostImages, DescribedImagesThatFitRecordAndEveryObjectIsNamed) {
 }
 
 } // namespace
+
+// Boundary states per frame (HostImage::before/after): frame 0's input was cleared by a
+// transfer and is in TRANSFER_DST, frame 1's written by a shader in GENERAL as the pipeline
+// was built; frame 0's output is left for a fragment shader to sample, frame 1's as built
+// for a copy. Sync validation checks each frame's host barriers against afterglow's, and
+// both frames' pixels are the same graph's result (minimal.json: gamma of a flat 0.25).
+TEST_F(HostImages, BoundaryStatesCanChangeFromFrameToFrame) {
+    Pipeline p = make();
+    const host::Image color = image(VK_FORMAT_R32G32B32A32_SFLOAT, kW, kH, kStorage);
+    const host::Image out = image(p.host_format("final"), kW, kH, kStorage);
+    ASSERT_EQ(out.format, VK_FORMAT_R32G32B32A32_SFLOAT) << "minimal.json's output";
+    host::Buffer readback =
+        host::make_host_buffer(ctx->physical_device(), ctx->device(), VkDeviceSize(kW) * kH * 16,
+                               VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    const graph::Access cleared{VK_PIPELINE_STAGE_2_CLEAR_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL};
+    const graph::Access sampled{VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                VK_ACCESS_2_SHADER_SAMPLED_READ_BIT,
+                                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    std::vector<float> first;
+    for (int frame = 0; frame < 2; ++frame) {
+        graph::HostImage in = described(color, kStorage), fin = described(out, kStorage);
+        ctx->submit_and_wait([&](VkCommandBuffer cmd) {
+            const VkClearColorValue quarter{{0.25f, 0.25f, 0.25f, 1.0f}};
+            const VkImageSubresourceRange all{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+            host::barrier(cmd, color.image, VK_IMAGE_LAYOUT_UNDEFINED,
+                          VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0,
+                          VK_PIPELINE_STAGE_2_CLEAR_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+            vkCmdClearColorImage(cmd, color.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &quarter,
+                                 1, &all);
+            if (frame == 0) {
+                in.before = cleared;
+                fin.after = sampled;
+            } else // as built: the host's shader wrote it in GENERAL
+                host::barrier(
+                    cmd, color.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_GENERAL,
+                    VK_PIPELINE_STAGE_2_CLEAR_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                    VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+            p.record(cmd, uint64_t(frame), {{"scene.color", in}, {"final", fin}});
+            const graph::Access left = frame == 0 ? sampled : kCopyRead;
+            if (frame == 0)
+                host::barrier(cmd, out.image, left.layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                              left.stage, left.access, VK_PIPELINE_STAGE_2_COPY_BIT,
+                              VK_ACCESS_2_TRANSFER_READ_BIT);
+            host::copy_to_buffer(cmd, out, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback);
+        });
+        const auto* px = static_cast<const float*>(readback.mapped);
+        std::vector<float> got(px, px + size_t(kW) * kH * 4);
+        if (frame == 0)
+            first = got;
+        else
+            EXPECT_EQ(got, first) << "the same result whatever state the images came in";
+        EXPECT_GT(got[0], 0.25f) << "the graph's gamma raised the quarter";
+    }
+    // `after` UNDEFINED is refused before anything is recorded.
+    graph::HostImage bad = described(out, kStorage);
+    bad.after = kUndefined;
+    EXPECT_TRUE(has(record_error(p, {{"scene.color", described(color, kStorage)}, {"final", bad}}),
+                    "'final': its `after` layout is UNDEFINED"));
+    host::destroy(ctx->device(), readback);
+}
