@@ -5,6 +5,13 @@
 // GPU Screen-Space Ray Tracing", JCGT 3(4)) or a walk through a min-depth pyramid (Uludag,
 // "Hi-Z Screen-Space Cone-Traced Reflections", GPU Pro 5, 2014: shaders/ssr_hiz.comp builds
 // it). See shaders/ssr.comp.
+//
+// temporal (resolution half): the pixel of each 2x2 block that traces rotates over frames
+// (shaders/include/ssr_temporal.glsl) on a smaller step budget, and shaders/ssr_temporal.comp
+// accumulates each pixel's own rays in a full-resolution history reprojected by the
+// reflected point (the hit's mirror image, from the surface's distance plus the ray's hit
+// distance and the frame constants' cameras), with disocclusion and hit-change rejection and
+// a reset on a cut (history_valid == 0). After 4 still frames every pixel holds its own ray.
 #include "engine/base/error.h"
 #include "engine/nodes/node.h"
 #include "engine/nodes/view.h"
@@ -25,6 +32,9 @@ struct Push {
     float roughness, fade_start, cutoff, intensity;
     int32_t refine_steps;
     int32_t hiz_levels;
+    int32_t t_max_steps; // the temporal path's budget
+    float t_stride_px;
+    int32_t t_refine_steps;
 };
 static_assert(sizeof(Push) <= 128);
 
@@ -34,6 +44,16 @@ struct UpsamplePush {
     float roughness, fade_start, cutoff, intensity;
     float plane_tol;
 };
+
+// std430 push block of shaders/ssr_temporal.comp: the upsample's, and the history's length.
+struct TemporalPush {
+    UpsamplePush up;
+    float history_frames;
+};
+
+// The most own rays a pixel's history averages: the temporal path's rays differ only by the
+// dda's offset, so a short mean keeps what a longer one would and follows changes sooner.
+constexpr float kHistoryFrames = 4.0f;
 
 // How far (a fraction of the pixel's depth) a half-resolution ray's source pixel may lie off
 // this pixel's plane and still count as the same surface: 2 % keeps rays on one surface on
@@ -47,19 +67,26 @@ namespace {
 
 // The member tables of the push structs, checked against the shaders' blocks.
 std::vector<graph::PushMember> push_members() {
-    return {AG_PUSH_MEMBER(Push, tan_half),     AG_PUSH_MEMBER(Push, size),
-            AG_PUSH_MEMBER(Push, stride_px),    AG_PUSH_MEMBER(Push, max_steps),
-            AG_PUSH_MEMBER(Push, thickness_m),  AG_PUSH_MEMBER(Push, max_distance_m),
-            AG_PUSH_MEMBER(Push, near_m),       AG_PUSH_MEMBER(Push, edge_fade),
-            AG_PUSH_MEMBER(Push, roughness),    AG_PUSH_MEMBER(Push, fade_start),
-            AG_PUSH_MEMBER(Push, cutoff),       AG_PUSH_MEMBER(Push, intensity),
-            AG_PUSH_MEMBER(Push, refine_steps), AG_PUSH_MEMBER(Push, hiz_levels)};
+    return {AG_PUSH_MEMBER(Push, tan_half),      AG_PUSH_MEMBER(Push, size),
+            AG_PUSH_MEMBER(Push, stride_px),     AG_PUSH_MEMBER(Push, max_steps),
+            AG_PUSH_MEMBER(Push, thickness_m),   AG_PUSH_MEMBER(Push, max_distance_m),
+            AG_PUSH_MEMBER(Push, near_m),        AG_PUSH_MEMBER(Push, edge_fade),
+            AG_PUSH_MEMBER(Push, roughness),     AG_PUSH_MEMBER(Push, fade_start),
+            AG_PUSH_MEMBER(Push, cutoff),        AG_PUSH_MEMBER(Push, intensity),
+            AG_PUSH_MEMBER(Push, refine_steps),  AG_PUSH_MEMBER(Push, hiz_levels),
+            AG_PUSH_MEMBER(Push, t_max_steps),   AG_PUSH_MEMBER(Push, t_stride_px),
+            AG_PUSH_MEMBER(Push, t_refine_steps)};
 }
 std::vector<graph::PushMember> upsample_push_members() {
     return {AG_PUSH_MEMBER(UpsamplePush, tan_half),  AG_PUSH_MEMBER(UpsamplePush, size),
             AG_PUSH_MEMBER(UpsamplePush, roughness), AG_PUSH_MEMBER(UpsamplePush, fade_start),
             AG_PUSH_MEMBER(UpsamplePush, cutoff),    AG_PUSH_MEMBER(UpsamplePush, intensity),
             AG_PUSH_MEMBER(UpsamplePush, plane_tol)};
+}
+std::vector<graph::PushMember> temporal_push_members() {
+    std::vector<graph::PushMember> m = upsample_push_members();
+    m.push_back(AG_PUSH_MEMBER(TemporalPush, history_frames));
+    return m;
 }
 
 // The trace's push constants from the parameters (hiz_levels is set with the pyramid).
@@ -91,29 +118,38 @@ Push trace_push(const BuildContext& ctx) {
                     std::to_string(push.cutoff) + ")");
     // Bisection down to about a pixel: log2(stride) halvings.
     push.refine_steps = int32_t(std::ceil(std::log2(double(push.stride_px))));
+    // The temporal path: the same reach in temporal_max_steps steps (0: max_steps).
+    const int t_steps = pr.integer("temporal_max_steps");
+    push.t_max_steps = t_steps > 0 ? int32_t(t_steps) : push.max_steps;
+    push.t_stride_px = std::max(1.0f, push.stride_px * float(push.max_steps) / push.t_max_steps);
+    push.t_refine_steps = int32_t(std::ceil(std::log2(double(push.t_stride_px))));
     return push;
 }
 
 // hiz: the min-depth pyramid, one compiler-scheduled pass per level (no barriers here); mip
-// m holds the nearest depth over 2^(m+1) px cells. Sets push.hiz_levels.
+// m holds the nearest depth over 2^(m+1) px cells (with hiz_max also the farthest). Sets
+// push.hiz_levels.
 graph::ResourceId hiz_pyramid(BuildContext& ctx, graph::ResourceId depth, Push& push) {
+    // hiz_max: RGBA32F, .r the nearest and .g the farthest depth (one fetch gives both).
+    const bool with_max = ctx.params.boolean("hiz_max");
     graph::ImageDesc desc;
-    desc.format = graph::Format::R32F;
+    desc.format = with_max ? graph::Format::RGBA32F : graph::Format::R32F;
     desc.size = graph::SizeSpec::like(depth, 1, 2);
     const uint32_t levels = std::min(uint32_t(ctx.params.integer("hiz_levels")),
                                      graph::full_mip_count(graph::scaled(ctx.extent(depth), 1, 2)));
     desc.mips = std::max(levels, 1u); // the shader binds the image even without levels
     const graph::ResourceId hiz = ctx.graph.create_image(ctx.id + ".hiz", desc);
     push.hiz_levels = int32_t(levels);
+    const std::string maxz = with_max ? "MAXZ=1" : "MAXZ=0";
     ctx.compute("hiz0", {.shader = "ssr_hiz.comp",
-                         .defines = {"LEVEL0=1"},
+                         .defines = {"LEVEL0=1", maxz},
                          .uses = {{"src", depth, graph::Usage::StorageRead},
                                   {"dst", hiz, graph::Usage::StorageWrite, 0, 1}},
                          .cover = hiz});
     for (uint32_t m = 1; m < desc.mips; ++m) {
         graph::Pass down;
         down.shader = "ssr_hiz.comp";
-        down.defines = {"LEVEL0=0"};
+        down.defines = {"LEVEL0=0", maxz};
         down.uses = {{"src", hiz, graph::Usage::StorageRead, m - 1, 1},
                      {"dst", hiz, graph::Usage::StorageWrite, m, 1}};
         down.dispatch.cover = hiz;
@@ -152,10 +188,16 @@ void build(BuildContext& ctx) {
     const auto material = ctx.inputs.find("material");
     const bool has_material = material != ctx.inputs.end();
     const bool half = pr.text("resolution") == "half";
+    const std::string temporal = pr.text("temporal");
+    if (!half && temporal == "on")
+        fail_config("pass '" + ctx.id +
+                    "' (ssr): temporal on needs resolution half (at full resolution every pixel "
+                    "traces its own ray each frame); use temporal auto or off, or resolution half");
     std::vector<std::string> defines = ctx.defines_of({"method"});
     defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
     const graph::ResourceId hiz =
         pr.text("method") == "hiz" ? hiz_pyramid(ctx, depth, push) : graph::kNoResource;
+    defines.push_back(pr.boolean("hiz_max") ? "HIZ_MAX=1" : "HIZ_MAX=0");
     // Every pass of the node reads the inputs; the uses keep the order plans show.
     const std::vector<graph::Use> inputs = {{"color_img", color, graph::Usage::StorageRead},
                                             {"depth_img", depth, graph::Usage::StorageRead},
@@ -182,9 +224,53 @@ void build(BuildContext& ctx) {
                          .cover = out});
         return outputs_of(ctx, out, refl);
     }
-    // The rays at half resolution, then the depth/normal-aware upsample + composite.
+    // The rays at half resolution, then the depth/normal-aware upsample + composite (or,
+    // temporal, the resolve into the history).
     const graph::ResourceId rays = ctx.image_like("rays", color, graph::Format::RGBA16F, 1, 2);
     defines.push_back("HALF_RES=1");
+    if (temporal != "off") {
+        const graph::Extent e = ctx.extent(color);
+        if (e.width != ctx.width || e.height != ctx.height)
+            fail_config("pass '" + ctx.id + "' (ssr): the colour is " + std::to_string(e.width) +
+                        "x" + std::to_string(e.height) + ", the frame " +
+                        std::to_string(ctx.width) + "x" + std::to_string(ctx.height) +
+                        " (the temporal history is the frame's size; use temporal off)");
+        const std::vector<std::string> mode = ctx.defines_of({"temporal"});
+        const graph::ResourceId dist = ctx.image_like("ray_dist", color, graph::Format::R16F, 1, 2);
+        const graph::Use frame{"ag_frame", ctx.frame_constants(), graph::Usage::Uniform};
+        std::vector<std::string> trace_defines = defines;
+        trace_defines.insert(trace_defines.end(), mode.begin(), mode.end());
+        ctx.compute("trace", {.shader = "ssr.comp",
+                              .defines = trace_defines,
+                              .uses = uses_of({{"out_trace", rays, graph::Usage::StorageWrite},
+                                               {"out_dist", dist, graph::Usage::StorageWrite},
+                                               frame},
+                                              true),
+                              .push = graph::push_bytes(push),
+                              .push_members = push_members(),
+                              .cover = rays});
+        auto [hist_prev, hist_next] = ctx.history_image("history", graph::Format::RGBA16F);
+        auto [meta_prev, meta_next] = ctx.history_image("meta", graph::Format::RG16F);
+        std::vector<std::string> resolve_defines = mode;
+        resolve_defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
+        ctx.compute("",
+                    {.shader = "ssr_temporal.comp",
+                     .defines = resolve_defines,
+                     .uses = uses_of({{"trace_img", rays, graph::Usage::StorageRead},
+                                      {"dist_img", dist, graph::Usage::StorageRead},
+                                      {"hist_prev", hist_prev, graph::Usage::StorageRead},
+                                      {"meta_prev", meta_prev, graph::Usage::StorageRead},
+                                      out_color,
+                                      out_reflection,
+                                      {"hist_next", hist_next, graph::Usage::StorageWrite},
+                                      {"meta_next", meta_next, graph::Usage::StorageWrite},
+                                      frame},
+                                     false),
+                     .push = graph::push_bytes(TemporalPush{upsample_push(push), kHistoryFrames}),
+                     .push_members = temporal_push_members(),
+                     .cover = out});
+        return outputs_of(ctx, out, refl);
+    }
     ctx.compute("trace", {.shader = "ssr.comp",
                           .defines = defines,
                           .uses = uses_of({{"out_trace", rays, graph::Usage::StorageWrite}}, true),
@@ -213,8 +299,10 @@ NodeType ssr_node() {
         "upsampled depth/normal aware), reflected about the normal and traced against the depth "
         "buffer; the colour where it meets the depth buffer is the reflected radiance. linear: "
         "the lecture's march in equal view-space steps; dda: McGuire & Mara 2014, a "
-        "perspective-correct DDA in screen space; hiz: Uludag 2014, a walk through a min-depth "
-        "pyramid. Hits fade near the image border, "
+        "perspective-correct DDA in screen space; hiz: Uludag 2014, a walk through a depth "
+        "pyramid (min/max with hiz_max). With temporal auto/on (resolution half) the traced pixel "
+        "of each 2x2 block rotates over frames and each pixel's rays accumulate in a history "
+        "reprojected by the reflected point. Hits fade near the image border, "
         "near max_distance_m and with roughness. The colour output is an artistic composite: "
         "input + intensity x confidence x reflection (no Fresnel, no metallic tint).";
     t.inputs = {
@@ -256,10 +344,28 @@ NodeType ssr_node() {
         integer("hiz_levels", 7, {0, 12}, "",
                 "method hiz: pyramid levels (cells of 2, 4, ... 2^hiz_levels px; at most what "
                 "the image size allows); 0: no pyramid, every pixel along the ray is tested"),
+        flag("hiz_max", true,
+             "method hiz: the pyramid also holds each cell's farthest depth, so a cell the ray "
+             "passes "
+             "wholly behind (by more than thickness_m) is skipped like one it passes in front "
+             "of; off: min only, every pixel behind a surface is walked"),
         choice("resolution", "half", {{"full", ""}, {"half", ""}},
                "full: one ray per pixel; half: one ray per 2x2 block (from its top-left pixel), "
                "brought back to full resolution by a depth/normal-aware upsample that never "
                "blends rays from another surface (about a quarter of the rays' cost)"),
+        choice("temporal", "auto", {{"auto", "TEMPORAL=1"}, {"on", "TEMPORAL=2"}, {"off", ""}},
+               "resolution half: auto (default): the full single-frame path whenever the "
+               "history is not valid (a still `afterglow run`, the first frame, the frame after "
+               "a cut or resize), the cheaper temporal path once it is: each frame traces from "
+               "another pixel of each 2x2 block ((0,0), (1,1), (1,0), (0,1)) with "
+               "temporal_max_steps steps, and each pixel's own rays accumulate in a history "
+               "reprojected by the reflected point, so a still camera has a ray per pixel after "
+               "4 frames; on: the temporal path always (noisy on a first frame); off: the "
+               "single-frame path every frame. resolution full: auto and off trace every pixel, "
+               "on is an error"),
+        integer("temporal_max_steps", 32, {0, 4096}, "",
+                "the temporal path's max_steps (its stride stretched to the same reach, each "
+                "ray's steps offset by a per-frame amount); 0: max_steps"),
     };
     t.build = build;
     return t;

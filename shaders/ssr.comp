@@ -13,7 +13,9 @@
 //             level coarser; otherwise the ray advances to that depth and goes one level
 //             finer. At the finest level (the depth buffer) each pixel the ray crosses is
 //             tested exactly, so no stride can step over a thin object; max_steps bounds the
-//             cells visited.
+//             cells visited. HIZ_MAX: the pyramid also holds each cell's farthest depth (.g),
+//             and a cell the ray crosses wholly behind it by more than thickness_m is skipped
+//             too (a ray passing behind an object, or under a floor seen at a grazing angle).
 // A hit needs the ray's depth span over a step to overlap [scene depth, scene depth +
 // thickness_m] at a non-sky pixel whose surface faces the ray. With stride > 1 the step
 // that hit is refined by bisection. The hit pixel's colour is the reflected radiance; its
@@ -22,6 +24,8 @@
 // normal are exact), written to a half-resolution image whose alpha is the confidence without
 // the roughness fade, or -1 where no ray was traced (sky, no normal, too rough, backward);
 // shaders/ssr_upsample.comp brings it back to full resolution, depth/normal aware.
+// TEMPORAL: the pixel of each block rotates over frames and shaders/ssr_temporal.comp
+// accumulates the rays in a history (passes/ssr.cpp).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "view.glsl"
@@ -40,7 +44,22 @@ layout(binding = 4, AG_FMT_out_reflection) uniform writeonly image2D out_reflect
 layout(binding = 5, AG_FMT_material_img) uniform readonly image2D material_img;
 #endif
 #if MARCHER == 2
-layout(binding = 6) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells
+layout(binding = 6) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells (HIZ_MAX: .g max)
+#ifndef HIZ_MAX
+#define HIZ_MAX 0
+#endif
+#endif
+// TEMPORAL (resolution half only; passes/ssr.cpp): 1 = auto, the temporal path once the
+// history is valid; 2 = on, always. The temporal path traces from the frame's pixel of each
+// 2x2 block (ssr_temporal.glsl), with its own step budget and a per-ray offset, and also
+// writes each ray's hit distance for the reprojection (shaders/ssr_temporal.comp).
+#ifndef TEMPORAL
+#define TEMPORAL 0
+#endif
+#if TEMPORAL && HALF_RES
+#define AG_SSR_FRAME_BINDING 7
+#include "ssr_temporal.glsl"
+layout(binding = 8, AG_FMT_out_dist) uniform writeonly image2D out_dist;
 #endif
 layout(push_constant) uniform Push {
     vec2 tan_half;
@@ -57,10 +76,18 @@ layout(push_constant) uniform Push {
     float intensity;
     int refine_steps;
     int hiz_levels;
+    int t_max_steps; // the temporal path's max_steps, stride_px and refine_steps
+    float t_stride_px;
+    int t_refine_steps;
 } pc;
 
 ivec2 g_size;
 vec3 g_dir; // the reflected ray, view space, unit
+// This frame's step budget (the single-frame or the temporal path's) and the dda's offset.
+int g_max_steps;
+float g_stride;
+int g_refine;
+float g_jitter = 0.0;
 
 // Does the ray, whose depth spans [a, b] while it crosses pixel q, hit the surface there?
 // Sky never is hit; a surface facing away from the ray (seen from behind) is passed by.
@@ -85,10 +112,11 @@ bool behind(ivec2 q, float b) {
 // Each level is a branch with a constant lod: lavapipe takes a texel fetch's lod from one
 // lane of each group of four (measured: per-lane lods read wrong mips), so the lod must be
 // uniform where the fetch runs.
-float hiz_fetch(ivec2 c, const int l) {
-    return texelFetch(hiz_img, clamp(c, ivec2(0), max(textureSize(hiz_img, l) - 1, 0)), l).r;
+// .x the nearest depth of the cell, .y (HIZ_MAX) the farthest.
+vec2 hiz_fetch(ivec2 c, const int l) {
+    return texelFetch(hiz_img, clamp(c, ivec2(0), max(textureSize(hiz_img, l) - 1, 0)), l).rg;
 }
-float hiz_load(ivec2 c, int level) {
+vec2 hiz_load(ivec2 c, int level) {
     switch (level) {
     case 0: return hiz_fetch(c, 0);
     case 1: return hiz_fetch(c, 1);
@@ -121,8 +149,8 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
     if (!(len > 0.0)) return false;
 #if MARCHER == 0
     // One pixel's footprint at the origin's depth, times the stride.
-    float step_m = max(pc.stride_px * 2.0 * pc.tan_half.y * -origin.z / pc.size.y, 1e-6);
-    int n = min(pc.max_steps, int(ceil(len / step_m)));
+    float step_m = max(g_stride * 2.0 * pc.tan_half.y * -origin.z / pc.size.y, 1e-6);
+    int n = min(g_max_steps, int(ceil(len / step_m)));
     float t_prev = 0.0;
     for (int i = 1; i <= n; ++i) {
         float t = min(float(i) * step_m, len);
@@ -133,11 +161,11 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
         if (hit_at(ivec2(s), min(d, d_prev), max(d, d_prev))) {
             // Bisect between the last miss and this hit.
             float lo = t_prev, hi = t;
-            for (int k = 0; k < pc.refine_steps; ++k) {
+            for (int k = 0; k < g_refine; ++k) {
                 // The ray's depth over a stride-1 step's footprint before the sample.
                 float mid = 0.5 * (lo + hi);
                 vec3 pm = origin + g_dir * mid;
-                float da = -(pm.z - g_dir.z * step_m / pc.stride_px), db = -pm.z;
+                float da = -(pm.z - g_dir.z * step_m / g_stride), db = -pm.z;
                 if (behind(ivec2(ag_project(pm, pc.tan_half, pc.size)), max(da, db)))
                     hi = mid;
                 else
@@ -146,7 +174,7 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
             // The bisection ignores the thickness: if it ended behind something the ray
             // passes (not within thickness_m of it), the coarse sample's hit stands.
             vec3 ph = origin + g_dir * hi;
-            float ha = -(ph.z - g_dir.z * step_m / pc.stride_px), hb = -ph.z;
+            float ha = -(ph.z - g_dir.z * step_m / g_stride), hb = -ph.z;
             if (!hit_at(ivec2(ag_project(ph, pc.tan_half, pc.size)), min(ha, hb), max(ha, hb)))
                 hi = t;
             hit = ag_project(origin + g_dir * hi, pc.tan_half, pc.size);
@@ -184,7 +212,7 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
     vec2 edge0 = (vec2(cell0) + toward - s0) * inv;
     float t = min(edge0.x, edge0.y) + eps;
     int level = -1; // -1: the depth buffer; m >= 0: hiz mip m, cells of 2^(m+1) px
-    for (int i = 0; i < pc.max_steps; ++i) {
+    for (int i = 0; i < g_max_steps; ++i) {
         if (t >= 1.0) return false;
         vec2 s = s0 + delta * t;
         float cs = exp2(float(level + 1));
@@ -193,15 +221,23 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
         float t_exit = min(min(edge.x, edge.y), 1.0);
         float k_in = k0 + dk * t, k_out = k0 + dk * t_exit;
         float d_in = 1.0 / k_in, d_out = 1.0 / k_out;
-        float zmin;
+        float zmin, zmax = -1e30;
         ivec2 pix = clamp(ivec2(cell), ivec2(0), g_size - 1);
         if (level < 0) {
             float d = imageLoad(depth_img, pix).r;
             zmin = ag_is_sky(d) ? 1e30 : d;
         } else {
-            zmin = hiz_load(ivec2(cell), level);
+            vec2 z = hiz_load(ivec2(cell), level);
+            zmin = z.x;
+#if HIZ_MAX
+            zmax = z.y;
+#endif
         }
-        if (max(d_in, d_out) < zmin) {
+        // HIZ_MAX: wholly behind the cell's farthest surface by more than the thickness, the
+        // ray can hit nothing in it either (hit_at's test) and skips it the same way.
+        bool behind_all =
+            HIZ_MAX != 0 && level >= 0 && min(d_in, d_out) > zmax + pc.thickness_m;
+        if (max(d_in, d_out) < zmin || behind_all) {
             // Wholly in front of the cell's nearest surface: skip it, look coarser.
             t = t_exit + eps;
             level = min(level + 1, pc.hiz_levels - 1);
@@ -252,16 +288,18 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
     }
     float step_dir = sign(delta.x);
     float inv_dx = step_dir / delta.x;
-    vec2 dp = vec2(step_dir, delta.y * inv_dx) * pc.stride_px;
-    float dk = (k1 - k0) * inv_dx * pc.stride_px;
-    float dt = inv_dx * pc.stride_px; // segment parameter per step
+    vec2 dp = vec2(step_dir, delta.y * inv_dx) * g_stride;
+    float dk = (k1 - k0) * inv_dx * g_stride;
+    float dt = inv_dx * g_stride; // segment parameter per step
     float end_x = s1.x * step_dir;
-    vec2 p = s0;
-    float k = k0, t = 0.0;
+    // The temporal path's per-ray offset (g_jitter steps back, in [0, 1)): the samples of
+    // successive frames fall between each other's, so what one stride steps over another finds.
+    vec2 p = s0 - dp * g_jitter;
+    float k = k0 - dk * g_jitter, t = -dt * g_jitter;
     // The ray's depth where the previous step's span ended (half a step ahead, as in the
     // paper: each sample stands for the stretch of ray around it).
     float d_prev = -origin.z;
-    for (int i = 0; i < pc.max_steps; ++i) {
+    for (int i = 0; i < g_max_steps; ++i) {
         p += dp;
         k += dk;
         t += dt;
@@ -272,10 +310,10 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
         if (hit_at(ivec2(s), min(d_prev, d_next), max(d_prev, d_next))) {
             // The span this sample tested reaches half a step either side of it.
             float lo = -0.5, hi = 0.5; // in steps, relative to this sample
-            for (int r = 0; r < pc.refine_steps; ++r) {
+            for (int r = 0; r < g_refine; ++r) {
                 // The ray's depth over the half pixel either side of the sample, as a
                 // stride-1 step sees it.
-                float mid = 0.5 * (lo + hi), h_px = 0.5 / pc.stride_px;
+                float mid = 0.5 * (lo + hi), h_px = 0.5 / g_stride;
                 vec2 sm = p + dp * mid;
                 float da = 1.0 / (k + dk * (mid - h_px)), db = 1.0 / (k + dk * (mid + h_px));
                 if (behind(ivec2(permute ? sm.yx : sm), max(da, db)))
@@ -286,10 +324,10 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
             // The bisection ignores the thickness: if it ended behind something the ray
             // passes (not within thickness_m of it), the coarse sample's hit stands; so
             // does it without bisection (stride 1).
-            float half_px = 0.5 / pc.stride_px;
+            float half_px = 0.5 / g_stride;
             vec2 sh = p + dp * hi;
             float ha = 1.0 / (k + dk * (hi - half_px)), hb = 1.0 / (k + dk * (hi + half_px));
-            if (pc.refine_steps == 0 ||
+            if (g_refine == 0 ||
                 !hit_at(ivec2(permute ? sh.yx : sh), min(ha, hb), max(ha, hb))) {
                 hi = 0.0;
                 sh = p;
@@ -311,10 +349,24 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
 
 void main() {
     g_size = imageSize(depth_img);
+    g_max_steps = pc.max_steps;
+    g_stride = pc.stride_px;
+    g_refine = pc.refine_steps;
 #if HALF_RES
     ivec2 qh = ivec2(gl_GlobalInvocationID.xy);
     if (ag_outside(qh, imageSize(out_trace))) return;
-    ivec2 q = min(2 * qh, g_size - 1);
+    ivec2 rot = ivec2(0);
+#if TEMPORAL
+    if (ssr_temporal_now(TEMPORAL)) {
+        rot = ssr_rotation(ag_frame.frame_index);
+        g_max_steps = pc.t_max_steps;
+        g_stride = pc.t_stride_px;
+        g_refine = pc.t_refine_steps;
+        g_jitter = ssr_jitter(qh, ag_frame.frame_index);
+    }
+    float dist = 0.0; // the hit distance, m (0: no hit)
+#endif
+    ivec2 q = min(2 * qh + rot, g_size - 1);
     vec4 refl = vec4(0.0, 0.0, 0.0, -1.0); // -1: no ray from here
 #else
     ivec2 q = ivec2(gl_GlobalInvocationID.xy);
@@ -356,6 +408,9 @@ void main() {
 #if HALF_RES
                 // The roughness fade is the full-resolution pixel's (the upsample's).
                 refl = vec4(imageLoad(color_img, h).rgb, fade_e * fade_d);
+#if TEMPORAL
+                dist = frac * pc.max_distance_m;
+#endif
 #else
                 refl = vec4(imageLoad(color_img, h).rgb, fade_e * fade_d * fade_r);
 #endif
@@ -365,6 +420,9 @@ void main() {
 #if HALF_RES
     refl = vec4(ag_sanitize(refl.rgb), isnan(refl.a) ? 0.0 : refl.a);
     imageStore(out_trace, qh, refl);
+#if TEMPORAL
+    imageStore(out_dist, qh, vec4(isnan(dist) ? 0.0 : clamp(dist, 0.0, AG_HALF_MAX)));
+#endif
 #else
     refl = vec4(ag_sanitize(refl.rgb), isnan(refl.a) ? 0.0 : refl.a);
     // The composite is artistic: no Fresnel, no metallic tint, just intensity x confidence.

@@ -1,0 +1,73 @@
+// ssr, resolution half: the (up to) four half-resolution rays around a full-resolution pixel,
+// blended into its estimate (shaders/ssr_upsample.comp, shaders/ssr_temporal.comp). Each ray
+// counts with bilinear weights times a geometric weight: the ray's source pixel must lie on
+// this pixel's surface (its distance from the plane through this pixel, along this pixel's
+// normal, within plane_tol of the depth) and face the same way (normal agreement to the 4th
+// power). A ray from another surface never leaks across an edge; a pixel no ray of its
+// surface reaches gets none. Where hits and misses meet, the weightier side wins (see below).
+// The ray of block j was traced from pixel 2j + rot (rot: 0 for the single-frame path, the
+// frame's rotation for the temporal one), so that pixel gets exactly its own ray.
+// The idea is the usual half-resolution resolve (e.g. Stachowiak, "Stochastic Screen-Space
+// Reflections", SIGGRAPH 2015), written for this node's single mirror ray.
+// The including shader declares depth_img, normal_img, trace_img (and, with SSR_DIST,
+// dist_img: each ray's hit distance) and the push block pc (tan_half, size, plane_tol).
+#ifndef AG_SSR_UPSAMPLE_GLSL
+#define AG_SSR_UPSAMPLE_GLSL
+
+struct SsrEstimate {
+    vec4 refl;  // rgb radiance, a confidence (without the roughness fade); 0 where none
+    float dist; // the hitting rays' blended hit distance (m); 0 without a hit
+    vec4 lo, hi; // the range of the rays that count (rgba; misses as 0), for a history clamp
+    bool any;    // some ray counts
+};
+
+SsrEstimate ssr_upsample(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2 rot) {
+    SsrEstimate e;
+    e.refl = vec4(0.0);
+    e.dist = 0.0;
+    e.lo = vec4(1e30);
+    e.hi = vec4(-1e30);
+    ivec2 half_size = imageSize(trace_img);
+    ivec2 rel = q - rot; // >> and & on a negative int floor (two's complement)
+    ivec2 base = rel >> 1;
+    vec2 f = vec2(rel & 1) * 0.5; // this pixel between its rays' sources 2j and 2j + 2
+    vec4 sum = vec4(0.0); // over the rays that hit
+    float wsum = 0.0, whit = 0.0, dsum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+        ivec2 o = ivec2(k & 1, k >> 1);
+        float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+        ivec2 j = clamp(base + o, ivec2(0), half_size - 1);
+        ivec2 src = min(2 * j + rot, size - 1);
+        vec4 t = imageLoad(trace_img, j);
+        float ds = imageLoad(depth_img, src).r;
+        vec3 ns = imageLoad(normal_img, src).xyz;
+        vec3 ps = ag_view_position(vec2(src) + 0.5, ds, pc.tan_half, pc.size);
+        float plane = abs(dot(ps - p, n)) / (pc.plane_tol * depth);
+        float wg = max(1.0 - plane, 0.0) * pow(max(dot(ns, n), 0.0), 4.0);
+        // No ray from there (alpha -1), or no weight: the sample does not count.
+        float w = (t.a >= 0.0 && !ag_is_sky(ds)) ? wb * wg : 0.0;
+        wsum += w;
+        if (w > 0.0) {
+            e.lo = min(e.lo, t);
+            e.hi = max(e.hi, t);
+        }
+        if (t.a > 0.0) {
+            sum += w * t;
+            whit += w;
+#ifdef SSR_DIST
+            if (w > 0.0) dsum += w * imageLoad(dist_img, j).r;
+#endif
+        }
+    }
+    // At a reflected silhouette the rays around disagree: the pixel takes the side with the
+    // larger weight (blending a hit with misses would dim the radiance and report a faint
+    // hit where the mirror ray misses), and a hit only the hitting rays' radiance.
+    if (wsum > 1e-4 && whit >= 0.5 * wsum) {
+        e.refl = sum / whit;
+        e.dist = dsum / whit;
+    }
+    e.any = wsum > 1e-4;
+    return e;
+}
+
+#endif
