@@ -16,7 +16,7 @@
 
 struct SsrEstimate {
     vec4 refl;  // rgb radiance, a confidence (without the roughness fade); 0 where none
-    float dist; // the hitting rays' blended hit distance (m); 0 without a hit
+    float dist; // the hit distance (m) of the weightiest hitting ray (SSR_DIST); 0 without a hit
     vec4 lo, hi; // the range of the rays that count (rgba; misses as 0), for a history clamp
     bool any;    // some ray counts
 };
@@ -32,7 +32,8 @@ SsrEstimate ssr_upsample(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2
     ivec2 base = rel >> 1;
     vec2 f = vec2(rel & 1) * 0.5; // this pixel between its rays' sources 2j and 2j + 2
     vec4 sum = vec4(0.0); // over the rays that hit
-    float wsum = 0.0, whit = 0.0, dsum = 0.0;
+    float wsum = 0.0, whit = 0.0, wbest = 0.0;
+    ivec2 jbest = ivec2(0);
     for (int k = 0; k < 4; ++k) {
         ivec2 o = ivec2(k & 1, k >> 1);
         float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
@@ -54,9 +55,10 @@ SsrEstimate ssr_upsample(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2
         if (t.a > 0.0) {
             sum += w * t;
             whit += w;
-#ifdef SSR_DIST
-            if (w > 0.0) dsum += w * imageLoad(dist_img, j).r;
-#endif
+            if (w > wbest) {
+                wbest = w;
+                jbest = j;
+            }
         }
     }
     // At a reflected silhouette the rays around disagree: the pixel takes the side with the
@@ -64,7 +66,10 @@ SsrEstimate ssr_upsample(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2
     // hit where the mirror ray misses), and a hit only the hitting rays' radiance.
     if (wsum > 1e-4 && whit >= 0.5 * wsum) {
         e.refl = sum / whit;
-        e.dist = dsum / whit;
+#ifdef SSR_DIST
+        // One ray's distance, not a blend: one load, and the reprojection follows one point.
+        e.dist = imageLoad(dist_img, jbest).r;
+#endif
     }
     e.any = wsum > 1e-4;
     return e;
