@@ -32,6 +32,9 @@ namespace ag::bench {
 // images side by side ("": nowhere).
 void taa_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_t w, uint32_t h,
                  uint32_t measure_w, uint32_t measure_h, int runs, const std::string& image);
+// The temporal ssr section (rows_ssr_temporal.cpp, --ssr-temporal), alike.
+void ssr_temporal_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_t w, uint32_t h,
+                          uint32_t measure_w, uint32_t measure_h, int runs);
 
 Image cached_truth(const Settings& s, const std::string& key, const std::function<Image()>& make) {
     const std::filesystem::path path = std::filesystem::path(s.cache_dir) / (key + ".exr");
@@ -199,6 +202,7 @@ struct Args {
     std::string taa_image;   // --taa-image: its still-camera picture
     std::string md;          // --md: the performance.md whose embedding section it rewrites
     uint32_t embed_width = 1920, embed_height = 1080;
+    bool ssr_temporal = false; // --ssr-temporal: only the temporal ssr section
 };
 
 // --filter a,b,c: rows of any of the named nodes (one run, so their copy units agree).
@@ -266,6 +270,8 @@ int main(int argc, char** argv) {
             a.embedding = true;
         } else if (s == "--taa") {
             a.taa = true;
+        } else if (s == "--ssr-temporal") {
+            a.ssr_temporal = true;
         } else if (s == "--taa-image") {
             a.taa_image = next();
         } else if (s == "--embedding-size") {
@@ -280,7 +286,7 @@ int main(int argc, char** argv) {
                 << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
                    "[--csv out.csv] [--cache dir] [--filter node[,node...]] [--graph-csv out.csv] "
                    "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json] "
-                   "[--warm-start] [--long-chain] [--taa [--taa-image out.png]] "
+                   "[--warm-start] [--long-chain] [--taa [--taa-image out.png]] [--ssr-temporal] "
                    "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
         }
@@ -301,6 +307,11 @@ int main(int argc, char** argv) {
         if (a.taa) {
             taa_section(ctx, shaders, set.width, set.height, set.scene_width, set.scene_height,
                         a.runs, a.taa_image);
+            return 0;
+        }
+        if (a.ssr_temporal) {
+            ssr_temporal_section(ctx, shaders, set.width, set.height, set.scene_width,
+                                 set.scene_height, a.runs);
             return 0;
         }
         if (a.long_chain) {
