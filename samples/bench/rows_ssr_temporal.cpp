@@ -30,6 +30,8 @@ const Setting kSettings[] = {
     {"dda, temporal auto, 16 steps", R"({"temporal_max_steps": 16})"},
     {"dda, temporal auto, 24 steps", R"({"temporal_max_steps": 24})"},
     {"dda, temporal auto, 64 steps", R"({"temporal_max_steps": 64})"},
+    {"dda, resolution full (where temporal converges on a still camera)",
+     R"({"resolution": "full"})"},
     {"hiz min only, temporal off", R"({"method": "hiz", "hiz_max": false, "temporal": "off"})"},
     {"hiz min/max, temporal off", R"({"method": "hiz", "temporal": "off"})"},
     {"hiz min/max, temporal auto", R"({"method": "hiz"})"},
@@ -72,27 +74,38 @@ void ssr_temporal_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_
     struct Timed {
         std::string label;
         std::unique_ptr<Pipeline> pipeline;
+        bool moving = false;             // the camera dollies sideways 4 cm a frame
         std::vector<double> trace, rest; // fx.trace (+ fx.hiz*), the other fx passes
     };
     std::vector<Timed> timed;
-    timed.push_back(
-        {"copy",
-         std::make_unique<Pipeline>(ctx, shaders, config::parse(graph(nullptr), "bench"), info),
-         {},
-         {}});
-    for (const Setting& st_ : kSettings)
-        timed.push_back({st_.label,
-                         std::make_unique<Pipeline>(
-                             ctx, shaders, config::parse(graph(st_.params), "bench"), info),
-                         {},
-                         {}});
+    auto add = [&](const std::string& label, const char* params, bool moving) {
+        timed.push_back(
+            {label,
+             std::make_unique<Pipeline>(ctx, shaders, config::parse(graph(params), "bench"), info),
+             moving,
+             {},
+             {}});
+    };
+    add("copy", nullptr, false);
+    for (const Setting& set : kSettings)
+        add(set.label, set.params, false);
+    // A moving camera costs the temporal resolve its upsample everywhere (the reprojection
+    // needs each pixel's hit distance): its cost beside the still camera's.
+    add("dda, temporal off, camera moving", kSettings[0].params, true);
+    add("dda, temporal auto (default), camera moving", kSettings[1].params, true);
+    const std::vector<scene::Mat4> poses = st::strafe(s, size_t(runs) + 1, 0.04f);
+    auto frame = [&](const Timed& t, int r) {
+        FrameInputs fi;
+        if (t.moving) fi.camera_pose = poses[size_t(r) + 1];
+        return fi;
+    };
     for (Timed& t : timed) // the first frame (the single-frame path under auto), caches
         t.pipeline->run({});
     // Round-robin, so a drift of the machine's speed affects every row alike; every run after
-    // the first has a valid history (a still camera).
+    // the first has a valid history.
     for (int r = 0; r < runs; ++r)
         for (Timed& t : timed) {
-            t.pipeline->run({});
+            t.pipeline->run(frame(t, r));
             double trace = 0, rest = 0;
             for (const graph::PassTiming& p : t.pipeline->timings()) {
                 if (p.name == "copy") rest += p.ms;

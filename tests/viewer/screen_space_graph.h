@@ -8,7 +8,7 @@ inline const char* const kScreenSpaceGraph = R"({ "version": "1.0", "passes": [
   { "id": "ao", "type": "ssao",
     "inputs": { "color": "scene.color", "depth": "scene.depth", "normal": "scene.normal" } },
   { "id": "ssr", "type": "ssr", "inputs": { "color": "ao.color", "depth": "scene.depth",
-    "normal": "scene.normal", "material": "scene.material" } },
+    "normal": "scene.normal", "material": "scene.material" }, "params": { "temporal": "off" } },
   { "id": "dof", "type": "depth_of_field",
     "inputs": { "color": "ssr.color", "depth": "scene.depth" } },
   { "id": "tm", "type": "tonemap", "inputs": { "color": "dof.color" } },
