@@ -8,6 +8,8 @@
 // limited to radius_m), so the bench can put a number on the difference. Then an optional
 // depth- and normal-aware bilateral filter; at half resolution, a joint bilateral
 // upsample. See shaders/ssao*.comp.
+// Temporal (`temporal` auto/on): fewer slices per frame, turned per frame, averaged with a
+// history reprojected by motion (ssao_temporal_resolve below, shaders/ssao_temporal.comp).
 #include "passes/ssao.h"
 
 #include "engine/base/error.h"
@@ -26,6 +28,12 @@ struct AoPush {
     float tan_half[2], size[2];
     float radius_m, bias_m, power, max_radius_px;
     int32_t count, steps, scale;
+    int32_t temporal_count, temporal_steps, temporal_always; // shaders/ssao.comp TEMPORAL
+};
+struct TemporalPush {
+    float size[2];
+    float depth_tolerance, normal_cos, max_slices;
+    int32_t count, temporal_count, temporal_always, scale;
 };
 struct FilterPush {
     float tan_half[2], size[2];
@@ -123,6 +131,57 @@ ResourceId ssao_upsample(BuildContext& ctx, const ViewProjection& v, ResourceId 
     return full;
 }
 
+namespace {
+
+// "<id>.temporal": this frame's raw AO averaged with the history (shaders/ssao_temporal.comp),
+// at the raw AO's resolution; the history pair "<id>.history.prev/.next" is that size too.
+// Returns the accumulated AO (and, with `color` given, colour x AO in *color_out).
+ResourceId ssao_temporal_resolve(BuildContext& ctx, const AoPush& ap, ResourceId raw,
+                                 ResourceId guide, const Params& p, ResourceId color,
+                                 ResourceId* color_out) {
+    const graph::Extent e = ctx.extent(raw);
+    graph::ImageDesc d;
+    d.format = Format::RGBA32F; // fp16 would stall the average once 1 / weight < half an ulp
+    d.size = graph::SizeSpec::absolute(e.width, e.height);
+    const ResourceId prev = ctx.graph.import_image(ctx.id + ".history.prev", d);
+    const ResourceId next = ctx.graph.create_image(ctx.id + ".history.next", d);
+    ctx.graph.add_history(prev, next);
+    TemporalPush tp{};
+    std::copy(ap.size, ap.size + 2, tp.size);
+    tp.depth_tolerance = float(p.number("history_depth_tolerance"));
+    tp.normal_cos = float(p.number("history_normal_cos"));
+    tp.max_slices = float(p.integer("history_frames") * ap.temporal_count);
+    tp.count = ap.count;
+    tp.temporal_count = ap.temporal_count;
+    tp.temporal_always = ap.temporal_always;
+    tp.scale = ap.scale;
+    const ResourceId out =
+        ctx.image_like(color != graph::kNoResource ? "ao" : "ao.accumulated", raw, Format::R16F);
+    PassSpec spec{.shader = "ssao_temporal.comp",
+                  .uses = {{"ao_in", raw, Usage::StorageRead},
+                           {"guide_img", guide, Usage::StorageRead},
+                           {"history_prev", prev, Usage::StorageRead},
+                           {"history_next", next, Usage::StorageWrite},
+                           {"ao_out", out, Usage::StorageWrite},
+                           {"ag_frame", ctx.frame_constants(), Usage::BufferRead}},
+                  .push = graph::push_bytes(tp),
+                  .cover = out};
+    if (ctx.inputs.count("motion")) {
+        spec.defines.push_back("HAS_MOTION=1");
+        spec.uses.push_back({"motion_img", ctx.input("motion"), Usage::StorageRead});
+    }
+    if (color != graph::kNoResource) {
+        *color_out = ctx.image_like("color", color);
+        spec.defines.push_back("COMPOSITE=1");
+        spec.uses.push_back({"color_in", color, Usage::StorageRead});
+        spec.uses.push_back({"color_out", *color_out, Usage::StorageWrite});
+    }
+    ctx.compute("temporal", std::move(spec));
+    return out;
+}
+
+} // namespace
+
 NodeType ssao_node() {
     NodeType t;
     t.name = "ssao";
@@ -135,7 +194,11 @@ NodeType ssao_node() {
     t.inputs = {
         {"color", "linear HDR colour"},
         {"depth", "planar view depth in metres (sky: >= 1e9, Inf, NaN or <= 0)"},
-        {"normal", "view-space unit normals; when not wired, reconstructed from depth", false}};
+        {"normal", "view-space unit normals; when not wired, reconstructed from depth", false},
+        {"motion",
+         "screen-space motion in pixels (scene.motion), for the temporal path's reprojection; "
+         "none: a still image",
+         false}};
     t.outputs = {{"color", "colour x AO"},
                  {"ao", "the ambient occlusion term (r16f, 1 channel): 1 = open, exactly 1 on "
                         "the sky"}};
@@ -185,6 +248,30 @@ NodeType ssao_node() {
             "normal_sigma", 0.25, {0.001, 2}, "",
             "bilateral filter: the difference 1 - cos(angle between normals) that lowers a tap's "
             "weight by e^-1 (unitless)"),
+        choice("temporal", "auto", {{"auto", ""}, {"on", ""}, {"off", ""}},
+               "auto (the default): the full single-frame path whenever the history is not "
+               "valid (a still `afterglow run`, the first frame, the frame after a cut or a "
+               "resize), the cheaper temporal path once it is; on: the temporal path on every "
+               "frame (noisier on a first frame); off: the single-frame path on every frame, no "
+               "history. The temporal path (GTAO, Jimenez et al. 2016; XeGTAO, Intel 2021): "
+               "temporal_samples slices of temporal_steps steps a frame, turned per frame by "
+               "the R2 sequence over the frame index, averaged with a history reprojected by "
+               "`motion` and dropped where depth or normal disagree. The node knows a sequence "
+               "by the frame constants' history_valid. auto without `motion` wired is off (a "
+               "moving camera would smear the history)"),
+        integer("temporal_samples", 1, {1, 64}, "",
+                "slices per pixel per frame on the temporal path (horizon; hemisphere: points)"),
+        integer("temporal_steps", 8, {1, 32}, "",
+                "horizon steps per side of a slice on the temporal path"),
+        integer("history_frames", 16, {1, 256}, "",
+                "the history averages uniformly up to this many frames of temporal_samples, "
+                "then exponentially (each new frame weighs 1 / (history_frames + 1))"),
+        number("history_depth_tolerance", 0.05, {0.001, 1}, "",
+               "relative depth difference at the reprojected point beyond which the history "
+               "there is another surface (dropped)"),
+        number("history_normal_cos", 0.9, {-1, 1}, "",
+               "least cosine between this frame's normal and the history's at the reprojected "
+               "point (below: dropped)"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
@@ -208,15 +295,28 @@ NodeType ssao_node() {
         ap.count = p.has("samples") ? p.integer("samples") : hemisphere ? 16 : 3;
         ap.steps = p.integer("steps");
         ap.scale = scale;
+        // auto needs the motion wired: without it a moving camera would smear the history.
+        const bool temporal = p.text("temporal") == "on" ||
+                              (p.text("temporal") == "auto" && ctx.inputs.count("motion"));
+        ap.temporal_count = p.integer("temporal_samples");
+        ap.temporal_steps = p.integer("temporal_steps");
+        ap.temporal_always = p.text("temporal") == "on" ? 1 : 0;
 
-        // Full resolution without the filter: one pass writes the AO and the colour.
-        const bool fused = !half && !filter;
+        // Full resolution without the filter: one pass writes the AO and the colour (or,
+        // temporal, the resolve does).
+        const bool fused = !half && !filter && !temporal;
+        // Temporal: RG16F, the AO and its weight (shaders/ssao.comp).
         const ResourceId raw =
-            ctx.image_like(fused ? "ao" : "ao.raw", depth, Format::R16F, 1, uint32_t(scale));
+            ctx.image_like(fused ? "ao" : "ao.raw", depth, temporal ? Format::RG16F : Format::R16F,
+                           1, uint32_t(scale));
         graph::Pass ao;
         ao.shader = "ssao.comp";
         ao.defines = {hemisphere ? "METHOD=0" : "METHOD=1"};
         ao.uses = {{"guide_img", guide, Usage::StorageRead}, {"ao_img", raw, Usage::StorageWrite}};
+        if (temporal) {
+            ao.defines.push_back("TEMPORAL=1");
+            ao.uses.push_back({"ag_frame", ctx.frame_constants(), Usage::BufferRead});
+        }
         ResourceId color_out = graph::kNoResource, ao_out = raw;
         if (fused) {
             color_out = ctx.image_like("color", color);
@@ -232,9 +332,12 @@ NodeType ssao_node() {
         f.radius_px = p.integer("filter_radius_px");
         f.depth_sigma = p.number("depth_sigma");
         f.normal_sigma = p.number("normal_sigma");
+        if (temporal)
+            ao_out = ssao_temporal_resolve(
+                ctx, ap, raw, guide, p, !half && !filter ? color : graph::kNoResource, &color_out);
         if (filter)
-            ao_out = ssao_bilateral(ctx, v, raw, guide, scale, f, half ? graph::kNoResource : color,
-                                    &color_out);
+            ao_out = ssao_bilateral(ctx, v, ao_out, guide, scale, f,
+                                    half ? graph::kNoResource : color, &color_out);
         if (half) ao_out = ssao_upsample(ctx, v, ao_out, guide, f, color, &color_out);
         ctx.outputs["color"] = color_out;
         ctx.outputs["ao"] = ao_out;

@@ -15,6 +15,14 @@
 // The result is raised to `power`. Sky pixels are exactly 1; sky samples never occlude.
 // SCALE 2: one AO texel per 2x2 frame pixels, evaluated at the top-left pixel's centre.
 // FUSED: also writes colour x AO (full resolution without the filter: one pass).
+// TEMPORAL (passes/ssao.cpp, `temporal` auto/on): on the temporal path (always with `on`;
+// with `auto` once the history is valid) the pass takes temporal_count slices of
+// temporal_steps steps instead, and turns each pixel's slice angle and step offset by the
+// frame index's point of the R2 sequence (see ag_ssao_frame_shift), so successive frames
+// sample other directions and distances and ssao_temporal.comp averages them. On the full
+// path (auto's first frame, after a cut) it is exactly the single-frame estimate. The AO
+// image is then RG16F: the AO (after `power`, as without TEMPORAL) and its weight (see
+// occlusion()).
 // Depth and normals come as the node's guide (xyz the camera-facing unit normal, w the
 // depth, passes/ssao.h): one imageLoad per horizon step, which on lavapipe is most of the
 // step's cost.
@@ -27,12 +35,19 @@
 #ifndef FUSED
 #define FUSED 0
 #endif
+#ifndef TEMPORAL
+#define TEMPORAL 0
+#endif
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_guide_img) uniform readonly image2D guide_img;
 layout(binding = 1, AG_FMT_ao_img) uniform writeonly image2D ao_img;
 #if FUSED
 layout(binding = 2, AG_FMT_color_in) uniform readonly image2D color_in;
 layout(binding = 3, AG_FMT_color_out) uniform writeonly image2D color_out;
+#endif
+#if TEMPORAL
+#define AG_FRAME_BINDING 4
+#include "frame.glsl"
 #endif
 layout(push_constant) uniform Push {
     vec2 tan_half;
@@ -44,6 +59,9 @@ layout(push_constant) uniform Push {
     int count; // hemisphere: points; horizon: slices
     int steps; // horizon: depth samples per side of a slice
     int scale; // frame pixels per AO texel, per axis
+    int temporal_count; // TEMPORAL: slices on the temporal path
+    int temporal_steps; // TEMPORAL: steps per side on the temporal path
+    int temporal_always; // TEMPORAL: 1 for `on` (temporal path on every frame), 0 for `auto`
 } pc;
 
 const float PI = 3.14159265358979;
@@ -53,16 +71,19 @@ bool inside(ivec2 p) { return all(greaterThanEqual(p, ivec2(0))) && all(lessThan
 vec3 position_at(ivec2 p, float d) { return ag_view_position(vec2(p) + 0.5, d, pc.tan_half, pc.size); }
 
 #if METHOD == 0
-float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
+// The occlusion functions return (AO, its weight): the weight is what averages of several
+// frames' estimates weigh them by (ssao_temporal.comp), so their average is the estimate of
+// all their samples together.
+vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, int steps) {
     // An orthonormal frame around N.
     vec3 t = normalize(abs(N.z) < 0.999 ? cross(N, vec3(0, 0, 1)) : cross(N, vec3(1, 0, 0)));
     vec3 b = cross(N, t);
     vec3 origin = P + N * pc.bias_m;
     int open = 0;
-    for (int k = 0; k < pc.count; ++k) {
+    for (int k = 0; k < count; ++k) {
         // Malley: stratified radii and golden-angle turns on the disc, lifted to the
         // hemisphere, give cosine-weighted directions; the pixel's noise turns the set.
-        float u = (float(k) + 0.5) / float(pc.count);
+        float u = (float(k) + 0.5) / float(count);
         float phi = 2.0 * PI * fract(float(k) * 0.618034 + noise0);
         float r = sqrt(u);
         vec3 dir = t * (r * cos(phi)) + b * (r * sin(phi)) + N * sqrt(max(0.0, 1.0 - u));
@@ -81,7 +102,7 @@ float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
         // blocks the ray Q -> T, and the 3D test rejected too many true occluders.)
         if (abs(ds + P.z) > pc.radius_m) ++open;
     }
-    return float(open) / float(pc.count);
+    return vec2(float(open) / float(count), float(count));
 }
 #else
 // The cosine-weighted visible part of a slice between the view vector (angle 0) and a
@@ -112,18 +133,36 @@ bool sample_point(ivec2 s, vec2 at, vec4 g, float ppt, out vec3 X) {
     return abs(t - ds) <= kMaxShiftPx * ds / ppt; // false for a NaN or infinite t too
 }
 
-float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
+// Where the surface leaves the radius between a sample A within it and the next, B, beyond
+// it (offsets from the origin; their normals NA, NB): the chord A -> B meets |X| = radius at
+// A + s (B - A), s the root in (0, 1) of |A + s D|^2 = r2. Returns the cosine of that point's
+// angle from V, or -1 (no horizon) unless the chord lies within kCrossingSlope of both
+// tangent planes: a step to another surface (an edge in front of a far wall) is no surface
+// between the two, and a crease's chord cuts through the air.
+const float kCrossingSlope = 0.25; // sin 14.5 deg
+float crossing_cos(vec3 A, vec3 B, vec3 NA, vec3 NB, vec3 V, float r2) {
+    vec3 D = B - A;
+    float dd = dot(D, D);
+    float slope = kCrossingSlope * sqrt(dd);
+    if (!(abs(dot(D, NA)) <= slope && abs(dot(D, NB)) <= slope)) return -1.0;
+    float b = dot(A, D), c = dot(A, A) - r2; // c < 0: A is inside
+    float s = (-b + sqrt(max(b * b - dd * c, 0.0))) / dd;
+    vec3 X = A + clamp(s, 0.0, 1.0) * D;
+    return dot(X, V) * inversesqrt(r2);
+}
+
+vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, int steps) {
     vec3 V = normalize(-P);
     vec3 origin = P + N * pc.bias_m;
     // The radius in frame pixels at this depth (a sphere of radius_m seen face-on).
     float ppt = 0.5 * pc.size.y / pc.tan_half.y;
     float radius_px = min(pc.radius_m * ppt / -P.z, pc.max_radius_px);
-    if (radius_px < 1.0) return 1.0; // the radius is below a pixel: nothing resolvable
+    if (radius_px < 1.0) return vec2(1.0, float(count)); // below a pixel: nothing resolvable
     vec2 centre = vec2(q) + 0.5;
     float r2 = pc.radius_m * pc.radius_m;
     float visible = 0.0, open = 0.0;
-    for (int i = 0; i < pc.count; ++i) {
-        float phi = (float(i) + noise0) * PI / float(pc.count);
+    for (int i = 0; i < count; ++i) {
+        float phi = (float(i) + noise0) * PI / float(count);
         vec2 dir_px = vec2(cos(phi), sin(phi)); // image y grows downward
         vec3 D = vec3(dir_px.x, -dir_px.y, 0.0);
         vec3 ortho = D - V * dot(D, V); // the slice's in-plane axis, perpendicular to V
@@ -137,23 +176,43 @@ float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
         float cos_h[2] = float[2](-1.0, -1.0);
         for (int side = 0; side < 2; ++side) {
             float sgn = side == 0 ? 1.0 : -1.0;
-            for (int j = 0; j < pc.steps; ++j) {
+            // The previous sample, when it lay within the radius (for the crossing below).
+            bool inner = false;
+            vec3 inner_H = vec3(0.0), inner_N = vec3(0.0);
+            for (int j = 0; j < steps; ++j) {
                 // Quadratic spacing puts more samples close in, where contact occlusion
                 // is; at least one pixel per step so no step re-reads the centre.
-                float t = (float(j) + noise1) / float(pc.steps);
+                float t = (float(j) + noise1) / float(steps);
                 float off = max(radius_px * t * t, float(j + 1));
                 if (off > radius_px) break;
                 vec2 at = centre + sgn * dir_px * off;
                 ivec2 s = ivec2(floor(at));
                 if (!inside(s)) break;
                 vec4 g = imageLoad(guide_img, s);
+                bool was_inner = inner;
+                inner = false;
                 if (ag_is_sky(g.w)) continue; // the sky occludes nothing
                 vec3 X;
                 if (!sample_point(s, at, g, ppt, X)) continue;
                 vec3 H = X - origin;
                 float l2 = dot(H, H);
-                if (l2 > r2 || l2 < 1e-12) continue; // beyond the radius: render_ao ignores it
+                if (l2 > r2) {
+                    // Beyond the radius (render_ao ignores it), after a sample within it:
+                    // the surface crosses the radius between the two, where its highest
+                    // point within reach is (a wall rising away), and the sparse outer steps
+                    // miss it. Taken as the point where the chord between the two samples
+                    // meets the sphere, when both lie on one smooth surface.
+                    if (was_inner) {
+                        cos_h[side] =
+                            max(cos_h[side], crossing_cos(inner_H, H, inner_N, g.xyz, V, r2));
+                    }
+                    continue;
+                }
+                if (l2 < 1e-12) continue;
                 cos_h[side] = max(cos_h[side], dot(H, V) * inversesqrt(l2));
+                inner = true;
+                inner_H = H;
+                inner_N = g.xyz;
             }
         }
         float h1 = acos(clamp(cos_h[0], -1.0, 1.0));
@@ -168,7 +227,10 @@ float occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1) {
     // open plane seen obliquely gives 0.92 with 3 slices). Dividing by the same slices'
     // open value instead is exact on open surfaces for any count, and far less noisy (a
     // ratio estimator: consistent as the slices grow).
-    return open > 0.0 ? clamp(visible / open, 0.0, 1.0) : 1.0;
+    // The weight: the slices' open value (about 1 each), so that frames averaged by it give
+    // this same ratio over all their slices together (an average of per-frame ratios of one
+    // slice each measured +0.003 to +0.007 more bias towards open).
+    return open > 0.0 ? vec2(clamp(visible / open, 0.0, 1.0), open) : vec2(1.0, float(count));
 }
 #endif
 
@@ -178,16 +240,28 @@ void main() {
     ivec2 q = min(p * pc.scale, ivec2(pc.size) - 1);
     vec4 g = imageLoad(guide_img, q);
     float d = g.w;
-    float ao = 1.0;
+    float ao = 1.0, weight = 0.0;
     if (!ag_is_sky(d)) {
         vec3 P = position_at(q, d);
         vec3 N = g.xyz;
+        int count = pc.count, steps = pc.steps;
+        vec2 shift = vec2(0.0);
+#if TEMPORAL
+        if (pc.temporal_always != 0 || ag_frame.history_valid != 0u) {
+            count = pc.temporal_count;
+            steps = pc.temporal_steps;
+            shift = ag_ssao_frame_shift(ag_frame.frame_index);
+        }
+#endif
         // Two decorrelated noise values: the second from a shifted pixel.
-        float o = occlusion(q, P, N, ag_ign(vec2(q)), ag_ign(vec2(q) + vec2(47.0, 17.0)));
+        vec2 o = occlusion(q, P, N, fract(ag_ign(vec2(q)) + shift.x),
+                            fract(ag_ign(vec2(q) + vec2(47.0, 17.0)) + shift.y), count, steps);
         // NaN guard: a NaN estimate (degenerate input) must not reach the colour.
-        ao = isnan(o) ? 1.0 : pow(clamp(o, 0.0, 1.0), pc.power);
+        ao = isnan(o.x) ? 1.0 : pow(clamp(o.x, 0.0, 1.0), pc.power);
+        // With its weight (ssao_temporal.comp averages by it); NaN or none: the nominal.
+        weight = o.y > 0.0 && o.y < 1e6 ? o.y : float(count);
     }
-    imageStore(ao_img, p, vec4(ao, 0.0, 0.0, 0.0));
+    imageStore(ao_img, p, vec4(ao, weight, 0.0, 0.0));
 #if FUSED
     vec4 c = imageLoad(color_in, p);
     imageStore(color_out, p, vec4(c.rgb * ao, c.a));

@@ -11,6 +11,18 @@ float ag_ign(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
 }
 
+// The temporal path's per-frame turn of every pixel's noise (added to ag_ign, mod 1): frame
+// n's point of the R2 sequence (Roberts 2018, "The Unreasonable Effectiveness of
+// Quasirandom Sequences": n * (1/g, 1/g^2) mod 1, g the plastic number 1.3247...), as XeGTAO
+// turns its spatio-temporal noise. Its points stay evenly spread in both coordinates (slice
+// angle, step offset) over any run of frames, so each pixel's average over a few frames
+// covers directions and distances evenly. In 0.32 fixed point, so the product wraps exactly
+// and does not lose precision as the frame index grows.
+vec2 ag_ssao_frame_shift(uint n) {
+    uvec2 x = uvec2(n * 3242174889u, n * 2447445414u); // round(2^32 / g), round(2^32 / g^2)
+    return vec2(x >> 8u) * (1.0 / 16777216.0);
+}
+
 // A unit normal facing the camera at view position `pos`; a zero or NaN normal (none
 // stored) becomes the direction towards the camera, so the pass still has a hemisphere.
 // A normal facing away is either a shading normal just past a silhouette (interpolated
