@@ -872,11 +872,16 @@ AoAgreement agreement(const Image& got, const Image& truth, const Image& depth) 
 // radius, 1 m, 256 rays: its noise, <= 0.031 per pixel, averages out of both measures) on
 // the demo scene and two of support/ssao_scenes.h at 240x135: the Pearson correlation and
 // the mean absolute error over the pixels that hit geometry (issue 25's measures; its goal,
-// correlation >= 0.95 and MAE <= 0.025, is open). Measured (defaults | 12 steps):
-// demo 0.897 / 0.034 | 0.899 / 0.031, corner 0.956 / 0.027 | 0.969 / 0.019, occluded
-// sphere 0.960 / 0.031 | 0.961 / 0.024. The error is mostly a bias towards open (+0.016 to
-// +0.023 with the defaults, +0.000 to +0.013 with 12 steps): 6 steps per side miss
-// occluders between them. Tried without gain: bias_m 0, 6 slices, a per-slice step jitter.
+// correlation >= 0.95 and MAE <= 0.025, is open for a single frame; test_ssao_temporal.cpp
+// has the temporal path's). Measured (defaults | 12 steps): demo 0.897 / 0.0328 | 0.892 /
+// 0.0333, corner 0.962 / 0.0219 | 0.971 / 0.0160, occluded sphere 0.959 / 0.0300 | 0.956 /
+// 0.0255. The error was mostly a bias towards open (+0.016 to +0.023 before the horizon took
+// the point where the surface leaves the radius, shaders/ssao.comp crossing_cos: corner
+// 0.956 / 0.027, demo 0.897 / 0.034); now +0.012 to +0.017, and -0.003 to +0.008 with 12
+// steps: sparse steps still miss occluders between them. A dense 8 x 32 estimate at full
+// resolution without the filter measures demo 0.915 / 0.030, corner 0.974 / 0.013, occluded
+// sphere 0.944 / 0.029 (bias -0.014: the heightfield's thickness): what is left is the
+// screen-space model's. Tried without gain: bias_m 0, 6 slices, a per-slice step jitter.
 constexpr double kRegressionGuardCorrelation[] = {0.88, 0.94, 0.94};
 constexpr double kRegressionGuardMae[] = {0.039, 0.032, 0.036};
 
@@ -889,17 +894,18 @@ TEST_F(Ssao, DefaultsCorrelateWithRayTracedAo) {
         const Truth t = truth(s, 240, 135);
         const test::PrimaryInput in = test::primary_input(t.primary, t.camera);
         AoAgreement a[2];
+        double bias[2];
         const char* params[] = {"", R"("steps": 12)"};
         for (int m = 0; m < 2; ++m) {
             const Image ao = run(params[m], in).ao;
             a[m] = agreement(ao, t.ao, t.primary.depth);
+            bias[m] = test::ao_error(ao, t.ao, t.primary.depth).mean_signed;
             std::printf("[ssao] %s {%s}: correlation %.4f, MAE %.4f, bias %+.4f\n", s.name.c_str(),
-                        params[m], a[m].correlation, a[m].mae,
-                        test::ao_error(ao, t.ao, t.primary.depth).mean_signed);
+                        params[m], a[m].correlation, a[m].mae, bias[m]);
         }
         EXPECT_GT(a[0].correlation, kRegressionGuardCorrelation[k]) << "regression guard";
         EXPECT_LT(a[0].mae, kRegressionGuardMae[k]) << "regression guard";
-        // The bias is the steps' (the claim above): more of them, less error.
-        EXPECT_LT(a[1].mae, a[0].mae);
+        // The bias towards open is the steps' (the claim above): more of them, less bias.
+        EXPECT_LT(std::fabs(bias[1]), std::fabs(bias[0]));
     }
 }

@@ -1,0 +1,234 @@
+// ssao's temporal path (`temporal` auto/on, shaders/ssao_temporal.comp) against the ray-traced
+// AO (render_ao: cosine-weighted rays capped at radius_m, 1 m): on a still camera after 1, 4,
+// 8 and 16 frames, along a moving camera path with the disoccluded pixels apart, and with
+// NaN / Inf in depth, normals and motion, which must never reach the history.
+#include "engine/config/config.h"
+#include "engine/pipeline.h"
+#include "engine/scene/demo_scene.h"
+#include "support/camera_path.h"
+#include "support/raytracer.h"
+#include "support/screen_space.h"
+#include "support/ssao_scenes.h"
+#include "support/test_scenes.h"
+#include "support/vulkan_test.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+using namespace ag;
+
+namespace {
+
+// The node with motion wired (auto's temporal path needs it), then its AO.
+std::string graph_json(const std::string& params) {
+    return R"({"version": "1.0", "passes": [{"id": "ao", "type": "ssao", "inputs": {)"
+           R"("color": "scene.color", "depth": "scene.depth", "normal": "scene.normal", )"
+           R"("motion": "scene.motion"}, "params": {)" +
+           params + R"(}}], "outputs": {"ao": "ao.ao"}})";
+}
+
+test::PrimaryInput with_motion(const rt::PrimaryImages& p, const scene::Camera& camera,
+                               const Image& motion) {
+    test::PrimaryInput in = test::primary_input(p, camera);
+    in.info.slots.insert("motion");
+    in.frame.slots["motion"] = motion;
+    return in;
+}
+
+// Correlation, mean absolute error and mean signed error (bias) of an AO estimate against the
+// truth over the pixels that hit geometry and, if `mask` is given, where it is `want`.
+struct Agreement {
+    double correlation = 0, mae = 0, bias = 0;
+    size_t pixels = 0;
+};
+Agreement agreement(const Image& got, const Image& truth, const Image& depth,
+                    const Image* mask = nullptr, float want = 1.0f) {
+    double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, abs_sum = 0, sum = 0;
+    for (size_t i = 0; i < truth.pixel_count(); ++i) {
+        if (!(depth.data[i] < 1e9f) || (mask && mask->data[i] != want)) continue;
+        const double a = got.data[i], b = truth.data[i];
+        n += 1, sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
+        abs_sum += std::fabs(a - b), sum += a - b;
+    }
+    if (n == 0) return {};
+    const double cov = sab / n - sa / n * (sb / n);
+    const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
+    return {cov / std::sqrt(va * vb), abs_sum / n, sum / n, size_t(n)};
+}
+
+class SsaoTemporal : public test::VulkanTest {};
+
+} // namespace
+
+// A still camera, the three scenes of Ssao.DefaultsCorrelateWithRayTracedAo at 240x135 (the
+// truth's 256 rays: its own noise, measured against 1024 rays, is MAE 0.003 and lowers the
+// correlation by under 0.001). temporal auto (1 slice x 8 steps a frame, history 16): frame 1
+// is the single-frame path bit for bit; after 8 and 16 frames the MAE is below the
+// single-frame default's in the same run. Measured (single | 8 frames | 16), correlation /
+// MAE: demo 0.897 / 0.0328 | 0.901 / 0.0324 | 0.899 / 0.0327; corner 0.962 / 0.0219 |
+// 0.967 / 0.0194 | 0.968 / 0.0192; occluded sphere 0.959 / 0.0300 | 0.958 / 0.0273 |
+// 0.958 / 0.0279. Issue 25's goal (correlation >= 0.95, MAE <= 0.025) is met after 8 frames
+// on the corner; on the occluded sphere the correlation is, the MAE not; on the demo
+// neither: its error is structural (occluders below the image border, the heightfield's
+// thickness behind the spheres), a dense 8 x 32 full-resolution estimate without the
+// filter reaches only 0.915 / 0.0300 there.
+constexpr double kGoalCorrelation = 0.95, kGoalMae = 0.025;
+// Where the goal is not met, a regression guard ~0.005 below / 10 % above the measure.
+constexpr double kCorrelationFloor[] = {0.895, kGoalCorrelation, kGoalCorrelation};
+constexpr double kMaeCeiling[] = {0.036, kGoalMae, 0.030};
+TEST_F(SsaoTemporal, StillFramesConvergeTowardsTheRayTracedAo) {
+    const scene::Scene scenes[] = {scene::demo_scene(), test::corner_scene(),
+                                   test::occluded_sphere_scene()};
+    for (int sc = 0; sc < 3; ++sc) {
+        const scene::Scene& s = scenes[sc];
+        SCOPED_TRACE(s.name);
+        const rt::Tracer tracer(s);
+        rt::RenderOptions o;
+        o.width = 240;
+        o.height = 135;
+        const rt::PrimaryImages prim = rt::render_primary(tracer, s.camera, o);
+        const Image truth = rt::render_ao(tracer, s.camera, o, {1.0, 256});
+        const test::PrimaryInput in = with_motion(prim, s.camera, Image(240, 135, 4, 0.0f));
+        Pipeline single(*ctx, *shaders, config::parse(graph_json(R"("temporal": "off")"), "t"),
+                        in.info);
+        single.run(in.frame);
+        const Image today = single.output("ao");
+        const Agreement base = agreement(today, truth, prim.depth);
+        std::printf("[ssao temporal] %s single frame: correlation %.4f, MAE %.4f, bias %+.4f\n",
+                    s.name.c_str(), base.correlation, base.mae, base.bias);
+        Pipeline p(*ctx, *shaders, config::parse(graph_json(""), "t"), in.info);
+        Agreement after[17];
+        for (int frame = 1; frame <= 16; ++frame) {
+            p.run(in.frame);
+            const Image ao = p.output("ao");
+            if (frame == 1) {
+                // auto's first frame (no history yet) is the single-frame path, bit for bit.
+                double worst = 0;
+                for (size_t i = 0; i < ao.pixel_count(); ++i)
+                    worst = std::max(worst, double(std::fabs(ao.data[i] - today.data[i])));
+                EXPECT_EQ(worst, 0.0);
+            }
+            after[frame] = agreement(ao, truth, prim.depth);
+            if (frame == 1 || frame == 4 || frame == 8 || frame == 16)
+                std::printf("[ssao temporal] %s after %2d frames: correlation %.4f, MAE %.4f, "
+                            "bias %+.4f\n",
+                            s.name.c_str(), frame, after[frame].correlation, after[frame].mae,
+                            after[frame].bias);
+        }
+        EXPECT_LT(after[8].mae, base.mae);
+        EXPECT_LT(after[16].mae, base.mae);
+        EXPECT_GE(after[8].correlation, kCorrelationFloor[sc]);
+        EXPECT_LE(after[8].mae, kMaeCeiling[sc]);
+    }
+}
+
+// Along a moving camera (the corner scene at 160x90, the eye sliding 5 cm sideways and 2 cm
+// down a frame while it looks at the box, so the box and the sphere uncover the walls and
+// floor behind them): the temporal path against the truth at frames 4, 8 and 12, on all
+// surface pixels and apart on those disoccluded in that frame (not visible in the previous
+// one, test::path_frame), against the single-frame path on the same frames. Measured, MAE
+// temporal | single (all surface pixels): frame 4 0.0218 | 0.0227, 8 0.0206 | 0.0226, 12
+// 0.0207 | 0.0214; disoccluded 0.0150 | 0.0144, 0.0132 | 0.0173, 0.0191 | 0.0165.
+TEST_F(SsaoTemporal, AlongAMovingPathNoWorseThanTheSingleFrame) {
+    const scene::Scene s = test::corner_scene();
+    const rt::Tracer tracer(s);
+    const uint32_t w = 160, h = 90;
+    std::vector<test::PathFrame> frames;
+    for (int i = 0; i < 12; ++i) {
+        const scene::Camera c =
+            test::look_at({2.0 + 0.05 * i, 1.6 - 0.02 * i, 2.5}, {-0.8, 0.4, -1.8});
+        frames.push_back(
+            test::path_frame(tracer, c, frames.empty() ? nullptr : &frames.back(), w, h));
+    }
+    const test::PrimaryInput first = with_motion(frames[0].primary, s.camera, frames[0].motion);
+    Pipeline temporal(*ctx, *shaders, config::parse(graph_json(""), "t"), first.info);
+    Pipeline single(*ctx, *shaders, config::parse(graph_json(R"("temporal": "off")"), "t"),
+                    first.info);
+    rt::RenderOptions o;
+    o.width = w;
+    o.height = h;
+    for (int i = 0; i < 12; ++i) {
+        const test::PrimaryInput in =
+            with_motion(frames[i].primary, frames[i].camera, frames[i].motion);
+        temporal.run(in.frame);
+        single.run(in.frame);
+        if ((i + 1) % 4 != 0) continue;
+        const Image truth = rt::render_ao(tracer, frames[i].camera, o, {1.0, 256});
+        const Image& depth = frames[i].primary.depth;
+        const Image& dis = frames[i].disoccluded;
+        const Image a = temporal.output("ao"), b = single.output("ao");
+        const Agreement ta = agreement(a, truth, depth), sa = agreement(b, truth, depth);
+        const Agreement td = agreement(a, truth, depth, &dis),
+                        sd = agreement(b, truth, depth, &dis);
+        const Agreement tk = agreement(a, truth, depth, &dis, 0.0f),
+                        sk = agreement(b, truth, depth, &dis, 0.0f);
+        std::printf(
+            "[ssao temporal] path frame %2d: temporal corr %.4f MAE %.4f | single corr %.4f "
+            "MAE %.4f; disoccluded (%zu px) MAE %.4f | %.4f; kept MAE %.4f | %.4f\n",
+            i + 1, ta.correlation, ta.mae, sa.correlation, sa.mae, td.pixels, td.mae, sd.mae,
+            tk.mae, sk.mae);
+        EXPECT_GT(td.pixels, 20u) << "the path must disocclude something";
+        EXPECT_LE(ta.mae, sa.mae);
+        EXPECT_GE(ta.correlation, sa.correlation);
+        // Disoccluded pixels restart from one frame's slice (the filter's neighbours help):
+        // measured 0.97 to 1.16 x the single frame's error there; guard at 1.5 x.
+        EXPECT_LE(td.mae, 1.5 * sd.mae);
+    }
+}
+
+// One frame of a still sequence (the corner scene, 96x54) carries NaN and Inf in depth,
+// normals and motion, and motion of 1e30 px, in patches; the frames before and after are
+// clean. Every frame's AO must stay finite and in [0, 1], and three frames after the bad
+// one the history must hold nothing of it: the AO matches a run that never saw it, to
+// within what restarting those pixels' history costs (the measured worst: see below).
+TEST_F(SsaoTemporal, NonFiniteInputsNeverPoisonTheHistory) {
+    const scene::Scene s = test::corner_scene();
+    const rt::Tracer tracer(s);
+    rt::RenderOptions o;
+    o.width = 96;
+    o.height = 54;
+    const rt::PrimaryImages prim = rt::render_primary(tracer, s.camera, o);
+    const test::PrimaryInput clean = with_motion(prim, s.camera, Image(96, 54, 4, 0.0f));
+    test::PrimaryInput bad = clean;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float inf = std::numeric_limits<float>::infinity();
+    Image& depth = *bad.frame.depth;
+    Image& normal = *bad.frame.normal;
+    Image& motion = bad.frame.slots["motion"];
+    // Six 12x12 patches, one per kind of bad value.
+    auto patch = [](int k, auto&& set) {
+        for (uint32_t y = 30; y < 42; ++y)
+            for (uint32_t x = 4 + 15 * uint32_t(k); x < 16 + 15 * uint32_t(k); ++x)
+                set(x, y);
+    };
+    patch(0, [&](uint32_t x, uint32_t y) { depth.at(x, y)[0] = nan; });
+    patch(1, [&](uint32_t x, uint32_t y) { depth.at(x, y)[0] = inf; });
+    patch(2, [&](uint32_t x, uint32_t y) { normal.at(x, y)[0] = nan; });
+    patch(3, [&](uint32_t x, uint32_t y) { normal.at(x, y)[1] = -inf; });
+    patch(4, [&](uint32_t x, uint32_t y) { motion.at(x, y)[0] = nan; });
+    patch(5, [&](uint32_t x, uint32_t y) {
+        motion.at(x, y)[0] = inf;
+        motion.at(x, y)[1] = (x & 1) ? 1e30f : -inf;
+    });
+    for (const char* mode : {R"("temporal": "auto")", R"("temporal": "on")"}) {
+        SCOPED_TRACE(mode);
+        Pipeline p(*ctx, *shaders, config::parse(graph_json(mode), "t"), clean.info);
+        Pipeline ref(*ctx, *shaders, config::parse(graph_json(mode), "t"), clean.info);
+        double worst = 0;
+        for (int frame = 1; frame <= 8; ++frame) {
+            p.run(frame == 5 ? bad.frame : clean.frame);
+            ref.run(clean.frame);
+            const Image a = p.output("ao"), b = ref.output("ao");
+            for (size_t i = 0; i < a.pixel_count(); ++i) {
+                ASSERT_TRUE(a.data[i] >= 0.0f && a.data[i] <= 1.0f)
+                    << "frame " << frame << " pixel " << i << ": " << a.data[i];
+                if (frame == 8) worst = std::max(worst, double(std::fabs(a.data[i] - b.data[i])));
+            }
+        }
+        std::printf("[ssao temporal] %s: 3 frames after the bad one, worst difference from a "
+                    "clean run %.4f\n",
+                    mode, worst);
+        EXPECT_LT(worst, 0.1);
+    }
+}
