@@ -23,8 +23,8 @@ vec2 ag_ssao_frame_shift(uint n) {
     return vec2(x >> 8u) * (1.0 / 16777216.0);
 }
 
-// A unit normal facing the camera at view position `pos`; a zero or NaN normal (none
-// stored) becomes the direction towards the camera, so the pass still has a hemisphere.
+// A unit normal facing the camera at view position `pos`; a zero, NaN or infinite normal
+// (none stored) becomes the direction towards the camera, so the pass still has a hemisphere.
 // A normal facing away is either a shading normal just past a silhouette (interpolated
 // normals of a tessellated surface turn up to a facet's angle beyond edge-on) or the back
 // of a two-sided surface. Within kSsaoGrazing of edge-on it is the first: mirrored in the
@@ -34,7 +34,7 @@ vec2 ag_ssao_frame_shift(uint n) {
 const float kSsaoGrazing = 0.3; // |n.v| = sin 17.5 deg: a facet of a 10-segment circle
 vec3 ag_ssao_normal(vec3 n, vec3 pos) {
     float l = dot(n, n);
-    if (!(l > 1e-6)) return normalize(-pos);
+    if (!(l > 1e-6 && l < 1e30)) return normalize(-pos); // zero, NaN or infinite: none
     n *= inversesqrt(l);
     vec3 v = normalize(-pos);
     float c = dot(n, v);
