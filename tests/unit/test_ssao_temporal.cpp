@@ -179,9 +179,13 @@ TEST_F(SsaoTemporal, AlongAMovingPathNoWorseThanTheSingleFrame) {
 
 // One frame of a still sequence (the corner scene, 96x54) carries NaN and Inf in depth,
 // normals and motion, and motion of 1e30 px, in patches; the frames before and after are
-// clean. Every frame's AO must stay finite and in [0, 1], and three frames after the bad
-// one the history must hold nothing of it: the AO matches a run that never saw it, to
-// within what restarting those pixels' history costs (the measured worst: see below).
+// clean. By the node's contract each bad value means something legitimate: a NaN or
+// infinite depth is the sky, a normal that is not a finite non-zero vector is none (the
+// direction to the camera), motion that is not finite is no history. So the run must be
+// bit for bit the run of a frame with those legitimate values instead (sky depth, zero
+// normals, motion off the image), on every frame: any NaN that reached the history would
+// show as a difference in the frames after (at full resolution without the filter the
+// output is the history itself; the filter and the upsample drop NaN taps).
 TEST_F(SsaoTemporal, NonFiniteInputsNeverPoisonTheHistory) {
     const scene::Scene s = test::corner_scene();
     const rt::Tracer tracer(s);
@@ -190,45 +194,95 @@ TEST_F(SsaoTemporal, NonFiniteInputsNeverPoisonTheHistory) {
     o.height = 54;
     const rt::PrimaryImages prim = rt::render_primary(tracer, s.camera, o);
     const test::PrimaryInput clean = with_motion(prim, s.camera, Image(96, 54, 4, 0.0f));
-    test::PrimaryInput bad = clean;
+    test::PrimaryInput bad = clean, legit = clean;
     const float nan = std::numeric_limits<float>::quiet_NaN();
     const float inf = std::numeric_limits<float>::infinity();
-    Image& depth = *bad.frame.depth;
-    Image& normal = *bad.frame.normal;
-    Image& motion = bad.frame.slots["motion"];
-    // Six 12x12 patches, one per kind of bad value.
+    // Six 12x12 patches, one per kind of bad value, on the floor, the box and the walls.
     auto patch = [](int k, auto&& set) {
         for (uint32_t y = 30; y < 42; ++y)
             for (uint32_t x = 4 + 15 * uint32_t(k); x < 16 + 15 * uint32_t(k); ++x)
                 set(x, y);
     };
-    patch(0, [&](uint32_t x, uint32_t y) { depth.at(x, y)[0] = nan; });
-    patch(1, [&](uint32_t x, uint32_t y) { depth.at(x, y)[0] = inf; });
-    patch(2, [&](uint32_t x, uint32_t y) { normal.at(x, y)[0] = nan; });
-    patch(3, [&](uint32_t x, uint32_t y) { normal.at(x, y)[1] = -inf; });
-    patch(4, [&](uint32_t x, uint32_t y) { motion.at(x, y)[0] = nan; });
-    patch(5, [&](uint32_t x, uint32_t y) {
-        motion.at(x, y)[0] = inf;
-        motion.at(x, y)[1] = (x & 1) ? 1e30f : -inf;
-    });
-    for (const char* mode : {R"("temporal": "auto")", R"("temporal": "on")"}) {
+    for (test::PrimaryInput* in : {&bad, &legit}) {
+        const bool b = in == &bad;
+        Image& depth = *in->frame.depth;
+        Image& normal = *in->frame.normal;
+        Image& motion = in->frame.slots["motion"];
+        patch(0, [&](uint32_t x, uint32_t y) { depth.at(x, y)[0] = b ? nan : 1e10f; });
+        patch(1, [&](uint32_t x, uint32_t y) { depth.at(x, y)[0] = b ? inf : 1e10f; });
+        patch(2, [&](uint32_t x, uint32_t y) {
+            float* n = normal.at(x, y);
+            n[0] = b ? nan : 0.0f, n[1] = n[2] = 0.0f;
+            if (b) n[1] = 0.5f;
+        });
+        patch(3, [&](uint32_t x, uint32_t y) {
+            float* n = normal.at(x, y);
+            n[0] = n[2] = 0.0f, n[1] = b ? -inf : 0.0f;
+        });
+        patch(4, [&](uint32_t x, uint32_t y) {
+            motion.at(x, y)[0] = b ? nan : 1e7f;
+            motion.at(x, y)[1] = b ? 0.0f : 1e7f;
+        });
+        patch(5, [&](uint32_t x, uint32_t y) {
+            motion.at(x, y)[0] = b ? inf : 1e7f;
+            motion.at(x, y)[1] = b ? ((x & 1) ? 1e30f : -inf) : 1e7f;
+        });
+    }
+    for (const char* mode : {R"("temporal": "auto")", R"("temporal": "on")",
+                             R"("temporal": "auto", "resolution": "full", "filter": false)"}) {
         SCOPED_TRACE(mode);
         Pipeline p(*ctx, *shaders, config::parse(graph_json(mode), "t"), clean.info);
         Pipeline ref(*ctx, *shaders, config::parse(graph_json(mode), "t"), clean.info);
-        double worst = 0;
         for (int frame = 1; frame <= 8; ++frame) {
             p.run(frame == 5 ? bad.frame : clean.frame);
-            ref.run(clean.frame);
+            ref.run(frame == 5 ? legit.frame : clean.frame);
             const Image a = p.output("ao"), b = ref.output("ao");
+            size_t differ = 0;
             for (size_t i = 0; i < a.pixel_count(); ++i) {
                 ASSERT_TRUE(a.data[i] >= 0.0f && a.data[i] <= 1.0f)
                     << "frame " << frame << " pixel " << i << ": " << a.data[i];
-                if (frame == 8) worst = std::max(worst, double(std::fabs(a.data[i] - b.data[i])));
+                differ += a.data[i] != b.data[i];
             }
+            EXPECT_EQ(differ, 0u) << "frame " << frame;
         }
-        std::printf("[ssao temporal] %s: 3 frames after the bad one, worst difference from a "
-                    "clean run %.4f\n",
-                    mode, worst);
-        EXPECT_LT(worst, 0.1);
     }
+}
+
+// A cut inside a sequence (the pipeline's history stays valid): four frames of the corner
+// scene, then the occluded-sphere scene, no motion (96x54, full resolution without the
+// filter, so the output is the history's own texel). Where the depth changed by more than
+// the history's depth tolerance (5 %), the corner's history must be dropped: the first
+// frame of the new scene is then bit for bit what a run whose history held nothing (four
+// sky frames before it) gives.
+TEST_F(SsaoTemporal, ACutInsideASequenceDropsTheOldSurfacesHistory) {
+    const scene::Scene a = test::corner_scene(), b = test::occluded_sphere_scene();
+    rt::RenderOptions o;
+    o.width = 96;
+    o.height = 54;
+    const rt::PrimaryImages pa = rt::render_primary(rt::Tracer(a), a.camera, o);
+    const rt::PrimaryImages pb = rt::render_primary(rt::Tracer(b), b.camera, o);
+    const Image still(96, 54, 4, 0.0f);
+    const test::PrimaryInput before = with_motion(pa, a.camera, still);
+    const test::PrimaryInput after = with_motion(pb, b.camera, still);
+    test::PrimaryInput sky = before;
+    *sky.frame.depth = Image(96, 54, 1, 1e10f);
+    const std::string params = R"("temporal": "on", "resolution": "full", "filter": false)";
+    Pipeline cut(*ctx, *shaders, config::parse(graph_json(params), "t"), before.info);
+    Pipeline fresh(*ctx, *shaders, config::parse(graph_json(params), "t"), before.info);
+    for (int frame = 0; frame < 4; ++frame) {
+        cut.run(before.frame);
+        fresh.run(sky.frame);
+    }
+    cut.run(after.frame);
+    fresh.run(after.frame);
+    const Image x = cut.output("ao"), y = fresh.output("ao");
+    size_t changed = 0, differ = 0;
+    for (size_t i = 0; i < x.pixel_count(); ++i) {
+        const float da = pa.depth.data[i], db = pb.depth.data[i];
+        if (!(db < 1e9f) || std::fabs(da - db) <= 0.05f * db) continue;
+        ++changed;
+        differ += x.data[i] != y.data[i];
+    }
+    EXPECT_GT(changed, 1000u) << "the two scenes must differ in most pixels";
+    EXPECT_EQ(differ, 0u) << "of " << changed << " pixels whose surface changed";
 }
