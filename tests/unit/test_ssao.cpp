@@ -883,7 +883,9 @@ AoAgreement agreement(const Image& got, const Image& truth, const Image& depth) 
 // sphere 0.944 / 0.029 (bias -0.014: the heightfield's thickness): what is left is the
 // screen-space model's. Tried without gain: bias_m 0, 6 slices, a per-slice step jitter.
 constexpr double kRegressionGuardCorrelation[] = {0.88, 0.94, 0.94};
-constexpr double kRegressionGuardMae[] = {0.039, 0.032, 0.036};
+// MAE guards ~10 % above the measures (0.0328, 0.0219, 0.0300); without the radius crossing
+// the corner measured 0.0274, over its guard.
+constexpr double kRegressionGuardMae[] = {0.036, 0.024, 0.033};
 
 TEST_F(Ssao, DefaultsCorrelateWithRayTracedAo) {
     const scene::Scene scenes[] = {scene::demo_scene(), test::corner_scene(),
