@@ -8,6 +8,9 @@
 // the ray tracer's own primary images, so the error (AO units, over the pixels that hit geometry)
 // is the screen-space method's alone; the truth is render_ao at the same radius (1 m), 256 rays per
 // pixel.
+// The temporal rows (`temporal` auto with the motion wired, still camera): the bench's warm-up
+// and its runs make 8 frames (at the default --runs 7), so their error is after 8 still
+// frames, and their time is the temporal path's steady per-frame cost (frames 2 onwards).
 #include "rows.h"
 #include "support/raytracer.h"
 #include "support/ssao_scenes.h"
@@ -46,6 +49,7 @@ const SceneData& scene_data(const Settings& s, const std::string& name) {
     d.input.frame.color = p.color;
     d.input.frame.depth = p.depth;
     d.input.frame.normal = p.normal;
+    d.input.frame.slots["motion"] = Image(o.width, o.height, 4, 0.0f); // a still camera
     d.input.camera = d.scene.camera;
     const std::string key = "ssao_" + name + "_" + std::to_string(o.width) + "x" +
                             std::to_string(o.height) + "_r1m_256spp";
@@ -65,6 +69,7 @@ void ssao_rows(std::vector<Row>& r, const Settings& s) {
     struct Config {
         std::string setting, params;
         bool is_default = false;
+        bool motion = false; // wire scene.motion (the temporal rows)
     };
     std::vector<Config> configs;
     for (const std::string res : {"full", "half"})
@@ -83,15 +88,22 @@ void ssao_rows(std::vector<Row>& r, const Settings& s) {
                     {"hemisphere " + std::to_string(n) + tail,
                      R"({"method":"hemisphere","samples":)" + std::to_string(n) + common + "}"});
         }
+    for (auto [slices, steps] : {std::pair{1, 4}, {1, 6}, {1, 8}, {1, 12}})
+        configs.push_back({"horizon temporal " + std::to_string(slices) + "x" +
+                               std::to_string(steps) + " (3x6 first), half, filtered, 8 frames",
+                           R"({"temporal":"auto","temporal_samples":)" + std::to_string(slices) +
+                               R"(,"temporal_steps":)" + std::to_string(steps) + "}",
+                           false, true});
     for (const std::string name : {"demo", "corner", "occluded"})
         for (const Config& c : configs) {
             Row row;
             row.node = "ssao";
             row.setting = name + ": " + c.setting;
             row.group = std::string("ssao, ") + name;
-            row.pass_json = R"({"id":"fx","type":"ssao","inputs":{"color":"scene.color",)"
-                            R"("depth":"scene.depth","normal":"scene.normal"},"params":)" +
-                            c.params + "}";
+            row.pass_json =
+                std::string(R"({"id":"fx","type":"ssao","inputs":{"color":"scene.color",)"
+                            R"("depth":"scene.depth","normal":"scene.normal")") +
+                (c.motion ? R"(,"motion":"scene.motion")" : "") + R"(},"params":)" + c.params + "}";
             row.is_default = c.is_default;
             row.output = "fx.ao";
             row.scene_input = [s, name]() -> const Row::SceneInput& {

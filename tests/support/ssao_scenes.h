@@ -89,6 +89,28 @@ inline AoError ao_error(const Image& got, const Image& truth, const Image& depth
     return e;
 }
 
+// Pearson correlation, mean absolute error and mean signed error (bias) of an AO estimate
+// against the truth over the pixels that hit geometry and, with `mask` given, where the mask
+// is `want` (issue 25's measures of SSAO against path-traced AO).
+struct AoAgreement {
+    double correlation = 0, mae = 0, bias = 0;
+    size_t pixels = 0;
+};
+inline AoAgreement ao_agreement(const Image& got, const Image& truth, const Image& depth,
+                                const Image* mask = nullptr, float want = 1.0f) {
+    double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, abs_sum = 0, sum = 0;
+    for (size_t i = 0; i < truth.pixel_count(); ++i) {
+        if (!(depth.data[i] < 1e9f) || (mask && mask->data[i] != want)) continue;
+        const double a = got.data[i], b = truth.data[i];
+        n += 1, sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
+        abs_sum += std::abs(a - b), sum += a - b;
+    }
+    if (n == 0) return {};
+    const double cov = sab / n - sa / n * (sb / n);
+    const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
+    return {cov / std::sqrt(va * vb), abs_sum / n, sum / n, size_t(n)};
+}
+
 // The best any constant answer can do on this truth: AO = the mean of the truth over the
 // surface pixels, whose rmse is the truth's standard deviation. An estimator that cannot
 // beat it by a clear margin has not found the occlusion, whatever its absolute error.

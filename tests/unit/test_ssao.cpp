@@ -103,8 +103,9 @@ std::vector<std::string> every_variant(const std::string& extra = "") {
 // radius 1 m). Measured (demo / corner): horizon 4x8 filtered 0.078 / 0.045, raw 0.084 /
 // 0.052, defaults (3x6, half, filtered) 0.085 / 0.059 (before the samples were taken on
 // their pixel's tangent plane, issue 15: 0.084 / 0.046, 0.094 / 0.053, 0.088 / 0.057 (a
-// same-run rerun: 0.0571)); hemisphere 16 filtered 0.131 /
-// 0.091, raw 0.133 / 0.096; no AO at all (AO = 1) 0.186 / 0.195. The regression guards
+// same-run rerun: 0.0571)); after the radius crossing (shaders/ssao.comp crossing_cos): horizon
+// 4x8 filtered 0.079 / 0.041, raw 0.087 / 0.048, defaults 0.083 / 0.053; hemisphere 16 filtered
+// 0.131 / 0.091, raw 0.133 / 0.096; no AO at all (AO = 1) 0.186 / 0.195. The regression guards
 // below sit ~25 % above the worst of those (they catch a change, they claim no accuracy);
 // the accuracy claims are against the truth's own figures: under 0.65 / 0.85 x the "no AO"
 // rmse and under the best constant's by the margins further below; the horizon estimator
@@ -846,28 +847,6 @@ TEST_F(Ssao, LoneSphereSilhouetteHasNoDarkDotsAtHalfResolution) {
     }
 }
 
-namespace {
-
-// Pearson correlation and mean absolute error of an AO estimate against the truth over the
-// pixels that hit geometry (issue 25's measures of SSAO against path-traced AO).
-struct AoAgreement {
-    double correlation = 0, mae = 0;
-};
-AoAgreement agreement(const Image& got, const Image& truth, const Image& depth) {
-    double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, abs_sum = 0;
-    for (size_t i = 0; i < truth.pixel_count(); ++i) {
-        if (!(depth.data[i] < 1e9f)) continue;
-        const double a = got.data[i], b = truth.data[i];
-        n += 1, sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
-        abs_sum += std::fabs(a - b);
-    }
-    const double cov = sab / n - sa / n * (sb / n);
-    const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
-    return {cov / std::sqrt(va * vb), abs_sum / n};
-}
-
-} // namespace
-
 // The defaults against the ray-traced AO (render_ao: cosine-weighted rays capped at the
 // radius, 1 m, 256 rays: its noise, <= 0.031 per pixel, averages out of both measures) on
 // the demo scene and two of support/ssao_scenes.h at 240x135: the Pearson correlation and
@@ -895,19 +874,17 @@ TEST_F(Ssao, DefaultsCorrelateWithRayTracedAo) {
         SCOPED_TRACE(s.name);
         const Truth t = truth(s, 240, 135);
         const test::PrimaryInput in = test::primary_input(t.primary, t.camera);
-        AoAgreement a[2];
-        double bias[2];
+        test::AoAgreement a[2];
         const char* params[] = {"", R"("steps": 12)"};
         for (int m = 0; m < 2; ++m) {
             const Image ao = run(params[m], in).ao;
-            a[m] = agreement(ao, t.ao, t.primary.depth);
-            bias[m] = test::ao_error(ao, t.ao, t.primary.depth).mean_signed;
+            a[m] = test::ao_agreement(ao, t.ao, t.primary.depth);
             std::printf("[ssao] %s {%s}: correlation %.4f, MAE %.4f, bias %+.4f\n", s.name.c_str(),
-                        params[m], a[m].correlation, a[m].mae, bias[m]);
+                        params[m], a[m].correlation, a[m].mae, a[m].bias);
         }
         EXPECT_GT(a[0].correlation, kRegressionGuardCorrelation[k]) << "regression guard";
         EXPECT_LT(a[0].mae, kRegressionGuardMae[k]) << "regression guard";
         // The bias towards open is the steps' (the claim above): more of them, less bias.
-        EXPECT_LT(std::fabs(bias[1]), std::fabs(bias[0]));
+        EXPECT_LT(std::fabs(a[1].bias), std::fabs(a[0].bias));
     }
 }

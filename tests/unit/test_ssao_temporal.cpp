@@ -36,26 +36,8 @@ test::PrimaryInput with_motion(const rt::PrimaryImages& p, const scene::Camera& 
     return in;
 }
 
-// Correlation, mean absolute error and mean signed error (bias) of an AO estimate against the
-// truth over the pixels that hit geometry and, if `mask` is given, where it is `want`.
-struct Agreement {
-    double correlation = 0, mae = 0, bias = 0;
-    size_t pixels = 0;
-};
-Agreement agreement(const Image& got, const Image& truth, const Image& depth,
-                    const Image* mask = nullptr, float want = 1.0f) {
-    double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, abs_sum = 0, sum = 0;
-    for (size_t i = 0; i < truth.pixel_count(); ++i) {
-        if (!(depth.data[i] < 1e9f) || (mask && mask->data[i] != want)) continue;
-        const double a = got.data[i], b = truth.data[i];
-        n += 1, sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
-        abs_sum += std::fabs(a - b), sum += a - b;
-    }
-    if (n == 0) return {};
-    const double cov = sab / n - sa / n * (sb / n);
-    const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
-    return {cov / std::sqrt(va * vb), abs_sum / n, sum / n, size_t(n)};
-}
+using test::ao_agreement;
+using Agreement = test::AoAgreement;
 
 class SsaoTemporal : public test::VulkanTest {};
 
@@ -94,7 +76,7 @@ TEST_F(SsaoTemporal, StillFramesConvergeTowardsTheRayTracedAo) {
                         in.info);
         single.run(in.frame);
         const Image today = single.output("ao");
-        const Agreement base = agreement(today, truth, prim.depth);
+        const Agreement base = ao_agreement(today, truth, prim.depth);
         std::printf("[ssao temporal] %s single frame: correlation %.4f, MAE %.4f, bias %+.4f\n",
                     s.name.c_str(), base.correlation, base.mae, base.bias);
         Pipeline p(*ctx, *shaders, config::parse(graph_json(""), "t"), in.info);
@@ -109,7 +91,7 @@ TEST_F(SsaoTemporal, StillFramesConvergeTowardsTheRayTracedAo) {
                     worst = std::max(worst, double(std::fabs(ao.data[i] - today.data[i])));
                 EXPECT_EQ(worst, 0.0);
             }
-            after[frame] = agreement(ao, truth, prim.depth);
+            after[frame] = ao_agreement(ao, truth, prim.depth);
             if (frame == 1 || frame == 4 || frame == 8 || frame == 16)
                 std::printf("[ssao temporal] %s after %2d frames: correlation %.4f, MAE %.4f, "
                             "bias %+.4f\n",
@@ -158,11 +140,11 @@ TEST_F(SsaoTemporal, AlongAMovingPathNoWorseThanTheSingleFrame) {
         const Image& depth = frames[i].primary.depth;
         const Image& dis = frames[i].disoccluded;
         const Image a = temporal.output("ao"), b = single.output("ao");
-        const Agreement ta = agreement(a, truth, depth), sa = agreement(b, truth, depth);
-        const Agreement td = agreement(a, truth, depth, &dis),
-                        sd = agreement(b, truth, depth, &dis);
-        const Agreement tk = agreement(a, truth, depth, &dis, 0.0f),
-                        sk = agreement(b, truth, depth, &dis, 0.0f);
+        const Agreement ta = ao_agreement(a, truth, depth), sa = ao_agreement(b, truth, depth);
+        const Agreement td = ao_agreement(a, truth, depth, &dis),
+                        sd = ao_agreement(b, truth, depth, &dis);
+        const Agreement tk = ao_agreement(a, truth, depth, &dis, 0.0f),
+                        sk = ao_agreement(b, truth, depth, &dis, 0.0f);
         std::printf(
             "[ssao temporal] path frame %2d: temporal corr %.4f MAE %.4f | single corr %.4f "
             "MAE %.4f; disoccluded (%zu px) MAE %.4f | %.4f; kept MAE %.4f | %.4f\n",
