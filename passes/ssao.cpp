@@ -190,7 +190,8 @@ NodeType ssao_node() {
             "both estimating the cosine-weighted fraction of the hemisphere open within "
             "radius_m; then an optional depth- and normal-aware bilateral filter. The colour "
             "is multiplied by the AO (the scene has no separate ambient term). Needs the "
-            "frame's camera.";
+            "frame's camera. In a sequence with `motion` wired, `temporal` auto spreads fewer "
+            "slices a frame over frames and averages them (a single frame is unchanged).";
     t.inputs = {
         {"color", "linear HDR colour"},
         {"depth", "planar view depth in metres (sky: >= 1e9, Inf, NaN or <= 0)"},
