@@ -38,6 +38,22 @@ find_package(Threads REQUIRED)
 if(AFTERGLOW_SHADER_CHECK)
   find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 endif()
+# OpenColorIO 2.1+ (optional) runs the ocio node; without it the node reports so when built.
+# pkg-config, not find_package: Debian's libopencolorio-dev puts OpenColorIOConfig.cmake in
+# /usr/share/cmake/, a folder find_package does not search (and there its prefix resolves to /).
+option(AFTERGLOW_OCIO "Build the ocio node with OpenColorIO when it is found" ON)
+if(AFTERGLOW_OCIO)
+  find_package(PkgConfig QUIET)
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(AG_OCIO QUIET IMPORTED_TARGET OpenColorIO>=2.1)
+  endif()
+endif()
+if(AG_OCIO_FOUND)
+  message(STATUS "OpenColorIO ${AG_OCIO_VERSION}: the ocio node is built with it")
+else()
+  message(NOTICE "OpenColorIO not found: the ocio node will only say afterglow was built "
+                 "without it (install libopencolorio-dev and reconfigure)")
+endif()
 
 # -Wno-missing-field-initializers: `VkFooInfo info{VK_STRUCTURE_TYPE_FOO}` (sType set, the rest
 # zero) is the Vulkan idiom and exactly what we mean.
@@ -105,6 +121,12 @@ file(GLOB AG_CORE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/nodes/*.cpp ${PROJECT_SOURCE_DIR}/engine/metrics/*.cpp)
 list(REMOVE_ITEM AG_CORE_SOURCES ${AG_SCENE_SOURCES})
 file(GLOB AG_NODES_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/passes/*.cpp)
+# The ocio node's backend (passes/ocio_backend.h) is a library of its own, with OpenColorIO or
+# without (one error), so afterglow::nodes never links OpenColorIO itself: an installed
+# package's core gets the one without, and COMPONENTS ocio swaps in the real one.
+set(AG_OCIO_SOURCES ${PROJECT_SOURCE_DIR}/passes/ocio_backend.cpp
+    ${PROJECT_SOURCE_DIR}/passes/ocio_shader.cpp)
+list(REMOVE_ITEM AG_NODES_SOURCES ${AG_OCIO_SOURCES} ${PROJECT_SOURCE_DIR}/passes/ocio_absent.cpp)
 file(GLOB AG_ENGINE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/engine/*.cpp ${PROJECT_SOURCE_DIR}/engine/config/*.cpp)
 add_library(afterglow_core STATIC ${AG_CORE_SOURCES} ${AG_GENERATED}/shipped_shaders.cpp
@@ -128,6 +150,19 @@ target_include_directories(afterglow_core PUBLIC
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/afterglow>)
 target_include_directories(afterglow_core SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(afterglow_nodes PUBLIC afterglow_core)
+add_library(afterglow_ocio_absent STATIC ${PROJECT_SOURCE_DIR}/passes/ocio_absent.cpp)
+set_target_properties(afterglow_ocio_absent PROPERTIES EXPORT_NAME ocio_absent)
+target_link_libraries(afterglow_ocio_absent PRIVATE afterglow_core)
+set(AG_OCIO_BACKEND afterglow_ocio_absent)
+if(AG_OCIO_FOUND)
+  add_library(afterglow_ocio STATIC ${AG_OCIO_SOURCES})
+  set_target_properties(afterglow_ocio PROPERTIES EXPORT_NAME ocio)
+  target_link_libraries(afterglow_ocio PUBLIC afterglow_core PRIVATE PkgConfig::AG_OCIO)
+  set(AG_OCIO_BACKEND afterglow_ocio)
+endif()
+target_compile_options(${AG_OCIO_BACKEND} PRIVATE ${AG_WARNINGS})
+target_link_libraries(afterglow_nodes PRIVATE $<BUILD_INTERFACE:${AG_OCIO_BACKEND}>
+                      $<INSTALL_INTERFACE:afterglow::ocio_absent>)
 target_link_libraries(afterglow_engine PUBLIC afterglow_nodes $<BUILD_INTERFACE:afterglow_scene>)
 target_include_directories(afterglow_scene SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(afterglow_scene PUBLIC afterglow_core
@@ -205,6 +240,11 @@ if(AFTERGLOW_BUILD_TOOLS)
   target_compile_definitions(afterglow-bench PRIVATE ${AG_SOURCE_DIR_DEFINES})
   target_include_directories(afterglow-bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(afterglow-bench PRIVATE afterglow::engine)
+  if(TARGET afterglow_ocio) # the ocio rows' truth: OpenColorIO's CPU processor
+    target_link_libraries(afterglow-bench PRIVATE PkgConfig::AG_OCIO)
+    set_source_files_properties(${PROJECT_SOURCE_DIR}/samples/bench/rows_ocio.cpp PROPERTIES
+                                COMPILE_DEFINITIONS AG_HAVE_OCIO=1)
+  endif()
 endif()
 
 if(AFTERGLOW_INSTALL)

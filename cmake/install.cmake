@@ -10,7 +10,8 @@ include(CMakePackageConfigHelpers)
 
 set(AG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/afterglow)
 
-install(TARGETS afterglow_core afterglow_nodes afterglow_engine EXPORT afterglowCoreTargets
+install(TARGETS afterglow_core afterglow_nodes afterglow_engine afterglow_ocio_absent
+        EXPORT afterglowCoreTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS afterglow_scene EXPORT afterglowSceneTargets
@@ -28,6 +29,15 @@ if(TARGET afterglow)
   install(TARGETS afterglow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
+# ocio: afterglow::ocio, the ocio node's OpenColorIO backend (only when built with it).
+set(AG_PACKAGE_HAS_OCIO FALSE)
+if(TARGET afterglow_ocio)
+  set(AG_PACKAGE_HAS_OCIO TRUE)
+  install(TARGETS afterglow_ocio EXPORT afterglowOcioTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT afterglowOcioTargets NAMESPACE afterglow:: FILE afterglowOcioTargets.cmake
+          DESTINATION ${AG_CMAKE_DIR})
+endif()
 install(EXPORT afterglowCoreTargets NAMESPACE afterglow:: FILE afterglowCoreTargets.cmake
         DESTINATION ${AG_CMAKE_DIR})
 install(EXPORT afterglowSceneTargets NAMESPACE afterglow:: FILE afterglowSceneTargets.cmake

@@ -10,6 +10,7 @@ pkgs=(build-essential cmake pkg-config
       libstb-dev libgtest-dev python3 python3-jsonschema
       slurm-wlm munge  # the farm test's single-node Slurm (tests/farm)
       libimgui-dev xvfb xauth  # the viewer: Dear ImGui; its tests run under Xvfb
+      libopencolorio-dev  # the ocio node (optional: without it the node says so)
       assimp-testmodels  # the glTF sample models the texture tests render (BoxTextured)
       ccache)  # lets the add_subdirectory package test reuse this build's objects
 # The benchmark's plot also needs matplotlib.

@@ -13,6 +13,12 @@ target_compile_definitions(afterglow_tests PRIVATE ${AG_SOURCE_DIR_DEFINES}
     AG_CLI_PATH="$<TARGET_FILE:afterglow>"
     AG_EMBED_SAMPLE_PATH="$<TARGET_FILE:afterglow-embed>")
 add_dependencies(afterglow_tests afterglow afterglow-embed)
+# The ocio node's truth is OpenColorIO's own CPU processor (tests/unit/test_ocio.cpp).
+if(TARGET afterglow_ocio)
+  target_link_libraries(afterglow_tests PRIVATE PkgConfig::AG_OCIO)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/unit/test_ocio.cpp PROPERTIES
+                              COMPILE_DEFINITIONS AG_HAVE_OCIO=1)
+endif()
 
 # `make test-sanitize` (AFTERGLOW_SANITIZE=ON with -fsanitize=address,undefined in the
 # flags): glslang is built without RTTI, so UBSan's vptr check cannot read its type info
