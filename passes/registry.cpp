@@ -15,6 +15,7 @@ NodeType glow_node();
 NodeType lens_flare_node();
 NodeType tonemap_node();
 NodeType color_grade_node();
+NodeType ocio_node();
 NodeType gamma_node();
 NodeType vignette_node();
 NodeType chromatic_aberration_node();
@@ -49,6 +50,7 @@ const Registry& builtin_nodes() {
         film_grain_node(),
         trail_node(),
         color_grade_node(),
+        ocio_node(),
         gamma_node(),
         fxaa_node(),
         sharpen_node(),
