@@ -30,6 +30,21 @@ if grep -qi "openexr\|tinygltf" "$work/core-build/CMakeCache.txt" \
   exit 1
 fi
 "$work/core-build/core-only" | grep -q "core-only: [1-9]"
+# Nor OpenColorIO: core's ocio node backend is the one that says afterglow was built without it.
+if grep -qi "opencolorio\|afterglow_ocio\.a" "$work/core-build/CMakeFiles/core-only.dir/link.txt"; then
+  echo "COMPONENTS core links OpenColorIO" >&2
+  exit 1
+fi
+# COMPONENTS ocio, where this build has OpenColorIO, links the real backend in its place.
+if [ -f "$work/prefix/lib/cmake/afterglow/afterglowOcioTargets.cmake" ]; then
+  cmake -S "$src/tests/embed/core_only" -B "$work/ocio-build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        "-DAFTERGLOW_COMPONENTS=core;ocio" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/ocio-configure.log"
+  cmake --build "$work/ocio-build" -j2 > "$work/ocio-build.log"
+  link="$work/ocio-build/CMakeFiles/core-only.dir/link.txt"
+  grep -q "libafterglow_ocio\.a" "$link" && grep -qi "opencolorio" "$link" &&
+    ! grep -q "afterglow_ocio_absent" "$link" || { echo "COMPONENTS ocio: wrong backend linked" >&2; exit 1; }
+  "$work/ocio-build/core-only" | grep -q "core-only: [1-9]"
+fi
 # An unknown component is refused by name.
 if cmake -S "$src/tests/embed/core_only" -B "$work/bad-build" -DAFTERGLOW_COMPONENTS=colour \
      -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/bad-configure.log" 2>&1; then

@@ -253,9 +253,10 @@ TEST_F(Ocio, BakedLutStatesItsError) {
         "[ocio] baked 33^3, sRGB/Film + warm: max %.3g rmse %.3g dE2000 mean %.3g max %.3g\n",
         e.max_abs, e.rmse, e.de_mean, e.de_max);
     // A 33^3 lattice over 20 stops (0.65 stop a cell) through a 9^3 film LUT: the measured
-    // error with margin, so a broken shaper or lattice order (errors of 0.1 and more) fails.
+    // error (max 0.0174, RMSE 5.7e-4) with margin; a shaper off by one cell gave 0.048 and 0.024.
     EXPECT_LT(e.max_abs, 0.02);
-    EXPECT_LT(e.rmse, 0.004);
+    EXPECT_LT(e.rmse, 0.0015);
+    EXPECT_LT(e.de_max, 2.0); // 1.39 measured
 }
 
 TEST_F(Ocio, OcioEnvironmentVariableNamesTheConfig) {
