@@ -88,6 +88,7 @@ std::vector<Row> rows(const Settings& s) {
     bloom_rows(r, s);
     camera_rows(r, s);
     grade_rows(r, s);
+    ocio_rows(r, s);
     dof_rows(r, s);
     ssao_rows(r, s);
     ssr_rows(r, s);

@@ -84,6 +84,7 @@ void ssr_rows(std::vector<Row>& r, const Settings& s);
 void dof_rows(std::vector<Row>& r, const Settings& s);
 void fog_rows(std::vector<Row>& r, const Settings& s);
 void motion_blur_rows(std::vector<Row>& r, const Settings& s);
+void ocio_rows(std::vector<Row>& r, const Settings& s);
 
 // A ground truth image computed once and kept as an EXR under settings.cache_dir/<key>.exr
 // (the key must name everything it depends on: scene, size, samples, settings).
