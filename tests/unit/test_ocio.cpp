@@ -156,6 +156,18 @@ double ulp16(double v) {
     return test::half_ulp(v);
 }
 
+// Building the graph is enough for every error (no device work).
+std::string build_error(const std::string& json, ErrorKind kind,
+                        const std::string& graph_path = kDir + "/g.json") {
+    return test::error_of(
+        [&] {
+            config::SceneInfo scene;
+            scene.width = scene.height = 8;
+            config::build_graph(config::parse(json, graph_path), scene);
+        },
+        kind);
+}
+
 class Ocio : public test::VulkanTest {
   protected:
     // test::run_graph reads its graph as "test.json" of the working directory: the test
@@ -259,6 +271,45 @@ TEST_F(Ocio, BakedLutStatesItsError) {
     EXPECT_LT(e.de_max, 2.0); // 1.39 measured
 }
 
+// OCIO 2.1's shader for an exposure/contrast transform reads uniforms (its dynamic
+// properties): `auto` bakes it, `shader` says why it cannot.
+TEST_F(Ocio, DynamicPropertiesFallBackToTheBakedLut) {
+    auto [out, in] = run(graph_of(with_config(R"("src": "linear", "dst": "graded")")));
+    const auto& passes = last_.built.graph.passes();
+    EXPECT_TRUE(std::any_of(passes.begin(), passes.end(),
+                            [](const graph::Pass& p) { return p.shader == "ocio_baked.comp"; }));
+    const Image truth = cpu_apply(test_config()->getProcessor("linear", "graded"), in);
+    // The baked LUT's domain ends at its shaper's top, 0.18 * 2^10 (it holds the top's value
+    // above): the +Inf pixel (65504 after the input) is outside, and left out.
+    Image got = out;
+    int outside = 0;
+    for (size_t i = 0; i < size_t(in.width) * in.height; ++i)
+        if (std::max({in.data[4 * i], in.data[4 * i + 1], in.data[4 * i + 2]}) > 0.18 * 1024) {
+            for (int c = 0; c < 3; ++c)
+                got.data[4 * i + c] = truth.data[4 * i + c];
+            ++outside;
+        }
+    EXPECT_EQ(outside, 1);
+    // The lattice interpolates linearly in the shaper's log2 coordinate, where this output,
+    // C x^1.2, is an exponential: over a cell of h = 1.2 ln2 * 20/31 stops = 0.54 its
+    // relative error is at most h^2 / 8 = 3.6 % (measured 3.65 %, at mid-cell), plus the
+    // output's fp16 ulp. (A display transform is close to linear in log2, so its error is
+    // far smaller; a scene-linear output wants a bigger lattice or a narrower range.)
+    const Errors e =
+        errors_of(got, truth, [](double t) { return ulp16(t) + 0.038 * std::abs(t) + 1e-5; });
+    EXPECT_LE(e.max_excess, 0.0) << "max " << e.max_abs << " rmse " << e.rmse;
+    double worst = 0;
+    for (size_t i = 0; i < got.data.size(); ++i)
+        if (i % 4 != 3 && truth.data[i] > 0.01)
+            worst = std::max(worst, double(std::abs(got.data[i] - truth.data[i]) / truth.data[i]));
+    std::printf("[ocio] baked exposure/contrast: largest relative error %.3g\n", worst);
+    const std::string m = build_error(
+        graph_of(with_config(R"("src": "linear", "dst": "graded", "method": "shader")")),
+        ErrorKind::Config);
+    EXPECT_HAS(m, "pass 'a', params.method: shader");
+    EXPECT_HAS(m, "dynamic properties");
+}
+
 TEST_F(Ocio, OcioEnvironmentVariableNamesTheConfig) {
     ::setenv("OCIO", kConfig.c_str(), 1);
     auto [out, in] = run(graph_of(R"("src": "linear", "dst": "log")"));
@@ -268,18 +319,6 @@ TEST_F(Ocio, OcioEnvironmentVariableNamesTheConfig) {
     const std::string m = test::error_of([&] { run(graph_of(R"("src": "linear", "dst": "log")")); },
                                          ErrorKind::Config);
     EXPECT_HAS(m, "$OCIO is not set");
-}
-
-// Building the graph is enough for every error (no device work).
-std::string build_error(const std::string& json, ErrorKind kind,
-                        const std::string& graph_path = kDir + "/g.json") {
-    return test::error_of(
-        [&] {
-            config::SceneInfo scene;
-            scene.width = scene.height = 8;
-            config::build_graph(config::parse(json, graph_path), scene);
-        },
-        kind);
 }
 
 TEST(OcioErrors, UnknownNamesAreConfigErrorsNamingTheParameterAndTheFile) {
