@@ -12,12 +12,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <sstream>
 
 namespace ag::nodes {
 
 namespace OCIO = OCIO_NAMESPACE;
+
+// OCIO reports a bad file as OCIO::Exception, but its readers may also throw what the
+// standard library does (std::bad_alloc): every try below holds OCIO calls only, so it
+// catches std::exception and never one of afterglow's own errors.
 
 namespace {
 
@@ -67,7 +72,7 @@ OCIO::ConstConfigRcPtr load(const Context& c) {
         cfg->setWorkingDir(std::filesystem::path(c.file).parent_path().string().c_str());
         cfg->validate();
         return cfg;
-    } catch (const OCIO::Exception& e) {
+    } catch (const std::exception& e) {
         c.file_error(e.what());
     }
 }
@@ -148,7 +153,7 @@ OCIO::ConstProcessorRcPtr processor(const Context& c, const OCIO::ConstConfigRcP
             vp->setLooksOverride(r.looks.c_str());
             try {
                 return vp->getProcessor(cfg, cfg->getCurrentContext());
-            } catch (const OCIO::Exception& e) {
+            } catch (const std::exception& e) {
                 c.file_error(e.what());
             }
         }
@@ -156,7 +161,7 @@ OCIO::ConstProcessorRcPtr processor(const Context& c, const OCIO::ConstConfigRcP
     }
     try {
         return cfg->getProcessor(t);
-    } catch (const OCIO::Exception& e) {
+    } catch (const std::exception& e) {
         c.file_error(e.what()); // a LUT file missing or corrupt, a transform it cannot build
     }
 }
@@ -208,14 +213,14 @@ OcioProgram ocio_program(const OcioRequest& r) {
             OcioShaderResult s = ocio_shader(proc->getDefaultGPUProcessor());
             p.shader = std::move(s.shader);
             p.why_baked = std::move(s.why_not);
-        } catch (const OCIO::Exception& e) {
+        } catch (const std::exception& e) {
             p.why_baked = std::string("OCIO has no GPU shader for it: ") + e.what();
         }
         if (!p.shader.glsl.empty()) return p;
     }
     try {
         p.baked = bake(r, proc);
-    } catch (const OCIO::Exception& e) {
+    } catch (const std::exception& e) {
         c.file_error(e.what());
     }
     return p;
