@@ -2,16 +2,16 @@
 // shader read: the sanitised input, exported), through the real builder, compiler and
 // executor on lavapipe. The config is tests/data/ocio/config.ocio, written for these tests:
 // a matrix, a log curve with a linear toe, a 3D LUT (.cube, tetrahedral), a 1D LUT (.spi1d)
-// and a look (CDL). Inputs: HDR values from 2^-12 to 2^6, greys, black, NaN and Inf (which
-// the graph's input sanitiser turns into 0 and 65504), and negatives (a matrix's output on
-// saturated colours, fed to a second ocio node).
+// and a look (CDL). Inputs: HDR values from 2^-12 to 2^6, greys, black, NaN and +-Inf (which
+// the graph's input sanitiser turns into 0, 65504 and 0), and negatives (a matrix's output
+// on saturated colours, fed to a second ocio node).
 //
 // Thresholds, shader path (both sides evaluate the same ops in fp32):
 //  - the RGBA16F output rounds to nearest or toward zero: one fp16 ulp of the value;
-//  - OCIO's CPU processor evaluates log and pow with its own SSE approximations (OCIO's
-//    SSE.h, ~1e-6 relative, amplified by a LUT's slope), the shader with lavapipe's:
-//    1e-4 absolute on display values (a quarter of an 8-bit code), 1e-5 relative on
-//    values that went through no curve.
+//  - OCIO's CPU processor evaluates log and pow with its own SSE approximations, the
+//    shader with lavapipe's, and a LUT's slope amplifies the difference: 1e-4 absolute on
+//    curve outputs (a quarter of an 8-bit code; measured, the ulp alone covers it), 1e-5
+//    relative on values that went through a matrix only.
 // Baked path: the lattice's interpolation error, stated by the test (it is the method's).
 #include "engine/base/error.h"
 #include "engine/io/half.h"
