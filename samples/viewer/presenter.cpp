@@ -413,8 +413,33 @@ uint32_t Presenter::memory_type(uint32_t bits, VkMemoryPropertyFlags flags) cons
     fail_runtime("no memory type for an image or buffer of the viewer");
 }
 
+// The whole swapchain image into the frame's readback buffer; leaves the image in
+// TRANSFER_SRC_OPTIMAL and the buffer visible to the host after the frame's fence.
+void Presenter::copy_to_readback(Frame& f, VkImage image, VkPipelineStageFlags2 stage,
+                                 VkAccessFlags2 access, VkImageLayout layout) {
+    ensure_buffer(f.readback, f.readback_memory, f.readback_map, f.readback_size,
+                  VkDeviceSize(extent_.width) * extent_.height * 4,
+                  VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    image_barrier(f.cmd, image, stage, access, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
+                  VK_ACCESS_2_TRANSFER_READ_BIT, layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {extent_.width, extent_.height, 1};
+    vkCmdCopyImageToBuffer(f.cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, f.readback, 1,
+                           &region);
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
+    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    d.memoryBarrierCount = 1;
+    d.pMemoryBarriers = &mb;
+    vkCmdPipelineBarrier2(f.cmd, &d);
+}
+
 void Presenter::record(Frame& f, uint32_t index, const FrameRecorder& source,
-                       const std::function<void(VkCommandBuffer)>& overlay, bool capture) {
+                       const std::function<void(VkCommandBuffer)>& overlay, Capture capture) {
     const VkImage image = images_[index];
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -451,10 +476,22 @@ void Presenter::record(Frame& f, uint32_t index, const FrameRecorder& source,
         vkCmdBlitImage(f.cmd, b.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
                        VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region, VK_FILTER_NEAREST);
     }
-    image_barrier(f.cmd, image, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                  VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
-                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    const VkAccessFlags2 attachment =
+        VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT;
+    if (capture == Capture::Frame) {
+        // Without the UI: the frame as blitted, read before the overlay draws on it.
+        copy_to_readback(f, image, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                         VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+        image_barrier(f.cmd, image, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
+                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, attachment,
+                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                      VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    } else {
+        image_barrier(
+            f.cmd, image, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+            VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, attachment,
+            VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    }
     VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rp.renderPass = render_pass_;
     rp.framebuffer = framebuffers_[index];
@@ -463,29 +500,10 @@ void Presenter::record(Frame& f, uint32_t index, const FrameRecorder& source,
     if (overlay) overlay(f.cmd);
     vkCmdEndRenderPass(f.cmd);
 
-    if (capture) {
-        ensure_buffer(f.readback, f.readback_memory, f.readback_map, f.readback_size,
-                      VkDeviceSize(extent_.width) * extent_.height * 4,
-                      VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-        image_barrier(f.cmd, image, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_TRANSFER_BIT,
-                      VK_ACCESS_2_TRANSFER_READ_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-        VkBufferImageCopy region{};
-        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        region.imageExtent = {extent_.width, extent_.height, 1};
-        vkCmdCopyImageToBuffer(f.cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, f.readback, 1,
-                               &region);
-        // The host reads the buffer after the fence: make the copy's writes visible to it.
-        VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-        mb.srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
-        mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-        mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-        VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-        d.memoryBarrierCount = 1;
-        d.pMemoryBarriers = &mb;
-        vkCmdPipelineBarrier2(f.cmd, &d);
+    if (capture == Capture::WithOverlay) {
+        copy_to_readback(f, image, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                         VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                         VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
         image_barrier(f.cmd, image, VK_PIPELINE_STAGE_2_TRANSFER_BIT, 0,
                       VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, 0, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                       VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
@@ -498,7 +516,8 @@ void Presenter::record(Frame& f, uint32_t index, const FrameRecorder& source,
 }
 
 bool Presenter::present(const FrameRecorder& source,
-                        const std::function<void(VkCommandBuffer)>& overlay, Pixels* capture) {
+                        const std::function<void(VkCommandBuffer)>& overlay, Pixels* capture,
+                        bool with_overlay) {
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(window_, &fw, &fh);
     if (fw == 0 || fh == 0) return false; // minimised
@@ -519,7 +538,10 @@ bool Presenter::present(const FrameRecorder& source,
     }
     if (r != VK_SUBOPTIMAL_KHR) VK_CHECK(r);
     VK_CHECK(vkResetFences(device_, 1, &f.fence));
-    record(f, index, source, overlay, capture != nullptr);
+    record(f, index, source, overlay,
+           !capture       ? Capture::None
+           : with_overlay ? Capture::WithOverlay
+                          : Capture::Frame);
 
     VkSemaphoreSubmitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
     wait.semaphore = f.acquired;

@@ -60,10 +60,11 @@ class Presenter {
 
     // Draws `pixels` (any size; the part that fits, the rest black), then `overlay` records
     // into the render pass, then presents. With `capture`, the presented image is read back
-    // into *capture (RGBA, after the overlay). Returns false if the frame was skipped (the
+    // into *capture (RGBA; with the overlay, or the frame as blitted before the overlay
+    // draws when `with_overlay` is false). Returns false if the frame was skipped (the
     // swapchain was out of date or the window minimised; it is recreated).
     bool present(const FrameRecorder& source, const std::function<void(VkCommandBuffer)>& overlay,
-                 Pixels* capture = nullptr);
+                 Pixels* capture = nullptr, bool with_overlay = true);
     // The device's enabled features (the VkDeviceCreateInfo::pNext chain), for
     // ag::vk::HostDevice; and a memory type of `bits` with `flags`.
     const void* enabled_features() const { return &features2_; }
@@ -113,8 +114,11 @@ class Presenter {
     void create_swapchain();
     void destroy_swapchain_objects();
     void recreate_swapchain();
+    enum class Capture { None, Frame, WithOverlay };
     void record(Frame& f, uint32_t image, const FrameRecorder& source,
-                const std::function<void(VkCommandBuffer)>& overlay, bool capture);
+                const std::function<void(VkCommandBuffer)>& overlay, Capture capture);
+    void copy_to_readback(Frame& f, VkImage image, VkPipelineStageFlags2 stage,
+                          VkAccessFlags2 access, VkImageLayout layout);
 
     PresenterOptions options_;
     GLFWwindow* window_ = nullptr;
