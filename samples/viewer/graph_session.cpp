@@ -5,6 +5,7 @@
 #include "engine/nodes/node.h"
 #include "samples/viewer/print_line.h"
 
+#include <algorithm>
 #include <iostream>
 #include <system_error>
 
@@ -21,7 +22,8 @@ void GraphSession::use_record_path(uint32_t frames_in_flight, std::function<void
     wait_idle_ = std::move(wait_idle);
 }
 
-std::unique_ptr<ag::Pipeline> GraphSession::make_pipeline(const ag::config::GraphConfig& c) {
+std::unique_ptr<ag::Pipeline> GraphSession::make_pipeline(const ag::config::GraphConfig& c,
+                                                          const std::vector<ProbeTap>& taps) {
     if (!record_path()) return std::make_unique<ag::Pipeline>(ctx_, *shaders_, c, scene_info());
     if (c.outputs.empty()) ag::fail_config(c.path + ": the graph has no output");
     ag::EmbedOptions embed;
@@ -32,13 +34,23 @@ std::unique_ptr<ag::Pipeline> GraphSession::make_pipeline(const ag::config::Grap
     if (!is_scene())
         for (const std::string& slot : source_.slots)
             embed.images.push_back({"scene." + slot, read, read});
-    // The output: its old contents discarded; left for the presenter's blit.
+    // The output: its old contents discarded; left for the presenter's blit (and the
+    // probe's copy, when gamma is probed: all transfer stages).
     embed.images.push_back(
         {c.outputs.front().first,
-         {VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED},
-         {VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+         {VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED},
+         {VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
           VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL}});
-    return std::make_unique<ag::Pipeline>(ctx_, *shaders_, c, scene_info(), embed);
+    // The probe's outputs: left for the frame source's 1x1 copies.
+    for (const ProbeTap& t : taps)
+        if (t.output != c.outputs.front().first)
+            embed.images.push_back(
+                {t.output,
+                 {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, VK_IMAGE_LAYOUT_UNDEFINED},
+                 {VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+                  VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL}});
+    return std::make_unique<ag::Pipeline>(
+        ctx_, *shaders_, taps.empty() ? c : with_probe_outputs(c, taps), scene_info(), embed);
 }
 
 void GraphSession::retire(std::unique_ptr<ag::Pipeline>& p) {
@@ -153,33 +165,54 @@ static std::set<std::string> downstream(const ag::config::GraphConfig& c, const 
     return out;
 }
 
-ag::Pipeline* GraphSession::compare_pipeline(const std::string& node) {
-    if (node != raw_node_) {
+ag::Pipeline* GraphSession::compare_side(const std::string& key,
+                                         const std::function<ag::config::GraphConfig()>& config) {
+    if (key != raw_key_) {
         retire(raw_);
         raw_failed_ = false;
-        raw_node_ = node;
+        raw_key_ = key;
     }
     if (raw_ || raw_failed_) return raw_.get();
-    ag::config::GraphConfig raw = config_;
-    const std::set<std::string> off =
-        node.empty() ? std::set<std::string>{} : downstream(raw, node);
-    for (ag::config::NodeDesc& n : raw.nodes)
-        if (n.type != "gamma" && n.type != "gbuffer" && (node.empty() || off.count(n.id)))
-            n.enabled = false;
     try {
-        raw_ = make_pipeline(raw);
+        raw_ = make_pipeline(config());
         raw_frames_ = 0;
     } catch (const ag::Error& e) {
         raw_failed_ = true;
-        print_line(std::cerr, std::string("afterglow-view: error: the raw view: ") + e.what());
+        last_error_ = std::string("the B side: ") + e.what();
+        print_line(std::cerr, "afterglow-view: error: " + last_error_);
     }
     return raw_.get();
+}
+
+ag::Pipeline* GraphSession::compare_pipeline(const std::string& node) {
+    return compare_side("node:" + node, [&] {
+        ag::config::GraphConfig raw = config_;
+        const std::set<std::string> off =
+            node.empty() ? std::set<std::string>{} : downstream(raw, node);
+        for (ag::config::NodeDesc& n : raw.nodes)
+            if (n.type != "gamma" && n.type != "gbuffer" && (node.empty() || off.count(n.id)))
+                n.enabled = false;
+        return raw;
+    });
+}
+
+ag::Pipeline* GraphSession::preset_pipeline(const std::string& path) {
+    return compare_side("preset:" + path, [&] {
+        ag::config::GraphConfig c = ag::config::load_file(path);
+        // The frame source binds one output image per side, under the graph's output name.
+        if (c.outputs.empty() || c.outputs.front().first != output_name_)
+            ag::fail_config(path + ": its first output must be \"" + output_name_ +
+                            "\", as the graph's, to be shown beside it");
+        return c;
+    });
 }
 
 bool GraphSession::build(ag::config::GraphConfig next) {
     try {
         const ag::config::SceneInfo info = scene_info();
-        auto p = make_pipeline(next);
+        std::vector<ProbeTap> taps;
+        if (probe_ && record_path()) taps = viewer::probe_taps(next);
+        auto p = make_pipeline(next, taps);
         ag::graph::CompileOptions no_alias;
         no_alias.aliasing = false;
         unaliased_bytes_ = ag::plan_for(next, info, no_alias).transient_bytes();
@@ -187,6 +220,7 @@ bool GraphSession::build(ag::config::GraphConfig next) {
         retire(pipeline_);
         retire(raw_);
         pipeline_ = std::move(p);
+        taps_ = std::move(taps);
         frames_ = 0;
         timings_.clear();
         output_name_ = next.outputs.empty() ? "" : next.outputs.front().first;
@@ -194,6 +228,7 @@ bool GraphSession::build(ag::config::GraphConfig next) {
         config_ = std::move(next);
         last_error_.clear();
         ++generation_;
+        if (!restoring_) history_.remember(config_text());
         return true;
     } catch (const ag::Error& e) {
         last_error_ = e.what();
@@ -229,9 +264,82 @@ void GraphSession::set_camera_pose(const ag::scene::Mat4& world_from_camera) {
     if (source_.camera) source_.camera->world_from_camera = world_from_camera;
 }
 
+std::string GraphSession::config_text() const {
+    return ag::config::to_json(config_).dump(2) + "\n";
+}
+
 void GraphSession::save(const std::string& path) const {
-    const std::string text = ag::config::to_json(config_).dump(2) + "\n";
+    const std::string text = config_text();
     ag::write_file_atomic(path, text.data(), text.size());
+}
+
+bool GraphSession::restore(const std::string* text, int step) {
+    if (!text) return false;
+    restoring_ = true;
+    bool ok = false;
+    try {
+        ok = build(ag::config::parse(*text, config_.path));
+    } catch (const ag::Error& e) {
+        last_error_ = e.what();
+    }
+    restoring_ = false;
+    if (ok) history_.moved(step);
+    return ok;
+}
+
+bool GraphSession::undo() {
+    // An edit made in place that did not build is not an entry: going back to the last
+    // built config undoes it.
+    if (history_.current() && *history_.current() != config_text())
+        return restore(history_.current(), 0);
+    return restore(history_.undo_text(), -1);
+}
+
+bool GraphSession::redo() {
+    return restore(history_.redo_text(), +1);
+}
+
+bool GraphSession::reset_param(const std::string& node, const std::string& param) {
+    for (ag::config::NodeDesc& n : config_.nodes)
+        if (n.id == node) {
+            n.params.erase(param);
+            n.written_params.erase(param);
+            return rebuild();
+        }
+    last_error_ = "reset: the graph has no node " + node;
+    return false;
+}
+
+bool GraphSession::reset_node(const std::string& node) {
+    for (ag::config::NodeDesc& n : config_.nodes)
+        if (n.id == node) {
+            n.params = nlohmann::json::object();
+            n.written_params = nlohmann::json::object();
+            return rebuild();
+        }
+    last_error_ = "reset: the graph has no node " + node;
+    return false;
+}
+
+void GraphSession::add_preset(const std::string& path) {
+    if (std::find(presets_.begin(), presets_.end(), path) == presets_.end())
+        presets_.push_back(path);
+}
+
+void GraphSession::save_as(const std::string& path) {
+    save(path);
+    add_preset(path);
+}
+
+bool GraphSession::load_preset(const std::string& path) {
+    try {
+        if (!build(ag::config::load_file(path))) return false;
+    } catch (const ag::Error& e) {
+        last_error_ = e.what();
+        return false;
+    }
+    add_preset(path);
+    return true;
 }
 
 } // namespace viewer

@@ -9,6 +9,8 @@
 #include "engine/scene/scene.h"
 #include "engine/vk/context.h"
 #include "engine/vk/shader_compiler.h"
+#include "samples/viewer/edit_history.h"
+#include "samples/viewer/pixel_probe.h"
 
 #include <filesystem>
 #include <functional>
@@ -84,15 +86,54 @@ class GraphSession {
     // Built on first use after each rebuild or change of node; null if that fails.
     ag::Pipeline* compare_pipeline(const std::string& node = "");
 
+    // The pixel probe (pixel_probe.h; record path only): on, the graph is built with each
+    // node's "color" as an extra output, bound to the frame source's probe images. Takes
+    // effect at the next rebuild().
+    void set_probe(bool on) { probe_ = on; }
+    bool probe() const { return probe_; }
+    const std::vector<ProbeTap>& probe_taps() const { return taps_; }
+
     // The current config as graph JSON, written atomically to `path`.
     void save(const std::string& path) const;
+    // What save() writes, and what the history holds.
+    std::string config_text() const;
+
+    // Undo / redo (edit_history.h): every build that changed the config is an entry. They
+    // build the previous / next config (a widget's edit that failed to build is undone
+    // first); false at either end or if that build fails (last_error()).
+    bool undo();
+    bool redo();
+    const EditHistory& history() const { return history_; }
+    // A parameter, or every parameter of a node, back to its type's default (the loader
+    // fills it in); rebuilt. False for an unknown node, or if the build fails.
+    bool reset_param(const std::string& node, const std::string& param);
+    bool reset_node(const std::string& node);
+
+    // Presets: plain graph files. save_as() writes the config and lists the file;
+    // load_preset() builds one (any graph file: its nodes, parameters and outputs; the
+    // scene, size and camera stay) and lists it. Each throws or returns false with the
+    // message in last_error().
+    void save_as(const std::string& path);
+    bool load_preset(const std::string& path);
+    void add_preset(const std::string& path); // to the list only
+    const std::vector<std::string>& presets() const { return presets_; }
+    // The A/B view's B side from a preset file (tuning A against tuning B), built on first
+    // use after each rebuild; null if that fails (the message on stderr and last_error()).
+    ag::Pipeline* preset_pipeline(const std::string& path);
 
   private:
     ag::config::SceneInfo scene_info() const;
-    std::unique_ptr<ag::Pipeline> make_pipeline(const ag::config::GraphConfig& c);
+    // `taps`: the probe's extra outputs (the graph's own pipeline only, not the B side).
+    std::unique_ptr<ag::Pipeline> make_pipeline(const ag::config::GraphConfig& c,
+                                                const std::vector<ProbeTap>& taps = {});
     void retire(std::unique_ptr<ag::Pipeline>& p); // waits for its frames, then destroys
     std::map<std::string, std::filesystem::file_time_type> watched_now() const;
     bool build(ag::config::GraphConfig next);
+    // The B side keyed by what it shows ("node:<id>", "preset:<path>"): kept until the key
+    // or the graph changes.
+    ag::Pipeline* compare_side(const std::string& key,
+                               const std::function<ag::config::GraphConfig()>& config);
+    bool restore(const std::string* text, int step);
 
     ag::vk::Context& ctx_;
     std::unique_ptr<ag::vk::ShaderCompiler> shaders_;
@@ -101,7 +142,7 @@ class GraphSession {
     ag::config::GraphConfig config_;
     std::unique_ptr<ag::Pipeline> pipeline_;
     std::unique_ptr<ag::Pipeline> raw_;
-    std::string raw_node_;
+    std::string raw_key_;
     bool raw_failed_ = false;
     std::map<std::string, std::filesystem::file_time_type> watched_;
     std::string last_error_;
@@ -113,6 +154,11 @@ class GraphSession {
     std::string output_name_;
     uint64_t frames_ = 0, raw_frames_ = 0;
     std::vector<ag::graph::PassTiming> timings_;
+    bool probe_ = false;
+    std::vector<ProbeTap> taps_; // the current pipeline's
+    EditHistory history_;
+    bool restoring_ = false; // an undo / redo builds: not a new entry
+    std::vector<std::string> presets_;
 };
 
 } // namespace viewer

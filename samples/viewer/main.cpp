@@ -1,9 +1,9 @@
 // afterglow-view: a window on the render graph. See docs/viewer.md.
 // Exit codes as the CLI's: 0 done, 2 bad config or arguments, 3 bad input data, 4 no
 // display, no device, a Vulkan/runtime failure or validation messages.
-#include "engine/config/config.h"
-#include "engine/base/json_messages.h"
 #include "engine/base/error.h"
+#include "engine/base/json_messages.h"
+#include "engine/config/config.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/png.h"
 #include "samples/viewer/camera_control.h"
@@ -86,6 +86,7 @@ int run(const ViewerArgs& args) {
     const ag::config::GraphConfig probe = ag::config::load_file(args.graph);
     if (!args.compare.empty() && !probe.find(args.compare))
         ag::fail_config("--compare " + args.compare + ": the graph has no node of that id");
+    if (!args.compare_preset.empty()) ag::config::load_file(args.compare_preset);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
@@ -118,6 +119,7 @@ int run(const ViewerArgs& args) {
 
     GraphSession session(ctx, args.graph, std::move(source));
     session.use_record_path(Presenter::kFramesInFlight, [&] { presenter.wait_idle(); });
+    session.set_probe(args.probe.has_value());
     session.start(po.width, po.height);
     RecordedFrames frames(presenter, session);
     print_line(std::cout, "afterglow-view: pid " + std::to_string(::getpid()) + ", " +
@@ -136,6 +138,11 @@ int run(const ViewerArgs& args) {
     ViewState view;
     view.split = args.split;
     view.compare_node = args.compare;
+    view.compare_preset = args.compare_preset;
+    view.save_as = args.save_path;
+    if (!args.compare_preset.empty()) session.add_preset(args.compare_preset);
+    view.probe = args.probe.has_value();
+    if (args.probe) view.probe_pixel = *args.probe;
     std::vector<double> present_ms, source_ms;
     Clock::time_point last_present{};
     Clock::time_point last_frame = Clock::now();
@@ -156,11 +163,19 @@ int run(const ViewerArgs& args) {
         last_frame = now;
 
         // Keys (unless a text field of the overlay has them).
-        const bool keys_free = !overlay || !overlay->wants_keyboard();
+        const bool keys_free = !overlay || !view.ui_visible || !overlay->wants_keyboard();
         for (int key : g_keys) {
             if (!keys_free) break;
             const bool flying = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
             if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(window, GLFW_TRUE);
+            const bool ctrl = glfwGetKey(window, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS ||
+                              glfwGetKey(window, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS;
+            if (ctrl && (key == GLFW_KEY_Z || key == GLFW_KEY_Y)) {
+                if (!(key == GLFW_KEY_Z ? session.undo() : session.redo()))
+                    view.status = key == GLFW_KEY_Z ? "nothing to undo" : "nothing to redo";
+                continue;
+            }
+            if (key == GLFW_KEY_H) view.ui_visible = !view.ui_visible;
             if (key == GLFW_KEY_G) view.graph_on = !view.graph_on;
             if (key == GLFW_KEY_B) view.split = !view.split;
             if (key == GLFW_KEY_F12 || key == GLFW_KEY_P) save_shot = true;
@@ -185,7 +200,8 @@ int run(const ViewerArgs& args) {
         }
         session.set_size(presenter.width(), presenter.height());
         if (camera) {
-            const bool mouse_free = (!overlay || !overlay->wants_mouse()) && !view.dragging_divider;
+            const bool mouse_free =
+                (!overlay || !view.ui_visible || !overlay->wants_mouse()) && !view.dragging_divider;
             camera->scroll(g_scroll);
             bool moved = camera->update(window, dt, mouse_free, keys_free);
             if (args.orbit_deg != 0 && frame > 0) {
@@ -200,6 +216,7 @@ int run(const ViewerArgs& args) {
         FrameValues values;
         values.dt_s = frame == 0 ? 1.0f / 60.0f : dt;
         values.shot_frame = uint32_t(frame);
+        if (view.probe) values.probe = view.probe_pixel;
         if (player) {
             if (args.pause_at && frame == args.pause_at) player->toggle_pause();
             // A scripted run's clock: 1/60 s a frame, so tests see what a 60 Hz display does.
@@ -219,12 +236,26 @@ int run(const ViewerArgs& args) {
                             ag::config::number_text(player->fps()) + " fps" +
                             (player->paused() ? ", paused (space)" : "");
         }
-        if (overlay && overlay->build(session, view) && !session.rebuild())
+        if (args.hide_ui_at && frame == args.hide_ui_at) view.ui_visible = !view.ui_visible;
+        // A hidden UI is not built: it takes no input and draws nothing.
+        const bool ui = overlay && view.ui_visible;
+        view.probe_samples = frames.probe_samples();
+        view.probe_samples_pixel = frames.probe_pixel();
+        const bool probe_was = view.probe;
+        bool edited = ui && overlay->build(session, view);
+        if (view.probe != probe_was) {
+            // The probe's taps are extra outputs of the graph: a rebuild.
+            session.set_probe(view.probe);
+            edited = true;
+        }
+        if (edited && !session.rebuild())
             print_line(std::cerr, "afterglow-view: error: " + session.last_error());
         // The B side (built here, outside the frame's recording, when first needed).
-        ag::Pipeline* raw = (!view.graph_on || view.split)
-                                ? session.compare_pipeline(view.graph_on ? view.compare_node : "")
-                                : nullptr;
+        ag::Pipeline* raw = !view.graph_on ? session.compare_pipeline("")
+                            : !view.split  ? nullptr
+                            : view.compare_preset.empty()
+                                ? session.compare_pipeline(view.compare_node)
+                                : session.preset_pipeline(view.compare_preset);
         // Graph off: B alone (if it built); split: B left of the divider, the graph right.
         ag::Pipeline* main_graph = (!view.graph_on && raw) ? nullptr : &session.pipeline();
         if (main_graph && !(view.split && view.graph_on)) raw = nullptr;
@@ -241,10 +272,10 @@ int run(const ViewerArgs& args) {
         Pixels shot;
         const bool shown =
             presenter.present(record_graphs,
-                              overlay ? std::function<void(VkCommandBuffer)>(
-                                            [&](VkCommandBuffer cmd) { overlay->record(cmd); })
-                                      : std::function<void(VkCommandBuffer)>(),
-                              capture ? &shot : nullptr);
+                              ui ? std::function<void(VkCommandBuffer)>(
+                                       [&](VkCommandBuffer cmd) { overlay->record(cmd); })
+                                 : std::function<void(VkCommandBuffer)>(),
+                              capture ? &shot : nullptr, args.screenshot_ui);
         if (!shown) {
             // Swapchain recreated (the frame is drawn again) or minimised: wait for events
             // rather than spin.
@@ -282,6 +313,13 @@ int run(const ViewerArgs& args) {
     }
     const uint64_t loop_waits = presenter.device_waits() - waits_before_loop;
     presenter.wait_idle();
+    if (args.probe) {
+        // The last frame's values (tests/viewer compares them with the CLI's node outputs).
+        frames.collect_all_probes();
+        const std::array<uint32_t, 2> px = frames.probe_pixel();
+        for (const ProbeSample& s : frames.probe_samples())
+            std::printf("afterglow-view: probe %u,%u after %s\n", px[0], px[1], s.text().c_str());
+    }
     if (camera && !args.save_camera.empty()) save_camera(camera->camera(), camera_path, view);
     overlay.reset();
     // Every frame has finished: the last one's timings are readable now.

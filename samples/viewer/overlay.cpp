@@ -1,12 +1,13 @@
 #include "samples/viewer/overlay.h"
 
 #include "engine/base/error.h"
-#include "engine/vk/check.h"
 #include "engine/nodes/node.h"
+#include "engine/vk/check.h"
 
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_vulkan.h>
 #include <imgui.h>
+#include <imgui_stdlib.h>
 
 #include <cmath>
 #include <cstdio>
@@ -79,7 +80,8 @@ bool Overlay::wants_keyboard() const {
 
 // One widget per parameter of the node's type, from its ParamSpec: the range, the unit,
 // the choices. Writes into written_params (what a save writes) and params alike.
-static bool param_widget(ag::config::NodeDesc& node, const ag::nodes::ParamSpec& p) {
+// `reset`: the widget's context menu (right click) asked for the parameter's default.
+static bool param_widget(ag::config::NodeDesc& node, const ag::nodes::ParamSpec& p, bool& reset) {
     using ag::nodes::ParamType;
     nlohmann::json& v = node.params[p.name];
     const std::string label = p.name + "##" + node.id;
@@ -133,11 +135,15 @@ static bool param_widget(ag::config::NodeDesc& node, const ag::nodes::ParamSpec&
         break;
     }
     if (!p.doc.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", p.doc.c_str());
+    if (ImGui::BeginPopupContextItem(("reset##" + p.name).c_str())) {
+        reset = ImGui::MenuItem("Reset to its default");
+        ImGui::EndPopup();
+    }
     if (changed) node.written_params[p.name] = v;
     return changed;
 }
 
-bool Overlay::node_widgets(GraphSession& session) {
+bool Overlay::node_widgets(GraphSession& session, std::function<void()>& action) {
     bool changed = false;
     for (ag::config::NodeDesc& node : session.config().nodes) {
         const ag::nodes::NodeType* type = ag::nodes::builtin_nodes().find(node.type);
@@ -145,10 +151,24 @@ bool Overlay::node_widgets(GraphSession& session) {
         changed |= ImGui::Checkbox("##enabled", &node.enabled);
         ImGui::SameLine();
         const std::string header = node.id + " (" + node.type + ")";
-        if (ImGui::TreeNode(header.c_str())) {
+        // Open at first: a screenshot with the UI shows every node's parameters.
+        const bool open = ImGui::TreeNodeEx(header.c_str(), ImGuiTreeNodeFlags_DefaultOpen);
+        // Resets rebuild the config: run after the loop over its nodes (action).
+        if (ImGui::BeginPopupContextItem("node")) {
+            if (ImGui::MenuItem("Reset every parameter to its default"))
+                action = [&session, id = node.id] { session.reset_node(id); };
+            ImGui::EndPopup();
+        }
+        if (open) {
             if (type)
-                for (const ag::nodes::ParamSpec& p : type->params)
-                    changed |= param_widget(node, p);
+                for (const ag::nodes::ParamSpec& p : type->params) {
+                    bool reset = false;
+                    changed |= param_widget(node, p, reset);
+                    if (reset)
+                        action = [&session, id = node.id, name = p.name] {
+                            session.reset_param(id, name);
+                        };
+                }
             ImGui::TreePop();
         }
         ImGui::PopID();
@@ -190,28 +210,125 @@ void Overlay::plan(const GraphSession& session) {
         ImGui::TextWrapped("note: %s", n.c_str());
 }
 
+// The probed pixel after each node: linear RGB, luminance, EV from middle grey and the
+// 8-bit display code, with a swatch of that code.
+void Overlay::probe(const ViewState& view) {
+    ImGui::Text("pixel %u, %u", view.probe_samples_pixel[0], view.probe_samples_pixel[1]);
+    if (view.probe_samples.empty())
+        ImGui::TextWrapped("(click the image; values follow two frames later)");
+    if (!ImGui::BeginTable("probe", 5, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp))
+        return;
+    for (const char* h : {"node", "linear R G B", "Y", "EV", "code"})
+        ImGui::TableSetupColumn(h);
+    ImGui::TableHeadersRow();
+    for (const ProbeSample& s : view.probe_samples) {
+        const std::array<float, 3> l = s.linear();
+        const std::array<int, 3> code = s.display_code();
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextUnformatted(s.tap.node.c_str());
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", s.text().c_str());
+        ImGui::TableNextColumn();
+        ImGui::Text("%.3g %.3g %.3g", double(l[0]), double(l[1]), double(l[2]));
+        ImGui::TableNextColumn();
+        ImGui::Text("%.3g", s.luminance());
+        ImGui::TableNextColumn();
+        ImGui::Text("%+.2f", s.ev());
+        ImGui::TableNextColumn();
+        ImGui::ColorButton(
+            "##code", ImVec4(float(code[0]) / 255, float(code[1]) / 255, float(code[2]) / 255, 1),
+            ImGuiColorEditFlags_NoTooltip, ImVec2(12, 12));
+        ImGui::SameLine();
+        ImGui::Text("%d %d %d", code[0], code[1], code[2]);
+    }
+    ImGui::EndTable();
+}
+
+// Undo / redo, save-as, and the saved tunings: load one, or show it left of the divider.
+void Overlay::presets(GraphSession& session, ViewState& view, std::function<void()>& action) {
+    const EditHistory& h = session.history();
+    if (ImGui::Button("Undo (Ctrl+Z)")) action = [&session] { session.undo(); };
+    ImGui::SameLine();
+    if (ImGui::Button("Redo (Ctrl+Y)")) action = [&session] { session.redo(); };
+    ImGui::SameLine();
+    ImGui::Text("edit %zu of %zu", h.position() + 1, h.size());
+    ImGui::InputText("##save as", &view.save_as);
+    ImGui::SameLine();
+    if (ImGui::Button("Save as"))
+        action = [&session, &view] {
+            try {
+                session.save_as(view.save_as);
+                view.status = "saved the tuning to " + view.save_as;
+            } catch (const ag::Error& e) {
+                view.status = std::string("save failed: ") + e.what();
+            }
+        };
+    for (const std::string& path : session.presets()) {
+        ImGui::PushID(path.c_str());
+        const bool b = view.split && view.compare_preset == path;
+        if (ImGui::SmallButton(b ? "B (shown)" : "as B")) {
+            view.compare_preset = b ? "" : path;
+            view.split = !b;
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("show it left of the A/B divider");
+        ImGui::SameLine();
+        if (ImGui::Selectable(path.c_str()))
+            action = [&session, path] { session.load_preset(path); };
+        ImGui::PopID();
+    }
+}
+
 bool Overlay::build(GraphSession& session, ViewState& view) {
     ImGui_ImplVulkan_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     bool changed = false;
-    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(340, 0), ImGuiCond_FirstUseEver);
-    ImGui::Begin("afterglow");
+    // Debian's Dear ImGui 1.86 has no docking branch: the panel is docked by hand, full
+    // height at the left or right edge under the menu bar, resizable by its inner edge.
+    float menu_height = 0;
+    if (ImGui::BeginMainMenuBar()) {
+        if (ImGui::BeginMenu("View")) {
+            if (ImGui::MenuItem("Hide the UI", "H")) view.ui_visible = false;
+            if (ImGui::MenuItem("Panel at the right", nullptr, view.panel_right))
+                view.panel_right = !view.panel_right;
+            ImGui::MenuItem("Pixel probe (click a pixel)", nullptr, &view.probe);
+            ImGui::MenuItem("Graph on", "G", &view.graph_on);
+            ImGui::MenuItem("A/B split", "B", &view.split);
+            ImGui::EndMenu();
+        }
+        menu_height = ImGui::GetWindowSize().y;
+        ImGui::EndMainMenuBar();
+    }
+    const ImVec2 display = ImGui::GetIO().DisplaySize;
+    const float max_width = std::max(120.0f, display.x - 40.0f);
+    view.panel_width = std::clamp(view.panel_width, 120.0f, max_width);
+    ImGui::SetNextWindowPos(
+        ImVec2(view.panel_right ? display.x - view.panel_width : 0.0f, menu_height));
+    ImGui::SetNextWindowSize(ImVec2(view.panel_width, display.y - menu_height));
+    ImGui::SetNextWindowSizeConstraints(ImVec2(120, display.y - menu_height),
+                                        ImVec2(max_width, display.y - menu_height));
+    ImGui::Begin("afterglow", nullptr,
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse |
+                     ImGuiWindowFlags_NoTitleBar);
     ImGui::TextWrapped("%s", session.graph_path().c_str());
     ImGui::Checkbox("graph on (G)", &view.graph_on);
     ImGui::SameLine();
     ImGui::Checkbox("A/B split (B)", &view.split);
     if (view.split) {
-        const std::string shown =
-            view.compare_node.empty() ? "raw scene colour" : view.compare_node + "'s input";
+        const std::string shown = !view.compare_preset.empty() ? view.compare_preset
+                                  : view.compare_node.empty()  ? "raw scene colour"
+                                                               : view.compare_node + "'s input";
         if (ImGui::BeginCombo("left side", shown.c_str())) {
-            if (ImGui::Selectable("raw scene colour", view.compare_node.empty()))
+            if (ImGui::Selectable("raw scene colour", view.compare_node.empty())) {
                 view.compare_node.clear();
+                view.compare_preset.clear();
+            }
             for (const ag::config::NodeDesc& n : session.config().nodes)
                 if (n.type != "gamma" &&
-                    ImGui::Selectable((n.id + "'s input").c_str(), view.compare_node == n.id))
+                    ImGui::Selectable((n.id + "'s input").c_str(), view.compare_node == n.id)) {
                     view.compare_node = n.id;
+                    view.compare_preset.clear();
+                }
             ImGui::EndCombo();
         }
     }
@@ -222,11 +339,21 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
     }
     if (!view.status.empty()) ImGui::TextWrapped("%s", view.status.c_str());
     if (!view.playback.empty()) ImGui::TextWrapped("%s", view.playback.c_str());
+    if (view.probe && ImGui::CollapsingHeader("Pixel probe", ImGuiTreeNodeFlags_DefaultOpen))
+        probe(view);
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) timings(session, view);
+    std::function<void()> action; // a reset, undo or preset: it rebuilds by itself
+    if (ImGui::CollapsingHeader("Presets and history", ImGuiTreeNodeFlags_DefaultOpen))
+        presets(session, view, action);
     if (ImGui::CollapsingHeader("Nodes", ImGuiTreeNodeFlags_DefaultOpen))
-        changed = node_widgets(session);
+        changed = node_widgets(session, action);
     if (ImGui::CollapsingHeader("Plan")) plan(session);
+    view.panel_width = ImGui::GetWindowSize().x; // the user's resize, kept for the session
     ImGui::End();
+    if (action) {
+        action();
+        changed = false; // built already (or refused, with the message in last_error())
+    }
     if (view.split) {
         // The divider: a thin draggable handle across the whole height.
         const ImVec2 size = ImGui::GetIO().DisplaySize;
@@ -240,6 +367,25 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
         if (!ImGui::IsMouseDown(0)) view.dragging_divider = false;
         if (view.dragging_divider && size.x > 0)
             view.divider = std::clamp(mouse.x / size.x, 0.0f, 1.0f);
+    }
+    if (view.probe) {
+        // A click on the image (not on the UI, not on the divider) picks the pixel; a cross
+        // marks it.
+        const ImVec2 mouse = ImGui::GetIO().MousePos;
+        const ImVec2 size = ImGui::GetIO().DisplaySize;
+        if (ImGui::IsMouseClicked(0) && !ImGui::GetIO().WantCaptureMouse &&
+            !view.dragging_divider && mouse.x >= 0 && mouse.y >= 0 && mouse.x < size.x &&
+            mouse.y < size.y)
+            view.probe_pixel = {uint32_t(mouse.x), uint32_t(mouse.y)};
+        const ImVec2 c(float(view.probe_pixel[0]) + 0.5f, float(view.probe_pixel[1]) + 0.5f);
+        ImDrawList* dl = ImGui::GetForegroundDrawList();
+        for (const ImU32 col : {IM_COL32(0, 0, 0, 220), IM_COL32(255, 255, 255, 255)}) {
+            const float w = col == IM_COL32(0, 0, 0, 220) ? 3.0f : 1.0f;
+            dl->AddLine(ImVec2(c.x - 9, c.y), ImVec2(c.x - 3, c.y), col, w);
+            dl->AddLine(ImVec2(c.x + 3, c.y), ImVec2(c.x + 9, c.y), col, w);
+            dl->AddLine(ImVec2(c.x, c.y - 9), ImVec2(c.x, c.y - 3), col, w);
+            dl->AddLine(ImVec2(c.x, c.y + 3), ImVec2(c.x, c.y + 9), col, w);
+        }
     }
     ImGui::Render();
     return changed;

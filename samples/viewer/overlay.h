@@ -7,6 +7,8 @@
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/presenter.h"
 
+#include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,15 +16,26 @@ namespace viewer {
 
 // What the overlay shows and lets the user change besides the graph itself.
 struct ViewState {
-    bool graph_on = true;     // off: the raw scene colour (every node bypassed but gamma)
-    bool split = false;       // A/B: B left of the divider, the graph's output right
-    std::string compare_node; // B: this node's input; empty: the raw scene colour
-    float divider = 0.5f;     // of the window's width
+    bool ui_visible = true;     // H or the View menu: the menu bar and the panel, or nothing
+    float panel_width = 360;    // the docked panel's width (dragging its edge resizes it)
+    bool panel_right = false;   // docked to the window's right edge instead of its left
+    bool graph_on = true;       // off: the raw scene colour (every node bypassed but gamma)
+    bool split = false;         // A/B: B left of the divider, the graph's output right
+    std::string compare_node;   // B: this node's input; empty: the raw scene colour
+    std::string compare_preset; // B: this preset file instead (tuning against tuning)
+    std::string save_as;        // the "Save as" path field
+    float divider = 0.5f;       // of the window's width
     bool dragging_divider = false;
     double present_ms = 0; // present-to-present, smoothed
     double source_ms = 0;  // recording the graph(s) on the CPU, last frame
     std::string status;    // the last save / screenshot message
     std::string playback;  // a sequence: the frame shown, the rate, paused or not
+    // The pixel probe: on (the graph is built with its taps), the pixel a click picked, and
+    // the last values read back (RecordedFrames::probe_samples) with the pixel they are of.
+    bool probe = false;
+    std::array<uint32_t, 2> probe_pixel = {0, 0};
+    std::vector<ProbeSample> probe_samples;
+    std::array<uint32_t, 2> probe_samples_pixel = {0, 0};
 };
 
 class Overlay {
@@ -41,9 +54,12 @@ class Overlay {
     void set_image_count(uint32_t n);
 
   private:
-    bool node_widgets(GraphSession& session);
+    // `action`: a reset asked for, run once the widgets no longer hold the config.
+    bool node_widgets(GraphSession& session, std::function<void()>& action);
+    void presets(GraphSession& session, ViewState& view, std::function<void()>& action);
     void timings(const GraphSession& session, const ViewState& view);
     void plan(const GraphSession& session);
+    void probe(const ViewState& view);
     Presenter& presenter_;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
     uint32_t image_count_ = 0;

@@ -21,10 +21,16 @@ RecordedFrames::~RecordedFrames() {
     destroy(out_b_);
     for (auto& [name, t] : in_)
         destroy(t);
-    for (Staging& st : staging_) {
+    for (auto& [name, t] : probe_images_)
+        destroy(t);
+    auto free_staging = [&](Staging& st) {
         if (st.buffer) vkDestroyBuffer(presenter_.device(), st.buffer, nullptr);
         if (st.memory) vkFreeMemory(presenter_.device(), st.memory, nullptr);
-    }
+    };
+    for (Staging& st : staging_)
+        free_staging(st);
+    for (ProbeSlot& ps : probe_slots_)
+        free_staging(ps.buffer);
 }
 
 void RecordedFrames::make(Target& t, uint32_t w, uint32_t h, VkFormat format,
@@ -161,30 +167,98 @@ void RecordedFrames::record_input_copies(VkCommandBuffer cmd) {
     }
 }
 
+void RecordedFrames::ensure(Target& t, uint32_t w, uint32_t h, VkFormat format,
+                            VkImageUsageFlags usage) {
+    if (t.width == w && t.height == h && t.format == format) return;
+    // Only after a rebuild, which already waited for the device (the first frame has
+    // nothing to destroy: no wait).
+    if (t.image) presenter_.wait_idle();
+    destroy(t);
+    make(t, w, h, format, usage);
+}
+
+// One texel of each tap's image into this frame slot's buffer, after the graph (which left
+// them in TRANSFER_SRC_OPTIMAL for the copy stage); read after this slot's next fence wait.
+void RecordedFrames::record_probe_copies(VkCommandBuffer cmd, uint32_t slot,
+                                         std::array<uint32_t, 2> pixel) {
+    ProbeSlot& ps = probe_slots_[slot];
+    const std::vector<ProbeTap>& taps = session_.probe_taps();
+    if (taps.empty() || pixel[0] >= session_.width() || pixel[1] >= session_.height()) return;
+    presenter_.ensure_buffer(ps.buffer.buffer, ps.buffer.memory, ps.buffer.map, ps.buffer.size,
+                             16 * taps.size(), VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    ps.pixel = pixel;
+    const ag::Pipeline& p = session_.pipeline();
+    for (size_t i = 0; i < taps.size(); ++i) {
+        ProbeSample sample;
+        sample.tap = taps[i];
+        sample.format = p.host_format(taps[i].output);
+        ps.copied.push_back(sample);
+        if (!probe_texel_bytes(sample.format)) continue; // shown as its format, no value
+        const VkImage image = taps[i].output == session_.output_name()
+                                  ? out_main_.image
+                                  : probe_images_.at(taps[i].output).image;
+        VkBufferImageCopy region{};
+        region.bufferOffset = 16 * i;
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageOffset = {int32_t(pixel[0]), int32_t(pixel[1]), 0};
+        region.imageExtent = {1, 1, 1};
+        vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, ps.buffer.buffer,
+                               1, &region);
+    }
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    d.memoryBarrierCount = 1;
+    d.pMemoryBarriers = &mb;
+    vkCmdPipelineBarrier2(cmd, &d);
+}
+
+// The slot's frame has finished (its fence was waited on): decode what it copied.
+void RecordedFrames::collect_probe(uint32_t slot) {
+    ProbeSlot& ps = probe_slots_[slot];
+    if (ps.copied.empty()) return;
+    const auto* bytes = static_cast<const uint8_t*>(ps.buffer.map);
+    for (size_t i = 0; i < ps.copied.size(); ++i)
+        ps.copied[i].rgba = decode_texel(ps.copied[i].format, bytes + 16 * i);
+    probe_samples_ = std::move(ps.copied);
+    probe_pixel_ = ps.pixel;
+    ps.copied.clear();
+}
+
+void RecordedFrames::collect_all_probes() {
+    collect_probe(last_slot_);
+}
+
 Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out,
                                 const FrameValues& values) {
     const std::string& name = session_.output_name();
     const VkFormat format = p.host_format(name);
     const uint32_t w = session_.width(), h = session_.height();
-    if (out.width != w || out.height != h || out.format != format) {
-        // Only after a rebuild, which already waited for the device (the first frame has
-        // nothing to destroy: no wait).
-        if (out.image) presenter_.wait_idle();
-        destroy(out);
+    if (out.format != format) {
         VkFormatProperties fp;
         vkGetPhysicalDeviceFormatProperties(presenter_.physical_device(), format, &fp);
         if (!(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_BLIT_SRC_BIT))
             ag::fail_runtime("afterglow-view: the graph's output format " + std::to_string(format) +
                              " cannot be blitted on this device");
-        make(out, w, h, format, VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
     }
+    ensure(out, w, h, format, VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    std::map<std::string, ag::graph::HostImage> images = {{name, {out.image, out.view}}};
+    if (&p == &session_.pipeline())
+        for (const ProbeTap& t : session_.probe_taps())
+            if (t.output != name) {
+                Target& pt = probe_images_[t.output];
+                ensure(pt, w, h, p.host_format(t.output), VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+                images[t.output] = {pt.image, pt.view};
+            }
     const uint64_t n = session_.next_frame(p);
     // Frame n - 2 used the slot frame n takes; the presenter has waited for its fence.
     if (&p == &session_.pipeline() && n >= 2) {
         std::vector<ag::graph::PassTiming> t = p.frame_timings(n - 2);
         if (!t.empty()) session_.set_timings(std::move(t));
     }
-    std::map<std::string, ag::graph::HostImage> images = {{name, {out.image, out.view}}};
     for (const auto& [slot, t] : in_)
         images[slot] = {t.image, t.view};
     p.record(cmd, n, images, values.dt_s, values.shot_frame, session_.camera_pose());
@@ -195,8 +269,12 @@ Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& ou
 std::vector<Blit> RecordedFrames::record(VkCommandBuffer cmd, ag::Pipeline* main, ag::Pipeline* b,
                                          float divider, const FrameValues& values) {
     std::vector<Blit> blits;
+    const uint32_t slot = presenter_.frame_slot();
+    collect_probe(slot); // the frame this slot held has finished
+    last_slot_ = slot;
     if (pending_) record_input_copies(cmd);
     if (main) blits.push_back(record_one(cmd, *main, out_main_, values));
+    if (main == &session_.pipeline() && values.probe) record_probe_copies(cmd, slot, *values.probe);
     if (b) {
         Blit left = record_one(cmd, *b, out_b_, values);
         if (main) {

@@ -9,7 +9,9 @@
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/presenter.h"
 
+#include <array>
 #include <map>
+#include <optional>
 #include <string>
 
 namespace viewer {
@@ -20,6 +22,8 @@ struct FrameValues {
     // film_grain's noise frame (FrameInputs::shot_frame): the presented frame's number, so
     // the grain moves as in a played shot.
     uint32_t shot_frame = 0;
+    // The pixel probe's pixel (window coordinates), when the session's probe is on.
+    std::optional<std::array<uint32_t, 2>> probe;
 };
 
 class RecordedFrames {
@@ -42,6 +46,12 @@ class RecordedFrames {
     // input images at the start of the next recorded frame, copied from that frame slot's
     // staging buffer behind a barrier after the earlier frames' reads: no wait.
     void set_input(const ag::FrameInputs& frame);
+    // The probe's values after each node, from the last recorded frame whose fence has been
+    // waited on (two frames back; after wait_idle(), call collect_all_probes() first to get
+    // the very last one), and the pixel they are of.
+    const std::vector<ProbeSample>& probe_samples() const { return probe_samples_; }
+    std::array<uint32_t, 2> probe_pixel() const { return probe_pixel_; }
+    void collect_all_probes(); // the device is idle: take the last frame's copies
 
   private:
     struct Target {
@@ -53,7 +63,11 @@ class RecordedFrames {
     };
     void make(Target& t, uint32_t w, uint32_t h, VkFormat format, VkImageUsageFlags usage);
     void destroy(Target& t);
+    // `t` as a w x h image of `format` (recreated after a rebuild, which waited for the device).
+    void ensure(Target& t, uint32_t w, uint32_t h, VkFormat format, VkImageUsageFlags usage);
     Blit record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out, const FrameValues& values);
+    void record_probe_copies(VkCommandBuffer cmd, uint32_t slot, std::array<uint32_t, 2> pixel);
+    void collect_probe(uint32_t slot);
     void upload_inputs();
     // The slot's pixels as the texels of the host image bound to `name` (r32f or rgba32f).
     static std::vector<float> texels(const ag::FrameInputs& f, const std::string& slot,
@@ -73,6 +87,18 @@ class RecordedFrames {
     const ag::FrameInputs* pending_ = nullptr; // set_input's frame, not yet copied
     Staging staging_[Presenter::kFramesInFlight];
     uint64_t recorded_ = 0;
+    // The probe: an image per tap (but the graph's output, which has one), and per frame
+    // slot the 1x1 copies' buffer (16 bytes a tap) and what was copied into it.
+    std::map<std::string, Target> probe_images_;
+    struct ProbeSlot {
+        Staging buffer;
+        std::vector<ProbeSample> copied;
+        std::array<uint32_t, 2> pixel = {0, 0};
+    };
+    ProbeSlot probe_slots_[Presenter::kFramesInFlight];
+    std::vector<ProbeSample> probe_samples_;
+    std::array<uint32_t, 2> probe_pixel_ = {0, 0};
+    uint32_t last_slot_ = 0;
 };
 
 } // namespace viewer

@@ -1,7 +1,8 @@
 #include "samples/viewer/viewer_args.h"
 
-#include "engine/config/config.h"
+#include "engine/base/echo.h"
 #include "engine/base/error.h"
+#include "engine/config/config.h"
 #include "engine/scene/camera_file.h"
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/gltf.h"
@@ -18,9 +19,11 @@ const char* const kViewerUsage = R"(usage:
   afterglow-view [--graph G.json] [--scene scene.glb | --input frame.exr [--camera cam.json]]
                  [--input 'shot/beauty.####.exr' [--frames A-B[xSTEP]] [--fps 24] [--pause-at N]]
                  [--size WxH] [--present fifo|mailbox|immediate] [--frames N]
-                 [--screenshot out.png] [--save tuned.json] [--no-overlay]
-                 [--split [--compare NODE]] [--device NAME|INDEX] [--validation] [--verbose]
-                 [--resize-at N:WxH] [--orbit DEG] [--save-camera cam.json]
+                 [--screenshot out.png [--screenshot-ui]] [--save tuned.json] [--no-overlay]
+                 [--split [--compare NODE | --compare-preset P.json]]
+                 [--device NAME|INDEX] [--validation] [--verbose]
+                 [--resize-at N:WxH] [--orbit DEG] [--save-camera cam.json] [--hide-ui-at N]
+                 [--probe X,Y]
 
 With no --graph: graph-configs/default.json; with neither --scene nor --input: the
 built-in demo scene. --size: the window (default 960x540; an EXR input takes its own size).
@@ -28,13 +31,19 @@ A sequence input (a #### or %04d pattern, or a directory of .exr files; --frames
 picks frames as `afterglow run` does) plays in a loop at --fps (default 24); space pauses,
 --pause-at N pauses before frame N. A scripted run's clock moves 1/60 s per frame.
 --frames N: run N frames and exit; --screenshot: write the last presented frame (with
---frames) or where F12/P write. --resize-at N:WxH: resize the window before frame N (tests).
+--frames) or where F12/P write, without the UI unless --screenshot-ui. --resize-at N:WxH:
+resize the window before frame N (tests).
 --orbit DEG: orbit the camera DEG degrees to the right before every frame after the first
 (a scripted camera move). --save-camera: where C writes the camera as a camera file for
 `afterglow run --camera` (default afterglow-view-camera.json); given, the run's last camera
-is written there at exit too.
-Keys: G graph on/off, B A/B split, S save parameters (to --save, default <graph>.saved.json),
-C save the camera, space pause a sequence, F12/P screenshot, Esc quit. Mouse: left drag orbit, right drag look (+WASDQE fly), wheel dolly.
+is written there at exit too. --probe X,Y: the pixel probe on at pixel X,Y (the View
+menu turns it on, a click picks the pixel); at exit, one line per node with its value.
+--compare-preset P.json: the A/B view's left side is that saved tuning (listed as a preset).
+Ctrl+Z / Ctrl+Y undo and redo every edit.
+Keys: H hide/show the UI (--hide-ui-at N: before frame N), G graph on/off, B A/B split,
+S save parameters (to --save, default <graph>.saved.json), C save the camera, space pause
+a sequence, F12/P screenshot, Esc quit. Mouse: left drag orbit, right drag look (+WASDQE
+fly), wheel dolly.
 Exit codes: 0 done, 2 bad config or arguments, 3 bad input data, 4 no display, no device,
 a Vulkan failure or validation messages.
 )";
@@ -68,12 +77,13 @@ std::string default_graph() {
 
 ViewerArgs parse_viewer_args(int argc, char** argv) {
     ViewerArgs a;
-    const std::vector<std::string> flags = {"--no-overlay", "--validation", "--split", "--verbose",
-                                            "--help"};
+    const std::vector<std::string> flags = {"--no-overlay", "--validation",    "--split",
+                                            "--verbose",    "--screenshot-ui", "--help"};
     const std::vector<std::string> options = {
-        "--graph",  "--scene",       "--input", "--camera",  "--size",      "--present",
-        "--frames", "--screenshot",  "--save",  "--device",  "--resize-at", "--compare",
-        "--orbit",  "--save-camera", "--fps",   "--pause-at"};
+        "--graph",     "--scene",      "--input",      "--camera",        "--size",
+        "--present",   "--frames",     "--screenshot", "--save",          "--device",
+        "--resize-at", "--compare",    "--orbit",      "--save-camera",   "--fps",
+        "--pause-at",  "--hide-ui-at", "--probe",      "--compare-preset"};
     for (int i = 1; i < argc; ++i) {
         const std::string s = argv[i];
         if (s == "--no-overlay")
@@ -84,6 +94,8 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
             a.split = true;
         else if (s == "--verbose")
             a.verbose = true;
+        else if (s == "--screenshot-ui")
+            a.screenshot_ui = true;
         else if (s == "--help" || s == "-h")
             a.help = true;
         else if (std::find(options.begin(), options.end(), s) != options.end()) {
@@ -103,6 +115,8 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
                 a.screenshot = v;
             else if (s == "--compare")
                 a.compare = v;
+            else if (s == "--compare-preset")
+                a.compare_preset = v;
             else if (s == "--save")
                 a.save_path = v;
             else if (s == "--save-camera")
@@ -122,7 +136,17 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
                 a.fps = ag::cli::parse_fps(v);
             else if (s == "--pause-at")
                 a.pause_at = parse_count(s, v);
-            else if (s == "--present") {
+            else if (s == "--hide-ui-at")
+                a.hide_ui_at = parse_count(s, v);
+            else if (s == "--probe") {
+                unsigned long px = 0, py = 0;
+                char comma = 0, extra = 0;
+                if (std::sscanf(v.c_str(), "%lu%c%lu%c", &px, &comma, &py, &extra) != 3 ||
+                    comma != ',' || px > 16383 || py > 16383 || v[0] == '-')
+                    ag::fail_config("--probe " + ag::config::echo(v) +
+                                    ": expected X,Y (pixels from the top left, each 0..16383)");
+                a.probe = std::array<uint32_t, 2>{uint32_t(px), uint32_t(py)};
+            } else if (s == "--present") {
                 if (v == "fifo")
                     a.present_mode = PresentMode::Fifo;
                 else if (v == "mailbox")
@@ -147,6 +171,8 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
     }
     if (!a.scene.empty() && !a.input.empty())
         ag::fail_config("--scene and --input: give one of them");
+    if (!a.compare.empty() && !a.compare_preset.empty())
+        ag::fail_config("--compare and --compare-preset: give one of them");
     if (!a.frame_range.empty() && a.input.empty())
         ag::fail_config("--frames " + a.frame_range +
                         ": a frame range needs a sequence --input (a #### pattern or a directory)");

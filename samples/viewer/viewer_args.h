@@ -5,6 +5,7 @@
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/presenter.h"
 
+#include <array>
 #include <optional>
 #include <string>
 
@@ -14,18 +15,22 @@ extern const char* const kViewerUsage;
 
 struct ViewerArgs {
     std::string graph, scene, input, camera, device, screenshot, save_path;
-    std::string compare;     // --compare NODE: the A/B view's left side is NODE's input
-    std::string save_camera; // --save-camera: where C (and the end of a run) write the camera
-    float orbit_deg = 0;     // --orbit DEG: orbit this far before every frame after the first
+    std::string compare;        // --compare NODE: the A/B view's left side is NODE's input
+    std::string compare_preset; // --compare-preset P.json: the left side is that graph file
+    std::string save_camera;    // --save-camera: where C (and the end of a run) write the camera
+    float orbit_deg = 0;        // --orbit DEG: orbit this far before every frame after the first
     uint32_t width = 960, height = 540;
     PresentMode present_mode = PresentMode::Fifo;
     uint64_t frames = 0;     // --frames N: presented frames, 0: until the window closes
     std::string frame_range; // --frames A-B[xSTEP]: a sequence input's frames (the CLI's)
     double fps = 24;         // --fps: a sequence's playback rate
     uint64_t pause_at = 0;   // --pause-at N: pause before frame N (as the space key; tests)
+    std::optional<std::array<uint32_t, 2>> probe; // --probe X,Y: the pixel probe on, at X,Y
+    uint64_t hide_ui_at = 0; // --hide-ui-at N: hide the UI before frame N (as the H key; tests)
     uint64_t resize_at = 0;
     uint32_t resize_width = 0, resize_height = 0;
     bool overlay = true, validation = false, split = false, verbose = false, help = false;
+    bool screenshot_ui = false; // --screenshot-ui: screenshots with the UI drawn over the frame
 };
 
 // Throws ag::Error (Config) naming the bad argument.

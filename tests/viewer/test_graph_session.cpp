@@ -110,6 +110,98 @@ TEST_F(GraphSessionTest, WidgetEditsToggleAndSaveAsTheOverlayDoes) {
     EXPECT_FALSE(back.nodes[0].enabled);
 }
 
+// Every edit is an undo step: after an operator change, a toggle, a parameter reset, a
+// node reset and a loaded preset, undoing them all saves the first graph byte for byte
+// (and renders it), and redo steps forward again. A failed edit is undone first.
+TEST_F(GraphSessionTest, UndoRestoresTheFirstGraphByteForByte) {
+    viewer::SceneSource src;
+    src.rendered = std::make_unique<ag::scene::Scene>(ag::scene::demo_scene());
+    src.camera = src.rendered->camera;
+    const std::string g = write("g.json", R"({ "version": "1.0", "passes": [
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "scene.color" },
+        "params": { "operator": "reinhard", "white": 3.0 } },
+      { "id": "out", "type": "gamma", "inputs": { "color": "tm.color" } } ],
+      "outputs": { "final": "out.color" } })");
+    viewer::GraphSession s(*ctx, g, std::move(src));
+    s.start(64, 40);
+    auto frame = [&] { return viewer::produce_frame(s.pipeline(), s.source().frame); };
+    auto tm = [&]() -> ag::config::NodeDesc& { return s.config().nodes.at(0); };
+    const std::string first = s.config_text();
+    const viewer::Pixels first_frame = frame();
+    EXPECT_FALSE(s.undo()) << "nothing to undo yet";
+
+    tm().params["operator"] = tm().written_params["operator"] = "aces";
+    ASSERT_TRUE(s.rebuild()) << s.last_error();
+    const std::string aces = s.config_text();
+    tm().enabled = false;
+    ASSERT_TRUE(s.rebuild()) << s.last_error();
+    ASSERT_TRUE(s.reset_param("tm", "white"));
+    EXPECT_EQ(s.config().nodes.at(0).written_params.count("white"), 0u);
+    ASSERT_TRUE(s.reset_node("tm"));
+    EXPECT_TRUE(s.config().nodes.at(0).written_params.empty());
+    const std::string preset = write("preset.json", graph_text("hable", true));
+    ASSERT_TRUE(s.load_preset(preset)) << s.last_error();
+    EXPECT_EQ(s.history().size(), 6u);
+    // A widget's edit that does not build: the first undo takes it back.
+    tm().params["white"] = tm().written_params["white"] = -1.0;
+    EXPECT_FALSE(s.rebuild());
+    ASSERT_TRUE(s.undo());
+    EXPECT_EQ(s.config_text(), ag::config::to_json(ag::config::load_file(preset)).dump(2) + "\n");
+
+    int undos = 0;
+    while (s.undo())
+        ++undos;
+    EXPECT_EQ(undos, 5);
+    const std::string back = (dir_ / "back.json").string();
+    s.save(back);
+    std::ifstream in(back, std::ios::binary);
+    const std::string saved((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(saved, first);
+    EXPECT_NE(saved.find("reinhard"), std::string::npos);
+    EXPECT_LE(max_diff(frame(), first_frame), 0);
+    ASSERT_TRUE(s.redo());
+    EXPECT_EQ(s.config_text(), aces);
+    // A new edit after an undo drops the redo steps.
+    tm().params["operator"] = tm().written_params["operator"] = "hable";
+    ASSERT_TRUE(s.rebuild());
+    EXPECT_FALSE(s.redo());
+}
+
+// Presets are plain graph files: each saved tuning passes `afterglow validate`, loads back
+// to the same graph (text and image), and renders in the CLI as in the session.
+TEST_F(GraphSessionTest, PresetsRoundTripThroughValidate) {
+    viewer::SceneSource src;
+    src.rendered = std::make_unique<ag::scene::Scene>(ag::scene::demo_scene());
+    src.camera = src.rendered->camera;
+    viewer::GraphSession s(*ctx, write("g.json", graph_text("reinhard", true)), std::move(src));
+    s.start(64, 40);
+    auto frame = [&] { return viewer::produce_frame(s.pipeline(), s.source().frame); };
+    auto tm = [&]() -> ag::config::NodeDesc& { return s.config().nodes.at(0); };
+    const std::string a = (dir_ / "a.json").string(), b = (dir_ / "b.json").string();
+    tm().params["operator"] = tm().written_params["operator"] = "aces";
+    ASSERT_TRUE(s.rebuild());
+    s.save_as(a);
+    const std::string a_text = s.config_text();
+    const viewer::Pixels a_frame = frame();
+    tm().params["operator"] = tm().written_params["operator"] = "hable";
+    tm().enabled = false;
+    ASSERT_TRUE(s.rebuild());
+    s.save_as(b);
+    EXPECT_EQ(s.presets(), (std::vector<std::string>{a, b}));
+    for (const std::string& p : {a, b}) {
+        const auto v = ag::test::run_cli({"validate", p});
+        EXPECT_EQ(v.status, 0) << p << ": " << v.out;
+    }
+    ASSERT_TRUE(s.load_preset(a)) << s.last_error();
+    EXPECT_EQ(s.config_text(), a_text);
+    EXPECT_LE(max_diff(frame(), a_frame), 0);
+    EXPECT_LE(max_diff(a_frame, cli(graph_text("aces", true))), 1);
+    // A file that is not a graph is refused and the tuning stays.
+    EXPECT_FALSE(s.load_preset(write("bad.json", "{ \"version\": \"1.0\" }")));
+    EXPECT_NE(s.last_error().find("bad.json"), std::string::npos) << s.last_error();
+    EXPECT_EQ(s.config_text(), a_text);
+}
+
 // The camera's pose as per-frame data: a move between frames changes the next frame
 // without a rebuild (the build count stays), and that frame equals a fresh build at the
 // new camera (the oracle: a pipeline that baked nothing but the new camera). The graph

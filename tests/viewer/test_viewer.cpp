@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -177,14 +178,96 @@ TEST_F(Viewer, DemoSceneFewFramesValidationCleanAndMatchesCli) {
 // it really is drawn: the screenshot differs from the bare frame.
 TEST_F(Viewer, OverlayDrawsWithoutValidationMessages) {
     const std::string shot = file("view.png"), bare = file("bare.png");
-    const auto v =
-        run_command(viewer_command({"--size", "320x200", "--frames", "3", "--screenshot", shot}));
+    const auto v = run_command(viewer_command(
+        {"--size", "320x200", "--frames", "3", "--screenshot", shot, "--screenshot-ui"}));
     ASSERT_EQ(v.status, 0) << v.out;
     EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
     const auto b = run_command(viewer_command(
         {"--size", "320x200", "--frames", "1", "--no-overlay", "--screenshot", bare}));
     ASSERT_EQ(b.status, 0) << b.out;
     EXPECT_GT(max_code_difference(ag::read_png(shot), ag::read_png(bare)), 32);
+}
+
+// The UI (menu bar and docked panel) is left out of --screenshot unless --screenshot-ui
+// asks for it (the frame is read before the overlay draws), and H (--hide-ui-at, its
+// scripted twin) hides it from the screen: the screenshot with the UI is then the bare
+// frame. A graph without temporal nodes, so frames 1 and 3 are the same image.
+TEST_F(Viewer, UiHidesAndIsLeftOutOfScreenshots) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    auto shot = [&](const std::string& name, std::vector<std::string> extra) {
+        std::vector<std::string> args = {"--graph",  graph, "--size",       "320x200",
+                                         "--frames", "3",   "--screenshot", file(name)};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const auto v = run_command(viewer_command(args));
+        EXPECT_EQ(v.status, 0) << v.out;
+        EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+        return ag::read_png(file(name));
+    };
+    const ag::Image bare = shot("bare.png", {"--no-overlay"});
+    EXPECT_LE(max_code_difference(shot("no_ui.png", {}), bare), 1);
+    EXPECT_GT(max_code_difference(shot("ui.png", {"--screenshot-ui"}), bare), 32);
+    EXPECT_LE(
+        max_code_difference(shot("hidden.png", {"--screenshot-ui", "--hide-ui-at", "1"}), bare), 1);
+}
+
+// The pixel probe (--probe X,Y: as a click picks it) prints the pixel's value after each
+// node, read back as one texel per node output. The oracle: `afterglow run` of the same
+// graph with each node's colour declared as an output, written as EXR (half floats: the
+// nodes' rgba16f values exactly; gamma's fp32 output rounded, so 2^-10 relative is allowed)
+// and the final PNG (gamma's display code: equal). The pixel matters: another pixel's CLI
+// value differs.
+TEST_F(Viewer, PixelProbeShowsEachNodesValueAsTheCliWritesIt) {
+    const std::string nodes = R"({ "version": "1.0", "passes": [
+      { "id": "ex", "type": "exposure", "inputs": { "color": "scene.color" },
+        "params": { "mode": "fixed", "compensation_ev": 1.0 } },
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "ex.color" } },
+      { "id": "out", "type": "gamma", "inputs": { "color": "tm.color" } } ],
+      "outputs": { "final": "out.color")";
+    const std::string graph = write("g.json", nodes + " } }");
+    const std::string taps =
+        write("taps.json", nodes + R"(, "ex": "ex.color", "tm": "tm.color" } })");
+    ASSERT_EQ(
+        run_cli({"run", "--graph", taps, "--size", "96x64", "--output", "final=" + file("f.png"),
+                 "--output", "ex=" + file("ex.exr"), "--output", "tm=" + file("tm.exr")})
+            .status,
+        0);
+    const uint32_t x = 40, y = 30;
+    const auto v = run_command(viewer_command({"--graph", graph, "--size", "96x64", "--frames", "3",
+                                               "--no-overlay", "--probe", "40,30"}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    // "probe 40,30 after ex (exposure): linear r g b, ..., display code a b c"
+    auto probed = [&](const std::string& node, const char* field, int n) {
+        const std::string head = "probe 40,30 after " + node + " (";
+        const size_t at = v.out.find(head);
+        EXPECT_NE(at, std::string::npos) << v.out;
+        std::array<double, 3> got = {NAN, NAN, NAN};
+        if (at == std::string::npos) return got;
+        const size_t f = v.out.find(field, at);
+        const std::string fmt = std::string(field) + (n == 3 ? " %lf %lf %lf" : "");
+        EXPECT_EQ(std::sscanf(v.out.c_str() + f, fmt.c_str(), &got[0], &got[1], &got[2]), 3)
+            << v.out.substr(at, 200);
+        return got;
+    };
+    for (const std::string node : {"ex", "tm"}) {
+        const ag::ExrFrame exr = ag::read_exr(file(node + ".exr"));
+        const size_t i = size_t(y) * exr.width + x, other = 5 * exr.width + 10;
+        const std::array<double, 3> got = probed(node, "linear", 3);
+        int c = 0;
+        for (const char* ch : {"R", "G", "B"}) {
+            const double want = exr.channels.at(ch)[i];
+            EXPECT_NEAR(got[size_t(c)], want, std::ldexp(std::max(1.0, std::fabs(want)), -10))
+                << node << "." << ch;
+            ++c;
+        }
+        EXPECT_GT(std::fabs(exr.channels.at("G")[other] - exr.channels.at("G")[i]), 1e-3);
+    }
+    const ag::Image png = ag::read_png(file("f.png"));
+    const std::array<double, 3> code = probed("out", "display code", 3);
+    for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(int(code[size_t(c)]), int(std::lround(png.at(x, y)[c] * 255.0f))) << c;
+    // The exposure node's output is not the tone-mapped one (the taps are apart).
+    EXPECT_GT(std::fabs(probed("ex", "linear", 3)[1] - probed("tm", "linear", 3)[1]), 1e-3);
 }
 
 // Edits the graph file while the viewer runs: a new tone-mapping operator shows in the
@@ -301,6 +384,14 @@ TEST_F(Viewer, SplitViewComparesAChosenNodesInput) {
     const auto bad = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --graph " +
                                  shell_quote(graph) + " --compare nope --split --frames 1");
     EXPECT_EQ(bad.status, 2) << bad.out;
+}
+
+// --compare-preset: the left side is a saved tuning (a preset file), the right the graph:
+// A/B between two tunings, each half the CLI's image of its file.
+TEST_F(Viewer, SplitViewComparesTwoPresets) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    const std::string b = write("b.json", tonemap_graph("reinhard"));
+    expect_split(graph, b, {"--compare-preset", b});
 }
 
 // A camera moving between frames is per-frame data of the recorded path (the pose in the
