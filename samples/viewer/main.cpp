@@ -68,6 +68,31 @@ void save_camera(const ag::scene::Camera& camera, const std::string& path, ViewS
     print_line(std::cerr, "afterglow-view: " + view.status);
 }
 
+void show_error_image(const ErrorMeasure& m, ErrorView mode, RecordedFrames& frames) {
+    if (mode != ErrorView::Image)
+        frames.show_image(mode == ErrorView::Flip ? m.heat_rgba : m.difference_rgba, m.width,
+                          m.height);
+}
+
+// The error view's numbers (afterglow compare's) into the overlay, and its image.
+std::optional<ErrorMeasure> show_error(const Reference& ref, const ag::Image& frame,
+                                       ViewState& view, RecordedFrames& frames) {
+    if (frame.width != ref.image.width || frame.height != ref.image.height) {
+        view.error_text = ag::config::echo(ref.path) + ": " + std::to_string(ref.image.width) +
+                          "x" + std::to_string(ref.image.height) + ", the frame " +
+                          std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                          ": no error view at another size";
+        return std::nullopt;
+    }
+    ErrorMeasure m = measure_error(ref, frame);
+    char s[160];
+    std::snprintf(s, sizeof s, ": rmse %.6g, flip_mean %.6g (%s)", m.rmse, m.flip_mean,
+                  m.linear ? "linear light, HDR-FLIP" : "display values, LDR-FLIP");
+    view.error_text = ag::config::echo(ref.path) + s;
+    show_error_image(m, view.error_view, frames);
+    return m;
+}
+
 double median(std::vector<double> v) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
@@ -87,6 +112,18 @@ int run(const ViewerArgs& args) {
     if (!args.compare.empty() && !probe.find(args.compare))
         ag::fail_config("--compare " + args.compare + ": the graph has no node of that id");
     if (!args.compare_preset.empty()) ag::config::load_file(args.compare_preset);
+    std::optional<Reference> reference;
+    if (!args.reference.empty()) {
+        reference = load_reference(args.reference);
+        const uint32_t w = source.rendered ? args.width : source.width;
+        const uint32_t h = source.rendered ? args.height : source.height;
+        if (reference->image.width != w || reference->image.height != h)
+            ag::fail_config("--reference " + ag::config::echo(args.reference) + " is " +
+                            std::to_string(reference->image.width) + "x" +
+                            std::to_string(reference->image.height) + ", the frame " +
+                            std::to_string(w) + "x" + std::to_string(h) +
+                            " (the error view needs the same size)");
+    }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
@@ -140,6 +177,12 @@ int run(const ViewerArgs& args) {
     view.compare_node = args.compare;
     view.compare_preset = args.compare_preset;
     view.save_as = args.save_path;
+    view.has_reference = reference.has_value();
+    view.error_view = args.error_view;
+    // The error view's last measure (re-shown when the mode changes) and when it was taken.
+    std::optional<ErrorMeasure> measured;
+    ErrorView shown_view = view.error_view;
+    Clock::time_point last_measure{};
     if (!args.compare_preset.empty()) session.add_preset(args.compare_preset);
     view.probe = args.probe.has_value();
     if (args.probe) view.probe_pixel = *args.probe;
@@ -217,6 +260,12 @@ int run(const ViewerArgs& args) {
         values.dt_s = frame == 0 ? 1.0f / 60.0f : dt;
         values.shot_frame = uint32_t(frame);
         if (view.probe) values.probe = view.probe_pixel;
+        // The error view: a copy of the output every frame of a scripted run, else twice a
+        // second (FLIP on the CPU costs far more than a frame here).
+        values.copy_output =
+            reference && (args.frames || now - last_measure > std::chrono::milliseconds(500));
+        if (values.copy_output) last_measure = now;
+        values.show_image = reference && view.error_view != ErrorView::Image;
         if (player) {
             if (args.pause_at && frame == args.pause_at) player->toggle_pause();
             // A scripted run's clock: 1/60 s a frame, so tests see what a 60 Hz display does.
@@ -284,6 +333,14 @@ int run(const ViewerArgs& args) {
             if (w == 0 || h == 0) glfwWaitEventsTimeout(0.1);
             continue;
         }
+        if (ag::Image out; reference && frames.take_output(out)) {
+            measured = show_error(*reference, out, view, frames);
+            shown_view = view.error_view;
+        }
+        if (measured && shown_view != view.error_view) {
+            shown_view = view.error_view;
+            show_error_image(*measured, view.error_view, frames);
+        }
         const Clock::time_point presented = Clock::now();
         if (last_present != Clock::time_point{}) {
             present_ms.push_back(
@@ -313,9 +370,13 @@ int run(const ViewerArgs& args) {
     }
     const uint64_t loop_waits = presenter.device_waits() - waits_before_loop;
     presenter.wait_idle();
+    if (args.probe || reference) frames.collect_all_probes(); // the last frame's copies
+    if (ag::Image out; reference && frames.take_output(out)) {
+        show_error(*reference, out, view, frames);
+        std::printf("afterglow-view: error against %s\n", view.error_text.c_str());
+    }
     if (args.probe) {
         // The last frame's values (tests/viewer compares them with the CLI's node outputs).
-        frames.collect_all_probes();
         const std::array<uint32_t, 2> px = frames.probe_pixel();
         for (const ProbeSample& s : frames.probe_samples())
             std::printf("afterglow-view: probe %u,%u after %s\n", px[0], px[1], s.text().c_str());

@@ -339,6 +339,13 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
     }
     if (!view.status.empty()) ImGui::TextWrapped("%s", view.status.c_str());
     if (!view.playback.empty()) ImGui::TextWrapped("%s", view.playback.c_str());
+    if (view.has_reference &&
+        ImGui::CollapsingHeader("Error view", ImGuiTreeNodeFlags_DefaultOpen)) {
+        int mode = int(view.error_view);
+        ImGui::Combo("shown", &mode, "the image\0difference x4\0FLIP heat map\0");
+        view.error_view = ErrorView(mode);
+        ImGui::TextWrapped("%s", view.error_text.c_str());
+    }
     if (view.probe && ImGui::CollapsingHeader("Pixel probe", ImGuiTreeNodeFlags_DefaultOpen))
         probe(view);
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) timings(session, view);

@@ -4,6 +4,7 @@
 // config and the node registry's parameter tables: an enable toggle per node, a widget per
 // parameter (finite ranges: sliders with the unit; enums: combo boxes; booleans:
 // checkboxes), the per-pass GPU times, the plan and the last error.
+#include "samples/viewer/error_view.h"
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/presenter.h"
 
@@ -36,6 +37,10 @@ struct ViewState {
     std::array<uint32_t, 2> probe_pixel = {0, 0};
     std::vector<ProbeSample> probe_samples;
     std::array<uint32_t, 2> probe_samples_pixel = {0, 0};
+    // The error view (--reference): what replaces the frame, and the numbers.
+    bool has_reference = false;
+    ErrorView error_view = ErrorView::Flip;
+    std::string error_text;
 };
 
 class Overlay {

@@ -1,6 +1,7 @@
 #include "samples/viewer/pixel_probe.h"
 
 #include "engine/io/half.h"
+#include "engine/metrics/colour.h"
 #include "engine/nodes/node.h"
 
 #include <algorithm>
@@ -83,21 +84,10 @@ std::array<float, 4> decode_texel(VkFormat format, const uint8_t* b) {
     return v;
 }
 
-namespace {
-// IEC 61966-2-1 (sRGB) transfer function and its inverse, in double.
-double srgb_encode(double v) {
-    v = std::clamp(v, 0.0, 1.0);
-    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
-}
-double srgb_decode(double v) {
-    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
-}
-} // namespace
-
 std::array<float, 3> ProbeSample::linear() const {
     std::array<float, 3> l;
     for (size_t c = 0; c < 3; ++c)
-        l[c] = display_encoded() ? float(srgb_decode(rgba[c])) : rgba[c];
+        l[c] = display_encoded() ? float(ag::metrics::srgb_to_linear(rgba[c])) : rgba[c];
     return l;
 }
 
@@ -115,8 +105,9 @@ std::array<int, 3> ProbeSample::display_code() const {
     std::array<int, 3> code;
     for (size_t c = 0; c < 3; ++c) {
         // As `afterglow run` writes a PNG: round(clamp(v, 0, 1) * 255).
-        const double d =
-            display_encoded() ? std::clamp(double(rgba[c]), 0.0, 1.0) : srgb_encode(rgba[c]);
+        const double d = display_encoded()
+                             ? std::clamp(double(rgba[c]), 0.0, 1.0)
+                             : ag::metrics::linear_to_srgb(std::clamp(double(rgba[c]), 0.0, 1.0));
         code[c] = int(std::lround(d * 255.0));
     }
     return code;

@@ -31,6 +31,11 @@ RecordedFrames::~RecordedFrames() {
         free_staging(st);
     for (ProbeSlot& ps : probe_slots_)
         free_staging(ps.buffer);
+    for (OutputSlot& os : output_slots_)
+        free_staging(os.buffer);
+    for (Staging& st : shown_staging_)
+        free_staging(st);
+    destroy(shown_);
 }
 
 void RecordedFrames::make(Target& t, uint32_t w, uint32_t h, VkFormat format,
@@ -167,6 +172,21 @@ void RecordedFrames::record_input_copies(VkCommandBuffer cmd) {
     }
 }
 
+namespace {
+// The copies' writes visible to the host once the frame's fence has been waited on.
+void host_read_barrier(VkCommandBuffer cmd) {
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    d.memoryBarrierCount = 1;
+    d.pMemoryBarriers = &mb;
+    vkCmdPipelineBarrier2(cmd, &d);
+}
+} // namespace
+
 void RecordedFrames::ensure(Target& t, uint32_t w, uint32_t h, VkFormat format,
                             VkImageUsageFlags usage) {
     if (t.width == w && t.height == h && t.format == format) return;
@@ -205,19 +225,82 @@ void RecordedFrames::record_probe_copies(VkCommandBuffer cmd, uint32_t slot,
         vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, ps.buffer.buffer,
                                1, &region);
     }
-    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    mb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
-    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-    mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    d.memoryBarrierCount = 1;
-    d.pMemoryBarriers = &mb;
-    vkCmdPipelineBarrier2(cmd, &d);
+    host_read_barrier(cmd);
+}
+
+// The graph's output into this slot's buffer, after the graph (TRANSFER_SRC_OPTIMAL, all
+// transfer stages: the blit reads it too).
+void RecordedFrames::record_output_copy(VkCommandBuffer cmd, uint32_t slot) {
+    OutputSlot& os = output_slots_[slot];
+    os.format = out_main_.format;
+    os.width = out_main_.width;
+    os.height = out_main_.height;
+    const uint32_t bytes = probe_texel_bytes(os.format);
+    if (!bytes) return; // a format the probe cannot decode: no error view
+    presenter_.ensure_buffer(os.buffer.buffer, os.buffer.memory, os.buffer.map, os.buffer.size,
+                             VkDeviceSize(bytes) * os.width * os.height,
+                             VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {os.width, os.height, 1};
+    vkCmdCopyImageToBuffer(cmd, out_main_.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                           os.buffer.buffer, 1, &region);
+    host_read_barrier(cmd);
+    os.copied = true;
+}
+
+bool RecordedFrames::take_output(ag::Image& out) {
+    if (!output_) return false;
+    out = std::move(*output_);
+    output_.reset();
+    return true;
+}
+
+void RecordedFrames::show_image(std::vector<uint8_t> rgba, uint32_t width, uint32_t height) {
+    shown_pending_ = std::move(rgba);
+    shown_width_ = width;
+    shown_height_ = height;
+}
+
+// The image shown instead of the frame, from this slot's staging buffer (free: its frame
+// finished): after the earlier frames' blits read it, before this frame's blit.
+void RecordedFrames::record_image_upload(VkCommandBuffer cmd) {
+    Staging& st = shown_staging_[presenter_.frame_slot()];
+    presenter_.ensure_buffer(st.buffer, st.memory, st.map, st.size, shown_pending_.size(),
+                             VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    std::memcpy(st.map, shown_pending_.data(), shown_pending_.size());
+    const bool fresh = shown_.width != shown_width_ || shown_.height != shown_height_;
+    ensure(shown_, shown_width_, shown_height_, VK_FORMAT_R8G8B8A8_UNORM,
+           VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT);
+    image_barrier(cmd, shown_.image, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_NONE,
+                  VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                  fresh ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {shown_width_, shown_height_, 1};
+    vkCmdCopyBufferToImage(cmd, st.buffer, shown_.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                           &region);
+    image_barrier(cmd, shown_.image, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    shown_pending_.clear();
 }
 
 // The slot's frame has finished (its fence was waited on): decode what it copied.
 void RecordedFrames::collect_probe(uint32_t slot) {
+    OutputSlot& os = output_slots_[slot];
+    if (os.copied) {
+        os.copied = false;
+        const uint32_t bytes = probe_texel_bytes(os.format);
+        ag::Image img(os.width, os.height, 4);
+        const auto* src = static_cast<const uint8_t*>(os.buffer.map);
+        for (size_t i = 0; i < img.pixel_count(); ++i) {
+            const std::array<float, 4> v = decode_texel(os.format, src + i * bytes);
+            std::copy(v.begin(), v.end(), &img.data[i * 4]);
+        }
+        output_ = std::move(img);
+    }
     ProbeSlot& ps = probe_slots_[slot];
     if (ps.copied.empty()) return;
     const auto* bytes = static_cast<const uint8_t*>(ps.buffer.map);
@@ -275,6 +358,12 @@ std::vector<Blit> RecordedFrames::record(VkCommandBuffer cmd, ag::Pipeline* main
     if (pending_) record_input_copies(cmd);
     if (main) blits.push_back(record_one(cmd, *main, out_main_, values));
     if (main == &session_.pipeline() && values.probe) record_probe_copies(cmd, slot, *values.probe);
+    if (main == &session_.pipeline() && values.copy_output) record_output_copy(cmd, slot);
+    if (!shown_pending_.empty()) record_image_upload(cmd);
+    // The error view's image in place of the graph's (same size: the graph's).
+    if (main && values.show_image && shown_.image && !blits.empty() &&
+        shown_.width == blits.front().width && shown_.height == blits.front().height)
+        blits.front().image = shown_.image;
     if (b) {
         Blit left = record_one(cmd, *b, out_b_, values);
         if (main) {

@@ -24,6 +24,10 @@ struct FrameValues {
     uint32_t shot_frame = 0;
     // The pixel probe's pixel (window coordinates), when the session's probe is on.
     std::optional<std::array<uint32_t, 2>> probe;
+    // The error view: copy the graph's whole output for take_output(); show the image given
+    // to show_image() in place of the graph's frame.
+    bool copy_output = false;
+    bool show_image = false;
 };
 
 class RecordedFrames {
@@ -52,6 +56,11 @@ class RecordedFrames {
     const std::vector<ProbeSample>& probe_samples() const { return probe_samples_; }
     std::array<uint32_t, 2> probe_pixel() const { return probe_pixel_; }
     void collect_all_probes(); // the device is idle: take the last frame's copies
+    // The error view. take_output: the newest finished copy of the graph's output (display
+    // values as RGBA floats), once; false if none arrived since the last call. show_image:
+    // 8-bit RGBA of the graph's size, uploaded inside the next recorded frame.
+    bool take_output(ag::Image& out);
+    void show_image(std::vector<uint8_t> rgba, uint32_t width, uint32_t height);
 
   private:
     struct Target {
@@ -68,6 +77,8 @@ class RecordedFrames {
     Blit record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out, const FrameValues& values);
     void record_probe_copies(VkCommandBuffer cmd, uint32_t slot, std::array<uint32_t, 2> pixel);
     void collect_probe(uint32_t slot);
+    void record_output_copy(VkCommandBuffer cmd, uint32_t slot);
+    void record_image_upload(VkCommandBuffer cmd);
     void upload_inputs();
     // The slot's pixels as the texels of the host image bound to `name` (r32f or rgba32f).
     static std::vector<float> texels(const ag::FrameInputs& f, const std::string& slot,
@@ -99,6 +110,20 @@ class RecordedFrames {
     std::vector<ProbeSample> probe_samples_;
     std::array<uint32_t, 2> probe_pixel_ = {0, 0};
     uint32_t last_slot_ = 0;
+    // The error view: per slot the output's copy (its format and size), the newest one
+    // collected, and the image shown instead of the frame with its pending upload.
+    struct OutputSlot {
+        Staging buffer;
+        bool copied = false;
+        VkFormat format = VK_FORMAT_UNDEFINED;
+        uint32_t width = 0, height = 0;
+    };
+    OutputSlot output_slots_[Presenter::kFramesInFlight];
+    std::optional<ag::Image> output_;
+    Target shown_;
+    std::vector<uint8_t> shown_pending_;
+    uint32_t shown_width_ = 0, shown_height_ = 0;
+    Staging shown_staging_[Presenter::kFramesInFlight];
 };
 
 } // namespace viewer

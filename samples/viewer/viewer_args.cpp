@@ -23,7 +23,7 @@ const char* const kViewerUsage = R"(usage:
                  [--split [--compare NODE | --compare-preset P.json]]
                  [--device NAME|INDEX] [--validation] [--verbose]
                  [--resize-at N:WxH] [--orbit DEG] [--save-camera cam.json] [--hide-ui-at N]
-                 [--probe X,Y]
+                 [--probe X,Y] [--reference ref.png|ref.exr [--error-view image|difference|flip]]
 
 With no --graph: graph-configs/default.json; with neither --scene nor --input: the
 built-in demo scene. --size: the window (default 960x540; an EXR input takes its own size).
@@ -39,7 +39,10 @@ resize the window before frame N (tests).
 is written there at exit too. --probe X,Y: the pixel probe on at pixel X,Y (the View
 menu turns it on, a click picks the pixel); at exit, one line per node with its value.
 --compare-preset P.json: the A/B view's left side is that saved tuning (listed as a preset).
-Ctrl+Z / Ctrl+Y undo and redo every edit.
+Ctrl+Z / Ctrl+Y undo and redo every edit. --reference: the error view against that image
+(the frame's size; `afterglow compare`'s FLIP and RMSE in the overlay and, at exit, on
+stdout); --error-view: what replaces the frame: the FLIP heat map (default), the
+difference x4, or the image itself.
 Keys: H hide/show the UI (--hide-ui-at N: before frame N), G graph on/off, B A/B split,
 S save parameters (to --save, default <graph>.saved.json), C save the camera, space pause
 a sequence, F12/P screenshot, Esc quit. Mouse: left drag orbit, right drag look (+WASDQE
@@ -80,10 +83,11 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
     const std::vector<std::string> flags = {"--no-overlay", "--validation",    "--split",
                                             "--verbose",    "--screenshot-ui", "--help"};
     const std::vector<std::string> options = {
-        "--graph",     "--scene",      "--input",      "--camera",        "--size",
-        "--present",   "--frames",     "--screenshot", "--save",          "--device",
-        "--resize-at", "--compare",    "--orbit",      "--save-camera",   "--fps",
-        "--pause-at",  "--hide-ui-at", "--probe",      "--compare-preset"};
+        "--graph",     "--scene",      "--input",      "--camera",         "--size",
+        "--present",   "--frames",     "--screenshot", "--save",           "--device",
+        "--resize-at", "--compare",    "--orbit",      "--save-camera",    "--fps",
+        "--pause-at",  "--hide-ui-at", "--probe",      "--compare-preset", "--reference",
+        "--error-view"};
     for (int i = 1; i < argc; ++i) {
         const std::string s = argv[i];
         if (s == "--no-overlay")
@@ -117,7 +121,19 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
                 a.compare = v;
             else if (s == "--compare-preset")
                 a.compare_preset = v;
-            else if (s == "--save")
+            else if (s == "--reference")
+                a.reference = v;
+            else if (s == "--error-view") {
+                if (v == "image")
+                    a.error_view = ErrorView::Image;
+                else if (v == "difference")
+                    a.error_view = ErrorView::Difference;
+                else if (v == "flip")
+                    a.error_view = ErrorView::Flip;
+                else
+                    ag::fail_config("--error-view " + ag::config::echo(v) +
+                                    ": expected image, difference or flip");
+            } else if (s == "--save")
                 a.save_path = v;
             else if (s == "--save-camera")
                 a.save_camera = v;

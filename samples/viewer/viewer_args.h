@@ -2,6 +2,7 @@
 // afterglow-view's command line and the input it names (the demo scene, a glTF scene or
 // an EXR frame), with the CLI's meanings and exit codes (ag::Error kinds).
 #include "samples/cli/frame_range.h"
+#include "samples/viewer/error_view.h"
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/presenter.h"
 
@@ -17,8 +18,10 @@ struct ViewerArgs {
     std::string graph, scene, input, camera, device, screenshot, save_path;
     std::string compare;        // --compare NODE: the A/B view's left side is NODE's input
     std::string compare_preset; // --compare-preset P.json: the left side is that graph file
-    std::string save_camera;    // --save-camera: where C (and the end of a run) write the camera
-    float orbit_deg = 0;        // --orbit DEG: orbit this far before every frame after the first
+    std::string reference;      // --reference ref.png|exr: the error view's reference
+    ErrorView error_view = ErrorView::Flip; // --error-view image|difference|flip
+    std::string save_camera; // --save-camera: where C (and the end of a run) write the camera
+    float orbit_deg = 0;     // --orbit DEG: orbit this far before every frame after the first
     uint32_t width = 960, height = 540;
     PresentMode present_mode = PresentMode::Fifo;
     uint64_t frames = 0;     // --frames N: presented frames, 0: until the window closes

@@ -270,6 +270,68 @@ TEST_F(Viewer, PixelProbeShowsEachNodesValueAsTheCliWritesIt) {
     EXPECT_GT(std::fabs(probed("ex", "linear", 3)[1] - probed("tm", "linear", 3)[1]), 1e-3);
 }
 
+// The error view (--reference): the numbers are `afterglow compare`'s on the same images
+// (the reference against the CLI's PNG of the graph, whose codes the viewer's frame has),
+// for a PNG reference (LDR-FLIP) and an EXR one (linear, HDR-FLIP). The FLIP heat map
+// replaces the frame (the ramp black-red-yellow-white has R >= G >= B everywhere);
+// --error-view image shows the frame itself. Bad references: exit 2 or 3, named.
+TEST_F(Viewer, ErrorViewMatchesAfterglowCompare) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    const std::string ref_graph = write("r.json", tonemap_graph("reinhard"));
+    const std::string run = file("run.png");
+    ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--output", run}).status, 0);
+    for (const std::string& ref : {file("ref.png"), file("ref.exr")}) {
+        ASSERT_EQ(run_cli({"run", "--graph", ref_graph, "--size", "96x64", "--output", ref}).status,
+                  0);
+        const auto c = run_cli({"compare", ref, run});
+        ASSERT_EQ(c.status, 0) << c.out;
+        double rmse = NAN, flip = NAN;
+        ASSERT_EQ(std::sscanf(c.out.c_str() + c.out.find("rmse "), "rmse %lf", &rmse), 1);
+        ASSERT_EQ(std::sscanf(c.out.c_str() + c.out.find("flip_mean "), "flip_mean %lf", &flip), 1);
+        const std::string shot = file("heat.png");
+        const auto v =
+            run_command(viewer_command({"--graph", graph, "--size", "96x64", "--frames", "6",
+                                        "--no-overlay", "--reference", ref, "--screenshot", shot}));
+        ASSERT_EQ(v.status, 0) << v.out;
+        EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+        const size_t at = v.out.find("error against ");
+        ASSERT_NE(at, std::string::npos) << v.out;
+        double vr = NAN, vf = NAN;
+        ASSERT_EQ(std::sscanf(v.out.c_str() + v.out.find("rmse ", at), "rmse %lf, flip_mean %lf",
+                              &vr, &vf),
+                  2)
+            << v.out;
+        // Both print 6 significant digits of the same computation on the same codes.
+        EXPECT_NEAR(vr, rmse, 1e-5 * rmse) << ref;
+        EXPECT_NEAR(vf, flip, 1e-5 * flip) << ref;
+        EXPECT_GT(flip, 0.05) << "the two graphs should differ";
+        const ag::Image heat = ag::read_png(shot);
+        EXPECT_GT(max_code_difference(heat, ag::read_png(run)), 32);
+        for (size_t i = 0; i < heat.pixel_count(); ++i) {
+            const float* p = &heat.data[i * heat.channels];
+            ASSERT_TRUE(p[0] >= p[1] && p[1] >= p[2]) << "pixel " << i << " is not on the ramp";
+        }
+    }
+    const auto img = run_command(viewer_command(
+        {"--graph", graph, "--size", "96x64", "--frames", "3", "--no-overlay", "--reference",
+         file("ref.png"), "--error-view", "image", "--screenshot", file("img.png")}));
+    ASSERT_EQ(img.status, 0) << img.out;
+    EXPECT_LE(max_code_difference(ag::read_png(file("img.png")), ag::read_png(run)), 1);
+
+    auto bad = [&](const std::vector<std::string>& extra, int code, const std::string& named) {
+        std::string cmd = "env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --frames 1";
+        for (const std::string& a : extra)
+            cmd += " " + shell_quote(a);
+        const auto r = run_command(cmd);
+        EXPECT_EQ(r.status, code) << r.out;
+        EXPECT_NE(r.out.find(named), std::string::npos) << r.out;
+    };
+    bad({"--size", "80x48", "--reference", file("ref.png")}, 2, "ref.png is 96x64");
+    bad({"--reference", file("missing.png")}, 3, "missing.png");
+    bad({"--reference", write("ref.txt", "x")}, 2, "ref.txt");
+    bad({"--reference", file("ref.png"), "--error-view", "heat"}, 2, "--error-view heat");
+}
+
 // Edits the graph file while the viewer runs: a new tone-mapping operator shows in the
 // next frames; a broken edit is reported (file and place) and the last good graph keeps
 // running. The final screenshot must be the CLI's image of the good edit, which differs
