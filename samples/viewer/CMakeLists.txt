@@ -22,7 +22,7 @@ target_link_libraries(afterglow_viewer_core PUBLIC afterglow::engine)
 
 # The CLI's frame patterns and ranges (--input 'beauty.####.exr' --frames A-B), the same
 # source file compiled in, so both programs read a sequence alike.
-add_executable(afterglow-view main.cpp presenter.cpp record_frames.cpp overlay.cpp camera_control.cpp
+add_executable(afterglow-view main.cpp presenter.cpp record_frames.cpp scopes.cpp overlay.cpp camera_control.cpp
                viewer_args.cpp sequence_player.cpp ${PROJECT_SOURCE_DIR}/samples/cli/frame_range.cpp)
 target_compile_options(afterglow-view PRIVATE ${AG_WARNINGS})
 # Without --graph the viewer watches the source tree's default.json (hot reload needs a file).

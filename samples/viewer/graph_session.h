@@ -71,6 +71,7 @@ class GraphSession {
     ag::Pipeline& pipeline() { return *pipeline_; }
     const ag::Pipeline& pipeline() const { return *pipeline_; }
     ag::config::GraphConfig& config() { return config_; } // edit, then rebuild()
+    const ag::config::GraphConfig& config() const { return config_; }
     const SceneSource& source() const { return source_; }
     const std::string& graph_path() const { return graph_path_; }
     const std::string& last_error() const { return last_error_; }

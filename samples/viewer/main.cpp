@@ -93,6 +93,28 @@ std::optional<ErrorMeasure> show_error(const Reference& ref, const ag::Image& fr
     return m;
 }
 
+// Each scope's non-zero counts as index:count (tests/viewer checks them against a CPU
+// count), the index from the scope's start in ScopeCounts' layout.
+void print_scopes(const ScopeCounts& c) {
+    if (c.counts.empty()) return;
+    const struct {
+        const char* name;
+        uint32_t bit;
+        size_t begin, end;
+    } parts[] = {{"histogram_linear", kHistogram, ScopeCounts::kHistLinear, ScopeCounts::kHistEv},
+                 {"histogram_ev", kHistogram, ScopeCounts::kHistEv, ScopeCounts::kWave},
+                 {"waveform", kWaveform, ScopeCounts::kWave, ScopeCounts::kVector},
+                 {"vectorscope", kVectorscope, ScopeCounts::kVector, ScopeCounts::kTotal}};
+    for (const auto& p : parts) {
+        if (!(c.which & p.bit)) continue;
+        std::string line = std::string("afterglow-view: scope ") + p.name;
+        for (size_t i = p.begin; i < p.end; ++i)
+            if (c.counts[i])
+                line += " " + std::to_string(i - p.begin) + ":" + std::to_string(c.counts[i]);
+        std::printf("%s\n", line.c_str());
+    }
+}
+
 double median(std::vector<double> v) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
@@ -178,6 +200,7 @@ int run(const ViewerArgs& args) {
     view.compare_preset = args.compare_preset;
     view.save_as = args.save_path;
     view.has_reference = reference.has_value();
+    view.scopes = args.scopes;
     view.error_view = args.error_view;
     // The error view's last measure (re-shown when the mode changes) and when it was taken.
     std::optional<ErrorMeasure> measured;
@@ -266,6 +289,7 @@ int run(const ViewerArgs& args) {
             reference && (args.frames || now - last_measure > std::chrono::milliseconds(500));
         if (values.copy_output) last_measure = now;
         values.show_image = reference && view.error_view != ErrorView::Image;
+        values.scopes = view.scopes;
         if (player) {
             if (args.pause_at && frame == args.pause_at) player->toggle_pause();
             // A scripted run's clock: 1/60 s a frame, so tests see what a 60 Hz display does.
@@ -289,6 +313,7 @@ int run(const ViewerArgs& args) {
         // A hidden UI is not built: it takes no input and draws nothing.
         const bool ui = overlay && view.ui_visible;
         view.probe_samples = frames.probe_samples();
+        view.scope_counts = &frames.scope_counts();
         view.probe_samples_pixel = frames.probe_pixel();
         const bool probe_was = view.probe;
         bool edited = ui && overlay->build(session, view);
@@ -370,7 +395,8 @@ int run(const ViewerArgs& args) {
     }
     const uint64_t loop_waits = presenter.device_waits() - waits_before_loop;
     presenter.wait_idle();
-    if (args.probe || reference) frames.collect_all_probes(); // the last frame's copies
+    if (args.probe || reference || args.scopes) frames.collect_all_probes(); // the last frame's
+    if (args.scopes) print_scopes(frames.scope_counts());
     if (ag::Image out; reference && frames.take_output(out)) {
         show_error(*reference, out, view, frames);
         std::printf("afterglow-view: error against %s\n", view.error_text.c_str());

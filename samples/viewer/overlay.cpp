@@ -9,6 +9,7 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -278,6 +279,126 @@ void Overlay::presets(GraphSession& session, ViewState& view, std::function<void
     }
 }
 
+namespace {
+// A count as a cell's brightness: log scale, so one pixel shows and a full one is white.
+float shade(uint32_t count, uint32_t top) {
+    return count ? 0.25f + 0.75f * std::log1p(float(count)) / std::log1p(float(top)) : 0.0f;
+}
+
+// The log2 EV (from 0.18) below which `percent` of the histogram's count lies.
+double ev_percentile(const uint32_t* bins, double percent) {
+    double total = 0, seen = 0;
+    for (int i = 0; i < 256; ++i)
+        total += bins[i];
+    for (int i = 0; i < 256; ++i) {
+        seen += bins[i];
+        if (seen >= total * percent / 100.0)
+            return ScopeCounts::kEvMin + (i + 0.5) / ScopeCounts::kBinsPerEv;
+    }
+    return ScopeCounts::kEvMin + 256 / ScopeCounts::kBinsPerEv;
+}
+} // namespace
+
+// The GPU-computed scopes of the shown image (scopes.h), as counts read back per frame.
+void Overlay::scopes(const GraphSession& session, const ViewState& view) {
+    const ScopeCounts* c = view.scope_counts;
+    if (!c || c->counts.empty() || !(c->which & view.scopes)) {
+        ImGui::TextUnformatted("(the first counts follow two frames later)");
+        return;
+    }
+    const uint32_t* n = c->counts.data();
+    const float width = ImGui::GetContentRegionAvail().x;
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    if (c->which & kHistogram) {
+        float lin[256], ev[256], top_lin = 1, top_ev = 1;
+        for (int i = 0; i < 256; ++i) {
+            // Log counts: the sky's one bin must not flatten the rest.
+            lin[i] = std::log1p(float(n[ScopeCounts::kHistLinear + size_t(i)]));
+            ev[i] = std::log1p(float(n[ScopeCounts::kHistEv + size_t(i)]));
+            top_lin = std::max(top_lin, lin[i]);
+            top_ev = std::max(top_ev, ev[i]);
+        }
+        ImGui::PlotHistogram("##linear", lin, 256, 0, "luminance, linear 0..1 (log count)", 0,
+                             top_lin, ImVec2(width, 60));
+        ImGui::PlotHistogram("##ev", ev, 256, 0, "log2 EV from 0.18: -12..+4", 0, top_ev,
+                             ImVec2(width, 60));
+        const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+        auto at = [&](double e) {
+            return a.x +
+                   float((e - ScopeCounts::kEvMin) * ScopeCounts::kBinsPerEv / 256.0) * (b.x - a.x);
+        };
+        dl->AddLine(ImVec2(at(0), a.y), ImVec2(at(0), b.y), IM_COL32(160, 160, 160, 200));
+        // The exposure node's percentile window, placed on this (the shown image's) histogram.
+        for (const ag::config::NodeDesc& e : session.config().nodes)
+            if (e.type == "exposure" && e.enabled &&
+                e.params.value("mode", "") == "auto_histogram") {
+                const double lo =
+                    ev_percentile(n + ScopeCounts::kHistEv, e.params.value("low_percent", 50.0));
+                const double hi =
+                    ev_percentile(n + ScopeCounts::kHistEv, e.params.value("high_percent", 95.0));
+                dl->AddRectFilled(ImVec2(at(lo), a.y), ImVec2(at(hi), b.y),
+                                  IM_COL32(255, 210, 60, 50));
+                dl->AddLine(ImVec2(at(lo), a.y), ImVec2(at(lo), b.y), IM_COL32(255, 210, 60, 255));
+                dl->AddLine(ImVec2(at(hi), a.y), ImVec2(at(hi), b.y), IM_COL32(255, 210, 60, 255));
+                ImGui::TextWrapped("%s's metering window (%.0f-%.0f %%): EV %+.2f to %+.2f here",
+                                   e.id.c_str(), e.params.value("low_percent", 50.0),
+                                   e.params.value("high_percent", 95.0), lo, hi);
+            }
+    }
+    if (c->which & kWaveform) {
+        // Three panels (R, G, B), 128 columns x 64 levels each (2 x 2 bins a cell).
+        const float h = 96, cw = width / 3 / 128, ch = h / 64;
+        ImGui::InvisibleButton("##parade", ImVec2(width, h));
+        const ImVec2 a = ImGui::GetItemRectMin();
+        dl->AddRectFilled(a, ImVec2(a.x + width, a.y + h), IM_COL32(10, 10, 10, 255));
+        uint32_t top = 1;
+        for (size_t i = ScopeCounts::kWave; i < ScopeCounts::kVector; ++i)
+            top = std::max(top, n[i]);
+        for (int ch_i = 0; ch_i < 3; ++ch_i)
+            for (size_t x = 0; x < 128; ++x)
+                for (size_t v = 0; v < 64; ++v) {
+                    uint32_t sum = 0;
+                    for (size_t dx = 0; dx < 2; ++dx)
+                        for (size_t dv = 0; dv < 2; ++dv)
+                            sum += n[ScopeCounts::kWave + (size_t(ch_i) * 256 + 2 * x + dx) * 128 +
+                                     2 * v + dv];
+                    if (!sum) continue;
+                    const int k = int(255 * shade(sum, 4 * top));
+                    const ImU32 col = ch_i == 0   ? IM_COL32(k, k / 5, k / 5, 255)
+                                      : ch_i == 1 ? IM_COL32(k / 5, k, k / 5, 255)
+                                                  : IM_COL32(k / 4, k / 4, k, 255);
+                    const float x0 = a.x + float(ch_i) * width / 3 + float(x) * cw;
+                    const float y0 = a.y + h - float(v + 1) * ch;
+                    dl->AddRectFilled(ImVec2(x0, y0), ImVec2(x0 + cw, y0 + ch), col);
+                }
+    }
+    if (c->which & kVectorscope) {
+        const float side = std::min(width, 160.0f), cell = side / 64;
+        ImGui::InvisibleButton("##vectorscope", ImVec2(side, side));
+        const ImVec2 a = ImGui::GetItemRectMin();
+        dl->AddRectFilled(a, ImVec2(a.x + side, a.y + side), IM_COL32(10, 10, 10, 255));
+        const ImVec2 mid(a.x + side / 2, a.y + side / 2);
+        dl->AddCircle(mid, side / 2, IM_COL32(90, 90, 90, 255), 48);
+        dl->AddLine(ImVec2(a.x, mid.y), ImVec2(a.x + side, mid.y), IM_COL32(90, 90, 90, 255));
+        dl->AddLine(ImVec2(mid.x, a.y), ImVec2(mid.x, a.y + side), IM_COL32(90, 90, 90, 255));
+        uint32_t top = 1;
+        for (size_t i = ScopeCounts::kVector; i < ScopeCounts::kTotal; ++i)
+            top = std::max(top, n[i]);
+        for (size_t r = 0; r < 64; ++r)
+            for (size_t col = 0; col < 64; ++col) {
+                uint32_t sum = 0;
+                for (size_t dr = 0; dr < 2; ++dr)
+                    for (size_t dc = 0; dc < 2; ++dc)
+                        sum += n[ScopeCounts::kVector + (2 * r + dr) * 128 + 2 * col + dc];
+                if (!sum) continue;
+                const int k = int(255 * shade(sum, 4 * top));
+                const ImVec2 p(a.x + float(col) * cell, a.y + float(r) * cell);
+                dl->AddRectFilled(p, ImVec2(p.x + cell, p.y + cell), IM_COL32(k, k, k, 255));
+            }
+        ImGui::TextUnformatted("Cb across, Cr up (Rec. 709)");
+    }
+}
+
 bool Overlay::build(GraphSession& session, ViewState& view) {
     ImGui_ImplVulkan_NewFrame();
     ImGui_ImplGlfw_NewFrame();
@@ -292,6 +413,10 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
             if (ImGui::MenuItem("Panel at the right", nullptr, view.panel_right))
                 view.panel_right = !view.panel_right;
             ImGui::MenuItem("Pixel probe (click a pixel)", nullptr, &view.probe);
+            for (const auto& [name, bit] :
+                 {std::pair{"Histogram", kHistogram}, std::pair{"RGB parade", kWaveform},
+                  std::pair{"Vectorscope", kVectorscope}})
+                if (ImGui::MenuItem(name, nullptr, (view.scopes & bit) != 0)) view.scopes ^= bit;
             ImGui::MenuItem("Graph on", "G", &view.graph_on);
             ImGui::MenuItem("A/B split", "B", &view.split);
             ImGui::EndMenu();
@@ -346,6 +471,8 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
         view.error_view = ErrorView(mode);
         ImGui::TextWrapped("%s", view.error_text.c_str());
     }
+    if (view.scopes && ImGui::CollapsingHeader("Scopes", ImGuiTreeNodeFlags_DefaultOpen))
+        scopes(session, view);
     if (view.probe && ImGui::CollapsingHeader("Pixel probe", ImGuiTreeNodeFlags_DefaultOpen))
         probe(view);
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) timings(session, view);

@@ -7,6 +7,7 @@
 #include "samples/viewer/error_view.h"
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/presenter.h"
+#include "samples/viewer/scopes.h"
 
 #include <array>
 #include <functional>
@@ -41,6 +42,9 @@ struct ViewState {
     bool has_reference = false;
     ErrorView error_view = ErrorView::Flip;
     std::string error_text;
+    // Scopes (ScopeBits on) and their newest counts (RecordedFrames::scope_counts).
+    uint32_t scopes = 0;
+    const ScopeCounts* scope_counts = nullptr;
 };
 
 class Overlay {
@@ -65,6 +69,7 @@ class Overlay {
     void timings(const GraphSession& session, const ViewState& view);
     void plan(const GraphSession& session);
     void probe(const ViewState& view);
+    void scopes(const GraphSession& session, const ViewState& view);
     Presenter& presenter_;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
     uint32_t image_count_ = 0;

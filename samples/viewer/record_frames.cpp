@@ -313,6 +313,12 @@ void RecordedFrames::collect_probe(uint32_t slot) {
 
 void RecordedFrames::collect_all_probes() {
     collect_probe(last_slot_);
+    if (scopes_) scopes_->collect(last_slot_);
+}
+
+const ScopeCounts& RecordedFrames::scope_counts() const {
+    static const ScopeCounts none;
+    return scopes_ ? scopes_->latest() : none;
 }
 
 Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& out,
@@ -354,11 +360,17 @@ std::vector<Blit> RecordedFrames::record(VkCommandBuffer cmd, ag::Pipeline* main
     std::vector<Blit> blits;
     const uint32_t slot = presenter_.frame_slot();
     collect_probe(slot); // the frame this slot held has finished
+    if (scopes_) scopes_->collect(slot);
     last_slot_ = slot;
     if (pending_) record_input_copies(cmd);
     if (main) blits.push_back(record_one(cmd, *main, out_main_, values));
     if (main == &session_.pipeline() && values.probe) record_probe_copies(cmd, slot, *values.probe);
     if (main == &session_.pipeline() && values.copy_output) record_output_copy(cmd, slot);
+    if (main == &session_.pipeline() && values.scopes) {
+        if (!scopes_) scopes_ = std::make_unique<Scopes>(presenter_);
+        scopes_->record(cmd, slot, out_main_.image, out_main_.view, out_main_.width,
+                        out_main_.height, values.scopes);
+    }
     if (!shown_pending_.empty()) record_image_upload(cmd);
     // The error view's image in place of the graph's (same size: the graph's).
     if (main && values.show_image && shown_.image && !blits.empty() &&

@@ -8,9 +8,11 @@
 // path, kept for the in-process tests that have no window.)
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/presenter.h"
+#include "samples/viewer/scopes.h"
 
 #include <array>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -28,6 +30,7 @@ struct FrameValues {
     // to show_image() in place of the graph's frame.
     bool copy_output = false;
     bool show_image = false;
+    uint32_t scopes = 0; // ScopeBits to compute on the graph's output (scopes.h)
 };
 
 class RecordedFrames {
@@ -60,6 +63,8 @@ class RecordedFrames {
     // values as RGBA floats), once; false if none arrived since the last call. show_image:
     // 8-bit RGBA of the graph's size, uploaded inside the next recorded frame.
     bool take_output(ag::Image& out);
+    // The scopes' newest counts (empty before the first frame with a scope on finishes).
+    const ScopeCounts& scope_counts() const;
     void show_image(std::vector<uint8_t> rgba, uint32_t width, uint32_t height);
 
   private:
@@ -124,6 +129,7 @@ class RecordedFrames {
     std::vector<uint8_t> shown_pending_;
     uint32_t shown_width_ = 0, shown_height_ = 0;
     Staging shown_staging_[Presenter::kFramesInFlight];
+    std::unique_ptr<Scopes> scopes_; // made when a scope is first turned on
 };
 
 } // namespace viewer

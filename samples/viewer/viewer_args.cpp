@@ -6,6 +6,7 @@
 #include "engine/scene/camera_file.h"
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/gltf.h"
+#include "samples/viewer/scopes.h"
 #include "samples/viewer/sequence_player.h"
 
 #include <cmath>
@@ -24,6 +25,7 @@ const char* const kViewerUsage = R"(usage:
                  [--device NAME|INDEX] [--validation] [--verbose]
                  [--resize-at N:WxH] [--orbit DEG] [--save-camera cam.json] [--hide-ui-at N]
                  [--probe X,Y] [--reference ref.png|ref.exr [--error-view image|difference|flip]]
+                 [--scopes histogram,waveform,vectorscope]
 
 With no --graph: graph-configs/default.json; with neither --scene nor --input: the
 built-in demo scene. --size: the window (default 960x540; an EXR input takes its own size).
@@ -42,7 +44,8 @@ menu turns it on, a click picks the pixel); at exit, one line per node with its 
 Ctrl+Z / Ctrl+Y undo and redo every edit. --reference: the error view against that image
 (the frame's size; `afterglow compare`'s FLIP and RMSE in the overlay and, at exit, on
 stdout); --error-view: what replaces the frame: the FLIP heat map (default), the
-difference x4, or the image itself.
+difference x4, or the image itself. --scopes: those scopes on (the View menu toggles each;
+computed on the GPU); at exit, their counts on stdout.
 Keys: H hide/show the UI (--hide-ui-at N: before frame N), G graph on/off, B A/B split,
 S save parameters (to --save, default <graph>.saved.json), C save the camera, space pause
 a sequence, F12/P screenshot, Esc quit. Mouse: left drag orbit, right drag look (+WASDQE
@@ -83,11 +86,11 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
     const std::vector<std::string> flags = {"--no-overlay", "--validation",    "--split",
                                             "--verbose",    "--screenshot-ui", "--help"};
     const std::vector<std::string> options = {
-        "--graph",     "--scene",      "--input",      "--camera",         "--size",
-        "--present",   "--frames",     "--screenshot", "--save",           "--device",
-        "--resize-at", "--compare",    "--orbit",      "--save-camera",    "--fps",
-        "--pause-at",  "--hide-ui-at", "--probe",      "--compare-preset", "--reference",
-        "--error-view"};
+        "--graph",      "--scene",      "--input",      "--camera",         "--size",
+        "--present",    "--frames",     "--screenshot", "--save",           "--device",
+        "--resize-at",  "--compare",    "--orbit",      "--save-camera",    "--fps",
+        "--pause-at",   "--hide-ui-at", "--probe",      "--compare-preset", "--reference",
+        "--error-view", "--scopes"};
     for (int i = 1; i < argc; ++i) {
         const std::string s = argv[i];
         if (s == "--no-overlay")
@@ -123,7 +126,23 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
                 a.compare_preset = v;
             else if (s == "--reference")
                 a.reference = v;
-            else if (s == "--error-view") {
+            else if (s == "--scopes") {
+                for (size_t at = 0; at <= v.size();) {
+                    const size_t end = std::min(v.find(',', at), v.size());
+                    const std::string name = v.substr(at, end - at);
+                    if (name == "histogram")
+                        a.scopes |= kHistogram;
+                    else if (name == "waveform")
+                        a.scopes |= kWaveform;
+                    else if (name == "vectorscope")
+                        a.scopes |= kVectorscope;
+                    else
+                        ag::fail_config("--scopes " + ag::config::echo(v) + ": " +
+                                        ag::config::echo(name) +
+                                        " is not histogram, waveform or vectorscope");
+                    at = end + 1;
+                }
+            } else if (s == "--error-view") {
                 if (v == "image")
                     a.error_view = ErrorView::Image;
                 else if (v == "difference")

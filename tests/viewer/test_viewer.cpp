@@ -20,6 +20,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -330,6 +332,79 @@ TEST_F(Viewer, ErrorViewMatchesAfterglowCompare) {
     bad({"--reference", file("missing.png")}, 3, "missing.png");
     bad({"--reference", write("ref.txt", "x")}, 2, "ref.txt");
     bad({"--reference", file("ref.png"), "--error-view", "heat"}, 2, "--error-view heat");
+}
+
+// The scopes are computed on the GPU (--scopes: their counts at exit); the oracle is a CPU
+// count in double precision of a known image: an EXR of random colours in [0, 1], shown
+// through a gamma-only graph (the frame is its sRGB encoding, which the histogram decodes
+// back). Every value is drawn at least 15 % of a bin away from a bin edge in each scope, so
+// the float error of the GPU path cannot move a pixel to another bin and the counts must
+// be equal, bin for bin (lavapipe's pow, in gamma's encoding and the histogram's decoding,
+// is not IEEE-exact: with a 2 % margin a few pixels moved by one bin).
+TEST_F(Viewer, ScopesCountAsTheCpuOnAKnownImage) {
+    const uint32_t w = 64, h = 32;
+    ag::Image img(w, h, 4);
+    std::map<size_t, uint32_t> lin, ev, wave, vec;
+    uint32_t seed = 12345;
+    auto next = [&] {
+        seed = seed * 1664525u + 1013904223u;
+        return double(seed >> 8) / double(1u << 24);
+    };
+    auto off_edge = [](double bins) { return std::fabs(bins - std::floor(bins) - 0.5) < 0.35; };
+    auto encode = [](double v) {
+        return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+    };
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x)
+            for (;;) {
+                const double r = next(), g = next(), b = next();
+                const double d[3] = {encode(r), encode(g), encode(b)};
+                const double Y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+                const double e = (std::log2(Y / 0.18) + 12.0) * 16.0;
+                const double yd = 0.2126 * d[0] + 0.7152 * d[1] + 0.0722 * d[2];
+                const double cb = ((d[2] - yd) / 1.8556 + 0.5) * 128.0;
+                const double cr = ((d[0] - yd) / 1.5748 + 0.5) * 128.0;
+                if (!off_edge(Y * 256) || !off_edge(e) || !off_edge(d[0] * 128) ||
+                    !off_edge(d[1] * 128) || !off_edge(d[2] * 128) || !off_edge(cb) ||
+                    !off_edge(cr) || e < 0 || e > 256)
+                    continue;
+                float* p = img.at(x, y);
+                p[0] = float(r), p[1] = float(g), p[2] = float(b), p[3] = 1.0f;
+                ++lin[size_t(Y * 256)];
+                ++ev[size_t(e)];
+                const size_t column = size_t(x) * 256 / w;
+                for (size_t c = 0; c < 3; ++c)
+                    ++wave[(c * 256 + column) * 128 + size_t(d[c] * 128)];
+                ++vec[(127 - size_t(cr)) * 128 + size_t(cb)];
+                break;
+            }
+    ag::write_exr(file("known.exr"), img, false);
+    const std::string graph = write("g.json", R"({ "version": "1.0", "passes": [
+      { "id": "out", "type": "gamma", "inputs": { "color": "scene.color" } } ],
+      "outputs": { "final": "out.color" } })");
+    const auto v =
+        run_command(viewer_command({"--graph", graph, "--input", file("known.exr"), "--frames", "3",
+                                    "--no-overlay", "--scopes", "histogram,waveform,vectorscope"}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    auto printed = [&](const std::string& name) {
+        std::map<size_t, uint32_t> counts;
+        const size_t at = v.out.find("scope " + name + " ");
+        EXPECT_NE(at, std::string::npos) << name << "\n" << v.out.substr(0, 2000);
+        if (at == std::string::npos) return counts;
+        std::istringstream line(v.out.substr(at + 7 + name.size(), v.out.find('\n', at) - at));
+        size_t i = 0;
+        uint32_t n = 0;
+        char colon = 0;
+        while (line >> i >> colon >> n)
+            counts[i] = n;
+        return counts;
+    };
+    EXPECT_EQ(printed("histogram_linear"), lin);
+    EXPECT_EQ(printed("histogram_ev"), ev);
+    EXPECT_EQ(printed("waveform"), wave);
+    EXPECT_EQ(printed("vectorscope"), vec);
+    EXPECT_GT(lin.size(), 50u) << "the image should spread over the bins";
 }
 
 // Edits the graph file while the viewer runs: a new tone-mapping operator shows in the
