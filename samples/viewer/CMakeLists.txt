@@ -15,7 +15,7 @@ endif()
 # The window-free part (the graph session: config edits, hot reload, save; the frame
 # source), a library of its own so tests/viewer can drive it in process.
 add_library(afterglow_viewer_core STATIC graph_session.cpp frame_source.cpp pixel_probe.cpp
-            edit_history.cpp error_view.cpp)
+            edit_history.cpp error_view.cpp graph_edits.cpp)
 target_compile_options(afterglow_viewer_core PRIVATE ${AG_WARNINGS})
 target_include_directories(afterglow_viewer_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(afterglow_viewer_core PUBLIC afterglow::engine)

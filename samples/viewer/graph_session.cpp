@@ -3,6 +3,7 @@
 #include "engine/base/error.h"
 #include "engine/io/atomic_file.h"
 #include "engine/nodes/node.h"
+#include "samples/viewer/graph_edits.h"
 #include "samples/viewer/print_line.h"
 
 #include <algorithm>
@@ -150,21 +151,6 @@ ag::config::SceneInfo GraphSession::scene_info() const {
     return info;
 }
 
-// `node` and every node that reads from it, directly or not ("pass.slot" inputs).
-static std::set<std::string> downstream(const ag::config::GraphConfig& c, const std::string& node) {
-    std::set<std::string> out = {node};
-    for (bool grew = true; grew;) {
-        grew = false;
-        for (const ag::config::NodeDesc& n : c.nodes)
-            for (const auto& [slot, ref] : n.inputs)
-                if (!out.count(n.id) && out.count(ref.substr(0, ref.find('.')))) {
-                    out.insert(n.id);
-                    grew = true;
-                }
-    }
-    return out;
-}
-
 ag::Pipeline* GraphSession::compare_side(const std::string& key,
                                          const std::function<ag::config::GraphConfig()>& config) {
     if (key != raw_key_) {
@@ -188,7 +174,7 @@ ag::Pipeline* GraphSession::compare_pipeline(const std::string& node) {
     return compare_side("node:" + node, [&] {
         ag::config::GraphConfig raw = config_;
         const std::set<std::string> off =
-            node.empty() ? std::set<std::string>{} : downstream(raw, node);
+            node.empty() ? std::set<std::string>{} : edits::downstream(raw, node);
         for (ag::config::NodeDesc& n : raw.nodes)
             if (n.type != "gamma" && n.type != "gbuffer" && (node.empty() || off.count(n.id)))
                 n.enabled = false;
@@ -236,17 +222,21 @@ bool GraphSession::build(ag::config::GraphConfig next) {
     }
 }
 
-bool GraphSession::rebuild() {
-    // Through the JSON text and the loader again, so an edit is validated exactly as a
-    // file would be (and `params` gets its defaults filled in).
+bool GraphSession::edit(const std::function<void(ag::config::GraphConfig&)>& change) {
     try {
-        ag::config::GraphConfig next =
-            ag::config::parse(ag::config::to_json(config_).dump(2), config_.path);
-        return build(std::move(next));
+        ag::config::GraphConfig next = config_;
+        change(next);
+        // Through the text and the loader, as rebuild() does: validated as a file would be.
+        return build(ag::config::parse(ag::config::to_json(next).dump(2), config_.path));
     } catch (const ag::Error& e) {
         last_error_ = e.what();
         return false;
     }
+}
+
+bool GraphSession::rebuild() {
+    // An edit made in place (a widget): through the loader like any other.
+    return edit([](ag::config::GraphConfig&) {});
 }
 
 void GraphSession::set_size(uint32_t width, uint32_t height) {

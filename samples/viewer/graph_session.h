@@ -62,6 +62,9 @@ class GraphSession {
     bool poll_files();
     // Rebuild from the current (edited) config, for this size and camera.
     bool rebuild();
+    // A structural edit (graph_edits.h) on a copy of the config, validated and built; on
+    // any error the config and the pipeline stay as they were (last_error() says why).
+    bool edit(const std::function<void(ag::config::GraphConfig&)>& change);
     void set_size(uint32_t width, uint32_t height);
     // A rendered scene's camera moved (pose only: the projection is the build's). The next
     // frame records with it (camera_pose()); a later rebuild builds with it too.

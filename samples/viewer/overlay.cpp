@@ -2,7 +2,9 @@
 
 #include "engine/base/error.h"
 #include "engine/nodes/node.h"
+#include "engine/nodes/registry.h"
 #include "engine/vk/check.h"
+#include "samples/viewer/graph_edits.h"
 
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_vulkan.h>
@@ -144,6 +146,62 @@ static bool param_widget(ag::config::NodeDesc& node, const ag::nodes::ParamSpec&
     return changed;
 }
 
+// Insert a node of any registered type before or after this one, remove it, move it along
+// its chain (graph_edits.h).
+static void graph_edit_menu(GraphSession& session, const std::string& id,
+                            std::function<void()>& action) {
+    auto edit = [&](std::function<void(ag::config::GraphConfig&)> change) {
+        action = [&session, change] { session.edit(change); };
+    };
+    for (const char* where : {"Insert after", "Insert before"})
+        if (ImGui::BeginMenu(where)) {
+            for (const ag::nodes::NodeType& t : ag::nodes::builtin_nodes().types())
+                if (!t.inputs.empty() && t.inputs.front().name == "color" &&
+                    ImGui::MenuItem(t.name.c_str())) {
+                    const bool after = where[7] == 'a';
+                    edit([id, after, type = t.name](ag::config::GraphConfig& c) {
+                        std::string feed = id;
+                        if (!after) { // before id: after what feeds its colour
+                            for (const auto& n : c.nodes)
+                                if (n.id == id)
+                                    for (const auto& [slot, ref] : n.inputs)
+                                        if (slot == "color")
+                                            feed = ref.rfind("scene.", 0) == 0
+                                                       ? ""
+                                                       : ref.substr(0, ref.find('.'));
+                        }
+                        edits::insert_node(c, type, feed);
+                    });
+                }
+            ImGui::EndMenu();
+        }
+    if (ImGui::MenuItem("Move up the chain"))
+        edit([id](ag::config::GraphConfig& c) { edits::move_up(c, id); });
+    if (ImGui::MenuItem("Move down the chain"))
+        edit([id](ag::config::GraphConfig& c) { edits::move_down(c, id); });
+    if (ImGui::MenuItem("Remove"))
+        edit([id](ag::config::GraphConfig& c) { edits::remove_node(c, id); });
+}
+
+// Each input slot of the node's type: what it reads, any source without a cycle.
+static void input_widgets(GraphSession& session, const ag::config::NodeDesc& node,
+                          std::function<void()>& action) {
+    const ag::nodes::NodeType* type = ag::nodes::builtin_nodes().find(node.type);
+    if (!type) return;
+    for (const ag::nodes::SlotSpec& slot : type->inputs) {
+        std::string now = "(none)";
+        for (const auto& [s, ref] : node.inputs)
+            if (s == slot.name) now = ref;
+        if (!ImGui::BeginCombo(("in: " + slot.name).c_str(), now.c_str())) continue;
+        for (const std::string& src : edits::sources(session.config(), node.id))
+            if (ImGui::Selectable(src.c_str(), src == now) && src != now)
+                action = [&session, id = node.id, s = slot.name, src] {
+                    session.edit([&](ag::config::GraphConfig& c) { edits::rewire(c, id, s, src); });
+                };
+        ImGui::EndCombo();
+    }
+}
+
 bool Overlay::node_widgets(GraphSession& session, std::function<void()>& action) {
     bool changed = false;
     for (ag::config::NodeDesc& node : session.config().nodes) {
@@ -154,13 +212,24 @@ bool Overlay::node_widgets(GraphSession& session, std::function<void()>& action)
         const std::string header = node.id + " (" + node.type + ")";
         // Open at first: a screenshot with the UI shows every node's parameters.
         const bool open = ImGui::TreeNodeEx(header.c_str(), ImGuiTreeNodeFlags_DefaultOpen);
-        // Resets rebuild the config: run after the loop over its nodes (action).
+        // Resets and edits rebuild the config: run after the loop over its nodes (action).
         if (ImGui::BeginPopupContextItem("node")) {
             if (ImGui::MenuItem("Reset every parameter to its default"))
                 action = [&session, id = node.id] { session.reset_node(id); };
+            graph_edit_menu(session, node.id, action);
             ImGui::EndPopup();
         }
+        // The compiler's or loader's message under the node it names.
+        const std::string& err = session.last_error();
+        if (!err.empty() && (err.find("\"" + node.id + "\"") != std::string::npos ||
+                             err.find(" " + node.id + " ") != std::string::npos ||
+                             err.find(node.pointer + "/") != std::string::npos)) {
+            ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+            ImGui::TextWrapped("%s", err.c_str());
+            ImGui::PopStyleColor();
+        }
         if (open) {
+            input_widgets(session, node, action);
             if (type)
                 for (const ag::nodes::ParamSpec& p : type->params) {
                     bool reset = false;

@@ -8,6 +8,7 @@
 #include "engine/scene/camera_math.h"
 #include "engine/scene/demo_scene.h"
 #include "samples/viewer/frame_source.h"
+#include "samples/viewer/graph_edits.h"
 #include "samples/viewer/graph_session.h"
 #include "screen_space_graph.h"
 #include "support/run_command.h"
@@ -200,6 +201,73 @@ TEST_F(GraphSessionTest, PresetsRoundTripThroughValidate) {
     EXPECT_FALSE(s.load_preset(write("bad.json", "{ \"version\": \"1.0\" }")));
     EXPECT_NE(s.last_error().find("bad.json"), std::string::npos) << s.last_error();
     EXPECT_EQ(s.config_text(), a_text);
+}
+
+// Editing the graph as the overlay does (graph_edits.h through GraphSession::edit): insert
+// nodes before and after others, move one up its chain, rewire an input, remove a node.
+// Each step is checked on the config's wiring; the saved result renders in the CLI as in
+// the session; a bad rewire is refused with the name in the message and nothing changed.
+TEST_F(GraphSessionTest, EditSequenceSavedRendersAsTheCli) {
+    viewer::SceneSource src;
+    src.rendered = std::make_unique<ag::scene::Scene>(ag::scene::demo_scene());
+    src.camera = src.rendered->camera;
+    viewer::GraphSession s(*ctx, write("g.json", graph_text("aces", true)), std::move(src));
+    s.start(64, 40);
+    namespace ed = viewer::edits;
+    auto reads = [&](const std::string& id) {
+        for (const ag::config::NodeDesc& n : s.config().nodes)
+            if (n.id == id)
+                for (const auto& [slot, ref] : n.inputs)
+                    if (slot == "color") return ref;
+        return std::string("(no node ") + id + ")";
+    };
+    auto order = [&] {
+        std::string o;
+        for (const ag::config::NodeDesc& n : s.config().nodes)
+            o += n.id + " ";
+        return o;
+    };
+    ASSERT_TRUE(s.edit([](auto& c) { ed::insert_node(c, "vignette", "tm"); })) << s.last_error();
+    EXPECT_EQ(reads("vignette"), "tm.color");
+    EXPECT_EQ(reads("out"), "vignette.color");
+    ASSERT_TRUE(s.edit([](auto& c) { ed::insert_node(c, "exposure", ""); })) << s.last_error();
+    EXPECT_EQ(reads("exposure"), "scene.color");
+    EXPECT_EQ(reads("tm"), "exposure.color");
+    // Its widgets: a fixed exposure, so one CLI frame is the session's frame.
+    ag::config::NodeDesc& ex = s.config().nodes.at(0);
+    ex.params["mode"] = ex.written_params["mode"] = "fixed";
+    ex.params["compensation_ev"] = ex.written_params["compensation_ev"] = 1.0;
+    ASSERT_TRUE(s.rebuild()) << s.last_error();
+    ASSERT_TRUE(s.edit([](auto& c) { ed::move_up(c, "vignette"); })) << s.last_error();
+    EXPECT_EQ(order(), "exposure vignette tm out ");
+    EXPECT_EQ(reads("vignette"), "exposure.color");
+    EXPECT_EQ(reads("tm"), "vignette.color");
+    EXPECT_EQ(reads("out"), "tm.color");
+    ASSERT_TRUE(s.edit([](auto& c) { ed::insert_node(c, "vignette", "tm"); })) << s.last_error();
+    EXPECT_EQ(reads("vignette2"), "tm.color");
+    ASSERT_TRUE(s.edit([](auto& c) { ed::remove_node(c, "exposure"); })) << s.last_error();
+    EXPECT_EQ(reads("vignette"), "scene.color");
+    ASSERT_TRUE(s.edit([](auto& c) { ed::rewire(c, "out", "color", "vignette.color"); }));
+    EXPECT_EQ(reads("out"), "vignette.color"); // tm and vignette2 are culled now
+
+    const std::string before = s.config_text();
+    EXPECT_FALSE(s.edit([](auto& c) { ed::rewire(c, "tm", "color", "nope.color"); }));
+    EXPECT_NE(s.last_error().find("nope"), std::string::npos) << s.last_error();
+    EXPECT_EQ(s.config_text(), before);
+    EXPECT_FALSE(s.edit([](auto& c) { ed::move_up(c, "vignette"); }));
+    EXPECT_NE(s.last_error().find("first in its chain"), std::string::npos) << s.last_error();
+
+    const std::string saved = (dir_ / "edited.json").string(), out = (dir_ / "edited.png").string();
+    s.save(saved);
+    const auto r = ag::test::run_cli({"run", "--graph", saved, "--size", "64x40", "--output", out});
+    ASSERT_EQ(r.status, 0) << r.out;
+    const viewer::Pixels view = viewer::produce_frame(s.pipeline(), s.source().frame);
+    std::ifstream text(saved);
+    const std::string json((std::istreambuf_iterator<char>(text)),
+                           std::istreambuf_iterator<char>());
+    EXPECT_LE(max_diff(view, cli(json)), 1);
+    // The vignette shows: the edited frame is not the first graph's.
+    EXPECT_GT(max_diff(view, cli(graph_text("aces", true))), 8);
 }
 
 // The camera's pose as per-frame data: a move between frames changes the next frame
