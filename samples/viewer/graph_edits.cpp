@@ -1,11 +1,13 @@
 #include "samples/viewer/graph_edits.h"
 
+#include "engine/base/echo.h"
 #include "engine/base/error.h"
 #include "engine/base/scene_slots.h"
 #include "engine/nodes/registry.h"
 
 #include <algorithm>
 #include <set>
+#include <sstream>
 
 namespace viewer::edits {
 
@@ -55,6 +57,15 @@ std::string reader_of(GraphConfig& c, const std::string& id) {
 }
 
 } // namespace
+
+std::string colour_feed(const GraphConfig& c, const std::string& id) {
+    for (const NodeDesc& n : c.nodes)
+        if (n.id == id)
+            for (const auto& [slot, ref] : n.inputs)
+                if (slot == "color")
+                    return ref.rfind("scene.", 0) == 0 ? "" : ref.substr(0, ref.find('.'));
+    ag::fail_config(id + ": no such node with a colour input");
+}
 
 std::string insert_node(GraphConfig& c, const std::string& type, const std::string& after) {
     const ag::nodes::NodeType* t = ag::nodes::builtin_nodes().find(type);
@@ -127,6 +138,33 @@ void rewire(GraphConfig& c, const std::string& id, const std::string& slot,
         *r = ref;
     else
         n.inputs.emplace_back(slot, ref);
+}
+
+std::function<void(GraphConfig&)> parse_edit(const std::string& text) {
+    std::istringstream in(text);
+    std::string op, a, b, c, extra;
+    in >> op >> a >> b >> c >> extra;
+    const auto bad = [&]() -> std::function<void(GraphConfig&)> {
+        ag::fail_config("--edit " + ag::config::echo(text) +
+                        ": expected insert TYPE after|before ID, insert TYPE first, remove ID, "
+                        "up ID, down ID or rewire ID.SLOT REF");
+    };
+    if (!extra.empty() || a.empty()) return bad();
+    if (op == "insert" && b == "first" && c.empty())
+        return [a](GraphConfig& g) { insert_node(g, a, ""); };
+    if (op == "insert" && b == "after" && !c.empty())
+        return [a, c](GraphConfig& g) { insert_node(g, a, c); };
+    if (op == "insert" && b == "before" && !c.empty())
+        return [a, c](GraphConfig& g) { insert_node(g, a, colour_feed(g, c)); };
+    if (!b.empty() && op != "rewire") return bad();
+    if (op == "remove") return [a](GraphConfig& g) { remove_node(g, a); };
+    if (op == "up") return [a](GraphConfig& g) { move_up(g, a); };
+    if (op == "down") return [a](GraphConfig& g) { move_down(g, a); };
+    if (op == "rewire" && !b.empty() && c.empty() && a.find('.') != std::string::npos)
+        return [a, b](GraphConfig& g) {
+            rewire(g, a.substr(0, a.find('.')), a.substr(a.find('.') + 1), b);
+        };
+    return bad();
 }
 
 std::set<std::string> downstream(const GraphConfig& c, const std::string& id) {

@@ -6,12 +6,16 @@
 // cannot be made, naming the node.
 #include "engine/config/config.h"
 
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
 
 namespace viewer::edits {
 
+// What feeds `id`'s colour: a node's id, or "" for the scene (insert_node's `after` for a
+// node inserted before `id`).
+std::string colour_feed(const ag::config::GraphConfig& c, const std::string& id);
 // A new node of `type` reading `after`'s colour ("" = scene.color), and everything that read
 // that colour (the next node, a graph output) now reads the new node's. Its other required
 // inputs are wired to the scene slot of the same name where there is one (depth, normal).
@@ -30,6 +34,10 @@ void rewire(ag::config::GraphConfig& c, const std::string& id, const std::string
             const std::string& ref);
 // `id` and every node that reads from it, directly or not.
 std::set<std::string> downstream(const ag::config::GraphConfig& c, const std::string& id);
+// A scripted edit (--edit, for tests): "insert TYPE after|before ID" ("insert TYPE first"),
+// "remove ID", "up ID", "down ID", "rewire ID.SLOT REF". Throws ag::Error (Config) on
+// anything else, echoing it.
+std::function<void(ag::config::GraphConfig&)> parse_edit(const std::string& text);
 // What `id`'s inputs may read without a cycle: the scene's slots and every output of each
 // node not downstream of `id`.
 std::vector<std::string> sources(const ag::config::GraphConfig& c, const std::string& id);

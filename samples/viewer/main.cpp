@@ -7,6 +7,7 @@
 #include "engine/io/atomic_file.h"
 #include "engine/io/png.h"
 #include "samples/viewer/camera_control.h"
+#include "samples/viewer/graph_edits.h"
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/overlay.h"
 #include "samples/viewer/presenter.h"
@@ -134,6 +135,8 @@ int run(const ViewerArgs& args) {
     if (!args.compare.empty() && !probe.find(args.compare))
         ag::fail_config("--compare " + args.compare + ": the graph has no node of that id");
     if (!args.compare_preset.empty()) ag::config::load_file(args.compare_preset);
+    for (const std::string& e : args.edits)
+        edits::parse_edit(e); // the syntax, before any window
     std::optional<Reference> reference;
     if (!args.reference.empty()) {
         reference = load_reference(args.reference);
@@ -180,6 +183,9 @@ int run(const ViewerArgs& args) {
     session.use_record_path(Presenter::kFramesInFlight, [&] { presenter.wait_idle(); });
     session.set_probe(args.probe.has_value());
     session.start(po.width, po.height);
+    for (const std::string& e : args.edits)
+        if (!session.edit(edits::parse_edit(e)))
+            ag::fail_config("--edit " + ag::config::echo(e) + ": " + session.last_error());
     RecordedFrames frames(presenter, session);
     print_line(std::cout, "afterglow-view: pid " + std::to_string(::getpid()) + ", " +
                               session.source().description + ", graph " + args.graph +
@@ -408,6 +414,10 @@ int run(const ViewerArgs& args) {
             std::printf("afterglow-view: probe %u,%u after %s\n", px[0], px[1], s.text().c_str());
     }
     if (camera && !args.save_camera.empty()) save_camera(camera->camera(), camera_path, view);
+    if (!args.edits.empty()) {
+        session.save(args.save_path);
+        print_line(std::cout, "afterglow-view: saved the edited graph to " + args.save_path);
+    }
     overlay.reset();
     // Every frame has finished: the last one's timings are readable now.
     if (const uint64_t n = session.frames_recorded(session.pipeline()); n > 0) {

@@ -160,17 +160,7 @@ static void graph_edit_menu(GraphSession& session, const std::string& id,
                     ImGui::MenuItem(t.name.c_str())) {
                     const bool after = where[7] == 'a';
                     edit([id, after, type = t.name](ag::config::GraphConfig& c) {
-                        std::string feed = id;
-                        if (!after) { // before id: after what feeds its colour
-                            for (const auto& n : c.nodes)
-                                if (n.id == id)
-                                    for (const auto& [slot, ref] : n.inputs)
-                                        if (slot == "color")
-                                            feed = ref.rfind("scene.", 0) == 0
-                                                       ? ""
-                                                       : ref.substr(0, ref.find('.'));
-                        }
-                        edits::insert_node(c, type, feed);
+                        edits::insert_node(c, type, after ? id : edits::colour_feed(c, id));
                     });
                 }
             ImGui::EndMenu();

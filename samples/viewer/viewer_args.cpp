@@ -25,7 +25,7 @@ const char* const kViewerUsage = R"(usage:
                  [--device NAME|INDEX] [--validation] [--verbose]
                  [--resize-at N:WxH] [--orbit DEG] [--save-camera cam.json] [--hide-ui-at N]
                  [--probe X,Y] [--reference ref.png|ref.exr [--error-view image|difference|flip]]
-                 [--scopes histogram,waveform,vectorscope]
+                 [--scopes histogram,waveform,vectorscope] [--edit EDIT ...]
 
 With no --graph: graph-configs/default.json; with neither --scene nor --input: the
 built-in demo scene. --size: the window (default 960x540; an EXR input takes its own size).
@@ -45,7 +45,10 @@ Ctrl+Z / Ctrl+Y undo and redo every edit. --reference: the error view against th
 (the frame's size; `afterglow compare`'s FLIP and RMSE in the overlay and, at exit, on
 stdout); --error-view: what replaces the frame: the FLIP heat map (default), the
 difference x4, or the image itself. --scopes: those scopes on (the View menu toggles each;
-computed on the GPU); at exit, their counts on stdout.
+computed on the GPU); at exit, their counts on stdout. --edit (repeatable): a graph edit
+made before the first frame as the overlay's node menu makes it ("insert TYPE after|before
+ID", "insert TYPE first", "remove ID", "up ID", "down ID", "rewire ID.SLOT REF"); the
+edited graph is written to --save at exit.
 Keys: H hide/show the UI (--hide-ui-at N: before frame N), G graph on/off, B A/B split,
 S save parameters (to --save, default <graph>.saved.json), C save the camera, space pause
 a sequence, F12/P screenshot, Esc quit. Mouse: left drag orbit, right drag look (+WASDQE
@@ -90,7 +93,7 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
         "--present",    "--frames",     "--screenshot", "--save",           "--device",
         "--resize-at",  "--compare",    "--orbit",      "--save-camera",    "--fps",
         "--pause-at",   "--hide-ui-at", "--probe",      "--compare-preset", "--reference",
-        "--error-view", "--scopes"};
+        "--error-view", "--scopes",     "--edit"};
     for (int i = 1; i < argc; ++i) {
         const std::string s = argv[i];
         if (s == "--no-overlay")
@@ -124,6 +127,8 @@ ViewerArgs parse_viewer_args(int argc, char** argv) {
                 a.compare = v;
             else if (s == "--compare-preset")
                 a.compare_preset = v;
+            else if (s == "--edit")
+                a.edits.push_back(v);
             else if (s == "--reference")
                 a.reference = v;
             else if (s == "--scopes") {

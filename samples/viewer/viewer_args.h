@@ -9,6 +9,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace viewer {
 
@@ -29,7 +30,8 @@ struct ViewerArgs {
     double fps = 24;         // --fps: a sequence's playback rate
     uint64_t pause_at = 0;   // --pause-at N: pause before frame N (as the space key; tests)
     std::optional<std::array<uint32_t, 2>> probe; // --probe X,Y: the pixel probe on, at X,Y
-    uint32_t scopes = 0;     // --scopes histogram,waveform,vectorscope (ScopeBits)
+    std::vector<std::string> edits; // --edit "...": graph edits before the first frame (tests)
+    uint32_t scopes = 0;            // --scopes histogram,waveform,vectorscope (ScopeBits)
     uint64_t hide_ui_at = 0; // --hide-ui-at N: hide the UI before frame N (as the H key; tests)
     uint64_t resize_at = 0;
     uint32_t resize_width = 0, resize_height = 0;

@@ -3,6 +3,7 @@
 // edit in and keeps the last good graph on a broken one, and a resize mid-run is clean.
 // These tests do not skip: without xvfb-run they fail (CI installs xvfb, see
 // scripts/install-deps.sh).
+#include "engine/config/config.h"
 #include "engine/io/exr.h"
 #include "engine/io/png.h"
 #include "screen_space_graph.h"
@@ -529,6 +530,37 @@ TEST_F(Viewer, SplitViewComparesTwoPresets) {
     const std::string graph = write("g.json", tonemap_graph("aces"));
     const std::string b = write("b.json", tonemap_graph("reinhard"));
     expect_split(graph, b, {"--compare-preset", b});
+}
+
+// Graph edits in the window (--edit: the overlay's node menu, scripted): insert, move and
+// remove nodes, then the edited graph is saved (--save) and `afterglow run` renders the
+// saved file equal to the viewer's screenshot, which differs from the unedited graph's.
+// A bad edit is exit 2, naming it.
+TEST_F(Viewer, EditSequenceSavedRendersInTheCliAsOnScreen) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    const std::string shot = file("view.png"), saved = file("edited.json");
+    const auto v = run_command(viewer_command(
+        {"--graph", graph, "--size", "96x64", "--frames", "3", "--no-overlay", "--screenshot", shot,
+         "--save", saved, "--edit", "insert vignette after tm", "--edit",
+         "insert sharpen before tm", "--edit", "up vignette", "--edit", "remove sharpen"}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    const ag::config::GraphConfig edited = ag::config::load_file(saved);
+    std::string order;
+    for (const ag::config::NodeDesc& n : edited.nodes)
+        order += n.id + " ";
+    EXPECT_EQ(order, "vignette tm out ");
+    ASSERT_EQ(
+        run_cli({"run", "--graph", saved, "--size", "96x64", "--output", file("e.png")}).status, 0);
+    ASSERT_EQ(
+        run_cli({"run", "--graph", graph, "--size", "96x64", "--output", file("g.png")}).status, 0);
+    const ag::Image view = ag::read_png(shot);
+    EXPECT_LE(max_code_difference(view, ag::read_png(file("e.png"))), 1);
+    EXPECT_GT(max_code_difference(view, ag::read_png(file("g.png"))), 8);
+    const auto bad = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --graph " +
+                                 shell_quote(graph) + " --edit 'shuffle tm' --frames 1");
+    EXPECT_EQ(bad.status, 2) << bad.out;
+    EXPECT_NE(bad.out.find("shuffle tm"), std::string::npos) << bad.out;
 }
 
 // A camera moving between frames is per-frame data of the recorded path (the pose in the
