@@ -10,7 +10,13 @@
   * the unit: one plain pointwise pass, the gamma-only graph's `out` pass, as the viewer's
     last frame timed it in the same round (steady state), so rows compare across machines.
 
+With --tools, the default graph also runs with the tuning tools on (docs/viewer.md): all
+three scopes (--scopes), the pixel probe (--probe at the centre: every node's colour an
+extra output and a 1x1 copy each) and the error view (--reference, the CLI's image of the
+graph; in a scripted run the output is copied and FLIP runs on the CPU every frame).
+
 usage: samples/viewer/bench.py [BUILD_DIR] [--runs 3] [--frames 12] [--sizes 960x540,1920x1080]
+                               [--tools]
 """
 import argparse
 import json
@@ -46,6 +52,7 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--frames", type=int, default=12)
     ap.add_argument("--sizes", default="960x540,1920x1080")
+    ap.add_argument("--tools", action="store_true")
     a = ap.parse_args()
     src = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     view, cli = os.path.join(a.build, "bin", "afterglow-view"), os.path.join(a.build, "bin", "afterglow")
@@ -59,8 +66,19 @@ def main():
     device = ""
     for r in range(a.runs):
         for size in a.sizes.split(","):
-            for name, extra in [("default", []), ("orbit", ["--orbit", "2"]), ("gamma only", [])]:
-                g = graphs["default" if name == "orbit" else name]
+            w, h = (int(v) for v in size.split("x"))
+            ref = os.path.join(tmp, "ref-%s.png" % size)
+            tools = []
+            if a.tools:
+                if not os.path.exists(ref):
+                    run([cli, "run", "--graph", graphs["default"], "--size", size, "--output", ref])
+                tools = [("scopes", ["--scopes", "histogram,waveform,vectorscope"]),
+                         ("probe", ["--probe", "%d,%d" % (w // 2, h // 2)]),
+                         ("error view", ["--reference", ref])]
+            for name, extra in [("default", []), ("orbit", ["--orbit", "2"])] + tools + [
+                    ("gamma only", [])]:
+                tool = name not in ("default", "gamma only")
+                g = graphs["default" if tool else name]
                 out = run(xvfb + [view, "--graph", g, "--size", size, "--frames", str(a.frames),
                                   "--no-overlay", "--verbose"] + extra)
                 device = re.search(r"device: (.*) \(adopted", out).group(1)
@@ -72,13 +90,13 @@ def main():
                         if key[0] == size:
                             rows[key].setdefault("units", []).append(
                                 number(r"pass out ([0-9.]+) ms", out))
-                if name != "orbit":
+                if not tool:
                     c = run([cli, "run", "--graph", g, "--size", size, "--timings", "--output",
                              os.path.join(tmp, "cli.png")])
                     row["cli"].append(number(r"\nframe\s+([0-9.]+)", c))
                 print("run %d %s %s: p2p %.1f ms, GPU %.1f ms%s" % (
                     r + 1, size, name, row["p2p"][-1], row["gpu"][-1],
-                    ", CLI %.1f ms" % row["cli"][-1] if name != "orbit" else ""), file=sys.stderr)
+                    ", CLI %.1f ms" % row["cli"][-1] if not tool else ""), file=sys.stderr)
     med = statistics.median
     print("Device: **%s**, under %s, FIFO, --no-overlay, %d frames a run, %d runs round-robin "
           "(medians; each run's figure is itself the median of its frames)." % (

@@ -1,6 +1,7 @@
 #pragma once
-// One image barrier (colour, mip 0, layer 0) for the viewer's own commands around the
-// graph: the presenter's copies and blits, the upload of an EXR input.
+// One image barrier (colour, mip 0, layer 0), and one global memory barrier, for the
+// viewer's own commands around the graph: the presenter's copies and blits, the upload of
+// an EXR input, the probe's and the scopes' buffers.
 #include <vulkan/vulkan.h>
 
 namespace viewer {
@@ -21,6 +22,20 @@ inline void image_barrier(VkCommandBuffer cmd, VkImage image, VkPipelineStageFla
     VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
     d.imageMemoryBarrierCount = 1;
     d.pImageMemoryBarriers = &b;
+    vkCmdPipelineBarrier2(cmd, &d);
+}
+
+inline void memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags2 src_stage,
+                           VkAccessFlags2 src_access, VkPipelineStageFlags2 dst_stage,
+                           VkAccessFlags2 dst_access) {
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = src_stage;
+    mb.srcAccessMask = src_access;
+    mb.dstStageMask = dst_stage;
+    mb.dstAccessMask = dst_access;
+    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    d.memoryBarrierCount = 1;
+    d.pMemoryBarriers = &mb;
     vkCmdPipelineBarrier2(cmd, &d);
 }
 

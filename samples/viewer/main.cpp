@@ -212,6 +212,7 @@ int run(const ViewerArgs& args) {
     std::optional<ErrorMeasure> measured;
     ErrorView shown_view = view.error_view;
     Clock::time_point last_measure{};
+    std::string measured_key; // what the measured frame showed: graph build, pose, sequence frame
     if (!args.compare_preset.empty()) session.add_preset(args.compare_preset);
     view.probe = args.probe.has_value();
     if (args.probe) view.probe_pixel = *args.probe;
@@ -289,11 +290,6 @@ int run(const ViewerArgs& args) {
         values.dt_s = frame == 0 ? 1.0f / 60.0f : dt;
         values.shot_frame = uint32_t(frame);
         if (view.probe) values.probe = view.probe_pixel;
-        // The error view: a copy of the output every frame of a scripted run, else twice a
-        // second (FLIP on the CPU costs far more than a frame here).
-        values.copy_output =
-            reference && (args.frames || now - last_measure > std::chrono::milliseconds(500));
-        if (values.copy_output) last_measure = now;
         values.show_image = reference && view.error_view != ErrorView::Image;
         values.scopes = view.scopes;
         if (player) {
@@ -330,6 +326,21 @@ int run(const ViewerArgs& args) {
         }
         if (edited && !session.rebuild())
             print_line(std::cerr, "afterglow-view: error: " + session.last_error());
+        // The error view: a copy of the output every frame of a scripted run; else when what
+        // the frame shows changed (a build, the camera, a sequence frame), and every 5 s
+        // for temporal nodes: FLIP runs on the CPU, seconds a frame on a CPU device.
+        if (reference) {
+            std::string key = std::to_string(session.generation()) + "/" +
+                              std::to_string(player ? player->frame_number() : 0);
+            if (const auto& pose = session.camera_pose())
+                key.append(reinterpret_cast<const char*>(pose->data()), sizeof(*pose));
+            values.copy_output =
+                args.frames || key != measured_key || now - last_measure > std::chrono::seconds(5);
+            if (values.copy_output) {
+                measured_key = std::move(key);
+                last_measure = now;
+            }
+        }
         // The B side (built here, outside the frame's recording, when first needed).
         ag::Pipeline* raw = !view.graph_on ? session.compare_pipeline("")
                             : !view.split  ? nullptr

@@ -530,10 +530,10 @@ bool Overlay::build(GraphSession& session, ViewState& view) {
         view.error_view = ErrorView(mode);
         ImGui::TextWrapped("%s", view.error_text.c_str());
     }
-    if (view.scopes && ImGui::CollapsingHeader("Scopes", ImGuiTreeNodeFlags_DefaultOpen))
-        scopes(session, view);
     if (view.probe && ImGui::CollapsingHeader("Pixel probe", ImGuiTreeNodeFlags_DefaultOpen))
         probe(view);
+    if (view.scopes && ImGui::CollapsingHeader("Scopes", ImGuiTreeNodeFlags_DefaultOpen))
+        scopes(session, view);
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) timings(session, view);
     std::function<void()> action; // a reset, undo or preset: it rebuilds by itself
     if (ImGui::CollapsingHeader("Presets and history", ImGuiTreeNodeFlags_DefaultOpen))

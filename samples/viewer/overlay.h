@@ -19,7 +19,7 @@ namespace viewer {
 // What the overlay shows and lets the user change besides the graph itself.
 struct ViewState {
     bool ui_visible = true;     // H or the View menu: the menu bar and the panel, or nothing
-    float panel_width = 360;    // the docked panel's width (dragging its edge resizes it)
+    float panel_width = 400;    // the docked panel's width (dragging its edge resizes it)
     bool panel_right = false;   // docked to the window's right edge instead of its left
     bool graph_on = true;       // off: the raw scene colour (every node bypassed but gamma)
     bool split = false;         // A/B: B left of the divider, the graph's output right

@@ -172,20 +172,11 @@ void RecordedFrames::record_input_copies(VkCommandBuffer cmd) {
     }
 }
 
-namespace {
 // The copies' writes visible to the host once the frame's fence has been waited on.
-void host_read_barrier(VkCommandBuffer cmd) {
-    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    mb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
-    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-    mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    d.memoryBarrierCount = 1;
-    d.pMemoryBarriers = &mb;
-    vkCmdPipelineBarrier2(cmd, &d);
+static void host_read_barrier(VkCommandBuffer cmd) {
+    memory_barrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                   VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
 }
-} // namespace
 
 void RecordedFrames::ensure(Target& t, uint32_t w, uint32_t h, VkFormat format,
                             VkImageUsageFlags usage) {

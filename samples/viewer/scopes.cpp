@@ -8,21 +8,6 @@
 
 namespace viewer {
 
-namespace {
-void memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags2 src_stage, VkAccessFlags2 src,
-                    VkPipelineStageFlags2 dst_stage, VkAccessFlags2 dst) {
-    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    mb.srcStageMask = src_stage;
-    mb.srcAccessMask = src;
-    mb.dstStageMask = dst_stage;
-    mb.dstAccessMask = dst;
-    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    d.memoryBarrierCount = 1;
-    d.pMemoryBarriers = &mb;
-    vkCmdPipelineBarrier2(cmd, &d);
-}
-} // namespace
-
 Scopes::Scopes(Presenter& presenter) : presenter_(presenter) {
     const VkDevice dev = presenter.device();
     VkSamplerCreateInfo si{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
