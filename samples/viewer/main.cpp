@@ -161,6 +161,10 @@ int run(const ViewerArgs& args) {
     PresenterOptions po;
     po.width = source.rendered ? args.width : source.width;
     po.height = source.rendered ? args.height : source.height;
+    if (args.probe && ((*args.probe)[0] >= po.width || (*args.probe)[1] >= po.height))
+        ag::fail_config("--probe " + std::to_string((*args.probe)[0]) + "," +
+                        std::to_string((*args.probe)[1]) + ": outside the " +
+                        std::to_string(po.width) + "x" + std::to_string(po.height) + " frame");
     po.mode = args.present_mode;
     po.validation = co.validation;
     po.device = co.device;

@@ -269,6 +269,13 @@ TEST_F(Viewer, PixelProbeShowsEachNodesValueAsTheCliWritesIt) {
     const std::array<double, 3> code = probed("out", "display code", 3);
     for (int c = 0; c < 3; ++c)
         EXPECT_EQ(int(code[size_t(c)]), int(std::lround(png.at(x, y)[c] * 255.0f))) << c;
+    // A pixel outside the frame, or not a pixel: exit 2 before any window, named.
+    for (const char* bad : {"96,10", "1,x", "-1,2"}) {
+        const auto r = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) +
+                                   " --size 96x64 --frames 1 --probe " + shell_quote(bad));
+        EXPECT_EQ(r.status, 2) << r.out;
+        EXPECT_NE(r.out.find(std::string("--probe ") + bad), std::string::npos) << r.out;
+    }
     // The exposure node's output is not the tone-mapped one (the taps are apart).
     EXPECT_GT(std::fabs(probed("ex", "linear", 3)[1] - probed("tm", "linear", 3)[1]), 1e-3);
 }
