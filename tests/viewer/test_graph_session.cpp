@@ -60,6 +60,13 @@ class GraphSessionTest : public ag::test::VulkanTest {
                 rgb.data[i * 3 + size_t(c)] = img.data[i * 4 + size_t(c)];
         return viewer::to_pixels(rgb);
     }
+    // The demo scene with its own camera, as the viewer runs it without --scene.
+    static viewer::SceneSource demo_source() {
+        viewer::SceneSource src;
+        src.rendered = std::make_unique<ag::scene::Scene>(ag::scene::demo_scene());
+        src.camera = src.rendered->camera;
+        return src;
+    }
     static int max_diff(const viewer::Pixels& a, const viewer::Pixels& b) {
         if (a.rgba.size() != b.rgba.size()) return 255;
         int d = 0;
@@ -71,9 +78,7 @@ class GraphSessionTest : public ag::test::VulkanTest {
 };
 
 TEST_F(GraphSessionTest, WidgetEditsToggleAndSaveAsTheOverlayDoes) {
-    viewer::SceneSource src;
-    src.rendered = std::make_unique<ag::scene::Scene>(ag::scene::demo_scene());
-    src.camera = src.rendered->camera;
+    viewer::SceneSource src = demo_source();
     viewer::GraphSession s(*ctx, write("g.json", graph_text("reinhard", true)), std::move(src));
     s.start(64, 40);
     auto frame = [&] { return viewer::produce_frame(s.pipeline(), s.source().frame); };
@@ -115,9 +120,7 @@ TEST_F(GraphSessionTest, WidgetEditsToggleAndSaveAsTheOverlayDoes) {
 // node reset and a loaded preset, undoing them all saves the first graph byte for byte
 // (and renders it), and redo steps forward again. A failed edit is undone first.
 TEST_F(GraphSessionTest, UndoRestoresTheFirstGraphByteForByte) {
-    viewer::SceneSource src;
-    src.rendered = std::make_unique<ag::scene::Scene>(ag::scene::demo_scene());
-    src.camera = src.rendered->camera;
+    viewer::SceneSource src = demo_source();
     const std::string g = write("g.json", R"({ "version": "1.0", "passes": [
       { "id": "tm", "type": "tonemap", "inputs": { "color": "scene.color" },
         "params": { "operator": "reinhard", "white": 3.0 } },
@@ -171,9 +174,7 @@ TEST_F(GraphSessionTest, UndoRestoresTheFirstGraphByteForByte) {
 // Presets are plain graph files: each saved tuning passes `afterglow validate`, loads back
 // to the same graph (text and image), and renders in the CLI as in the session.
 TEST_F(GraphSessionTest, PresetsRoundTripThroughValidate) {
-    viewer::SceneSource src;
-    src.rendered = std::make_unique<ag::scene::Scene>(ag::scene::demo_scene());
-    src.camera = src.rendered->camera;
+    viewer::SceneSource src = demo_source();
     viewer::GraphSession s(*ctx, write("g.json", graph_text("reinhard", true)), std::move(src));
     s.start(64, 40);
     auto frame = [&] { return viewer::produce_frame(s.pipeline(), s.source().frame); };
@@ -208,9 +209,7 @@ TEST_F(GraphSessionTest, PresetsRoundTripThroughValidate) {
 // Each step is checked on the config's wiring; the saved result renders in the CLI as in
 // the session; a bad rewire is refused with the name in the message and nothing changed.
 TEST_F(GraphSessionTest, EditSequenceSavedRendersAsTheCli) {
-    viewer::SceneSource src;
-    src.rendered = std::make_unique<ag::scene::Scene>(ag::scene::demo_scene());
-    src.camera = src.rendered->camera;
+    viewer::SceneSource src = demo_source();
     viewer::GraphSession s(*ctx, write("g.json", graph_text("aces", true)), std::move(src));
     s.start(64, 40);
     namespace ed = viewer::edits;
