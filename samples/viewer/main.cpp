@@ -1,12 +1,13 @@
 // afterglow-view: a window on the render graph. See docs/viewer.md.
 // Exit codes as the CLI's: 0 done, 2 bad config or arguments, 3 bad input data, 4 no
 // display, no device, a Vulkan/runtime failure or validation messages.
-#include "engine/config/config.h"
-#include "engine/base/json_messages.h"
 #include "engine/base/error.h"
+#include "engine/base/json_messages.h"
+#include "engine/config/config.h"
 #include "engine/io/atomic_file.h"
 #include "engine/io/png.h"
 #include "samples/viewer/camera_control.h"
+#include "samples/viewer/graph_edits.h"
 #include "samples/viewer/graph_session.h"
 #include "samples/viewer/overlay.h"
 #include "samples/viewer/presenter.h"
@@ -68,6 +69,53 @@ void save_camera(const ag::scene::Camera& camera, const std::string& path, ViewS
     print_line(std::cerr, "afterglow-view: " + view.status);
 }
 
+void show_error_image(const ErrorMeasure& m, ErrorView mode, RecordedFrames& frames) {
+    if (mode != ErrorView::Image)
+        frames.show_image(mode == ErrorView::Flip ? m.heat_rgba : m.difference_rgba, m.width,
+                          m.height);
+}
+
+// The error view's numbers (afterglow compare's) into the overlay, and its image.
+std::optional<ErrorMeasure> show_error(const Reference& ref, const ag::Image& frame,
+                                       ViewState& view, RecordedFrames& frames) {
+    if (frame.width != ref.image.width || frame.height != ref.image.height) {
+        view.error_text = ag::config::echo(ref.path) + ": " + std::to_string(ref.image.width) +
+                          "x" + std::to_string(ref.image.height) + ", the frame " +
+                          std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                          ": no error view at another size";
+        return std::nullopt;
+    }
+    ErrorMeasure m = measure_error(ref, frame);
+    char s[160];
+    std::snprintf(s, sizeof s, ": rmse %.6g, flip_mean %.6g (%s)", m.rmse, m.flip_mean,
+                  m.linear ? "linear light, HDR-FLIP" : "display values, LDR-FLIP");
+    view.error_text = ag::config::echo(ref.path) + s;
+    show_error_image(m, view.error_view, frames);
+    return m;
+}
+
+// Each scope's non-zero counts as index:count (tests/viewer checks them against a CPU
+// count), the index from the scope's start in ScopeCounts' layout.
+void print_scopes(const ScopeCounts& c) {
+    if (c.counts.empty()) return;
+    const struct {
+        const char* name;
+        uint32_t bit;
+        size_t begin, end;
+    } parts[] = {{"histogram_linear", kHistogram, ScopeCounts::kHistLinear, ScopeCounts::kHistEv},
+                 {"histogram_ev", kHistogram, ScopeCounts::kHistEv, ScopeCounts::kWave},
+                 {"waveform", kWaveform, ScopeCounts::kWave, ScopeCounts::kVector},
+                 {"vectorscope", kVectorscope, ScopeCounts::kVector, ScopeCounts::kTotal}};
+    for (const auto& p : parts) {
+        if (!(c.which & p.bit)) continue;
+        std::string line = std::string("afterglow-view: scope ") + p.name;
+        for (size_t i = p.begin; i < p.end; ++i)
+            if (c.counts[i])
+                line += " " + std::to_string(i - p.begin) + ":" + std::to_string(c.counts[i]);
+        std::printf("%s\n", line.c_str());
+    }
+}
+
 double median(std::vector<double> v) {
     if (v.empty()) return 0;
     std::sort(v.begin(), v.end());
@@ -86,6 +134,21 @@ int run(const ViewerArgs& args) {
     const ag::config::GraphConfig probe = ag::config::load_file(args.graph);
     if (!args.compare.empty() && !probe.find(args.compare))
         ag::fail_config("--compare " + args.compare + ": the graph has no node of that id");
+    if (!args.compare_preset.empty()) ag::config::load_file(args.compare_preset);
+    for (const std::string& e : args.edits)
+        edits::parse_edit(e); // the syntax, before any window
+    std::optional<Reference> reference;
+    if (!args.reference.empty()) {
+        reference = load_reference(args.reference);
+        const uint32_t w = source.rendered ? args.width : source.width;
+        const uint32_t h = source.rendered ? args.height : source.height;
+        if (reference->image.width != w || reference->image.height != h)
+            ag::fail_config("--reference " + ag::config::echo(args.reference) + " is " +
+                            std::to_string(reference->image.width) + "x" +
+                            std::to_string(reference->image.height) + ", the frame " +
+                            std::to_string(w) + "x" + std::to_string(h) +
+                            " (the error view needs the same size)");
+    }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
@@ -98,6 +161,10 @@ int run(const ViewerArgs& args) {
     PresenterOptions po;
     po.width = source.rendered ? args.width : source.width;
     po.height = source.rendered ? args.height : source.height;
+    if (args.probe && ((*args.probe)[0] >= po.width || (*args.probe)[1] >= po.height))
+        ag::fail_config("--probe " + std::to_string((*args.probe)[0]) + "," +
+                        std::to_string((*args.probe)[1]) + ": outside the " +
+                        std::to_string(po.width) + "x" + std::to_string(po.height) + " frame");
     po.mode = args.present_mode;
     po.validation = co.validation;
     po.device = co.device;
@@ -118,7 +185,11 @@ int run(const ViewerArgs& args) {
 
     GraphSession session(ctx, args.graph, std::move(source));
     session.use_record_path(Presenter::kFramesInFlight, [&] { presenter.wait_idle(); });
+    session.set_probe(args.probe.has_value());
     session.start(po.width, po.height);
+    for (const std::string& e : args.edits)
+        if (!session.edit(edits::parse_edit(e)))
+            ag::fail_config("--edit " + ag::config::echo(e) + ": " + session.last_error());
     RecordedFrames frames(presenter, session);
     print_line(std::cout, "afterglow-view: pid " + std::to_string(::getpid()) + ", " +
                               session.source().description + ", graph " + args.graph +
@@ -136,6 +207,19 @@ int run(const ViewerArgs& args) {
     ViewState view;
     view.split = args.split;
     view.compare_node = args.compare;
+    view.compare_preset = args.compare_preset;
+    view.save_as = args.save_path;
+    view.has_reference = reference.has_value();
+    view.scopes = args.scopes;
+    view.error_view = args.error_view;
+    // The error view's last measure (re-shown when the mode changes) and when it was taken.
+    std::optional<ErrorMeasure> measured;
+    ErrorView shown_view = view.error_view;
+    Clock::time_point last_measure{};
+    std::string measured_key; // what the measured frame showed: graph build, pose, sequence frame
+    if (!args.compare_preset.empty()) session.add_preset(args.compare_preset);
+    view.probe = args.probe.has_value();
+    if (args.probe) view.probe_pixel = *args.probe;
     std::vector<double> present_ms, source_ms;
     Clock::time_point last_present{};
     Clock::time_point last_frame = Clock::now();
@@ -156,11 +240,19 @@ int run(const ViewerArgs& args) {
         last_frame = now;
 
         // Keys (unless a text field of the overlay has them).
-        const bool keys_free = !overlay || !overlay->wants_keyboard();
+        const bool keys_free = !overlay || !view.ui_visible || !overlay->wants_keyboard();
         for (int key : g_keys) {
             if (!keys_free) break;
             const bool flying = glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS;
             if (key == GLFW_KEY_ESCAPE) glfwSetWindowShouldClose(window, GLFW_TRUE);
+            const bool ctrl = glfwGetKey(window, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS ||
+                              glfwGetKey(window, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS;
+            if (ctrl && (key == GLFW_KEY_Z || key == GLFW_KEY_Y)) {
+                if (!(key == GLFW_KEY_Z ? session.undo() : session.redo()))
+                    view.status = key == GLFW_KEY_Z ? "nothing to undo" : "nothing to redo";
+                continue;
+            }
+            if (key == GLFW_KEY_H) view.ui_visible = !view.ui_visible;
             if (key == GLFW_KEY_G) view.graph_on = !view.graph_on;
             if (key == GLFW_KEY_B) view.split = !view.split;
             if (key == GLFW_KEY_F12 || key == GLFW_KEY_P) save_shot = true;
@@ -185,7 +277,8 @@ int run(const ViewerArgs& args) {
         }
         session.set_size(presenter.width(), presenter.height());
         if (camera) {
-            const bool mouse_free = (!overlay || !overlay->wants_mouse()) && !view.dragging_divider;
+            const bool mouse_free =
+                (!overlay || !view.ui_visible || !overlay->wants_mouse()) && !view.dragging_divider;
             camera->scroll(g_scroll);
             bool moved = camera->update(window, dt, mouse_free, keys_free);
             if (args.orbit_deg != 0 && frame > 0) {
@@ -200,6 +293,9 @@ int run(const ViewerArgs& args) {
         FrameValues values;
         values.dt_s = frame == 0 ? 1.0f / 60.0f : dt;
         values.shot_frame = uint32_t(frame);
+        if (view.probe) values.probe = view.probe_pixel;
+        values.show_image = reference && view.error_view != ErrorView::Image;
+        values.scopes = view.scopes;
         if (player) {
             if (args.pause_at && frame == args.pause_at) player->toggle_pause();
             // A scripted run's clock: 1/60 s a frame, so tests see what a 60 Hz display does.
@@ -219,12 +315,42 @@ int run(const ViewerArgs& args) {
                             ag::config::number_text(player->fps()) + " fps" +
                             (player->paused() ? ", paused (space)" : "");
         }
-        if (overlay && overlay->build(session, view) && !session.rebuild())
+        if (args.hide_ui_at && frame == args.hide_ui_at) view.ui_visible = !view.ui_visible;
+        // A hidden UI is not built: it takes no input and draws nothing.
+        const bool ui = overlay && view.ui_visible;
+        view.probe_samples = frames.probe_samples();
+        view.scope_counts = &frames.scope_counts();
+        view.probe_samples_pixel = frames.probe_pixel();
+        const bool probe_was = view.probe;
+        bool edited = ui && overlay->build(session, view);
+        if (view.probe != probe_was) {
+            // The probe's taps are extra outputs of the graph: a rebuild.
+            session.set_probe(view.probe);
+            edited = true;
+        }
+        if (edited && !session.rebuild())
             print_line(std::cerr, "afterglow-view: error: " + session.last_error());
+        // The error view: a copy of the output every frame of a scripted run; else when what
+        // the frame shows changed (a build, the camera, a sequence frame), and every 5 s
+        // for temporal nodes: FLIP runs on the CPU, seconds a frame on a CPU device.
+        if (reference) {
+            std::string key = std::to_string(session.generation()) + "/" +
+                              std::to_string(player ? player->frame_number() : 0);
+            if (const auto& pose = session.camera_pose())
+                key.append(reinterpret_cast<const char*>(pose->data()), sizeof(*pose));
+            values.copy_output =
+                args.frames || key != measured_key || now - last_measure > std::chrono::seconds(5);
+            if (values.copy_output) {
+                measured_key = std::move(key);
+                last_measure = now;
+            }
+        }
         // The B side (built here, outside the frame's recording, when first needed).
-        ag::Pipeline* raw = (!view.graph_on || view.split)
-                                ? session.compare_pipeline(view.graph_on ? view.compare_node : "")
-                                : nullptr;
+        ag::Pipeline* raw = !view.graph_on ? session.compare_pipeline("")
+                            : !view.split  ? nullptr
+                            : view.compare_preset.empty()
+                                ? session.compare_pipeline(view.compare_node)
+                                : session.preset_pipeline(view.compare_preset);
         // Graph off: B alone (if it built); split: B left of the divider, the graph right.
         ag::Pipeline* main_graph = (!view.graph_on && raw) ? nullptr : &session.pipeline();
         if (main_graph && !(view.split && view.graph_on)) raw = nullptr;
@@ -241,10 +367,10 @@ int run(const ViewerArgs& args) {
         Pixels shot;
         const bool shown =
             presenter.present(record_graphs,
-                              overlay ? std::function<void(VkCommandBuffer)>(
-                                            [&](VkCommandBuffer cmd) { overlay->record(cmd); })
-                                      : std::function<void(VkCommandBuffer)>(),
-                              capture ? &shot : nullptr);
+                              ui ? std::function<void(VkCommandBuffer)>(
+                                       [&](VkCommandBuffer cmd) { overlay->record(cmd); })
+                                 : std::function<void(VkCommandBuffer)>(),
+                              capture ? &shot : nullptr, args.screenshot_ui);
         if (!shown) {
             // Swapchain recreated (the frame is drawn again) or minimised: wait for events
             // rather than spin.
@@ -252,6 +378,14 @@ int run(const ViewerArgs& args) {
             glfwGetFramebufferSize(window, &w, &h);
             if (w == 0 || h == 0) glfwWaitEventsTimeout(0.1);
             continue;
+        }
+        if (ag::Image out; reference && frames.take_output(out)) {
+            measured = show_error(*reference, out, view, frames);
+            shown_view = view.error_view;
+        }
+        if (measured && shown_view != view.error_view) {
+            shown_view = view.error_view;
+            show_error_image(*measured, view.error_view, frames);
         }
         const Clock::time_point presented = Clock::now();
         if (last_present != Clock::time_point{}) {
@@ -282,7 +416,23 @@ int run(const ViewerArgs& args) {
     }
     const uint64_t loop_waits = presenter.device_waits() - waits_before_loop;
     presenter.wait_idle();
+    if (args.probe || reference || args.scopes) frames.collect_all_probes(); // the last frame's
+    if (args.scopes) print_scopes(frames.scope_counts());
+    if (ag::Image out; reference && frames.take_output(out)) {
+        show_error(*reference, out, view, frames);
+        std::printf("afterglow-view: error against %s\n", view.error_text.c_str());
+    }
+    if (args.probe) {
+        // The last frame's values (tests/viewer compares them with the CLI's node outputs).
+        const std::array<uint32_t, 2> px = frames.probe_pixel();
+        for (const ProbeSample& s : frames.probe_samples())
+            std::printf("afterglow-view: probe %u,%u after %s\n", px[0], px[1], s.text().c_str());
+    }
     if (camera && !args.save_camera.empty()) save_camera(camera->camera(), camera_path, view);
+    if (!args.edits.empty()) {
+        session.save(args.save_path);
+        print_line(std::cout, "afterglow-view: saved the edited graph to " + args.save_path);
+    }
     overlay.reset();
     // Every frame has finished: the last one's timings are readable now.
     if (const uint64_t n = session.frames_recorded(session.pipeline()); n > 0) {

@@ -3,6 +3,7 @@
 // edit in and keeps the last good graph on a broken one, and a resize mid-run is clean.
 // These tests do not skip: without xvfb-run they fail (CI installs xvfb, see
 // scripts/install-deps.sh).
+#include "engine/config/config.h"
 #include "engine/io/exr.h"
 #include "engine/io/png.h"
 #include "screen_space_graph.h"
@@ -12,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -19,6 +21,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -177,14 +181,238 @@ TEST_F(Viewer, DemoSceneFewFramesValidationCleanAndMatchesCli) {
 // it really is drawn: the screenshot differs from the bare frame.
 TEST_F(Viewer, OverlayDrawsWithoutValidationMessages) {
     const std::string shot = file("view.png"), bare = file("bare.png");
-    const auto v =
-        run_command(viewer_command({"--size", "320x200", "--frames", "3", "--screenshot", shot}));
+    const auto v = run_command(viewer_command(
+        {"--size", "320x200", "--frames", "3", "--screenshot", shot, "--screenshot-ui"}));
     ASSERT_EQ(v.status, 0) << v.out;
     EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
     const auto b = run_command(viewer_command(
         {"--size", "320x200", "--frames", "1", "--no-overlay", "--screenshot", bare}));
     ASSERT_EQ(b.status, 0) << b.out;
     EXPECT_GT(max_code_difference(ag::read_png(shot), ag::read_png(bare)), 32);
+}
+
+// The UI (menu bar and docked panel) is left out of --screenshot unless --screenshot-ui
+// asks for it (the frame is read before the overlay draws), and H (--hide-ui-at, its
+// scripted twin) hides it from the screen: the screenshot with the UI is then the bare
+// frame. A graph without temporal nodes, so frames 1 and 3 are the same image.
+TEST_F(Viewer, UiHidesAndIsLeftOutOfScreenshots) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    auto shot = [&](const std::string& name, std::vector<std::string> extra) {
+        std::vector<std::string> args = {"--graph",  graph, "--size",       "320x200",
+                                         "--frames", "3",   "--screenshot", file(name)};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const auto v = run_command(viewer_command(args));
+        EXPECT_EQ(v.status, 0) << v.out;
+        EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+        return ag::read_png(file(name));
+    };
+    const ag::Image bare = shot("bare.png", {"--no-overlay"});
+    EXPECT_LE(max_code_difference(shot("no_ui.png", {}), bare), 1);
+    EXPECT_GT(max_code_difference(shot("ui.png", {"--screenshot-ui"}), bare), 32);
+    EXPECT_LE(
+        max_code_difference(shot("hidden.png", {"--screenshot-ui", "--hide-ui-at", "1"}), bare), 1);
+}
+
+// The pixel probe (--probe X,Y: as a click picks it) prints the pixel's value after each
+// node, read back as one texel per node output. The oracle: `afterglow run` of the same
+// graph with each node's colour declared as an output, written as EXR (half floats: the
+// nodes' rgba16f values exactly; gamma's fp32 output rounded, so 2^-10 relative is allowed)
+// and the final PNG (gamma's display code: equal). The pixel matters: another pixel's CLI
+// value differs.
+TEST_F(Viewer, PixelProbeShowsEachNodesValueAsTheCliWritesIt) {
+    const std::string nodes = R"({ "version": "1.0", "passes": [
+      { "id": "ex", "type": "exposure", "inputs": { "color": "scene.color" },
+        "params": { "mode": "fixed", "compensation_ev": 1.0 } },
+      { "id": "tm", "type": "tonemap", "inputs": { "color": "ex.color" } },
+      { "id": "out", "type": "gamma", "inputs": { "color": "tm.color" } } ],
+      "outputs": { "final": "out.color")";
+    const std::string graph = write("g.json", nodes + " } }");
+    const std::string taps =
+        write("taps.json", nodes + R"(, "ex": "ex.color", "tm": "tm.color" } })");
+    ASSERT_EQ(
+        run_cli({"run", "--graph", taps, "--size", "96x64", "--output", "final=" + file("f.png"),
+                 "--output", "ex=" + file("ex.exr"), "--output", "tm=" + file("tm.exr")})
+            .status,
+        0);
+    const uint32_t x = 40, y = 30;
+    const auto v = run_command(viewer_command({"--graph", graph, "--size", "96x64", "--frames", "3",
+                                               "--no-overlay", "--probe", "40,30"}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    // "probe 40,30 after ex (exposure): linear r g b, ..., display code a b c"
+    auto probed = [&](const std::string& node, const char* field, int n) {
+        const std::string head = "probe 40,30 after " + node + " (";
+        const size_t at = v.out.find(head);
+        EXPECT_NE(at, std::string::npos) << v.out;
+        std::array<double, 3> got = {NAN, NAN, NAN};
+        if (at == std::string::npos) return got;
+        const size_t f = v.out.find(field, at);
+        const std::string fmt = std::string(field) + (n == 3 ? " %lf %lf %lf" : "");
+        EXPECT_EQ(std::sscanf(v.out.c_str() + f, fmt.c_str(), &got[0], &got[1], &got[2]), 3)
+            << v.out.substr(at, 200);
+        return got;
+    };
+    for (const std::string node : {"ex", "tm"}) {
+        const ag::ExrFrame exr = ag::read_exr(file(node + ".exr"));
+        const size_t i = size_t(y) * exr.width + x, other = 5 * exr.width + 10;
+        const std::array<double, 3> got = probed(node, "linear", 3);
+        int c = 0;
+        for (const char* ch : {"R", "G", "B"}) {
+            const double want = exr.channels.at(ch)[i];
+            EXPECT_NEAR(got[size_t(c)], want, std::ldexp(std::max(1.0, std::fabs(want)), -10))
+                << node << "." << ch;
+            ++c;
+        }
+        EXPECT_GT(std::fabs(exr.channels.at("G")[other] - exr.channels.at("G")[i]), 1e-3);
+    }
+    const ag::Image png = ag::read_png(file("f.png"));
+    const std::array<double, 3> code = probed("out", "display code", 3);
+    for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(int(code[size_t(c)]), int(std::lround(png.at(x, y)[c] * 255.0f))) << c;
+    // A pixel outside the frame, or not a pixel: exit 2 before any window, named.
+    for (const char* bad : {"96,10", "1,x", "-1,2"}) {
+        const auto r = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) +
+                                   " --size 96x64 --frames 1 --probe " + shell_quote(bad));
+        EXPECT_EQ(r.status, 2) << r.out;
+        EXPECT_NE(r.out.find(std::string("--probe ") + bad), std::string::npos) << r.out;
+    }
+    // The exposure node's output is not the tone-mapped one (the taps are apart).
+    EXPECT_GT(std::fabs(probed("ex", "linear", 3)[1] - probed("tm", "linear", 3)[1]), 1e-3);
+}
+
+// The error view (--reference): the numbers are `afterglow compare`'s on the same images
+// (the reference against the CLI's PNG of the graph, whose codes the viewer's frame has),
+// for a PNG reference (LDR-FLIP) and an EXR one (linear, HDR-FLIP). The FLIP heat map
+// replaces the frame (the ramp black-red-yellow-white has R >= G >= B everywhere);
+// --error-view image shows the frame itself. Bad references: exit 2 or 3, named.
+TEST_F(Viewer, ErrorViewMatchesAfterglowCompare) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    const std::string ref_graph = write("r.json", tonemap_graph("reinhard"));
+    const std::string run = file("run.png");
+    ASSERT_EQ(run_cli({"run", "--graph", graph, "--size", "96x64", "--output", run}).status, 0);
+    for (const std::string& ref : {file("ref.png"), file("ref.exr")}) {
+        ASSERT_EQ(run_cli({"run", "--graph", ref_graph, "--size", "96x64", "--output", ref}).status,
+                  0);
+        const auto c = run_cli({"compare", ref, run});
+        ASSERT_EQ(c.status, 0) << c.out;
+        double rmse = NAN, flip = NAN;
+        ASSERT_EQ(std::sscanf(c.out.c_str() + c.out.find("rmse "), "rmse %lf", &rmse), 1);
+        ASSERT_EQ(std::sscanf(c.out.c_str() + c.out.find("flip_mean "), "flip_mean %lf", &flip), 1);
+        const std::string shot = file("heat.png");
+        const auto v =
+            run_command(viewer_command({"--graph", graph, "--size", "96x64", "--frames", "6",
+                                        "--no-overlay", "--reference", ref, "--screenshot", shot}));
+        ASSERT_EQ(v.status, 0) << v.out;
+        EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+        const size_t at = v.out.find("error against ");
+        ASSERT_NE(at, std::string::npos) << v.out;
+        double vr = NAN, vf = NAN;
+        ASSERT_EQ(std::sscanf(v.out.c_str() + v.out.find("rmse ", at), "rmse %lf, flip_mean %lf",
+                              &vr, &vf),
+                  2)
+            << v.out;
+        // Both print 6 significant digits of the same computation on the same codes.
+        EXPECT_NEAR(vr, rmse, 1e-5 * rmse) << ref;
+        EXPECT_NEAR(vf, flip, 1e-5 * flip) << ref;
+        EXPECT_GT(flip, 0.05) << "the two graphs should differ";
+        const ag::Image heat = ag::read_png(shot);
+        EXPECT_GT(max_code_difference(heat, ag::read_png(run)), 32);
+        for (size_t i = 0; i < heat.pixel_count(); ++i) {
+            const float* p = &heat.data[i * heat.channels];
+            ASSERT_TRUE(p[0] >= p[1] && p[1] >= p[2]) << "pixel " << i << " is not on the ramp";
+        }
+    }
+    const auto img = run_command(viewer_command(
+        {"--graph", graph, "--size", "96x64", "--frames", "3", "--no-overlay", "--reference",
+         file("ref.png"), "--error-view", "image", "--screenshot", file("img.png")}));
+    ASSERT_EQ(img.status, 0) << img.out;
+    EXPECT_LE(max_code_difference(ag::read_png(file("img.png")), ag::read_png(run)), 1);
+
+    auto bad = [&](const std::vector<std::string>& extra, int code, const std::string& named) {
+        std::string cmd = "env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --frames 1";
+        for (const std::string& a : extra)
+            cmd += " " + shell_quote(a);
+        const auto r = run_command(cmd);
+        EXPECT_EQ(r.status, code) << r.out;
+        EXPECT_NE(r.out.find(named), std::string::npos) << r.out;
+    };
+    bad({"--size", "80x48", "--reference", file("ref.png")}, 2, "ref.png is 96x64");
+    bad({"--reference", file("missing.png")}, 3, "missing.png");
+    bad({"--reference", write("ref.txt", "x")}, 2, "ref.txt");
+    bad({"--reference", file("ref.png"), "--error-view", "heat"}, 2, "--error-view heat");
+}
+
+// The scopes are computed on the GPU (--scopes: their counts at exit); the oracle is a CPU
+// count in double precision of a known image: an EXR of random colours in [0, 1], shown
+// through a gamma-only graph (the frame is its sRGB encoding, which the histogram decodes
+// back). Every value is drawn at least 15 % of a bin away from a bin edge in each scope, so
+// the float error of the GPU path cannot move a pixel to another bin and the counts must
+// be equal, bin for bin (lavapipe's pow, in gamma's encoding and the histogram's decoding,
+// is not IEEE-exact: with a 2 % margin a few pixels moved by one bin).
+TEST_F(Viewer, ScopesCountAsTheCpuOnAKnownImage) {
+    const uint32_t w = 64, h = 32;
+    ag::Image img(w, h, 4);
+    std::map<size_t, uint32_t> lin, ev, wave, vec;
+    uint32_t seed = 12345;
+    auto next = [&] {
+        seed = seed * 1664525u + 1013904223u;
+        return double(seed >> 8) / double(1u << 24);
+    };
+    auto off_edge = [](double bins) { return std::fabs(bins - std::floor(bins) - 0.5) < 0.35; };
+    auto encode = [](double v) {
+        return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+    };
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x)
+            for (;;) {
+                const double r = next(), g = next(), b = next();
+                const double d[3] = {encode(r), encode(g), encode(b)};
+                const double Y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+                const double e = (std::log2(Y / 0.18) + 12.0) * 16.0;
+                const double yd = 0.2126 * d[0] + 0.7152 * d[1] + 0.0722 * d[2];
+                const double cb = ((d[2] - yd) / 1.8556 + 0.5) * 128.0;
+                const double cr = ((d[0] - yd) / 1.5748 + 0.5) * 128.0;
+                if (!off_edge(Y * 256) || !off_edge(e) || !off_edge(d[0] * 128) ||
+                    !off_edge(d[1] * 128) || !off_edge(d[2] * 128) || !off_edge(cb) ||
+                    !off_edge(cr) || e < 0 || e > 256)
+                    continue;
+                float* p = img.at(x, y);
+                p[0] = float(r), p[1] = float(g), p[2] = float(b), p[3] = 1.0f;
+                ++lin[size_t(Y * 256)];
+                ++ev[size_t(e)];
+                const size_t column = size_t(x) * 256 / w;
+                for (size_t c = 0; c < 3; ++c)
+                    ++wave[(c * 256 + column) * 128 + size_t(d[c] * 128)];
+                ++vec[(127 - size_t(cr)) * 128 + size_t(cb)];
+                break;
+            }
+    ag::write_exr(file("known.exr"), img, false);
+    const std::string graph = write("g.json", R"({ "version": "1.0", "passes": [
+      { "id": "out", "type": "gamma", "inputs": { "color": "scene.color" } } ],
+      "outputs": { "final": "out.color" } })");
+    const auto v =
+        run_command(viewer_command({"--graph", graph, "--input", file("known.exr"), "--frames", "3",
+                                    "--no-overlay", "--scopes", "histogram,waveform,vectorscope"}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    auto printed = [&](const std::string& name) {
+        std::map<size_t, uint32_t> counts;
+        const size_t at = v.out.find("scope " + name + " ");
+        EXPECT_NE(at, std::string::npos) << name << "\n" << v.out.substr(0, 2000);
+        if (at == std::string::npos) return counts;
+        std::istringstream line(v.out.substr(at + 7 + name.size(), v.out.find('\n', at) - at));
+        size_t i = 0;
+        uint32_t n = 0;
+        char colon = 0;
+        while (line >> i >> colon >> n)
+            counts[i] = n;
+        return counts;
+    };
+    EXPECT_EQ(printed("histogram_linear"), lin);
+    EXPECT_EQ(printed("histogram_ev"), ev);
+    EXPECT_EQ(printed("waveform"), wave);
+    EXPECT_EQ(printed("vectorscope"), vec);
+    EXPECT_GT(lin.size(), 50u) << "the image should spread over the bins";
 }
 
 // Edits the graph file while the viewer runs: a new tone-mapping operator shows in the
@@ -301,6 +529,45 @@ TEST_F(Viewer, SplitViewComparesAChosenNodesInput) {
     const auto bad = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --graph " +
                                  shell_quote(graph) + " --compare nope --split --frames 1");
     EXPECT_EQ(bad.status, 2) << bad.out;
+}
+
+// --compare-preset: the left side is a saved tuning (a preset file), the right the graph:
+// A/B between two tunings, each half the CLI's image of its file.
+TEST_F(Viewer, SplitViewComparesTwoPresets) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    const std::string b = write("b.json", tonemap_graph("reinhard"));
+    expect_split(graph, b, {"--compare-preset", b});
+}
+
+// Graph edits in the window (--edit: the overlay's node menu, scripted): insert, move and
+// remove nodes, then the edited graph is saved (--save) and `afterglow run` renders the
+// saved file equal to the viewer's screenshot, which differs from the unedited graph's.
+// A bad edit is exit 2, naming it.
+TEST_F(Viewer, EditSequenceSavedRendersInTheCliAsOnScreen) {
+    const std::string graph = write("g.json", tonemap_graph("aces"));
+    const std::string shot = file("view.png"), saved = file("edited.json");
+    const auto v = run_command(viewer_command(
+        {"--graph", graph, "--size", "96x64", "--frames", "3", "--no-overlay", "--screenshot", shot,
+         "--save", saved, "--edit", "insert vignette after tm", "--edit",
+         "insert sharpen before tm", "--edit", "up vignette", "--edit", "remove sharpen"}));
+    ASSERT_EQ(v.status, 0) << v.out;
+    EXPECT_NE(v.out.find("validation: 0 messages"), std::string::npos) << v.out;
+    const ag::config::GraphConfig edited = ag::config::load_file(saved);
+    std::string order;
+    for (const ag::config::NodeDesc& n : edited.nodes)
+        order += n.id + " ";
+    EXPECT_EQ(order, "vignette tm out ");
+    ASSERT_EQ(
+        run_cli({"run", "--graph", saved, "--size", "96x64", "--output", file("e.png")}).status, 0);
+    ASSERT_EQ(
+        run_cli({"run", "--graph", graph, "--size", "96x64", "--output", file("g.png")}).status, 0);
+    const ag::Image view = ag::read_png(shot);
+    EXPECT_LE(max_code_difference(view, ag::read_png(file("e.png"))), 1);
+    EXPECT_GT(max_code_difference(view, ag::read_png(file("g.png"))), 8);
+    const auto bad = run_command("env -u DISPLAY " + shell_quote(AG_VIEWER_PATH) + " --graph " +
+                                 shell_quote(graph) + " --edit 'shuffle tm' --frames 1");
+    EXPECT_EQ(bad.status, 2) << bad.out;
+    EXPECT_NE(bad.out.find("shuffle tm"), std::string::npos) << bad.out;
 }
 
 // A camera moving between frames is per-frame data of the recorded path (the pose in the
