@@ -1,7 +1,7 @@
 #include "samples/cli/args.h"
 
-#include "engine/config/config.h"
 #include "engine/base/error.h"
+#include "engine/config/config.h"
 #include "samples/cli/commands.h"
 #include "samples/cli/lut_commands.h"
 
@@ -37,8 +37,8 @@ const std::vector<CommandSpec>& command_specs() {
                   [--no-fusion] [--channels R,G,B[,A]] [--camera cam.json] [--device NAME|INDEX]
                   [--validation]
   afterglow run   ... --input 'shot/beauty.####.exr' --frames 1001-1100[xSTEP]
-                  --output 'out/final.####.png' [--fps 24] [--shard I/N] [--resume]
-                  [--keep-going] [--quiet]
+                  --output 'out/final.####.png' [--fps 24] [--shard I/N | --chunk A-B]
+                  [--resume] [--keep-going] [--quiet]
   afterglow run   ... --output final=a.png --output ao=b.exr   (one per graph output)
   afterglow run   [--scene shot.glb] --frames A-B[xS] [--fps 24] [--camera-path path.json]
                   --output 'out/final.####.png'   (a scene's animation, or the demo scene)
@@ -61,17 +61,21 @@ Runs the graph on a frame or a sequence and writes every output of the graph.
   --shard I/N           render the I-th (0-based) of N contiguous chunks of the range,
                         after warm-up frames for temporal nodes; without it a Slurm job
                         array's SLURM_ARRAY_TASK_ID/COUNT/MIN pick the chunk
+  --chunk A-B           render only frames A to B of the range (a Deadline or OpenCue
+                        chunk) after warm-up frames from the range before A, so the chunk
+                        equals those frames of one run; Slurm array variables are ignored
   --resume              skip frames whose outputs exist (outputs are written atomically)
   --keep-going          record frames that fail to read and go on; exit 3 at the end
   --quiet               no progress on stderr
   --timings             per-pass GPU times
-  --device NAME|INDEX   the Vulkan device
+  --device NAME|INDEX   the Vulkan device (also GPU-<uuid>, or slurm: the task's GPU,
+                        docs/farm.md; default AFTERGLOW_DEVICE)
   --validation          Vulkan validation layers on; a message makes the exit code 4
 )",
-         {"--timings", "--no-aliasing", "--no-fusion", "--validation", "--help", "--test-frame", "--resume",
-          "--keep-going", "--quiet"},
+         {"--timings", "--no-aliasing", "--no-fusion", "--validation", "--help", "--test-frame",
+          "--resume", "--keep-going", "--quiet"},
          {"--graph", "--input", "--output", "--size", "--device", "--channels", "--scene",
-          "--camera", "--set", "--frames", "--fps", "--shard", "--camera-path"},
+          "--camera", "--set", "--frames", "--fps", "--shard", "--camera-path", "--chunk"},
          {"--output", "--set"}},
         {"plan",
          std::string(R"(usage:

@@ -295,4 +295,35 @@ std::pair<size_t, size_t> shard_chunk(size_t n, const Shard& s) {
     return {k * n / c, (k + 1) * n / c};
 }
 
+std::pair<size_t, size_t> parse_chunk(const std::string& s, const std::vector<int64_t>& frames) {
+    const std::string flag = "--chunk " + config::echo(s);
+    int64_t a = 0, b = 0;
+    const size_t dash = s.find('-');
+    bool ok = false;
+    if (dash == std::string::npos) {
+        ok = parse_int(s, a);
+        b = a;
+    } else {
+        ok = parse_int(s.substr(0, dash), a) && parse_int(s.substr(dash + 1), b);
+    }
+    if (!ok || b < a)
+        fail_config(flag + ": expected A-B with 0 <= A <= B, or one frame A (the chunk's first "
+                           "and last frame, inside the --frames range)");
+    if (frames.empty()) fail_config(flag + ": the sequence has no frames");
+    std::string range = range_text(frames);
+    if (frames.size() > 1 && frames[1] - frames[0] > 1)
+        range += "x" + std::to_string(frames[1] - frames[0]);
+    const auto index = [&](int64_t f) {
+        const auto it = std::lower_bound(frames.begin(), frames.end(), f);
+        if (it == frames.end() || *it != f)
+            fail_config(flag + ": frame " + std::to_string(f) + " is not a frame of the range " +
+                        range +
+                        " (a chunk is a sub-range of --frames, which gives the warm-up "
+                        "frames before it)");
+        return size_t(it - frames.begin());
+    };
+    const size_t first = index(a);
+    return {first, index(b) + 1};
+}
+
 } // namespace ag::cli

@@ -67,4 +67,11 @@ std::optional<Shard> shard_from_slurm(const std::function<const char*(const char
 // [begin, end) of the shard's chunk of `n` frames: chunk k is [k n / N, (k+1) n / N).
 std::pair<size_t, size_t> shard_chunk(size_t n, const Shard& s);
 
+// --chunk A-B (or one frame A): the frames A to B of a sequence whose frames are `frames`
+// (ascending: the --frames range, or the input's), as [begin, end) indexes into them. A and
+// B must both be frames of the sequence, so a farm's chunk is a sub-range of the full range
+// that warm-up frames can reach back into. Throws ag::Error (Config) naming --chunk and its
+// value, and the sequence's range.
+std::pair<size_t, size_t> parse_chunk(const std::string& s, const std::vector<int64_t>& frames);
+
 } // namespace ag::cli

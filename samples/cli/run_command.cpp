@@ -6,6 +6,8 @@
 // (the main thread records, submits, waits and reads back, the only one touching Vulkan).
 #include "engine/base/echo.h"
 #include "engine/base/error.h"
+#include "engine/frame_jitter.h"
+#include "engine/nodes/jitter.h"
 #include "engine/pipeline.h"
 #include "engine/scene/test_frame.h"
 #include "samples/cli/commands.h"
@@ -76,6 +78,30 @@ std::optional<Shard> shard_of(const Args& a) {
     return shard_from_slurm([](const char* n) { return std::getenv(n); });
 }
 
+// The frames this process writes, as [begin, end) indexes into the sequence's `frames`:
+// --chunk A-B, else --shard I/N, else a Slurm array's task, else all of them. `label` says
+// which for the summary line, empty for all. The warm-up frames before `range` come from
+// the same `frames`, so a chunk renders what the single run over `frames` does.
+struct Portion {
+    std::pair<size_t, size_t> range;
+    std::string label;
+};
+Portion portion_of(const Args& a, const std::vector<int64_t>& frames) {
+    if (a.has("--chunk")) {
+        if (a.has("--shard")) fail_config("--chunk and --shard: give one of them");
+        const auto r = parse_chunk(a.get("--chunk"), frames);
+        return {r, "chunk " + std::to_string(frames[r.first]) + "-" +
+                       std::to_string(frames[r.second - 1])};
+    }
+    const std::optional<Shard> shard = shard_of(a);
+    if (!shard) return {{0, frames.size()}, ""};
+    const auto r = shard_chunk(frames.size(), *shard);
+    return {r, "shard " + std::to_string(shard->index) + "/" + std::to_string(shard->count) +
+                   (r.first < r.second ? ": frames " + std::to_string(frames[r.first]) + "-" +
+                                             std::to_string(frames[r.second - 1])
+                                       : ": no frames")};
+}
+
 void print_timings(const vk::Context& ctx, const Pipeline& pipeline) {
     std::cout << "device: " << ctx.device_description() << "\n";
     std::printf("%-28s %10s\n", "pass", "GPU ms");
@@ -124,10 +150,11 @@ int validation_status(const vk::Context& ctx) {
 int run_scene_sequence(const Args& a, Progress& progress) {
     if (a.has("--test-frame")) fail_config("--frames needs an --input sequence or a scene");
     if (!a.has("--frames")) fail_config("--camera-path needs --frames A-B (the frames to render)");
-    for (const char* f : {"--shard", "--resume", "--keep-going"})
+    for (const char* f : {"--resume", "--keep-going"})
         if (a.has(f)) fail_config(std::string(f) + " needs an --input sequence");
     const FrameRange range = parse_frame_range(a.get("--frames"));
     const std::vector<int64_t> frames = range.frames();
+    const Portion part = portion_of(a, frames);
     const double fps = parse_fps(a.get("--fps", "24"));
     const config::GraphConfig graph = load_graph(a);
     const std::vector<OutputFile> files =
@@ -139,24 +166,40 @@ int run_scene_sequence(const Args& a, Progress& progress) {
     vk::Context ctx(context_options(a));
     vk::ShaderCompiler shaders;
     Pipeline pipeline(ctx, shaders, l.config, l.scene, compile_options(a));
-    progress.message("afterglow: " + l.input_description + ", frames " + a.get("--frames") +
-                     " at " + a.get("--fps", "24") + " fps; " + motion.description);
-    progress.start(frames.size());
-    for (const int64_t f : frames) {
+    const float dt = float(double(range.step) / fps);
+    const WarmUp warm = warm_up_frames(l.config, dt);
+    const size_t from =
+        part.range.first - size_t(std::min<int64_t>(int64_t(part.range.first), warm.frames));
+    std::string where = "frames " + a.get("--frames");
+    if (!part.label.empty()) where += "; " + part.label;
+    if (from < part.range.first)
+        where += "; " + std::to_string(part.range.first - from) +
+                 " warm-up frames first (the temporal nodes need " + std::to_string(warm.frames) +
+                 ")";
+    progress.message("afterglow: " + l.input_description + ", " + where + " at " +
+                     a.get("--fps", "24") + " fps; " + motion.description);
+    const bool jitter = wants_jitter(l.config);
+    progress.start(part.range.second - part.range.first);
+    for (size_t k = from; k < part.range.second; ++k) {
+        const int64_t f = frames[k];
         const scene::FramePose pose = motion.at(double(f - range.first) / fps);
         FrameInputs in;
-        in.dt_s = float(double(range.step) / fps);
+        in.dt_s = dt;
         in.shot_frame = uint32_t(f); // wraps like the hash it seeds
         in.camera_pose = pose.camera;
         in.object_poses = pose.object_poses;
+        // The jitter phase of the frame's place in the range, not of the frames this process
+        // ran: a chunk's warm-up then jitters each frame as the single run does.
+        if (jitter) in.jitter_px = nodes::jitter_for_frame(k);
         pipeline.run(in);
+        if (k < part.range.first) continue; // a warm-up frame
         const std::vector<std::string> written = write_outputs(files, f, read_outputs(pipeline));
         progress.frame_done(f, written, pipeline.gpu_frame_ms(), "");
     }
     progress.finish();
-    std::printf("wrote %zu frames of %s (%ux%u) from %s\n", frames.size(),
-                files.front().path.c_str(), l.scene.width, l.scene.height,
-                l.input_description.c_str());
+    std::printf("wrote %zu frames of %s (%ux%u) from %s, %s\n",
+                part.range.second - part.range.first, files.front().path.c_str(), l.scene.width,
+                l.scene.height, l.input_description.c_str(), where.c_str());
     for (const std::string& n : pipeline.notes())
         std::cout << "note: " << n << "\n";
     if (a.has("--timings")) print_timings(ctx, pipeline);
@@ -166,7 +209,11 @@ int run_scene_sequence(const Args& a, Progress& progress) {
 // A scene, the demo scene or the test frame: one frame, rendered by the graph itself.
 int run_single(const Args& a, Progress& progress) {
     if (a.has("--frames") || a.has("--camera-path")) return run_scene_sequence(a, progress);
-    for (const char* f : {"--frames", "--shard", "--resume", "--keep-going"})
+    for (const char* f : {"--chunk", "--shard"})
+        if (a.has(f))
+            fail_config(std::string(f) + " needs a sequence: an --input pattern or directory, "
+                                         "or --frames A-B with a scene");
+    for (const char* f : {"--frames", "--resume", "--keep-going"})
         if (a.has(f)) fail_config(std::string(f) + " needs an --input sequence");
     const config::GraphConfig graph = load_graph(a);
     const std::vector<OutputFile> files =
@@ -256,9 +303,8 @@ int cmd_run(const Args& a) {
     if (!seq.frames.empty()) refuse_overwriting_input(seq, files, 0);
     const double fps = parse_fps(a.get("--fps", "24"));
     const float dt = float(double(seq.step) / fps);
-    const std::optional<Shard> shard = shard_of(a);
-    const auto chunk = shard ? shard_chunk(seq.frames.size(), *shard)
-                             : std::pair<size_t, size_t>{0, seq.frames.size()};
+    const Portion part = portion_of(a, seq.frames);
+    const auto chunk = part.range;
     const WarmUp warm = warm_up_frames(graph, dt);
     const bool keep_going = a.has("--keep-going");
     size_t skipped = 0;
@@ -285,12 +331,7 @@ int cmd_run(const Args& a) {
     const size_t to_write =
         size_t(std::count_if(steps.begin(), steps.end(), [](const Step& s) { return s.write; }));
     std::string where = seq.description;
-    if (shard)
-        where +=
-            "; shard " + std::to_string(shard->index) + "/" + std::to_string(shard->count) +
-            (chunk.first < chunk.second ? ": frames " + std::to_string(seq.frames[chunk.first]) +
-                                              "-" + std::to_string(seq.frames[chunk.second - 1])
-                                        : ": no frames");
+    if (!part.label.empty()) where += "; " + part.label;
     if (skipped) where += "; " + std::to_string(skipped) + " frames already complete";
     const size_t warm_ups = steps.size() - to_write;
     if (warm_ups)
