@@ -2,7 +2,9 @@
 
 #include "engine/base/error.h"
 #include "engine/vk/check.h"
+#include "engine/vk/device_pick.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -211,37 +213,25 @@ void Context::create_instance() {
     }
 }
 
+// The rules (an index, a UUID, `slurm`, a name): engine/vk/device_pick.h.
 void Context::pick_device(const std::string& wanted) {
     uint32_t count = 0;
     vkEnumeratePhysicalDevices(instance_, &count, nullptr);
     std::vector<VkPhysicalDevice> devices(count);
     vkEnumeratePhysicalDevices(instance_, &count, devices.data());
-    if (devices.empty())
-        fail_runtime("no Vulkan device found (install mesa-vulkan-drivers for lavapipe, or "
-                     "set VK_ICD_FILENAMES)");
-
+    std::vector<DeviceInfo> infos(count);
     std::vector<VkPhysicalDeviceProperties> props(count);
-    std::string names;
     for (uint32_t i = 0; i < count; ++i) {
         vkGetPhysicalDeviceProperties(devices[i], &props[i]);
-        names += std::string(i ? ", " : "") + std::to_string(i) + ": " + props[i].deviceName;
+        infos[i] = {props[i].deviceName, int(props[i].deviceType), {}};
+        if (props[i].apiVersion < VK_API_VERSION_1_1) continue; // no ID properties
+        VkPhysicalDeviceIDProperties id{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ID_PROPERTIES};
+        VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &id};
+        vkGetPhysicalDeviceProperties2(devices[i], &p2);
+        std::copy(std::begin(id.deviceUUID), std::end(id.deviceUUID), infos[i].uuid.begin());
     }
-    int chosen = -1;
-    if (!wanted.empty()) {
-        char* end = nullptr;
-        long index = std::strtol(wanted.c_str(), &end, 10);
-        if (end && *end == '\0' && index >= 0 && index < long(count)) chosen = int(index);
-        for (uint32_t i = 0; chosen < 0 && i < count; ++i)
-            if (std::string(props[i].deviceName).find(wanted) != std::string::npos) chosen = int(i);
-        if (chosen < 0)
-            fail_runtime("no Vulkan device matches '" + wanted + "'; devices: " + names);
-    } else {
-        for (auto preferred : {VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU,
-                               VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU, VK_PHYSICAL_DEVICE_TYPE_CPU})
-            for (uint32_t i = 0; chosen < 0 && i < count; ++i)
-                if (props[i].deviceType == preferred) chosen = int(i);
-        if (chosen < 0) chosen = 0;
-    }
+    const size_t chosen = vk::pick_device(
+        device_request(wanted, [](const char* n) { return std::getenv(n); }), infos);
     if (props[chosen].apiVersion < VK_API_VERSION_1_3)
         fail_runtime(std::string("device ") + props[chosen].deviceName +
                      " does not support Vulkan 1.3");

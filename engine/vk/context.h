@@ -15,8 +15,9 @@ struct ContextOptions {
     // Validation layers with synchronisation validation. Default: on when the environment
     // sets AFTERGLOW_VALIDATION=1.
     bool validation = false;
-    // Substring of the device name, or its index; empty: AFTERGLOW_DEVICE from the
-    // environment, else the first discrete GPU, else the first CPU device (lavapipe).
+    // An index, GPU-<uuid>, `slurm` (the scheduler's GPU binding) or part of the device's
+    // name (engine/vk/device_pick.h); empty: the first discrete GPU, else the first CPU
+    // device (lavapipe). from_environment() takes AFTERGLOW_DEVICE.
     std::string device;
     static ContextOptions from_environment();
 };
