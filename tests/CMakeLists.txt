@@ -46,6 +46,23 @@ add_test(NAME embed_add_subdirectory
                  ${PROJECT_SOURCE_DIR} "${CMAKE_BUILD_TYPE}" "${CMAKE_CXX_COMPILER_LAUNCHER}")
 set_tests_properties(embed_find_package embed_add_subdirectory PROPERTIES
     ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 900 LABELS package)
+# docs/embedding.md's code (tests/embed/doc_code.cpp extracts it at build time): the
+# walkthrough's blocks joined are a host program, run under validation and synchronisation
+# validation; each fragment is compiled (an object library: fragments are not linked).
+add_executable(afterglow_doc_code embed/doc_code.cpp)
+set(AG_DOC_CODE ${CMAKE_CURRENT_BINARY_DIR}/doc_code)
+add_custom_command(OUTPUT ${AG_DOC_CODE}/walkthrough.cpp ${AG_DOC_CODE}/fragments.cpp
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${AG_DOC_CODE}
+    COMMAND afterglow_doc_code ${PROJECT_SOURCE_DIR}/docs/embedding.md ${AG_DOC_CODE}
+    DEPENDS afterglow_doc_code ${PROJECT_SOURCE_DIR}/docs/embedding.md)
+add_executable(afterglow-walkthrough ${AG_DOC_CODE}/walkthrough.cpp)
+add_library(afterglow_doc_fragments OBJECT ${AG_DOC_CODE}/fragments.cpp)
+foreach(t afterglow-walkthrough afterglow_doc_fragments)
+  target_compile_options(${t} PRIVATE ${AG_WARNINGS})
+  target_link_libraries(${t} PRIVATE afterglow::engine)
+endforeach()
+add_test(NAME embed_walkthrough COMMAND afterglow-walkthrough)
+set_tests_properties(embed_walkthrough PROPERTIES ENVIRONMENT "${AG_TEST_ENV}" TIMEOUT 300)
 
 # ---- fuzzing (tests/fuzz) ---------------------------------------------------------
 # The libFuzzer target needs clang. In a clang build made with -DAFTERGLOW_FUZZ=ON (what
