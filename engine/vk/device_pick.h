@@ -8,8 +8,8 @@
 //                    CPU device (lavapipe), else the first device
 //   N (digits)       device N in Vulkan's enumeration order (past the last: a name, below)
 //   GPU-<uuid>       the device whose VkPhysicalDeviceIDProperties::deviceUUID it is (the
-//                    form nvidia-smi -L and CUDA_VISIBLE_DEVICES use; NVIDIA's Vulkan
-//                    driver reports the same UUID)
+//                    form nvidia-smi -L and CUDA_VISIBLE_DEVICES use, which CUDA-Vulkan
+//                    interop takes to be NVIDIA's deviceUUID; untested on NVIDIA here)
 //   slurm            the GPU the scheduler bound to this task: entry SLURM_LOCALID (0 when
 //                    unset) of the first list that is set of CUDA_VISIBLE_DEVICES,
 //                    ROCR_VISIBLE_DEVICES, GPU_DEVICE_ORDINAL, SLURM_STEP_GPUS,
