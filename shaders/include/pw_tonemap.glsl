@@ -5,6 +5,9 @@
 #endif
 struct AG_PW_PARAMS {
     float white;
+    float white_nits; // bt2390: the luminance of 1.0, in and out
+    float src_pq;     // bt2390: PQ of the source peak
+    float max_lum;    // bt2390: PQ of the display peak / src_pq
 };
 
 vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
@@ -23,8 +26,10 @@ vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
     vec3 y = min(ag_hable(x), vec3(1.0));
 #elif OPERATOR == 5
     vec3 y = min(ag_pbr_neutral(x), vec3(1.0));
-#else
+#elif OPERATOR == 6
     vec3 y = ag_agx(x);
+#else
+    vec3 y = ag_bt2390(x * prm.white_nits, prm.src_pq, prm.max_lum) / prm.white_nits;
 #endif
     return vec4(y, c.a);
 }

@@ -1,6 +1,7 @@
 // Tone-mapping operators, evaluated in fp32 (ACES fits overflow in fp16 from ~160).
 #ifndef AG_TONEMAP_OPS_GLSL
 #define AG_TONEMAP_OPS_GLSL
+#include "hdr_transfer.glsl"
 
 // ACES fitted: Stephen Hill's fit of the ACES RRT + sRGB ODT, with its input and output
 // matrices (sRGB/Rec.709 linear in and out).
@@ -56,13 +57,6 @@ vec3 ag_pbr_neutral(vec3 c) {
 // display-referred LINEAR in [0, 1] like every other operator here: the gamma node encodes
 // it (with the piecewise sRGB curve, which differs from a pure 2.2 only in the deep shadows).
 vec3 ag_agx(vec3 c) {
-    // BT.2087 conversion matrices (columns, as GLSL stores them).
-    const mat3 srgb_to_2020 = mat3(0.6274038959, 0.0690972894, 0.0163914389, 0.3292830384,
-                                   0.9195403951, 0.0880133079, 0.0433130657, 0.0113623156,
-                                   0.8955952532);
-    const mat3 rec2020_to_srgb = mat3(1.6604910021, -0.1245504745, -0.0181507634,
-                                      -0.5876411388, 1.1328998971, -0.1005788980,
-                                      -0.0728498633, -0.0083494226, 1.1187296614);
     // Blender's AgX inset and (inverted) outset matrices, columns.
     const mat3 inset = mat3(0.856627153315983, 0.137318972929847, 0.11189821299995,
                             0.0951212405381588, 0.761241990602591, 0.0767994186031903,
@@ -71,7 +65,7 @@ vec3 ag_agx(vec3 c) {
                              -0.11060664309660323, 1.157823702216272, -0.11060664309660294,
                              -0.016493938717834573, -0.016493938717834257, 1.2519364065950405);
     const float min_ev = -12.47393, max_ev = 4.026069;
-    vec3 v = inset * (srgb_to_2020 * c);
+    vec3 v = inset * ag_bt709_to_bt2020(c);
     // 1e-10 keeps log2 finite for black; anything under 2^min_ev clamps to 0 anyway.
     v = (log2(max(v, vec3(1e-10))) - min_ev) / (max_ev - min_ev);
     v = min(max(v, vec3(0.0)), vec3(1.0));
@@ -79,7 +73,22 @@ vec3 ag_agx(vec3 c) {
     v = 15.5 * v4 * v2 - 40.14 * v4 * v + 31.96 * v4 - 6.868 * v2 * v + 0.4298 * v2 +
         0.1191 * v - 0.00232;
     v = pow(max(outset * v, vec3(0.0)), vec3(2.2));
-    return min(max(rec2020_to_srgb * v, vec3(0.0)), vec3(1.0));
+    return min(max(ag_bt2020_to_bt709(v), vec3(0.0)), vec3(1.0));
+}
+
+// The ITU-R BT.2390 EETF (section 5.4, black level 0), per channel, nits in and out: in
+// the PQ domain normalised to the source peak, the identity up to the knee
+// KS = 1.5 max_lum - 0.5, then a Hermite spline that ends at max_lum (the display peak,
+// normalised alike) at the source peak. Light above the source peak clips to it.
+vec3 ag_bt2390(vec3 nits, float src_pq, float max_lum) {
+    vec3 e1 = min(ag_pq_encode(nits / 10000.0) / src_pq, 1.0);
+    float ks = 1.5 * max_lum - 0.5;
+    vec3 t = (e1 - ks) / (1.0 - ks), t2 = t * t, t3 = t2 * t;
+    vec3 p = (2.0 * t3 - 3.0 * t2 + 1.0) * ks + (t3 - 2.0 * t2 + t) * (1.0 - ks) +
+             (-2.0 * t3 + 3.0 * t2) * max_lum;
+    // At e1 = ks the spline equals ks: <= also keeps ks = 1 (no roll-off) clear of 0/0.
+    vec3 e2 = mix(p, e1, lessThanEqual(e1, vec3(ks)));
+    return ag_pq_decode(e2 * src_pq) * 10000.0;
 }
 
 #endif
