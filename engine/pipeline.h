@@ -77,7 +77,8 @@ struct HostBinding {
     graph::Access before, after;
     // The host image's format; VK_FORMAT_UNDEFINED: the graph resource's (host_format()).
     // An output may be R8G8B8A8_UNORM, R8G8B8A8_SRGB, B8G8R8A8_UNORM, B8G8R8A8_SRGB,
-    // R16G16B16A16_SFLOAT or R32G32B32A32_SFLOAT (docs/embedding.md, "Output formats").
+    // R16G16B16A16_SFLOAT (scRGB swapchains), A2B10G10R10_UNORM_PACK32 (HDR10 swapchains) or
+    // R32G32B32A32_SFLOAT (docs/embedding.md, "Output formats").
     VkFormat format = VK_FORMAT_UNDEFINED;
 };
 

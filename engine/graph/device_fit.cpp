@@ -23,7 +23,7 @@ DeviceLimits device_limits(const vk::Context& ctx) {
         if (mp.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
             l.device_local_heap = std::max(l.device_local_heap, mp.memoryHeaps[i].size);
     for (Format f : {Format::RGBA16F, Format::RGBA32F, Format::R32F, Format::R16F, Format::RG16F,
-                     Format::RGBA8, Format::D32F}) {
+                     Format::RGBA8, Format::D32F, Format::RGB10A2}) {
         const bool depth = format_is_depth(f);
         VkImageFormatProperties ifp{};
         const VkImageUsageFlags usage =

@@ -51,6 +51,16 @@ void Executor::upload(const std::string& name, const Image& image) {
             case Format::RGBA8:
                 dst[px * 4 + c] = uint8_t(std::lround(std::min(1.0f, std::max(0.0f, v)) * 255.0f));
                 break;
+            case Format::RGB10A2: {
+                // A2B10G10R10_UNORM_PACK32: R in bits 0-9, G 10-19, B 20-29, A 30-31.
+                const uint32_t top = c == 3 ? 3u : 1023u;
+                const uint32_t q = uint32_t(std::lround(std::min(1.0f, std::max(0.0f, v)) * top));
+                uint32_t word;
+                std::memcpy(&word, dst + px * 4, 4);
+                word = (c == 0 ? 0u : word) | q << (10 * c);
+                std::memcpy(dst + px * 4, &word, 4);
+                break;
+            }
             }
         }
 }
@@ -130,6 +140,14 @@ Image Executor::download(const std::string& name) const {
         case Format::RGBA8:
             out.data[i] = src[i] / 255.0f;
             break;
+        case Format::RGB10A2: {
+            uint32_t word;
+            std::memcpy(&word, src + i / 4 * 4, 4);
+            const uint32_t c = uint32_t(i % 4);
+            out.data[i] =
+                c == 3 ? float(word >> 30) / 3.0f : float(word >> (10 * c) & 1023u) / 1023.0f;
+            break;
+        }
         }
     }
     return out;

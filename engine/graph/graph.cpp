@@ -25,6 +25,7 @@ constexpr FormatInfo kFormats[] = {
     {Format::RG16F, VK_FORMAT_R16G16_SFLOAT, "rg16f", "rg16f", 2, 4},
     {Format::RGBA8, VK_FORMAT_R8G8B8A8_UNORM, "rgba8", "rgba8", 4, 4},
     {Format::D32F, VK_FORMAT_D32_SFLOAT, "r32f", "d32f", 1, 4}, // never a storage image
+    {Format::RGB10A2, VK_FORMAT_A2B10G10R10_UNORM_PACK32, "rgb10_a2", "rgb10a2", 4, 4},
 };
 
 const FormatInfo& info(Format f) {

@@ -22,7 +22,8 @@ using ResourceId = uint32_t;
 using PassId = uint32_t;
 constexpr ResourceId kNoResource = ~0u;
 
-enum class Format { RGBA16F, RGBA32F, R32F, R16F, RG16F, RGBA8, D32F };
+// RGB10A2: A2B10G10R10_UNORM_PACK32, the HDR10 swapchain format (a host output only).
+enum class Format { RGBA16F, RGBA32F, R32F, R16F, RG16F, RGBA8, D32F, RGB10A2 };
 bool format_is_depth(Format f);
 VkFormat vk_format(Format f);
 const char* glsl_format(Format f); // the storage-image layout qualifier: "rgba16f" ...

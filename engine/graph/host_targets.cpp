@@ -24,6 +24,9 @@ constexpr HostFormat kHostFormats[] = {
      Format::RGBA16F},
     {VK_FORMAT_R32G32B32A32_SFLOAT, "VK_FORMAT_R32G32B32A32_SFLOAT", Route::Direct,
      Format::RGBA32F},
+    // HDR10 swapchains: a storage format (shaderStorageImageExtendedFormats), written as is.
+    {VK_FORMAT_A2B10G10R10_UNORM_PACK32, "VK_FORMAT_A2B10G10R10_UNORM_PACK32", Route::Direct,
+     Format::RGB10A2},
 };
 
 constexpr std::pair<VkFormat, const char*> kOtherNames[] = {

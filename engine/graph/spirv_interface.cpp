@@ -26,6 +26,8 @@ uint32_t spirv_format(Format f) {
         return 7;
     case Format::R16F:
         return 9;
+    case Format::RGB10A2:
+        return 11;
     default:
         return 0;
     }
@@ -210,7 +212,7 @@ class Binder {
 // Named by the graph's own table (glsl_format), so the two cannot disagree.
 std::string spirv_format_name(uint32_t format) {
     for (Format f : {Format::RGBA16F, Format::RGBA32F, Format::R32F, Format::R16F, Format::RG16F,
-                     Format::RGBA8})
+                     Format::RGBA8, Format::RGB10A2})
         if (format != 0 && spirv_format(f) == format) return glsl_format(f);
     return "format #" + std::to_string(format);
 }
