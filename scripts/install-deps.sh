@@ -8,6 +8,7 @@ pkgs=(build-essential cmake pkg-config
       libspirv-cross-c-shared-dev  # SPIR-V reflection
       libglfw3-dev libglm-dev libtinygltf-dev libopenexr-dev nlohmann-json3-dev
       libstb-dev libgtest-dev python3 python3-jsonschema
+      python3-png openexr  # independent readers of the HDR outputs' metadata (test_hdr_outputs)
       slurm-wlm munge  # the farm test's single-node Slurm (tests/farm)
       libimgui-dev xvfb xauth  # the viewer: Dear ImGui; its tests run under Xvfb
       assimp-testmodels  # the glTF sample models the texture tests render (BoxTextured)

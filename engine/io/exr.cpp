@@ -15,6 +15,7 @@
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStandardAttributes.h>
 
 #include <array>
 #include <cstdint>
@@ -412,7 +413,8 @@ std::set<std::string> exr_channels_mapped(const std::vector<std::string>& names,
 }
 
 void write_exr_channels(const std::string& path, uint32_t w, uint32_t h,
-                        const std::map<std::string, std::vector<float>>& channels, bool use_half) {
+                        const std::map<std::string, std::vector<float>>& channels, bool use_half,
+                        const ColourEncoding* colour) {
     if (w == 0 || h == 0) fail_runtime(path + ": cannot write an empty image as EXR");
     if (w > uint32_t(INT32_MAX) || h > uint32_t(INT32_MAX))
         fail_runtime(path + ": image too large for EXR output");
@@ -427,6 +429,13 @@ void write_exr_channels(const std::string& path, uint32_t w, uint32_t h,
     try {
         Imf::Header hdr{int(w), int(h)};
         hdr.compression() = Imf::ZIP_COMPRESSION;
+        if (colour) {
+            const Chromaticities c = chromaticities(colour->primaries);
+            auto xy = [&](int i) { return Imath::V2f(float(c.xy[i][0]), float(c.xy[i][1])); };
+            Imf::addChromaticities(hdr, Imf::Chromaticities(xy(0), xy(1), xy(2), xy(3)));
+            if (colour->transfer == Transfer::Linear && colour->white_nits > 0)
+                Imf::addWhiteLuminance(hdr, float(colour->white_nits));
+        }
         Imf::FrameBuffer fb;
         std::vector<std::vector<Imath::half>> halves;
         halves.reserve(channels.size());
@@ -457,7 +466,8 @@ void write_exr_channels(const std::string& path, uint32_t w, uint32_t h,
     write_file_atomic(path, stream.bytes().data(), stream.bytes().size());
 }
 
-void write_exr(const std::string& path, const Image& img, bool use_half) {
+void write_exr(const std::string& path, const Image& img, bool use_half,
+               const ColourEncoding* colour) {
     static const std::vector<std::string> names[5] = {
         {}, {"Y"}, {}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
     if (img.channels > 4 || names[img.channels].empty())
@@ -472,7 +482,7 @@ void write_exr(const std::string& path, const Image& img, bool use_half) {
         for (size_t i = 0; i < v.size(); ++i)
             v[i] = img.data[i * img.channels + c];
     }
-    write_exr_channels(path, img.width, img.height, channels, use_half);
+    write_exr_channels(path, img.width, img.height, channels, use_half, colour);
 }
 
 } // namespace ag

@@ -2,6 +2,7 @@
 // OpenEXR frames in and out, and the mapping from a file's channel names to the engine's
 // scene inputs (colour, depth, normals). No OpenEXR types appear here: the engine links
 // OpenEXR privately.
+#include "engine/io/colour_encoding.h"
 #include "engine/io/image.h"
 
 #include <cstdint>
@@ -67,11 +68,15 @@ std::set<std::string> exr_channels_mapped(const std::vector<std::string>& names,
 ExrFrame read_exr(const std::string& path, const ChannelOverrides& ov);
 
 // Writes 1, 3 or 4 channels as Y / R,G,B / R,G,B,A, half or float, ZIP compressed,
-// atomically. Failures throw ag::Error (Runtime) naming path.
-void write_exr(const std::string& path, const Image& img, bool half = true);
+// atomically. Failures throw ag::Error (Runtime) naming path. With `colour`, the header
+// carries the standard chromaticities attribute of its primaries and, for linear values of
+// a known white (scRGB: 80 cd/m²), whiteLuminance; EXR has no attribute for a transfer curve.
+void write_exr(const std::string& path, const Image& img, bool half = true,
+               const ColourEncoding* colour = nullptr);
 
 // Writes arbitrary named channels, each w*h floats, row-major, top row first.
 void write_exr_channels(const std::string& path, uint32_t w, uint32_t h,
-                        const std::map<std::string, std::vector<float>>& channels, bool half);
+                        const std::map<std::string, std::vector<float>>& channels, bool half,
+                        const ColourEncoding* colour = nullptr);
 
 } // namespace ag

@@ -115,8 +115,11 @@ std::vector<std::string> write_outputs(const std::vector<OutputFile>& files, int
         }
         if (f.outputs.size() == 1) {
             const Image& img = images.at(f.outputs.front());
+            const ColourEncoding* colour = f.colour ? &*f.colour : nullptr;
             if (f.exr)
-                write_exr(path, img, true);
+                write_exr(path, img, true, colour);
+            else if (colour && (is_hdr(*colour) || colour->primaries == Primaries::Bt2020))
+                write_png(path, img, *colour); // 16-bit with cICP/cHRM/gAMA
             else
                 write_png(path, img);
         } else {

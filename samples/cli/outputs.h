@@ -2,6 +2,7 @@
 // Where each of a graph's outputs goes: `--output PATH` (a single-output graph, or one
 // multi-layer .exr with a layer per output) or `--output name=PATH` per output. Every
 // output is written; one left without a file is an error, never a silent drop.
+#include "engine/io/colour_encoding.h"
 #include "engine/io/image.h"
 #include "samples/cli/frame_range.h"
 
@@ -17,6 +18,9 @@ struct OutputFile {
     std::optional<FramePattern> frame; // its frame token
     std::vector<std::string> outputs;  // graph outputs in it: one, or all as layers
     bool exr = false;
+    // What the values mean (output_encoding.h): PNG colour chunks (16 bits for PQ, HLG and
+    // BT.2020), EXR chromaticities. Unset: 8-bit PNG, EXR without them.
+    std::optional<ColourEncoding> colour;
     std::string path_for(int64_t frame_number) const;
 };
 

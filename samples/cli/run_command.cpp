@@ -10,6 +10,7 @@
 #include "engine/scene/test_frame.h"
 #include "samples/cli/commands.h"
 #include "samples/cli/frame_range.h"
+#include "samples/cli/output_encoding.h"
 #include "samples/cli/outputs.h"
 #include "samples/cli/progress.h"
 #include "samples/cli/scene_input.h"
@@ -130,8 +131,8 @@ int run_scene_sequence(const Args& a, Progress& progress) {
     const std::vector<int64_t> frames = range.frames();
     const double fps = parse_fps(a.get("--fps", "24"));
     const config::GraphConfig graph = load_graph(a);
-    const std::vector<OutputFile> files =
-        plan_outputs(a.all("--output"), output_names(graph), frames.size() > 1);
+    const std::vector<OutputFile> files = with_encodings(
+        plan_outputs(a.all("--output"), output_names(graph), frames.size() > 1), graph);
     progress.stage("loading the scene");
     Loaded l = load(a, true);
     const SceneMotion motion = scene_motion(a, std::move(l.animation), fps);
@@ -170,7 +171,7 @@ int run_single(const Args& a, Progress& progress) {
         if (a.has(f)) fail_config(std::string(f) + " needs an --input sequence");
     const config::GraphConfig graph = load_graph(a);
     const std::vector<OutputFile> files =
-        plan_outputs(a.all("--output"), output_names(graph), false);
+        with_encodings(plan_outputs(a.all("--output"), output_names(graph), false), graph);
     progress.stage("loading the input");
     // The test frame's pixels are made once the device has accepted the plan: at
     // --size 16384x16384 they alone are 4 GiB, for a plan the device refuses.
@@ -251,8 +252,8 @@ int cmd_run(const Args& a) {
 
     const SequenceInput seq = resolve_sequence(a.get("--input"), a.get("--frames"));
     const config::GraphConfig graph = load_graph(a);
-    const std::vector<OutputFile> files =
-        plan_outputs(a.all("--output"), output_names(graph), seq.frames.size() > 1);
+    const std::vector<OutputFile> files = with_encodings(
+        plan_outputs(a.all("--output"), output_names(graph), seq.frames.size() > 1), graph);
     if (!seq.frames.empty()) refuse_overwriting_input(seq, files, 0);
     const double fps = parse_fps(a.get("--fps", "24"));
     const float dt = float(double(seq.step) / fps);
