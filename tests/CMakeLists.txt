@@ -76,6 +76,9 @@ endif()
 # ---- CLI sequence arithmetic (issue 14): the sources under test are the CLI's own ------
 target_sources(afterglow_tests PRIVATE ${PROJECT_SOURCE_DIR}/samples/cli/frame_range.cpp
                ${PROJECT_SOURCE_DIR}/samples/cli/warmup.cpp)
+# HDR outputs (issue 28): the CLI's output encodings, the viewer's swapchain choice.
+target_sources(afterglow_tests PRIVATE ${PROJECT_SOURCE_DIR}/samples/cli/output_encoding.cpp
+               ${PROJECT_SOURCE_DIR}/samples/viewer/swapchain_format.cpp)
 target_include_directories(afterglow_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # The farm test: the same shot as a Slurm job array on a single-node Slurm the script
 # starts and stops itself (root, slurm-wlm + munge). `ctest -L farm` runs only it.

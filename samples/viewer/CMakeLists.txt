@@ -14,7 +14,8 @@ endif()
 
 # The window-free part (the graph session: config edits, hot reload, save; the frame
 # source), a library of its own so tests/viewer can drive it in process.
-add_library(afterglow_viewer_core STATIC graph_session.cpp frame_source.cpp)
+add_library(afterglow_viewer_core STATIC graph_session.cpp frame_source.cpp swapchain_format.cpp
+            ${PROJECT_SOURCE_DIR}/samples/cli/output_encoding.cpp)
 target_compile_options(afterglow_viewer_core PRIVATE ${AG_WARNINGS})
 target_include_directories(afterglow_viewer_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(afterglow_viewer_core PUBLIC afterglow::engine)

@@ -1,5 +1,6 @@
 #include "samples/viewer/presenter.h"
 #include "samples/viewer/image_barrier.h"
+#include "samples/viewer/print_line.h"
 
 #include "engine/base/error.h"
 #include "engine/vk/check.h"
@@ -10,6 +11,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <iostream>
 
 namespace viewer {
 
@@ -74,13 +76,20 @@ Presenter::Presenter(const PresenterOptions& options) : options_(options) {
     features2_.pNext = &features13_;
     features2_.features.shaderStorageImageExtendedFormats =
         supported.shaderStorageImageExtendedFormats;
-    const char* exts[] = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
+    std::vector<const char*> exts = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
+    uint32_t n_ext = 0;
+    vkEnumerateDeviceExtensionProperties(physical_, nullptr, &n_ext, nullptr);
+    std::vector<VkExtensionProperties> device_exts(n_ext);
+    vkEnumerateDeviceExtensionProperties(physical_, nullptr, &n_ext, device_exts.data());
+    for (const char* e : hdr_extensions(device_exts, false))
+        exts.push_back(e);
+    hdr_metadata_ = exts.size() > 1;
     VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     di.pNext = &features2_;
     di.queueCreateInfoCount = 1;
     di.pQueueCreateInfos = &q;
-    di.enabledExtensionCount = 1;
-    di.ppEnabledExtensionNames = exts;
+    di.enabledExtensionCount = uint32_t(exts.size());
+    di.ppEnabledExtensionNames = exts.data();
     VK_CHECK(vkCreateDevice(physical_, &di, nullptr, &device_));
     vkGetDeviceQueue(device_, family_, 0, &queue_);
 
@@ -147,6 +156,12 @@ void Presenter::create_instance() {
     const char** glfw_exts = glfwGetRequiredInstanceExtensions(&count);
     if (!glfw_exts) fail_runtime("no Vulkan surface extensions for this display");
     std::vector<const char*> exts(glfw_exts, glfw_exts + count);
+    uint32_t n_ext = 0;
+    vkEnumerateInstanceExtensionProperties(nullptr, &n_ext, nullptr);
+    std::vector<VkExtensionProperties> available(n_ext);
+    vkEnumerateInstanceExtensionProperties(nullptr, &n_ext, available.data());
+    for (const char* e : hdr_extensions(available, true))
+        exts.push_back(e); // lists the HDR colour spaces among the surface's formats
     std::vector<const char*> layers;
     if (options_.validation) {
         layers.push_back("VK_LAYER_KHRONOS_validation");
@@ -247,15 +262,11 @@ void Presenter::create_swapchain() {
     vkGetPhysicalDeviceSurfaceFormatsKHR(physical_, surface_, &n, nullptr);
     std::vector<VkSurfaceFormatKHR> formats(n);
     vkGetPhysicalDeviceSurfaceFormatsKHR(physical_, surface_, &n, formats.data());
-    // UNORM first: the graph's output is already display-encoded (its gamma node), so the
-    // bytes go in unchanged and the screen shows them as they are.
-    VkSurfaceFormatKHR chosen{VK_FORMAT_UNDEFINED, VK_COLOR_SPACE_SRGB_NONLINEAR_KHR};
-    for (VkFormat want : {VK_FORMAT_B8G8R8A8_UNORM, VK_FORMAT_R8G8B8A8_UNORM,
-                          VK_FORMAT_B8G8R8A8_SRGB, VK_FORMAT_R8G8B8A8_SRGB}) {
-        for (const VkSurfaceFormatKHR& f : formats)
-            if (f.format == want && f.colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) chosen = f;
-        if (chosen.format != VK_FORMAT_UNDEFINED) break;
-    }
+    const SwapchainChoice choice = choose_swapchain_format(formats, options_.output);
+    if (choice.note != swapchain_choice_.note)
+        print_line(std::cout, "afterglow-view: " + choice.note);
+    swapchain_choice_ = choice;
+    const VkSurfaceFormatKHR chosen = choice.format;
     if (chosen.format == VK_FORMAT_UNDEFINED)
         fail_runtime("the window offers no 8-bit RGBA/BGRA swapchain format");
     const bool new_format = chosen.format != format_;
@@ -297,6 +308,12 @@ void Presenter::create_swapchain() {
     VK_CHECK(vkCreateSwapchainKHR(device_, &si, nullptr, &next));
     if (swapchain_) vkDestroySwapchainKHR(device_, swapchain_, nullptr);
     swapchain_ = next;
+    if (choice.hdr && hdr_metadata_) {
+        auto set = reinterpret_cast<PFN_vkSetHdrMetadataEXT>(
+            vkGetDeviceProcAddr(device_, "vkSetHdrMetadataEXT"));
+        const VkHdrMetadataEXT m = hdr_metadata(choice, options_.output);
+        if (set) set(device_, 1, &swapchain_, &m);
+    }
 
     if (new_format && render_pass_) {
         vkDestroyRenderPass(device_, render_pass_, nullptr);

@@ -5,6 +5,8 @@
 // blits their output images (already display-encoded by the gamma node) into the acquired
 // image, lets the overlay draw on top in a render pass, and presents. Its instance and
 // device are the ones afterglow adopts (ag::vk::HostDevice), with the features it needs.
+#include "samples/viewer/swapchain_format.h"
+
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -23,6 +25,9 @@ struct PresenterOptions {
     bool validation = false;
     std::string device; // a device index or part of its name (--device, AFTERGLOW_DEVICE)
     std::string title = "afterglow-view";
+    // What the graph ends in: an HDR10 or scRGB swapchain when the display offers it
+    // (swapchain_format.h); the host sets it from the graph's gamma node.
+    GraphOutput output;
 };
 
 // 8-bit RGBA, display-encoded, top row first.
@@ -82,6 +87,8 @@ class Presenter {
     VkRenderPass render_pass() const { return render_pass_; }
     uint32_t image_count() const { return uint32_t(images_.size()); }
     VkFormat format() const { return format_; }
+    // What the swapchain is and why (HDR10, scRGB, SDR or the SDR fallback), for the screen.
+    const std::string& swapchain_note() const { return swapchain_choice_.note; }
     std::string device_name() const { return device_name_; }
     // Runs `record` in a one-off command buffer and waits (font upload).
     void submit_once(const std::function<void(VkCommandBuffer)>& record);
@@ -130,6 +137,8 @@ class Presenter {
     VkCommandPool pool_ = VK_NULL_HANDLE;
     VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
     VkFormat format_ = VK_FORMAT_UNDEFINED;
+    SwapchainChoice swapchain_choice_;
+    bool hdr_metadata_ = false; // VK_EXT_hdr_metadata is enabled
     VkExtent2D extent_{};
     VkRenderPass render_pass_ = VK_NULL_HANDLE;
     std::vector<VkImage> images_;
