@@ -85,6 +85,7 @@ namespace {
 std::vector<Row> rows(const Settings& s) {
     std::vector<Row> r;
     hdr_rows(r, s);
+    hdr_output_rows(r, s);
     bloom_rows(r, s);
     camera_rows(r, s);
     grade_rows(r, s);

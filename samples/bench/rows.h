@@ -76,6 +76,7 @@ struct Settings {
 };
 
 void hdr_rows(std::vector<Row>& r, const Settings& s);
+void hdr_output_rows(std::vector<Row>& r, const Settings& s);
 void bloom_rows(std::vector<Row>& r, const Settings& s);
 void camera_rows(std::vector<Row>& r, const Settings& s);
 void grade_rows(std::vector<Row>& r, const Settings& s);
