@@ -33,7 +33,7 @@ test: build
 # SANITIZE_TESTS overrides the ctest -R pattern ('.' for all). -O1 -g1 (line tables for the
 # reports' stacks) keeps this second build cheap enough for CI.
 SAN_BUILD ?= build-sanitize
-SANITIZE_TESTS ?= ^(Config|ConfigErrors|ConfigHostile|ConfigFuzz|Cube|Io|IoFiles|IoTestFrame|Gltf|CameraFile|Compiler|Verifier|Hostile|CliValues|DeviceFit|InputFuzz|Ciede2000|Ssim|Flip|CompareCli)[A-Za-z]*\.
+SANITIZE_TESTS ?= ^(Config|ConfigErrors|ConfigHostile|ConfigFuzz|Cube|Io|IoFiles|IoTestFrame|Gltf|CameraFile|Compiler|Verifier|Hostile|CliValues|DeviceFit|InputFuzz|Ciede2000|Ssim|Flip|CompareCli|ChunkValues|DevicePick|MemoryBudgetEnvironment)[A-Za-z]*\.
 test-sanitize: deps
 	@cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=Sanitize -DAFTERGLOW_SANITIZE=ON \
 		-DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" -DCMAKE_C_FLAGS_SANITIZE="-O1 -g1" \

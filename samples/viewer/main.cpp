@@ -168,6 +168,7 @@ int run(const ViewerArgs& args) {
     po.mode = args.present_mode;
     po.validation = co.validation;
     po.device = co.device;
+    po.output = graph_output(probe); // an HDR swapchain where the graph and the display allow
     Presenter presenter(po);
     GLFWwindow* window = presenter.window();
     glfwSetKeyCallback(window, on_key);
@@ -206,6 +207,7 @@ int run(const ViewerArgs& args) {
 
     ViewState view;
     view.split = args.split;
+    view.swapchain = presenter.swapchain_note();
     view.compare_node = args.compare;
     view.compare_preset = args.compare_preset;
     view.save_as = args.save_path;

@@ -247,6 +247,7 @@ void Overlay::timings(const GraphSession& session, const ViewState& view) {
     const double fps = view.present_ms > 0 ? 1000.0 / view.present_ms : 0.0;
     ImGui::TextWrapped("GPU %.2f ms, frame %.2f ms (%.1f fps), CPU record %.2f ms",
                        session.gpu_frame_ms(), view.present_ms, fps, view.source_ms);
+    if (!view.swapchain.empty()) ImGui::TextWrapped("%s", view.swapchain.c_str());
     if (!ms.empty())
         ImGui::PlotHistogram("##passes", ms.data(), int(ms.size()), 0, "per-pass GPU ms", 0.0f,
                              top * 1.1f, ImVec2(0, 80));

@@ -32,6 +32,7 @@ struct ViewState {
     double source_ms = 0;  // recording the graph(s) on the CPU, last frame
     std::string status;    // the last save / screenshot message
     std::string playback;  // a sequence: the frame shown, the rate, paused or not
+    std::string swapchain; // what the window presents, and why (Presenter::swapchain_note)
     // The pixel probe: on (the graph is built with its taps), the pixel a click picked, and
     // the last values read back (RecordedFrames::probe_samples) with the pixel they are of.
     bool probe = false;
