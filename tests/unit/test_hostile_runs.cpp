@@ -273,7 +273,14 @@ TEST_F(HostileCli, AFrameTokenOverTwelveDigitsIsRefused) {
 // a million frames is refused at once (exit 2), and a range of 100,000 frames of which two
 // exist costs one directory listing, a bounded report (20 frames listed) and exit 3, in
 // well under 1 GB (asserted: 512 MB, peak resident; the 1,000,000-entry vectors of the old
-// code were 1.25 GB).
+// code were 1.25 GB). Under AddressSanitizer (make test-sanitize) the CLI also holds up to
+// 256 MB of freed blocks in ASan's quarantine (quarantine_size_mb's default), so the bound
+// there is 512 + 256 MB (measured 546 MB there).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kHugeRangeRssKb = (512 + 256) * 1024;
+#else
+constexpr long kHugeRangeRssKb = 512 * 1024;
+#endif
 TEST_F(HostileCli, HugeRangesFailAfterABoundedLook) {
     Measured m = run_measured(cli_command([&] {
                                   auto a = sequence("o/f.####.png");
@@ -290,7 +297,7 @@ TEST_F(HostileCli, HugeRangesFailAfterABoundedLook) {
     EXPECT_HAS(m.result.out, "99998 of 100000 frames failed");
     EXPECT_HAS(m.result.out, "... and 99978 more");
     EXPECT_LT(m.result.out.size(), 8000u);
-    EXPECT_LT(m.max_rss_kb, 512 * 1024);
+    EXPECT_LT(m.max_rss_kb, kHugeRangeRssKb);
     EXPECT_EQ(listing_of("o").size(), 2u);
     args.erase(args.end() - 2); // without --keep-going: the first missing frame, exit 3
     const Result r = run_cli(args);
