@@ -13,6 +13,7 @@
 // distance and the frame constants' cameras), with disocclusion and hit-change rejection and
 // a reset on a cut (history_valid == 0). After 4 still frames every pixel holds its own ray.
 #include "engine/base/error.h"
+#include "engine/nodes/frame_size.h"
 #include "engine/nodes/node.h"
 #include "engine/nodes/view.h"
 
@@ -229,12 +230,8 @@ void build(BuildContext& ctx) {
     const graph::ResourceId rays = ctx.image_like("rays", color, graph::Format::RGBA16F, 1, 2);
     defines.push_back("HALF_RES=1");
     if (temporal != "off") {
-        const graph::Extent e = ctx.extent(color);
-        if (e.width != ctx.width || e.height != ctx.height)
-            fail_config("pass '" + ctx.id + "' (ssr): the colour is " + std::to_string(e.width) +
-                        "x" + std::to_string(e.height) + ", the frame " +
-                        std::to_string(ctx.width) + "x" + std::to_string(ctx.height) +
-                        " (the temporal history is the frame's size; use temporal off)");
+        require_frame_size(ctx, color,
+                           "the temporal history is the frame's size; use temporal off");
         const std::vector<std::string> mode = ctx.defines_of({"temporal"});
         const graph::ResourceId dist = ctx.image_like("ray_dist", color, graph::Format::R16F, 1, 2);
         const graph::Use frame{"ag_frame", ctx.frame_constants(), graph::Usage::Uniform};

@@ -13,6 +13,7 @@
 // sequence a cut shows as a disocclusion at every pixel whose depth changed by more than
 // depth_tolerance or whose motion leaves the image, which drops that pixel's history.
 #include "engine/base/error.h"
+#include "engine/nodes/frame_size.h"
 #include "engine/nodes/node.h"
 
 namespace ag::nodes {
@@ -65,12 +66,7 @@ NodeType taa_node() {
     };
     t.build = [](BuildContext& ctx) {
         const graph::ResourceId src = ctx.input("color");
-        const graph::Extent e = ctx.extent(src);
-        if (e.width != ctx.width || e.height != ctx.height)
-            fail_config("pass '" + ctx.id + "' (taa): the colour is " + std::to_string(e.width) +
-                        "x" + std::to_string(e.height) + ", the frame " +
-                        std::to_string(ctx.width) + "x" + std::to_string(ctx.height) +
-                        " (the history is the frame's size)");
+        require_frame_size(ctx, src, "the history is the frame's size");
         auto [prev, next] = ctx.history_image("history", graph::Format::RGBA32F);
         auto [vprev, vnext] = ctx.history_image("variance", graph::Format::RGBA16F);
         const graph::ResourceId out = ctx.image_like("color", src);

@@ -118,8 +118,8 @@ TEST_F(FrameChannel, EveryMemberArrivesAsThePipelineFilledIt) {
         EXPECT_EQ(px(1, 1), jitter[f][1]);
         EXPECT_EQ(px(1, 2), time);
         const float view_x = -float(f + 1);
-        EXPECT_EQ(px(5, 0), view_x);                     // view_from_world column 3, x
-        EXPECT_EQ(px(9, 0), f == 0 ? view_x : prev_x);   // prev_view_from_world column 3, x
+        EXPECT_EQ(px(5, 0), view_x);                   // view_from_world column 3, x
+        EXPECT_EQ(px(9, 0), f == 0 ? view_x : prev_x); // prev_view_from_world column 3, x
         for (int c = 0; c < 4; ++c)
             for (int r = 0; r < 4; ++r)
                 EXPECT_EQ(px(10 + c, r), proj[size_t(c * 4 + r)]) << "clip_from_view " << c << r;
@@ -146,6 +146,30 @@ TEST_F(FrameChannel, AJitterOfMoreThanAPixelIsAnInputError) {
     }
 }
 
+// A node keeping a frame-sized history (taa) fed an image of another size (the probe's
+// 64x1 against an 8x4 frame): one config error naming the pass and both sizes
+// (engine/nodes/frame_size.h, which ssr's temporal path shares).
+TEST_F(FrameChannel, AHistoryNodeFedAnotherSizeNamesBothSizes) {
+    const nodes::Registry types = probe_registry();
+    const char* graph = R"({"version": "1.0", "passes": [
+      {"id": "probe", "type": "frame_probe", "inputs": {"color": "scene.color"}},
+      {"id": "aa", "type": "taa", "inputs": {"color": "probe.color"}}],
+      "outputs": {"final": "aa.color"}})";
+    config::SceneInfo info;
+    info.width = 8;
+    info.height = 4;
+    try {
+        Pipeline p(*ctx, *shaders, config::parse(graph, "taa.json", types), info);
+        FAIL() << "taa took a 64x1 colour on an 8x4 frame";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::Config);
+        EXPECT_NE(std::string(e.what()).find("pass 'aa' (taa): the colour is 64x1, the frame 8x4 "
+                                             "(the history is the frame's size)"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 // A config checked against one registry builds from it: the built-in one has no
 // frame_probe, and says so with the nearest names.
 TEST(NodeRegistry, ConfigsAreCheckedAgainstTheRegistryTheyAreGiven) {
@@ -155,8 +179,7 @@ TEST(NodeRegistry, ConfigsAreCheckedAgainstTheRegistryTheyAreGiven) {
         config::parse(kProbeGraph, "probe.json");
         FAIL() << "the built-in registry took frame_probe";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("unknown node type 'frame_probe'"),
-                  std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("unknown node type 'frame_probe'"), std::string::npos)
             << e.what();
     }
     nodes::Registry twice = nodes::builtin_nodes();
@@ -168,7 +191,8 @@ TEST_F(FrameChannel, SceneSlotsAreOneTable) {
     for (const SceneSlot& s : kSceneSlots)
         EXPECT_NO_THROW(config::parse(std::string(R"({"version": "1.0", "passes": [{"id": "g",
             "type": "gamma", "inputs": {"color": "scene.color"}}], "outputs": {"final": "g.color",
-            "x": "scene.)") + std::string(s.name) + R"("}})",
+            "x": "scene.)") + std::string(s.name) +
+                                          R"("}})",
                                       "slots.json"))
             << s.name;
     config::SceneInfo info;
