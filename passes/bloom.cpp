@@ -156,32 +156,143 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
     }
     const bool sampled = linear && radius > 0;
     const ResourceId h = ctx.image_like("blur_h", in);
-    {
-        graph::Pass p;
-        p.shader = "bloom_gauss.comp";
-        p.defines = {"AXIS=0", mode};
-        if (src_is_input) p.defines.push_back("PREFILTER=1");
-        if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
-        p.uses = {read_use("src", src, sampled), {"dst", h, graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(push);
-        p.dispatch.cover = h;
-        ctx.add_pass(std::move(p), "blur_h");
-    }
+    std::vector<std::string> h_defines = {"AXIS=0", mode};
+    if (src_is_input) h_defines.push_back("PREFILTER=1");
+    if (sampled) h_defines.push_back("KERNEL_LINEAR=1");
+    ctx.compute("blur_h",
+                {.shader = "bloom_gauss.comp",
+                 .defines = std::move(h_defines),
+                 .uses = {read_use("src", src, sampled), {"dst", h, graph::Usage::StorageWrite}},
+                 .push = graph::push_bytes(push),
+                 .cover = h});
     const ResourceId out = ctx.image_like("color", in);
-    {
-        graph::Pass p;
-        p.shader = "bloom_gauss.comp";
-        p.defines = {"AXIS=1", "COMPOSITE=1", "BLEND=" + std::to_string(blend), mode};
-        if (sampled) p.defines.push_back("KERNEL_LINEAR=1");
-        p.uses = {read_use("src", h, sampled),
-                  {"dst", out, graph::Usage::StorageWrite},
-                  {"base", in, graph::Usage::StorageRead}};
-        p.push_constants = graph::push_bytes(push);
-        p.dispatch.cover = out;
-        ctx.add_pass(std::move(p), "blur_v");
-    }
+    std::vector<std::string> v_defines = {"AXIS=1", "COMPOSITE=1", "BLEND=" + std::to_string(blend),
+                                          mode};
+    if (sampled) v_defines.push_back("KERNEL_LINEAR=1");
+    ctx.compute("blur_v", {.shader = "bloom_gauss.comp",
+                           .defines = std::move(v_defines),
+                           .uses = {read_use("src", h, sampled),
+                                    {"dst", out, graph::Usage::StorageWrite},
+                                    {"base", in, graph::Usage::StorageRead}},
+                           .push = graph::push_bytes(push),
+                           .cover = out});
     return out;
 }
+
+namespace {
+
+// The pyramid's shape: its levels, each axis's stretch, every level's size (0: the frame)
+// and the levels' weights.
+struct Pyramid {
+    int levels = 0;
+    Axis ax, ay;
+    std::vector<Size2> size;
+    std::vector<double> weights;
+};
+
+// The downsamples: level k (1..levels) from level k - 1, the first from the frame stretched
+// onto the domain and thresholded. Element 0 is the input.
+std::vector<ResourceId> add_downsamples(BuildContext& ctx, const Pyramid& py) {
+    const ResourceId in = ctx.input("color");
+    const int levels = py.levels;
+    const Axis ax = py.ax, ay = py.ay;
+    const std::vector<Size2>& size = py.size;
+    const Size2 full = size[0];
+    const bool linear = linear_kernel(ctx.params);
+    const bool karis = ctx.params.boolean("karis");
+    const float threshold = float(ctx.params.number("threshold"));
+    const float knee = float(ctx.params.number("knee"));
+    const std::string mode = threshold_define(ctx);
+
+    std::vector<ResourceId> down(size_t(levels) + 1);
+    down[0] = in;
+    for (int k = 1; k <= levels; ++k) {
+        const Size2 s = size[size_t(k)], src = size[size_t(k - 1)];
+        down[size_t(k)] =
+            ctx.graph.create_image(ctx.id + ".down" + std::to_string(k), level_desc(s));
+        const bool first = k == 1, sampled = linear && !first;
+        DownPush push{};
+        push.size[0] = int32_t(src.w);
+        push.size[1] = int32_t(src.h);
+        push.domain[0] = int32_t(first ? ax.domain : src.w);
+        push.domain[1] = int32_t(first ? ay.domain : src.h);
+        push.threshold = threshold;
+        push.knee = knee;
+        PassSpec p{.shader = "bloom_down.comp", .defines = {mode}};
+        if (first) {
+            // Frame pixels the 2 kDownBlock + 4 domain texels of a block's footprint can
+            // touch, per axis.
+            auto span = [](uint32_t frame, uint32_t domain) {
+                const int texels = 2 * kDownBlock + 4;
+                return frame == domain ? texels
+                                       : int(std::ceil(double(texels) * frame / domain)) + 1;
+            };
+            p.defines.push_back("FIRST=1");
+            p.defines.push_back("SPAN_X=" + std::to_string(span(full.w, ax.domain)));
+            p.defines.push_back("SPAN_Y=" + std::to_string(span(full.h, ay.domain)));
+        }
+        if (first && karis) p.defines.push_back("KARIS=1");
+        if (sampled)
+            p.defines.push_back("KERNEL_LINEAR=1");
+        else
+            p.defines.push_back("BLOCK=" + std::to_string(kDownBlock));
+        p.uses = {read_use("src", down[size_t(k - 1)], sampled),
+                  {"dst", down[size_t(k)], graph::Usage::StorageWrite}};
+        p.push = graph::push_bytes(push);
+        p.cover = down[size_t(k)];
+        // The loads kernel: a block of texels per invocation (bloom_down.comp's down_block).
+        if (!sampled) p.tile_x = p.tile_y = 8 * kDownBlock;
+        ctx.compute("down" + std::to_string(k), std::move(p));
+    }
+
+    return down;
+}
+
+// The upsamples from the coarsest level up to level 1, each adding its own level's share;
+// returns level 1's accumulation (or the coarsest level, with one level).
+ResourceId add_upsamples(BuildContext& ctx, const Pyramid& py, const std::vector<ResourceId>& down,
+                         const std::vector<double>& suffix) {
+    const int levels = py.levels;
+    const std::vector<Size2>& size = py.size;
+    const std::vector<double>& weights = py.weights;
+    const bool linear = linear_kernel(ctx.params);
+    ResourceId acc = down[size_t(levels)];
+    for (int k = levels - 1; k >= 1; --k) {
+        const Size2 s = size[size_t(k)], lo = size[size_t(k + 1)];
+        const ResourceId next =
+            ctx.graph.create_image(ctx.id + ".up" + std::to_string(k), level_desc(s));
+        UpPush push{};
+        push.low[0] = int32_t(lo.w);
+        push.low[1] = int32_t(lo.h);
+        push.size[0] = push.domain[0] = int32_t(s.w);
+        push.size[1] = push.domain[1] = int32_t(s.h);
+        push.a = float(weights[size_t(k - 1)] / suffix[size_t(k)]);
+        push.b = float(suffix[size_t(k + 1)] / suffix[size_t(k)]);
+        PassSpec p{.shader = "bloom_up.comp",
+                   .uses = {read_use("low", acc, linear),
+                            {"other", down[size_t(k)], graph::Usage::StorageRead},
+                            {"dst", next, graph::Usage::StorageWrite}},
+                   .push = graph::push_bytes(push),
+                   .cover = next};
+        if (linear) p.defines.push_back("KERNEL_LINEAR=1");
+        if (k == 1) {
+            // Level 1 stores itself with the composite's tent blur applied, 2x2 texels per
+            // invocation (bloom_up.comp's up_tent_block): the full-resolution composite is
+            // then a bilinear step.
+            p.defines.push_back("PRE_TENT=1");
+            p.tile_x = p.tile_y = 16;
+        } else if (!linear) {
+            p.defines.push_back("BLOCK=1"); // 2x2 texels per invocation (up_block)
+            p.tile_x = p.tile_y = 16;
+        }
+        ctx.compute("up" + std::to_string(k), std::move(p));
+        acc = next;
+    }
+
+    return acc;
+}
+
+} // namespace
 
 // The pyramid: output = blend(input, intensity * sum_k w_k * up^k(down^k(threshold(input)))),
 // level_weights[k-1] = w_k for k = 1, 2, ... Levels the image is too small for add their
@@ -215,92 +326,14 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
         size[size_t(k)] = {ax.domain >> std::min(k, ax.halvings),
                            ay.domain >> std::min(k, ay.halvings)};
 
-    const bool linear = linear_kernel(ctx.params);
-    const bool karis = ctx.params.boolean("karis");
-    const float threshold = float(ctx.params.number("threshold"));
-    const float knee = float(ctx.params.number("knee"));
-    const std::string mode = threshold_define(ctx);
-
-    std::vector<ResourceId> down(size_t(levels) + 1);
-    down[0] = in;
-    for (int k = 1; k <= levels; ++k) {
-        const Size2 s = size[size_t(k)], src = size[size_t(k - 1)];
-        down[size_t(k)] =
-            ctx.graph.create_image(ctx.id + ".down" + std::to_string(k), level_desc(s));
-        const bool first = k == 1, sampled = linear && !first;
-        DownPush push{};
-        push.size[0] = int32_t(src.w);
-        push.size[1] = int32_t(src.h);
-        push.domain[0] = int32_t(first ? ax.domain : src.w);
-        push.domain[1] = int32_t(first ? ay.domain : src.h);
-        push.threshold = threshold;
-        push.knee = knee;
-        graph::Pass p;
-        p.shader = "bloom_down.comp";
-        p.defines = {mode};
-        if (first) {
-            // Frame pixels the 2 kDownBlock + 4 domain texels of a block's footprint can
-            // touch, per axis.
-            auto span = [](uint32_t frame, uint32_t domain) {
-                const int texels = 2 * kDownBlock + 4;
-                return frame == domain ? texels
-                                       : int(std::ceil(double(texels) * frame / domain)) + 1;
-            };
-            p.defines.push_back("FIRST=1");
-            p.defines.push_back("SPAN_X=" + std::to_string(span(full.w, ax.domain)));
-            p.defines.push_back("SPAN_Y=" + std::to_string(span(full.h, ay.domain)));
-        }
-        if (first && karis) p.defines.push_back("KARIS=1");
-        if (sampled)
-            p.defines.push_back("KERNEL_LINEAR=1");
-        else
-            p.defines.push_back("BLOCK=" + std::to_string(kDownBlock));
-        p.uses = {read_use("src", down[size_t(k - 1)], sampled),
-                  {"dst", down[size_t(k)], graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(push);
-        p.dispatch.cover = down[size_t(k)];
-        // The loads kernel: a block of texels per invocation (bloom_down.comp's down_block).
-        if (!sampled) p.dispatch.local_x = p.dispatch.local_y = 8 * kDownBlock;
-        ctx.add_pass(std::move(p), "down" + std::to_string(k));
-    }
-
+    const Pyramid py{levels, ax, ay, size, weights};
+    const std::vector<ResourceId> down = add_downsamples(ctx, py);
     // suffix[k] = S_k = sum of w_j for j >= k; the level-k image holds the S_k-weighted mean.
     std::vector<double> suffix(size_t(levels) + 2, 0.0);
     for (int k = levels; k >= 1; --k)
         suffix[size_t(k)] = suffix[size_t(k + 1)] + weights[size_t(k - 1)];
-    ResourceId acc = down[size_t(levels)];
-    for (int k = levels - 1; k >= 1; --k) {
-        const Size2 s = size[size_t(k)], lo = size[size_t(k + 1)];
-        const ResourceId next =
-            ctx.graph.create_image(ctx.id + ".up" + std::to_string(k), level_desc(s));
-        UpPush push{};
-        push.low[0] = int32_t(lo.w);
-        push.low[1] = int32_t(lo.h);
-        push.size[0] = push.domain[0] = int32_t(s.w);
-        push.size[1] = push.domain[1] = int32_t(s.h);
-        push.a = float(weights[size_t(k - 1)] / suffix[size_t(k)]);
-        push.b = float(suffix[size_t(k + 1)] / suffix[size_t(k)]);
-        graph::Pass p;
-        p.shader = "bloom_up.comp";
-        if (linear) p.defines.push_back("KERNEL_LINEAR=1");
-        if (k == 1) {
-            // Level 1 stores itself with the composite's tent blur applied, 2x2 texels per
-            // invocation (bloom_up.comp's up_tent_block): the full-resolution composite is
-            // then a bilinear step.
-            p.defines.push_back("PRE_TENT=1");
-            p.dispatch.local_x = p.dispatch.local_y = 16;
-        } else if (!linear) {
-            p.defines.push_back("BLOCK=1"); // 2x2 texels per invocation (up_block)
-            p.dispatch.local_x = p.dispatch.local_y = 16;
-        }
-        p.uses = {read_use("low", acc, linear),
-                  {"other", down[size_t(k)], graph::Usage::StorageRead},
-                  {"dst", next, graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(push);
-        p.dispatch.cover = next;
-        ctx.add_pass(std::move(p), "up" + std::to_string(k));
-        acc = next;
-    }
+    const ResourceId acc = add_upsamples(ctx, py, down, suffix);
+    const bool linear = linear_kernel(ctx.params);
 
     const ResourceId out = ctx.image_like("color", in);
     UpPush push{};
@@ -311,25 +344,27 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
     push.domain[0] = int32_t(ax.domain);
     push.domain[1] = int32_t(ay.domain);
     push.b = float(intensity * suffix[1]);
-    graph::Pass p;
-    p.shader = "bloom_up.comp";
     // Low texels one frame pixel reaches per axis: the tent's 4, or 5 through the stretch;
     // from a pre-blurred level 1 (an up pass ran) the bilinear step's 2, or 3.
     const bool pre_tent = levels >= 2;
     const int reach = pre_tent ? 2 : 4;
-    p.defines = {"COMPOSITE=1", "BLEND=" + std::to_string(blend),
-                 "SPAN_X=" + std::to_string(full.w == ax.domain ? reach : reach + 1),
-                 "SPAN_Y=" + std::to_string(full.h == ay.domain ? reach : reach + 1)};
-    if (pre_tent) p.defines.push_back("PRE_TENT=1");
-    if (linear) p.defines.push_back("KERNEL_LINEAR=1");
-    p.uses = {read_use("low", acc, linear),
-              {"other", in, graph::Usage::StorageRead},
-              {"dst", out, graph::Usage::StorageWrite}};
-    p.push_constants = graph::push_bytes(push);
-    p.dispatch.cover = out;
-    // Each invocation composites 2x2 pixels (bloom_up.comp's light_block).
-    p.dispatch.local_x = p.dispatch.local_y = 16;
-    ctx.add_pass(std::move(p), "composite");
+    std::vector<std::string> defines = {
+        "COMPOSITE=1", "BLEND=" + std::to_string(blend),
+        "SPAN_X=" + std::to_string(full.w == ax.domain ? reach : reach + 1),
+        "SPAN_Y=" + std::to_string(full.h == ay.domain ? reach : reach + 1)};
+    if (pre_tent) defines.push_back("PRE_TENT=1");
+    if (linear) defines.push_back("KERNEL_LINEAR=1");
+    ctx.compute("composite", {.shader = "bloom_up.comp",
+                              .defines = std::move(defines),
+                              .uses = {read_use("low", acc, linear),
+                                       {"other", in, graph::Usage::StorageRead},
+                                       {"dst", out, graph::Usage::StorageWrite}},
+                              .push = graph::push_bytes(push),
+                              .cover = out,
+                              // Each invocation composites 2x2 pixels (bloom_up.comp's
+                              // light_block).
+                              .tile_x = 16,
+                              .tile_y = 16});
     return out;
 }
 

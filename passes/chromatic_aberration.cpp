@@ -43,20 +43,20 @@ NodeType chromatic_aberration_node() {
         const graph::ResourceId out = ctx.image_like("color", src);
         const CaPush push{{float(p.number("center_x")), float(p.number("center_y"))},
                           float(p.number("strength"))};
-        graph::Pass pass;
-        pass.shader = "chromatic_aberration.comp";
         const bool bilinear = p.text("sampling") == "bilinear";
-        pass.defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")};
+        std::vector<std::string> defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")};
         if (p.text("mode") == "spectral")
-            pass.defines.push_back("TAPS=" + std::to_string(p.integer("taps")));
-        pass.uses = {{graph::kPointwiseIn, src,
-                      bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead, 0, 1,
-                      graph::Filter::Linear},
-                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite}};
-        pass.push_constants = graph::push_bytes(push);
-        pass.dispatch.cover = out;
-        pass.pointwise = "head_chromatic_aberration"; // a gather: it may begin a fused chain
-        ctx.add_pass(std::move(pass));
+            defines.push_back("TAPS=" + std::to_string(p.integer("taps")));
+        ctx.compute("", {.shader = "chromatic_aberration.comp",
+                         .defines = std::move(defines),
+                         .uses = {{graph::kPointwiseIn, src,
+                                   bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead, 0,
+                                   1, graph::Filter::Linear},
+                                  {graph::kPointwiseOut, out, graph::Usage::StorageWrite}},
+                         .push = graph::push_bytes(push),
+                         .cover = out,
+                         // a gather: it may begin a fused chain
+                         .pointwise = "head_chromatic_aberration"});
         ctx.outputs["color"] = out;
     };
     return t;

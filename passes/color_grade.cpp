@@ -43,6 +43,104 @@ bool near(double a, double b) {
     return std::abs(a - b) < 1e-12;
 }
 
+// The .cube file's table as the pass's "Lut" buffer, with the defines and push fields that
+// address it.
+void add_lut(BuildContext& ctx, GradePush& push, PassSpec& pass) {
+    const Params& p = ctx.params;
+    const std::string shaper = p.text("shaper");
+    const double min_ev = p.number("shaper_min_ev"), max_ev = p.number("shaper_max_ev");
+    if (shaper == "log2" && !(min_ev < max_ev))
+        fail_config("pass '" + ctx.id + "': shaper_min_ev (" + std::to_string(min_ev) +
+                    ") must be below shaper_max_ev (" + std::to_string(max_ev) + ")");
+    std::filesystem::path path = p.text("lut");
+    if (path.is_relative()) path = std::filesystem::path(ctx.config_dir) / path;
+    CubeLut lut;
+    try {
+        lut = read_cube(path.lexically_normal().string());
+    } catch (const Error& e) {
+        fail_input("pass '" + ctx.id + "', lut: " + e.what());
+    }
+    const size_t n = lut.entries() * 3;
+    const std::string storage = p.text("lut_storage");
+    const bool half =
+        storage == "fp16" || (storage == "auto" && n * sizeof(float) > kMaxBufferRange);
+    if (!half && n * sizeof(float) > kMaxBufferRange)
+        fail_config("pass '" + ctx.id + "': lut_storage fp32: the " + std::to_string(lut.size) +
+                    "^3 table needs " + std::to_string(n * sizeof(float) >> 20) +
+                    " MiB, over the 128 MiB storage-buffer range every Vulkan device "
+                    "offers; use auto or fp16");
+    std::vector<uint8_t> bytes(half ? lut.entries() * 8 : n * 4);
+    for (size_t i = 0; i < lut.entries(); ++i) {
+        // The intermediates are fp16: entries beyond its range mean nothing more,
+        // and so the interpolation's differences stay finite.
+        float e[4] = {0, 0, 0, 0};
+        for (int c = 0; c < 3; ++c)
+            e[c] = std::clamp(lut.data[3 * i + c], -65504.0f, 65504.0f);
+        if (half) {
+            const uint32_t w[2] = {uint32_t(float_to_half(e[0])) | uint32_t(float_to_half(e[1]))
+                                                                       << 16,
+                                   uint32_t(float_to_half(e[2]))};
+            std::memcpy(&bytes[8 * i], w, 8);
+        } else {
+            std::memcpy(&bytes[12 * i], e, 12);
+        }
+    }
+    pass.defines.push_back(std::string("LUT_DIM=") + (lut.is_3d ? "3" : "1"));
+    for (std::string& d : ctx.defines_of({"interpolation", "shaper"}))
+        pass.defines.push_back(std::move(d));
+    pass.defines.push_back(std::string("LUT_HALF=") + (half ? "1" : "0"));
+    for (int c = 0; c < 3; ++c) {
+        push.domain_min[c] = lut.domain_min[c];
+        push.domain_inv[c] = float(1.0 / (double(lut.domain_max[c]) - lut.domain_min[c]));
+    }
+    push.shaper_min_ev = float(min_ev);
+    push.shaper_inv_range = float(1.0 / (max_ev - min_ev));
+    push.size[0] = int32_t(lut.size);
+    const graph::ResourceId table = ctx.constant_buffer("lut", std::move(bytes));
+    pass.uses.push_back({"Lut", table, graph::Usage::BufferRead}); // its block's name
+}
+
+void build_color_grade(BuildContext& ctx) {
+    const Params& p = ctx.params;
+    GradePush push{};
+    const char* ch[3] = {"_r", "_g", "_b"};
+    bool identity = true, power = false;
+    for (int c = 0; c < 3; ++c) {
+        push.slope[c] = float(p.number(std::string("slope") + ch[c]));
+        push.offset[c] = float(p.number(std::string("offset") + ch[c]));
+        push.power[c] = float(p.number(std::string("power") + ch[c]));
+        power = power || !near(push.power[c], 1);
+        identity = identity && near(push.slope[c], 1) && near(push.offset[c], 0);
+    }
+    push.saturation = float(p.number("saturation"));
+    push.contrast = float(p.number("contrast"));
+    push.pivot = float(p.number("contrast_pivot"));
+    const bool contrast = !near(push.contrast, 1);
+    identity = identity && !power && !contrast && near(push.saturation, 1);
+
+    std::vector<std::string> defines = {std::string("HAS_GRADE=") + (identity ? "0" : "1"),
+                                        std::string("HAS_POWER=") + (power ? "1" : "0"),
+                                        std::string("HAS_CONTRAST=") + (contrast ? "1" : "0")};
+    const graph::ResourceId src = ctx.input("color");
+    const graph::ResourceId out = ctx.image_like("color", src);
+    PassSpec pass{.shader = "color_grade.comp",
+                  .defines = std::move(defines),
+                  .uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                           {graph::kPointwiseOut, out, graph::Usage::StorageWrite}},
+                  .cover = out};
+
+    if (p.has("lut")) add_lut(ctx, push, pass);
+    pass.push = graph::push_bytes(push);
+    if (!p.has("lut")) {
+        // Without a LUT the body reads the CDL vectors only (shaders/include/pw_
+        // color_grade.glsl), which leaves room for its neighbours' push constants.
+        pass.push.resize(offsetof(GradePush, domain_min));
+        pass.pointwise = "color_grade";
+    }
+    ctx.compute("", std::move(pass));
+    ctx.outputs["color"] = out;
+}
+
 } // namespace
 
 NodeType color_grade_node() {
@@ -95,100 +193,7 @@ NodeType color_grade_node() {
                "power around contrast_pivot (a scale of log2 contrast)"),
         number("contrast_pivot", 0.18, {1e-6, 1e4}, "", "the value contrast leaves unchanged"),
     };
-    t.build = [](BuildContext& ctx) {
-        const Params& p = ctx.params;
-        GradePush push{};
-        const char* ch[3] = {"_r", "_g", "_b"};
-        bool identity = true, power = false;
-        for (int c = 0; c < 3; ++c) {
-            push.slope[c] = float(p.number(std::string("slope") + ch[c]));
-            push.offset[c] = float(p.number(std::string("offset") + ch[c]));
-            push.power[c] = float(p.number(std::string("power") + ch[c]));
-            power = power || !near(push.power[c], 1);
-            identity = identity && near(push.slope[c], 1) && near(push.offset[c], 0);
-        }
-        push.saturation = float(p.number("saturation"));
-        push.contrast = float(p.number("contrast"));
-        push.pivot = float(p.number("contrast_pivot"));
-        const bool contrast = !near(push.contrast, 1);
-        identity = identity && !power && !contrast && near(push.saturation, 1);
-
-        const std::string shaper = p.text("shaper");
-        const double min_ev = p.number("shaper_min_ev"), max_ev = p.number("shaper_max_ev");
-        std::vector<std::string> defines = {std::string("HAS_GRADE=") + (identity ? "0" : "1"),
-                                            std::string("HAS_POWER=") + (power ? "1" : "0"),
-                                            std::string("HAS_CONTRAST=") + (contrast ? "1" : "0")};
-        graph::Pass pass;
-        pass.shader = "color_grade.comp";
-        const graph::ResourceId src = ctx.input("color");
-        const graph::ResourceId out = ctx.image_like("color", src);
-        pass.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
-                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite}};
-
-        if (p.has("lut")) {
-            if (shaper == "log2" && !(min_ev < max_ev))
-                fail_config("pass '" + ctx.id + "': shaper_min_ev (" + std::to_string(min_ev) +
-                            ") must be below shaper_max_ev (" + std::to_string(max_ev) + ")");
-            std::filesystem::path path = p.text("lut");
-            if (path.is_relative()) path = std::filesystem::path(ctx.config_dir) / path;
-            CubeLut lut;
-            try {
-                lut = read_cube(path.lexically_normal().string());
-            } catch (const Error& e) {
-                fail_input("pass '" + ctx.id + "', lut: " + e.what());
-            }
-            const size_t n = lut.entries() * 3;
-            const std::string storage = p.text("lut_storage");
-            const bool half =
-                storage == "fp16" || (storage == "auto" && n * sizeof(float) > kMaxBufferRange);
-            if (!half && n * sizeof(float) > kMaxBufferRange)
-                fail_config("pass '" + ctx.id + "': lut_storage fp32: the " +
-                            std::to_string(lut.size) + "^3 table needs " +
-                            std::to_string(n * sizeof(float) >> 20) +
-                            " MiB, over the 128 MiB storage-buffer range every Vulkan device "
-                            "offers; use auto or fp16");
-            std::vector<uint8_t> bytes(half ? lut.entries() * 8 : n * 4);
-            for (size_t i = 0; i < lut.entries(); ++i) {
-                // The intermediates are fp16: entries beyond its range mean nothing more,
-                // and so the interpolation's differences stay finite.
-                float e[4] = {0, 0, 0, 0};
-                for (int c = 0; c < 3; ++c)
-                    e[c] = std::clamp(lut.data[3 * i + c], -65504.0f, 65504.0f);
-                if (half) {
-                    const uint32_t w[2] = {uint32_t(float_to_half(e[0])) |
-                                               uint32_t(float_to_half(e[1])) << 16,
-                                           uint32_t(float_to_half(e[2]))};
-                    std::memcpy(&bytes[8 * i], w, 8);
-                } else {
-                    std::memcpy(&bytes[12 * i], e, 12);
-                }
-            }
-            defines.push_back(std::string("LUT_DIM=") + (lut.is_3d ? "3" : "1"));
-            for (std::string& d : ctx.defines_of({"interpolation", "shaper"}))
-                defines.push_back(std::move(d));
-            defines.push_back(std::string("LUT_HALF=") + (half ? "1" : "0"));
-            for (int c = 0; c < 3; ++c) {
-                push.domain_min[c] = lut.domain_min[c];
-                push.domain_inv[c] = float(1.0 / (double(lut.domain_max[c]) - lut.domain_min[c]));
-            }
-            push.shaper_min_ev = float(min_ev);
-            push.shaper_inv_range = float(1.0 / (max_ev - min_ev));
-            push.size[0] = int32_t(lut.size);
-            const graph::ResourceId table = ctx.constant_buffer("lut", std::move(bytes));
-            pass.uses.push_back({"Lut", table, graph::Usage::BufferRead}); // its block's name
-        }
-        pass.defines = std::move(defines);
-        pass.push_constants = graph::push_bytes(push);
-        if (!p.has("lut")) {
-            // Without a LUT the body reads the CDL vectors only (shaders/include/pw_
-            // color_grade.glsl), which leaves room for its neighbours' push constants.
-            pass.push_constants.resize(offsetof(GradePush, domain_min));
-            pass.pointwise = "color_grade";
-        }
-        pass.dispatch.cover = out;
-        ctx.add_pass(std::move(pass));
-        ctx.outputs["color"] = out;
-    };
+    t.build = build_color_grade;
     return t;
 }
 

@@ -65,6 +65,105 @@ std::string num(double v) {
     return s.str();
 }
 
+// The automatic modes' meter: the passes that measure `src` (a histogram, or per-group
+// log sums) and reduce them into the 16-byte result the apply step reads.
+graph::ResourceId add_meter(BuildContext& ctx, graph::ResourceId src) {
+    const Params& p = ctx.params;
+    const std::string mode = p.text("mode");
+    auto fail = [&](const std::string& what) {
+        fail_config("pass '" + ctx.id + "' (exposure): " + what);
+    };
+    const double lo_ev = p.number("histogram_min_ev"), hi_ev = p.number("histogram_max_ev");
+    const double low = p.number("low_percent"), high = p.number("high_percent");
+    if (mode == "auto_histogram" && !(lo_ev < hi_ev))
+        fail("histogram_min_ev (" + num(lo_ev) + ") must be below histogram_max_ev (" + num(hi_ev) +
+             ")");
+    if (mode == "auto_histogram" && !(low < high))
+        fail("low_percent (" + num(low) + ") must be below high_percent (" + num(high) + ")");
+    if (!(p.number("min_ev") <= p.number("max_ev")))
+        fail("min_ev (" + num(p.number("min_ev")) + ") must not exceed max_ev (" +
+             num(p.number("max_ev")) + ")");
+    const float centre = float(p.number("centre_weight"));
+
+    ReducePush reduce{};
+    reduce.min_log2 = float(lo_ev);
+    reduce.bin_width = float((hi_ev - lo_ev) / kBins);
+    reduce.low = float(low / 100.0);
+    reduce.high = float(high / 100.0);
+    reduce.log2_key = float(std::log2(p.number("key")) + p.number("compensation_ev"));
+    reduce.min_ev = float(p.number("min_ev"));
+    reduce.max_ev = float(p.number("max_ev"));
+    reduce.partial_count = kMeterGroups;
+
+    PassSpec meter{.shader = "exposure_reduce.comp"};
+    const graph::ResourceId result = ctx.graph.create_buffer(ctx.id + ".exposure", 16);
+    if (mode == "auto_histogram") {
+        const graph::ResourceId hist = ctx.graph.create_buffer(ctx.id + ".histogram", kBins * 4);
+        ctx.compute("clear", {.shader = "exposure_clear.comp",
+                              .uses = {{"histogram", hist, graph::Usage::BufferWrite}}});
+        ctx.compute("histogram", {.shader = "exposure_histogram.comp",
+                                  .uses = {{"src", src, graph::Usage::StorageRead},
+                                           {"histogram", hist, graph::Usage::BufferReadWrite}},
+                                  .push = graph::push_bytes(HistogramPush{
+                                      float(lo_ev), float(kBins / (hi_ev - lo_ev)), centre}),
+                                  .push_members = histogram_push_members(),
+                                  .groups = {kMeterGroups, 1, 1}});
+        meter.defines = {"HISTOGRAM"};
+        meter.uses = {{"histogram", hist, graph::Usage::BufferRead},
+                      {"result", result, graph::Usage::BufferWrite}};
+    } else {
+        const graph::ResourceId partials =
+            ctx.graph.create_buffer(ctx.id + ".partials", kMeterGroups * 8);
+        ctx.compute("average",
+                    {.shader = "exposure_average.comp",
+                     .uses = {{"src", src, graph::Usage::StorageRead},
+                              {"partials", partials, graph::Usage::BufferWrite}},
+                     .push = graph::push_bytes(AveragePush{float(p.number("delta")), centre}),
+                     .push_members = average_push_members(),
+                     .groups = {kMeterGroups, 1, 1}});
+        meter.uses = {{"partials", partials, graph::Usage::BufferRead},
+                      {"result", result, graph::Usage::BufferWrite}};
+    }
+    if (p.text("adaptation") == "progressive") {
+        // The adapted EV100 is the node's state: read last frame's, write this frame's.
+        reduce.speed_up = float(p.number("speed_up"));
+        reduce.speed_down = float(p.number("speed_down"));
+        auto [prev, next] = ctx.history_buffer("adapted_ev", 16);
+        meter.defines.push_back("ADAPT");
+        meter.uses.push_back({"prev", prev, graph::Usage::BufferRead});
+        meter.uses.push_back({"next", next, graph::Usage::BufferWrite});
+        meter.uses.push_back({kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead});
+    }
+    meter.push_members = reduce_push_members();
+    meter.push = graph::push_bytes(reduce);
+    ctx.compute("meter", std::move(meter));
+    return result;
+}
+
+void build_exposure(BuildContext& ctx) {
+    const Params& p = ctx.params;
+    const graph::ResourceId src = ctx.input("color");
+    if (p.text("mode") == "fixed") {
+        double scale = std::exp2(p.number("compensation_ev"));
+        if (p.has("ev100")) scale /= 1.2 * std::exp2(p.number("ev100"));
+        const float s = float(scale);
+        ctx.outputs["color"] = ctx.pointwise("exposure_apply.comp", src, {}, graph::push_bytes(s),
+                                             graph::Format::RGBA16F, "exposure");
+        return;
+    }
+    const graph::ResourceId result = add_meter(ctx, src);
+    const graph::ResourceId out = ctx.image_like("color", src);
+    ctx.compute("", {.shader = "exposure_apply.comp",
+                     .defines = {"AUTO"},
+                     .uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                              {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                              {"result", result, graph::Usage::Uniform}},
+                     .push = graph::push_bytes(1.0f), // unused: the scale is in `result`
+                     .cover = out,
+                     .pointwise = "exposure"}); // the apply step fuses with what follows
+    ctx.outputs["color"] = out;
+}
+
 } // namespace
 
 NodeType exposure_node() {
@@ -117,110 +216,7 @@ NodeType exposure_node() {
                "remaining gap per second (a frame of dt s moves 1 - 2^(-dt speed) of the way)"),
         number("speed_down", 1.0, {0, 1000}, "1/s", "progressive: the same for a darker scene"),
     };
-    t.build = [](BuildContext& ctx) {
-        const Params& p = ctx.params;
-        const std::string mode = p.text("mode");
-        const graph::ResourceId src = ctx.input("color");
-        if (mode == "fixed") {
-            double scale = std::exp2(p.number("compensation_ev"));
-            if (p.has("ev100")) scale /= 1.2 * std::exp2(p.number("ev100"));
-            const float s = float(scale);
-            ctx.outputs["color"] =
-                ctx.pointwise("exposure_apply.comp", src, {}, graph::push_bytes(s),
-                              graph::Format::RGBA16F, "exposure");
-            return;
-        }
-        auto fail = [&](const std::string& what) {
-            fail_config("pass '" + ctx.id + "' (exposure): " + what);
-        };
-        const double lo_ev = p.number("histogram_min_ev"), hi_ev = p.number("histogram_max_ev");
-        const double low = p.number("low_percent"), high = p.number("high_percent");
-        if (mode == "auto_histogram" && !(lo_ev < hi_ev))
-            fail("histogram_min_ev (" + num(lo_ev) + ") must be below histogram_max_ev (" +
-                 num(hi_ev) + ")");
-        if (mode == "auto_histogram" && !(low < high))
-            fail("low_percent (" + num(low) + ") must be below high_percent (" + num(high) + ")");
-        if (!(p.number("min_ev") <= p.number("max_ev")))
-            fail("min_ev (" + num(p.number("min_ev")) + ") must not exceed max_ev (" +
-                 num(p.number("max_ev")) + ")");
-        const float centre = float(p.number("centre_weight"));
-
-        ReducePush reduce{};
-        reduce.min_log2 = float(lo_ev);
-        reduce.bin_width = float((hi_ev - lo_ev) / kBins);
-        reduce.low = float(low / 100.0);
-        reduce.high = float(high / 100.0);
-        reduce.log2_key = float(std::log2(p.number("key")) + p.number("compensation_ev"));
-        reduce.min_ev = float(p.number("min_ev"));
-        reduce.max_ev = float(p.number("max_ev"));
-        reduce.partial_count = kMeterGroups;
-
-        graph::Pass meter;
-        meter.shader = "exposure_reduce.comp";
-        const graph::ResourceId result = ctx.graph.create_buffer(ctx.id + ".exposure", 16);
-        if (mode == "auto_histogram") {
-            const graph::ResourceId hist =
-                ctx.graph.create_buffer(ctx.id + ".histogram", kBins * 4);
-            graph::Pass clear;
-            clear.shader = "exposure_clear.comp";
-            clear.uses = {{"histogram", hist, graph::Usage::BufferWrite}};
-            ctx.add_pass(std::move(clear), "clear");
-
-            graph::Pass accumulate;
-            accumulate.shader = "exposure_histogram.comp";
-            accumulate.uses = {{"src", src, graph::Usage::StorageRead},
-                               {"histogram", hist, graph::Usage::BufferReadWrite}};
-            accumulate.push_members = histogram_push_members();
-            accumulate.push_constants = graph::push_bytes(
-                HistogramPush{float(lo_ev), float(kBins / (hi_ev - lo_ev)), centre});
-            accumulate.dispatch.groups_x = kMeterGroups;
-            ctx.add_pass(std::move(accumulate), "histogram");
-
-            meter.defines = {"HISTOGRAM"};
-            meter.uses = {{"histogram", hist, graph::Usage::BufferRead},
-                          {"result", result, graph::Usage::BufferWrite}};
-        } else {
-            const graph::ResourceId partials =
-                ctx.graph.create_buffer(ctx.id + ".partials", kMeterGroups * 8);
-            graph::Pass sums;
-            sums.shader = "exposure_average.comp";
-            sums.uses = {{"src", src, graph::Usage::StorageRead},
-                         {"partials", partials, graph::Usage::BufferWrite}};
-            sums.push_members = average_push_members();
-            sums.push_constants = graph::push_bytes(AveragePush{float(p.number("delta")), centre});
-            sums.dispatch.groups_x = kMeterGroups;
-            ctx.add_pass(std::move(sums), "average");
-
-            meter.uses = {{"partials", partials, graph::Usage::BufferRead},
-                          {"result", result, graph::Usage::BufferWrite}};
-        }
-        if (p.text("adaptation") == "progressive") {
-            // The adapted EV100 is the node's state: read last frame's, write this frame's.
-            reduce.speed_up = float(p.number("speed_up"));
-            reduce.speed_down = float(p.number("speed_down"));
-            auto [prev, next] = ctx.history_buffer("adapted_ev", 16);
-            meter.defines.push_back("ADAPT");
-            meter.uses.push_back({"prev", prev, graph::Usage::BufferRead});
-            meter.uses.push_back({"next", next, graph::Usage::BufferWrite});
-            meter.uses.push_back({kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead});
-        }
-        meter.push_members = reduce_push_members();
-        meter.push_constants = graph::push_bytes(reduce);
-        ctx.add_pass(std::move(meter), "meter");
-
-        const graph::ResourceId out = ctx.image_like("color", src);
-        graph::Pass apply;
-        apply.shader = "exposure_apply.comp";
-        apply.defines = {"AUTO"};
-        apply.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
-                      {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
-                      {"result", result, graph::Usage::Uniform}};
-        apply.push_constants = graph::push_bytes(1.0f); // unused: the scale is in `result`
-        apply.dispatch.cover = out;
-        apply.pointwise = "exposure"; // the apply step fuses with what follows
-        ctx.add_pass(std::move(apply));
-        ctx.outputs["color"] = out;
-    };
+    t.build = build_exposure;
     return t;
 }
 

@@ -48,15 +48,14 @@ NodeType film_grain_node() {
         // AG_PW_B2 read, which the fusion contract allows), so the grain still fuses.
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
-        graph::Pass pass;
-        pass.shader = "film_grain.comp";
-        pass.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
-                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
-                     {"frame_constants", ctx.frame_constants(), graph::Usage::Uniform}};
-        pass.push_constants = graph::push_bytes(push);
-        pass.dispatch.cover = out;
-        pass.pointwise = "film_grain";
-        ctx.add_pass(std::move(pass));
+        ctx.compute("",
+                    {.shader = "film_grain.comp",
+                     .uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                              {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                              {"frame_constants", ctx.frame_constants(), graph::Usage::Uniform}},
+                     .push = graph::push_bytes(push),
+                     .cover = out,
+                     .pointwise = "film_grain"});
         ctx.outputs["color"] = out;
     };
     return t;

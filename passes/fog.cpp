@@ -122,16 +122,15 @@ NodeType fog_node() {
         push.sky_m = float(p.number("sky_distance_m"));
         // ctx.pointwise's pass plus the body's own reads (AG_PW_B2, AG_PW_B3), so it fuses.
         const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
-        graph::Pass pass;
-        pass.shader = "fog.comp";
-        pass.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
-                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
-                     {"depth", depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
-                     {"frame", ctx.frame_constants(), graph::Usage::BufferRead}};
-        pass.push_constants = graph::push_bytes(push);
-        pass.dispatch.cover = out;
-        pass.pointwise = "fog";
-        ctx.add_pass(std::move(pass));
+        ctx.compute("",
+                    {.shader = "fog.comp",
+                     .uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                              {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                              {"depth", depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
+                              {"frame", ctx.frame_constants(), graph::Usage::BufferRead}},
+                     .push = graph::push_bytes(push),
+                     .cover = out,
+                     .pointwise = "fog"});
         ctx.outputs["color"] = out;
     };
     return t;

@@ -55,6 +55,172 @@ template <class T> std::vector<uint8_t> bytes_of(const std::vector<T>& v) {
     return out;
 }
 
+// Every mesh's vertices in the raster's layout, and their indices into that one list.
+struct Geometry {
+    std::vector<Vertex> vertices;
+    std::vector<uint32_t> indices;
+};
+
+Geometry scene_geometry(const scene::Scene& sc) {
+    Geometry out;
+    std::vector<Vertex>& vertices = out.vertices;
+    std::vector<uint32_t>& indices = out.indices;
+    for (const scene::Mesh& m : sc.meshes) {
+        const uint32_t base = uint32_t(vertices.size());
+        for (size_t i = 0; i < m.positions.size(); ++i) {
+            Vertex v{};
+            std::copy(m.positions[i].begin(), m.positions[i].end(), v.position);
+            if (i < m.normals.size()) std::copy(m.normals[i].begin(), m.normals[i].end(), v.normal);
+            if (i < m.uvs.size()) std::copy(m.uvs[i].begin(), m.uvs[i].end(), v.uv);
+            v.material = uint32_t(std::max(0, m.material)) | uint32_t(m.object) << kObjectShift;
+            vertices.push_back(v);
+        }
+        for (uint32_t idx : m.indices)
+            indices.push_back(base + idx);
+    }
+    return out;
+}
+
+std::vector<GpuMaterial> gpu_materials(const scene::Scene& sc) {
+    std::vector<GpuMaterial> materials;
+    for (const scene::Material& m : sc.materials)
+        materials.push_back({{m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3]},
+                             {m.emissive[0], m.emissive[1], m.emissive[2], 0},
+                             {m.metallic, m.roughness, 0, 0}});
+    if (materials.empty())
+        materials.push_back({{0.8f, 0.8f, 0.8f, 1}, {0, 0, 0, 0}, {0, 0.5f, 0, 0}});
+    return materials;
+}
+
+std::vector<GpuLight> gpu_lights(const scene::Scene& sc) {
+    std::vector<GpuLight> lights;
+    for (const scene::Light& l : sc.lights) {
+        const scene::Vec3& p = l.position;
+        const scene::Vec3 d = scene::normalize(l.direction);
+        const float type = l.type == scene::Light::Type::Directional ? 0.f
+                           : l.type == scene::Light::Type::Point     ? 1.f
+                                                                     : 2.f;
+        lights.push_back(
+            {{p[0], p[1], p[2], type},
+             {d[0], d[1], d[2], l.range.value_or(0.0f)},
+             {l.color[0] * l.intensity, l.color[1] * l.intensity, l.color[2] * l.intensity, 0},
+             {std::cos(l.inner_cone), std::cos(l.outer_cone), 0, 0}});
+    }
+    // The ambient term rides along as a light of type 3 so the shader needs no uniform.
+    lights.push_back(
+        {{0, 0, 0, 3}, {0, 0, 0, 0}, {sc.ambient[0], sc.ambient[1], sc.ambient[2], 0}, {}});
+    return lights;
+}
+
+// The material textures' four buffers (passes/gbuffer_textures.h), bound by their
+// blocks' names in gbuffer.vert and material_textures.glsl; placed ahead of the attachments,
+// where plans have always listed them.
+void add_texture_buffers(BuildContext& ctx, const scene::Scene& sc, std::vector<graph::Use>& uses) {
+    GBufferTextureData tex = gbuffer_texture_data(sc);
+    struct TextureBuffer {
+        const char* resource;
+        const char* block;
+        std::vector<uint8_t>* bytes;
+    };
+    const TextureBuffer buffers[] = {{"vertex_extras", "VertexExtras", &tex.vertex_extras},
+                                     {"material_textures", "MaterialTextureTable", &tex.materials},
+                                     {"textures", "TextureTable", &tex.textures},
+                                     {"texels", "Texels", &tex.texels}};
+    for (size_t k = 0; k < 4; ++k)
+        uses.insert(uses.begin() + 6 + ptrdiff_t(k),
+                    {buffers[k].block,
+                     ctx.constant_buffer(buffers[k].resource, std::move(*buffers[k].bytes)),
+                     graph::Usage::BufferRead});
+}
+
+void build_gbuffer(BuildContext& ctx) {
+    if (!ctx.scene || !ctx.camera)
+        fail_config("pass '" + ctx.id +
+                    "' (gbuffer) needs a scene; run with --scene or the "
+                    "built-in demo scene");
+    const scene::Scene& sc = *ctx.scene;
+    const scene::Camera& cam = *ctx.camera;
+    const float aspect = scene::aspect_for(cam, ctx.width, ctx.height);
+
+    const size_t objects = scene::object_count(sc);
+    if (sc.materials.size() > kMaxMaterials)
+        fail_input("scene '" + sc.name + "' has " + std::to_string(sc.materials.size()) +
+                   " materials; the G-buffer draws at most " + std::to_string(kMaxMaterials));
+    const auto [vertices, indices] = scene_geometry(sc);
+    if (indices.empty()) fail_input("scene '" + sc.name + "' has no triangles to draw");
+
+    const std::vector<GpuMaterial> materials = gpu_materials(sc);
+
+    const std::vector<GpuLight> lights = gpu_lights(sc);
+
+    const graph::ResourceId vbuf = ctx.constant_buffer("vertices", bytes_of(vertices));
+    const graph::ResourceId ibuf = ctx.constant_buffer("indices", bytes_of(indices));
+    const graph::ResourceId mbuf = ctx.constant_buffer("materials", bytes_of(materials));
+    const graph::ResourceId lbuf = ctx.constant_buffer("lights", bytes_of(lights));
+    // At rest until the pipeline's first frame fills it (Pipeline::run / record).
+    const graph::ResourceId obuf =
+        ctx.constant_buffer("objects", scene::object_bytes(objects, {}, nullptr));
+
+    auto wanted = [&](const std::string& slot) {
+        return ctx.wanted_outputs.empty() ||
+               std::find(ctx.wanted_outputs.begin(), ctx.wanted_outputs.end(), slot) !=
+                   ctx.wanted_outputs.end();
+    };
+    auto image = [&](const std::string& name, graph::Format f) {
+        graph::ImageDesc d;
+        d.format = f;
+        d.size = graph::SizeSpec::absolute(ctx.width, ctx.height);
+        return ctx.graph.create_image(ctx.id + "." + name, d);
+    };
+    graph::RasterWork draw{.label = "gbuffer",
+                           .vertex_shader = "gbuffer.vert",
+                           .fragment_shader = "gbuffer.frag",
+                           .index_count = uint32_t(indices.size())};
+    std::vector<graph::Use> uses = {
+        {vbuf, graph::Usage::VertexBuffer},
+        {ibuf, graph::Usage::IndexBuffer},
+        {"Materials", mbuf, graph::Usage::BufferRead},
+        {"Lights", lbuf, graph::Usage::BufferRead},
+        // the view
+        {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead},
+        {"Objects", obuf, graph::Usage::BufferRead}};
+    // Colour attachments in this order: location = its index among them.
+    int location = 0;
+    auto attach = [&](const std::string& slot, graph::Format f, std::array<float, 4> clear,
+                      const char* define) {
+        if (!wanted(slot)) return;
+        const graph::ResourceId r = image(slot, f);
+        graph::Use u{r, graph::Usage::ColorAttachment};
+        std::copy(clear.begin(), clear.end(), u.clear);
+        uses.push_back(u);
+        draw.defines.push_back(std::string(define) + "=" + std::to_string(location++));
+        ctx.outputs[slot] = r;
+    };
+    attach("color", graph::Format::RGBA16F, {sc.ambient[0], sc.ambient[1], sc.ambient[2], 1},
+           "OUT_COLOR");
+    attach("depth", graph::Format::R32F, {1e10f, 0, 0, 0}, "OUT_DEPTH");
+    attach("normal", graph::Format::RGBA16F, {0, 0, 0, 0}, "OUT_NORMAL");
+    attach("material", graph::Format::RGBA16F, {1, 0, 0, 0}, "OUT_MATERIAL");
+    attach("motion", graph::Format::RGBA32F, {0, 0, 0, 0}, "OUT_MOTION");
+    if (location == 0) attach("color", graph::Format::RGBA16F, {0, 0, 0, 1}, "OUT_COLOR");
+    uses.push_back({image("zbuffer", graph::Format::D32F), graph::Usage::DepthAttachment});
+    draw.defines.push_back("LIGHT_COUNT=" + std::to_string(lights.size()));
+    draw.defines.push_back("AG_WIDTH_PX=" + std::to_string(ctx.width)); // jitter_px to clip
+    draw.defines.push_back("AG_HEIGHT_PX=" + std::to_string(ctx.height));
+    if (scene_uses_material_textures(sc)) {
+        add_texture_buffers(ctx, sc, uses);
+        draw.defines.push_back("MATERIAL_TEXTURES");
+    }
+
+    Push push{};
+    const scene::Mat4 clip = scene::clip_from_view(cam, aspect);
+    std::copy(clip.begin(), clip.end(), push.clip);
+    push.size[0] = float(ctx.width);
+    push.size[1] = float(ctx.height);
+    draw.push_constants = graph::push_bytes(push);
+    ctx.raster("", std::move(uses), std::move(draw));
+}
+
 } // namespace
 
 NodeType gbuffer_node() {
@@ -68,141 +234,7 @@ NodeType gbuffer_node() {
                  {"material", "roughness, metallic"},
                  {"motion", "screen-space motion in pixels to the previous frame (rgba32f: xy, "
                             "w = 1 where it exists), from the camera and object transforms"}};
-    t.build = [](BuildContext& ctx) {
-        if (!ctx.scene || !ctx.camera)
-            fail_config("pass '" + ctx.id +
-                        "' (gbuffer) needs a scene; run with --scene or the "
-                        "built-in demo scene");
-        const scene::Scene& sc = *ctx.scene;
-        const scene::Camera& cam = *ctx.camera;
-        const float aspect = scene::aspect_for(cam, ctx.width, ctx.height);
-
-        const size_t objects = scene::object_count(sc);
-        if (sc.materials.size() > kMaxMaterials)
-            fail_input("scene '" + sc.name + "' has " + std::to_string(sc.materials.size()) +
-                       " materials; the G-buffer draws at most " + std::to_string(kMaxMaterials));
-        std::vector<Vertex> vertices;
-        std::vector<uint32_t> indices;
-        for (const scene::Mesh& m : sc.meshes) {
-            const uint32_t base = uint32_t(vertices.size());
-            for (size_t i = 0; i < m.positions.size(); ++i) {
-                Vertex v{};
-                std::copy(m.positions[i].begin(), m.positions[i].end(), v.position);
-                if (i < m.normals.size())
-                    std::copy(m.normals[i].begin(), m.normals[i].end(), v.normal);
-                if (i < m.uvs.size()) std::copy(m.uvs[i].begin(), m.uvs[i].end(), v.uv);
-                v.material = uint32_t(std::max(0, m.material)) | uint32_t(m.object) << kObjectShift;
-                vertices.push_back(v);
-            }
-            for (uint32_t idx : m.indices)
-                indices.push_back(base + idx);
-        }
-        if (indices.empty()) fail_input("scene '" + sc.name + "' has no triangles to draw");
-
-        std::vector<GpuMaterial> materials;
-        for (const scene::Material& m : sc.materials)
-            materials.push_back(
-                {{m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3]},
-                 {m.emissive[0], m.emissive[1], m.emissive[2], 0},
-                 {m.metallic, m.roughness, 0, 0}});
-        if (materials.empty())
-            materials.push_back({{0.8f, 0.8f, 0.8f, 1}, {0, 0, 0, 0}, {0, 0.5f, 0, 0}});
-
-        std::vector<GpuLight> lights;
-        for (const scene::Light& l : sc.lights) {
-            const scene::Vec3& p = l.position;
-            const scene::Vec3 d = scene::normalize(l.direction);
-            const float type = l.type == scene::Light::Type::Directional ? 0.f
-                               : l.type == scene::Light::Type::Point     ? 1.f
-                                                                         : 2.f;
-            lights.push_back(
-                {{p[0], p[1], p[2], type},
-                 {d[0], d[1], d[2], l.range.value_or(0.0f)},
-                 {l.color[0] * l.intensity, l.color[1] * l.intensity, l.color[2] * l.intensity, 0},
-                 {std::cos(l.inner_cone), std::cos(l.outer_cone), 0, 0}});
-        }
-        // The ambient term rides along as a light of type 3 so the shader needs no uniform.
-        lights.push_back(
-            {{0, 0, 0, 3}, {0, 0, 0, 0}, {sc.ambient[0], sc.ambient[1], sc.ambient[2], 0}, {}});
-
-        const graph::ResourceId vbuf = ctx.constant_buffer("vertices", bytes_of(vertices));
-        const graph::ResourceId ibuf = ctx.constant_buffer("indices", bytes_of(indices));
-        const graph::ResourceId mbuf = ctx.constant_buffer("materials", bytes_of(materials));
-        const graph::ResourceId lbuf = ctx.constant_buffer("lights", bytes_of(lights));
-        // At rest until the pipeline's first frame fills it (Pipeline::run / record).
-        const graph::ResourceId obuf =
-            ctx.constant_buffer("objects", scene::object_bytes(objects, {}, nullptr));
-
-        auto wanted = [&](const std::string& slot) {
-            return ctx.wanted_outputs.empty() ||
-                   std::find(ctx.wanted_outputs.begin(), ctx.wanted_outputs.end(), slot) !=
-                       ctx.wanted_outputs.end();
-        };
-        auto image = [&](const std::string& name, graph::Format f) {
-            graph::ImageDesc d;
-            d.format = f;
-            d.size = graph::SizeSpec::absolute(ctx.width, ctx.height);
-            return ctx.graph.create_image(ctx.id + "." + name, d);
-        };
-        graph::Pass p;
-        p.kind = graph::PassKind::Raster;
-        p.shader = "gbuffer";
-        p.raster.vertex_shader = "gbuffer.vert";
-        p.raster.fragment_shader = "gbuffer.frag";
-        p.raster.index_count = uint32_t(indices.size());
-        p.uses = {{vbuf, graph::Usage::VertexBuffer},
-                  {ibuf, graph::Usage::IndexBuffer},
-                  {mbuf, graph::Usage::BufferRead},
-                  {lbuf, graph::Usage::BufferRead},
-                  {ctx.frame_constants(), graph::Usage::BufferRead}, // binding 4: the view
-                  {obuf, graph::Usage::BufferRead}};                 // binding 5: the objects
-        // Colour attachments in this order: location = its index among them.
-        int location = 0;
-        auto attach = [&](const std::string& slot, graph::Format f, std::array<float, 4> clear,
-                          const char* define) {
-            if (!wanted(slot)) return;
-            const graph::ResourceId r = image(slot, f);
-            graph::Use u{r, graph::Usage::ColorAttachment};
-            std::copy(clear.begin(), clear.end(), u.clear);
-            p.uses.push_back(u);
-            p.defines.push_back(std::string(define) + "=" + std::to_string(location++));
-            ctx.outputs[slot] = r;
-        };
-        attach("color", graph::Format::RGBA16F, {sc.ambient[0], sc.ambient[1], sc.ambient[2], 1},
-               "OUT_COLOR");
-        attach("depth", graph::Format::R32F, {1e10f, 0, 0, 0}, "OUT_DEPTH");
-        attach("normal", graph::Format::RGBA16F, {0, 0, 0, 0}, "OUT_NORMAL");
-        attach("material", graph::Format::RGBA16F, {1, 0, 0, 0}, "OUT_MATERIAL");
-        attach("motion", graph::Format::RGBA32F, {0, 0, 0, 0}, "OUT_MOTION");
-        if (location == 0) attach("color", graph::Format::RGBA16F, {0, 0, 0, 1}, "OUT_COLOR");
-        p.uses.push_back({image("zbuffer", graph::Format::D32F), graph::Usage::DepthAttachment});
-        p.defines.push_back("LIGHT_COUNT=" + std::to_string(lights.size()));
-        p.defines.push_back("AG_WIDTH_PX=" + std::to_string(ctx.width)); // jitter_px to clip
-        p.defines.push_back("AG_HEIGHT_PX=" + std::to_string(ctx.height));
-        if (scene_uses_material_textures(sc)) {
-            // Bindings 6-9 of gbuffer.vert and material_textures.glsl: uses 6-9 (unnamed
-            // uses bind by position), ahead of the attachments.
-            GBufferTextureData tex = gbuffer_texture_data(sc);
-            const std::pair<const char*, std::vector<uint8_t>*> buffers[] = {
-                {"vertex_extras", &tex.vertex_extras},
-                {"material_textures", &tex.materials},
-                {"textures", &tex.textures},
-                {"texels", &tex.texels}};
-            for (size_t k = 0; k < 4; ++k)
-                p.uses.insert(p.uses.begin() + 6 + ptrdiff_t(k),
-                              {ctx.constant_buffer(buffers[k].first, std::move(*buffers[k].second)),
-                               graph::Usage::BufferRead});
-            p.defines.push_back("MATERIAL_TEXTURES");
-        }
-
-        Push push{};
-        const scene::Mat4 clip = scene::clip_from_view(cam, aspect);
-        std::copy(clip.begin(), clip.end(), push.clip);
-        push.size[0] = float(ctx.width);
-        push.size[1] = float(ctx.height);
-        p.push_constants = graph::push_bytes(push);
-        ctx.add_pass(std::move(p));
-    };
+    t.build = build_gbuffer;
     return t;
 }
 

@@ -88,13 +88,12 @@ NodeType lens_flare_node() {
                                   .push = graph::push_bytes(float(p.number("threshold"))),
                                   .cover = bright});
         for (uint32_t m = 1; m < bright_desc.mips; ++m) {
-            graph::Pass down;
-            down.shader = "lens_flare_down.comp";
-            down.uses = {{"src", bright, graph::Usage::Sampled, m - 1, 1},
-                         {"dst", bright, graph::Usage::StorageWrite, m, 1}};
-            down.dispatch.cover = bright;
-            down.dispatch.mip = m;
-            ctx.add_pass(std::move(down), "down" + std::to_string(m));
+            ctx.compute("down" + std::to_string(m),
+                        {.shader = "lens_flare_down.comp",
+                         .uses = {{"src", bright, graph::Usage::Sampled, m - 1, 1},
+                                  {"dst", bright, graph::Usage::StorageWrite, m, 1}},
+                         .cover = bright,
+                         .mip = m});
         }
 
         GhostPush push{};
@@ -113,28 +112,27 @@ NodeType lens_flare_node() {
         push.chroma = float(p.number("chromatic_offset_px") / 4.0); // in 1/4-res texels
 
         const graph::ResourceId flare = ctx.image_like("flare", src, graph::Format::RGBA16F, 1, 4);
-        graph::Pass ghosts;
-        ghosts.shader = "lens_flare_ghosts.comp";
-        if (push.chroma > 0) ghosts.defines = {"CHROMA"};
-        ghosts.uses = {{"bright", bright, graph::Usage::Sampled, 0, bright_desc.mips},
-                       {"flare", flare, graph::Usage::StorageWrite}};
-        ghosts.push_constants = graph::push_bytes(push);
-        ghosts.dispatch.cover = flare;
-        ctx.add_pass(std::move(ghosts), "ghosts");
+        std::vector<std::string> ghost_defines;
+        if (push.chroma > 0) ghost_defines = {"CHROMA"};
+        ctx.compute("ghosts",
+                    {.shader = "lens_flare_ghosts.comp",
+                     .defines = std::move(ghost_defines),
+                     .uses = {{"bright", bright, graph::Usage::Sampled, 0, bright_desc.mips},
+                              {"flare", flare, graph::Usage::StorageWrite}},
+                     .push = graph::push_bytes(push),
+                     .cover = flare});
 
         const graph::ResourceId out = ctx.image_like("color", src);
-        graph::Pass composite;
-        composite.shader = "lens_flare_composite.comp";
+        const float max_value = 65504.0f; // RGBA16F's largest finite value
         // A pointwise body (colour in, colour out, then the flare it samples): it fuses with
         // the pointwise nodes after it.
-        composite.pointwise = "lens_flare_composite";
-        composite.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
-                          {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
-                          {"flare", flare, graph::Usage::Sampled}};
-        const float max_value = 65504.0f; // RGBA16F's largest finite value
-        composite.push_constants = graph::push_bytes(max_value);
-        composite.dispatch.cover = out;
-        ctx.add_pass(std::move(composite));
+        ctx.compute("", {.shader = "lens_flare_composite.comp",
+                         .uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                                  {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                                  {"flare", flare, graph::Usage::Sampled}},
+                         .push = graph::push_bytes(max_value),
+                         .cover = out,
+                         .pointwise = "lens_flare_composite"});
         ctx.outputs["color"] = out;
         ctx.outputs["flare"] = flare;
     };

@@ -90,17 +90,17 @@ NodeType light_shafts_node() {
 
         const CompositePush c{float(scale), float(1.0 / p.number("depth_sigma"))};
         const graph::ResourceId out = ctx.image_like("color", src, graph::Format::RGBA16F);
-        graph::Pass pass;
-        pass.shader = "light_shafts_composite.comp";
         // By name: the fusable body's reads (pw_light_shafts.glsl) and pw_main's colour.
-        pass.uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
-                     {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
-                     {"depth", depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
-                     {"shafts", shafts, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest}};
-        pass.push_constants = graph::push_bytes(c);
-        pass.dispatch.cover = out;
-        pass.pointwise = "light_shafts";
-        ctx.add_pass(std::move(pass), "composite");
+        ctx.compute(
+            "composite",
+            {.shader = "light_shafts_composite.comp",
+             .uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
+                      {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
+                      {"depth", depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
+                      {"shafts", shafts, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest}},
+             .push = graph::push_bytes(c),
+             .cover = out,
+             .pointwise = "light_shafts"});
         ctx.outputs["color"] = out;
     };
     return t;

@@ -105,9 +105,9 @@ NodeType ocio_node() {
         const graph::ResourceId out = ctx.image_like("color", src);
         std::vector<graph::Use> uses = {{"ocio_src", src, graph::Usage::StorageRead},
                                         {"ocio_dst", out, graph::Usage::StorageWrite}};
-        graph::Pass pass;
+        PassSpec pass{.cover = out};
         if (!prog.shader.glsl.empty()) {
-            // A name for plans and messages: the text is the pass's own (Pass::source).
+            // A name for plans and messages: the text is the pass's own (PassSpec::source).
             pass.shader = "ocio_generated.comp";
             pass.source = std::move(prog.shader.glsl);
             if (!prog.shader.luts.empty())
@@ -119,7 +119,7 @@ NodeType ocio_node() {
                                  float(1.0 / (req.shaper_max_ev - req.shaper_min_ev)),
                                  int32_t(prog.baked.lattice)};
             pass.shader = "ocio_baked.comp";
-            pass.push_constants = graph::push_bytes(push);
+            pass.push = graph::push_bytes(push);
             pass.push_members = {AG_PUSH_MEMBER(BakedPush, min_ev),
                                  AG_PUSH_MEMBER(BakedPush, inv_range),
                                  AG_PUSH_MEMBER(BakedPush, lattice)};
@@ -127,8 +127,7 @@ NodeType ocio_node() {
                             graph::Usage::BufferRead});
         }
         pass.uses = std::move(uses);
-        pass.dispatch.cover = out;
-        ctx.add_pass(std::move(pass));
+        ctx.compute("", std::move(pass));
         ctx.outputs["color"] = out;
     };
     return t;

@@ -32,20 +32,19 @@ NodeType sharpen_node() {
         const float peak = float(-1.0 / (8.0 + (5.0 - 8.0) * sharpness));
         const graph::ResourceId src = ctx.input("color");
         const graph::ResourceId out = ctx.image_like("color", src);
-        graph::Pass p;
-        p.shader = "sharpen.comp";
-        p.defines = ctx.defines_of({"input"});
+        std::vector<std::string> defines = ctx.defines_of({"input"});
         // A kBlockX x kBlockY block of pixels per invocation (sharpen.comp): the 3x3 gathers
         // of neighbouring pixels share most taps, and lavapipe is bound by the loads.
-        p.defines.push_back("BX=" + std::to_string(kBlockX));
-        p.defines.push_back("BY=" + std::to_string(kBlockY));
-        p.uses = {{"src", src, graph::Usage::StorageRead},
-                  {"dst", out, graph::Usage::StorageWrite}};
-        p.push_constants = graph::push_bytes(peak);
-        p.dispatch.cover = out;
-        p.dispatch.local_x = 8 * kBlockX;
-        p.dispatch.local_y = 8 * kBlockY;
-        ctx.add_pass(std::move(p));
+        defines.push_back("BX=" + std::to_string(kBlockX));
+        defines.push_back("BY=" + std::to_string(kBlockY));
+        ctx.compute("", {.shader = "sharpen.comp",
+                         .defines = std::move(defines),
+                         .uses = {{"src", src, graph::Usage::StorageRead},
+                                  {"dst", out, graph::Usage::StorageWrite}},
+                         .push = graph::push_bytes(peak),
+                         .cover = out,
+                         .tile_x = 8 * kBlockX,
+                         .tile_y = 8 * kBlockY});
         ctx.outputs["color"] = out;
     };
     return t;

@@ -50,21 +50,20 @@ struct UpsamplePush {
 ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId depth,
                       ResourceId normal) {
     const ResourceId guide = ctx.image_like("guide", depth, Format::RGBA32F);
-    graph::Pass p;
-    if (normal == graph::kNoResource) {
-        p.shader = "normals_from_depth.comp";
-        p.defines = {"GUIDE=1"};
-        p.uses = {{"depth_img", depth, Usage::StorageRead},
-                  {"normal_img", guide, Usage::StorageWrite}};
-    } else {
-        p.shader = "ssao_guide.comp";
-        p.uses = {{"depth_img", depth, Usage::StorageRead},
-                  {"normal_img", normal, Usage::StorageRead},
-                  {"guide_img", guide, Usage::StorageWrite}};
-    }
-    p.dispatch.cover = guide;
-    p.push_constants = graph::push_bytes(v);
-    ctx.add_pass(std::move(p), normal == graph::kNoResource ? "normals_from_depth" : "guide");
+    if (normal == graph::kNoResource)
+        ctx.compute("normals_from_depth", {.shader = "normals_from_depth.comp",
+                                           .defines = {"GUIDE=1"},
+                                           .uses = {{"depth_img", depth, Usage::StorageRead},
+                                                    {"normal_img", guide, Usage::StorageWrite}},
+                                           .push = graph::push_bytes(v),
+                                           .cover = guide});
+    else
+        ctx.compute("guide", {.shader = "ssao_guide.comp",
+                              .uses = {{"depth_img", depth, Usage::StorageRead},
+                                       {"normal_img", normal, Usage::StorageRead},
+                                       {"guide_img", guide, Usage::StorageWrite}},
+                              .push = graph::push_bytes(v),
+                              .cover = guide});
     return guide;
 }
 
@@ -88,21 +87,20 @@ ResourceId ssao_bilateral(BuildContext& ctx, const ViewProjection& v, ResourceId
         const bool last = axis == 1;
         out = ctx.image_like(last ? (composite ? "ao" : "ao.filtered") : "ao.filter_h", ao,
                              Format::R16F);
-        graph::Pass p;
-        p.shader = "ssao_bilateral.comp";
-        p.defines = {"AXIS=" + std::to_string(axis)};
-        p.uses = {{"ao_in", src, Usage::StorageRead},
-                  {"guide_img", guide, Usage::StorageRead},
-                  {"ao_out", out, Usage::StorageWrite}};
+        PassSpec p{.shader = "ssao_bilateral.comp",
+                   .defines = {"AXIS=" + std::to_string(axis)},
+                   .uses = {{"ao_in", src, Usage::StorageRead},
+                            {"guide_img", guide, Usage::StorageRead},
+                            {"ao_out", out, Usage::StorageWrite}},
+                   .cover = out};
         if (last && composite) {
             p.defines.push_back("COMPOSITE=1");
             *color_out = ctx.image_like("color", color);
             p.uses.push_back({"color_in", color, Usage::StorageRead});
             p.uses.push_back({"color_out", *color_out, Usage::StorageWrite});
         }
-        p.push_constants = graph::push_bytes(push);
-        p.dispatch.cover = out;
-        ctx.add_pass(std::move(p), axis == 0 ? "filter_h" : "filter_v");
+        p.push = graph::push_bytes(push);
+        ctx.compute(axis == 0 ? "filter_h" : "filter_v", std::move(p));
         src = out;
     }
     return out;
@@ -310,10 +308,11 @@ NodeType ssao_node() {
         const ResourceId raw =
             ctx.image_like(fused ? "ao" : "ao.raw", depth, temporal ? Format::RG16F : Format::R16F,
                            1, uint32_t(scale));
-        graph::Pass ao;
-        ao.shader = "ssao.comp";
-        ao.defines = {hemisphere ? "METHOD=0" : "METHOD=1"};
-        ao.uses = {{"guide_img", guide, Usage::StorageRead}, {"ao_img", raw, Usage::StorageWrite}};
+        PassSpec ao{.shader = "ssao.comp",
+                    .defines = {hemisphere ? "METHOD=0" : "METHOD=1"},
+                    .uses = {{"guide_img", guide, Usage::StorageRead},
+                             {"ao_img", raw, Usage::StorageWrite}},
+                    .cover = raw};
         if (temporal) {
             ao.defines.push_back("TEMPORAL=1");
             ao.uses.push_back({"ag_frame", ctx.frame_constants(), Usage::BufferRead});
@@ -325,9 +324,8 @@ NodeType ssao_node() {
             ao.uses.push_back({"color_in", color, Usage::StorageRead});
             ao.uses.push_back({"color_out", color_out, Usage::StorageWrite});
         }
-        ao.push_constants = graph::push_bytes(ap);
-        ao.dispatch.cover = raw;
-        ctx.add_pass(std::move(ao));
+        ao.push = graph::push_bytes(ap);
+        ctx.compute("", std::move(ao));
 
         SsaoFilter f;
         f.radius_px = p.integer("filter_radius_px");

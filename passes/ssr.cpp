@@ -148,14 +148,13 @@ graph::ResourceId hiz_pyramid(BuildContext& ctx, graph::ResourceId depth, Push& 
                                   {"dst", hiz, graph::Usage::StorageWrite, 0, 1}},
                          .cover = hiz});
     for (uint32_t m = 1; m < desc.mips; ++m) {
-        graph::Pass down;
-        down.shader = "ssr_hiz.comp";
-        down.defines = {"LEVEL0=0", maxz};
-        down.uses = {{"src", hiz, graph::Usage::StorageRead, m - 1, 1},
-                     {"dst", hiz, graph::Usage::StorageWrite, m, 1}};
-        down.dispatch.cover = hiz;
-        down.dispatch.mip = m;
-        ctx.add_pass(std::move(down), "hiz" + std::to_string(m));
+        ctx.compute("hiz" + std::to_string(m),
+                    {.shader = "ssr_hiz.comp",
+                     .defines = {"LEVEL0=0", maxz},
+                     .uses = {{"src", hiz, graph::Usage::StorageRead, m - 1, 1},
+                              {"dst", hiz, graph::Usage::StorageWrite, m, 1}},
+                     .cover = hiz,
+                     .mip = m});
     }
     return hiz;
 }

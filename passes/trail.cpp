@@ -25,20 +25,19 @@ NodeType trail_node() {
         const graph::ResourceId src = ctx.input("color");
         auto [prev, next] = ctx.history_image("history", graph::Format::RGBA32F);
         const graph::ResourceId out = ctx.image_like("color", src);
-        graph::Pass p;
-        p.shader = "trail.comp";
         // 4x1 pixels per invocation (trail.comp): measured on lavapipe at 1080p ~0.75x the
         // time of one pixel (the per-invocation work and the blend factor's pow amortised).
-        p.defines = {"BX=4"};
-        p.uses = {{"src", src, graph::Usage::StorageRead},
-                  {"prev", prev, graph::Usage::StorageRead},
-                  {"next", next, graph::Usage::StorageWrite},
-                  {"dst", out, graph::Usage::StorageWrite},
-                  {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}};
-        p.push_constants = graph::push_bytes(float(ctx.params.number("alpha")));
-        p.dispatch.cover = out;
-        p.dispatch.local_x = 8 * 4;
-        ctx.add_pass(std::move(p));
+        ctx.compute("",
+                    {.shader = "trail.comp",
+                     .defines = {"BX=4"},
+                     .uses = {{"src", src, graph::Usage::StorageRead},
+                              {"prev", prev, graph::Usage::StorageRead},
+                              {"next", next, graph::Usage::StorageWrite},
+                              {"dst", out, graph::Usage::StorageWrite},
+                              {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
+                     .push = graph::push_bytes(float(ctx.params.number("alpha"))),
+                     .cover = out,
+                     .tile_x = 8 * 4});
         ctx.outputs["color"] = out;
     };
     return t;

@@ -115,7 +115,7 @@ void validate_copy(const Graph& g, const Pass& p, const std::string& where) {
 }
 
 void validate_raster(const Graph& g, const Pass& p, const std::string& where) {
-    if (p.kind == PassKind::Copy) return validate_copy(g, p, where);
+    if (p.kind() == PassKind::Copy) return validate_copy(g, p, where);
     int color = 0, depth = 0, vertices = 0, indices = 0, copies = 0;
     for (const Use& u : p.uses) {
         if (u.resource >= g.resources().size()) continue; // reported by the caller
@@ -151,12 +151,12 @@ void validate_raster(const Graph& g, const Pass& p, const std::string& where) {
         }
     }
     if (copies) fail_config(where + " declares copy uses but is not a copy pass");
-    if (p.kind == PassKind::Compute) {
+    if (p.kind() == PassKind::Compute) {
         if (color || depth || vertices || indices)
             fail_config(where + " is a compute pass but declares attachments or vertex input");
         return;
     }
-    if (p.raster.vertex_shader.empty() || p.raster.fragment_shader.empty())
+    if (p.raster()->vertex_shader.empty() || p.raster()->fragment_shader.empty())
         fail_config(where + " is a raster pass without a vertex and a fragment shader");
     if (color + depth == 0) fail_config(where + " is a raster pass with no attachment");
     if (depth > 1 || vertices != 1 || indices != 1)
@@ -171,16 +171,16 @@ void validate_raster(const Graph& g, const Pass& p, const std::string& where) {
 void validate_uses(const Graph& g) {
     for (const Pass& p : g.passes()) {
         const std::string where = "render graph: pass '" + p.name + "'";
-        if (p.shader.empty()) fail_config(where + " names no shader");
-        if (p.push_constants.size() > 128)
-            fail_config(where + " has " + std::to_string(p.push_constants.size()) +
+        if (p.label().empty()) fail_config(where + " names no shader");
+        if (p.push_constants().size() > 128)
+            fail_config(where + " has " + std::to_string(p.push_constants().size()) +
                         " bytes of push constants (at most 128)");
         validate_raster(g, p, where);
-        if (p.dispatch.cover != kNoResource) {
-            if (p.dispatch.cover >= g.resources().size() ||
-                g.resource(p.dispatch.cover).kind != ResourceKind::Image)
+        if (const ComputeWork* c = p.compute(); c && c->dispatch.cover != kNoResource) {
+            if (c->dispatch.cover >= g.resources().size() ||
+                g.resource(c->dispatch.cover).kind != ResourceKind::Image)
                 fail_config(where + " sizes its dispatch from something that is not an image");
-            if (p.dispatch.local_x == 0 || p.dispatch.local_y == 0)
+            if (c->dispatch.local_x == 0 || c->dispatch.local_y == 0)
                 fail_config(where + " has a zero workgroup size");
         }
         std::map<Sub, Usage> seen;
@@ -205,9 +205,9 @@ void validate_uses(const Graph& g) {
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {
                 Sub s{u.resource, m};
                 auto it = seen.find(s);
-                if (it != seen.end() &&
-                    (usage_writes(it->second) || usage_writes(u.usage) ||
-                     access_for(it->second, p.kind).layout != access_for(u.usage, p.kind).layout))
+                if (it != seen.end() && (usage_writes(it->second) || usage_writes(u.usage) ||
+                                         access_for(it->second, p.kind()).layout !=
+                                             access_for(u.usage, p.kind()).layout))
                     fail_config(where + " uses " + sub_name(g, s) + " twice (" +
                                 usage_name(it->second) + " and " + usage_name(u.usage) +
                                 "); a pass that reads and writes one image declares read_write");
@@ -503,7 +503,8 @@ void lifetimes(CompileState& st) {
         };
         for (const Use& u : pass.uses)
             touch(u.resource);
-        if (pass.dispatch.cover != kNoResource) touch(pass.dispatch.cover);
+        if (const ComputeWork* c = pass.compute(); c && c->dispatch.cover != kNoResource)
+            touch(c->dispatch.cover);
     }
     for (ResourceId r = 0; r < plan.resources.size(); ++r) {
         PlannedResource& pr = plan.resources[r];
@@ -598,7 +599,7 @@ void place_barriers(CompileState& st) {
     for (Step& step : plan.steps) {
         for (const Use& u : g.passes()[step.pass].uses) {
             const bool image = g.resource(u.resource).kind == ResourceKind::Image;
-            const PassKind kind = g.passes()[step.pass].kind;
+            const PassKind kind = g.passes()[step.pass].kind();
             const Access a = st.options.access_table ? st.options.access_table(u.usage, kind)
                                                      : access_for(u.usage, kind);
             for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m) {

@@ -122,7 +122,7 @@ VkPipeline make_raster_pipeline(vk::Context& ctx, const Graph& g, const Pass& pa
     VkPipelineRasterizationStateCreateInfo rs{
         VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
     rs.polygonMode = VK_POLYGON_MODE_FILL;
-    rs.cullMode = pass.raster.cull_back_faces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
+    rs.cullMode = pass.raster()->cull_back_faces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     rs.lineWidth = 1.0f;
     VkPipelineMultisampleStateCreateInfo ms{
@@ -183,8 +183,9 @@ VkPipeline make_raster_pipeline(vk::Context& ctx, const Graph& g, const Pass& pa
 }
 
 VkShaderStageFlags stages_of(const Pass& pass) {
-    return pass.kind == PassKind::Raster ? VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT
-                                         : VK_SHADER_STAGE_COMPUTE_BIT;
+    return pass.kind() == PassKind::Raster
+               ? VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT
+               : VK_SHADER_STAGE_COMPUTE_BIT;
 }
 
 } // namespace
@@ -228,9 +229,9 @@ unsigned pipeline_threads(const vk::Context& ctx, size_t steps, unsigned asked) 
 // a long chain fused into many kernels of one text, or thousands of one node type
 // unfused, would otherwise create (and on lavapipe, compile) one pipeline each.
 std::string pipeline_key(const Graph& g, const Pass& pass) {
-    std::string k =
-        pass.shader + '\n' + pass.source + '\n' + std::to_string(pass.push_constants.size());
-    for (const std::string& d : pass.defines)
+    const ComputeWork& c = *pass.compute();
+    std::string k = c.shader + '\n' + c.source + '\n' + std::to_string(c.push_constants.size());
+    for (const std::string& d : c.defines)
         k += '\n' + d;
     for (uint32_t b = 0; b < pass.uses.size(); ++b) {
         const Use& u = pass.uses[b];
@@ -256,7 +257,7 @@ void Executor::Impl::create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler&
     std::map<std::string, size_t> first_of;
     for (size_t i = 0; i < n; ++i) {
         const Pass& pass = plan.graph.passes()[plan.steps[i].pass];
-        owner[i] = pass.kind == PassKind::Compute
+        owner[i] = pass.kind() == PassKind::Compute
                        ? first_of.emplace(pipeline_key(plan.graph, pass), i).first->second
                        : i;
     }
@@ -314,7 +315,7 @@ namespace {
 // The storage format of each image use, for the shader's layout qualifier: AG_FMT_<name> of
 // a named use (the GLSL variable), AG_FMT_<i> of a pass not yet bound by name.
 std::vector<std::string> format_defines(const Graph& g, const Pass& pass) {
-    std::vector<std::string> defines = pass.defines;
+    std::vector<std::string> defines = pass.defines();
     for (uint32_t i = 0; i < pass.uses.size(); ++i) {
         const Use& u = pass.uses[i];
         if (!usage_is_descriptor(u.usage) || !usage_is_image(u.usage)) continue;
@@ -337,14 +338,14 @@ std::vector<Stage> compile_stages(vk::ShaderCompiler& shaders, const Pass& pass,
                                   bool fresh = false) {
     return timed(t.spirv_ms, [&] {
         std::vector<Stage> out;
-        if (pass.kind == PassKind::Raster) {
-            for (const std::string& file : {pass.raster.vertex_shader, pass.raster.fragment_shader})
+        if (const RasterWork* r = pass.raster()) {
+            for (const std::string& file : {r->vertex_shader, r->fragment_shader})
                 out.push_back({file, shaders.compile(file, defines, fresh)});
-        } else {
-            out.push_back({pass.shader,
-                           pass.source.empty()
-                               ? shaders.compile(pass.shader, defines, fresh)
-                               : shaders.compile_source(pass.shader, pass.source, defines, fresh)});
+        } else if (const ComputeWork* c = pass.compute()) {
+            out.push_back(
+                {c->shader, c->source.empty()
+                                ? shaders.compile(c->shader, defines, fresh)
+                                : shaders.compile_source(c->shader, c->source, defines, fresh)});
         }
         return out;
     });
@@ -368,7 +369,7 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     const Graph& g = plan.graph;
     const Pass& pass = g.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
-    if (pass.kind == PassKind::Copy) return; // recorded as vkCmdCopyImage: nothing to bind
+    if (pass.kind() == PassKind::Copy) return; // recorded as vkCmdCopyImage: nothing to bind
     const std::vector<Stage> stages = compile_stages(shaders, pass, format_defines(g, pass), t);
     so.binding_of = bind_stages(g, pass, stages);
     so.stages = stages_of(pass);
@@ -383,16 +384,17 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     check(vkCreateDescriptorSetLayout(device, &dsl, allocator, &so.set_layout),
           "vkCreateDescriptorSetLayout");
     ctx.set_name(uint64_t(so.set_layout), VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, pass.name);
-    VkPushConstantRange range{so.stages, 0, uint32_t(pass.push_constants.size())};
+    const std::vector<uint8_t>& push = pass.push_constants();
+    VkPushConstantRange range{so.stages, 0, uint32_t(push.size())};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 1;
     pl.pSetLayouts = &so.set_layout;
-    pl.pushConstantRangeCount = pass.push_constants.empty() ? 0 : 1;
+    pl.pushConstantRangeCount = push.empty() ? 0 : 1;
     pl.pPushConstantRanges = &range;
     check(vkCreatePipelineLayout(device, &pl, allocator, &so.layout), "vkCreatePipelineLayout");
     ctx.set_name(uint64_t(so.layout), VK_OBJECT_TYPE_PIPELINE_LAYOUT, pass.name);
 
-    if (pass.kind == PassKind::Raster)
+    if (pass.kind() == PassKind::Raster)
         so.pipeline =
             make_raster_pipeline(ctx, g, pass, stages[0].spirv, stages[1].spirv, so.layout, t);
     else {
@@ -467,7 +469,7 @@ void Executor::Impl::write_descriptors(const Plan& plan, size_t i,
         w.descriptorType = descriptor_type(u.usage);
         if (usage_is_image(u.usage)) {
             image_infos[b].imageView = view(u);
-            image_infos[b].imageLayout = access_for(u.usage, pass.kind).layout;
+            image_infos[b].imageLayout = access_for(u.usage, pass.kind()).layout;
             image_infos[b].sampler = u.filter == Filter::Linear ? linear : nearest;
             w.pImageInfo = &image_infos[b];
         } else {
@@ -487,7 +489,7 @@ void Executor::Impl::write_descriptors(const Plan& plan, size_t i,
 void Executor::Impl::bind_step_targets(const Plan& plan, size_t i) {
     const Pass& pass = plan.graph.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
-    if (pass.kind == PassKind::Raster) {
+    if (pass.kind() == PassKind::Raster) {
         for (const Use& u : pass.uses) {
             const PlannedResource& pr = plan.resources[u.resource];
             if (u.usage == Usage::ColorAttachment) {
@@ -506,7 +508,7 @@ void Executor::Impl::bind_step_targets(const Plan& plan, size_t i) {
             }
         }
     }
-    const Dispatch& d = pass.dispatch;
+    const Dispatch d = pass.compute() ? pass.compute()->dispatch : Dispatch{};
     if (d.cover != kNoResource) {
         const Extent e = plan.resources[d.cover].extent;
         const uint32_t w = std::max(1u, e.width >> d.mip), h = std::max(1u, e.height >> d.mip);

@@ -160,17 +160,16 @@ void record_uploads(const Impl& m, const Plan& plan, VkCommandBuffer cmd,
 // A compute dispatch or a raster draw, with the step's pipeline, set and push constants.
 void record_pass(VkCommandBuffer cmd, const Pass& pass, const Impl::StepObjects& so,
                  uint32_t slot) {
-    const bool raster = pass.kind == PassKind::Raster;
+    const RasterWork* raster = pass.raster();
     const VkPipelineBindPoint point =
         raster ? VK_PIPELINE_BIND_POINT_GRAPHICS : VK_PIPELINE_BIND_POINT_COMPUTE;
     vkCmdBindPipeline(cmd, point, so.pipeline);
     if (!so.sets.empty())
         vkCmdBindDescriptorSets(cmd, point, so.layout, 0, 1, &so.sets[slot], 0, nullptr);
-    if (!pass.push_constants.empty())
-        vkCmdPushConstants(cmd, so.layout, so.stages, 0, uint32_t(pass.push_constants.size()),
-                           pass.push_constants.data());
+    if (const std::vector<uint8_t>& push = pass.push_constants(); !push.empty())
+        vkCmdPushConstants(cmd, so.layout, so.stages, 0, uint32_t(push.size()), push.data());
     if (raster)
-        record_draw(cmd, so, pass.raster.index_count);
+        record_draw(cmd, so, raster->index_count);
     else
         vkCmdDispatch(cmd, so.groups[0], so.groups[1], so.groups[2]);
 }
@@ -257,7 +256,7 @@ void record_steps(const Impl& m, const vk::Context& ctx, const Plan& plan, VkCom
                                  uint32_t(2 * i));
         batch.add(step.barriers);
         batch.emit(cmd);
-        if (pass.kind == PassKind::Copy)
+        if (pass.kind() == PassKind::Copy)
             record_copy(m, plan, cmd, pass);
         else
             record_pass(cmd, pass, so, slot);

@@ -15,15 +15,16 @@ size_t align16(size_t v) {
 // The body's parameter struct is never empty, so a pass without push constants still
 // reserves four bytes in the fused block.
 size_t push_size(const Pass& p) {
-    return std::max<size_t>(4, p.push_constants.size());
+    return std::max<size_t>(4, p.push_constants().size());
 }
 
 bool is_head(const Pass& p) {
-    return p.pointwise.rfind("head_", 0) == 0;
+    return p.compute() && p.compute()->pointwise.rfind("head_", 0) == 0;
 }
 
 bool fusable(const Graph& g, const Pass& p) {
-    if (p.pointwise.empty() || p.kind != PassKind::Compute || p.uses.size() < 2) return false;
+    const ComputeWork* c = p.compute();
+    if (!c || c->pointwise.empty() || p.uses.size() < 2) return false;
     const Use& in = p.uses[0];
     const Use& out = p.uses[1];
     // A head reads its source itself, so it may sample it too.
@@ -33,7 +34,7 @@ bool fusable(const Graph& g, const Pass& p) {
         return false;
     if (g.resource(in.resource).image.mips != 1 || g.resource(out.resource).image.mips != 1)
         return false;
-    if (p.dispatch.cover != out.resource || p.dispatch.mip != 0) return false;
+    if (c->dispatch.cover != out.resource || c->dispatch.mip != 0) return false;
     for (size_t i = 2; i < p.uses.size(); ++i) // the body's own reads: no storage images
         if (p.uses[i].usage != Usage::Sampled && p.uses[i].usage != Usage::BufferRead &&
             p.uses[i].usage != Usage::Uniform)
@@ -69,8 +70,9 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
     uint32_t binding = 2; // the members' own reads follow the colour in and out
     for (size_t k = 0; k < members.size(); ++k) {
         const Pass& p = g.passes()[members[k]];
-        o << "// stage " << k << ": " << p.pointwise << "\n";
-        for (const std::string& d : p.defines) {
+        const ComputeWork& c = *p.compute(); // members are fusable, so compute passes
+        o << "// stage " << k << ": " << c.pointwise << "\n";
+        for (const std::string& d : c.defines) {
             const size_t eq = d.find('=');
             o << "#define "
               << (eq == std::string::npos ? d : d.substr(0, eq) + " " + d.substr(eq + 1)) << "\n";
@@ -79,8 +81,8 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
           << "Params\n#define AG_PW_ID(x) x##_s" << k << "\n";
         for (size_t i = 2; i < p.uses.size(); ++i)
             o << "#define AG_PW_B" << i << " " << binding++ << "\n";
-        o << "#include \"pw_" << p.pointwise << ".glsl\"\n";
-        for (const std::string& d : p.defines)
+        o << "#include \"pw_" << c.pointwise << ".glsl\"\n";
+        for (const std::string& d : c.defines)
             o << "#undef " << d.substr(0, d.find('=')) << "\n";
         o << "#undef AG_PW_FN\n#undef AG_PW_PARAMS\n#undef AG_PW_ID\n";
         for (size_t i = 2; i < p.uses.size(); ++i)
@@ -112,8 +114,14 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
     return o.str();
 }
 
-void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
-    Graph& g = plan.graph;
+namespace {
+
+// The chains to fuse: runs of fusable steps (at least two), each one's output read only by
+// the next, of one size, within the parameter and stage limits, with nothing between them
+// replacing what the chain reads. Step indices, in order.
+std::vector<std::vector<size_t>> fusable_chains(const Plan& plan,
+                                                const std::vector<Extent>& extents) {
+    const Graph& g = plan.graph;
     const size_t n = plan.steps.size();
     // Who reads each resource among the steps (culled passes never run).
     std::map<ResourceId, int> readers;
@@ -176,54 +184,70 @@ void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
             taken[s] = true;
         chains.push_back(chain);
     }
-    if (chains.empty()) return;
+    return chains;
+}
 
+// One chain's fused kernel, added to the graph (group.pass), with its members, the images
+// it no longer writes and, where the parameters outgrow push constants, their buffer.
+FusedGroup fuse_chain(Plan& plan, const std::vector<size_t>& chain) {
+    Graph& g = plan.graph;
+    FusedGroup group;
+    std::vector<size_t> offsets;
+    Pass fused;
+    ComputeWork& work = fused.work.emplace<ComputeWork>();
+    size_t push = 0;
+    std::string name;
+    for (size_t s : chain) {
+        const PassId m = plan.steps[s].pass;
+        group.members.push_back(m);
+        const Pass& p = g.passes()[m];
+        name += (name.empty() ? "" : "+") + p.name;
+        push = align16(push);
+        offsets.push_back(push);
+        work.push_constants.resize(push + push_size(p), 0);
+        std::copy(p.push_constants().begin(), p.push_constants().end(),
+                  work.push_constants.begin() + long(push));
+        push += push_size(p);
+        fused.never_cull = fused.never_cull || p.never_cull;
+        if (s != chain.back()) group.intermediates.push_back(p.uses[1].resource);
+    }
+    const Pass& head = g.passes()[group.members.front()];
+    const Pass& last = g.passes()[group.members.back()];
+    fused.name = name;
+    work.shader = "fused.comp";
+    fused.uses = {head.uses[0], last.uses[1]};
+    // Member k's own reads are its body's variables, renamed by AG_PW_ID to <name>_s<k>.
+    for (size_t k = 0; k < group.members.size(); ++k)
+        for (size_t i = 2; i < g.passes()[group.members[k]].uses.size(); ++i) {
+            Use u = g.passes()[group.members[k]].uses[i];
+            u.binding += "_s" + std::to_string(k);
+            fused.uses.push_back(std::move(u));
+        }
+    work.dispatch = last.compute()->dispatch;
+    int params_binding = -1;
+    if (work.push_constants.size() > kMaxFusedPushBytes) {
+        // Too long for push constants: the same bytes in a uniform buffer, bound last.
+        group.param_bytes = std::move(work.push_constants);
+        group.param_bytes.resize(align16(group.param_bytes.size()), 0);
+        work.push_constants.clear();
+        group.params = g.import_buffer(name + ".params", group.param_bytes.size());
+        params_binding = int(fused.uses.size());
+        fused.uses.push_back({"ag_pw_pc", group.params, Usage::Uniform});
+    }
+    work.source = fused_source(g, group.members, offsets, params_binding);
+    group.pass = g.add_pass(std::move(fused));
+    return group;
+}
+
+} // namespace
+
+void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
+    const size_t n = plan.steps.size();
+    const std::vector<std::vector<size_t>> chains = fusable_chains(plan, extents);
+    if (chains.empty()) return;
     std::map<size_t, PassId> replaced_at; // last member's step index → fused pass
     for (const std::vector<size_t>& chain : chains) {
-        FusedGroup group;
-        std::vector<size_t> offsets;
-        Pass fused;
-        size_t push = 0;
-        std::string name;
-        for (size_t s : chain) {
-            const PassId m = plan.steps[s].pass;
-            group.members.push_back(m);
-            const Pass& p = g.passes()[m];
-            name += (name.empty() ? "" : "+") + p.name;
-            push = align16(push);
-            offsets.push_back(push);
-            fused.push_constants.resize(push + push_size(p), 0);
-            std::copy(p.push_constants.begin(), p.push_constants.end(),
-                      fused.push_constants.begin() + long(push));
-            push += push_size(p);
-            fused.never_cull = fused.never_cull || p.never_cull;
-            if (s != chain.back()) group.intermediates.push_back(p.uses[1].resource);
-        }
-        const Pass& head = g.passes()[group.members.front()];
-        const Pass& last = g.passes()[group.members.back()];
-        fused.name = name;
-        fused.shader = "fused.comp";
-        fused.uses = {head.uses[0], last.uses[1]};
-        // Member k's own reads are its body's variables, renamed by AG_PW_ID to <name>_s<k>.
-        for (size_t k = 0; k < group.members.size(); ++k)
-            for (size_t i = 2; i < g.passes()[group.members[k]].uses.size(); ++i) {
-                Use u = g.passes()[group.members[k]].uses[i];
-                u.binding += "_s" + std::to_string(k);
-                fused.uses.push_back(std::move(u));
-            }
-        fused.dispatch = last.dispatch;
-        int params_binding = -1;
-        if (fused.push_constants.size() > kMaxFusedPushBytes) {
-            // Too long for push constants: the same bytes in a uniform buffer, bound last.
-            group.param_bytes = std::move(fused.push_constants);
-            group.param_bytes.resize(align16(group.param_bytes.size()), 0);
-            fused.push_constants.clear();
-            group.params = g.import_buffer(name + ".params", group.param_bytes.size());
-            params_binding = int(fused.uses.size());
-            fused.uses.push_back({"ag_pw_pc", group.params, Usage::Uniform});
-        }
-        fused.source = fused_source(g, group.members, offsets, params_binding);
-        group.pass = g.add_pass(std::move(fused));
+        FusedGroup group = fuse_chain(plan, chain);
         replaced_at[chain.back()] = group.pass;
         plan.fused.push_back(std::move(group));
     }

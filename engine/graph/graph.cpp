@@ -175,6 +175,27 @@ void Graph::add_history(ResourceId prev, ResourceId next) {
     histories_.emplace_back(prev, next);
 }
 
+const std::string& Pass::label() const {
+    static const std::string copy = "vkCmdCopyImage";
+    if (const ComputeWork* c = compute()) return c->shader;
+    if (const RasterWork* r = raster()) return r->label;
+    return copy;
+}
+
+const std::vector<std::string>& Pass::defines() const {
+    static const std::vector<std::string> none;
+    if (const ComputeWork* c = compute()) return c->defines;
+    if (const RasterWork* r = raster()) return r->defines;
+    return none;
+}
+
+const std::vector<uint8_t>& Pass::push_constants() const {
+    static const std::vector<uint8_t> none;
+    if (const ComputeWork* c = compute()) return c->push_constants;
+    if (const RasterWork* r = raster()) return r->push_constants;
+    return none;
+}
+
 PassId Graph::add_pass(Pass pass) {
     if (!pass_names_.insert(pass.name).second)
         fail_config("render graph: two passes are named '" + pass.name + "'");

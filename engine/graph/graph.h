@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
+#include <variant>
 #include <vector>
 #include <vulkan/vulkan.h>
 
@@ -126,43 +127,74 @@ struct Dispatch {
     uint32_t groups_x = 1, groups_y = 1, groups_z = 1; // used when cover is kNoResource
 };
 
-// Copy: vkCmdCopyImage of uses[0] (CopySource) into uses[1] (CopyDest), one mip, same
-// extent, formats of one size class. Only the compiler's host phase makes one (a host
-// output in a format no shader can write, docs/embedding.md); it has no shader.
-enum class PassKind { Compute, Raster, Copy };
-
-// A raster pass draws one indexed triangle list with dynamic rendering into its
-// attachments. Vertices are interleaved: vec3 position, vec3 normal, vec2 uv, uint
-// material (36 bytes), locations 0-3.
-struct RasterDraw {
-    std::string vertex_shader, fragment_shader; // under shaders/
-    uint32_t index_count = 0;
-    bool cull_back_faces = true; // counter-clockwise is front (glTF)
+// One member of a C++ push-constant struct: `count` scalars (a float[2] is 2 floats, like
+// a vec2) from `offset`.
+struct PushMember {
+    std::string name;
+    uint32_t offset = 0;
+    vk::Scalar scalar = vk::Scalar::Other;
+    uint32_t count = 0;
 };
 
-struct Pass {
-    std::string name;                    // unique, shown in plans, labels and timings
+// What a pass is, by the work it does; graph::Pass holds one of these (Pass::work), so each
+// field means one thing.
+enum class PassKind { Compute, Raster, Copy }; // the order of Pass::work's alternatives
+
+// One compute shader dispatched over `dispatch`.
+struct ComputeWork {
     std::string shader;                  // file name under shaders/, e.g. "tonemap.comp"
     std::vector<std::string> defines;    // "NAME" or "NAME=VALUE"
-    std::vector<Use> uses;               // bound by Use::binding, their order free
     std::vector<uint8_t> push_constants; // at most 128 bytes
     // The C++ struct behind push_constants, member by member (AG_PUSH_MEMBER): checked by
     // name, offset and type against the shader's block. Empty: only the size is checked.
-    std::vector<struct PushMember> push_members;
+    std::vector<PushMember> push_members;
     Dispatch dispatch;
-    bool never_cull = false;
-    PassKind kind = PassKind::Compute;
-    RasterDraw raster; // for PassKind::Raster (`shader` then names the pass in plans)
-    // Fusion (engine/graph/fusion.cpp). A per-pixel pass names its body,
+    // Fusion (engine/graph/fusion.cpp, docs/architecture.md). A per-pixel pass names its body,
     // shaders/include/pw_<name>.glsl that defines vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size,
     // AG_PW_PARAMS prm) over the push constants; uses[0] is its colour in (StorageRead,
     // bound to kPointwiseIn), uses[1] its colour out (StorageWrite, kPointwiseOut), later
     // uses (buffers, samplers) are the body's, bound to the names it gives in AG_PW_ID(x).
     // Empty: never fused.
     std::string pointwise;
-    // A fused pass carries its generated GLSL here; the executor compiles it instead of
-    // reading `shader` (which then only names the kind of pass in plans).
+    // A fused kernel's generated GLSL: the executor compiles it instead of reading `shader`,
+    // which then only names the kind of pass in plans.
     std::string source;
+};
+
+// One indexed triangle list drawn with dynamic rendering into the pass's attachments.
+// Vertices are interleaved: vec3 position, vec3 normal, vec2 uv, uint material (36 bytes),
+// locations 0-3.
+struct RasterWork {
+    std::string label;                          // names the pass's kind in plans ("gbuffer")
+    std::string vertex_shader, fragment_shader; // under shaders/
+    std::vector<std::string> defines;           // for both stages
+    std::vector<uint8_t> push_constants;        // both stages', at most 128 bytes
+    uint32_t index_count = 0;
+    bool cull_back_faces = true; // counter-clockwise is front (glTF)
+};
+
+// vkCmdCopyImage of uses[0] (CopySource) into uses[1] (CopyDest), one mip, same extent,
+// formats of one size class. Only the compiler's host phase makes one (a host output in a
+// format no shader can write, docs/embedding.md).
+struct CopyWork {};
+
+struct Pass {
+    std::string name;      // unique, shown in plans, labels and timings
+    std::vector<Use> uses; // bound by Use::binding, their order free
+    bool never_cull = false;
+    std::variant<ComputeWork, RasterWork, CopyWork> work;
+
+    PassKind kind() const { return PassKind(work.index()); }
+    // What plans print beside the name: the compute shader, the raster pass's label, or
+    // "vkCmdCopyImage".
+    const std::string& label() const;
+    // The compute or raster pass's defines and push constants (none for a copy).
+    const std::vector<std::string>& defines() const;
+    const std::vector<uint8_t>& push_constants() const;
+    // The compute work (a pass known to be one); null for other kinds.
+    const ComputeWork* compute() const { return std::get_if<ComputeWork>(&work); }
+    ComputeWork* compute() { return std::get_if<ComputeWork>(&work); }
+    const RasterWork* raster() const { return std::get_if<RasterWork>(&work); }
 };
 
 // The colour in and out of a pointwise pass: their names in shaders/include/pw_main.glsl
@@ -206,15 +238,6 @@ class Graph {
     std::unordered_set<std::string> pass_names_;
     std::vector<Pass> passes_;
     std::vector<std::pair<ResourceId, ResourceId>> histories_; // (prev, next)
-};
-
-// One member of a C++ push-constant struct: `count` scalars (a float[2] is 2 floats, like
-// a vec2) from `offset`.
-struct PushMember {
-    std::string name;
-    uint32_t offset = 0;
-    vk::Scalar scalar = vk::Scalar::Other;
-    uint32_t count = 0;
 };
 
 template <class M> constexpr vk::Scalar push_scalar() {

@@ -69,26 +69,23 @@ void require_no_readers(const Graph& g, ResourceId r, const std::string& what) {
 ResourceId add_swizzle(Graph& g, ResourceId src) {
     const std::string name = g.resource(src).name;
     const ResourceId out = g.create_image(name + "@bgra", {Format::RGBA8, SizeSpec::like(src), 1});
-    Pass p;
-    p.name = "host_swizzle." + name;
-    p.shader = "host_swizzle.comp";
-    p.uses = {{kPointwiseIn, src, Usage::StorageRead}, {kPointwiseOut, out, Usage::StorageWrite}};
-    p.push_constants = push_bytes(0.0f); // the body's parameter block is never empty
-    p.dispatch.cover = out;
-    p.pointwise = "host_swizzle";
-    g.add_pass(std::move(p));
+    g.add_pass({.name = "host_swizzle." + name,
+                .uses = {{kPointwiseIn, src, Usage::StorageRead},
+                         {kPointwiseOut, out, Usage::StorageWrite}},
+                .work = ComputeWork{.shader = "host_swizzle.comp",
+                                    // the body's parameter block is never empty
+                                    .push_constants = push_bytes(0.0f),
+                                    .dispatch = {.cover = out},
+                                    .pointwise = "host_swizzle"}});
     return out;
 }
 
 ResourceId add_copy(Graph& g, ResourceId src, const std::string& output) {
     const ResourceId dst =
         g.create_image(output + "@host", {Format::RGBA8, SizeSpec::like(src), 1});
-    Pass p;
-    p.name = "host_copy." + output;
-    p.shader = "vkCmdCopyImage";
-    p.kind = PassKind::Copy;
-    p.uses = {{src, Usage::CopySource}, {dst, Usage::CopyDest}};
-    g.add_pass(std::move(p));
+    g.add_pass({.name = "host_copy." + output,
+                .uses = {{src, Usage::CopySource}, {dst, Usage::CopyDest}},
+                .work = CopyWork{}});
     return dst;
 }
 

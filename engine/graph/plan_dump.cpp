@@ -168,8 +168,8 @@ std::string dump_text(const Plan& plan) {
     o << "steps:\n";
     for (size_t i = 0; i < plan.steps.size(); ++i) {
         const Pass& pass = g.passes()[plan.steps[i].pass];
-        o << "  [" << i << "] " << pass.name << " (" << pass.shader;
-        for (const std::string& d : pass.defines)
+        o << "  [" << i << "] " << pass.name << " (" << pass.label();
+        for (const std::string& d : pass.defines())
             o << " " << d;
         o << ")\n";
         for (const Barrier& b : plan.steps[i].barriers)
@@ -229,7 +229,7 @@ std::string dump_json(const Plan& plan) {
                             {"base_mip", u.base_mip},
                             {"mip_count", u.mip_count}});
         j["steps"].push_back({{"pass", pass.name},
-                              {"shader", pass.shader},
+                              {"shader", pass.label()},
                               {"barriers", barriers(s.barriers)},
                               {"uses", uses}});
     }

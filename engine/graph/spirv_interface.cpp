@@ -159,14 +159,15 @@ class Binder {
 
     void push(const std::string& where, const vk::ShaderInterface& s) const {
         if (!s.has_push_constants) return;
-        if (s.push_constant_bytes > pass_.push_constants.size())
+        if (s.push_constant_bytes > pass_.push_constants().size())
             fail_runtime(where + "its push-constant block is " +
                          std::to_string(s.push_constant_bytes) +
                          " bytes in the shader, the pass pushes " +
-                         std::to_string(pass_.push_constants.size()));
-        if (pass_.push_members.empty()) return;
+                         std::to_string(pass_.push_constants().size()));
+        const ComputeWork* c = pass_.compute(); // a raster pass has no member table
+        if (!c || c->push_members.empty()) return;
         std::map<std::string, const PushMember*> cpp;
-        for (const PushMember& m : pass_.push_members)
+        for (const PushMember& m : c->push_members)
             cpp[m.name] = &m;
         for (const vk::BlockMember& m : s.push_members) {
             const auto it = cpp.find(m.name);
@@ -188,8 +189,9 @@ class Binder {
     }
 
     void workgroup(const std::string& where, const vk::ShaderInterface& s) const {
-        const Dispatch& d = pass_.dispatch;
-        if (!s.compute || d.cover == kNoResource) return;
+        if (!s.compute || !pass_.compute()) return;
+        const Dispatch& d = pass_.compute()->dispatch;
+        if (d.cover == kNoResource) return;
         const uint32_t* l = s.local_size;
         if (l[0] == 0 || l[1] == 0 || l[2] != 1 || d.local_x % l[0] != 0 || d.local_y % l[1] != 0)
             fail_runtime(where + "its workgroup is " + std::to_string(l[0]) + "x" +

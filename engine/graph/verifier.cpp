@@ -170,7 +170,7 @@ class Verifier {
                 const Pass& pass = g.passes()[plan.steps[k].pass];
                 for (const Use& u : pass.uses)
                     for (uint32_t m = u.base_mip; m < u.base_mip + u.mip_count; ++m)
-                        on_access(k, u.resource, m, required(u.usage, pass.kind),
+                        on_access(k, u.resource, m, required(u.usage, pass.kind()),
                                   usage_reads(u.usage), is_image(u.resource),
                                   "pass '" + pass.name + "' (" + usage_name(u.usage) + ")");
             }

@@ -288,6 +288,48 @@ ExrFrame read_exr(const std::string& path, const ChannelOverrides& ov) {
 namespace {
 
 // map_exr_channels, recording in `used` (when given) the name of every channel it reads.
+// The channels of each slot: named by the overrides, else found by the detected scheme.
+struct ChannelChoice {
+    std::vector<std::string> color, normal;
+    std::string depth;                   // empty: no depth
+    bool world = false;                  // the normals are world space (Blender's Normal pass)
+    std::vector<std::string> overridden; // the slots --channels named
+};
+
+ChannelChoice choose_channels(const ExrFrame& f, const ChannelOverrides& ov,
+                              const std::optional<Scheme>& scheme) {
+    const auto has = [&](const std::string& name) { return f.channels.count(name) != 0; };
+    ChannelChoice c{ov.color, ov.normal, ov.depth};
+    if (c.color.empty())
+        c.color = scheme->color;
+    else
+        c.overridden.push_back("color");
+
+    if (!c.depth.empty())
+        c.overridden.push_back("depth");
+    else if (scheme)
+        for (const std::string& name : scheme->depth_candidates)
+            if (has(name)) {
+                c.depth = name;
+                break;
+            }
+
+    if (!c.normal.empty()) {
+        c.overridden.push_back("normal");
+        // Blender's Normal pass is world space wherever the user points at it.
+        c.world = ends_with(c.normal[0], ".Normal.X") && ends_with(c.normal[1], ".Normal.Y") &&
+                  ends_with(c.normal[2], ".Normal.Z");
+    } else if (scheme) {
+        for (const auto& names : scheme->normal_candidates)
+            if (has(names[0]) && has(names[1]) && has(names[2])) {
+                c.normal.assign(names.begin(), names.end());
+                c.world = scheme->normals_world_space;
+                break;
+            }
+    }
+    return c;
+}
+
 SceneFrame map_channels(const ExrFrame& f, const std::string& path, const ChannelOverrides& ov,
                         std::set<std::string>* used) {
     if (f.width == 0 || f.height == 0) fail_input(path + ": the image is empty");
@@ -312,46 +354,18 @@ SceneFrame map_channels(const ExrFrame& f, const std::string& path, const Channe
                        std::to_string(n));
         return it->second;
     };
-    const auto has = [&](const std::string& name) { return f.channels.count(name) != 0; };
 
     const std::optional<Scheme> scheme = detect_scheme(f);
     if (ov.color.empty() && !scheme)
         fail_input(path + ": no colour channels found; channels are: " + available(f) +
                    "; name them with --channels");
 
-    // Each slot comes from the overrides when named there, else from the detected scheme.
-    std::vector<std::string> overridden;
-    std::vector<std::string> color_names = ov.color;
-    if (color_names.empty())
-        color_names = scheme->color;
-    else
-        overridden.push_back("color");
-
-    std::string depth_name = ov.depth;
-    if (!depth_name.empty())
-        overridden.push_back("depth");
-    else if (scheme)
-        for (const std::string& c : scheme->depth_candidates)
-            if (has(c)) {
-                depth_name = c;
-                break;
-            }
-
-    std::vector<std::string> normal_names = ov.normal;
-    bool world = false;
-    if (!normal_names.empty()) {
-        overridden.push_back("normal");
-        // Blender's Normal pass is world space wherever the user points at it.
-        world = ends_with(normal_names[0], ".Normal.X") &&
-                ends_with(normal_names[1], ".Normal.Y") && ends_with(normal_names[2], ".Normal.Z");
-    } else if (scheme) {
-        for (const auto& c : scheme->normal_candidates)
-            if (has(c[0]) && has(c[1]) && has(c[2])) {
-                normal_names.assign(c.begin(), c.end());
-                world = scheme->normals_world_space;
-                break;
-            }
-    }
+    const ChannelChoice chosen = choose_channels(f, ov, scheme);
+    const std::vector<std::string>& color_names = chosen.color;
+    const std::string& depth_name = chosen.depth;
+    const std::vector<std::string>& normal_names = chosen.normal;
+    const bool world = chosen.world;
+    const std::vector<std::string>& overridden = chosen.overridden;
 
     SceneFrame s;
     s.color = Image(f.width, f.height, 4);

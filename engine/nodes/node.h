@@ -8,6 +8,7 @@
 
 #include "afterglow_generated/frame_constants.h"
 
+#include <array>
 #include <functional>
 #include <initializer_list>
 #include <limits>
@@ -95,11 +96,13 @@ inline constexpr const char* kFrameVariable = "ag_frame";
 
 struct NodeType;
 
-// The common compute pass, for BuildContext::compute: `shader` over `cover` (its extent in
-// 8x8 groups), `uses` bound by their names (graph::Use::binding), push constants (with the
-// C++ struct's member table, AG_PUSH_MEMBER, checked against the shader's block) and
-// defines. Written with designated initializers, in this order:
-// {.shader = ..., .uses = ..., .cover = out}.
+// A compute pass, for BuildContext::compute, the one way nodes build them: `shader` over
+// `cover` (its extent in tiles of tile_x x tile_y texels, one workgroup each; or `groups`
+// workgroups when there is no cover), `uses` bound by their names (graph::Use::binding),
+// push constants (with the C++ struct's member table, AG_PUSH_MEMBER, checked against the
+// shader's block) and defines. `pointwise` names its fusable body, `source` its generated text
+// (graph::ComputeWork). Written
+// with designated initializers, in this order: {.shader = ..., .uses = ..., .cover = out}.
 struct PassSpec {
     std::string shader;
     std::vector<std::string> defines;
@@ -107,6 +110,12 @@ struct PassSpec {
     std::vector<uint8_t> push;
     std::vector<graph::PushMember> push_members;
     graph::ResourceId cover = graph::kNoResource;
+    uint32_t mip = 0;                        // the mip of `cover` dispatched over
+    uint32_t tile_x = 8, tile_y = 8;         // more than the local size: a block per invocation
+    std::array<uint32_t, 3> groups{1, 1, 1}; // without a cover
+    // Its fusable body; with no `shader`, the body's kernel is generated (pw_main.glsl).
+    std::string pointwise;
+    std::string source; // generated GLSL compiled instead of the file (`shader` then names it)
 };
 
 struct BuildContext {
@@ -146,12 +155,14 @@ struct BuildContext {
                                                                   graph::Format format);
     std::pair<graph::ResourceId, graph::ResourceId> history_buffer(const std::string& name,
                                                                    uint64_t bytes);
-    // Adds a pass named "<id>" or "<id>.<suffix>".
-    graph::PassId add_pass(graph::Pass pass, const std::string& suffix = "");
-    // The common case of add_pass: one compute shader over an image (PassSpec).
+    // Adds a compute pass (PassSpec) named "<id>" or "<id>.<suffix>".
     graph::PassId compute(const std::string& suffix, PassSpec spec);
+    // Adds a raster pass, named likewise (only the G-buffer draws).
+    graph::PassId raster(const std::string& suffix, std::vector<graph::Use> uses,
+                         graph::RasterWork draw);
     // The common shape: one pointwise pass from input `src` to a new image `out`; `body`
-    // names its fusable body, shaders/include/pw_<body>.glsl (graph::Pass::pointwise).
+    // names its fusable body, shaders/include/pw_<body>.glsl (graph::ComputeWork::pointwise).
+    // An empty `shader` runs the body's generated kernel (PassSpec::pointwise).
     graph::ResourceId pointwise(const std::string& shader, graph::ResourceId src,
                                 std::vector<std::string> defines, std::vector<uint8_t> push,
                                 graph::Format out_format = graph::Format::RGBA16F,

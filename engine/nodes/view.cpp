@@ -23,16 +23,15 @@ ViewProjection view_projection(const BuildContext& ctx, const std::string& type)
 
 graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth) {
     const ViewProjection v = view_projection(ctx, "normal reconstruction");
-    graph::Pass p;
-    p.shader = "normals_from_depth.comp";
     const graph::ResourceId out = ctx.image_like("normal.reconstructed", depth);
-    p.defines = {"UNJITTER=1"}; // a jittered depth's positions (engine/nodes/jitter.h)
-    p.uses = {{"depth_img", depth, graph::Usage::StorageRead},
-              {"normal_img", out, graph::Usage::StorageWrite},
-              {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}};
-    p.dispatch.cover = out;
-    p.push_constants = graph::push_bytes(v);
-    ctx.add_pass(std::move(p), "normals_from_depth");
+    ctx.compute("normals_from_depth",
+                {.shader = "normals_from_depth.comp",
+                 .defines = {"UNJITTER=1"}, // a jittered depth's positions (engine/nodes/jitter.h)
+                 .uses = {{"depth_img", depth, graph::Usage::StorageRead},
+                          {"normal_img", out, graph::Usage::StorageWrite},
+                          {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
+                 .push = graph::push_bytes(v),
+                 .cover = out});
     return out;
 }
 

@@ -26,7 +26,8 @@ struct GraphBuilder {
                        bool never_cull = false, const std::string& shader = "sanitize.comp") {
         graph::Pass p;
         p.name = name;
-        p.shader = shader;
+        graph::ComputeWork& work = p.work.emplace<graph::ComputeWork>();
+        work.shader = shader;
         p.uses = std::move(uses);
         // The copy shader binds by name: a two-use pass on it is its src and dst.
         if (shader == "sanitize.comp" && p.uses.size() == 2 && p.uses[0].binding.empty() &&
@@ -37,7 +38,7 @@ struct GraphBuilder {
         p.never_cull = never_cull;
         for (auto& u : p.uses)
             if (graph::usage_writes(u.usage) && graph::usage_is_image(u.usage))
-                p.dispatch.cover = u.resource;
+                work.dispatch.cover = u.resource;
         return g.add_pass(p);
     }
 };

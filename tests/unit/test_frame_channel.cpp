@@ -22,8 +22,8 @@ const char* kProbeSource = R"(#version 460
 #define AG_FRAME_BINDING 2
 #include "frame.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(binding = 0, AG_FMT_0) uniform readonly image2D src;
-layout(binding = 1, AG_FMT_1) uniform writeonly image2D dst;
+layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
+layout(binding = 1, AG_FMT_dst) uniform writeonly image2D dst;
 void main() {
     int x = int(gl_GlobalInvocationID.x);
     if (gl_GlobalInvocationID.y != 0u || x >= 64) return;
@@ -50,14 +50,13 @@ nodes::Registry probe_registry() {
         d.format = graph::Format::RGBA32F;
         d.size = graph::SizeSpec::absolute(64, 1);
         const graph::ResourceId out = ctx.graph.create_image(ctx.id + ".color", d);
-        graph::Pass p;
-        p.shader = "frame_probe.comp";
-        p.source = kProbeSource;
-        p.uses = {{ctx.input("color"), graph::Usage::StorageRead},
-                  {out, graph::Usage::StorageWrite},
-                  {ctx.frame_constants(), graph::Usage::BufferRead}};
-        p.dispatch.cover = out;
-        ctx.add_pass(std::move(p));
+        ctx.compute(
+            "", {.shader = "frame_probe.comp",
+                 .uses = {{"src", ctx.input("color"), graph::Usage::StorageRead},
+                          {"dst", out, graph::Usage::StorageWrite},
+                          {nodes::kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
+                 .cover = out,
+                 .source = kProbeSource});
         ctx.outputs["color"] = out;
     };
     r.add(std::move(t));

@@ -99,7 +99,8 @@ class Fusion : public test::VulkanTest {
         // No chain continues into a gather.
         for (const graph::FusedGroup& f : fused.plan().fused)
             for (size_t i = 1; i < f.members.size(); ++i)
-                EXPECT_NE(fused.plan().graph.passes()[f.members[i]].pointwise.rfind("head_", 0),
+                EXPECT_NE(fused.plan().graph.passes()[f.members[i]].compute()->pointwise.rfind(
+                              "head_", 0),
                           0u);
         EXPECT_TRUE(plain.plan().fused.empty());
         EXPECT_LT(fused.plan().steps.size(), plain.plan().steps.size());
@@ -179,10 +180,11 @@ TEST_F(Fusion, ATailBeyondThePushConstantBudgetIsStillOneKernel) {
     ASSERT_NE(p.fused[0].params, graph::kNoResource);
     EXPECT_GT(p.fused[0].param_bytes.size(), graph::kMaxFusedPushBytes);
     const graph::Pass& k = p.graph.passes()[p.fused[0].pass];
-    EXPECT_TRUE(k.push_constants.empty());
+    EXPECT_TRUE(k.push_constants().empty());
     EXPECT_EQ(k.uses.back().resource, p.fused[0].params);
     EXPECT_EQ(k.uses.back().usage, graph::Usage::Uniform);
-    EXPECT_NE(k.source.find("uniform AgFusedParams"), std::string::npos) << k.source;
+    EXPECT_NE(k.compute()->source.find("uniform AgFusedParams"), std::string::npos)
+        << k.compute()->source;
 }
 
 // Film grain reads the shot frame from the frame constants (its third use): fused, each
@@ -294,7 +296,7 @@ TEST(FusionPlan, NoFusionLeavesThePlanAsItWas) {
 
 TEST(FusionPlan, TheGeneratedKernelCallsEveryMemberInOrder) {
     const graph::Plan p = plan_of(tail_with(""));
-    const std::string& src = p.graph.passes()[p.fused[0].pass].source;
+    const std::string& src = p.graph.passes()[p.fused[0].pass].compute()->source;
     size_t at = 0;
     for (const char* call : {"ag_stage0(c", "ag_stage1(c", "ag_stage2(c", "ag_stage3(c"}) {
         const size_t next = src.find(call, at);

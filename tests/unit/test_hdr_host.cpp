@@ -114,7 +114,7 @@ TEST_F(HdrHost, Hdr10OutputIsWrittenAsTenBitCodesOfThePqSignal) {
     EXPECT_EQ(req.format, VK_FORMAT_A2B10G10R10_UNORM_PACK32);
     EXPECT_TRUE(req.usage & VK_IMAGE_USAGE_STORAGE_BIT) << "a storage image: no copy pass";
     const graph::Step& last = p.plan().steps.back();
-    EXPECT_NE(p.plan().graph.passes()[last.pass].kind, graph::PassKind::Copy);
+    EXPECT_NE(p.plan().graph.passes()[last.pass].kind(), graph::PassKind::Copy);
     const std::vector<uint8_t> bytes = record(p, req.format, input());
     const Image ref = cpu("pq"); // the same pass into RGBA32F
     double worst = 0;

@@ -1,9 +1,9 @@
 // The compiler's host phase (engine/graph/host_targets.h): a host output in a format of its
 // own. No device: the plans are compiled and replayed by the hazard verifier, which must
 // accept them as placed and object when the copy's barrier is dropped.
+#include "engine/base/error.h"
 #include "engine/config/builder.h"
 #include "engine/config/shipped_config.h"
-#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/verifier.h"
 
@@ -62,7 +62,7 @@ TEST(HostTargets, StorageFormatsRetypeTheOutputSoTheLastPassWritesTheHostImage) 
         const ResourceId out = c.plan.host.at(1).resource;
         EXPECT_EQ(out, c.built.outputs.at(0).second) << "no copy: the output itself is bound";
         EXPECT_EQ(c.plan.graph.resource(out).image.format, want);
-        EXPECT_NE(last_pass(c.plan).kind, PassKind::Copy);
+        EXPECT_NE(last_pass(c.plan).kind(), PassKind::Copy);
         EXPECT_EQ(last_pass(c.plan).uses.at(1).resource, out);
         EXPECT_TRUE(verify(c.plan).empty()) << joined(verify(c.plan));
         // The caller's graph is untouched: the CPU path still reads back rgba32f.
@@ -74,7 +74,7 @@ TEST(HostTargets, SrgbOutputGetsACopyPassWhoseBarriersTheVerifierChecks) {
     Compiled c = compile_with_host_output(VK_FORMAT_R8G8B8A8_SRGB);
     const ResourceId out = c.built.outputs.at(0).second;
     const Pass& copy = last_pass(c.plan);
-    ASSERT_EQ(copy.kind, PassKind::Copy);
+    ASSERT_EQ(copy.kind(), PassKind::Copy);
     EXPECT_EQ(copy.uses.at(0).resource, out);
     EXPECT_EQ(c.plan.graph.resource(out).image.format, Format::RGBA8) << "written once, 8-bit";
     EXPECT_FALSE(c.plan.graph.resource(out).exported);
@@ -95,15 +95,15 @@ TEST(HostTargets, SrgbOutputGetsACopyPassWhoseBarriersTheVerifierChecks) {
 
 TEST(HostTargets, Bgra8OutputSwizzlesInsideTheFusedChainThenCopies) {
     const Compiled c = compile_with_host_output(VK_FORMAT_B8G8R8A8_SRGB);
-    ASSERT_EQ(last_pass(c.plan).kind, PassKind::Copy);
+    ASSERT_EQ(last_pass(c.plan).kind(), PassKind::Copy);
     bool fused = false;
     for (const FusedGroup& f : c.plan.fused)
         for (PassId m : f.members)
-            fused = fused || c.plan.graph.passes()[m].pointwise == "host_swizzle";
+            fused = fused || c.plan.graph.passes()[m].compute()->pointwise == "host_swizzle";
     EXPECT_TRUE(fused) << "the swizzle costs no pass of its own";
     EXPECT_TRUE(verify(c.plan).empty()) << joined(verify(c.plan));
     const Compiled unfused = compile_with_host_output(VK_FORMAT_B8G8R8A8_UNORM, false);
-    EXPECT_EQ(unfused.plan.graph.passes()[unfused.plan.steps.end()[-2].pass].pointwise,
+    EXPECT_EQ(unfused.plan.graph.passes()[unfused.plan.steps.end()[-2].pass].compute()->pointwise,
               "host_swizzle");
     EXPECT_TRUE(verify(unfused.plan).empty()) << joined(verify(unfused.plan));
 }

@@ -401,7 +401,7 @@ TEST_F(LongChains, BecomeKernelsOfOneTextAndOnePipeline) {
     std::set<std::string> sources;
     for (const ag::graph::FusedGroup& f : plan.fused) {
         EXPECT_EQ(f.members.size(), ag::graph::kMaxFusedStages);
-        sources.insert(plan.graph.passes()[f.pass].source);
+        sources.insert(plan.graph.passes()[f.pass].compute()->source);
     }
     EXPECT_EQ(sources.size(), 1u);
     EXPECT_EQ(plan.steps.size(), plan.fused.size() + 1); // and the input sanitiser

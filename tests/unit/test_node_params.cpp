@@ -2,8 +2,8 @@
 // shader defines, and the one size rule (graph::extent_of) nodes and the compiler share.
 #include "engine/base/error.h"
 #include "engine/graph/compiler.h"
-#include "engine/shipped/shipped.h"
 #include "engine/nodes/registry.h"
+#include "engine/shipped/shipped.h"
 
 #include <gtest/gtest.h>
 
@@ -121,9 +121,8 @@ TEST(SizeRule, ExtentOfFollowsTheChainAsTheCompilerDoes) {
     // The compiler gives the image the same size.
     graph::Pass p;
     p.name = "w";
-    p.shader = "x.comp";
     p.uses = {{in, graph::Usage::StorageRead}, {odd, graph::Usage::StorageWrite}};
-    p.dispatch.cover = odd;
+    p.work = graph::ComputeWork{.shader = "x.comp", .dispatch = {.cover = odd}};
     g.add_pass(p);
     g.mark_output(odd);
     const graph::Plan plan = graph::compile(g);

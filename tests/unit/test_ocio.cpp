@@ -277,7 +277,7 @@ TEST_F(Ocio, DynamicPropertiesFallBackToTheBakedLut) {
     auto [out, in] = run(graph_of(with_config(R"("src": "linear", "dst": "graded")")));
     const auto& passes = last_.built.graph.passes();
     EXPECT_TRUE(std::any_of(passes.begin(), passes.end(),
-                            [](const graph::Pass& p) { return p.shader == "ocio_baked.comp"; }));
+                            [](const graph::Pass& p) { return p.label() == "ocio_baked.comp"; }));
     const Image truth = cpu_apply(test_config()->getProcessor("linear", "graded"), in);
     // The baked LUT's domain ends at its shaper's top, 0.18 * 2^10 (it holds the top's value
     // above): the +Inf pixel (65504 after the input) is outside, and left out.

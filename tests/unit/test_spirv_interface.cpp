@@ -68,19 +68,20 @@ struct Fixture {
         const auto dst =
             g.create_image("dst", {Format::RGBA16F, graph::SizeSpec::absolute(16, 16)});
         pass.name = "t.pass";
-        pass.shader = "iface.comp";
+        pass.compute()->shader = "iface.comp";
         pass.uses = {{"src", src, Usage::StorageRead},
                      {"lut", lut, Usage::Sampled},
                      {"ubo", ubo, Usage::Uniform},
                      {"table", table, Usage::BufferRead},
                      {"dst", dst, Usage::StorageWrite}};
-        pass.push_constants.assign(76, 0);
-        pass.push_members = {AG_PUSH_MEMBER(Push, m), AG_PUSH_MEMBER(Push, f)};
-        pass.dispatch.cover = dst;
+        pass.compute()->push_constants.assign(76, 0);
+        pass.compute()->push_members = {AG_PUSH_MEMBER(Push, m), AG_PUSH_MEMBER(Push, f)};
+        pass.compute()->dispatch.cover = dst;
     }
     std::vector<uint32_t> bind() const {
         return graph::bind_shader_interface(
-            g, pass, {{pass.shader, vk::reflect_spirv(shader_words(), pass.shader)}});
+            g, pass,
+            {{pass.compute()->shader, vk::reflect_spirv(shader_words(), pass.compute()->shader)}});
     }
 };
 
@@ -203,26 +204,26 @@ TEST(SpirvInterface, AccessMismatch) {
 TEST(SpirvInterface, PushMembersByNameOffsetAndType) {
     const std::string at = "pass 't.pass' (iface.comp): push-constant member ";
     Fixture f;
-    f.pass.push_members[1].name = "g";
+    f.pass.compute()->push_members[1].name = "g";
     EXPECT_HAS(error_of(f), at + "'f' (GLSL: offset 64, float x3) is not in the pass's C++ "
                                  "push struct");
     Fixture g;
-    g.pass.push_members[1].offset = 68;
+    g.pass.compute()->push_members[1].offset = 68;
     EXPECT_HAS(error_of(g), at + "'f' (GLSL: offset 64, float x3) differs from the C++ member "
                                  "(offset 68, float x3)");
     Fixture h;
-    h.pass.push_members[1].scalar = vk::Scalar::Int;
+    h.pass.compute()->push_members[1].scalar = vk::Scalar::Int;
     EXPECT_HAS(error_of(h), "differs from the C++ member (offset 64, int x3)");
     Fixture k;
-    k.pass.push_members[0].count = 12;
+    k.pass.compute()->push_members[0].count = 12;
     EXPECT_HAS(error_of(k), at + "'m' (GLSL: offset 0, float x16) differs from the C++ member "
                                  "(offset 0, float x12)");
     Fixture c;
-    c.pass.push_members.push_back({"extra", 76, vk::Scalar::Float, 1});
+    c.pass.compute()->push_members.push_back({"extra", 76, vk::Scalar::Float, 1});
     EXPECT_HAS(error_of(c), "pass 't.pass' (iface.comp): the C++ push struct's member 'extra' is "
                             "not in the shader's push-constant block");
     Fixture none; // no member table: the size alone is checked
-    none.pass.push_members.clear();
+    none.pass.compute()->push_members.clear();
     EXPECT_NO_THROW(none.bind());
 }
 
@@ -247,16 +248,16 @@ TEST(SpirvInterface, PushMemberTableOfAStruct) {
     EXPECT_EQ(d.count, 1u);
 }
 
-// The executor pushes exactly pass.push_constants.size() bytes: fewer than the block ends at
-// is an error, more (a C++ struct's tail padding) is not.
+// The executor pushes exactly pass.compute()->push_constants.size() bytes: fewer than the block
+// ends at is an error, more (a C++ struct's tail padding) is not.
 TEST(SpirvInterface, PushConstantBlockLargerThanTheBytesPushed) {
     Fixture f;
-    f.pass.push_constants.resize(72);
+    f.pass.compute()->push_constants.resize(72);
     EXPECT_HAS(error_of(f), "pass 't.pass' (iface.comp): its push-constant block is 76 bytes in "
                             "the shader, the pass pushes 72");
-    f.pass.push_constants.clear();
+    f.pass.compute()->push_constants.clear();
     EXPECT_HAS(error_of(f), "the pass pushes 0");
-    f.pass.push_constants.resize(80);
+    f.pass.compute()->push_constants.resize(80);
     EXPECT_NO_THROW(f.bind());
 }
 
@@ -264,16 +265,16 @@ TEST(SpirvInterface, PushConstantBlockLargerThanTheBytesPushed) {
 // group at 2x2 texels an invocation (bloom's first level), 4x4 or 12x8 does not.
 TEST(SpirvInterface, WorkgroupSizeAgainstTheDispatchTile) {
     Fixture f;
-    f.pass.dispatch.local_x = f.pass.dispatch.local_y = 16;
+    f.pass.compute()->dispatch.local_x = f.pass.compute()->dispatch.local_y = 16;
     EXPECT_NO_THROW(f.bind());
-    f.pass.dispatch.local_x = f.pass.dispatch.local_y = 4;
+    f.pass.compute()->dispatch.local_x = f.pass.compute()->dispatch.local_y = 4;
     EXPECT_HAS(error_of(f), "pass 't.pass' (iface.comp): its workgroup is 8x8x1 in the shader, "
                             "the pass dispatches over 'dst' in tiles of 4x4 texels");
-    f.pass.dispatch.local_x = 12;
-    f.pass.dispatch.local_y = 8;
+    f.pass.compute()->dispatch.local_x = 12;
+    f.pass.compute()->dispatch.local_y = 8;
     EXPECT_HAS(error_of(f), "tiles of 12x8");
     // Fixed group counts assume no tile.
-    f.pass.dispatch.cover = graph::kNoResource;
+    f.pass.compute()->dispatch.cover = graph::kNoResource;
     EXPECT_NO_THROW(f.bind());
 }
 
@@ -358,7 +359,8 @@ TEST_F(SpirvInterfaceVk, ShippedConfigsPassAndABrokenPassFailsThePipelineBuild) 
     scene.width = scene.height = 64;
     config::BuiltGraph built = config::build_graph(config::load_file(path), scene);
     for (graph::Pass& p : built.graph.passes())
-        if (!p.push_constants.empty()) p.push_constants.resize(p.push_constants.size() - 4);
+        if (graph::ComputeWork* c = p.compute(); c && !c->push_constants.empty())
+            c->push_constants.resize(c->push_constants.size() - 4);
     try {
         graph::Executor exec(*ctx, *shaders, graph::compile(built.graph));
         ADD_FAILURE() << "the pipeline build took a pass pushing too few bytes";
