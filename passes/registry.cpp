@@ -1,61 +1,57 @@
-// The built-in node types: each effect's pass file provides one NodeType; this list is
-// where they are registered by name, in documentation order. (An explicit list, not static
-// registrars: a static library drops object files nothing refers to.)
+// The built-in node types: each effect's pass file defines one `NodeType <name>_node()`,
+// which the build finds (CMakeLists.txt writes afterglow_generated/node_types.inc), so a new
+// node is registered by its own file. (Not static registrars: a static library drops object
+// files nothing refers to.)
 #include "engine/nodes/registry.h"
+
+#include <algorithm>
+#include <iterator>
+
+#define AG_NODE_TYPE(f) NodeType f();
+namespace ag::nodes {
+#include "afterglow_generated/node_types.inc"
+} // namespace ag::nodes
+#undef AG_NODE_TYPE
 
 namespace ag::nodes {
 
-NodeType gbuffer_node();
-NodeType ssr_node();
-NodeType fog_node();
-NodeType light_shafts_node();
-NodeType exposure_node();
-NodeType bloom_node();
-NodeType glow_node();
-NodeType lens_flare_node();
-NodeType tonemap_node();
-NodeType color_grade_node();
-NodeType ocio_node();
-NodeType gamma_node();
-NodeType vignette_node();
-NodeType chromatic_aberration_node();
-NodeType film_grain_node();
-NodeType trail_node();
-NodeType fxaa_node();
-NodeType sharpen_node();
-NodeType depth_of_field_node();
-NodeType ssao_node();
-NodeType taa_node();
-NodeType motion_blur_node();
+namespace {
+
+// Documentation order: the lecture's pipeline order. A node type not listed follows these,
+// by name.
+constexpr const char* kDocumentationOrder[] = {
+    "gbuffer",    "ssao",           "ssr",
+    "fog",        "light_shafts",   "taa",
+    "exposure",   "depth_of_field", "motion_blur",
+    "bloom",      "glow",           "lens_flare",
+    "tonemap",    "vignette",       "chromatic_aberration",
+    "film_grain", "trail",          "color_grade",
+    "ocio",       "gamma",          "fxaa",
+    "sharpen"};
+
+size_t documentation_rank(const std::string& name) {
+    const auto* it =
+        std::find(std::begin(kDocumentationOrder), std::end(kDocumentationOrder), name);
+    return size_t(it - std::begin(kDocumentationOrder));
+}
+
+std::vector<NodeType> discovered_nodes() {
+#define AG_NODE_TYPE(f) f(),
+    std::vector<NodeType> types = {
+#include "afterglow_generated/node_types.inc"
+    };
+#undef AG_NODE_TYPE
+    std::stable_sort(types.begin(), types.end(), [](const NodeType& a, const NodeType& b) {
+        const size_t ra = documentation_rank(a.name), rb = documentation_rank(b.name);
+        return ra != rb ? ra < rb : a.name < b.name;
+    });
+    return types;
+}
+
+} // namespace
 
 const Registry& builtin_nodes() {
-    // One per line, in documentation order (the lecture's pipeline order).
-    // clang-format off
-    static const Registry registry({
-        gbuffer_node(),
-        ssao_node(),
-        ssr_node(),
-        fog_node(),
-        light_shafts_node(),
-        taa_node(),
-        exposure_node(),
-        depth_of_field_node(),
-        motion_blur_node(),
-        bloom_node(),
-        glow_node(),
-        lens_flare_node(),
-        tonemap_node(),
-        vignette_node(),
-        chromatic_aberration_node(),
-        film_grain_node(),
-        trail_node(),
-        color_grade_node(),
-        ocio_node(),
-        gamma_node(),
-        fxaa_node(),
-        sharpen_node(),
-    });
-    // clang-format on
+    static const Registry registry(discovered_nodes());
     return registry;
 }
 
