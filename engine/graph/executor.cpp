@@ -5,6 +5,7 @@
 #include "engine/graph/device_fit.h"
 #include "engine/graph/executor_impl.h"
 #include "engine/graph/verifier.h"
+#include "engine/vk/barrier.h"
 
 #include <algorithm>
 #include <chrono>
@@ -108,15 +109,8 @@ void Executor::seal_for_recording() {
             vkCmdCopyBuffer(cmd, staging.buffer, m.resident_in[r].buffer, 1, &copy);
         }
         // Every later frame's upload copies read these.
-        VkMemoryBarrier2 done{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-        done.srcStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
-        done.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        done.dstStageMask = VK_PIPELINE_STAGE_2_TRANSFER_BIT;
-        done.dstAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT;
-        VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-        dep.memoryBarrierCount = 1;
-        dep.pMemoryBarriers = &done;
-        vkCmdPipelineBarrier2(cmd, &dep);
+        vk::memory_barrier(cmd, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                           VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
     });
     auto free_all = [&](std::map<ResourceId, Impl::Buffer>& buffers) {
         for (auto& [r, b] : buffers) {
