@@ -151,39 +151,41 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
     // One pixel's footprint at the origin's depth, times the stride.
     float step_m = max(g_stride * 2.0 * pc.tan_half.y * -origin.z / pc.size.y, 1e-6);
     int n = min(g_max_steps, int(ceil(len / step_m)));
-    float t_prev = 0.0;
+    float t_prev = 0.0, t = 0.0;
+    bool found = false; // the refinement after the loop, as the dda's (below)
     for (int i = 1; i <= n; ++i) {
-        float t = min(float(i) * step_m, len);
+        t = min(float(i) * step_m, len);
         vec3 p = origin + g_dir * t;
         vec2 s = ag_project(p, pc.tan_half, pc.size);
-        if (!on_screen(s)) return false;
+        if (!on_screen(s)) break;
         float d = -p.z, d_prev = -(origin.z + g_dir.z * t_prev);
         if (hit_at(ivec2(s), min(d, d_prev), max(d, d_prev))) {
-            // Bisect between the last miss and this hit.
-            float lo = t_prev, hi = t;
-            for (int k = 0; k < g_refine; ++k) {
-                // The ray's depth over a stride-1 step's footprint before the sample.
-                float mid = 0.5 * (lo + hi);
-                vec3 pm = origin + g_dir * mid;
-                float da = -(pm.z - g_dir.z * step_m / g_stride), db = -pm.z;
-                if (behind(ivec2(ag_project(pm, pc.tan_half, pc.size)), max(da, db)))
-                    hi = mid;
-                else
-                    lo = mid;
-            }
-            // The bisection ignores the thickness: if it ended behind something the ray
-            // passes (not within thickness_m of it), the coarse sample's hit stands.
-            vec3 ph = origin + g_dir * hi;
-            float ha = -(ph.z - g_dir.z * step_m / g_stride), hb = -ph.z;
-            if (!hit_at(ivec2(ag_project(ph, pc.tan_half, pc.size)), min(ha, hb), max(ha, hb)))
-                hi = t;
-            hit = ag_project(origin + g_dir * hi, pc.tan_half, pc.size);
-            frac = hi / pc.max_distance_m;
-            return true;
+            found = true;
+            break;
         }
         t_prev = t;
     }
-    return false;
+    if (!found) return false;
+    // Bisect between the last miss and this hit.
+    float lo = t_prev, hi = t;
+    for (int k = 0; k < g_refine; ++k) {
+        // The ray's depth over a stride-1 step's footprint before the sample.
+        float mid = 0.5 * (lo + hi);
+        vec3 pm = origin + g_dir * mid;
+        float da = -(pm.z - g_dir.z * step_m / g_stride), db = -pm.z;
+        if (behind(ivec2(ag_project(pm, pc.tan_half, pc.size)), max(da, db)))
+            hi = mid;
+        else
+            lo = mid;
+    }
+    // The bisection ignores the thickness: if it ended behind something the ray passes (not
+    // within thickness_m of it), the coarse sample's hit stands.
+    vec3 ph = origin + g_dir * hi;
+    float ha = -(ph.z - g_dir.z * step_m / g_stride), hb = -ph.z;
+    if (!hit_at(ivec2(ag_project(ph, pc.tan_half, pc.size)), min(ha, hb), max(ha, hb))) hi = t;
+    hit = ag_project(origin + g_dir * hi, pc.tan_half, pc.size);
+    frac = hi / pc.max_distance_m;
+    return true;
 #elif MARCHER == 2
     vec3 end = origin + g_dir * len;
     float k0 = 1.0 / -origin.z, k1 = 1.0 / -end.z;
@@ -299,51 +301,55 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
     // The ray's depth where the previous step's span ended (half a step ahead, as in the
     // paper: each sample stands for the stretch of ray around it).
     float d_prev = -origin.z;
+    // The steps only look for the hit; its refinement runs once, after the loop: llvmpipe
+    // runs both sides of every branch in every step (masked), so a refinement inside the loop
+    // would cost its loads at each step of every ray.
+    bool found = false;
     for (int i = 0; i < g_max_steps; ++i) {
         p += dp;
         k += dk;
         t += dt;
-        if (p.x * step_dir > end_x) return false;
+        if (p.x * step_dir > end_x) break;
         float d_next = 1.0 / max(k + 0.5 * dk, 1e-30);
         vec2 s = permute ? p.yx : p;
-        if (!on_screen(s)) return false;
+        if (!on_screen(s)) break;
         if (hit_at(ivec2(s), min(d_prev, d_next), max(d_prev, d_next))) {
-            // The span this sample tested reaches half a step either side of it.
-            float lo = -0.5, hi = 0.5; // in steps, relative to this sample
-            for (int r = 0; r < g_refine; ++r) {
-                // The ray's depth over the half pixel either side of the sample, as a
-                // stride-1 step sees it.
-                float mid = 0.5 * (lo + hi), h_px = 0.5 / g_stride;
-                vec2 sm = p + dp * mid;
-                float da = 1.0 / (k + dk * (mid - h_px)), db = 1.0 / (k + dk * (mid + h_px));
-                if (behind(ivec2(permute ? sm.yx : sm), max(da, db)))
-                    hi = mid;
-                else
-                    lo = mid;
-            }
-            // The bisection ignores the thickness: if it ended behind something the ray
-            // passes (not within thickness_m of it), the coarse sample's hit stands; so
-            // does it without bisection (stride 1).
-            float half_px = 0.5 / g_stride;
-            vec2 sh = p + dp * hi;
-            float ha = 1.0 / (k + dk * (hi - half_px)), hb = 1.0 / (k + dk * (hi + half_px));
-            if (g_refine == 0 ||
-                !hit_at(ivec2(permute ? sh.yx : sh), min(ha, hb), max(ha, hb))) {
-                hi = 0.0;
-                sh = p;
-            }
-            hit = permute ? sh.yx : sh;
-            // The distance travelled: from the hit's depth, or along the screen for a ray
-            // parallel to it (its depth is constant, so screen and view space are linear).
-            float th = (t + dt * hi) * t1;
-            float dist = abs(g_dir.z) > 1e-3 ? (-1.0 / (k + dk * hi) - origin.z) / g_dir.z
-                                             : th * len;
-            frac = dist / pc.max_distance_m;
-            return true;
+            found = true;
+            break;
         }
         d_prev = d_next;
     }
-    return false;
+    if (!found) return false;
+    // The span the hitting sample tested reaches half a step either side of it.
+    float lo = -0.5, hi = 0.5; // in steps, relative to this sample
+    for (int r = 0; r < g_refine; ++r) {
+        // The ray's depth over the half pixel either side of the sample, as a stride-1 step
+        // sees it.
+        float mid = 0.5 * (lo + hi), h_px = 0.5 / g_stride;
+        vec2 sm = p + dp * mid;
+        float da = 1.0 / (k + dk * (mid - h_px)), db = 1.0 / (k + dk * (mid + h_px));
+        if (behind(ivec2(permute ? sm.yx : sm), max(da, db)))
+            hi = mid;
+        else
+            lo = mid;
+    }
+    // The bisection ignores the thickness: if it ended behind something the ray passes (not
+    // within thickness_m of it), the coarse sample's hit stands; so does it without bisection
+    // (stride 1).
+    float half_px = 0.5 / g_stride;
+    vec2 sh = p + dp * hi;
+    float ha = 1.0 / (k + dk * (hi - half_px)), hb = 1.0 / (k + dk * (hi + half_px));
+    if (g_refine == 0 || !hit_at(ivec2(permute ? sh.yx : sh), min(ha, hb), max(ha, hb))) {
+        hi = 0.0;
+        sh = p;
+    }
+    hit = permute ? sh.yx : sh;
+    // The distance travelled: from the hit's depth, or along the screen for a ray parallel to
+    // it (its depth is constant, so screen and view space are linear).
+    float th = (t + dt * hi) * t1;
+    float dist = abs(g_dir.z) > 1e-3 ? (-1.0 / (k + dk * hi) - origin.z) / g_dir.z : th * len;
+    frac = dist / pc.max_distance_m;
+    return true;
 #endif
 }
 
