@@ -89,15 +89,16 @@ float g_stride;
 int g_refine;
 float g_jitter = 0.0;
 
-// Does the ray, whose depth spans [a, b] while it crosses pixel q, hit the surface there?
-// Sky never is hit; a surface facing away from the ray (seen from behind) is passed by.
-bool hit_at(ivec2 q, float a, float b) {
+// Does the ray, whose depth spans [a, b] while it crosses pixel q, meet the depth there
+// (within thickness_m behind it)? Sky never is met.
+bool meets_depth(ivec2 q, float a, float b) {
     float d = imageLoad(depth_img, q).r;
-    if (ag_is_sky(d)) return false;
-    if (b < d || a > d + pc.thickness_m) return false;
-    vec3 n = imageLoad(normal_img, q).xyz;
-    return dot(n, g_dir) < 0.0;
+    return !ag_is_sky(d) && !(b < d || a > d + pc.thickness_m);
 }
+// Does the surface at q face the ray? One seen from behind is passed by.
+bool faces_ray(ivec2 q) { return dot(imageLoad(normal_img, q).xyz, g_dir) < 0.0; }
+// Does the ray hit the surface at q: meet its depth, and face it?
+bool hit_at(ivec2 q, float a, float b) { return meets_depth(q, a, b) && faces_ray(q); }
 
 // Bisection's test: is the ray (deepest at b over the pixel) behind the surface at q? Unlike
 // hit_at it ignores the thickness, so it changes once along the step that hit and the
@@ -303,21 +304,28 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
     float d_prev = -origin.z;
     // The steps only look for the hit; its refinement runs once, after the loop: llvmpipe
     // runs both sides of every branch in every step (masked), so a refinement inside the loop
-    // would cost its loads at each step of every ray.
-    bool found = false;
-    for (int i = 0; i < g_max_steps; ++i) {
-        p += dp;
-        k += dk;
-        t += dt;
-        if (p.x * step_dir > end_x) break;
-        float d_next = 1.0 / max(k + 0.5 * dk, 1e-30);
-        vec2 s = permute ? p.yx : p;
-        if (!on_screen(s)) break;
-        if (hit_at(ivec2(s), min(d_prev, d_next), max(d_prev, d_next))) {
-            found = true;
-            break;
+    // would cost its loads at each step of every ray. For the same reason the steps test the
+    // depth alone (one load); where a step meets it, the surface's facing is checked, and a
+    // ray passing by a surface seen from behind goes on from that step: the hits of hit_at
+    // at every step, at half the loads.
+    bool found = false, left = false;
+    int i = 0;
+    float d_next = 0.0;
+    while (!found && !left && i < g_max_steps) {
+        for (; i < g_max_steps; ++i) {
+            p += dp;
+            k += dk;
+            t += dt;
+            d_next = 1.0 / max(k + 0.5 * dk, 1e-30);
+            vec2 s = permute ? p.yx : p;
+            left = p.x * step_dir > end_x || !on_screen(s);
+            if (left || meets_depth(ivec2(s), min(d_prev, d_next), max(d_prev, d_next))) break;
+            d_prev = d_next;
         }
+        if (left || i >= g_max_steps) break;
+        found = faces_ray(ivec2(permute ? p.yx : p));
         d_prev = d_next;
+        ++i;
     }
     if (!found) return false;
     // The span the hitting sample tested reaches half a step either side of it.
