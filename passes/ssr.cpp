@@ -173,21 +173,117 @@ UpsamplePush upsample_push(const Push& push) {
     return up;
 }
 
-void outputs_of(BuildContext& ctx, graph::ResourceId color, graph::ResourceId reflection) {
-    ctx.outputs["color"] = color;
-    ctx.outputs["reflection"] = reflection;
+// The node's images and what every pass of it reads, in the order plans show.
+struct Io {
+    graph::ResourceId color, depth, normal, out, refl;
+    graph::ResourceId material = graph::kNoResource; // the optional input
+    graph::ResourceId hiz = graph::kNoResource;      // method hiz's pyramid
+    uint32_t hiz_levels = 0;
+
+    // The inputs, then the pass's own uses, the material and (with_hiz) the pyramid.
+    std::vector<graph::Use> uses(std::vector<graph::Use> own, bool with_hiz) const {
+        std::vector<graph::Use> u = {{"color_img", color, graph::Usage::StorageRead},
+                                     {"depth_img", depth, graph::Usage::StorageRead},
+                                     {"normal_img", normal, graph::Usage::StorageRead}};
+        u.insert(u.end(), own.begin(), own.end());
+        if (material != graph::kNoResource)
+            u.push_back({"material_img", material, graph::Usage::StorageRead});
+        if (with_hiz && hiz != graph::kNoResource)
+            u.push_back({"hiz_img", hiz, graph::Usage::Sampled, 0, std::max(hiz_levels, 1u),
+                         graph::Filter::Nearest});
+        return u;
+    }
+    graph::Use out_color() const { return {"out_color", out, graph::Usage::StorageWrite}; }
+    graph::Use out_reflection() const {
+        return {"out_reflection", refl, graph::Usage::StorageWrite};
+    }
+    std::string material_define() const {
+        return material != graph::kNoResource ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0";
+    }
+};
+
+// resolution full: one pass, a ray per pixel and the composite.
+void build_full(BuildContext& ctx, const Io& io, const Push& push,
+                std::vector<std::string> defines) {
+    defines.push_back("HALF_RES=0");
+    ctx.compute("", {.shader = "ssr.comp",
+                     .defines = defines,
+                     .uses = io.uses({io.out_color(), io.out_reflection()}, true),
+                     .push = graph::push_bytes(push),
+                     .push_members = push_members(),
+                     .cover = io.out});
+}
+
+// resolution half, temporal off: the rays of the blocks' top-left pixels, then the
+// depth/normal-aware upsample and the composite.
+void build_upsampled(BuildContext& ctx, const Io& io, const Push& push,
+                     const std::vector<std::string>& defines, graph::ResourceId rays) {
+    ctx.compute("trace", {.shader = "ssr.comp",
+                          .defines = defines,
+                          .uses = io.uses({{"out_trace", rays, graph::Usage::StorageWrite}}, true),
+                          .push = graph::push_bytes(push),
+                          .push_members = push_members(),
+                          .cover = rays});
+    ctx.compute("", {.shader = "ssr_upsample.comp",
+                     .defines = {io.material_define()},
+                     .uses = io.uses({{"trace_img", rays, graph::Usage::StorageRead},
+                                      io.out_color(),
+                                      io.out_reflection()},
+                                     false),
+                     .push = graph::push_bytes(upsample_push(push)),
+                     .push_members = upsample_push_members(),
+                     .cover = io.out});
+}
+
+// resolution half, temporal auto/on: the rotating trace (with each ray's hit distance), then
+// the resolve into the history and the composite.
+void build_temporal(BuildContext& ctx, const Io& io, const Push& push,
+                    std::vector<std::string> defines, graph::ResourceId rays) {
+    require_frame_size(ctx, io.color, "the temporal history is the frame's size; use temporal off");
+    const std::vector<std::string> mode = ctx.defines_of({"temporal"});
+    const graph::ResourceId dist = ctx.image_like("ray_dist", io.color, graph::Format::R16F, 1, 2);
+    const graph::Use frame{"ag_frame", ctx.frame_constants(), graph::Usage::Uniform};
+    defines.insert(defines.end(), mode.begin(), mode.end());
+    ctx.compute("trace", {.shader = "ssr.comp",
+                          .defines = defines,
+                          .uses = io.uses({{"out_trace", rays, graph::Usage::StorageWrite},
+                                           {"out_dist", dist, graph::Usage::StorageWrite},
+                                           frame},
+                                          true),
+                          .push = graph::push_bytes(push),
+                          .push_members = push_members(),
+                          .cover = rays});
+    auto [hist_prev, hist_next] = ctx.history_image("history", graph::Format::RGBA16F);
+    auto [meta_prev, meta_next] = ctx.history_image("meta", graph::Format::RG16F);
+    std::vector<std::string> resolve_defines = mode;
+    resolve_defines.push_back(io.material_define());
+    ctx.compute("", {.shader = "ssr_temporal.comp",
+                     .defines = resolve_defines,
+                     .uses = io.uses({{"trace_img", rays, graph::Usage::StorageRead},
+                                      {"dist_img", dist, graph::Usage::StorageRead},
+                                      {"hist_prev", hist_prev, graph::Usage::StorageRead},
+                                      {"meta_prev", meta_prev, graph::Usage::StorageRead},
+                                      io.out_color(),
+                                      io.out_reflection(),
+                                      {"hist_next", hist_next, graph::Usage::StorageWrite},
+                                      {"meta_next", meta_next, graph::Usage::StorageWrite},
+                                      frame},
+                                     false),
+                     .push = graph::push_bytes(TemporalPush{upsample_push(push), kHistoryFrames}),
+                     .push_members = temporal_push_members(),
+                     .cover = io.out});
 }
 
 void build(BuildContext& ctx) {
     const Params& pr = ctx.params;
     Push push = trace_push(ctx);
-    const graph::ResourceId color = ctx.input("color");
-    const graph::ResourceId depth = ctx.input("depth");
-    const graph::ResourceId normal = ctx.input("normal");
-    const graph::ResourceId out = ctx.image_like("color", color);
-    const graph::ResourceId refl = ctx.image_like("reflection", color);
-    const auto material = ctx.inputs.find("material");
-    const bool has_material = material != ctx.inputs.end();
+    Io io;
+    io.color = ctx.input("color");
+    io.depth = ctx.input("depth");
+    io.normal = ctx.input("normal");
+    io.out = ctx.image_like("color", io.color);
+    io.refl = ctx.image_like("reflection", io.color);
+    if (const auto m = ctx.inputs.find("material"); m != ctx.inputs.end()) io.material = m->second;
     const bool half = pr.text("resolution") == "half";
     const std::string temporal = pr.text("temporal");
     if (!half && temporal == "on")
@@ -195,95 +291,25 @@ void build(BuildContext& ctx) {
                     "' (ssr): temporal on needs resolution half (at full resolution every pixel "
                     "traces its own ray each frame); use temporal auto or off, or resolution half");
     std::vector<std::string> defines = ctx.defines_of({"method"});
-    defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
-    const graph::ResourceId hiz =
-        pr.text("method") == "hiz" ? hiz_pyramid(ctx, depth, push) : graph::kNoResource;
+    defines.push_back(io.material_define());
+    if (pr.text("method") == "hiz") {
+        io.hiz = hiz_pyramid(ctx, io.depth, push);
+        io.hiz_levels = uint32_t(push.hiz_levels);
+    }
     defines.push_back(pr.boolean("hiz_max") ? "HIZ_MAX=1" : "HIZ_MAX=0");
-    // Every pass of the node reads the inputs; the uses keep the order plans show.
-    const std::vector<graph::Use> inputs = {{"color_img", color, graph::Usage::StorageRead},
-                                            {"depth_img", depth, graph::Usage::StorageRead},
-                                            {"normal_img", normal, graph::Usage::StorageRead}};
-    auto uses_of = [&](std::vector<graph::Use> own, bool with_hiz) {
-        std::vector<graph::Use> uses = inputs;
-        uses.insert(uses.end(), own.begin(), own.end());
-        if (has_material)
-            uses.push_back({"material_img", material->second, graph::Usage::StorageRead});
-        if (with_hiz && hiz != graph::kNoResource)
-            uses.push_back({"hiz_img", hiz, graph::Usage::Sampled, 0,
-                            std::max(uint32_t(push.hiz_levels), 1u), graph::Filter::Nearest});
-        return uses;
-    };
-    const graph::Use out_color{"out_color", out, graph::Usage::StorageWrite};
-    const graph::Use out_reflection{"out_reflection", refl, graph::Usage::StorageWrite};
-    if (!half) {
-        defines.push_back("HALF_RES=0");
-        ctx.compute("", {.shader = "ssr.comp",
-                         .defines = defines,
-                         .uses = uses_of({out_color, out_reflection}, true),
-                         .push = graph::push_bytes(push),
-                         .push_members = push_members(),
-                         .cover = out});
-        return outputs_of(ctx, out, refl);
+    if (!half)
+        build_full(ctx, io, push, defines);
+    else {
+        const graph::ResourceId rays =
+            ctx.image_like("rays", io.color, graph::Format::RGBA16F, 1, 2);
+        defines.push_back("HALF_RES=1");
+        if (temporal != "off")
+            build_temporal(ctx, io, push, defines, rays);
+        else
+            build_upsampled(ctx, io, push, defines, rays);
     }
-    // The rays at half resolution, then the depth/normal-aware upsample + composite (or,
-    // temporal, the resolve into the history).
-    const graph::ResourceId rays = ctx.image_like("rays", color, graph::Format::RGBA16F, 1, 2);
-    defines.push_back("HALF_RES=1");
-    if (temporal != "off") {
-        require_frame_size(ctx, color,
-                           "the temporal history is the frame's size; use temporal off");
-        const std::vector<std::string> mode = ctx.defines_of({"temporal"});
-        const graph::ResourceId dist = ctx.image_like("ray_dist", color, graph::Format::R16F, 1, 2);
-        const graph::Use frame{"ag_frame", ctx.frame_constants(), graph::Usage::Uniform};
-        std::vector<std::string> trace_defines = defines;
-        trace_defines.insert(trace_defines.end(), mode.begin(), mode.end());
-        ctx.compute("trace", {.shader = "ssr.comp",
-                              .defines = trace_defines,
-                              .uses = uses_of({{"out_trace", rays, graph::Usage::StorageWrite},
-                                               {"out_dist", dist, graph::Usage::StorageWrite},
-                                               frame},
-                                              true),
-                              .push = graph::push_bytes(push),
-                              .push_members = push_members(),
-                              .cover = rays});
-        auto [hist_prev, hist_next] = ctx.history_image("history", graph::Format::RGBA16F);
-        auto [meta_prev, meta_next] = ctx.history_image("meta", graph::Format::RG16F);
-        std::vector<std::string> resolve_defines = mode;
-        resolve_defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
-        ctx.compute("",
-                    {.shader = "ssr_temporal.comp",
-                     .defines = resolve_defines,
-                     .uses = uses_of({{"trace_img", rays, graph::Usage::StorageRead},
-                                      {"dist_img", dist, graph::Usage::StorageRead},
-                                      {"hist_prev", hist_prev, graph::Usage::StorageRead},
-                                      {"meta_prev", meta_prev, graph::Usage::StorageRead},
-                                      out_color,
-                                      out_reflection,
-                                      {"hist_next", hist_next, graph::Usage::StorageWrite},
-                                      {"meta_next", meta_next, graph::Usage::StorageWrite},
-                                      frame},
-                                     false),
-                     .push = graph::push_bytes(TemporalPush{upsample_push(push), kHistoryFrames}),
-                     .push_members = temporal_push_members(),
-                     .cover = out});
-        return outputs_of(ctx, out, refl);
-    }
-    ctx.compute("trace", {.shader = "ssr.comp",
-                          .defines = defines,
-                          .uses = uses_of({{"out_trace", rays, graph::Usage::StorageWrite}}, true),
-                          .push = graph::push_bytes(push),
-                          .push_members = push_members(),
-                          .cover = rays});
-    ctx.compute(
-        "",
-        {.shader = "ssr_upsample.comp",
-         .defines = {has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0"},
-         .uses = uses_of(
-             {{"trace_img", rays, graph::Usage::StorageRead}, out_color, out_reflection}, false),
-         .push = graph::push_bytes(upsample_push(push)),
-         .push_members = upsample_push_members(),
-         .cover = out});
-    outputs_of(ctx, out, refl);
+    ctx.outputs["color"] = io.out;
+    ctx.outputs["reflection"] = io.refl;
 }
 
 } // namespace
