@@ -202,6 +202,12 @@ struct Io {
     }
 };
 
+// resolution half: the rays (rgb radiance, confidence) and their source pixels' depth and
+// normal.
+struct Rays {
+    graph::ResourceId trace, src;
+};
+
 // resolution full: one pass, a ray per pixel and the composite.
 void build_full(BuildContext& ctx, const Io& io, const Push& push,
                 std::vector<std::string> defines) {
@@ -217,16 +223,19 @@ void build_full(BuildContext& ctx, const Io& io, const Push& push,
 // resolution half, temporal off: the rays of the blocks' top-left pixels, then the
 // depth/normal-aware upsample and the composite.
 void build_upsampled(BuildContext& ctx, const Io& io, const Push& push,
-                     const std::vector<std::string>& defines, graph::ResourceId rays) {
+                     const std::vector<std::string>& defines, const Rays& rays) {
     ctx.compute("trace", {.shader = "ssr.comp",
                           .defines = defines,
-                          .uses = io.uses({{"out_trace", rays, graph::Usage::StorageWrite}}, true),
+                          .uses = io.uses({{"out_trace", rays.trace, graph::Usage::StorageWrite},
+                                           {"out_src", rays.src, graph::Usage::StorageWrite}},
+                                          true),
                           .push = graph::push_bytes(push),
                           .push_members = push_members(),
-                          .cover = rays});
+                          .cover = rays.trace});
     ctx.compute("", {.shader = "ssr_upsample.comp",
                      .defines = {io.material_define()},
-                     .uses = io.uses({{"trace_img", rays, graph::Usage::StorageRead},
+                     .uses = io.uses({{"trace_img", rays.trace, graph::Usage::StorageRead},
+                                      {"src_img", rays.src, graph::Usage::StorageRead},
                                       io.out_color(),
                                       io.out_reflection()},
                                      false),
@@ -238,7 +247,7 @@ void build_upsampled(BuildContext& ctx, const Io& io, const Push& push,
 // resolution half, temporal auto/on: the rotating trace (with each ray's hit distance), then
 // the resolve into the history and the composite.
 void build_temporal(BuildContext& ctx, const Io& io, const Push& push,
-                    std::vector<std::string> defines, graph::ResourceId rays) {
+                    std::vector<std::string> defines, const Rays& rays) {
     require_frame_size(ctx, io.color, "the temporal history is the frame's size; use temporal off");
     const std::vector<std::string> mode = ctx.defines_of({"temporal"});
     const graph::ResourceId dist = ctx.image_like("ray_dist", io.color, graph::Format::R16F, 1, 2);
@@ -246,20 +255,22 @@ void build_temporal(BuildContext& ctx, const Io& io, const Push& push,
     defines.insert(defines.end(), mode.begin(), mode.end());
     ctx.compute("trace", {.shader = "ssr.comp",
                           .defines = defines,
-                          .uses = io.uses({{"out_trace", rays, graph::Usage::StorageWrite},
+                          .uses = io.uses({{"out_trace", rays.trace, graph::Usage::StorageWrite},
+                                           {"out_src", rays.src, graph::Usage::StorageWrite},
                                            {"out_dist", dist, graph::Usage::StorageWrite},
                                            frame},
                                           true),
                           .push = graph::push_bytes(push),
                           .push_members = push_members(),
-                          .cover = rays});
+                          .cover = rays.trace});
     auto [hist_prev, hist_next] = ctx.history_image("history", graph::Format::RGBA16F);
     auto [meta_prev, meta_next] = ctx.history_image("meta", graph::Format::RG16F);
     std::vector<std::string> resolve_defines = mode;
     resolve_defines.push_back(io.material_define());
     ctx.compute("", {.shader = "ssr_temporal.comp",
                      .defines = resolve_defines,
-                     .uses = io.uses({{"trace_img", rays, graph::Usage::StorageRead},
+                     .uses = io.uses({{"trace_img", rays.trace, graph::Usage::StorageRead},
+                                      {"src_img", rays.src, graph::Usage::StorageRead},
                                       {"dist_img", dist, graph::Usage::StorageRead},
                                       {"hist_prev", hist_prev, graph::Usage::StorageRead},
                                       {"meta_prev", meta_prev, graph::Usage::StorageRead},
@@ -300,8 +311,10 @@ void build(BuildContext& ctx) {
     if (!half)
         build_full(ctx, io, push, defines);
     else {
-        const graph::ResourceId rays =
-            ctx.image_like("rays", io.color, graph::Format::RGBA16F, 1, 2);
+        // ray_src RGBA32F: the sources' depth and normal exactly as the full-resolution
+        // images hold them, so the upsample weighs the rays as it did reading those.
+        const Rays rays{ctx.image_like("rays", io.color, graph::Format::RGBA16F, 1, 2),
+                        ctx.image_like("ray_src", io.color, graph::Format::RGBA32F, 1, 2)};
         defines.push_back("HALF_RES=1");
         if (temporal != "off")
             build_temporal(ctx, io, push, defines, rays);

@@ -36,6 +36,10 @@ layout(binding = 1, AG_FMT_depth_img) uniform readonly image2D depth_img;
 layout(binding = 2, AG_FMT_normal_img) uniform readonly image2D normal_img;
 #if HALF_RES
 layout(binding = 3, AG_FMT_out_trace) uniform writeonly image2D out_trace;
+// Each ray's source pixel: its depth and normal (xyz) as loaded, for the upsample, which
+// reads them here rather than at the source in the full-resolution images (one load a ray,
+// not two).
+layout(binding = 9, AG_FMT_out_src) uniform writeonly image2D out_src;
 #else
 layout(binding = 3, AG_FMT_out_color) uniform writeonly image2D out_color;
 layout(binding = 4, AG_FMT_out_reflection) uniform writeonly image2D out_reflection;
@@ -391,6 +395,9 @@ void main() {
     float depth = imageLoad(depth_img, q).r;
     vec3 n = imageLoad(normal_img, q).xyz;
     float nl = length(n);
+#if HALF_RES
+    vec4 src_geo = vec4(depth, n); // as loaded (n is normalized below)
+#endif
 #if HAS_MATERIAL
     float rough = imageLoad(material_img, q).r;
 #else
@@ -434,6 +441,7 @@ void main() {
 #if HALF_RES
     refl = vec4(ag_sanitize(refl.rgb), isnan(refl.a) ? 0.0 : refl.a);
     imageStore(out_trace, qh, refl);
+    imageStore(out_src, qh, src_geo);
 #if TEMPORAL
     imageStore(out_dist, qh, vec4(isnan(dist) ? 0.0 : clamp(dist, 0.0, AG_HALF_MAX)));
 #endif

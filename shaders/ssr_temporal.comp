@@ -45,6 +45,7 @@ layout(binding = 8, AG_FMT_hist_prev) uniform readonly image2D hist_prev;
 layout(binding = 10, AG_FMT_hist_next) uniform writeonly image2D hist_next;
 layout(binding = 11, AG_FMT_meta_prev) uniform readonly image2D meta_prev;
 layout(binding = 12, AG_FMT_meta_next) uniform writeonly image2D meta_next;
+layout(binding = 13, AG_FMT_src_img) uniform readonly image2D src_img;
 layout(push_constant) uniform Push {
     vec2 tan_half;
     vec2 size;

@@ -17,6 +17,7 @@ layout(binding = 5, AG_FMT_out_reflection) uniform writeonly image2D out_reflect
 #if HAS_MATERIAL
 layout(binding = 6, AG_FMT_material_img) uniform readonly image2D material_img;
 #endif
+layout(binding = 7, AG_FMT_src_img) uniform readonly image2D src_img;
 layout(push_constant) uniform Push {
     vec2 tan_half;
     vec2 size;

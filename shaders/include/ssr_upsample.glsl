@@ -9,7 +9,8 @@
 // frame's rotation for the temporal one), so that pixel gets exactly its own ray.
 // The idea is the usual half-resolution resolve (e.g. Stachowiak, "Stochastic Screen-Space
 // Reflections", SIGGRAPH 2015), written for this node's single mirror ray.
-// The including shader declares depth_img, normal_img, trace_img (and, with SSR_DIST,
+// The including shader declares trace_img, src_img (each ray's source depth and normal, from
+// the trace) (and, with SSR_DIST,
 // dist_img: each ray's hit distance) and the push block pc (tan_half, size, plane_tol).
 #ifndef AG_SSR_UPSAMPLE_GLSL
 #define AG_SSR_UPSAMPLE_GLSL
@@ -40,8 +41,9 @@ SsrEstimate ssr_upsample(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2
         ivec2 j = clamp(base + o, ivec2(0), half_size - 1);
         ivec2 src = min(2 * j + rot, size - 1);
         vec4 t = imageLoad(trace_img, j);
-        float ds = imageLoad(depth_img, src).r;
-        vec3 ns = imageLoad(normal_img, src).xyz;
+        vec4 geo = imageLoad(src_img, j); // the source's depth and normal, as the trace read them
+        float ds = geo.x;
+        vec3 ns = geo.yzw;
         vec3 ps = ag_view_position(vec2(src) + 0.5, ds, pc.tan_half, pc.size);
         float plane = abs(dot(ps - p, n)) / (pc.plane_tol * depth);
         float wg = max(1.0 - plane, 0.0) * pow(max(dot(ns, n), 0.0), 4.0);
