@@ -389,16 +389,17 @@ NodeType ssr_node() {
                "full: one ray per pixel; half: one ray per 2x2 block (from its top-left pixel), "
                "brought back to full resolution by a depth/normal-aware upsample that never "
                "blends rays from another surface (about a quarter of the rays' cost)"),
-        choice("temporal", "auto", {{"auto", "TEMPORAL=1"}, {"on", "TEMPORAL=2"}, {"off", ""}},
-               "resolution half: auto (default): the full single-frame path whenever the "
-               "history is not valid (a still `afterglow run`, the first frame, the frame after "
-               "a cut or resize), the cheaper temporal path once it is: each frame traces from "
-               "another pixel of each 2x2 block ((0,0), (1,1), (1,0), (0,1)) with "
-               "temporal_max_steps steps, and each pixel's own rays accumulate in a history "
-               "reprojected by the reflected point, so a still camera has a ray per pixel after "
-               "4 frames; on: the temporal path always (noisy on a first frame); off: the "
-               "single-frame path every frame. resolution full: auto and off trace every pixel, "
-               "on is an error"),
+        choice("temporal", "off", {{"auto", "TEMPORAL=1"}, {"on", "TEMPORAL=2"}, {"off", ""}},
+               "resolution half: off (default): the single-frame path every frame; auto: the "
+               "single-frame path whenever the history is not valid (a still `afterglow run`, "
+               "the first frame, the frame after a cut or resize), the temporal path once it "
+               "is: each frame traces from another pixel of each 2x2 block ((0,0), (1,1), (1,0), "
+               "(0,1)) with temporal_max_steps steps, and each pixel's own rays accumulate in a "
+               "history reprojected by the reflected point, so a still camera has a ray per "
+               "pixel after 4 frames; on: the temporal path always (noisy on a first frame). "
+               "off is the default because on llvmpipe the temporal path costs as much as "
+               "resolution full, whose errors are lower (docs/performance.md). resolution "
+               "full: auto and off trace every pixel, on is an error"),
         integer("temporal_max_steps", 32, {0, 4096}, "",
                 "the temporal path's max_steps (its stride stretched to the same reach, each "
                 "ray's steps offset by a per-frame amount); 0: max_steps"),

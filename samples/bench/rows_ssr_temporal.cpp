@@ -23,18 +23,18 @@ struct Setting {
     const char* params;
 };
 
-// The settings compared, the shipped default first after today's.
+// The settings compared, the shipped default (the single-frame path) first.
 const Setting kSettings[] = {
-    {"dda, temporal off (the single-frame path)", R"({"temporal": "off"})"},
-    {"dda, temporal auto (default: 32 steps)", "{}"},
-    {"dda, temporal auto, 16 steps", R"({"temporal_max_steps": 16})"},
-    {"dda, temporal auto, 24 steps", R"({"temporal_max_steps": 24})"},
-    {"dda, temporal auto, 64 steps", R"({"temporal_max_steps": 64})"},
+    {"dda, temporal off (default: the single-frame path)", "{}"},
+    {"dda, temporal auto (32 steps)", R"({"temporal": "auto"})"},
+    {"dda, temporal auto, 16 steps", R"({"temporal": "auto", "temporal_max_steps": 16})"},
+    {"dda, temporal auto, 24 steps", R"({"temporal": "auto", "temporal_max_steps": 24})"},
+    {"dda, temporal auto, 64 steps", R"({"temporal": "auto", "temporal_max_steps": 64})"},
     {"dda, resolution full (where temporal converges on a still camera)",
      R"({"resolution": "full"})"},
     {"hiz min only, temporal off", R"({"method": "hiz", "hiz_max": false, "temporal": "off"})"},
     {"hiz min/max, temporal off", R"({"method": "hiz", "temporal": "off"})"},
-    {"hiz min/max, temporal auto", R"({"method": "hiz"})"},
+    {"hiz min/max, temporal auto", R"({"method": "hiz", "temporal": "auto"})"},
 };
 
 double median_of(std::vector<double> v) {
@@ -92,7 +92,7 @@ void ssr_temporal_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_
     // A moving camera costs the temporal resolve its upsample everywhere (the reprojection
     // needs each pixel's hit distance): its cost beside the still camera's.
     add("dda, temporal off, camera moving", kSettings[0].params, true);
-    add("dda, temporal auto (default), camera moving", kSettings[1].params, true);
+    add("dda, temporal auto, camera moving", kSettings[1].params, true);
     const std::vector<scene::Mat4> poses = st::strafe(s, size_t(runs) + 1, 0.04f);
     auto frame = [&](const Timed& t, int r) {
         FrameInputs fi;

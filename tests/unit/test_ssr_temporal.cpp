@@ -21,6 +21,9 @@ namespace {
 
 class SsrTemporal : public test::VulkanTest {};
 
+// The temporal path (temporal off is the default).
+constexpr const char* kAuto = R"({"temporal": "auto"})";
+
 void print(const char* what, size_t frame, const test::SsrScore& s) {
     std::printf("%-28s frame %zu: truth hits %zu, misses %.4f, false hits %.4f, rmse %.4f, "
                 "on-screen found %.4f, off %.4f\n",
@@ -62,7 +65,7 @@ TEST_F(SsrTemporal, StillCameraAfterFourFramesIsNoWorseThanOneSingleFrame) {
         const std::vector<st::Frame> frames =
             st::trace_path(c.scene, st::still(c.scene, 4), c.w, c.h);
         const auto off = st::run(*ctx, *shaders, frames, R"({"temporal": "off"})");
-        const auto aut = st::run(*ctx, *shaders, frames, "{}");
+        const auto aut = st::run(*ctx, *shaders, frames, kAuto);
         for (size_t i = 0; i < frames.size(); ++i) {
             print((std::string(c.name) + " off").c_str(), i + 1, off[i].all);
             print((std::string(c.name) + " auto").c_str(), i + 1, aut[i].all);
@@ -78,6 +81,30 @@ TEST_F(SsrTemporal, StillCameraAfterFourFramesIsNoWorseThanOneSingleFrame) {
         EXPECT_LE(st::misses(a), st::misses(o) + 0.01);
         // Each frame of the 4 traced its own pixels: the errors fall from frame 1 to 4.
         EXPECT_LT(a.off_share(), aut[0].all.off_share());
+    }
+}
+
+// Why temporal is not the default: on llvmpipe its steady frame costs what resolution full
+// costs (docs/performance.md, the bench), and one full-resolution frame is at least as close
+// to the truth as 4 still temporal frames, which converge to it (each pixel's own ray on
+// fewer steps). Measured at these sizes, full / temporal after 4: demo rmse 0.272 / 0.375,
+// misses 0.273 / 0.290, false hits 0.033 / 0.035 per true hit; mirror floor 0.104 / 0.117,
+// 0.144 / 0.150, 0.0057 / 0.0069. Asserted without slack: each measure of full is at most
+// temporal's (the smallest margin, the mirror floor's misses, is 4 %).
+TEST_F(SsrTemporal, OneFullResolutionFrameIsNoWorseThanFourTemporalFrames) {
+    for (const Case& c : cases()) {
+        SCOPED_TRACE(c.name);
+        const std::vector<st::Frame> frames =
+            st::trace_path(c.scene, st::still(c.scene, 4), c.w, c.h);
+        const auto full = st::run(*ctx, *shaders, {frames[0]}, R"({"resolution": "full"})");
+        const auto aut = st::run(*ctx, *shaders, frames, kAuto);
+        const test::SsrScore &f = full[0].all, &a = aut[3].all;
+        print((std::string(c.name) + " full").c_str(), 1, f);
+        print((std::string(c.name) + " auto").c_str(), 4, a);
+        ASSERT_GT(f.truth_hits, 1000u);
+        EXPECT_LE(f.rmse, a.rmse);
+        EXPECT_LE(st::misses(f), st::misses(a));
+        EXPECT_LE(st::false_share(f), st::false_share(a));
     }
 }
 
@@ -110,7 +137,7 @@ TEST_F(SsrTemporal, MovingCameraIsNoWorseThanTheSingleFrame) {
         const std::vector<st::Frame> frames =
             st::trace_path(c.scene, st::strafe(c.scene, 8, step_m), c.w, c.h);
         const auto off = st::run(*ctx, *shaders, frames, R"({"temporal": "off"})");
-        const auto aut = st::run(*ctx, *shaders, frames, "{}");
+        const auto aut = st::run(*ctx, *shaders, frames, kAuto);
         struct Mean {
             double found = 0, fals = 0, off = 0, rmse = 0, miss = 0, dis_miss = 0;
             size_t dis_hits = 0;
@@ -165,7 +192,7 @@ TEST_F(SsrTemporal, ACutResetsTheHistory) {
     Pipeline fresh(*ctx, *shaders, config::parse(st::graph(R"({"temporal": "off"})"), "t"),
                    in.info);
     fresh.run(frame(fb[0]));
-    Pipeline p(*ctx, *shaders, config::parse(st::graph("{}"), "t"), in.info);
+    Pipeline p(*ctx, *shaders, config::parse(st::graph(kAuto), "t"), in.info);
     for (const st::Frame& f : fa)
         p.run(frame(f));
     ASSERT_EQ(p.resize(w, h), "");
@@ -187,7 +214,7 @@ TEST_F(SsrTemporal, ACutWithinASequenceKeepsNoHistory) {
     std::vector<st::Frame> frames = st::trace_path(a, st::still(b, 4), w, h);
     std::vector<st::Frame> cut = st::trace_path(b, st::still(b, 1), w, h);
     frames.push_back(std::move(cut[0]));
-    const auto seq = st::run(*ctx, *shaders, frames, "{}");
+    const auto seq = st::run(*ctx, *shaders, frames, kAuto);
     const auto single = st::run(*ctx, *shaders, {frames.back()}, R"({"temporal": "off"})");
     const test::SsrScore &s = seq.back().all, &o = single[0].all;
     print("after the cut", 5, s);
@@ -199,7 +226,7 @@ TEST_F(SsrTemporal, ACutWithinASequenceKeepsNoHistory) {
 }
 
 // temporal on at resolution full is refused with a message naming it; auto and off trace
-// every pixel there and keep no history.
+// every pixel there and keep no history; the default (off) keeps none either.
 TEST_F(SsrTemporal, TemporalOnNeedsHalfResolution) {
     const scene::Scene s = test::mirror_floor_scene();
     config::SceneInfo info;
@@ -216,12 +243,13 @@ TEST_F(SsrTemporal, TemporalOnNeedsHalfResolution) {
         EXPECT_EQ(e.kind(), ErrorKind::Config);
         EXPECT_NE(std::string(e.what()).find("temporal"), std::string::npos) << e.what();
     }
-    for (const char* params : {R"({"resolution": "full"})", R"({"temporal": "off"})"}) {
+    for (const char* params : {"{}", R"({"resolution": "full"})", R"({"temporal": "off"})"}) {
         const config::BuiltGraph built =
             config::build_graph(config::parse(st::graph(params), "t"), info);
         EXPECT_EQ(built.graph.find_resource("fx.history.prev"), graph::kNoResource) << params;
     }
-    const config::BuiltGraph built = config::build_graph(config::parse(st::graph("{}"), "t"), info);
+    const config::BuiltGraph built =
+        config::build_graph(config::parse(st::graph(kAuto), "t"), info);
     EXPECT_NE(built.graph.find_resource("fx.history.prev"), graph::kNoResource);
 }
 
@@ -248,8 +276,8 @@ TEST_F(SsrTemporal, NonFiniteInputsNeverPoisonTheHistory) {
             if (x % 7 == 0) dirty[2].normal->at(x, y)[y % 3] = v;
         }
     const std::vector<st::Frame> still = st::trace_path(s, st::still(s, 9), w, h);
-    const auto a = st::run(*ctx, *shaders, still, "{}", &clean);
-    const auto b = st::run(*ctx, *shaders, still, "{}", &dirty);
+    const auto a = st::run(*ctx, *shaders, still, kAuto, &clean);
+    const auto b = st::run(*ctx, *shaders, still, kAuto, &dirty);
     for (size_t i = 0; i < b.size(); ++i) {
         SCOPED_TRACE(i);
         EXPECT_TRUE(b[i].all.finite);
