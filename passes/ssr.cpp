@@ -128,29 +128,25 @@ Push trace_push(const BuildContext& ctx) {
 }
 
 // hiz: the min-depth pyramid, one compiler-scheduled pass per level (no barriers here); mip
-// m holds the nearest depth over 2^(m+1) px cells (with hiz_max also the farthest). Sets
-// push.hiz_levels.
+// m holds the nearest depth over 2^(m+1) px cells. Sets push.hiz_levels.
 graph::ResourceId hiz_pyramid(BuildContext& ctx, graph::ResourceId depth, Push& push) {
-    // hiz_max: RGBA32F, .r the nearest and .g the farthest depth (one fetch gives both).
-    const bool with_max = ctx.params.boolean("hiz_max");
     graph::ImageDesc desc;
-    desc.format = with_max ? graph::Format::RGBA32F : graph::Format::R32F;
+    desc.format = graph::Format::R32F;
     desc.size = graph::SizeSpec::like(depth, 1, 2);
     const uint32_t levels = std::min(uint32_t(ctx.params.integer("hiz_levels")),
                                      graph::full_mip_count(graph::scaled(ctx.extent(depth), 1, 2)));
     desc.mips = std::max(levels, 1u); // the shader binds the image even without levels
     const graph::ResourceId hiz = ctx.graph.create_image(ctx.id + ".hiz", desc);
     push.hiz_levels = int32_t(levels);
-    const std::string maxz = with_max ? "MAXZ=1" : "MAXZ=0";
     ctx.compute("hiz0", {.shader = "ssr_hiz.comp",
-                         .defines = {"LEVEL0=1", maxz},
+                         .defines = {"LEVEL0=1"},
                          .uses = {{"src", depth, graph::Usage::StorageRead},
                                   {"dst", hiz, graph::Usage::StorageWrite, 0, 1}},
                          .cover = hiz});
     for (uint32_t m = 1; m < desc.mips; ++m) {
         graph::Pass down;
         down.shader = "ssr_hiz.comp";
-        down.defines = {"LEVEL0=0", maxz};
+        down.defines = {"LEVEL0=0"};
         down.uses = {{"src", hiz, graph::Usage::StorageRead, m - 1, 1},
                      {"dst", hiz, graph::Usage::StorageWrite, m, 1}};
         down.dispatch.cover = hiz;
@@ -306,8 +302,8 @@ void build(BuildContext& ctx) {
     if (pr.text("method") == "hiz") {
         io.hiz = hiz_pyramid(ctx, io.depth, push);
         io.hiz_levels = uint32_t(push.hiz_levels);
+        defines.push_back("HIZ_LEVELS=" + std::to_string(push.hiz_levels));
     }
-    defines.push_back(pr.boolean("hiz_max") ? "HIZ_MAX=1" : "HIZ_MAX=0");
     if (!half)
         build_full(ctx, io, push, defines);
     else {
@@ -336,7 +332,7 @@ NodeType ssr_node() {
         "buffer; the colour where it meets the depth buffer is the reflected radiance. linear: "
         "the lecture's march in equal view-space steps; dda: McGuire & Mara 2014, a "
         "perspective-correct DDA in screen space; hiz: Uludag 2014, a walk through a depth "
-        "pyramid (min/max with hiz_max). With temporal auto/on (resolution half) the traced pixel "
+        "pyramid. With temporal auto/on (resolution half) the traced pixel "
         "of each 2x2 block rotates over frames and each pixel's rays accumulate in a history "
         "reprojected by the reflected point. Hits fade near the image border, "
         "near max_distance_m and with roughness. The colour output is an artistic composite: "
@@ -380,11 +376,6 @@ NodeType ssr_node() {
         integer("hiz_levels", 7, {0, 12}, "",
                 "method hiz: pyramid levels (cells of 2, 4, ... 2^hiz_levels px; at most what "
                 "the image size allows); 0: no pyramid, every pixel along the ray is tested"),
-        flag("hiz_max", true,
-             "method hiz: the pyramid also holds each cell's farthest depth, so a cell the ray "
-             "passes "
-             "wholly behind (by more than thickness_m) is skipped like one it passes in front "
-             "of; off: min only, every pixel behind a surface is walked"),
         choice("resolution", "half", {{"full", ""}, {"half", ""}},
                "full: one ray per pixel; half: one ray per 2x2 block (from its top-left pixel), "
                "brought back to full resolution by a depth/normal-aware upsample that never "

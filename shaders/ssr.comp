@@ -13,9 +13,8 @@
 //             level coarser; otherwise the ray advances to that depth and goes one level
 //             finer. At the finest level (the depth buffer) each pixel the ray crosses is
 //             tested exactly, so no stride can step over a thin object; max_steps bounds the
-//             cells visited. HIZ_MAX: the pyramid also holds each cell's farthest depth (.g),
-//             and a cell the ray crosses wholly behind it by more than thickness_m is skipped
-//             too (a ray passing behind an object, or under a floor seen at a grazing angle).
+//             cells visited. (A min/max pyramid, skipping cells a ray passes wholly behind,
+//             found the same hits at the same cost on llvmpipe: docs/performance.md.)
 // A hit needs the ray's depth span over a step to overlap [scene depth, scene depth +
 // thickness_m] at a non-sky pixel whose surface faces the ray. With stride > 1 the step
 // that hit is refined by bisection. The hit pixel's colour is the reflected radiance; its
@@ -48,9 +47,9 @@ layout(binding = 4, AG_FMT_out_reflection) uniform writeonly image2D out_reflect
 layout(binding = 5, AG_FMT_material_img) uniform readonly image2D material_img;
 #endif
 #if MARCHER == 2
-layout(binding = 6) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells (HIZ_MAX: .g max)
-#ifndef HIZ_MAX
-#define HIZ_MAX 0
+layout(binding = 6) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells
+#ifndef HIZ_LEVELS
+#define HIZ_LEVELS 12
 #endif
 #endif
 // TEMPORAL (resolution half only; passes/ssr.cpp): 1 = auto, the temporal path once the
@@ -117,25 +116,20 @@ bool behind(ivec2 q, float b) {
 // Each level is a branch with a constant lod: lavapipe takes a texel fetch's lod from one
 // lane of each group of four (measured: per-lane lods read wrong mips), so the lod must be
 // uniform where the fetch runs.
-// .x the nearest depth of the cell, .y (HIZ_MAX) the farthest.
-vec2 hiz_fetch(ivec2 c, const int l) {
-    return texelFetch(hiz_img, clamp(c, ivec2(0), max(textureSize(hiz_img, l) - 1, 0)), l).rg;
+// The nearest depth of the cell.
+float hiz_fetch(ivec2 c, const int l) {
+    return texelFetch(hiz_img, clamp(c, ivec2(0), max(textureSize(hiz_img, l) - 1, 0)), l).r;
 }
-vec2 hiz_load(ivec2 c, int level) {
-    switch (level) {
-    case 0: return hiz_fetch(c, 0);
-    case 1: return hiz_fetch(c, 1);
-    case 2: return hiz_fetch(c, 2);
-    case 3: return hiz_fetch(c, 3);
-    case 4: return hiz_fetch(c, 4);
-    case 5: return hiz_fetch(c, 5);
-    case 6: return hiz_fetch(c, 6);
-    case 7: return hiz_fetch(c, 7);
-    case 8: return hiz_fetch(c, 8);
-    case 9: return hiz_fetch(c, 9);
-    case 10: return hiz_fetch(c, 10);
-    default: return hiz_fetch(c, 11);
-    }
+// Only the levels the pyramid has (HIZ_LEVELS, passes/ssr.cpp): on llvmpipe every level's
+// fetch runs for all lanes, whichever level a lane is at.
+float hiz_load(ivec2 c, int level) {
+    float z = hiz_fetch(c, 0);
+#define AG_HIZ_LEVEL(l) if (HIZ_LEVELS > l && level == l) z = hiz_fetch(c, l);
+    AG_HIZ_LEVEL(1) AG_HIZ_LEVEL(2) AG_HIZ_LEVEL(3) AG_HIZ_LEVEL(4) AG_HIZ_LEVEL(5)
+    AG_HIZ_LEVEL(6) AG_HIZ_LEVEL(7) AG_HIZ_LEVEL(8) AG_HIZ_LEVEL(9) AG_HIZ_LEVEL(10)
+    AG_HIZ_LEVEL(11)
+#undef AG_HIZ_LEVEL
+    return z;
 }
 #endif
 
@@ -228,28 +222,21 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
         float t_exit = min(min(edge.x, edge.y), 1.0);
         float k_in = k0 + dk * t, k_out = k0 + dk * t_exit;
         float d_in = 1.0 / k_in, d_out = 1.0 / k_out;
-        float zmin, zmax = -1e30;
+        float zmin;
         ivec2 pix = clamp(ivec2(cell), ivec2(0), g_size - 1);
         if (level < 0) {
             float d = imageLoad(depth_img, pix).r;
             zmin = ag_is_sky(d) ? 1e30 : d;
         } else {
-            vec2 z = hiz_load(ivec2(cell), level);
-            zmin = z.x;
-#if HIZ_MAX
-            zmax = z.y;
-#endif
+            zmin = hiz_load(ivec2(cell), level);
         }
-        // HIZ_MAX: wholly behind the cell's farthest surface by more than the thickness, the
-        // ray can hit nothing in it either (hit_at's test) and skips it the same way.
-        bool behind_all =
-            HIZ_MAX != 0 && level >= 0 && min(d_in, d_out) > zmax + pc.thickness_m;
-        if (max(d_in, d_out) < zmin || behind_all) {
+        if (max(d_in, d_out) < zmin) {
             // Wholly in front of the cell's nearest surface: skip it, look coarser.
             t = t_exit + eps;
             level = min(level + 1, pc.hiz_levels - 1);
         } else if (level < 0) {
-            if (hit_at(pix, min(d_in, d_out), max(d_in, d_out))) {
+            // hit_at's test on the depth already loaded (the ray is not wholly in front).
+            if (min(d_in, d_out) <= zmin + pc.thickness_m && faces_ray(pix)) {
                 float th = 0.5 * (t + t_exit);
                 hit = s0 + delta * th;
                 float dist = abs(g_dir.z) > 1e-3 ? (-1.0 / (k0 + dk * th) - origin.z) / g_dir.z

@@ -5,18 +5,12 @@
 // a row or column also takes 2i + 2 when the level below has an odd size (mip sizes round
 // down), so every texel below is covered by exactly the texel its index clamps to.
 // The compiler orders the levels and places the barriers between them.
-// MAXZ: the pyramid is RGBA32F with the farthest depth of the same cells in .g (the sky as
-// -inf there, farther than nothing), so the walk can also skip cells a ray passes wholly
-// behind; one texel holds both, so the walk's fetches do not double.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "view.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_src) uniform readonly image2D src;
 layout(binding = 1, AG_FMT_dst) uniform writeonly image2D dst;
-#ifndef MAXZ
-#define MAXZ 0
-#endif
 
 const float AG_HIZ_SKY = 1e30; // nearer than nothing: a sky-only cell never stops a ray
 
@@ -28,16 +22,6 @@ float load(ivec2 p) {
     return d;
 #endif
 }
-#if MAXZ
-float load_max(ivec2 p) {
-#if LEVEL0
-    float d = imageLoad(src, p).r;
-    return ag_is_sky(d) ? -AG_HIZ_SKY : d;
-#else
-    return imageLoad(src, p).g;
-#endif
-}
-#endif
 
 void main() {
     ivec2 q = ivec2(gl_GlobalInvocationID.xy);
@@ -49,12 +33,5 @@ void main() {
     float m = AG_HIZ_SKY;
     for (int y = 2 * q.y; y <= last.y; ++y)
         for (int x = 2 * q.x; x <= last.x; ++x) m = min(m, load(ivec2(x, y)));
-#if MAXZ
-    float mx = -AG_HIZ_SKY;
-    for (int y = 2 * q.y; y <= last.y; ++y)
-        for (int x = 2 * q.x; x <= last.x; ++x) mx = max(mx, load_max(ivec2(x, y)));
-    imageStore(dst, q, vec4(m, mx, 0.0, 0.0));
-#else
     imageStore(dst, q, vec4(m));
-#endif
 }

@@ -1,7 +1,7 @@
 // The temporal ssr section of afterglow-bench (--ssr-temporal: speed at --size, errors at
 // --scene-size): the ssr node's cost per steady frame in copies (its trace and its
-// upsample/resolve apart) on the demo scene's G-buffer, single-frame against temporal and the
-// Hi-Z pyramid min-only against min/max; and its errors against the ray-traced mirror
+// upsample/resolve apart) on the demo scene's G-buffer, single-frame against temporal and
+// against the Hi-Z walk; and its errors against the ray-traced mirror
 // reflection (tests/support/ssr_temporal_measures.h, what tests/unit/test_ssr_temporal.cpp
 // asserts on) after 1 and 4 frames of a still camera and along a moving camera, with the
 // disoccluded pixels apart. docs/performance.md quotes its output.
@@ -32,9 +32,8 @@ const Setting kSettings[] = {
     {"dda, temporal auto, 64 steps", R"({"temporal": "auto", "temporal_max_steps": 64})"},
     {"dda, resolution full (where temporal converges on a still camera)",
      R"({"resolution": "full"})"},
-    {"hiz min only, temporal off", R"({"method": "hiz", "hiz_max": false, "temporal": "off"})"},
-    {"hiz min/max, temporal off", R"({"method": "hiz", "temporal": "off"})"},
-    {"hiz min/max, temporal auto", R"({"method": "hiz", "temporal": "auto"})"},
+    {"hiz, temporal off", R"({"method": "hiz"})"},
+    {"hiz, temporal auto", R"({"method": "hiz", "temporal": "auto"})"},
 };
 
 double median_of(std::vector<double> v) {

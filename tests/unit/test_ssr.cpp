@@ -2,9 +2,9 @@
 // ray-traced mirror reflection (render_reflection) of the demo scene and a mirror-floor
 // scene, plus the hard cases (sky, rays toward the camera / parallel to the screen /
 // grazing / leaving it, backward normals, tiny sizes, missing normals, optional bypass).
+#include "engine/base/error.h"
 #include "engine/config/builder.h"
 #include "engine/config/config.h"
-#include "engine/base/error.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/executor.h"
 #include "engine/pipeline.h"
@@ -238,11 +238,6 @@ TEST_F(Ssr, AgreesWithTheRayTracedMirrorReflection) {
         const test::SsrScore h0 =
             score(R"({"resolution": "full", "method": "hiz", "hiz_levels": 0, "max_steps": 4096})");
         EXPECT_NEAR(h.visible_hit_rate(), h0.visible_hit_rate(), 0.01);
-        // The max pyramid only skips cells no hit can be in: min-only finds the same.
-        const test::SsrScore hm =
-            score(R"({"resolution": "full", "method": "hiz", "hiz_max": false})");
-        EXPECT_NEAR(h.visible_hit_rate(), hm.visible_hit_rate(), 0.01);
-        EXPECT_NEAR(h.rmse, hm.rmse, 0.02);
         // resolution half: one ray per 2x2 block; at these small sizes a block is a large
         // share of a reflected object, so at reflected silhouettes the upsample misses and
         // invents more hits than full resolution (measured, dda half: demo found 0.927,
@@ -395,8 +390,8 @@ TEST_F(Ssr, MissingNormalsAreReconstructedAndStillReflect) {
                 "(rmse %.4f)\n",
                 a.visible_hit_rate(), a.rmse, b.visible_hit_rate(), b.rmse);
     EXPECT_TRUE(b.finite);
-    // Measured (resolution half): 0.983 / 0.975 of the on-screen hits found, rmse 0.130 / 0.130. The
-    // reconstruction differs only at silhouettes, so allow 3 % fewer hits and +0.02 rmse.
+    // Measured (resolution half): 0.983 / 0.975 of the on-screen hits found, rmse 0.130 / 0.130.
+    // The reconstruction differs only at silhouettes, so allow 3 % fewer hits and +0.02 rmse.
     EXPECT_GE(b.visible_hit_rate(), a.visible_hit_rate() - 0.03);
     EXPECT_LE(b.rmse, a.rmse + 0.02);
 }
@@ -526,10 +521,10 @@ TEST_F(Ssr, ShippedConfigValidatesAndRunsOnTheDemoScene) {
         ASSERT_TRUE(std::isfinite(v));
 }
 
-// method hiz: mip 0 of the min/max-depth pyramid is, texel for texel, the nearest (.r) and
-// farthest (.g) depth over its 2x2 pixels (fp64 min and max over the R32F depths, the sky as
-// +inf and -inf), at an odd size whose last column and row cover one pixel; read back from
-// the graph's own pyramid image. Exact: a min or max of fp32 values is one of them.
+// method hiz: mip 0 of the min-depth pyramid is, texel for texel, the nearest depth over its
+// 2x2 pixels (fp64 min over the R32F depths, the sky as +inf), at an odd size whose last
+// column and row cover one pixel; read back from the graph's own pyramid image. Exact: a min
+// of fp32 values is one of them.
 TEST_F(Ssr, HizPyramidIsTheMinimumDepthOfEachCell) {
     const scene::Scene s = scene::demo_scene();
     const rt::Tracer tracer(s);
@@ -551,25 +546,22 @@ TEST_F(Ssr, HizPyramidIsTheMinimumDepthOfEachCell) {
     const Image hiz = exec.download("fx.hiz");
     ASSERT_EQ(hiz.width, 34u);
     ASSERT_EQ(hiz.height, 21u);
-    ASSERT_EQ(hiz.channels, 4u); // hiz_max (the default): .g holds the farthest depth
+    ASSERT_EQ(hiz.channels, 1u);
     size_t sky_cells = 0;
     for (uint32_t y = 0; y < hiz.height; ++y)
         for (uint32_t x = 0; x < hiz.width; ++x) {
-            double m = std::numeric_limits<double>::infinity(), mx = -m;
+            double m = std::numeric_limits<double>::infinity();
             for (uint32_t yy = 2 * y; yy < std::min(2 * y + 2, o.height); ++yy)
                 for (uint32_t xx = 2 * x; xx < std::min(2 * x + 2, o.width); ++xx) {
                     const double d = p.depth.at(xx, yy)[0];
                     m = std::min(m, (d > 0 && d < 1e9) ? d : m);
-                    mx = std::max(mx, (d > 0 && d < 1e9) ? d : mx);
                 }
-            const double got = hiz.at(x, y)[0], got_max = hiz.at(x, y)[1];
+            const double got = hiz.at(x, y)[0];
             if (std::isinf(m)) {
                 ++sky_cells;
                 ASSERT_GE(got, 1e29) << x << "," << y;
-                ASSERT_LE(got_max, -1e29) << x << "," << y;
             } else {
                 ASSERT_EQ(got, m) << x << "," << y;
-                ASSERT_EQ(got_max, mx) << x << "," << y;
             }
         }
     EXPECT_GT(sky_cells, 0u);
