@@ -237,7 +237,7 @@ void build_upsampled(BuildContext& ctx, const Io& io, const Push& push,
                                      false),
                      .push = graph::push_bytes(upsample_push(push)),
                      .push_members = upsample_push_members(),
-                     .cover = io.out});
+                     .cover = rays.trace}); // a 2x2 block an invocation
 }
 
 // resolution half, temporal auto/on: the rotating trace (with each ray's hit distance), then

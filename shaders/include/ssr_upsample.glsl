@@ -10,8 +10,8 @@
 // The idea is the usual half-resolution resolve (e.g. Stachowiak, "Stochastic Screen-Space
 // Reflections", SIGGRAPH 2015), written for this node's single mirror ray.
 // The including shader declares trace_img, src_img (each ray's source depth and normal, from
-// the trace) (and, with SSR_DIST,
-// dist_img: each ray's hit distance) and the push block pc (tan_half, size, plane_tol).
+// the trace), with SSR_DIST dist_img (each ray's hit distance), and the push block pc
+// (tan_half, size, plane_tol).
 #ifndef AG_SSR_UPSAMPLE_GLSL
 #define AG_SSR_UPSAMPLE_GLSL
 
@@ -22,28 +22,46 @@ struct SsrEstimate {
     bool any;    // some ray counts
 };
 
-SsrEstimate ssr_upsample(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2 rot) {
+// The 4 rays around the pixels of one block (j = base + (k & 1, k >> 1), clamped into the
+// half-resolution image): what each traced and its source pixel's depth and normal.
+struct SsrRays {
+    ivec2 j[4];
+    vec4 trace[4];
+    vec4 geo[4]; // the source's depth and normal, as the trace read them
+};
+
+SsrRays ssr_rays(ivec2 base) {
+    SsrRays r;
+    ivec2 half_size = imageSize(trace_img);
+    for (int k = 0; k < 4; ++k) {
+        r.j[k] = clamp(base + ivec2(k & 1, k >> 1), ivec2(0), half_size - 1);
+        r.trace[k] = imageLoad(trace_img, r.j[k]);
+        r.geo[k] = imageLoad(src_img, r.j[k]);
+    }
+    return r;
+}
+
+// The estimate at pixel q from the rays of its block base = (q - rot) >> 1.
+SsrEstimate ssr_blend(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2 rot,
+                      SsrRays r) {
     SsrEstimate e;
     e.refl = vec4(0.0);
     e.dist = 0.0;
     e.lo = vec4(1e30);
     e.hi = vec4(-1e30);
-    ivec2 half_size = imageSize(trace_img);
-    ivec2 rel = q - rot; // >> and & on a negative int floor (two's complement)
-    ivec2 base = rel >> 1;
-    vec2 f = vec2(rel & 1) * 0.5; // this pixel between its rays' sources 2j and 2j + 2
+    // & on a negative int (two's complement) still gives the parity.
+    vec2 f = vec2((q - rot) & 1) * 0.5; // this pixel between its rays' sources 2j and 2j + 2
     vec4 sum = vec4(0.0); // over the rays that hit
     float wsum = 0.0, whit = 0.0, wbest = 0.0;
     ivec2 jbest = ivec2(0);
     for (int k = 0; k < 4; ++k) {
         ivec2 o = ivec2(k & 1, k >> 1);
         float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
-        ivec2 j = clamp(base + o, ivec2(0), half_size - 1);
+        ivec2 j = r.j[k];
         ivec2 src = min(2 * j + rot, size - 1);
-        vec4 t = imageLoad(trace_img, j);
-        vec4 geo = imageLoad(src_img, j); // the source's depth and normal, as the trace read them
-        float ds = geo.x;
-        vec3 ns = geo.yzw;
+        vec4 t = r.trace[k];
+        float ds = r.geo[k].x;
+        vec3 ns = r.geo[k].yzw;
         vec3 ps = ag_view_position(vec2(src) + 0.5, ds, pc.tan_half, pc.size);
         float plane = abs(dot(ps - p, n)) / (pc.plane_tol * depth);
         float wg = max(1.0 - plane, 0.0) * pow(max(dot(ns, n), 0.0), 4.0);
@@ -75,6 +93,11 @@ SsrEstimate ssr_upsample(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2
     }
     e.any = wsum > 1e-4;
     return e;
+}
+
+// The estimate at pixel q, its rays loaded here (the temporal resolve: one pixel a lane).
+SsrEstimate ssr_upsample(ivec2 q, ivec2 size, vec3 p, vec3 n, float depth, ivec2 rot) {
+    return ssr_blend(q, size, p, n, depth, rot, ssr_rays((q - rot) >> 1));
 }
 
 #endif
