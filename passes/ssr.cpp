@@ -12,6 +12,8 @@
 // reflected point (the hit's mirror image, from the surface's distance plus the ray's hit
 // distance and the frame constants' cameras), with disocclusion and hit-change rejection and
 // a reset on a cut (history_valid == 0). After 4 still frames every pixel holds its own ray.
+// It is off by default: on llvmpipe its steady frame costs about what resolution full costs,
+// whose errors are lower (docs/performance.md, "ssr, the frame budget").
 #include "engine/base/error.h"
 #include "engine/nodes/frame_size.h"
 #include "engine/nodes/node.h"
