@@ -12,6 +12,8 @@
 // reflected point (the hit's mirror image, from the surface's distance plus the ray's hit
 // distance and the frame constants' cameras), with disocclusion and hit-change rejection and
 // a reset on a cut (history_valid == 0). After 4 still frames every pixel holds its own ray.
+// It is off by default: on llvmpipe its steady frame costs about what resolution full costs,
+// whose errors are lower (docs/performance.md, "ssr, the frame budget").
 #include "engine/base/error.h"
 #include "engine/nodes/frame_size.h"
 #include "engine/nodes/node.h"
@@ -128,29 +130,25 @@ Push trace_push(const BuildContext& ctx) {
 }
 
 // hiz: the min-depth pyramid, one compiler-scheduled pass per level (no barriers here); mip
-// m holds the nearest depth over 2^(m+1) px cells (with hiz_max also the farthest). Sets
-// push.hiz_levels.
+// m holds the nearest depth over 2^(m+1) px cells. Sets push.hiz_levels.
 graph::ResourceId hiz_pyramid(BuildContext& ctx, graph::ResourceId depth, Push& push) {
-    // hiz_max: RGBA32F, .r the nearest and .g the farthest depth (one fetch gives both).
-    const bool with_max = ctx.params.boolean("hiz_max");
     graph::ImageDesc desc;
-    desc.format = with_max ? graph::Format::RGBA32F : graph::Format::R32F;
+    desc.format = graph::Format::R32F;
     desc.size = graph::SizeSpec::like(depth, 1, 2);
     const uint32_t levels = std::min(uint32_t(ctx.params.integer("hiz_levels")),
                                      graph::full_mip_count(graph::scaled(ctx.extent(depth), 1, 2)));
     desc.mips = std::max(levels, 1u); // the shader binds the image even without levels
     const graph::ResourceId hiz = ctx.graph.create_image(ctx.id + ".hiz", desc);
     push.hiz_levels = int32_t(levels);
-    const std::string maxz = with_max ? "MAXZ=1" : "MAXZ=0";
     ctx.compute("hiz0", {.shader = "ssr_hiz.comp",
-                         .defines = {"LEVEL0=1", maxz},
+                         .defines = {"LEVEL0=1"},
                          .uses = {{"src", depth, graph::Usage::StorageRead},
                                   {"dst", hiz, graph::Usage::StorageWrite, 0, 1}},
                          .cover = hiz});
     for (uint32_t m = 1; m < desc.mips; ++m) {
         ctx.compute("hiz" + std::to_string(m),
                     {.shader = "ssr_hiz.comp",
-                     .defines = {"LEVEL0=0", maxz},
+                     .defines = {"LEVEL0=0"},
                      .uses = {{"src", hiz, graph::Usage::StorageRead, m - 1, 1},
                               {"dst", hiz, graph::Usage::StorageWrite, m, 1}},
                      .cover = hiz,
@@ -172,21 +170,128 @@ UpsamplePush upsample_push(const Push& push) {
     return up;
 }
 
-void outputs_of(BuildContext& ctx, graph::ResourceId color, graph::ResourceId reflection) {
-    ctx.outputs["color"] = color;
-    ctx.outputs["reflection"] = reflection;
+// The node's images and what every pass of it reads, in the order plans show.
+struct Io {
+    graph::ResourceId color, depth, normal, out, refl;
+    graph::ResourceId material = graph::kNoResource; // the optional input
+    graph::ResourceId hiz = graph::kNoResource;      // method hiz's pyramid
+    uint32_t hiz_levels = 0;
+
+    // The inputs, then the pass's own uses, the material and (with_hiz) the pyramid.
+    std::vector<graph::Use> uses(std::vector<graph::Use> own, bool with_hiz) const {
+        std::vector<graph::Use> u = {{"color_img", color, graph::Usage::StorageRead},
+                                     {"depth_img", depth, graph::Usage::StorageRead},
+                                     {"normal_img", normal, graph::Usage::StorageRead}};
+        u.insert(u.end(), own.begin(), own.end());
+        if (material != graph::kNoResource)
+            u.push_back({"material_img", material, graph::Usage::StorageRead});
+        if (with_hiz && hiz != graph::kNoResource)
+            u.push_back({"hiz_img", hiz, graph::Usage::Sampled, 0, std::max(hiz_levels, 1u),
+                         graph::Filter::Nearest});
+        return u;
+    }
+    graph::Use out_color() const { return {"out_color", out, graph::Usage::StorageWrite}; }
+    graph::Use out_reflection() const {
+        return {"out_reflection", refl, graph::Usage::StorageWrite};
+    }
+    std::string material_define() const {
+        return material != graph::kNoResource ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0";
+    }
+};
+
+// resolution half: the rays (rgb radiance, confidence) and their source pixels' depth and
+// normal.
+struct Rays {
+    graph::ResourceId trace, src;
+};
+
+// resolution full: one pass, a ray per pixel and the composite.
+void build_full(BuildContext& ctx, const Io& io, const Push& push,
+                std::vector<std::string> defines) {
+    defines.push_back("HALF_RES=0");
+    ctx.compute("", {.shader = "ssr.comp",
+                     .defines = defines,
+                     .uses = io.uses({io.out_color(), io.out_reflection()}, true),
+                     .push = graph::push_bytes(push),
+                     .push_members = push_members(),
+                     .cover = io.out});
+}
+
+// resolution half, temporal off: the rays of the blocks' top-left pixels, then the
+// depth/normal-aware upsample and the composite.
+void build_upsampled(BuildContext& ctx, const Io& io, const Push& push,
+                     const std::vector<std::string>& defines, const Rays& rays) {
+    ctx.compute("trace", {.shader = "ssr.comp",
+                          .defines = defines,
+                          .uses = io.uses({{"out_trace", rays.trace, graph::Usage::StorageWrite},
+                                           {"out_src", rays.src, graph::Usage::StorageWrite}},
+                                          true),
+                          .push = graph::push_bytes(push),
+                          .push_members = push_members(),
+                          .cover = rays.trace});
+    ctx.compute("", {.shader = "ssr_upsample.comp",
+                     .defines = {io.material_define()},
+                     .uses = io.uses({{"trace_img", rays.trace, graph::Usage::StorageRead},
+                                      {"src_img", rays.src, graph::Usage::StorageRead},
+                                      io.out_color(),
+                                      io.out_reflection()},
+                                     false),
+                     .push = graph::push_bytes(upsample_push(push)),
+                     .push_members = upsample_push_members(),
+                     .cover = rays.trace}); // a 2x2 block an invocation
+}
+
+// resolution half, temporal auto/on: the rotating trace (with each ray's hit distance), then
+// the resolve into the history and the composite.
+void build_temporal(BuildContext& ctx, const Io& io, const Push& push,
+                    std::vector<std::string> defines, const Rays& rays) {
+    require_frame_size(ctx, io.color, "the temporal history is the frame's size; use temporal off");
+    const std::vector<std::string> mode = ctx.defines_of({"temporal"});
+    const graph::ResourceId dist = ctx.image_like("ray_dist", io.color, graph::Format::R16F, 1, 2);
+    const graph::Use frame{"ag_frame", ctx.frame_constants(), graph::Usage::Uniform};
+    defines.insert(defines.end(), mode.begin(), mode.end());
+    ctx.compute("trace", {.shader = "ssr.comp",
+                          .defines = defines,
+                          .uses = io.uses({{"out_trace", rays.trace, graph::Usage::StorageWrite},
+                                           {"out_src", rays.src, graph::Usage::StorageWrite},
+                                           {"out_dist", dist, graph::Usage::StorageWrite},
+                                           frame},
+                                          true),
+                          .push = graph::push_bytes(push),
+                          .push_members = push_members(),
+                          .cover = rays.trace});
+    auto [hist_prev, hist_next] = ctx.history_image("history", graph::Format::RGBA16F);
+    auto [meta_prev, meta_next] = ctx.history_image("meta", graph::Format::RG16F);
+    std::vector<std::string> resolve_defines = mode;
+    resolve_defines.push_back(io.material_define());
+    ctx.compute("", {.shader = "ssr_temporal.comp",
+                     .defines = resolve_defines,
+                     .uses = io.uses({{"trace_img", rays.trace, graph::Usage::StorageRead},
+                                      {"src_img", rays.src, graph::Usage::StorageRead},
+                                      {"dist_img", dist, graph::Usage::StorageRead},
+                                      {"hist_prev", hist_prev, graph::Usage::StorageRead},
+                                      {"meta_prev", meta_prev, graph::Usage::StorageRead},
+                                      io.out_color(),
+                                      io.out_reflection(),
+                                      {"hist_next", hist_next, graph::Usage::StorageWrite},
+                                      {"meta_next", meta_next, graph::Usage::StorageWrite},
+                                      frame},
+                                     false),
+                     .push = graph::push_bytes(TemporalPush{upsample_push(push), kHistoryFrames}),
+                     .push_members = temporal_push_members(),
+                     .cover = io.out});
 }
 
 void build(BuildContext& ctx) {
     const Params& pr = ctx.params;
     Push push = trace_push(ctx);
-    const graph::ResourceId color = ctx.input("color");
-    const graph::ResourceId depth = ctx.input("depth");
-    const graph::ResourceId normal = ctx.input("normal");
-    const graph::ResourceId out = ctx.image_like("color", color);
-    const graph::ResourceId refl = ctx.image_like("reflection", color);
-    const auto material = ctx.inputs.find("material");
-    const bool has_material = material != ctx.inputs.end();
+    Io io;
+    io.color = ctx.input("color");
+    io.depth = ctx.input("depth");
+    io.normal = ctx.input("normal");
+    io.out = ctx.image_like("color", io.color);
+    io.refl = ctx.image_like("reflection", io.color);
+    if (const auto m = ctx.inputs.find("material"); m != ctx.inputs.end()) io.material = m->second;
     const bool half = pr.text("resolution") == "half";
     const std::string temporal = pr.text("temporal");
     if (!half && temporal == "on")
@@ -194,95 +299,27 @@ void build(BuildContext& ctx) {
                     "' (ssr): temporal on needs resolution half (at full resolution every pixel "
                     "traces its own ray each frame); use temporal auto or off, or resolution half");
     std::vector<std::string> defines = ctx.defines_of({"method"});
-    defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
-    const graph::ResourceId hiz =
-        pr.text("method") == "hiz" ? hiz_pyramid(ctx, depth, push) : graph::kNoResource;
-    defines.push_back(pr.boolean("hiz_max") ? "HIZ_MAX=1" : "HIZ_MAX=0");
-    // Every pass of the node reads the inputs; the uses keep the order plans show.
-    const std::vector<graph::Use> inputs = {{"color_img", color, graph::Usage::StorageRead},
-                                            {"depth_img", depth, graph::Usage::StorageRead},
-                                            {"normal_img", normal, graph::Usage::StorageRead}};
-    auto uses_of = [&](std::vector<graph::Use> own, bool with_hiz) {
-        std::vector<graph::Use> uses = inputs;
-        uses.insert(uses.end(), own.begin(), own.end());
-        if (has_material)
-            uses.push_back({"material_img", material->second, graph::Usage::StorageRead});
-        if (with_hiz && hiz != graph::kNoResource)
-            uses.push_back({"hiz_img", hiz, graph::Usage::Sampled, 0,
-                            std::max(uint32_t(push.hiz_levels), 1u), graph::Filter::Nearest});
-        return uses;
-    };
-    const graph::Use out_color{"out_color", out, graph::Usage::StorageWrite};
-    const graph::Use out_reflection{"out_reflection", refl, graph::Usage::StorageWrite};
-    if (!half) {
-        defines.push_back("HALF_RES=0");
-        ctx.compute("", {.shader = "ssr.comp",
-                         .defines = defines,
-                         .uses = uses_of({out_color, out_reflection}, true),
-                         .push = graph::push_bytes(push),
-                         .push_members = push_members(),
-                         .cover = out});
-        return outputs_of(ctx, out, refl);
+    defines.push_back(io.material_define());
+    if (pr.text("method") == "hiz") {
+        io.hiz = hiz_pyramid(ctx, io.depth, push);
+        io.hiz_levels = uint32_t(push.hiz_levels);
+        defines.push_back("HIZ_LEVELS=" + std::to_string(push.hiz_levels));
     }
-    // The rays at half resolution, then the depth/normal-aware upsample + composite (or,
-    // temporal, the resolve into the history).
-    const graph::ResourceId rays = ctx.image_like("rays", color, graph::Format::RGBA16F, 1, 2);
-    defines.push_back("HALF_RES=1");
-    if (temporal != "off") {
-        require_frame_size(ctx, color,
-                           "the temporal history is the frame's size; use temporal off");
-        const std::vector<std::string> mode = ctx.defines_of({"temporal"});
-        const graph::ResourceId dist = ctx.image_like("ray_dist", color, graph::Format::R16F, 1, 2);
-        const graph::Use frame{"ag_frame", ctx.frame_constants(), graph::Usage::Uniform};
-        std::vector<std::string> trace_defines = defines;
-        trace_defines.insert(trace_defines.end(), mode.begin(), mode.end());
-        ctx.compute("trace", {.shader = "ssr.comp",
-                              .defines = trace_defines,
-                              .uses = uses_of({{"out_trace", rays, graph::Usage::StorageWrite},
-                                               {"out_dist", dist, graph::Usage::StorageWrite},
-                                               frame},
-                                              true),
-                              .push = graph::push_bytes(push),
-                              .push_members = push_members(),
-                              .cover = rays});
-        auto [hist_prev, hist_next] = ctx.history_image("history", graph::Format::RGBA16F);
-        auto [meta_prev, meta_next] = ctx.history_image("meta", graph::Format::RG16F);
-        std::vector<std::string> resolve_defines = mode;
-        resolve_defines.push_back(has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0");
-        ctx.compute("",
-                    {.shader = "ssr_temporal.comp",
-                     .defines = resolve_defines,
-                     .uses = uses_of({{"trace_img", rays, graph::Usage::StorageRead},
-                                      {"dist_img", dist, graph::Usage::StorageRead},
-                                      {"hist_prev", hist_prev, graph::Usage::StorageRead},
-                                      {"meta_prev", meta_prev, graph::Usage::StorageRead},
-                                      out_color,
-                                      out_reflection,
-                                      {"hist_next", hist_next, graph::Usage::StorageWrite},
-                                      {"meta_next", meta_next, graph::Usage::StorageWrite},
-                                      frame},
-                                     false),
-                     .push = graph::push_bytes(TemporalPush{upsample_push(push), kHistoryFrames}),
-                     .push_members = temporal_push_members(),
-                     .cover = out});
-        return outputs_of(ctx, out, refl);
+    if (!half)
+        build_full(ctx, io, push, defines);
+    else {
+        // ray_src RGBA32F: the sources' depth and normal exactly as the full-resolution
+        // images hold them, so the upsample weighs the rays as it did reading those.
+        const Rays rays{ctx.image_like("rays", io.color, graph::Format::RGBA16F, 1, 2),
+                        ctx.image_like("ray_src", io.color, graph::Format::RGBA32F, 1, 2)};
+        defines.push_back("HALF_RES=1");
+        if (temporal != "off")
+            build_temporal(ctx, io, push, defines, rays);
+        else
+            build_upsampled(ctx, io, push, defines, rays);
     }
-    ctx.compute("trace", {.shader = "ssr.comp",
-                          .defines = defines,
-                          .uses = uses_of({{"out_trace", rays, graph::Usage::StorageWrite}}, true),
-                          .push = graph::push_bytes(push),
-                          .push_members = push_members(),
-                          .cover = rays});
-    ctx.compute(
-        "",
-        {.shader = "ssr_upsample.comp",
-         .defines = {has_material ? "HAS_MATERIAL=1" : "HAS_MATERIAL=0"},
-         .uses = uses_of(
-             {{"trace_img", rays, graph::Usage::StorageRead}, out_color, out_reflection}, false),
-         .push = graph::push_bytes(upsample_push(push)),
-         .push_members = upsample_push_members(),
-         .cover = out});
-    outputs_of(ctx, out, refl);
+    ctx.outputs["color"] = io.out;
+    ctx.outputs["reflection"] = io.refl;
 }
 
 } // namespace
@@ -296,7 +333,7 @@ NodeType ssr_node() {
         "buffer; the colour where it meets the depth buffer is the reflected radiance. linear: "
         "the lecture's march in equal view-space steps; dda: McGuire & Mara 2014, a "
         "perspective-correct DDA in screen space; hiz: Uludag 2014, a walk through a depth "
-        "pyramid (min/max with hiz_max). With temporal auto/on (resolution half) the traced pixel "
+        "pyramid. With temporal auto/on (resolution half) the traced pixel "
         "of each 2x2 block rotates over frames and each pixel's rays accumulate in a history "
         "reprojected by the reflected point. Hits fade near the image border, "
         "near max_distance_m and with roughness. The colour output is an artistic composite: "
@@ -340,25 +377,21 @@ NodeType ssr_node() {
         integer("hiz_levels", 7, {0, 12}, "",
                 "method hiz: pyramid levels (cells of 2, 4, ... 2^hiz_levels px; at most what "
                 "the image size allows); 0: no pyramid, every pixel along the ray is tested"),
-        flag("hiz_max", true,
-             "method hiz: the pyramid also holds each cell's farthest depth, so a cell the ray "
-             "passes "
-             "wholly behind (by more than thickness_m) is skipped like one it passes in front "
-             "of; off: min only, every pixel behind a surface is walked"),
         choice("resolution", "half", {{"full", ""}, {"half", ""}},
                "full: one ray per pixel; half: one ray per 2x2 block (from its top-left pixel), "
                "brought back to full resolution by a depth/normal-aware upsample that never "
                "blends rays from another surface (about a quarter of the rays' cost)"),
-        choice("temporal", "auto", {{"auto", "TEMPORAL=1"}, {"on", "TEMPORAL=2"}, {"off", ""}},
-               "resolution half: auto (default): the full single-frame path whenever the "
-               "history is not valid (a still `afterglow run`, the first frame, the frame after "
-               "a cut or resize), the cheaper temporal path once it is: each frame traces from "
-               "another pixel of each 2x2 block ((0,0), (1,1), (1,0), (0,1)) with "
-               "temporal_max_steps steps, and each pixel's own rays accumulate in a history "
-               "reprojected by the reflected point, so a still camera has a ray per pixel after "
-               "4 frames; on: the temporal path always (noisy on a first frame); off: the "
-               "single-frame path every frame. resolution full: auto and off trace every pixel, "
-               "on is an error"),
+        choice("temporal", "off", {{"auto", "TEMPORAL=1"}, {"on", "TEMPORAL=2"}, {"off", ""}},
+               "resolution half: off (default): the single-frame path every frame; auto: the "
+               "single-frame path whenever the history is not valid (a still `afterglow run`, "
+               "the first frame, the frame after a cut or resize), the temporal path once it "
+               "is: each frame traces from another pixel of each 2x2 block ((0,0), (1,1), (1,0), "
+               "(0,1)) with temporal_max_steps steps, and each pixel's own rays accumulate in a "
+               "history reprojected by the reflected point, so a still camera has a ray per "
+               "pixel after 4 frames; on: the temporal path always (noisy on a first frame). "
+               "off is the default because on llvmpipe the temporal path costs as much as "
+               "resolution full, whose errors are lower (docs/performance.md). resolution "
+               "full: auto and off trace every pixel, on is an error"),
         integer("temporal_max_steps", 32, {0, 4096}, "",
                 "the temporal path's max_steps (its stride stretched to the same reach, each "
                 "ray's steps offset by a per-frame amount); 0: max_steps"),

@@ -13,9 +13,8 @@
 //             level coarser; otherwise the ray advances to that depth and goes one level
 //             finer. At the finest level (the depth buffer) each pixel the ray crosses is
 //             tested exactly, so no stride can step over a thin object; max_steps bounds the
-//             cells visited. HIZ_MAX: the pyramid also holds each cell's farthest depth (.g),
-//             and a cell the ray crosses wholly behind it by more than thickness_m is skipped
-//             too (a ray passing behind an object, or under a floor seen at a grazing angle).
+//             cells visited. (A min/max pyramid, skipping cells a ray passes wholly behind,
+//             found the same hits at the same cost on llvmpipe: docs/performance.md.)
 // A hit needs the ray's depth span over a step to overlap [scene depth, scene depth +
 // thickness_m] at a non-sky pixel whose surface faces the ray. With stride > 1 the step
 // that hit is refined by bisection. The hit pixel's colour is the reflected radiance; its
@@ -36,6 +35,10 @@ layout(binding = 1, AG_FMT_depth_img) uniform readonly image2D depth_img;
 layout(binding = 2, AG_FMT_normal_img) uniform readonly image2D normal_img;
 #if HALF_RES
 layout(binding = 3, AG_FMT_out_trace) uniform writeonly image2D out_trace;
+// Each ray's source pixel: its depth and normal (xyz) as loaded, for the upsample, which
+// reads them here rather than at the source in the full-resolution images (one load a ray,
+// not two).
+layout(binding = 9, AG_FMT_out_src) uniform writeonly image2D out_src;
 #else
 layout(binding = 3, AG_FMT_out_color) uniform writeonly image2D out_color;
 layout(binding = 4, AG_FMT_out_reflection) uniform writeonly image2D out_reflection;
@@ -44,9 +47,9 @@ layout(binding = 4, AG_FMT_out_reflection) uniform writeonly image2D out_reflect
 layout(binding = 5, AG_FMT_material_img) uniform readonly image2D material_img;
 #endif
 #if MARCHER == 2
-layout(binding = 6) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells (HIZ_MAX: .g max)
-#ifndef HIZ_MAX
-#define HIZ_MAX 0
+layout(binding = 6) uniform sampler2D hiz_img; // mips: 2, 4, 8 ... px cells
+#ifndef HIZ_LEVELS
+#define HIZ_LEVELS 12
 #endif
 #endif
 // TEMPORAL (resolution half only; passes/ssr.cpp): 1 = auto, the temporal path once the
@@ -89,15 +92,16 @@ float g_stride;
 int g_refine;
 float g_jitter = 0.0;
 
-// Does the ray, whose depth spans [a, b] while it crosses pixel q, hit the surface there?
-// Sky never is hit; a surface facing away from the ray (seen from behind) is passed by.
-bool hit_at(ivec2 q, float a, float b) {
+// Does the ray, whose depth spans [a, b] while it crosses pixel q, meet the depth there
+// (within thickness_m behind it)? Sky never is met.
+bool meets_depth(ivec2 q, float a, float b) {
     float d = imageLoad(depth_img, q).r;
-    if (ag_is_sky(d)) return false;
-    if (b < d || a > d + pc.thickness_m) return false;
-    vec3 n = imageLoad(normal_img, q).xyz;
-    return dot(n, g_dir) < 0.0;
+    return !ag_is_sky(d) && !(b < d || a > d + pc.thickness_m);
 }
+// Does the surface at q face the ray? One seen from behind is passed by.
+bool faces_ray(ivec2 q) { return dot(imageLoad(normal_img, q).xyz, g_dir) < 0.0; }
+// Does the ray hit the surface at q: meet its depth, and face it?
+bool hit_at(ivec2 q, float a, float b) { return meets_depth(q, a, b) && faces_ray(q); }
 
 // Bisection's test: is the ray (deepest at b over the pixel) behind the surface at q? Unlike
 // hit_at it ignores the thickness, so it changes once along the step that hit and the
@@ -112,25 +116,20 @@ bool behind(ivec2 q, float b) {
 // Each level is a branch with a constant lod: lavapipe takes a texel fetch's lod from one
 // lane of each group of four (measured: per-lane lods read wrong mips), so the lod must be
 // uniform where the fetch runs.
-// .x the nearest depth of the cell, .y (HIZ_MAX) the farthest.
-vec2 hiz_fetch(ivec2 c, const int l) {
-    return texelFetch(hiz_img, clamp(c, ivec2(0), max(textureSize(hiz_img, l) - 1, 0)), l).rg;
+// The nearest depth of the cell.
+float hiz_fetch(ivec2 c, const int l) {
+    return texelFetch(hiz_img, clamp(c, ivec2(0), max(textureSize(hiz_img, l) - 1, 0)), l).r;
 }
-vec2 hiz_load(ivec2 c, int level) {
-    switch (level) {
-    case 0: return hiz_fetch(c, 0);
-    case 1: return hiz_fetch(c, 1);
-    case 2: return hiz_fetch(c, 2);
-    case 3: return hiz_fetch(c, 3);
-    case 4: return hiz_fetch(c, 4);
-    case 5: return hiz_fetch(c, 5);
-    case 6: return hiz_fetch(c, 6);
-    case 7: return hiz_fetch(c, 7);
-    case 8: return hiz_fetch(c, 8);
-    case 9: return hiz_fetch(c, 9);
-    case 10: return hiz_fetch(c, 10);
-    default: return hiz_fetch(c, 11);
-    }
+// Only the levels the pyramid has (HIZ_LEVELS, passes/ssr.cpp): on llvmpipe every level's
+// fetch runs for all lanes, whichever level a lane is at.
+float hiz_load(ivec2 c, int level) {
+    float z = hiz_fetch(c, 0);
+#define AG_HIZ_LEVEL(l) if (HIZ_LEVELS > l && level == l) z = hiz_fetch(c, l);
+    AG_HIZ_LEVEL(1) AG_HIZ_LEVEL(2) AG_HIZ_LEVEL(3) AG_HIZ_LEVEL(4) AG_HIZ_LEVEL(5)
+    AG_HIZ_LEVEL(6) AG_HIZ_LEVEL(7) AG_HIZ_LEVEL(8) AG_HIZ_LEVEL(9) AG_HIZ_LEVEL(10)
+    AG_HIZ_LEVEL(11)
+#undef AG_HIZ_LEVEL
+    return z;
 }
 #endif
 
@@ -151,39 +150,41 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
     // One pixel's footprint at the origin's depth, times the stride.
     float step_m = max(g_stride * 2.0 * pc.tan_half.y * -origin.z / pc.size.y, 1e-6);
     int n = min(g_max_steps, int(ceil(len / step_m)));
-    float t_prev = 0.0;
+    float t_prev = 0.0, t = 0.0;
+    bool found = false; // the refinement after the loop, as the dda's (below)
     for (int i = 1; i <= n; ++i) {
-        float t = min(float(i) * step_m, len);
+        t = min(float(i) * step_m, len);
         vec3 p = origin + g_dir * t;
         vec2 s = ag_project(p, pc.tan_half, pc.size);
-        if (!on_screen(s)) return false;
+        if (!on_screen(s)) break;
         float d = -p.z, d_prev = -(origin.z + g_dir.z * t_prev);
         if (hit_at(ivec2(s), min(d, d_prev), max(d, d_prev))) {
-            // Bisect between the last miss and this hit.
-            float lo = t_prev, hi = t;
-            for (int k = 0; k < g_refine; ++k) {
-                // The ray's depth over a stride-1 step's footprint before the sample.
-                float mid = 0.5 * (lo + hi);
-                vec3 pm = origin + g_dir * mid;
-                float da = -(pm.z - g_dir.z * step_m / g_stride), db = -pm.z;
-                if (behind(ivec2(ag_project(pm, pc.tan_half, pc.size)), max(da, db)))
-                    hi = mid;
-                else
-                    lo = mid;
-            }
-            // The bisection ignores the thickness: if it ended behind something the ray
-            // passes (not within thickness_m of it), the coarse sample's hit stands.
-            vec3 ph = origin + g_dir * hi;
-            float ha = -(ph.z - g_dir.z * step_m / g_stride), hb = -ph.z;
-            if (!hit_at(ivec2(ag_project(ph, pc.tan_half, pc.size)), min(ha, hb), max(ha, hb)))
-                hi = t;
-            hit = ag_project(origin + g_dir * hi, pc.tan_half, pc.size);
-            frac = hi / pc.max_distance_m;
-            return true;
+            found = true;
+            break;
         }
         t_prev = t;
     }
-    return false;
+    if (!found) return false;
+    // Bisect between the last miss and this hit.
+    float lo = t_prev, hi = t;
+    for (int k = 0; k < g_refine; ++k) {
+        // The ray's depth over a stride-1 step's footprint before the sample.
+        float mid = 0.5 * (lo + hi);
+        vec3 pm = origin + g_dir * mid;
+        float da = -(pm.z - g_dir.z * step_m / g_stride), db = -pm.z;
+        if (behind(ivec2(ag_project(pm, pc.tan_half, pc.size)), max(da, db)))
+            hi = mid;
+        else
+            lo = mid;
+    }
+    // The bisection ignores the thickness: if it ended behind something the ray passes (not
+    // within thickness_m of it), the coarse sample's hit stands.
+    vec3 ph = origin + g_dir * hi;
+    float ha = -(ph.z - g_dir.z * step_m / g_stride), hb = -ph.z;
+    if (!hit_at(ivec2(ag_project(ph, pc.tan_half, pc.size)), min(ha, hb), max(ha, hb))) hi = t;
+    hit = ag_project(origin + g_dir * hi, pc.tan_half, pc.size);
+    frac = hi / pc.max_distance_m;
+    return true;
 #elif MARCHER == 2
     vec3 end = origin + g_dir * len;
     float k0 = 1.0 / -origin.z, k1 = 1.0 / -end.z;
@@ -221,28 +222,21 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
         float t_exit = min(min(edge.x, edge.y), 1.0);
         float k_in = k0 + dk * t, k_out = k0 + dk * t_exit;
         float d_in = 1.0 / k_in, d_out = 1.0 / k_out;
-        float zmin, zmax = -1e30;
+        float zmin;
         ivec2 pix = clamp(ivec2(cell), ivec2(0), g_size - 1);
         if (level < 0) {
             float d = imageLoad(depth_img, pix).r;
             zmin = ag_is_sky(d) ? 1e30 : d;
         } else {
-            vec2 z = hiz_load(ivec2(cell), level);
-            zmin = z.x;
-#if HIZ_MAX
-            zmax = z.y;
-#endif
+            zmin = hiz_load(ivec2(cell), level);
         }
-        // HIZ_MAX: wholly behind the cell's farthest surface by more than the thickness, the
-        // ray can hit nothing in it either (hit_at's test) and skips it the same way.
-        bool behind_all =
-            HIZ_MAX != 0 && level >= 0 && min(d_in, d_out) > zmax + pc.thickness_m;
-        if (max(d_in, d_out) < zmin || behind_all) {
+        if (max(d_in, d_out) < zmin) {
             // Wholly in front of the cell's nearest surface: skip it, look coarser.
             t = t_exit + eps;
             level = min(level + 1, pc.hiz_levels - 1);
         } else if (level < 0) {
-            if (hit_at(pix, min(d_in, d_out), max(d_in, d_out))) {
+            // hit_at's test on the depth already loaded (the ray is not wholly in front).
+            if (min(d_in, d_out) <= zmin + pc.thickness_m && faces_ray(pix)) {
                 float th = 0.5 * (t + t_exit);
                 hit = s0 + delta * th;
                 float dist = abs(g_dir.z) > 1e-3 ? (-1.0 / (k0 + dk * th) - origin.z) / g_dir.z
@@ -299,51 +293,62 @@ bool trace(vec3 origin, out vec2 hit, out float frac) {
     // The ray's depth where the previous step's span ended (half a step ahead, as in the
     // paper: each sample stands for the stretch of ray around it).
     float d_prev = -origin.z;
-    for (int i = 0; i < g_max_steps; ++i) {
-        p += dp;
-        k += dk;
-        t += dt;
-        if (p.x * step_dir > end_x) return false;
-        float d_next = 1.0 / max(k + 0.5 * dk, 1e-30);
-        vec2 s = permute ? p.yx : p;
-        if (!on_screen(s)) return false;
-        if (hit_at(ivec2(s), min(d_prev, d_next), max(d_prev, d_next))) {
-            // The span this sample tested reaches half a step either side of it.
-            float lo = -0.5, hi = 0.5; // in steps, relative to this sample
-            for (int r = 0; r < g_refine; ++r) {
-                // The ray's depth over the half pixel either side of the sample, as a
-                // stride-1 step sees it.
-                float mid = 0.5 * (lo + hi), h_px = 0.5 / g_stride;
-                vec2 sm = p + dp * mid;
-                float da = 1.0 / (k + dk * (mid - h_px)), db = 1.0 / (k + dk * (mid + h_px));
-                if (behind(ivec2(permute ? sm.yx : sm), max(da, db)))
-                    hi = mid;
-                else
-                    lo = mid;
-            }
-            // The bisection ignores the thickness: if it ended behind something the ray
-            // passes (not within thickness_m of it), the coarse sample's hit stands; so
-            // does it without bisection (stride 1).
-            float half_px = 0.5 / g_stride;
-            vec2 sh = p + dp * hi;
-            float ha = 1.0 / (k + dk * (hi - half_px)), hb = 1.0 / (k + dk * (hi + half_px));
-            if (g_refine == 0 ||
-                !hit_at(ivec2(permute ? sh.yx : sh), min(ha, hb), max(ha, hb))) {
-                hi = 0.0;
-                sh = p;
-            }
-            hit = permute ? sh.yx : sh;
-            // The distance travelled: from the hit's depth, or along the screen for a ray
-            // parallel to it (its depth is constant, so screen and view space are linear).
-            float th = (t + dt * hi) * t1;
-            float dist = abs(g_dir.z) > 1e-3 ? (-1.0 / (k + dk * hi) - origin.z) / g_dir.z
-                                             : th * len;
-            frac = dist / pc.max_distance_m;
-            return true;
+    // The steps only look for the hit; its refinement runs once, after the loop: llvmpipe
+    // runs both sides of every branch in every step (masked), so a refinement inside the loop
+    // would cost its loads at each step of every ray. For the same reason the steps test the
+    // depth alone (one load); where a step meets it, the surface's facing is checked, and a
+    // ray passing by a surface seen from behind goes on from that step: the hits of hit_at
+    // at every step, at half the loads.
+    bool found = false, left = false;
+    int i = 0;
+    float d_next = 0.0;
+    while (!found && !left && i < g_max_steps) {
+        for (; i < g_max_steps; ++i) {
+            p += dp;
+            k += dk;
+            t += dt;
+            d_next = 1.0 / max(k + 0.5 * dk, 1e-30);
+            vec2 s = permute ? p.yx : p;
+            left = p.x * step_dir > end_x || !on_screen(s);
+            if (left || meets_depth(ivec2(s), min(d_prev, d_next), max(d_prev, d_next))) break;
+            d_prev = d_next;
         }
+        if (left || i >= g_max_steps) break;
+        found = faces_ray(ivec2(permute ? p.yx : p));
         d_prev = d_next;
+        ++i;
     }
-    return false;
+    if (!found) return false;
+    // The span the hitting sample tested reaches half a step either side of it.
+    float lo = -0.5, hi = 0.5; // in steps, relative to this sample
+    for (int r = 0; r < g_refine; ++r) {
+        // The ray's depth over the half pixel either side of the sample, as a stride-1 step
+        // sees it.
+        float mid = 0.5 * (lo + hi), h_px = 0.5 / g_stride;
+        vec2 sm = p + dp * mid;
+        float da = 1.0 / (k + dk * (mid - h_px)), db = 1.0 / (k + dk * (mid + h_px));
+        if (behind(ivec2(permute ? sm.yx : sm), max(da, db)))
+            hi = mid;
+        else
+            lo = mid;
+    }
+    // The bisection ignores the thickness: if it ended behind something the ray passes (not
+    // within thickness_m of it), the coarse sample's hit stands; so does it without bisection
+    // (stride 1).
+    float half_px = 0.5 / g_stride;
+    vec2 sh = p + dp * hi;
+    float ha = 1.0 / (k + dk * (hi - half_px)), hb = 1.0 / (k + dk * (hi + half_px));
+    if (g_refine == 0 || !hit_at(ivec2(permute ? sh.yx : sh), min(ha, hb), max(ha, hb))) {
+        hi = 0.0;
+        sh = p;
+    }
+    hit = permute ? sh.yx : sh;
+    // The distance travelled: from the hit's depth, or along the screen for a ray parallel to
+    // it (its depth is constant, so screen and view space are linear).
+    float th = (t + dt * hi) * t1;
+    float dist = abs(g_dir.z) > 1e-3 ? (-1.0 / (k + dk * hi) - origin.z) / g_dir.z : th * len;
+    frac = dist / pc.max_distance_m;
+    return true;
 #endif
 }
 
@@ -377,6 +382,9 @@ void main() {
     float depth = imageLoad(depth_img, q).r;
     vec3 n = imageLoad(normal_img, q).xyz;
     float nl = length(n);
+#if HALF_RES
+    vec4 src_geo = vec4(depth, n); // as loaded (n is normalized below)
+#endif
 #if HAS_MATERIAL
     float rough = imageLoad(material_img, q).r;
 #else
@@ -420,6 +428,7 @@ void main() {
 #if HALF_RES
     refl = vec4(ag_sanitize(refl.rgb), isnan(refl.a) ? 0.0 : refl.a);
     imageStore(out_trace, qh, refl);
+    imageStore(out_src, qh, src_geo);
 #if TEMPORAL
     imageStore(out_dist, qh, vec4(isnan(dist) ? 0.0 : clamp(dist, 0.0, AG_HALF_MAX)));
 #endif
