@@ -182,33 +182,15 @@ ResourceId ssao_temporal_resolve(BuildContext& ctx, const AoPush& ap, ResourceId
 
 } // namespace
 
-NodeType ssao_node() {
-    NodeType t;
-    t.name = "ssao";
-    t.doc = "Screen-space ambient occlusion from planar depth and view-space normals: the "
-            "lecture's hemisphere sampling or GTAO's horizon search (Jimenez et al. 2016), "
-            "both estimating the cosine-weighted fraction of the hemisphere open within "
-            "radius_m; then an optional depth- and normal-aware bilateral filter. The colour "
-            "is multiplied by the AO (the scene has no separate ambient term). Needs the "
-            "frame's camera. In a sequence with `motion` wired, `temporal` auto spreads fewer "
-            "slices a frame over frames and averages them (a single frame is unchanged).";
-    t.inputs = {
-        {"color", "linear HDR colour"},
-        {"depth", "planar view depth in metres (sky: >= 1e9, Inf, NaN or <= 0)"},
-        {"normal", "view-space unit normals; when not wired, reconstructed from depth", false},
-        {"motion",
-         "screen-space motion in pixels (scene.motion), for the temporal path's reprojection; "
-         "none: a still image",
-         false}};
-    t.outputs = {{"color", "colour x AO"},
-                 {"ao", "the ambient occlusion term (r16f, 1 channel): 1 = open, exactly 1 on "
-                        "the sky"}};
-    // Defaults from afterglow-bench (480x270, lavapipe): horizon 3 slices x 6 steps at half
-    // resolution with the filter is the knee of the speed/error front (demo 11.0 ms, RMSE
-    // 0.078; 2x4: 8.8 ms, 0.083; 4x8: 13.9 ms, 0.074); every full-resolution row is beaten
-    // by a half-resolution one, and the hemisphere's error does not fall below 0.13 with
-    // more points (it is bias-limited).
-    t.params = {
+namespace {
+
+// Defaults from afterglow-bench (480x270, lavapipe): horizon 3 slices x 6 steps at half
+// resolution with the filter is the knee of the speed/error front (demo 11.0 ms, RMSE
+// 0.078; 2x4: 8.8 ms, 0.083; 4x8: 13.9 ms, 0.074); every full-resolution row is beaten
+// by a half-resolution one, and the hemisphere's error does not fall below 0.13 with
+// more points (it is bias-limited).
+std::vector<ParamSpec> ssao_params() {
+    return {
         choice("method", "horizon", {{"horizon", ""}, {"hemisphere", ""}},
                "horizon: GTAO's horizon search with the closed-form cosine integral (more accurate "
                "per sample); hemisphere: the lecture's points in the normal's hemisphere compared "
@@ -274,75 +256,105 @@ NodeType ssao_node() {
                "least cosine between this frame's normal and the history's at the reprojected "
                "point (below: dropped)"),
     };
-    t.build = [](BuildContext& ctx) {
-        const Params& p = ctx.params;
-        const ViewProjection v = view_projection(ctx, "ssao");
-        const ResourceId color = ctx.input("color");
-        const ResourceId depth = ctx.input("depth");
-        const ResourceId guide = ssao_guide(
-            ctx, v, depth, ctx.inputs.count("normal") ? ctx.input("normal") : graph::kNoResource);
-        const bool hemisphere = p.text("method") == "hemisphere";
-        const bool half = p.text("resolution") == "half";
-        const bool filter = p.boolean("filter");
-        const int scale = half ? 2 : 1;
+}
 
-        AoPush ap{};
-        std::copy(v.tan_half, v.tan_half + 2, ap.tan_half);
-        std::copy(v.size, v.size + 2, ap.size);
-        ap.radius_m = float(p.number("radius_m"));
-        ap.bias_m = float(p.number("bias_m"));
-        ap.power = float(p.number("power"));
-        ap.max_radius_px = float(p.number("max_radius_px"));
-        ap.count = p.has("samples") ? p.integer("samples") : hemisphere ? 16 : 3;
-        ap.steps = p.integer("steps");
-        ap.scale = scale;
-        // auto needs the motion wired: without it a moving camera would smear the history.
-        const bool temporal = p.text("temporal") == "on" ||
-                              (p.text("temporal") == "auto" && ctx.inputs.count("motion"));
-        ap.temporal_count = p.integer("temporal_samples");
-        ap.temporal_steps = p.integer("temporal_steps");
-        ap.temporal_always = p.text("temporal") == "on" ? 1 : 0;
+// The node's passes: the guide, the estimate ("<id>"), then the temporal resolve, the
+// filter and the upsample as the parameters ask.
+void build_ssao(BuildContext& ctx) {
+    const Params& p = ctx.params;
+    const ViewProjection v = view_projection(ctx, "ssao");
+    const ResourceId color = ctx.input("color");
+    const ResourceId depth = ctx.input("depth");
+    const ResourceId guide = ssao_guide(
+        ctx, v, depth, ctx.inputs.count("normal") ? ctx.input("normal") : graph::kNoResource);
+    const bool hemisphere = p.text("method") == "hemisphere";
+    const bool half = p.text("resolution") == "half";
+    const bool filter = p.boolean("filter");
+    const int scale = half ? 2 : 1;
 
-        // Full resolution without the filter: one pass writes the AO and the colour (or,
-        // temporal, the resolve does).
-        const bool fused = !half && !filter && !temporal;
-        // Temporal: RG16F, the AO and its weight (shaders/ssao.comp).
-        const ResourceId raw =
-            ctx.image_like(fused ? "ao" : "ao.raw", depth, temporal ? Format::RG16F : Format::R16F,
-                           1, uint32_t(scale));
-        graph::Pass ao;
-        ao.shader = "ssao.comp";
-        ao.defines = {hemisphere ? "METHOD=0" : "METHOD=1"};
-        ao.uses = {{"guide_img", guide, Usage::StorageRead}, {"ao_img", raw, Usage::StorageWrite}};
-        if (temporal) {
-            ao.defines.push_back("TEMPORAL=1");
-            ao.uses.push_back({"ag_frame", ctx.frame_constants(), Usage::BufferRead});
-        }
-        ResourceId color_out = graph::kNoResource, ao_out = raw;
-        if (fused) {
-            color_out = ctx.image_like("color", color);
-            ao.defines.push_back("FUSED=1");
-            ao.uses.push_back({"color_in", color, Usage::StorageRead});
-            ao.uses.push_back({"color_out", color_out, Usage::StorageWrite});
-        }
-        ao.push_constants = graph::push_bytes(ap);
-        ao.dispatch.cover = raw;
-        ctx.add_pass(std::move(ao));
+    AoPush ap{};
+    std::copy(v.tan_half, v.tan_half + 2, ap.tan_half);
+    std::copy(v.size, v.size + 2, ap.size);
+    ap.radius_m = float(p.number("radius_m"));
+    ap.bias_m = float(p.number("bias_m"));
+    ap.power = float(p.number("power"));
+    ap.max_radius_px = float(p.number("max_radius_px"));
+    ap.count = p.has("samples") ? p.integer("samples") : hemisphere ? 16 : 3;
+    ap.steps = p.integer("steps");
+    ap.scale = scale;
+    // auto needs the motion wired: without it a moving camera would smear the history.
+    const bool temporal =
+        p.text("temporal") == "on" || (p.text("temporal") == "auto" && ctx.inputs.count("motion"));
+    ap.temporal_count = p.integer("temporal_samples");
+    ap.temporal_steps = p.integer("temporal_steps");
+    ap.temporal_always = p.text("temporal") == "on" ? 1 : 0;
 
-        SsaoFilter f;
-        f.radius_px = p.integer("filter_radius_px");
-        f.depth_sigma = p.number("depth_sigma");
-        f.normal_sigma = p.number("normal_sigma");
-        if (temporal)
-            ao_out = ssao_temporal_resolve(
-                ctx, ap, raw, guide, p, !half && !filter ? color : graph::kNoResource, &color_out);
-        if (filter)
-            ao_out = ssao_bilateral(ctx, v, ao_out, guide, scale, f,
-                                    half ? graph::kNoResource : color, &color_out);
-        if (half) ao_out = ssao_upsample(ctx, v, ao_out, guide, f, color, &color_out);
-        ctx.outputs["color"] = color_out;
-        ctx.outputs["ao"] = ao_out;
-    };
+    // Full resolution without the filter: one pass writes the AO and the colour (or,
+    // temporal, the resolve does).
+    const bool fused = !half && !filter && !temporal;
+    // Temporal: RG16F, the AO and its weight (shaders/ssao.comp).
+    const ResourceId raw =
+        ctx.image_like(fused ? "ao" : "ao.raw", depth, temporal ? Format::RG16F : Format::R16F, 1,
+                       uint32_t(scale));
+    graph::Pass ao;
+    ao.shader = "ssao.comp";
+    ao.defines = {hemisphere ? "METHOD=0" : "METHOD=1"};
+    ao.uses = {{"guide_img", guide, Usage::StorageRead}, {"ao_img", raw, Usage::StorageWrite}};
+    if (temporal) {
+        ao.defines.push_back("TEMPORAL=1");
+        ao.uses.push_back({"ag_frame", ctx.frame_constants(), Usage::BufferRead});
+    }
+    ResourceId color_out = graph::kNoResource, ao_out = raw;
+    if (fused) {
+        color_out = ctx.image_like("color", color);
+        ao.defines.push_back("FUSED=1");
+        ao.uses.push_back({"color_in", color, Usage::StorageRead});
+        ao.uses.push_back({"color_out", color_out, Usage::StorageWrite});
+    }
+    ao.push_constants = graph::push_bytes(ap);
+    ao.dispatch.cover = raw;
+    ctx.add_pass(std::move(ao));
+
+    SsaoFilter f;
+    f.radius_px = p.integer("filter_radius_px");
+    f.depth_sigma = p.number("depth_sigma");
+    f.normal_sigma = p.number("normal_sigma");
+    if (temporal)
+        ao_out = ssao_temporal_resolve(ctx, ap, raw, guide, p,
+                                       !half && !filter ? color : graph::kNoResource, &color_out);
+    if (filter)
+        ao_out = ssao_bilateral(ctx, v, ao_out, guide, scale, f, half ? graph::kNoResource : color,
+                                &color_out);
+    if (half) ao_out = ssao_upsample(ctx, v, ao_out, guide, f, color, &color_out);
+    ctx.outputs["color"] = color_out;
+    ctx.outputs["ao"] = ao_out;
+}
+
+} // namespace
+
+NodeType ssao_node() {
+    NodeType t;
+    t.name = "ssao";
+    t.doc = "Screen-space ambient occlusion from planar depth and view-space normals: the "
+            "lecture's hemisphere sampling or GTAO's horizon search (Jimenez et al. 2016), "
+            "both estimating the cosine-weighted fraction of the hemisphere open within "
+            "radius_m; then an optional depth- and normal-aware bilateral filter. The colour "
+            "is multiplied by the AO (the scene has no separate ambient term). Needs the "
+            "frame's camera. In a sequence with `motion` wired, `temporal` auto spreads fewer "
+            "slices a frame over frames and averages them (a single frame is unchanged).";
+    t.inputs = {
+        {"color", "linear HDR colour"},
+        {"depth", "planar view depth in metres (sky: >= 1e9, Inf, NaN or <= 0)"},
+        {"normal", "view-space unit normals; when not wired, reconstructed from depth", false},
+        {"motion",
+         "screen-space motion in pixels (scene.motion), for the temporal path's reprojection; "
+         "none: a still image",
+         false}};
+    t.outputs = {{"color", "colour x AO"},
+                 {"ao", "the ambient occlusion term (r16f, 1 channel): 1 = open, exactly 1 on "
+                        "the sky"}};
+    t.params = ssao_params();
+    t.build = build_ssao;
     return t;
 }
 
