@@ -32,7 +32,7 @@ struct AoPush {
 };
 struct TemporalPush {
     float size[2];
-    float depth_tolerance, normal_cos, max_slices;
+    float depth_tolerance, normal_cos, max_weight;
     int32_t count, temporal_count, temporal_always, scale;
 };
 struct FilterPush {
@@ -150,7 +150,10 @@ ResourceId ssao_temporal_resolve(BuildContext& ctx, const AoPush& ap, ResourceId
     std::copy(ap.size, ap.size + 2, tp.size);
     tp.depth_tolerance = float(p.number("history_depth_tolerance"));
     tp.normal_cos = float(p.number("history_normal_cos"));
-    tp.max_slices = float(p.integer("history_frames") * ap.temporal_count);
+    // history_frames frames of the temporal path's nominal weight: a sample of the hemisphere
+    // weighs 1, a slice about 1, and the one side a temporal slice walks about 0.5.
+    const double per_frame = ap.temporal_count * (p.text("method") == "hemisphere" ? 1.0 : 0.5);
+    tp.max_weight = float(p.integer("history_frames") * per_frame);
     tp.count = ap.count;
     tp.temporal_count = ap.temporal_count;
     tp.temporal_always = ap.temporal_always;
@@ -237,18 +240,20 @@ std::vector<ParamSpec> ssao_params() {
                "resize), the cheaper temporal path once it is; on: the temporal path on every "
                "frame (noisier on a first frame); off: the single-frame path on every frame, no "
                "history. The temporal path (GTAO, Jimenez et al. 2016; XeGTAO, Intel 2021): "
-               "temporal_samples slices of temporal_steps steps a frame, turned per frame by "
-               "the R2 sequence over the frame index, averaged with a history reprojected by "
+               "temporal_samples slices a frame, each walked temporal_steps steps along one "
+               "side (alternating over pixels and frames), turned per frame by the R2 sequence "
+               "over the frame index, averaged with a history reprojected by "
                "`motion` and dropped where depth or normal disagree. The node knows a sequence "
                "by the frame constants' history_valid. auto without `motion` wired is off (a "
                "moving camera would smear the history)"),
         integer("temporal_samples", 1, {1, 64}, "",
                 "slices per pixel per frame on the temporal path (horizon; hemisphere: points)"),
-        integer("temporal_steps", 8, {1, 32}, "",
-                "horizon steps per side of a slice on the temporal path"),
+        integer("temporal_steps", 10, {1, 32}, "",
+                "horizon steps on the temporal path, along the one side of each slice it walks "
+                "(the side alternates over pixels and frames)"),
         integer("history_frames", 16, {1, 256}, "",
-                "the history averages uniformly up to this many frames of temporal_samples, "
-                "then exponentially (each new frame weighs 1 / (history_frames + 1))"),
+                "the history averages uniformly up to this many temporal frames, then "
+                "exponentially (each new frame weighs about 1 / (history_frames + 1))"),
         number("history_depth_tolerance", 0.05, {0.001, 1}, "",
                "relative depth difference at the reprojected point beyond which the history "
                "there is another surface (dropped)"),

@@ -19,7 +19,12 @@
 // with `auto` once the history is valid) the pass takes temporal_count slices of
 // temporal_steps steps instead, and turns each pixel's slice angle and step offset by the
 // frame index's point of the R2 sequence (see ag_ssao_frame_shift), so successive frames
-// sample other directions and distances and ssao_temporal.comp averages them. On the full
+// sample other directions and distances and ssao_temporal.comp averages them. Each slice
+// then walks one side only (the side alternating in a checkerboard over texels and frames,
+// so the filter and the history see both): the steps are most of the pass's cost, and a
+// side keeps all its steps, where fewer steps per side bias the horizon's maximum towards
+// open (measured: 1 slice x 10 steps on one side beats 1 x 8 on both, at 10 loads for 16;
+// docs/performance.md). On the full
 // path (auto's first frame, after a cut) it is exactly the single-frame estimate. The AO
 // image is then RG16F: the AO (after `power`, as without TEMPORAL) and its weight (see
 // occlusion()).
@@ -74,7 +79,8 @@ vec3 position_at(ivec2 p, float d) { return ag_view_position(vec2(p) + 0.5, d, p
 // The occlusion functions return (AO, its weight): the weight is what averages of several
 // frames' estimates weigh them by (ssao_temporal.comp), so their average is the estimate of
 // all their samples together.
-vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, int steps) {
+vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, int steps,
+               int sides, float half_turn) {
     // An orthonormal frame around N.
     vec3 t = normalize(abs(N.z) < 0.999 ? cross(N, vec3(0, 0, 1)) : cross(N, vec3(1, 0, 0)));
     vec3 b = cross(N, t);
@@ -151,7 +157,8 @@ float crossing_cos(vec3 A, vec3 B, vec3 NA, vec3 NB, vec3 V, float r2) {
     return dot(X, V) * inversesqrt(r2);
 }
 
-vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, int steps) {
+vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, int steps,
+               int sides, float half_turn) {
     vec3 V = normalize(-P);
     vec3 origin = P + N * pc.bias_m;
     // The radius in frame pixels at this depth (a sphere of radius_m seen face-on).
@@ -162,7 +169,9 @@ vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, i
     float r2 = pc.radius_m * pc.radius_m;
     float visible = 0.0, open = 0.0;
     for (int i = 0; i < count; ++i) {
-        float phi = (float(i) + noise0) * PI / float(count);
+        // One side (sides 1): the walk along +dir only; `half_turn` 1 turns it to the
+        // slice's other side (a slice is symmetric: phi + pi is the same slice reversed).
+        float phi = (float(i) + noise0) * PI / float(count) + PI * half_turn;
         vec2 dir_px = vec2(cos(phi), sin(phi)); // image y grows downward
         vec3 D = vec3(dir_px.x, -dir_px.y, 0.0);
         vec3 ortho = D - V * dot(D, V); // the slice's in-plane axis, perpendicular to V
@@ -174,7 +183,7 @@ vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, i
         float n = (dot(ortho, np) < 0.0 ? -1.0 : 1.0) * acos(cos_n);
         // Side +1 walks along +dir_px (positive angles, towards `ortho`), side -1 along -dir.
         float cos_h[2] = float[2](-1.0, -1.0);
-        for (int side = 0; side < 2; ++side) {
+        for (int side = 0; side < sides; ++side) {
             float sgn = side == 0 ? 1.0 : -1.0;
             // The previous sample, when it lay within the radius (for the crossing below).
             bool inner = false;
@@ -216,10 +225,16 @@ vec2 occlusion(ivec2 q, vec3 P, vec3 N, float noise0, float noise1, int count, i
             }
         }
         float h1 = acos(clamp(cos_h[0], -1.0, 1.0));
-        float h0 = -acos(clamp(cos_h[1], -1.0, 1.0));
         // Nothing below the tangent plane counts: clamp to the normal's hemisphere.
-        h0 = n + max(h0 - n, -0.5 * PI);
         h1 = n + min(h1 - n, 0.5 * PI);
+        if (sides == 1) {
+            // The half-slice from the view vector to its + horizon, and its open value.
+            visible += np_len * arc(h1, n);
+            open += np_len * arc(n + 0.5 * PI, n);
+            continue;
+        }
+        float h0 = -acos(clamp(cos_h[1], -1.0, 1.0));
+        h0 = n + max(h0 - n, -0.5 * PI);
         visible += np_len * (arc(h0, n) + arc(h1, n));
         open += np_len * (cos(n) + n * sin(n)); // the same slice without occluders
     }
@@ -244,18 +259,22 @@ void main() {
     if (!ag_is_sky(d)) {
         vec3 P = position_at(q, d);
         vec3 N = g.xyz;
-        int count = pc.count, steps = pc.steps;
+        int count = pc.count, steps = pc.steps, sides = 2;
+        float half_turn = 0.0;
         vec2 shift = vec2(0.0);
 #if TEMPORAL
         if (pc.temporal_always != 0 || ag_frame.history_valid != 0u) {
             count = pc.temporal_count;
             steps = pc.temporal_steps;
             shift = ag_ssao_frame_shift(ag_frame.frame_index);
+            sides = 1;
+            half_turn = float((uint(p.x + p.y) + ag_frame.frame_index) & 1u); // checkerboard
         }
 #endif
         // Two decorrelated noise values: the second from a shifted pixel.
         vec2 o = occlusion(q, P, N, fract(ag_ign(vec2(q)) + shift.x),
-                            fract(ag_ign(vec2(q) + vec2(47.0, 17.0)) + shift.y), count, steps);
+                            fract(ag_ign(vec2(q) + vec2(47.0, 17.0)) + shift.y), count, steps,
+                            sides, half_turn);
         // NaN guard: a NaN estimate (degenerate input) must not reach the colour.
         ao = isnan(o.x) ? 1.0 : pow(clamp(o.x, 0.0, 1.0), pc.power);
         // With its weight (ssao_temporal.comp averages by it); NaN or none: the nominal.

@@ -7,7 +7,8 @@
 // over frames).
 //
 // The history, RGBA32F, one texel per AO texel: x the average AO (after `power`), y its
-// weight (ssao.comp's: the slices' open value, about 1 a slice; 0: none), z the planar depth it was estimated at, w its camera-facing normal
+// weight (ssao.comp's: the slices' open value, about 1 a slice, 0.5 a temporal frame's
+// one-sided slice; 0: none), z the planar depth it was estimated at, w its camera-facing normal
 // (octahedral, 10 bits a coordinate, as an integer-valued float: exact in fp32, never NaN).
 // Each of the four history texels around the reprojected point counts with its bilinear
 // weight where its depth lies within depth_tolerance (relative) of this texel's and its
@@ -16,8 +17,8 @@
 // (history_valid == 0) and a sky texel keep no history; nothing non-finite is written.
 //   AO = (history * n + current * k) / (n + k), n the history's weight (the accepted taps'
 //   weights times their bilinear weights), k this frame's (ssao.comp's); the new weight is
-//   at most max_slices times this frame's weight per slice: a uniform average until then,
-//   an exponential one after.
+//   at most max_weight (history_frames frames' nominal weight): a uniform average until
+//   then, an exponential one after.
 // COMPOSITE (full resolution without the filter): also writes colour x AO.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -47,7 +48,7 @@ layout(push_constant) uniform Push {
     vec2 size;            // the frame, pixels
     float depth_tolerance; // relative depth difference of a history tap still on the surface
     float normal_cos;     // least cosine between this normal and a history tap's
-    float max_slices;     // the history's weight cap, in slices
+    float max_weight;     // the history's weight cap (passes/ssao.cpp)
     int count;            // slices of the full path (auto's first frame, after a cut)
     int temporal_count;   // slices of the temporal path
     int temporal_always;  // 1: `on` (temporal path every frame)
@@ -93,7 +94,7 @@ void main() {
         bool temporal = pc.temporal_always != 0 || ag_frame.history_valid != 0u;
         int slices = temporal ? pc.temporal_count : pc.count;
         float k = raw.y > 0.0 && raw.y < 1e6 ? raw.y : float(slices); // ssao.comp's guard
-        float max_weight = pc.max_slices * k / float(slices);
+        float max_weight = pc.max_weight;
         float hist = 0.0, n = 0.0;
 #if HAS_MOTION
         vec2 motion = imageLoad(motion_img, q).xy;

@@ -45,20 +45,21 @@ class SsaoTemporal : public test::VulkanTest {};
 
 // A still camera, the three scenes of Ssao.DefaultsCorrelateWithRayTracedAo at 240x135 (the
 // truth's 256 rays: its own noise, measured against 1024 rays, is MAE 0.003 and lowers the
-// correlation by under 0.001). temporal auto (1 slice x 8 steps a frame, history 16): frame 1
-// is the single-frame path bit for bit; after 8 and 16 frames the MAE is below the
-// single-frame default's in the same run. Measured (single | 8 frames | 16), correlation /
-// MAE: demo 0.897 / 0.0328 | 0.901 / 0.0324 | 0.899 / 0.0327; corner 0.962 / 0.0219 |
-// 0.967 / 0.0194 | 0.968 / 0.0192; occluded sphere 0.959 / 0.0300 | 0.958 / 0.0273 |
-// 0.958 / 0.0279. Issue 25's goal (correlation >= 0.95, MAE <= 0.025) is met after 8 frames
-// on the corner; on the occluded sphere the correlation is, the MAE not; on the demo
+// correlation by under 0.001). temporal auto (1 slice a frame walked 10 steps along one side,
+// history 16): frame 1 is the single-frame path bit for bit; after 8 and 16 frames the MAE
+// is below the single-frame default's in the same run. Measured (single | 8 frames | 16),
+// correlation / MAE: demo 0.897 / 0.0328 | 0.900 / 0.0319 | 0.900 / 0.0318; corner 0.962 /
+// 0.0219 | 0.968 / 0.0187 | 0.969 / 0.0178; occluded sphere 0.959 / 0.0300 | 0.961 / 0.0262
+// | 0.963 / 0.0252 (both sides of 1 slice x 8 steps, before: demo 0.0324, corner 0.0194,
+// occluded 0.0273 after 8). Issue 25's goal (correlation >= 0.95, MAE <= 0.025) is met after
+// 8 frames on the corner; on the occluded sphere the correlation is, the MAE not; on the demo
 // neither: its error is structural (occluders below the image border, the heightfield's
 // thickness behind the spheres), a dense 8 x 32 full-resolution estimate without the
 // filter reaches only 0.915 / 0.0300 there.
 constexpr double kGoalCorrelation = 0.95, kGoalMae = 0.025;
 // Where the goal is not met, a regression guard ~0.005 below / 10 % above the measure.
 constexpr double kCorrelationFloor[] = {0.895, kGoalCorrelation, kGoalCorrelation};
-constexpr double kMaeCeiling[] = {0.036, kGoalMae, 0.030};
+constexpr double kMaeCeiling[] = {0.035, kGoalMae, 0.029};
 TEST_F(SsaoTemporal, StillFramesConvergeTowardsTheRayTracedAo) {
     const scene::Scene scenes[] = {scene::demo_scene(), test::corner_scene(),
                                    test::occluded_sphere_scene()};
@@ -110,8 +111,9 @@ TEST_F(SsaoTemporal, StillFramesConvergeTowardsTheRayTracedAo) {
 // floor behind them): the temporal path against the truth at frames 4, 8 and 12, on all
 // surface pixels and apart on those disoccluded in that frame (not visible in the previous
 // one, test::path_frame), against the single-frame path on the same frames. Measured, MAE
-// temporal | single (all surface pixels): frame 4 0.0218 | 0.0227, 8 0.0206 | 0.0226, 12
-// 0.0207 | 0.0214; disoccluded 0.0150 | 0.0144, 0.0132 | 0.0173, 0.0191 | 0.0165.
+// temporal | single (all surface pixels): frame 4 0.0223 | 0.0227, 8 0.0209 | 0.0226, 12
+// 0.0209 | 0.0214; disoccluded 0.0153 | 0.0144, 0.0126 | 0.0173, 0.0189 | 0.0165 (9 steps on
+// one side failed this at frame 12: 0.0215 | 0.0214).
 TEST_F(SsaoTemporal, AlongAMovingPathNoWorseThanTheSingleFrame) {
     const scene::Scene s = test::corner_scene();
     const rt::Tracer tracer(s);
