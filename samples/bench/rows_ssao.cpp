@@ -88,9 +88,11 @@ void ssao_rows(std::vector<Row>& r, const Settings& s) {
                     {"hemisphere " + std::to_string(n) + tail,
                      R"({"method":"hemisphere","samples":)" + std::to_string(n) + common + "}"});
         }
-    for (auto [slices, steps] : {std::pair{1, 4}, {1, 6}, {1, 8}, {1, 12}})
+    // The temporal path walks one side of each slice a frame (10 steps: its default).
+    for (auto [slices, steps] : {std::pair{1, 6}, {1, 8}, {1, 10}, {1, 12}})
         configs.push_back({"horizon temporal " + std::to_string(slices) + "x" +
-                               std::to_string(steps) + " (3x6 first), half, filtered, 8 frames",
+                               std::to_string(steps) +
+                               " one side (3x6 first), half, filtered, 8 frames",
                            R"({"temporal":"auto","temporal_samples":)" + std::to_string(slices) +
                                R"(,"temporal_steps":)" + std::to_string(steps) + "}",
                            false, true});
