@@ -194,6 +194,39 @@ endforeach()
 list(REMOVE_DUPLICATES AG_FMT_DEFINES)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${AG_SHADERS} ${AG_SHADER_INCLUDES})
 foreach(src ${AG_SHADERS})
+# ---- SPIR-V compiled at build time and linked in (engine/vk/embedded_spirv.h) --------
+# samples/spirv_table plans every shipped config (no device) and compiles the shaders the
+# plans use (about 2 s). It links the library without the table it writes (AG_SPIRV_TOOL
+# drops afterglow_spirv from its link; it brings an empty one).
+add_executable(afterglow_spirv_table ${PROJECT_SOURCE_DIR}/samples/spirv_table/main.cpp
+               ${PROJECT_SOURCE_DIR}/samples/spirv_table/no_table.cpp)
+set_target_properties(afterglow_spirv_table PROPERTIES AG_SPIRV_TOOL ON)
+target_compile_options(afterglow_spirv_table PRIVATE ${AG_WARNINGS})
+target_link_libraries(afterglow_spirv_table PRIVATE afterglow_engine)
+set(AG_SPIRV_TABLE ${AG_GENERATED}/embedded_spirv.cpp)
+# Everything the configs name (LUTs, OpenColorIO configs) as well.
+file(GLOB_RECURSE AG_CONFIG_FILES CONFIGURE_DEPENDS ${AG_CONFIG_DIR}/*)
+add_custom_command(OUTPUT ${AG_GENERATED}/embedded_spirv.stamp BYPRODUCTS ${AG_SPIRV_TABLE}
+    # Under `make test-sanitize` the tool is instrumented too: what glslang keeps until exit
+    # is the tests' business (their LeakSanitizer suppressions), not a build failure.
+    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
+            $<TARGET_FILE:afterglow_spirv_table> ${AG_CONFIG_DIR} ${AG_SPIRV_TABLE}
+    COMMAND ${CMAKE_COMMAND} -E touch ${AG_GENERATED}/embedded_spirv.stamp
+    DEPENDS afterglow_spirv_table ${AG_CONFIG_FILES}
+    COMMENT "Compiling the shipped graphs' shaders into the library" VERBATIM)
+# The stamp (touched each run) carries the dependency; the table is rewritten only when it
+# changes, so an engine change that leaves the shaders alone recompiles no table.
+add_library(afterglow_spirv STATIC ${AG_SPIRV_TABLE} ${AG_GENERATED}/embedded_spirv.stamp)
+set_target_properties(afterglow_spirv PROPERTIES EXPORT_NAME spirv OUTPUT_NAME afterglow_spirv)
+target_include_directories(afterglow_spirv PRIVATE ${PROJECT_SOURCE_DIR})
+# Evaluated for the program that links (the head target): the libraries between it and the
+# core depend on no table, the tool gets none.
+set(AG_NOT_TOOL "$<NOT:$<BOOL:$<TARGET_PROPERTY:AG_SPIRV_TOOL>>>")
+set(AG_LINKS "$<NOT:$<STREQUAL:$<TARGET_PROPERTY:TYPE>,STATIC_LIBRARY>>")
+target_link_libraries(afterglow_core INTERFACE
+    "$<BUILD_INTERFACE:$<$<AND:${AG_NOT_TOOL},${AG_LINKS}>:afterglow_spirv>>"
+    "$<INSTALL_INTERFACE:afterglow::spirv>")
+
   get_filename_component(name ${src} NAME)
   set(out ${PROJECT_BINARY_DIR}/shader-check/${name}.spv)
   add_custom_command(OUTPUT ${out}

@@ -4,14 +4,15 @@
 # afterglowConfig.cmake + afterglowConfigVersion.cmake in two components, each its own export
 # set so a host that asks for one does not need the other's dependencies:
 #   core   afterglow::engine with the layers below it (afterglow::nodes, afterglow::core):
-#          post-processing on the host's images; Vulkan, glslang, SPIRV-Cross/-Tools, json
+#          post-processing on the host's images; Vulkan, glslang, SPIRV-Cross/-Tools, json;
+#          afterglow::spirv, the shipped graphs' SPIR-V (engine/vk/embedded_spirv.h)
 #   scene  afterglow::scene: EXR in and out, glTF scenes; adds OpenEXR and tinygltf
 include(CMakePackageConfigHelpers)
 
 set(AG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/afterglow)
 
 install(TARGETS afterglow_core afterglow_nodes afterglow_engine afterglow_ocio_absent
-        EXPORT afterglowCoreTargets
+                afterglow_spirv EXPORT afterglowCoreTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS afterglow_scene EXPORT afterglowSceneTargets

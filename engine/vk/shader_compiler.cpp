@@ -1,8 +1,10 @@
 #include "engine/vk/shader_compiler.h"
 
+#include "engine/base/echo.h"
 #include "engine/base/error.h"
 #include "engine/io/atomic_file.h"
 #include "engine/shipped/shipped.h"
+#include "engine/vk/embedded_spirv.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -153,12 +155,23 @@ std::string default_shader_dir() {
     return "";
 }
 
+ShaderSources default_sources() {
+    const char* v = std::getenv("AFTERGLOW_SPIRV");
+    const std::string s = v ? v : "";
+    if (s.empty() || s == "any") return {};
+    if (s == "embedded") return {.embedded = true, .runtime = false};
+    if (s == "runtime") return {.embedded = false, .runtime = true};
+    fail_config("AFTERGLOW_SPIRV: expected embedded, runtime or any, got '" + config::echo(s) +
+                "'");
+}
+
 } // namespace
 
-ShaderCompiler::ShaderCompiler() : ShaderCompiler(default_shader_dir(), default_cache_dir()) {}
+ShaderCompiler::ShaderCompiler()
+    : ShaderCompiler(default_shader_dir(), default_cache_dir(), default_sources()) {}
 
-ShaderCompiler::ShaderCompiler(std::string shader_dir, std::string cache_dir)
-    : shader_dir_(std::move(shader_dir)), cache_dir_(std::move(cache_dir)) {
+ShaderCompiler::ShaderCompiler(std::string shader_dir, std::string cache_dir, ShaderSources sources)
+    : shader_dir_(std::move(shader_dir)), cache_dir_(std::move(cache_dir)), sources_(sources) {
     static GlslangProcess process;
     // Any include may be used by any shader: hash them all (a handful of small files).
     std::vector<std::pair<std::string, std::string>> includes; // name, text
@@ -208,19 +221,29 @@ std::vector<uint32_t> ShaderCompiler::compile_source(const std::string& file,
 
     std::lock_guard lock(mutex_);
     if (fresh)
-        memory_.erase(key_text);
-    else if (auto it = memory_.find(key_text); it != memory_.end())
+        memory_.erase(key);
+    else if (auto it = memory_.find(key); it != memory_.end())
         return it->second;
+    // A fresh compile skips the built-in table too: the driver may have refused its module.
+    if (sources_.embedded && !fresh)
+        if (const embedded::Module* m = embedded::find(key)) {
+            ++embedded_hits_;
+            return memory_[key] = std::vector<uint32_t>(m->words, m->words + m->count);
+        }
 
     const fs::path cached =
         cache_dir_.empty() ? fs::path() : fs::path(cache_dir_) / (key_text + ".spv");
     if (!cache_dir_.empty() && !fresh) {
         if (std::optional<std::vector<uint32_t>> spirv = read_cached(cached, key)) {
             ++disk_hits_;
-            return memory_[key_text] = std::move(*spirv);
+            return memory_[key] = std::move(*spirv);
         }
         ++disk_misses_; // absent or damaged: compiled again below and rewritten
     }
+    if (!sources_.runtime)
+        fail_runtime("shader " + location + " (key " + key_text +
+                     ") is not built into the library and runtime compilation is off "
+                     "(AFTERGLOW_SPIRV=embedded)");
 
     // The stage follows the file name: .vert, .frag, else compute.
     const std::string ext = fs::path(file).extension().string();
@@ -250,7 +273,12 @@ std::vector<uint32_t> ShaderCompiler::compile_source(const std::string& file,
     ++compiles_;
 
     if (!cache_dir_.empty()) write_cached(cached, key, spirv);
-    return memory_[key_text] = spirv;
+    return memory_[key] = spirv;
+}
+
+std::map<uint64_t, std::vector<uint32_t>> ShaderCompiler::modules() const {
+    std::lock_guard lock(mutex_);
+    return memory_;
 }
 
 } // namespace ag::vk

@@ -225,7 +225,7 @@ void long_chains(vk::Context& ctx, std::ostream* csv) {
         const graph::Plan plan = graph::compile(built.graph);
         const double t2 = now_ms();
         // What `afterglow run` does: build, compile, shaders, pipelines, one frame read back.
-        vk::ShaderCompiler cold("", "");
+        vk::ShaderCompiler cold("", "", {.embedded = false}); // glslang, as the row says
         Pipeline p(ctx, cold, cfg, scene);
         const double t3 = now_ms();
         p.run(in);
@@ -346,8 +346,53 @@ void whole_graph_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const st
     warm_start(ctx, shaders, def, quick ? 960 : 1920, quick ? 540 : 1080, &csv);
 }
 
+// The first frame from an empty shader cache, as a host's first run (or `afterglow run`'s
+// with no cache) meets it: the SPIR-V built into the library against glslang at run time,
+// the disk cache off for both; in ms and in copy passes of the same run.
+void cold_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::GraphConfig& def,
+                uint32_t w, uint32_t h, std::ostream* csv) {
+    const std::string device = ctx.device_description();
+    const config::GraphConfig copy = config::parse(kCopy, "bench:copy");
+    double copy_ms = 0;
+    for (const auto& [name, ms] :
+         run_cases(ctx, shaders, {{"copy", "unfused", copy, false, false}}, w, h, 7)[0].pass_ms)
+        if (name == "copy") copy_ms = ms;
+    const FrameInputs in = frame_with_depth(w, h);
+    const config::SceneInfo info = scene_for(w, h, true);
+    std::printf("cold start to the first frame (default graph, %ux%u, no disk cache; copy pass "
+                "%.3f ms):\n",
+                w, h, copy_ms);
+    for (const bool embedded : {false, true}) {
+        std::vector<double> total, pipes, spirv;
+        for (int r = 0; r < 3; ++r) {
+            const double t0 = now_ms();
+            vk::ShaderCompiler cold("", "", {.embedded = embedded, .runtime = true});
+            Pipeline p(ctx, cold, def, info);
+            p.run(in);
+            (void)p.output("final");
+            total.push_back(now_ms() - t0);
+            // The pipeline-creation part alone, from another cold compiler.
+            vk::ShaderCompiler again("", "", {.embedded = embedded, .runtime = true});
+            const graph::Executor ex(ctx, again,
+                                     graph::compile(config::build_graph(def, info).graph));
+            pipes.push_back(ex.setup_times().pipelines_ms);
+            spirv.push_back(ex.setup_times().spirv_ms);
+        }
+        const char* what = embedded ? "embedded SPIR-V" : "glslang at run time";
+        std::printf("  %-20s %8.1f ms (%.0f copies); pipelines %.1f ms, of which SPIR-V %.1f ms "
+                    "(summed over threads)\n",
+                    what, median_of(total), median_of(total) / copy_ms, median_of(pipes),
+                    median_of(spirv));
+        if (csv)
+            *csv << "cold_start," << (embedded ? "embedded" : "glslang") << ",fused,\"" << device
+                 << "\"," << w << "," << h << ",,,," << copy_ms << ",,"
+                 << median_of(total) / copy_ms << ",,,," << median_of(total) << ",ms\n";
+    }
+}
+
 void warm_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::GraphConfig& def,
                 uint32_t w, uint32_t h, std::ostream* csv) {
+    cold_start(ctx, shaders, def, w, h, csv);
     const std::string device = ctx.device_description();
     // The disk cache filled first (a no-op after the whole-graph runs above).
     { const Pipeline fill(ctx, shaders, def, scene_for(w, h, true)); }

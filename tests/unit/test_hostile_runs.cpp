@@ -406,7 +406,8 @@ TEST_F(LongChains, BecomeKernelsOfOneTextAndOnePipeline) {
     EXPECT_EQ(sources.size(), 1u);
     EXPECT_EQ(plan.steps.size(), plan.fused.size() + 1); // and the input sanitiser
 
-    ag::vk::ShaderCompiler cold("", "");
+    // glslang for each (not the table built into the library, which may hold the sanitiser).
+    ag::vk::ShaderCompiler cold("", "", {.embedded = false});
     const ag::graph::Executor ex(*ctx, cold, std::move(plan));
     // The sanitiser, the first kernel (it reads the sanitised rgba16f input) and the other
     // 24 (they read the gamma nodes' rgba32f): three shapes, three compiles.
