@@ -246,16 +246,24 @@ void Pipeline::check_host_images(const std::map<std::string, graph::HostImage>& 
             fail_config("record: no host image given for '" + config::echo(b.name) +
                         "' (or no view); EmbedOptions::images binds it");
         const graph::HostImage& img = it->second;
-        if (img.format != VK_FORMAT_UNDEFINED && img.format != req.format)
-            fail_config(what + ": format " + graph::vk_format_name(img.format) + ", expected " +
-                        graph::vk_format_name(req.format));
         const auto size = [](VkExtent2D e) {
             return std::to_string(e.width) + "x" + std::to_string(e.height);
         };
-        if ((img.extent.width || img.extent.height) &&
-            (img.extent.width != req.extent.width || img.extent.height != req.extent.height))
+        // Vulkan cannot be asked how an image was made: each field is the host's statement,
+        // so one left at its default is an error, not a field taken on trust.
+        const auto unset = [&](const char* field, const std::string& needed) {
+            fail_config(what + ": HostImage::" + field + " is not set; host_requirements(\"" +
+                        config::echo(b.name) + "\") needs " + needed);
+        };
+        if (img.format == VK_FORMAT_UNDEFINED) unset("format", graph::vk_format_name(req.format));
+        if (img.extent.width == 0 || img.extent.height == 0) unset("extent", size(req.extent));
+        if (img.usage == 0) unset("usage", "at least " + graph::image_usage_names(req.usage));
+        if (img.format != req.format)
+            fail_config(what + ": format " + graph::vk_format_name(img.format) + ", expected " +
+                        graph::vk_format_name(req.format));
+        if (img.extent.width != req.extent.width || img.extent.height != req.extent.height)
             fail_config(what + ": size " + size(img.extent) + ", expected " + size(req.extent));
-        if (img.usage && (img.usage & req.usage) != req.usage)
+        if ((img.usage & req.usage) != req.usage)
             fail_config(what + ": usage " + graph::image_usage_names(img.usage) + " lacks " +
                         graph::image_usage_names(req.usage & ~img.usage) +
                         " (needed: " + graph::image_usage_names(req.usage) + ")");

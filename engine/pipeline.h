@@ -174,9 +174,9 @@ class Pipeline {
     // The plan's host entry of EmbedOptions::images[i] (make_executor appends them after
     // options_.host, in order).
     const graph::HostBoundary& host_boundary(size_t i) const;
-    // Every binding has an image, every image a binding, each as described (HostImage's
-    // format, extent, usage) matching host_requirements; else one ag::Error (Config) naming
-    // the binding as the host named it, the expected and the given value.
+    // Every binding has an image, every image a binding, each described in full (HostImage's
+    // format, extent and usage are required) and matching host_requirements; else one
+    // ag::Error (Config) naming the binding as the host named it and the field.
     void check_host_images(const std::map<std::string, graph::HostImage>& images) const;
     config::BuiltGraph built_;
     std::unique_ptr<graph::Executor> executor_;

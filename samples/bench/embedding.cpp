@@ -10,6 +10,7 @@
 #include "engine/pipeline.h"
 #include "engine/scene/test_frame.h"
 #include "engine/shipped/shipped.h"
+#include "samples/embed/described.h"
 #include "samples/embed/host.h"
 
 #include <algorithm>
@@ -147,7 +148,7 @@ void embedding_section(vk::Context& ctx, vk::ShaderCompiler& shaders, uint32_t w
         ctx.submit_and_wait([&](VkCommandBuffer cmd) {
             recorded.record(
                 cmd, next++,
-                {{"scene.color", {color.image, color.view}}, {"final", {out.image, out.view}}});
+                {{"scene.color", host::described(color)}, {"final", host::described(out)}});
         });
     };
     // Warm-up: first dispatches and first touch of new memory on each path.

@@ -39,6 +39,7 @@ struct Image {
     VkDeviceMemory memory = VK_NULL_HANDLE;
     VkFormat format = VK_FORMAT_UNDEFINED;
     uint32_t width = 0, height = 0;
+    VkImageUsageFlags usage = 0;
 };
 
 inline Image make_image(VkPhysicalDevice pd, VkDevice d, VkFormat format, uint32_t w, uint32_t h,
@@ -47,6 +48,7 @@ inline Image make_image(VkPhysicalDevice pd, VkDevice d, VkFormat format, uint32
     img.format = format;
     img.width = w;
     img.height = h;
+    img.usage = usage;
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     info.imageType = VK_IMAGE_TYPE_2D;
     info.format = format;

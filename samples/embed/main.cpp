@@ -16,6 +16,7 @@
 //
 // Exit 0: ok; 1: a check failed (or a validation message with AFTERGLOW_VALIDATION=1);
 // 4: afterglow or Vulkan refused (the message names why).
+#include "described.h"
 #include "engine/base/error.h"
 #include "engine/io/exr.h"
 #include "engine/io/half.h"
@@ -415,10 +416,10 @@ int run(int argc, char** argv) {
             vkCmdDispatch(cmd, (w + 7) / 8, (h + 7) / 8, 1);
 
             // afterglow: the whole graph, into the host's command buffer and images.
-            pipeline.record(cmd, uint64_t(k),
-                            {{"scene.color", {color.image, color.view}},
-                             {"final", {out[slot].image, out[slot].view}}},
-                            1.0f / 60.0f, uint32_t(k)); // dt, the shot's frame (film grain)
+            pipeline.record(
+                cmd, uint64_t(k),
+                {{"scene.color", host::described(color)}, {"final", host::described(out[slot])}},
+                1.0f / 60.0f, uint32_t(k)); // dt, the shot's frame (film grain)
 
             // The host's own readback of what it wants to look at.
             host::copy_to_buffer(cmd, out[slot], VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
@@ -493,8 +494,8 @@ int run(int argc, char** argv) {
                     submit_wait([&](VkCommandBuffer cmd) {
                         const uint64_t f = next++;
                         pipeline.record(cmd, f,
-                                        {{"scene.color", {color.image, color.view}},
-                                         {"final", {out[f % 2].image, out[f % 2].view}}},
+                                        {{"scene.color", host::described(color)},
+                                         {"final", host::described(out[f % 2])}},
                                         1.0f / 60.0f, uint32_t(f));
                     });
                 }));

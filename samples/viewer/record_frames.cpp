@@ -49,6 +49,7 @@ void RecordedFrames::make(Target& t, uint32_t w, uint32_t h, VkFormat format,
     ii.samples = VK_SAMPLE_COUNT_1_BIT;
     ii.tiling = VK_IMAGE_TILING_OPTIMAL;
     ii.usage = usage | VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+    t.usage = ii.usage;
     ii.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
     VK_CHECK(vkCreateImage(dev, &ii, nullptr, &t.image));
     VkMemoryRequirements req;
@@ -180,7 +181,7 @@ static void host_read_barrier(VkCommandBuffer cmd) {
 
 void RecordedFrames::ensure(Target& t, uint32_t w, uint32_t h, VkFormat format,
                             VkImageUsageFlags usage) {
-    if (t.width == w && t.height == h && t.format == format) return;
+    if (t.width == w && t.height == h && t.format == format && (t.usage & usage) == usage) return;
     // Only after a rebuild, which already waited for the device (the first frame has
     // nothing to destroy: no wait).
     if (t.image) presenter_.wait_idle();
@@ -324,14 +325,16 @@ Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& ou
             ag::fail_runtime("afterglow-view: the graph's output format " + std::to_string(format) +
                              " cannot be blitted on this device");
     }
-    ensure(out, w, h, format, VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
-    std::map<std::string, ag::graph::HostImage> images = {{name, {out.image, out.view}}};
+    // The copy to the swapchain reads it; the graph may write it by a copy too.
+    ensure(out, w, h, format, p.host_requirements(name).usage | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    std::map<std::string, ag::graph::HostImage> images = {{name, described(out)}};
     if (&p == &session_.pipeline())
         for (const ProbeTap& t : session_.probe_taps())
             if (t.output != name) {
                 Target& pt = probe_images_[t.output];
-                ensure(pt, w, h, p.host_format(t.output), VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
-                images[t.output] = {pt.image, pt.view};
+                ensure(pt, w, h, p.host_format(t.output),
+                       p.host_requirements(t.output).usage | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+                images[t.output] = described(pt);
             }
     const uint64_t n = session_.next_frame(p);
     // Frame n - 2 used the slot frame n takes; the presenter has waited for its fence.
@@ -340,7 +343,7 @@ Blit RecordedFrames::record_one(VkCommandBuffer cmd, ag::Pipeline& p, Target& ou
         if (!t.empty()) session_.set_timings(std::move(t));
     }
     for (const auto& [slot, t] : in_)
-        images[slot] = {t.image, t.view};
+        images[slot] = described(t);
     p.record(cmd, n, images, values.dt_s, values.shot_frame, session_.camera_pose());
     ++recorded_;
     return {out.image, w, h, 0, UINT32_MAX};

@@ -74,7 +74,12 @@ class RecordedFrames {
         VkDeviceMemory memory = VK_NULL_HANDLE;
         uint32_t width = 0, height = 0;
         VkFormat format = VK_FORMAT_UNDEFINED;
+        VkImageUsageFlags usage = 0; // as created
     };
+    // The image as record() is told of it: every field (record checks them).
+    static ag::graph::HostImage described(const Target& t) {
+        return {t.image, t.view, t.format, {t.width, t.height}, t.usage};
+    }
     void make(Target& t, uint32_t w, uint32_t h, VkFormat format, VkImageUsageFlags usage);
     void destroy(Target& t);
     // `t` as a w x h image of `format` (recreated after a rebuild, which waited for the device).

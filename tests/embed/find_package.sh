@@ -54,7 +54,8 @@ fi
 grep -q "no component 'colour'" "$work/bad-configure.log"
 # The sample's sources, copied out of the checkout: only the prefix supplies afterglow.
 mkdir -p "$work/sample"
-cp "$src/samples/embed/CMakeLists.txt" "$src/samples/embed/main.cpp" "$src/samples/embed/host.h" "$work/sample/"
+cp "$src/samples/embed/CMakeLists.txt" "$src/samples/embed/main.cpp" "$src/samples/embed/host.h" \
+   "$src/samples/embed/described.h" "$work/sample/"
 cmake -S "$work/sample" -B "$work/sample-build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log"
 cmake --build "$work/sample-build" -j2 > "$work/build.log"

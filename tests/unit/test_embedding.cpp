@@ -3,11 +3,12 @@
 // shaders, same device: any difference is the boundary's), under validation and
 // synchronisation validation (the fixture fails on any message), with no host-visible
 // memory left in the executor.
-#include "engine/config/config.h"
 #include "engine/base/error.h"
+#include "engine/config/config.h"
 #include "engine/io/half.h"
 #include "engine/pipeline.h"
 #include "engine/shipped/shipped.h"
+#include "samples/embed/described.h"
 #include "samples/embed/host.h"
 #include "support/vulkan_test.h"
 
@@ -141,10 +142,10 @@ float EmbeddingTest::recorded_vs_cpu(const config::GraphConfig& config, uint32_t
                               VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0,
                               VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
             host::copy_from_buffer(cmd, upload, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-            gpu.record(cmd, uint64_t(k),
-                       {{"scene.color", {color.image, color.view}},
-                        {"final", {target.image, target.view}}},
-                       dt, shot);
+            gpu.record(
+                cmd, uint64_t(k),
+                {{"scene.color", host::described(color)}, {"final", host::described(target)}}, dt,
+                shot);
             host::copy_to_buffer(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback);
         });
         EXPECT_EQ(want.data.size(), size_t(w) * h * 4);

@@ -1,7 +1,8 @@
 // Host images described and checked (issue 24, item 2): Pipeline::host_requirements says
 // what a bound image must be, and record() turns each host mistake (wrong format, wrong
-// size, a missing usage flag, a binding left out, a name the graph does not have) into one
-// ag::Error that names the binding as the host named it, before it records anything. Under
+// size, a missing usage flag, a field left undescribed, a binding left out, a name the graph
+// does not have) into one ag::Error that names the binding as the host named it, before it
+// records anything. Under
 // validation and synchronisation validation (the fixture fails on any message), so a
 // refused frame leaves nothing half-recorded for the layers to find. Also: every Vulkan
 // object afterglow creates carries a debug-utils name.
@@ -131,6 +132,42 @@ TEST_F(HostImages, AMissingStorageUsageIsNamedBeforeTheValidationLayerSeesIt) {
         p, {{"scene.color", described(color, kStorage)}, {"final", described(out, no_storage)}});
     EXPECT_TRUE(has(e, "host image 'final': usage ")) << e;
     EXPECT_TRUE(has(e, " lacks STORAGE (needed: STORAGE)")) << e;
+}
+
+// Vulkan cannot be asked an image's format, size or usage: each HostImage field is
+// required, and one left at its default names the binding, the field and the value
+// host_requirements gives, before anything is recorded.
+TEST_F(HostImages, AFieldLeftAtItsDefaultNamesTheFieldAndWhatIsNeeded) {
+    Pipeline p = make();
+    const host::Image color = image(VK_FORMAT_R32G32B32A32_SFLOAT, kW, kH, kStorage);
+    const host::Image out = image(p.host_format("final"), kW, kH, kStorage);
+    const graph::HostImage in = described(color, kStorage), fin = described(out, kStorage);
+    const auto error_with = [&](auto change, const char* binding) {
+        graph::HostImage a = in, b = fin;
+        change(std::string(binding) == "final" ? b : a);
+        return record_error(p, {{"scene.color", a}, {"final", b}});
+    };
+    const std::string format =
+        error_with([](graph::HostImage& i) { i.format = VK_FORMAT_UNDEFINED; }, "final");
+    EXPECT_TRUE(has(format, "record: host image 'final': HostImage::format is not set; "
+                            "host_requirements(\"final\") needs VK_FORMAT_R32G32B32A32_SFLOAT"))
+        << format;
+    const std::string extent = error_with(
+        [](graph::HostImage& i) {
+            i.extent = {kW, 0};
+        },
+        "scene.color");
+    EXPECT_TRUE(has(extent, "host image 'scene.color': HostImage::extent is not set; "
+                            "host_requirements(\"scene.color\") needs 64x48"))
+        << extent;
+    const std::string usage = error_with([](graph::HostImage& i) { i.usage = 0; }, "final");
+    EXPECT_TRUE(has(usage, "host image 'final': HostImage::usage is not set; "
+                           "host_requirements(\"final\") needs at least STORAGE"))
+        << usage;
+    // {image, view} alone, as hosts wrote before the fields were required: the first one.
+    const std::string bare = record_error(
+        p, {{"scene.color", {color.image, color.view}}, {"final", {out.image, out.view}}});
+    EXPECT_TRUE(has(bare, "HostImage::format is not set")) << bare;
 }
 
 TEST_F(HostImages, AMissingOrUnknownBindingIsNamedAsTheHostNamedIt) {
