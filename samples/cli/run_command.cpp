@@ -51,14 +51,14 @@ struct Step {
 // The frames this process renders: its shard's chunk (less those --resume finds
 // complete), each run of them preceded by warm-up frames that bring the temporal nodes'
 // history to where a single run from the range's start would have it.
-std::vector<Step> plan_steps(const SequenceInput& seq, std::pair<size_t, size_t> chunk,
+std::vector<Step> plan_steps(const std::vector<int64_t>& frames, std::pair<size_t, size_t> chunk,
                              int64_t warm_up, const std::vector<OutputFile>& files, bool resume,
                              size_t& skipped) {
     std::vector<Step> steps;
     std::optional<size_t> last; // the last index rendered
     skipped = 0;
     for (size_t k = chunk.first; k < chunk.second; ++k) {
-        if (resume && outputs_complete(files, seq.frames[k])) {
+        if (resume && outputs_complete(files, frames[k])) {
             ++skipped;
             continue;
         }
@@ -146,13 +146,25 @@ int validation_status(const vk::Context& ctx) {
     return 0;
 }
 
+// --keep-going's summary: the frames that failed (the first kListedFailures of them, so a
+// range of a million missing frames is a short message), and exit 3.
+constexpr size_t kListedFailures = 20;
+int report_failures(const std::vector<std::pair<int64_t, std::string>>& failed, size_t total) {
+    std::string list;
+    for (size_t i = 0; i < std::min(failed.size(), kListedFailures); ++i)
+        list += "\n  " + failed[i].second;
+    if (failed.size() > kListedFailures)
+        list += "\n  ... and " + std::to_string(failed.size() - kListedFailures) + " more";
+    std::cerr << "afterglow: error: " << failed.size() << " of " << total
+              << " frames failed:" << list << "\n";
+    return 3;
+}
+
 // A rendered scene over --frames A-B (scene_sequence.h: frame f at (f - A) / fps), one
 // set of outputs per frame; the graph is built once and every pose is per-frame data.
 int run_scene_sequence(const Args& a, Progress& progress) {
     if (a.has("--test-frame")) fail_config("--frames needs an --input sequence or a scene");
     if (!a.has("--frames")) fail_config("--camera-path needs --frames A-B (the frames to render)");
-    for (const char* f : {"--resume", "--keep-going"})
-        if (a.has(f)) fail_config(std::string(f) + " needs an --input sequence");
     const FrameRange range = parse_frame_range(a.get("--frames"));
     const std::vector<int64_t> frames = range.frames();
     const Portion part = portion_of(a, frames);
@@ -160,6 +172,32 @@ int run_scene_sequence(const Args& a, Progress& progress) {
     const config::GraphConfig graph = load_graph(a);
     const std::vector<OutputFile> files = with_encodings(
         plan_outputs(a.all("--output"), output_names(graph), frames.size() > 1), graph);
+    const float dt = float(double(range.step) / fps);
+    const WarmUp warm = warm_up_frames(graph, dt);
+    // The G-buffer's motion comes from the previous frame's poses: one warm-up frame at
+    // least, so a chunk's or a resumed run's first frame moves as in the single run.
+    const int64_t warm_frames = std::max<int64_t>(warm.frames, 1);
+    // As for an --input sequence: --resume leaves out the frames whose outputs are complete
+    // (each run of the rest after its warm-up frames); --keep-going lists a frame that fails
+    // with bad input (an object pose the animation makes singular) and renders the rest.
+    const bool keep_going = a.has("--keep-going");
+    size_t skipped = 0;
+    const std::vector<Step> steps =
+        plan_steps(frames, part.range, warm_frames, files, a.has("--resume"), skipped);
+    const size_t to_write =
+        size_t(std::count_if(steps.begin(), steps.end(), [](const Step& s) { return s.write; }));
+    std::string where = "frames " + a.get("--frames");
+    if (!part.label.empty()) where += "; " + part.label;
+    if (skipped) where += "; " + std::to_string(skipped) + " frames already complete";
+    if (const size_t warm_ups = steps.size() - to_write)
+        where += "; " + std::to_string(warm_ups) + " warm-up frames first (" +
+                 (warm.frames ? "the temporal nodes need " + std::to_string(warm.frames)
+                              : std::string("the motion of the frame before")) +
+                 ")";
+    if (steps.empty()) {
+        std::cout << "nothing to render (" << where << ")\n";
+        return 0;
+    }
     progress.stage("loading the scene");
     Loaded l = load(a, true);
     const SceneMotion motion = scene_motion(a, std::move(l.animation), fps);
@@ -167,55 +205,58 @@ int run_scene_sequence(const Args& a, Progress& progress) {
     vk::Context ctx(context_options(a));
     vk::ShaderCompiler shaders;
     Pipeline pipeline(ctx, shaders, l.config, l.scene, compile_options(a));
-    const float dt = float(double(range.step) / fps);
-    const WarmUp warm = warm_up_frames(l.config, dt);
-    const size_t from =
-        part.range.first - size_t(std::min<int64_t>(int64_t(part.range.first), warm.frames));
-    std::string where = "frames " + a.get("--frames");
-    if (!part.label.empty()) where += "; " + part.label;
-    if (from < part.range.first)
-        where += "; " + std::to_string(part.range.first - from) +
-                 " warm-up frames first (the temporal nodes need " + std::to_string(warm.frames) +
-                 ")";
     progress.message("afterglow: " + l.input_description + ", " + where + " at " +
                      a.get("--fps", "24") + " fps; " + motion.description);
     const bool jitter = wants_jitter(l.config);
-    progress.start(part.range.second - part.range.first);
-    for (size_t k = from; k < part.range.second; ++k) {
-        const int64_t f = frames[k];
+    std::vector<std::pair<int64_t, std::string>> failed;
+    std::optional<int64_t> previous; // the last frame run, for dt across a resumed gap
+    progress.start(to_write);
+    for (const Step& step : steps) {
+        const int64_t f = frames[step.index];
         const scene::FramePose pose = motion.at(double(f - range.first) / fps);
         FrameInputs in;
-        in.dt_s = dt;
+        in.dt_s = previous ? float(double(f - *previous) / fps) : dt;
         in.shot_frame = uint32_t(f); // wraps like the hash it seeds
         in.camera_pose = pose.camera;
         in.object_poses = pose.object_poses;
         // The jitter phase of the frame's place in the range, not of the frames this process
         // ran: a chunk's warm-up then jitters each frame as the single run does.
-        if (jitter) in.jitter_px = nodes::jitter_for_frame(k);
-        pipeline.run(in);
-        if (k < part.range.first) continue; // a warm-up frame
+        if (jitter) in.jitter_px = nodes::jitter_for_frame(step.index);
+        try {
+            pipeline.run(in); // checks the poses before it records anything
+        } catch (const Error& e) {
+            if (e.kind() != ErrorKind::InputData) throw;
+            const std::string why = "frame " + std::to_string(f) + ": " + e.what();
+            if (!keep_going) fail_input(why);
+            if (step.write) {
+                failed.push_back({f, why});
+                progress.frame_failed(f, why);
+            }
+            continue;
+        }
+        previous = f;
+        if (!step.write) continue; // a warm-up frame
         const std::vector<std::string> written = write_outputs(files, f, read_outputs(pipeline));
         progress.frame_done(f, written, pipeline.gpu_frame_ms(), "");
     }
     progress.finish();
-    std::printf("wrote %zu frames of %s (%ux%u) from %s, %s\n",
-                part.range.second - part.range.first, files.front().path.c_str(), l.scene.width,
-                l.scene.height, l.input_description.c_str(), where.c_str());
+    std::printf("wrote %zu frames of %s (%ux%u) from %s, %s\n", to_write - failed.size(),
+                files.front().path.c_str(), l.scene.width, l.scene.height,
+                l.input_description.c_str(), where.c_str());
     for (const std::string& n : pipeline.notes())
         std::cout << "note: " << n << "\n";
     if (a.has("--timings")) print_timings(ctx, pipeline);
+    if (!failed.empty()) return report_failures(failed, to_write);
     return validation_status(ctx);
 }
 
 // A scene, the demo scene or the test frame: one frame, rendered by the graph itself.
 int run_single(const Args& a, Progress& progress) {
     if (a.has("--frames") || a.has("--camera-path")) return run_scene_sequence(a, progress);
-    for (const char* f : {"--chunk", "--shard"})
+    for (const char* f : {"--chunk", "--shard", "--resume", "--keep-going"})
         if (a.has(f))
             fail_config(std::string(f) + " needs a sequence: an --input pattern or directory, "
                                          "or --frames A-B with a scene");
-    for (const char* f : {"--frames", "--resume", "--keep-going"})
-        if (a.has(f)) fail_config(std::string(f) + " needs an --input sequence");
     const config::GraphConfig graph = load_graph(a);
     const std::vector<OutputFile> files =
         with_encodings(plan_outputs(a.all("--output"), output_names(graph), false), graph);
@@ -249,20 +290,6 @@ int run_single(const Args& a, Progress& progress) {
 // "frame N: " before a message about a frame of a sequence; nothing for a single file.
 std::string frame_label(const SequenceInput& seq, size_t index) {
     return seq.numbered ? "frame " + std::to_string(seq.frames[index]) + ": " : "";
-}
-
-// --keep-going's summary: the frames that failed (the first kListedFailures of them, so a
-// range of a million missing frames is a short message), and exit 3.
-constexpr size_t kListedFailures = 20;
-int report_failures(const std::vector<std::pair<int64_t, std::string>>& failed, size_t total) {
-    std::string list;
-    for (size_t i = 0; i < std::min(failed.size(), kListedFailures); ++i)
-        list += "\n  " + failed[i].second;
-    if (failed.size() > kListedFailures)
-        list += "\n  ... and " + std::to_string(failed.size() - kListedFailures) + " more";
-    std::cerr << "afterglow: error: " << failed.size() << " of " << total
-              << " frames failed:" << list << "\n";
-    return 3;
 }
 
 // An output that names an input file would replace a frame before (or while) it is read.
@@ -310,7 +337,7 @@ int cmd_run(const Args& a) {
     const bool keep_going = a.has("--keep-going");
     size_t skipped = 0;
     std::vector<Step> steps =
-        plan_steps(seq, chunk, warm.frames, files, a.has("--resume"), skipped);
+        plan_steps(seq.frames, chunk, warm.frames, files, a.has("--resume"), skipped);
 
     // Missing frames are found before any work; corrupt ones when they are read.
     std::vector<std::pair<int64_t, std::string>> failed;

@@ -3,6 +3,7 @@
 // animation's closed form; --camera-path moves the demo scene's camera; bad paths and
 // misplaced options get the CLI's exit codes (2 arguments, 3 input). Tiny frames (64x48).
 #include "engine/io/exr.h"
+#include "support/cli_checks.h"
 #include "support/run_command.h"
 #include "support/scratch_dir.h"
 
@@ -11,6 +12,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -25,12 +27,15 @@ constexpr double kYfov = 0.5, kCameraZ = 5, kSlide = 1.0; // the quad slides 1 m
 
 class SceneSequenceCli : public ag::test::ScratchDir {
   protected:
-    // A 2 m quad at z = 0 facing a camera at z = 5, sliding +X by kSlide over [0, 1] s.
-    std::string animated_gltf() const {
+    // A 2 m quad at z = 0 facing a camera at z = 5, sliding +X by kSlide over [0, 1] s; with
+    // `shrink`, scaled from 1 to 0 instead (singular at 1 s).
+    std::string animated_gltf(bool shrink = false) const {
         const std::vector<float> pos = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
         const std::vector<float> nrm = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
         const std::vector<uint16_t> idx = {0, 1, 2, 0, 2, 3};
-        const std::vector<float> times = {0, 1}, moves = {0, 0, 0, float(kSlide), 0, 0};
+        const std::vector<float> times = {0, 1};
+        const std::vector<float> moves = shrink ? std::vector<float>{1, 1, 1, 0, 0, 0}
+                                                : std::vector<float>{0, 0, 0, float(kSlide), 0, 0};
         std::vector<uint8_t> bin;
         auto put = [&](const void* p, size_t n) {
             const size_t at = bin.size();
@@ -75,10 +80,27 @@ class SceneSequenceCli : public ag::test::ScratchDir {
                {"max", {1}}},
               {{"bufferView", 4}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}}}},
             {"animations",
-             {{{"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}},
+             {{{"channels",
+                {{{"sampler", 0},
+                  {"target", {{"node", 0}, {"path", shrink ? "scale" : "translation"}}}}}},
                {"samplers", {{{"input", 3}, {"output", 4}}}}}}}};
-        return write("shot.gltf", j.dump(1));
+        return write(shrink ? "shrink.gltf" : "shot.gltf", j.dump(1));
     }
+    // frames 1-3 at 2 fps of `shot` into dir/c.####.exr (colour) and dir/m.####.exr (motion).
+    ag::test::CommandResult run(const std::string& shot, const std::string& dir,
+                                std::vector<std::string> extra = {}) const {
+        std::vector<std::string> args = {"run",      "--scene",
+                                         shot,       "--graph",
+                                         graph(),    "--frames",
+                                         "1-3",      "--fps",
+                                         "2",        "--size",
+                                         "64x48",    "--quiet",
+                                         "--output", "final=" + file(dir + "/c.####.exr"),
+                                         "--output", "motion=" + file(dir + "/m.####.exr")};
+        args.insert(args.end(), extra.begin(), extra.end());
+        return run_cli(args);
+    }
+    bool exists(const std::string& name) const { return std::filesystem::exists(file(name)); }
     std::string graph() const {
         return write("graph.json", R"({"version": "1.0", "passes": [],
             "outputs": {"final": "scene.color", "motion": "scene.motion"}})");
@@ -162,4 +184,48 @@ TEST_F(SceneSequenceCli, BadPathsAndMisplacedOptionsGetTheirExitCodes) {
     r = run_cli({"run", "--frames", "0-2x", "--output", file("x.#.png")});
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_FALSE(std::ifstream(file("x.0.png"))) << "nothing written on an error";
+}
+
+// As for an --input sequence: a frame whose input is bad (here the animation scales the
+// quad to 0 at frame 3, a singular object pose) stops the run with exit 3 naming it, after
+// the frames before it were written; --keep-going renders the rest and lists it.
+TEST_F(SceneSequenceCli, KeepGoingListsAFrameWithABadPoseAndRendersTheRest) {
+    const std::string shot = animated_gltf(true);
+    auto r = run(shot, "stop");
+    EXPECT_EQ(r.status, 3) << r.out;
+    EXPECT_HAS(r.out, "frame 3: object pose 1: the matrix is singular");
+    EXPECT_TRUE(exists("stop/c.0002.exr"));
+    EXPECT_FALSE(exists("stop/c.0003.exr"));
+    r = run(shot, "kept", {"--keep-going"});
+    EXPECT_EQ(r.status, 3) << r.out;
+    EXPECT_HAS(r.out, "1 of 3 frames failed:\n  frame 3: object pose 1");
+    EXPECT_HAS(r.out, "wrote 2 frames");
+    EXPECT_TRUE(exists("kept/c.0001.exr") && exists("kept/m.0002.exr"));
+    EXPECT_FALSE(exists("kept/c.0003.exr") || exists("kept/m.0003.exr"));
+}
+
+// --resume renders only the frame whose outputs are missing, after one warm-up frame (its
+// motion is from the frame before, which a cold start would not have: zero), and equals
+// the full run exactly.
+TEST_F(SceneSequenceCli, ResumeRendersWhatIsMissingAndEqualsAFullRun) {
+    const std::string shot = animated_gltf();
+    auto r = run(shot, "full");
+    ASSERT_EQ(r.status, 0) << r.out;
+    std::filesystem::copy(file("full"), file("resumed"));
+    for (const char* f : {"resumed/c.0002.exr", "resumed/m.0002.exr"})
+        std::filesystem::remove(file(f));
+    r = run(shot, "resumed", {"--resume"});
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "wrote 1 frames");
+    EXPECT_HAS(r.out, "2 frames already complete; 1 warm-up frames first");
+    for (const char* f : {"c.0002.exr", "m.0002.exr"}) {
+        const ag::ExrFrame want = ag::read_exr(file(std::string("full/") + f));
+        const ag::ExrFrame got = ag::read_exr(file(std::string("resumed/") + f));
+        for (const char* c : {"R", "G", "B", "A"})
+            EXPECT_EQ(got.channels.at(c), want.channels.at(c)) << f << " channel " << c;
+    }
+    // Everything complete: nothing to do.
+    r = run(shot, "resumed", {"--resume"});
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_HAS(r.out, "nothing to render");
 }
