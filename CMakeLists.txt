@@ -25,15 +25,28 @@ option(AFTERGLOW_BUILD_VIEWER "Build the sample viewer (GLFW, Dear ImGui)" ${PRO
 option(AFTERGLOW_BUILD_SAMPLES "Build the embedding sample" ${PROJECT_IS_TOP_LEVEL})
 option(AFTERGLOW_SHADER_CHECK "Compile every shipped shader with glslangValidator at build time"
        ${PROJECT_IS_TOP_LEVEL})
+# afterglow::scene (EXR in and out, glTF scenes) needs OpenEXR and tinygltf; a
+# post-processing-only parent neither builds it nor has them looked up. The programs here
+# read EXR and glTF, so any of them turns it on.
+option(AFTERGLOW_BUILD_SCENE "Build afterglow::scene: EXR and glTF (OpenEXR, tinygltf)"
+       ${PROJECT_IS_TOP_LEVEL})
+if(NOT AFTERGLOW_BUILD_SCENE AND (AFTERGLOW_BUILD_TESTS OR AFTERGLOW_BUILD_TOOLS OR
+                                  AFTERGLOW_BUILD_VIEWER OR AFTERGLOW_BUILD_SAMPLES))
+  message(STATUS "afterglow: the tests, tools, viewer and samples read EXR and glTF: "
+                 "building afterglow::scene too")
+  set(AFTERGLOW_BUILD_SCENE ON)
+endif()
 include(GNUInstallDirs)
 
 find_package(Vulkan REQUIRED)
 find_package(glslang REQUIRED)
 find_package(spirv_cross_c_shared REQUIRED) # SPIR-V reflection (engine/vk/spirv_reflect.cpp)
 find_package(SPIRV-Tools REQUIRED) # its validator, before reflection
-find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
-find_package(TinyGLTF REQUIRED)
+if(AFTERGLOW_BUILD_SCENE)
+  find_package(OpenEXR REQUIRED)
+  find_package(TinyGLTF REQUIRED)
+endif()
 find_package(Threads REQUIRED)
 if(AFTERGLOW_SHADER_CHECK)
   find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -133,16 +146,18 @@ add_library(afterglow_core STATIC ${AG_CORE_SOURCES} ${AG_GENERATED}/shipped_sha
             ${AG_GENERATED}/shipped_configs.cpp)
 add_library(afterglow_nodes STATIC ${AG_NODES_SOURCES})
 add_library(afterglow_engine STATIC ${AG_ENGINE_SOURCES})
-add_library(afterglow_scene STATIC ${AG_SCENE_SOURCES})
-add_library(afterglow::scene ALIAS afterglow_scene)
-set_target_properties(afterglow_scene PROPERTIES EXPORT_NAME scene OUTPUT_NAME afterglow_scene)
+if(AFTERGLOW_BUILD_SCENE)
+  add_library(afterglow_scene STATIC ${AG_SCENE_SOURCES})
+  add_library(afterglow::scene ALIAS afterglow_scene)
+  set_target_properties(afterglow_scene PROPERTIES EXPORT_NAME scene OUTPUT_NAME afterglow_scene)
+endif()
 add_library(afterglow::core ALIAS afterglow_core)
 add_library(afterglow::nodes ALIAS afterglow_nodes)
 add_library(afterglow::engine ALIAS afterglow_engine)
 set_target_properties(afterglow_core PROPERTIES EXPORT_NAME core OUTPUT_NAME afterglow_core)
 set_target_properties(afterglow_nodes PROPERTIES EXPORT_NAME nodes OUTPUT_NAME afterglow_nodes)
 set_target_properties(afterglow_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME afterglow)
-foreach(layer afterglow_core afterglow_nodes afterglow_engine afterglow_scene)
+foreach(layer afterglow_core afterglow_nodes afterglow_engine)
   target_compile_options(${layer} PRIVATE ${AG_WARNINGS})
 endforeach()
 target_include_directories(afterglow_core PUBLIC
@@ -163,10 +178,14 @@ endif()
 target_compile_options(${AG_OCIO_BACKEND} PRIVATE ${AG_WARNINGS})
 target_link_libraries(afterglow_nodes PRIVATE $<BUILD_INTERFACE:${AG_OCIO_BACKEND}>
                       $<INSTALL_INTERFACE:afterglow::ocio_absent>)
-target_link_libraries(afterglow_engine PUBLIC afterglow_nodes $<BUILD_INTERFACE:afterglow_scene>)
-target_include_directories(afterglow_scene SYSTEM PRIVATE /usr/include/stb)
-target_link_libraries(afterglow_scene PUBLIC afterglow_core
-    PRIVATE OpenEXR::OpenEXR Threads::Threads TinyGLTF::TinyGLTF)
+target_link_libraries(afterglow_engine PUBLIC afterglow_nodes)
+if(AFTERGLOW_BUILD_SCENE)
+  target_compile_options(afterglow_scene PRIVATE ${AG_WARNINGS})
+  target_link_libraries(afterglow_engine PUBLIC $<BUILD_INTERFACE:afterglow_scene>)
+  target_include_directories(afterglow_scene SYSTEM PRIVATE /usr/include/stb)
+  target_link_libraries(afterglow_scene PUBLIC afterglow_core
+      PRIVATE OpenEXR::OpenEXR Threads::Threads TinyGLTF::TinyGLTF)
+endif()
 # The source tree's configs, for the tests and tools of this build only (never installed:
 # an installed program uses the shipped copies).
 set(AG_SOURCE_DIR_DEFINES AG_SOURCE_SHADER_DIR="${AG_SHADER_DIR}"
@@ -175,25 +194,6 @@ target_link_libraries(afterglow_core PUBLIC Vulkan::Vulkan nlohmann_json::nlohma
     PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits
             spirv-cross-c-shared SPIRV-Tools-static Threads::Threads)
 
-# ---- build-time shader check: every shipped shader must compile -------------------
-if(AFTERGLOW_SHADER_CHECK)
-set(AG_SPV_STAMPS)
-# The executor defines AG_FMT_<name> per named image use (AG_FMT_<i> for a pass not yet
-# bound by name); check with a plausible format for every name the shaders spell.
-set(AG_FMT_DEFINES)
-foreach(i RANGE 0 11)
-  list(APPEND AG_FMT_DEFINES -DAG_FMT_${i}=rgba16f)
-endforeach()
-foreach(src ${AG_SHADERS} ${AG_SHADER_INCLUDES})
-  file(STRINGS ${src} fmt_lines REGEX "AG_FMT_[A-Za-z_][A-Za-z0-9_]*")
-  string(REGEX MATCHALL "AG_FMT_[A-Za-z_][A-Za-z0-9_]*" fmt_names "${fmt_lines}")
-  foreach(f ${fmt_names})
-    list(APPEND AG_FMT_DEFINES -D${f}=rgba16f)
-  endforeach()
-endforeach()
-list(REMOVE_DUPLICATES AG_FMT_DEFINES)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${AG_SHADERS} ${AG_SHADER_INCLUDES})
-foreach(src ${AG_SHADERS})
 # ---- SPIR-V compiled at build time and linked in (engine/vk/embedded_spirv.h) --------
 # samples/spirv_table plans every shipped config (no device) and compiles the shaders the
 # plans use (about 2 s). It links the library without the table it writes (AG_SPIRV_TOOL
@@ -227,6 +227,25 @@ target_link_libraries(afterglow_core INTERFACE
     "$<BUILD_INTERFACE:$<$<AND:${AG_NOT_TOOL},${AG_LINKS}>:afterglow_spirv>>"
     "$<INSTALL_INTERFACE:afterglow::spirv>")
 
+# ---- build-time shader check: every shipped shader must compile -------------------
+if(AFTERGLOW_SHADER_CHECK)
+set(AG_SPV_STAMPS)
+# The executor defines AG_FMT_<name> per named image use (AG_FMT_<i> for a pass not yet
+# bound by name); check with a plausible format for every name the shaders spell.
+set(AG_FMT_DEFINES)
+foreach(i RANGE 0 11)
+  list(APPEND AG_FMT_DEFINES -DAG_FMT_${i}=rgba16f)
+endforeach()
+foreach(src ${AG_SHADERS} ${AG_SHADER_INCLUDES})
+  file(STRINGS ${src} fmt_lines REGEX "AG_FMT_[A-Za-z_][A-Za-z0-9_]*")
+  string(REGEX MATCHALL "AG_FMT_[A-Za-z_][A-Za-z0-9_]*" fmt_names "${fmt_lines}")
+  foreach(f ${fmt_names})
+    list(APPEND AG_FMT_DEFINES -D${f}=rgba16f)
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES AG_FMT_DEFINES)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${AG_SHADERS} ${AG_SHADER_INCLUDES})
+foreach(src ${AG_SHADERS})
   get_filename_component(name ${src} NAME)
   set(out ${PROJECT_BINARY_DIR}/shader-check/${name}.spv)
   add_custom_command(OUTPUT ${out}

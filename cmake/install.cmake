@@ -15,9 +15,13 @@ install(TARGETS afterglow_core afterglow_nodes afterglow_engine afterglow_ocio_a
                 afterglow_spirv EXPORT afterglowCoreTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(TARGETS afterglow_scene EXPORT afterglowSceneTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set(AG_PACKAGE_HAS_SCENE FALSE) # AFTERGLOW_BUILD_SCENE
+if(TARGET afterglow_scene)
+  set(AG_PACKAGE_HAS_SCENE TRUE)
+  install(TARGETS afterglow_scene EXPORT afterglowSceneTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endif()
 # The public headers keep their layout: #include "engine/pipeline.h" etc.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/passes
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/afterglow
@@ -41,8 +45,10 @@ if(TARGET afterglow_ocio)
 endif()
 install(EXPORT afterglowCoreTargets NAMESPACE afterglow:: FILE afterglowCoreTargets.cmake
         DESTINATION ${AG_CMAKE_DIR})
-install(EXPORT afterglowSceneTargets NAMESPACE afterglow:: FILE afterglowSceneTargets.cmake
-        DESTINATION ${AG_CMAKE_DIR})
+if(AG_PACKAGE_HAS_SCENE)
+  install(EXPORT afterglowSceneTargets NAMESPACE afterglow:: FILE afterglowSceneTargets.cmake
+          DESTINATION ${AG_CMAKE_DIR})
+endif()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/afterglowConfig.cmake.in
     ${PROJECT_BINARY_DIR}/afterglowConfig.cmake INSTALL_DESTINATION ${AG_CMAKE_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/afterglowConfigVersion.cmake
