@@ -359,34 +359,36 @@ void cold_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::Gra
         if (name == "copy") copy_ms = ms;
     const FrameInputs in = frame_with_depth(w, h);
     const config::SceneInfo info = scene_for(w, h, true);
-    std::printf("cold start to the first frame (default graph, %ux%u, no disk cache; copy pass "
-                "%.3f ms):\n",
-                w, h, copy_ms);
-    for (const bool embedded : {false, true}) {
-        std::vector<double> total, pipes, spirv;
-        for (int r = 0; r < 3; ++r) {
+    std::printf("cold start to the first frame (default graph, %ux%u, no disk cache; device %s; "
+                "copy pass %.3f ms):\n",
+                w, h, device.c_str(), copy_ms);
+    // Alternated, so a drifting CPU device affects both alike.
+    std::vector<double> total[2], pipes[2], spirv[2];
+    for (int r = 0; r < 3; ++r)
+        for (const bool embedded : {false, true}) {
             const double t0 = now_ms();
             vk::ShaderCompiler cold("", "", {.embedded = embedded, .runtime = true});
             Pipeline p(ctx, cold, def, info);
             p.run(in);
             (void)p.output("final");
-            total.push_back(now_ms() - t0);
+            total[embedded].push_back(now_ms() - t0);
             // The pipeline-creation part alone, from another cold compiler.
             vk::ShaderCompiler again("", "", {.embedded = embedded, .runtime = true});
             const graph::Executor ex(ctx, again,
                                      graph::compile(config::build_graph(def, info).graph));
-            pipes.push_back(ex.setup_times().pipelines_ms);
-            spirv.push_back(ex.setup_times().spirv_ms);
+            pipes[embedded].push_back(ex.setup_times().pipelines_ms);
+            spirv[embedded].push_back(ex.setup_times().spirv_ms);
         }
-        const char* what = embedded ? "embedded SPIR-V" : "glslang at run time";
+    for (const bool embedded : {false, true}) {
+        const double ms = median_of(total[embedded]);
         std::printf("  %-20s %8.1f ms (%.0f copies); pipelines %.1f ms, of which SPIR-V %.1f ms "
                     "(summed over threads)\n",
-                    what, median_of(total), median_of(total) / copy_ms, median_of(pipes),
-                    median_of(spirv));
+                    embedded ? "embedded SPIR-V" : "glslang at run time", ms, ms / copy_ms,
+                    median_of(pipes[embedded]), median_of(spirv[embedded]));
         if (csv)
             *csv << "cold_start," << (embedded ? "embedded" : "glslang") << ",fused,\"" << device
-                 << "\"," << w << "," << h << ",,,," << copy_ms << ",,"
-                 << median_of(total) / copy_ms << ",,,," << median_of(total) << ",ms\n";
+                 << "\"," << w << "," << h << ",,,," << copy_ms << ",," << ms / copy_ms << ",,,,"
+                 << ms << ",ms\n";
     }
 }
 

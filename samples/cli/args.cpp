@@ -65,7 +65,8 @@ Runs the graph on a frame or a sequence and writes every output of the graph.
                         chunk) after warm-up frames from the range before A, so the chunk
                         equals those frames of one run; Slurm array variables are ignored
   --resume              skip frames whose outputs exist (outputs are written atomically)
-  --keep-going          record frames that fail to read and go on; exit 3 at the end
+  --keep-going          record frames that fail (unreadable, or a bad pose) and go on;
+                        exit 3 at the end
   --quiet               no progress on stderr
   --timings             per-pass GPU times
   --device NAME|INDEX   the Vulkan device (also GPU-<uuid>, or slurm: the task's GPU,
