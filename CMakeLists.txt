@@ -196,7 +196,7 @@ target_link_libraries(afterglow_core PUBLIC Vulkan::Vulkan nlohmann_json::nlohma
 
 # ---- SPIR-V compiled at build time and linked in (engine/vk/embedded_spirv.h) --------
 # samples/spirv_table plans every shipped config (no device) and compiles the shaders the
-# plans use (about 2 s). It links the library without the table it writes (AG_SPIRV_TOOL
+# plans use (2-3 s). It links the library without the table it writes (AG_SPIRV_TOOL
 # drops afterglow_spirv from its link; it brings an empty one).
 add_executable(afterglow_spirv_table ${PROJECT_SOURCE_DIR}/samples/spirv_table/main.cpp
                ${PROJECT_SOURCE_DIR}/samples/spirv_table/no_table.cpp)

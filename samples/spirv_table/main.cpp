@@ -6,8 +6,8 @@
 //
 //   afterglow_spirv_table <graph-configs dir> <out.cpp>
 //
-// About 2 s on 2 busy cores (planning 264 graphs dominates; glslang's 104 compiles take
-// under one), so no cache; out.cpp is rewritten only when it changes.
+// 2-3 s on 2 busy cores (planning 376 graph and input pairs dominates; glslang's 108
+// compiles take under one), so no cache; out.cpp is rewritten only when it changes.
 #include "engine/base/error.h"
 #include "engine/io/atomic_file.h"
 #include "engine/pipeline.h"
