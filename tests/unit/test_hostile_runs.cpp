@@ -113,7 +113,9 @@ bool cache_files_complete(const fs::path& cache, std::string& why) {
 // removed, the first damaged run crashes.
 TEST_F(HostileRuns, ADamagedShaderCacheIsCompiledAgain) {
     const fs::path cache = dir_ / "cache";
-    const std::string env = "AFTERGLOW_SHADER_CACHE=" + shell_quote(cache.string());
+    // glslang and the disk cache: the SPIR-V built into the library would never reach it.
+    const std::string env =
+        "AFTERGLOW_SPIRV=runtime AFTERGLOW_SHADER_CACHE=" + shell_quote(cache.string());
     auto run = [&](const std::string& out, const std::string& prefix = "") {
         return ag::test::run_command(
             prefix + cli_command({"run", "--test-frame", "--size", "24x16", "--output", out}, env));
