@@ -113,7 +113,9 @@ bool cache_files_complete(const fs::path& cache, std::string& why) {
 // removed, the first damaged run crashes.
 TEST_F(HostileRuns, ADamagedShaderCacheIsCompiledAgain) {
     const fs::path cache = dir_ / "cache";
-    const std::string env = "AFTERGLOW_SHADER_CACHE=" + shell_quote(cache.string());
+    // glslang and the disk cache: the SPIR-V built into the library would never reach it.
+    const std::string env =
+        "AFTERGLOW_SPIRV=runtime AFTERGLOW_SHADER_CACHE=" + shell_quote(cache.string());
     auto run = [&](const std::string& out, const std::string& prefix = "") {
         return ag::test::run_command(
             prefix + cli_command({"run", "--test-frame", "--size", "24x16", "--output", out}, env));
@@ -406,7 +408,8 @@ TEST_F(LongChains, BecomeKernelsOfOneTextAndOnePipeline) {
     EXPECT_EQ(sources.size(), 1u);
     EXPECT_EQ(plan.steps.size(), plan.fused.size() + 1); // and the input sanitiser
 
-    ag::vk::ShaderCompiler cold("", "");
+    // glslang for each (not the table built into the library, which may hold the sanitiser).
+    ag::vk::ShaderCompiler cold("", "", {.embedded = false});
     const ag::graph::Executor ex(*ctx, cold, std::move(plan));
     // The sanitiser, the first kernel (it reads the sanitised rgba16f input) and the other
     // 24 (they read the gamma nodes' rgba32f): three shapes, three compiles.
