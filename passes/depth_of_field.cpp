@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace ag::nodes {
 
@@ -46,6 +47,7 @@ struct GatherPush {
 };
 struct CompositePush {
     float scale, inv_focus, max_coc, sharp, wide;
+    int32_t tile;
 };
 struct BlurPush {
     float sigma;
@@ -179,7 +181,9 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
     // every near pixel whose disc can reach a pixel.
     const int tile = std::max(8, int(std::ceil(0.5 * lens.max_coc)));
     const ResourceId half = add_prefilter(ctx, color, depth, lens);
-    const ResourceId tiles = ctx.image_like("tiles", depth, graph::Format::R32F, 1, uint32_t(tile));
+    // RGBA32F: the classification compares radii exactly as the gather computes them.
+    const ResourceId tiles =
+        ctx.image_like("tiles", depth, graph::Format::RGBA32F, 1, uint32_t(tile));
     {
         TilePush t{lens.scale, lens.inv_focus, lens.max_coc, tile};
         ctx.compute("tiles", {.shader = "dof_tiles.comp",
@@ -188,26 +192,42 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
                               .push = graph::push_bytes(t),
                               .cover = tiles});
     }
+    // Tile skip: the tiles' neighbourhoods dilated once, so the gather and the composite
+    // each read one texel of it, and the composite skips what the tile says is empty.
+    const bool skip = ctx.params.boolean("tile_skip");
+    const std::string skip_define = std::string("TILE_SKIP=") + (skip ? "1" : "0");
+    ResourceId classes = tiles;
+    if (skip) {
+        classes = ctx.image_like("classes", tiles, graph::Format::RGBA32F);
+        ctx.compute("classify", {.shader = "dof_tile_dilate.comp",
+                                 .uses = {{"tile_img", tiles, graph::Usage::StorageRead},
+                                          {"class_img", classes, graph::Usage::StorageWrite}},
+                                 .cover = classes});
+    }
     const ResourceId near = ctx.image_like("near", half), far = ctx.image_like("far", half);
     {
         GatherPush g{kSharpPx, kWidePx, tile};
         ctx.compute("gather", {.shader = "dof_gather.comp",
-                               .defines = {"RINGS=" + std::to_string(ctx.params.integer("rings"))},
+                               .defines = {"RINGS=" + std::to_string(ctx.params.integer("rings")),
+                                           skip_define},
                                .uses = {{"half_img", half, graph::Usage::StorageRead},
-                                        {"tile_img", tiles, graph::Usage::StorageRead},
+                                        {"tile_img", classes, graph::Usage::StorageRead},
                                         {"near_img", near, graph::Usage::StorageWrite},
                                         {"far_img", far, graph::Usage::StorageWrite}},
                                .push = graph::push_bytes(g),
                                .cover = half});
     }
     const ResourceId out = ctx.image_like("color", color);
-    CompositePush c{lens.scale, lens.inv_focus, lens.max_coc, kSharpPx, kWidePx};
+    CompositePush c{lens.scale, lens.inv_focus, lens.max_coc, kSharpPx, kWidePx, tile};
+    std::vector<graph::Use> uses = {{"color_img", color, graph::Usage::StorageRead},
+                                    {"depth_img", depth, graph::Usage::StorageRead},
+                                    linear_read("near_img", near),
+                                    {"far_img", far, graph::Usage::StorageRead},
+                                    {"out_img", out, graph::Usage::StorageWrite}};
+    if (skip) uses.push_back({"class_img", classes, graph::Usage::StorageRead});
     ctx.compute("composite", {.shader = "dof_composite.comp",
-                              .uses = {{"color_img", color, graph::Usage::StorageRead},
-                                       {"depth_img", depth, graph::Usage::StorageRead},
-                                       linear_read("near_img", near),
-                                       {"far_img", far, graph::Usage::StorageRead},
-                                       {"out_img", out, graph::Usage::StorageWrite}},
+                              .defines = {skip_define},
+                              .uses = std::move(uses),
                               .push = graph::push_bytes(c),
                               .cover = out});
     return out;
@@ -250,6 +270,12 @@ NodeType depth_of_field_node() {
         integer("rings", 3, {1, 8}, "",
                 "gather: sample rings per disc (ring k has 8k samples: 3 rings = 49 samples); more "
                 "is smoother and slower"),
+        flag("tile_skip", true,
+             "gather: the composite skips the near field's fetch where no near field reaches "
+             "its tile and stores the input as it is in tiles wholly in focus (CoC under half a "
+             "pixel), the tiles' neighbourhoods dilated once for the gather and the composite "
+             "(Jimenez 2014's tile classification); off: every pixel takes the full path. The "
+             "same image either way"),
     };
     t.build = [](BuildContext& ctx) {
         const ResourceId color = ctx.input("color"), depth = ctx.input("depth");

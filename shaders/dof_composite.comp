@@ -13,8 +13,15 @@ layout(binding = 1, AG_FMT_depth_img) uniform readonly image2D depth_img;
 layout(binding = 2) uniform sampler2D near_img;
 layout(binding = 3, AG_FMT_far_img) uniform readonly image2D far_img; // rgb, a = the texel's CoC
 layout(binding = 4, AG_FMT_out_img) uniform writeonly image2D out_img;
+#ifndef TILE_SKIP
+#define TILE_SKIP 1
+#endif
+#if TILE_SKIP
+layout(binding = 5, AG_FMT_class_img) uniform readonly image2D class_img; // dof_tile_dilate.comp
+#endif
 layout(push_constant) uniform Push {
     float scale, inv_focus, max_coc, sharp, wide;
+    int tile; // full-resolution pixels per tile
 } pc;
 
 // The pixel's own field at full resolution for the small CoCs the half-resolution field
@@ -102,13 +109,26 @@ void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (ag_outside(p, imageSize(out_img))) return;
     vec4 sharp = imageLoad(color_img, p);
+#if TILE_SKIP
+    // The tile classification: no near field within reach means its texels are all zero
+    // (no fetch), and a tile wholly in focus as well is its sharp input as it stands: the
+    // same values the full path computes, at the cost of a copy.
+    vec4 cls = imageLoad(class_img, p / pc.tile);
+    bool no_near = cls.g <= 0.5 * pc.wide;
+    if (no_near && cls.b <= pc.sharp) {
+        imageStore(out_img, p, sharp);
+        return;
+    }
+#else
+    const bool no_near = false;
+#endif
     float coc = ag_dof_coc(imageLoad(depth_img, p).r, pc.scale, pc.inv_focus, pc.max_coc);
 
     // Half-resolution texel space: (p + 0.5) / 2; clamp-to-edge is the old index clamp.
     vec2 uv = (vec2(p) + 0.5) * 0.5 / vec2(textureSize(near_img, 0));
     float ac = abs(coc);
     // The far field only where the crossfade to it has begun (fetches are what costs here).
-    vec4 near = textureLod(near_img, uv, 0.0);
+    vec4 near = no_near ? vec4(0.0) : textureLod(near_img, uv, 0.0);
     vec3 far = vec3(0.0);
     bool boundary = false;
     float far_w = ac > pc.wide - 1.0 ? far_field(p, coc, far, boundary) : 0.0;

@@ -823,3 +823,54 @@ TEST_F(DepthOfField, HighlightBehindTheFocusStaysSharp) {
         }
     }
 }
+
+// tile_skip (the composite skips the near field's fetch where its dilated tiles hold none,
+// and stores the input in tiles wholly in focus; the gather reads the dilated tiles) is an
+// optimisation only: every output value equals the full path's exactly, at an even and an
+// odd size, on a frame of blocks that do not line up with the 12 px tiles: near (CoC -11 px,
+// and -24 px: a disc as wide as a tile), in focus, nearly in focus (CoC 0.7 to 1.3 px: the
+// in-focus test's edge) and far, plus dotted lines of widest-near pixels along the last row and
+// column of in-focus tiles, whose discs reach pixels two tiles away; the top left corner is all
+// nearly in focus (1.3 px), so its tiles are neither skipped nor near.
+TEST_F(DepthOfField, TileSkipChangesNoPixel) {
+    for (auto [w, h] : {std::pair{128u, 96u}, {101u, 75u}}) {
+        SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+        std::mt19937 rng(w * h);
+        // In focus a third of the time.
+        const float depths[] = {0.5f, 1.2f, 3.0f, 3.0f,  3.0f,  3.05f,
+                                2.8f, 3.3f, 3.6f, 25.0f, 1e10f, 3.0f};
+        std::uniform_int_distribution<int> pick(0, 11);
+        FrameInputs in;
+        in.color = random_color(w, h, w + h);
+        in.depth = Image(w, h, 1);
+        const uint32_t bw = w / 16 + 1;
+        std::vector<float> block(bw * (h / 16 + 1));
+        for (float& d : block)
+            d = depths[pick(rng)];
+        size_t in_focus = 0, lone = 0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                float d = block[(y / 16) * bw + x / 16];
+                if (x < 40 && y < 40) d = 3.6f; // nearly in focus, no near field within reach
+                const bool focus = d > 2.99f && d < 3.06f;
+                in_focus += focus;
+                if (focus && ((x % 12 == 11 && y % 6 == 1) || (y % 12 == 11 && x % 6 == 1)))
+                    d = 0.5f, ++lone;
+                in.depth->at(x, y)[0] = d;
+            }
+        ASSERT_GT(in_focus, w * h / 5);
+        ASSERT_GT(lone, 10u);
+        // f/0.25 at 50 mm, focus 3 m, yfov 0.8: 0.5 m is -38 px (capped at -24), 1.2 m -11,
+        // 2.8 m -0.5, 3.3 m +0.7, 3.6 m +1.3, 25 m +6.6, the sky +7.5.
+        const std::string lens = R"("method": "gather", "focal_length_mm": 50, "f_stop": 0.25,
+                                    "focus_distance_m": 3, "max_coc_px": 24)";
+        const Out skip = run("{" + lens + "}", frame_info(w, h), in);
+        const Out full = run("{" + lens + R"(, "tile_skip": false})", frame_info(w, h), in);
+        size_t blurred = 0;
+        for (size_t i = 0; i < skip.color.data.size(); ++i) {
+            ASSERT_EQ(skip.color.data[i], full.color.data[i]) << "value " << i;
+            blurred += std::fabs(full.color.data[i] - skip.input.data[i]) > 0.01f;
+        }
+        EXPECT_GT(blurred, w * h); // the frame is blurred: the full path did work here
+    }
+}
