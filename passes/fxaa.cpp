@@ -37,6 +37,10 @@ NodeType fxaa_node() {
         number("edge_threshold_min", 0.0625, {0, 1}, "",
                "smallest absolute luma contrast treated as an edge: keeps dark areas noise-free"),
         number("subpixel", 0.75, {0, 1}, "", "subpixel aliasing removal: 0 off, 1 softest"),
+        flag("luma_tile", true,
+             "load each 8x8 group's luma and a one-pixel apron into shared memory once, so the "
+             "3x3 every pixel tests first costs no image loads; off: nine loads per pixel. The "
+             "same image either way"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;
@@ -51,16 +55,18 @@ NodeType fxaa_node() {
         const graph::ResourceId out = ctx.image_like("color", src);
         const bool bilinear = p.text("sampling") == "bilinear";
         const graph::Usage read = bilinear ? graph::Usage::Sampled : graph::Usage::StorageRead;
-        ctx.compute("", {.shader = "fxaa.comp",
-                         .defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0")},
-                         .uses = {{"color", src, read, 0, 1, graph::Filter::Linear},
-                                  {"luma", luma, read, 0, 1, graph::Filter::Linear},
-                                  {"dst", out, graph::Usage::StorageWrite}},
-                         .push = graph::push_bytes(FxaaPush{float(p.number("edge_threshold")),
-                                                            float(p.number("edge_threshold_min")),
-                                                            float(p.number("subpixel"))}),
-                         .push_members = fxaa_push_members(),
-                         .cover = out});
+        ctx.compute("",
+                    {.shader = "fxaa.comp",
+                     .defines = {std::string("BILINEAR=") + (bilinear ? "1" : "0"),
+                                 std::string("LUMA_TILE=") + (p.boolean("luma_tile") ? "1" : "0")},
+                     .uses = {{"color", src, read, 0, 1, graph::Filter::Linear},
+                              {"luma", luma, read, 0, 1, graph::Filter::Linear},
+                              {"dst", out, graph::Usage::StorageWrite}},
+                     .push = graph::push_bytes(FxaaPush{float(p.number("edge_threshold")),
+                                                        float(p.number("edge_threshold_min")),
+                                                        float(p.number("subpixel"))}),
+                     .push_members = fxaa_push_members(),
+                     .cover = out});
         ctx.outputs["color"] = out;
     };
     return t;

@@ -26,7 +26,11 @@
 #ifndef BILINEAR
 #define BILINEAR 0
 #endif
-layout(local_size_x = 8, local_size_y = 8) in;
+#ifndef LUMA_TILE
+#define LUMA_TILE 1
+#endif
+#define GROUP 8
+layout(local_size_x = GROUP, local_size_y = GROUP) in;
 #if BILINEAR
 layout(binding = 0) uniform sampler2D color; // linear, clamp to edge
 layout(binding = 1) uniform sampler2D luma;  // linear, clamp to edge
@@ -57,6 +61,25 @@ vec4 C(ivec2 q) { return imageLoad(color, edge_clamp(q)); }
 float Lmid(ivec2 q, ivec2 a) { return 0.5 * (L(q) + L(q + a)); }
 #endif
 
+#if LUMA_TILE
+// The group's luma and a one-pixel apron, loaded once per group: the 3x3 each pixel tests
+// first then reads shared memory instead of nine image loads (neighbours share eight of
+// them). The edge search beyond it reads the image.
+const int APRON = GROUP + 2;
+shared float s_luma[APRON * APRON];
+void load_tile(ivec2 origin) {
+    for (uint i = gl_LocalInvocationIndex; i < APRON * APRON; i += GROUP * GROUP)
+        s_luma[i] = L(origin + ivec2(int(i) % APRON, int(i) / APRON) - 1);
+    barrier();
+}
+float L3(ivec2 p, ivec2 o) {
+    ivec2 q = ivec2(gl_LocalInvocationID.xy) + 1 + o;
+    return s_luma[q.y * APRON + q.x];
+}
+#else
+float L3(ivec2 p, ivec2 o) { return L(p + o); }
+#endif
+
 // Search step lengths in pixels (the first is the initial offset): fine near the pixel,
 // coarse far away, as the 3.11 quality presets do; 27 px reach each way.
 const int STEPS = 12;
@@ -65,20 +88,23 @@ const int kStep[STEPS] = int[](1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 4, 8); // kStep[0] 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     g_size = imageSize(dst);
+#if LUMA_TILE
+    load_tile(ivec2(gl_WorkGroupID.xy) * GROUP); // before the return: every invocation waits
+#endif
     if (ag_outside(p, g_size)) return;
     g_inv = 1.0 / vec2(g_size);
     vec4 center = C(p);
 
-    float m = L(p), n = L(p + ivec2(0, -1)), s = L(p + ivec2(0, 1));
-    float w = L(p + ivec2(-1, 0)), e = L(p + ivec2(1, 0));
+    float m = L3(p, ivec2(0)), n = L3(p, ivec2(0, -1)), s = L3(p, ivec2(0, 1));
+    float w = L3(p, ivec2(-1, 0)), e = L3(p, ivec2(1, 0));
     float mx = max(max(max(n, s), max(w, e)), m), mn = min(min(min(n, s), min(w, e)), m);
     float range = mx - mn;
     if (range <= 0.0 || range < max(pc.edge_threshold_min, mx * pc.edge_threshold)) {
         imageStore(dst, p, vec4(ag_sanitize(center.rgb), center.a));
         return;
     }
-    float nw = L(p + ivec2(-1, -1)), ne = L(p + ivec2(1, -1));
-    float sw = L(p + ivec2(-1, 1)), se = L(p + ivec2(1, 1));
+    float nw = L3(p, ivec2(-1, -1)), ne = L3(p, ivec2(1, -1));
+    float sw = L3(p, ivec2(-1, 1)), se = L3(p, ivec2(1, 1));
 
     // Change along x (a vertical edge) against change along y (a horizontal edge).
     float dxx = abs(nw - 2.0 * n + ne) + 2.0 * abs(w - 2.0 * m + e) + abs(sw - 2.0 * s + se);

@@ -125,6 +125,28 @@ TEST_F(Fxaa, TexelAndBilinearPathsAgree) {
     EXPECT_LT(differ, changed / 50);
 }
 
+TEST_F(Fxaa, LumaTileChangesNoPixel) {
+    // luma_tile (the 3x3 from a shared-memory tile the group loads once) reads the same
+    // values as nine image loads: every output value equals the untiled pass's, on every
+    // edge angle and at a size that leaves partial groups at the right and bottom (the
+    // apron's clamp to the image's edge), for both sampling paths.
+    const uint32_t w = 157, h = 133;
+    const camref::Scene2D scene = camref::siemens_star(78.4, 66.1, 12, kBright, kDark);
+    const Image aliased = camref::render(scene, w, h, 1);
+    for (const char* sampling : {"texel", "bilinear"}) {
+        const std::string s = std::string(R"({"sampling": ")") + sampling + "\"";
+        const camtest::Run tile = camtest::run(*ctx, *shaders, one_pass("fxaa", s + "}"), aliased);
+        const camtest::Run none =
+            camtest::run(*ctx, *shaders, one_pass("fxaa", s + R"(, "luma_tile": false})"), aliased);
+        size_t changed = 0;
+        for (size_t i = 0; i < tile.out.data.size(); ++i) {
+            ASSERT_EQ(tile.out.data[i], none.out.data[i]) << sampling << " value " << i;
+            changed += none.out.data[i] != none.stored.data[i];
+        }
+        EXPECT_GT(changed, tile.out.pixel_count() / 20) << sampling; // FXAA did work here
+    }
+}
+
 TEST_F(Fxaa, LeavesFlatAndBlackImagesAloneWithoutNaN) {
     // edge_threshold_min 0 sends even an all-black neighbourhood past the early exit's
     // absolute test; the relative one (0 < 0 * threshold is false) and the range > 0 guard
