@@ -192,24 +192,19 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
                               .push = graph::push_bytes(t),
                               .cover = tiles});
     }
-    // Tile skip: the tiles' neighbourhoods dilated once, so the gather and the composite
-    // each read one texel of it, and the composite skips what the tile says is empty.
+    // The tiles' neighbourhoods dilated once, so the gather reads one texel of it per texel;
+    // with tile_skip the composite too, skipping what the tile says is empty.
+    const ResourceId classes = ctx.image_like("classes", tiles, graph::Format::RGBA32F);
+    ctx.compute("classify", {.shader = "dof_tile_dilate.comp",
+                             .uses = {{"tile_img", tiles, graph::Usage::StorageRead},
+                                      {"class_img", classes, graph::Usage::StorageWrite}},
+                             .cover = classes});
     const bool skip = ctx.params.boolean("tile_skip");
-    const std::string skip_define = std::string("TILE_SKIP=") + (skip ? "1" : "0");
-    ResourceId classes = tiles;
-    if (skip) {
-        classes = ctx.image_like("classes", tiles, graph::Format::RGBA32F);
-        ctx.compute("classify", {.shader = "dof_tile_dilate.comp",
-                                 .uses = {{"tile_img", tiles, graph::Usage::StorageRead},
-                                          {"class_img", classes, graph::Usage::StorageWrite}},
-                                 .cover = classes});
-    }
     const ResourceId near = ctx.image_like("near", half), far = ctx.image_like("far", half);
     {
         GatherPush g{kSharpPx, kWidePx, tile};
         ctx.compute("gather", {.shader = "dof_gather.comp",
-                               .defines = {"RINGS=" + std::to_string(ctx.params.integer("rings")),
-                                           skip_define},
+                               .defines = {"RINGS=" + std::to_string(ctx.params.integer("rings"))},
                                .uses = {{"half_img", half, graph::Usage::StorageRead},
                                         {"tile_img", classes, graph::Usage::StorageRead},
                                         {"near_img", near, graph::Usage::StorageWrite},
@@ -226,7 +221,7 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
                                     {"out_img", out, graph::Usage::StorageWrite}};
     if (skip) uses.push_back({"class_img", classes, graph::Usage::StorageRead});
     ctx.compute("composite", {.shader = "dof_composite.comp",
-                              .defines = {skip_define},
+                              .defines = {std::string("TILE_SKIP=") + (skip ? "1" : "0")},
                               .uses = std::move(uses),
                               .push = graph::push_bytes(c),
                               .cover = out});
@@ -270,12 +265,12 @@ NodeType depth_of_field_node() {
         integer("rings", 3, {1, 8}, "",
                 "gather: sample rings per disc (ring k has 8k samples: 3 rings = 49 samples); more "
                 "is smoother and slower"),
-        flag("tile_skip", true,
-             "gather: the composite skips the near field's fetch where no near field reaches "
-             "its tile and stores the input as it is in tiles wholly in focus (CoC under half a "
-             "pixel), the tiles' neighbourhoods dilated once for the gather and the composite "
-             "(Jimenez 2014's tile classification); off: every pixel takes the full path. The "
-             "same image either way"),
+        flag("tile_skip", false,
+             "gather: the composite reads the tile classification (Jimenez 2014) and skips the "
+             "near field's fetch where no near field reaches its tile, and stores the input as "
+             "it is in tiles wholly in focus (CoC under half a pixel). The same image either "
+             "way; off by default: on lavapipe the classification's load costs the composite "
+             "more than the skips save (docs/performance.md, depth_of_field)"),
     };
     t.build = [](BuildContext& ctx) {
         const ResourceId color = ctx.input("color"), depth = ctx.input("depth");

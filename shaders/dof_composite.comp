@@ -14,7 +14,7 @@ layout(binding = 2) uniform sampler2D near_img;
 layout(binding = 3, AG_FMT_far_img) uniform readonly image2D far_img; // rgb, a = the texel's CoC
 layout(binding = 4, AG_FMT_out_img) uniform writeonly image2D out_img;
 #ifndef TILE_SKIP
-#define TILE_SKIP 1
+#define TILE_SKIP 0
 #endif
 #if TILE_SKIP
 layout(binding = 5, AG_FMT_class_img) uniform readonly image2D class_img; // dof_tile_dilate.comp

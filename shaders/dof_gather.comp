@@ -21,9 +21,6 @@
 #ifndef RINGS
 #define RINGS 3
 #endif
-#ifndef TILE_SKIP
-#define TILE_SKIP 1
-#endif
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, AG_FMT_half_img) uniform readonly image2D half_img; // rgb, a = signed CoC
 layout(binding = 1, AG_FMT_tile_img) uniform readonly image2D tile_img; // r: near radius (3x3)
@@ -69,19 +66,10 @@ void main() {
 
     ivec2 tsize = imageSize(tile_img);
     ivec2 t = ivec2(P) / pc.tile;
-#if TILE_SKIP
-    // The 3x3 tiles' largest near radius, dilated once per tile (dof_tile_dilate.comp). At
-    // an odd size the last texel's centre can lie one pixel outside the image: its tile is
-    // the last one.
+    // The 3x3 tiles' largest near radius, dilated once per tile (dof_tile_dilate.comp): one
+    // load instead of nine. At an odd size the last texel's centre can lie one pixel outside
+    // the image: its tile is the last one.
     float near_r = imageLoad(tile_img, min(t, tsize - 1)).r;
-#else
-    float near_r = 0.0;
-    for (int j = -1; j <= 1; ++j)
-        for (int i = -1; i <= 1; ++i) {
-            ivec2 u = clamp(t + ivec2(i, j), ivec2(0), tsize - 1);
-            near_r = max(near_r, imageLoad(tile_img, u).r);
-        }
-#endif
 
     vec4 near = vec4(0.0);
     if (near_r > 0.5 * pc.wide) {

@@ -1,6 +1,6 @@
 #version 460
-// depth_of_field (gather): the tile classification the gather and the composite read, one
-// load per pixel instead of a neighbourhood of tiles each:
+// depth_of_field (gather): the tile classification the gather (and with tile_skip the
+// composite) reads, one load per pixel instead of a neighbourhood of tiles each:
 //   r: the largest near radius of the 3x3 tiles around (the gather's near-field reach);
 //   g: the same over 5x5 tiles: a composite pixel's bilinear near-field texels have their
 //      centres within [-1, +2] px of it, so within one tile (TILE >= 8 px), and each texel's

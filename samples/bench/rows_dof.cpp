@@ -94,7 +94,8 @@ void dof_rows(std::vector<Row>& r, const Settings& s) {
         {"blend, max_coc 32", R"("method":"blend","max_coc_px":32)", false},
         {"gather, 2 rings (25 samples), max_coc 24", R"("method":"gather","rings":2)", false},
         {"gather, 3 rings (49 samples), max_coc 24 (defaults)", R"("method":"gather")", true},
-        {"gather, defaults without the tile skip", R"("method":"gather","tile_skip":false)", false},
+        {"gather, defaults with the composite's tile skip", R"("method":"gather","tile_skip":true)",
+         false},
         {"gather, 4 rings (81 samples), max_coc 24", R"("method":"gather","rings":4)", false},
         {"gather, 3 rings, max_coc 32", R"("method":"gather","max_coc_px":32)", false},
     };

@@ -825,13 +825,12 @@ TEST_F(DepthOfField, HighlightBehindTheFocusStaysSharp) {
 }
 
 // tile_skip (the composite skips the near field's fetch where its dilated tiles hold none,
-// and stores the input in tiles wholly in focus; the gather reads the dilated tiles) is an
-// optimisation only: every output value equals the full path's exactly, at an even and an
-// odd size, on a frame of blocks that do not line up with the 12 px tiles: near (CoC -11 px,
-// and -24 px: a disc as wide as a tile), in focus, nearly in focus (CoC 0.7 to 1.3 px: the
-// in-focus test's edge) and far, plus dotted lines of widest-near pixels along the last row and
-// column of in-focus tiles, whose discs reach pixels two tiles away; the top left corner is all
-// nearly in focus (1.3 px), so its tiles are neither skipped nor near.
+// and stores the input in tiles wholly in focus) is an optimisation only: every output value equals
+// the full path's exactly, at an even and an odd size, on a frame of blocks that do not line up
+// with the 12 px tiles: near (CoC -11 px, and -24 px: a disc as wide as a tile), in focus, nearly
+// in focus (CoC 0.7 to 1.3 px: the in-focus test's edge) and far, plus dotted lines of widest-near
+// pixels along the last row and column of in-focus tiles, whose discs reach pixels two tiles away;
+// the top left corner is all nearly in focus (1.3 px), so its tiles are neither skipped nor near.
 TEST_F(DepthOfField, TileSkipChangesNoPixel) {
     for (auto [w, h] : {std::pair{128u, 96u}, {101u, 75u}}) {
         SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
@@ -864,7 +863,7 @@ TEST_F(DepthOfField, TileSkipChangesNoPixel) {
         // 2.8 m -0.5, 3.3 m +0.7, 3.6 m +1.3, 25 m +6.6, the sky +7.5.
         const std::string lens = R"("method": "gather", "focal_length_mm": 50, "f_stop": 0.25,
                                     "focus_distance_m": 3, "max_coc_px": 24)";
-        const Out skip = run("{" + lens + "}", frame_info(w, h), in);
+        const Out skip = run("{" + lens + R"(, "tile_skip": true})", frame_info(w, h), in);
         const Out full = run("{" + lens + R"(, "tile_skip": false})", frame_info(w, h), in);
         size_t blurred = 0;
         for (size_t i = 0; i < skip.color.data.size(); ++i) {
@@ -873,4 +872,37 @@ TEST_F(DepthOfField, TileSkipChangesNoPixel) {
         }
         EXPECT_GT(blurred, w * h); // the frame is blurred: the full path did work here
     }
+}
+
+// The near field reaches across tiles: a bright square well in front of the focus (CoC capped
+// at -24 px: a 12 px radius, one tile) over a dark background in focus, its left and right
+// edges on tile boundaries, so the pixels its blur spills onto outside it lie in tiles that
+// hold no near pixel themselves. Within 4 px of the edges they must take on at least a tenth
+// of the square (the thin lens spreads it over its 12 px CoC radius, about half of it at the
+// edge; the gather gave 36 % 1 px out and 24 % 4 px out when written); a gather that looked
+// at its own tile only leaves them dark. (Seen to fail with the classification's 3x3 reach
+// cut to the tile itself.)
+TEST_F(DepthOfField, NearFieldSpillsAcrossTileBoundaries) {
+    const uint32_t w = 96, h = 64;
+    FrameInputs in;
+    in.color = Image(w, h, 4, 1.0f);
+    in.depth = Image(w, h, 1);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const bool square = x >= 24 && x < 48 && y >= 16 && y < 48;
+            for (int c = 0; c < 3; ++c)
+                in.color.at(x, y)[c] = square ? 4.0f : 0.1f;
+            in.depth->at(x, y)[0] = square ? 0.5f : 3.0f;
+        }
+    // 12 px tiles at max_coc 24: the square spans tiles 2 and 3 exactly.
+    const Out out = run(R"({"method": "gather", "focal_length_mm": 50, "f_stop": 0.25,
+                           "focus_distance_m": 3, "max_coc_px": 24})",
+                        frame_info(w, h), in);
+    std::printf("[dof] near spill outside the square's edges:");
+    for (uint32_t x : {20u, 21u, 22u, 23u, 48u, 49u, 50u, 51u}) {
+        const float v = out.color.at(x, 32)[0];
+        std::printf(" x=%u %.3f", x, v);
+        EXPECT_GT(v, 0.1f + 0.1f * (4.0f - 0.1f)) << "pixel " << x << ",32";
+    }
+    std::printf("\n");
 }
