@@ -37,10 +37,11 @@ NodeType fxaa_node() {
         number("edge_threshold_min", 0.0625, {0, 1}, "",
                "smallest absolute luma contrast treated as an edge: keeps dark areas noise-free"),
         number("subpixel", 0.75, {0, 1}, "", "subpixel aliasing removal: 0 off, 1 softest"),
-        flag("luma_tile", true,
+        flag("luma_tile", false,
              "load each 8x8 group's luma and a one-pixel apron into shared memory once, so the "
-             "3x3 every pixel tests first costs no image loads; off: nine loads per pixel. The "
-             "same image either way"),
+             "3x3 every pixel tests first costs no image loads; off: up to nine loads per pixel. "
+             "The same image either way; off by default: on lavapipe the group's barrier and "
+             "shared loads cost more than the image loads they save (docs/performance.md, fxaa)"),
     };
     t.build = [](BuildContext& ctx) {
         const Params& p = ctx.params;

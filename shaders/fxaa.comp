@@ -27,7 +27,7 @@
 #define BILINEAR 0
 #endif
 #ifndef LUMA_TILE
-#define LUMA_TILE 1
+#define LUMA_TILE 0
 #endif
 #define GROUP 8
 layout(local_size_x = GROUP, local_size_y = GROUP) in;

@@ -86,7 +86,7 @@ void camera_rows(std::vector<Row>& r, const Settings&) {
     fxaa_row("off (thresholds 1: the aliased input's error)",
              R"({"edge_threshold":1,"edge_threshold_min":1})", false);
     fxaa_row("defaults (0.166 / 0.0625, subpixel 0.75, texel)", "{}", true);
-    fxaa_row("defaults, no luma tile (nine luma loads per pixel)", R"({"luma_tile":false})", false);
+    fxaa_row("defaults, luma tile (shared memory)", R"({"luma_tile":true})", false);
     fxaa_row("defaults, bilinear taps", R"({"sampling":"bilinear"})", false);
     fxaa_row("high quality (0.125 / 0.0312)",
              R"({"edge_threshold":0.125,"edge_threshold_min":0.0312})", false);

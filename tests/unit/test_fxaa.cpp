@@ -135,7 +135,8 @@ TEST_F(Fxaa, LumaTileChangesNoPixel) {
     const Image aliased = camref::render(scene, w, h, 1);
     for (const char* sampling : {"texel", "bilinear"}) {
         const std::string s = std::string(R"({"sampling": ")") + sampling + "\"";
-        const camtest::Run tile = camtest::run(*ctx, *shaders, one_pass("fxaa", s + "}"), aliased);
+        const camtest::Run tile =
+            camtest::run(*ctx, *shaders, one_pass("fxaa", s + R"(, "luma_tile": true})"), aliased);
         const camtest::Run none =
             camtest::run(*ctx, *shaders, one_pass("fxaa", s + R"(, "luma_tile": false})"), aliased);
         size_t changed = 0;
