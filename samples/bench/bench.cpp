@@ -197,8 +197,10 @@ struct Args {
 #endif
     bool nodes = true, whole_graph = true, quick = false;
     std::string profile;     // --profile G.json: only that graph's per-pass costs
+    bool on_demo = false;    // --profile-demo: profile on the demo G-buffer
     bool warm = false;       // --warm-start: only the default graph's warm start and setup split
     bool long_chain = false; // --long-chain: only the long gamma chains (whole_graph.cpp)
+    bool lecture = false;    // --lecture: only lecture.json single-frame vs temporal, first frame
     bool embedding = false;  // --embedding: only the embedding section (embedding.cpp)
     bool taa = false;        // --taa: only the taa section (rows_taa.cpp), at --size
     std::string taa_image;   // --taa-image: its still-camera picture
@@ -266,6 +268,10 @@ int main(int argc, char** argv) {
             a.profile = next();
         } else if (s == "--warm-start") {
             a.warm = true;
+        } else if (s == "--profile-demo") {
+            a.on_demo = true;
+        } else if (s == "--lecture") {
+            a.lecture = true;
         } else if (s == "--long-chain") {
             a.long_chain = true;
         } else if (s == "--embedding") {
@@ -287,8 +293,10 @@ int main(int argc, char** argv) {
             std::cerr
                 << "usage: afterglow-bench [--size WxH] [--scene-size WxH] [--runs N] "
                    "[--csv out.csv] [--cache dir] [--filter node[,node...]] [--graph-csv out.csv] "
-                   "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json] "
-                   "[--warm-start] [--long-chain] [--taa [--taa-image out.png]] [--ssr-temporal] "
+                   "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json "
+                   "[--profile-demo]] "
+                   "[--warm-start] [--lecture] [--long-chain] [--taa [--taa-image out.png]] "
+                   "[--ssr-temporal] "
                    "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
         }
@@ -320,13 +328,17 @@ int main(int argc, char** argv) {
             long_chains(ctx, nullptr);
             return 0;
         }
+        if (a.lecture) {
+            lecture_budget(ctx, shaders, a.configs, set.width, set.height, a.runs);
+            return 0;
+        }
         if (a.warm) {
             warm_start(ctx, shaders, config::load_file(a.configs + "/default.json"), set.width,
                        set.height, nullptr);
             return 0;
         }
         if (!a.profile.empty()) {
-            profile_graph(ctx, shaders, a.profile, set.width, set.height, a.runs);
+            profile_graph(ctx, shaders, a.profile, set.width, set.height, a.runs, a.on_demo);
             return 0;
         }
         const Image frame = make_test_frame(set.width, set.height);

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sys/resource.h>
 
@@ -413,15 +414,97 @@ void warm_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::Gra
     }
 }
 
+void lecture_budget(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& config_dir,
+                    uint32_t w, uint32_t h, int runs) {
+    const std::string device = ctx.device_description();
+    const config::GraphConfig temporal = config::load_file(config_dir + "/lecture.json");
+    // Single-frame: what a still `afterglow run` pays every frame (ssao's and ssr's full
+    // paths, no history). Tiled: the shipped graph with the depth of field's composite tile
+    // skip and fxaa's luma tile on (both off by default), in the same run.
+    config::GraphConfig single = temporal, tiled = temporal;
+    config::apply_override(single, "ao.temporal=off");
+    config::apply_override(single, "ssr.temporal=off");
+    config::apply_override(tiled, "dof.tile_skip=true");
+    config::apply_override(tiled, "aa.luma_tile=true");
+    const config::GraphConfig copy = config::parse(kCopy, "bench:copy");
+    const std::vector<Case> cases = {{"copy", "unfused", copy, false, false},
+                                     {"lecture", "single-frame", single, true, true},
+                                     {"lecture", "temporal", temporal, true, true},
+                                     {"lecture", "temporal, tiled", tiled, true, true}};
+    std::vector<Result> res = run_cases(ctx, shaders, cases, w, h, runs);
+    double copy_ms = 0;
+    for (const auto& [name, ms] : res[0].pass_ms)
+        if (name == "copy") copy_ms = ms;
+    std::printf("lecture.json at %ux%u (device: %s, %d steady runs round-robin, median), copy "
+                "pass %.2f ms\n",
+                w, h, device.c_str(), runs, copy_ms);
+    std::printf("| mode | steady ms (min) | steady copies | first frame ms | first copies | "
+                "passes |\n|---|---|---|---|---|---|\n");
+    for (size_t i = 1; i < cases.size(); ++i)
+        std::printf("| %s | %.1f (%.1f) | %.2f | %.1f | %.2f | %zu |\n", cases[i].label.c_str(),
+                    res[i].steady_ms, res[i].steady_min, res[i].steady_ms / copy_ms,
+                    res[i].first_ms, res[i].first_ms / copy_ms, res[i].passes);
+    // Every pass of any mode in copies, costliest first (a pass a mode lacks: 0).
+    std::map<std::string, std::vector<double>> by_pass;
+    for (size_t i = 1; i < cases.size(); ++i)
+        for (const auto& [name, ms] : res[i].pass_ms) {
+            std::vector<double>& v = by_pass[name];
+            v.resize(cases.size() - 1);
+            v[i - 1] = ms / copy_ms;
+        }
+    std::vector<std::pair<std::string, std::vector<double>>> top(by_pass.begin(), by_pass.end());
+    std::stable_sort(top.begin(), top.end(), [](const auto& a, const auto& b) {
+        return *std::max_element(a.second.begin(), a.second.end()) >
+               *std::max_element(b.second.begin(), b.second.end());
+    });
+    std::printf("\n| pass |");
+    for (size_t i = 1; i < cases.size(); ++i)
+        std::printf(" %s copies |", cases[i].label.c_str());
+    std::printf("\n|---|---|---|---|\n");
+    for (const auto& [name, v] : top) {
+        std::printf("| %s |", name.c_str());
+        for (double c : v)
+            std::printf(" %.2f |", c);
+        std::printf("\n");
+    }
+
+    // The first frame on its own: a new pipeline of the shipped (temporal) graph, cold (no
+    // shader cache: every shader compiled) and warm (the disk cache filled by the runs
+    // above), its first frame run and read back.
+    const FrameInputs in = frame_with_depth(w, h);
+    std::printf("\n| shader cache | runs | to the first image ms | setup ms | first frame GPU ms "
+                "| first frame copies |\n|---|---|---|---|---|---|\n");
+    for (bool warm : {false, true}) {
+        std::vector<double> total, setup, gpu;
+        for (int r = 0; r < (warm ? 3 : 1); ++r) {
+            const double t0 = now_ms();
+            std::unique_ptr<vk::ShaderCompiler> sc =
+                warm ? std::make_unique<vk::ShaderCompiler>()
+                     : std::make_unique<vk::ShaderCompiler>("", "");
+            Pipeline p(ctx, *sc, temporal, scene_for(w, h, true));
+            const double t1 = now_ms();
+            p.run(in);
+            const Image out = p.output("final");
+            total.push_back(now_ms() - t0);
+            setup.push_back(t1 - t0);
+            gpu.push_back(p.gpu_frame_ms());
+        }
+        std::printf("| %s | %zu | %.0f | %.0f | %.0f | %.2f |\n",
+                    warm ? "warm (disk)" : "cold (none)", total.size(), median_of(total),
+                    median_of(setup), median_of(gpu), median_of(gpu) / copy_ms);
+    }
+}
+
 void profile_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& graph_path,
-                   uint32_t w, uint32_t h, int runs) {
+                   uint32_t w, uint32_t h, int runs, bool on_demo) {
     const config::GraphConfig copy = config::parse(kCopy, "bench:copy");
     const config::GraphConfig g = config::load_file(graph_path);
     const config::GraphConfig gbuffer = config::parse(kGBuffer, "bench:gbuffer");
     const scene::Scene demo = scene::demo_scene();
-    const std::vector<Case> cases = {{"copy", "unfused", copy, false, false},
-                                     {graph_path, "fused", g, true, true},
-                                     {"gbuffer", "fused", gbuffer, true, false, &demo}};
+    const std::vector<Case> cases = {
+        {"copy", "unfused", copy, false, false},
+        {graph_path, "fused", g, true, true, on_demo ? &demo : nullptr},
+        {"gbuffer", "fused", gbuffer, true, false, &demo}};
     std::vector<Result> res = run_cases(ctx, shaders, cases, w, h, runs);
     double copy_ms = 0;
     for (const auto& [name, ms] : res[0].pass_ms)

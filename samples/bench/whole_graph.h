@@ -24,9 +24,17 @@ void long_chains(vk::Context& ctx, std::ostream* csv);
 void warm_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::GraphConfig& def,
                 uint32_t w, uint32_t h, std::ostream* csv);
 
-// One graph (fused) beside the copy pass at w x h on the synthetic frame with depth: every
-// pass's median time, costliest first, in ms and copies (afterglow-bench --profile G.json).
+// lecture.json at w x h beside the copy pass, round-robin: single-frame (ssao and ssr
+// temporal off), temporal (as shipped) and temporal with the depth of field's composite
+// tile skip and fxaa's luma tile; steady and first-frame copies, every pass of each, and the first
+// frame on its own from a cold and a warm shader cache (afterglow-bench --lecture).
+void lecture_budget(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& config_dir,
+                    uint32_t w, uint32_t h, int runs);
+
+// One graph (fused) beside the copy pass at w x h on the synthetic frame with depth (on_demo:
+// on the demo scene's G-buffer): every pass's median time, costliest first, in ms and copies
+// (afterglow-bench --profile G.json [--profile-demo]).
 void profile_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& graph_path,
-                   uint32_t w, uint32_t h, int runs);
+                   uint32_t w, uint32_t h, int runs, bool on_demo);
 
 } // namespace ag::bench
