@@ -196,6 +196,22 @@ std::string gamma_chain(int n) {
            "\"}}";
 }
 
+// A new pipeline of `g` at w x h and its first frame, run and read back: the wall time of
+// it all, of the setup alone (shaders through `compiler`, pipelines, memory), and the
+// frame's GPU time.
+struct FirstFrame {
+    double total_ms, setup_ms, gpu_ms;
+};
+FirstFrame first_frame(vk::Context& ctx, vk::ShaderCompiler& compiler, const config::GraphConfig& g,
+                       uint32_t w, uint32_t h, const FrameInputs& in) {
+    const double t0 = now_ms();
+    Pipeline p(ctx, compiler, g, scene_for(w, h, true));
+    const double t1 = now_ms();
+    p.run(in);
+    const Image out = p.output("final");
+    return {now_ms() - t0, t1 - t0, p.gpu_frame_ms()};
+}
+
 } // namespace
 
 // CPU seconds of this process so far, every thread (lavapipe's too): on a shared machine
@@ -358,17 +374,13 @@ void warm_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::Gra
         const FrameInputs in = frame_with_depth(w, h);
         std::vector<double> ms, setup_ms, gpu_ms;
         for (int r = 0; r < 3; ++r) {
-            const double t0 = now_ms();
             vk::ShaderCompiler fresh;
-            Pipeline p(ctx, fresh, def, scene_for(w, h, true));
-            const double t1 = now_ms();
-            p.run(in);
-            const Image out = p.output("final");
-            ms.push_back(now_ms() - t0);
+            const FirstFrame f = first_frame(ctx, fresh, def, w, h, in);
+            ms.push_back(f.total_ms);
             // Where it goes: building (shaders from the disk cache, pipelines, memory), and
             // the first frame's own GPU time.
-            setup_ms.push_back(t1 - t0);
-            gpu_ms.push_back(p.gpu_frame_ms());
+            setup_ms.push_back(f.setup_ms);
+            gpu_ms.push_back(f.gpu_ms);
         }
         std::printf("warm start to the first frame (default graph, %ux%u): %.1f ms (setup %.1f ms, "
                     "first frame's GPU time %.1f ms)\n",
@@ -477,17 +489,13 @@ void lecture_budget(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::st
     for (bool warm : {false, true}) {
         std::vector<double> total, setup, gpu;
         for (int r = 0; r < (warm ? 3 : 1); ++r) {
-            const double t0 = now_ms();
             std::unique_ptr<vk::ShaderCompiler> sc =
                 warm ? std::make_unique<vk::ShaderCompiler>()
                      : std::make_unique<vk::ShaderCompiler>("", "");
-            Pipeline p(ctx, *sc, temporal, scene_for(w, h, true));
-            const double t1 = now_ms();
-            p.run(in);
-            const Image out = p.output("final");
-            total.push_back(now_ms() - t0);
-            setup.push_back(t1 - t0);
-            gpu.push_back(p.gpu_frame_ms());
+            const FirstFrame f = first_frame(ctx, *sc, temporal, w, h, in);
+            total.push_back(f.total_ms);
+            setup.push_back(f.setup_ms);
+            gpu.push_back(f.gpu_ms);
         }
         std::printf("| %s | %zu | %.0f | %.0f | %.0f | %.2f |\n",
                     warm ? "warm (disk)" : "cold (none)", total.size(), median_of(total),
