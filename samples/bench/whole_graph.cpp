@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sys/resource.h>
 
@@ -193,6 +194,22 @@ std::string gamma_chain(int n) {
     }
     return R"({"version": "1.0", "passes": [)" + passes + "], \"outputs\": {\"final\": \"" + prev +
            "\"}}";
+}
+
+// A new pipeline of `g` at w x h and its first frame, run and read back: the wall time of
+// it all, of the setup alone (shaders through `compiler`, pipelines, memory), and the
+// frame's GPU time.
+struct FirstFrame {
+    double total_ms, setup_ms, gpu_ms;
+};
+FirstFrame first_frame(vk::Context& ctx, vk::ShaderCompiler& compiler, const config::GraphConfig& g,
+                       uint32_t w, uint32_t h, const FrameInputs& in) {
+    const double t0 = now_ms();
+    Pipeline p(ctx, compiler, g, scene_for(w, h, true));
+    const double t1 = now_ms();
+    p.run(in);
+    const Image out = p.output("final");
+    return {now_ms() - t0, t1 - t0, p.gpu_frame_ms()};
 }
 
 } // namespace
@@ -404,17 +421,13 @@ void warm_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::Gra
         const FrameInputs in = frame_with_depth(w, h);
         std::vector<double> ms, setup_ms, gpu_ms;
         for (int r = 0; r < 3; ++r) {
-            const double t0 = now_ms();
             vk::ShaderCompiler fresh;
-            Pipeline p(ctx, fresh, def, scene_for(w, h, true));
-            const double t1 = now_ms();
-            p.run(in);
-            const Image out = p.output("final");
-            ms.push_back(now_ms() - t0);
+            const FirstFrame f = first_frame(ctx, fresh, def, w, h, in);
+            ms.push_back(f.total_ms);
             // Where it goes: building (shaders from the disk cache, pipelines, memory), and
             // the first frame's own GPU time.
-            setup_ms.push_back(t1 - t0);
-            gpu_ms.push_back(p.gpu_frame_ms());
+            setup_ms.push_back(f.setup_ms);
+            gpu_ms.push_back(f.gpu_ms);
         }
         std::printf("warm start to the first frame (default graph, %ux%u): %.1f ms (setup %.1f ms, "
                     "first frame's GPU time %.1f ms)\n",
@@ -460,15 +473,93 @@ void warm_start(vk::Context& ctx, vk::ShaderCompiler& shaders, const config::Gra
     }
 }
 
+void lecture_budget(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& config_dir,
+                    uint32_t w, uint32_t h, int runs) {
+    const std::string device = ctx.device_description();
+    const config::GraphConfig temporal = config::load_file(config_dir + "/lecture.json");
+    // Single-frame: what a still `afterglow run` pays every frame (ssao's and ssr's full
+    // paths, no history). Tiled: the shipped graph with the depth of field's composite tile
+    // skip and fxaa's luma tile on (both off by default), in the same run.
+    config::GraphConfig single = temporal, tiled = temporal;
+    config::apply_override(single, "ao.temporal=off");
+    config::apply_override(single, "ssr.temporal=off");
+    config::apply_override(tiled, "dof.tile_skip=true");
+    config::apply_override(tiled, "aa.luma_tile=true");
+    const config::GraphConfig copy = config::parse(kCopy, "bench:copy");
+    const std::vector<Case> cases = {{"copy", "unfused", copy, false, false},
+                                     {"lecture", "single-frame", single, true, true},
+                                     {"lecture", "temporal", temporal, true, true},
+                                     {"lecture", "temporal, tiled", tiled, true, true}};
+    std::vector<Result> res = run_cases(ctx, shaders, cases, w, h, runs);
+    double copy_ms = 0;
+    for (const auto& [name, ms] : res[0].pass_ms)
+        if (name == "copy") copy_ms = ms;
+    std::printf("lecture.json at %ux%u (device: %s, %d steady runs round-robin, median), copy "
+                "pass %.2f ms\n",
+                w, h, device.c_str(), runs, copy_ms);
+    std::printf("| mode | steady ms (min) | steady copies | first frame ms | first copies | "
+                "passes |\n|---|---|---|---|---|---|\n");
+    for (size_t i = 1; i < cases.size(); ++i)
+        std::printf("| %s | %.1f (%.1f) | %.2f | %.1f | %.2f | %zu |\n", cases[i].label.c_str(),
+                    res[i].steady_ms, res[i].steady_min, res[i].steady_ms / copy_ms,
+                    res[i].first_ms, res[i].first_ms / copy_ms, res[i].passes);
+    // Every pass of any mode in copies, costliest first (a pass a mode lacks: 0).
+    std::map<std::string, std::vector<double>> by_pass;
+    for (size_t i = 1; i < cases.size(); ++i)
+        for (const auto& [name, ms] : res[i].pass_ms) {
+            std::vector<double>& v = by_pass[name];
+            v.resize(cases.size() - 1);
+            v[i - 1] = ms / copy_ms;
+        }
+    std::vector<std::pair<std::string, std::vector<double>>> top(by_pass.begin(), by_pass.end());
+    std::stable_sort(top.begin(), top.end(), [](const auto& a, const auto& b) {
+        return *std::max_element(a.second.begin(), a.second.end()) >
+               *std::max_element(b.second.begin(), b.second.end());
+    });
+    std::printf("\n| pass |");
+    for (size_t i = 1; i < cases.size(); ++i)
+        std::printf(" %s copies |", cases[i].label.c_str());
+    std::printf("\n|---|---|---|---|\n");
+    for (const auto& [name, v] : top) {
+        std::printf("| %s |", name.c_str());
+        for (double c : v)
+            std::printf(" %.2f |", c);
+        std::printf("\n");
+    }
+
+    // The first frame on its own: a new pipeline of the shipped (temporal) graph, cold (no
+    // shader cache: every shader compiled) and warm (the disk cache filled by the runs
+    // above), its first frame run and read back.
+    const FrameInputs in = frame_with_depth(w, h);
+    std::printf("\n| shader cache | runs | to the first image ms | setup ms | first frame GPU ms "
+                "| first frame copies |\n|---|---|---|---|---|---|\n");
+    for (bool warm : {false, true}) {
+        std::vector<double> total, setup, gpu;
+        for (int r = 0; r < (warm ? 3 : 1); ++r) {
+            std::unique_ptr<vk::ShaderCompiler> sc =
+                warm ? std::make_unique<vk::ShaderCompiler>()
+                     : std::make_unique<vk::ShaderCompiler>("", "");
+            const FirstFrame f = first_frame(ctx, *sc, temporal, w, h, in);
+            total.push_back(f.total_ms);
+            setup.push_back(f.setup_ms);
+            gpu.push_back(f.gpu_ms);
+        }
+        std::printf("| %s | %zu | %.0f | %.0f | %.0f | %.2f |\n",
+                    warm ? "warm (disk)" : "cold (none)", total.size(), median_of(total),
+                    median_of(setup), median_of(gpu), median_of(gpu) / copy_ms);
+    }
+}
+
 void profile_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& graph_path,
-                   uint32_t w, uint32_t h, int runs) {
+                   uint32_t w, uint32_t h, int runs, bool on_demo) {
     const config::GraphConfig copy = config::parse(kCopy, "bench:copy");
     const config::GraphConfig g = config::load_file(graph_path);
     const config::GraphConfig gbuffer = config::parse(kGBuffer, "bench:gbuffer");
     const scene::Scene demo = scene::demo_scene();
-    const std::vector<Case> cases = {{"copy", "unfused", copy, false, false},
-                                     {graph_path, "fused", g, true, true},
-                                     {"gbuffer", "fused", gbuffer, true, false, &demo}};
+    const std::vector<Case> cases = {
+        {"copy", "unfused", copy, false, false},
+        {graph_path, "fused", g, true, true, on_demo ? &demo : nullptr},
+        {"gbuffer", "fused", gbuffer, true, false, &demo}};
     std::vector<Result> res = run_cases(ctx, shaders, cases, w, h, runs);
     double copy_ms = 0;
     for (const auto& [name, ms] : res[0].pass_ms)
