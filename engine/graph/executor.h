@@ -50,8 +50,8 @@ struct HostImage {
     VkImage image = VK_NULL_HANDLE;
     VkImageView view = VK_NULL_HANDLE; // 2D, mip 0, layer 0, the resource's format
     // How the host created the image (Vulkan has no query for these): Pipeline::record
-    // checks them against host_requirements() before it records anything. A member left
-    // at its default (UNDEFINED, 0x0, 0) is not described and so not checked.
+    // checks them against host_requirements() before it records anything. All three are
+    // required: one left at its default (UNDEFINED, 0x0, 0) is an error naming it.
     VkFormat format = VK_FORMAT_UNDEFINED;
     VkExtent2D extent = {0, 0};
     VkImageUsageFlags usage = 0;

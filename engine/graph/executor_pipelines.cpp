@@ -312,19 +312,6 @@ void Executor::Impl::create_step_pipelines(vk::Context& ctx, vk::ShaderCompiler&
 
 namespace {
 
-// The storage format of each image use, for the shader's layout qualifier: AG_FMT_<name> of
-// a named use (the GLSL variable), AG_FMT_<i> of a pass not yet bound by name.
-std::vector<std::string> format_defines(const Graph& g, const Pass& pass) {
-    std::vector<std::string> defines = pass.defines();
-    for (uint32_t i = 0; i < pass.uses.size(); ++i) {
-        const Use& u = pass.uses[i];
-        if (!usage_is_descriptor(u.usage) || !usage_is_image(u.usage)) continue;
-        defines.push_back("AG_FMT_" + (u.binding.empty() ? std::to_string(i) : u.binding) + "=" +
-                          glsl_format(g.resource(u.resource).image.format));
-    }
-    return defines;
-}
-
 struct Stage {
     std::string shader;
     std::vector<uint32_t> spirv;
@@ -370,7 +357,7 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
     const Pass& pass = g.passes()[plan.steps[i].pass];
     StepObjects& so = steps[i];
     if (pass.kind() == PassKind::Copy) return; // recorded as vkCmdCopyImage: nothing to bind
-    const std::vector<Stage> stages = compile_stages(shaders, pass, format_defines(g, pass), t);
+    const std::vector<Stage> stages = compile_stages(shaders, pass, shader_defines(g, pass), t);
     so.binding_of = bind_stages(g, pass, stages);
     so.stages = stages_of(pass);
     std::vector<VkDescriptorSetLayoutBinding> bindings;
@@ -404,7 +391,7 @@ void Executor::Impl::create_step_pipeline(vk::Context& ctx, vk::ShaderCompiler& 
         // again, once.
         if (r != VK_SUCCESS)
             r = make_compute_pipeline(
-                ctx, compile_stages(shaders, pass, format_defines(g, pass), t, true)[0].spirv,
+                ctx, compile_stages(shaders, pass, shader_defines(g, pass), t, true)[0].spirv,
                 so.layout, t, so.pipeline, pass.name);
         check(r, "vkCreateComputePipelines");
     }

@@ -164,10 +164,10 @@ class Binder {
                          std::to_string(s.push_constant_bytes) +
                          " bytes in the shader, the pass pushes " +
                          std::to_string(pass_.push_constants().size()));
-        const ComputeWork* c = pass_.compute(); // a raster pass has no member table
-        if (!c || c->push_members.empty()) return;
+        const ComputeWork* work = pass_.compute(); // a raster pass has no member table
+        if (!work || work->push_members.empty()) return;
         std::map<std::string, const PushMember*> cpp;
-        for (const PushMember& m : c->push_members)
+        for (const PushMember& m : work->push_members)
             cpp[m.name] = &m;
         for (const vk::BlockMember& m : s.push_members) {
             const auto it = cpp.find(m.name);
@@ -217,6 +217,17 @@ std::string spirv_format_name(uint32_t format) {
                      Format::RGBA8, Format::RGB10A2})
         if (format != 0 && spirv_format(f) == format) return glsl_format(f);
     return "format #" + std::to_string(format);
+}
+
+std::vector<std::string> shader_defines(const Graph& g, const Pass& pass) {
+    std::vector<std::string> defines = pass.defines();
+    for (uint32_t i = 0; i < pass.uses.size(); ++i) {
+        const Use& u = pass.uses[i];
+        if (!usage_is_descriptor(u.usage) || !usage_is_image(u.usage)) continue;
+        defines.push_back("AG_FMT_" + (u.binding.empty() ? std::to_string(i) : u.binding) + "=" +
+                          glsl_format(g.resource(u.resource).image.format));
+    }
+    return defines;
 }
 
 std::vector<uint32_t> bind_shader_interface(const Graph& g, const Pass& pass,

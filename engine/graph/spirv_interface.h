@@ -22,6 +22,11 @@ struct StageInterface {
 // The GLSL layout qualifier of a SPIR-V Image Format ("rgba16f"), or "format #<n>".
 std::string spirv_format_name(uint32_t format);
 
+// The defines a pass's shaders are compiled with: its own, then the storage format of each
+// image use, AG_FMT_<name> of a named use (the GLSL variable), AG_FMT_<i> of a pass bound by
+// position. The executor and the build's SPIR-V table (samples/spirv_table) both use it.
+std::vector<std::string> shader_defines(const Graph& g, const Pass& pass);
+
 // The binding number of each of pass.uses (kNoBinding for a use that takes no descriptor),
 // taken from the stages' SPIR-V: a use with a Use::binding name binds the variable of that
 // name; a pass whose uses carry no names binds uses[i] at binding i (passes not yet named).

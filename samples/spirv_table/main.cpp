@@ -9,6 +9,7 @@
 // 2-3 s on 2 busy cores (planning 376 graph and input pairs dominates; glslang's 108
 // compiles take under one), so no cache; out.cpp is rewritten only when it changes.
 #include "engine/base/error.h"
+#include "engine/graph/spirv_interface.h"
 #include "engine/io/atomic_file.h"
 #include "engine/pipeline.h"
 #include "engine/scene/demo_scene.h"
@@ -27,34 +28,19 @@ using namespace ag;
 
 namespace {
 
-// The defines the executor gives a pass (engine/graph/executor_pipelines.cpp,
-// format_defines): its own, plus each image use's storage format. Were they to differ, the
-// key would, and the shader would be compiled at run time: the EmbeddedSpirv tests, which
-// run graphs with glslang off, would fail.
-std::vector<std::string> pass_defines(const graph::Graph& g, const graph::Pass& pass) {
-    std::vector<std::string> defines = pass.defines;
-    for (uint32_t i = 0; i < pass.uses.size(); ++i) {
-        const graph::Use& u = pass.uses[i];
-        if (!graph::usage_is_descriptor(u.usage) || !graph::usage_is_image(u.usage)) continue;
-        defines.push_back("AG_FMT_" + (u.binding.empty() ? std::to_string(i) : u.binding) + "=" +
-                          graph::glsl_format(g.resource(u.resource).image.format));
-    }
-    return defines;
-}
-
 void compile_plan(vk::ShaderCompiler& shaders, const graph::Plan& plan) {
     const graph::Graph& g = plan.graph;
     for (const graph::Step& step : plan.steps) {
         const graph::Pass& pass = g.passes()[step.pass];
-        const std::vector<std::string> defines = pass_defines(g, pass);
-        if (pass.kind == graph::PassKind::Raster) {
-            shaders.compile(pass.raster.vertex_shader, defines);
-            shaders.compile(pass.raster.fragment_shader, defines);
-        } else if (pass.kind == graph::PassKind::Compute) {
-            if (pass.source.empty())
-                shaders.compile(pass.shader, defines);
+        const std::vector<std::string> defines = graph::shader_defines(g, pass);
+        if (const graph::RasterWork* r = pass.raster()) {
+            shaders.compile(r->vertex_shader, defines);
+            shaders.compile(r->fragment_shader, defines);
+        } else if (const graph::ComputeWork* c = pass.compute()) {
+            if (c->source.empty())
+                shaders.compile(c->shader, defines);
             else
-                shaders.compile_source(pass.shader, pass.source, defines);
+                shaders.compile_source(c->shader, c->source, defines);
         }
     }
 }
