@@ -21,6 +21,10 @@ ViewProjection view_projection(const BuildContext& ctx, const std::string& type)
     return v;
 }
 
+std::vector<graph::PushMember> view_projection_push_members() {
+    return {AG_PUSH_MEMBER(ViewProjection, tan_half), AG_PUSH_MEMBER(ViewProjection, size)};
+}
+
 graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth) {
     const ViewProjection v = view_projection(ctx, "normal reconstruction");
     const graph::ResourceId out = ctx.image_like("normal.reconstructed", depth);
@@ -31,6 +35,7 @@ graph::ResourceId normals_from_depth(BuildContext& ctx, graph::ResourceId depth)
                           {"normal_img", out, graph::Usage::StorageWrite},
                           {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
                  .push = graph::push_bytes(v),
+                 .push_members = view_projection_push_members(),
                  .cover = out});
     return out;
 }
@@ -45,6 +50,7 @@ graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth,
                            {"motion_img", out, graph::Usage::StorageWrite},
                            {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
                   .push = graph::push_bytes(v),
+                  .push_members = view_projection_push_members(),
                   .cover = out};
     if (surfaces != graph::kNoResource) {
         spec.uses.push_back({"surface_img", surfaces, graph::Usage::StorageRead});

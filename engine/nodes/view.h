@@ -5,6 +5,7 @@
 #include "engine/nodes/node.h"
 
 #include <string>
+#include <vector>
 
 namespace ag::nodes {
 
@@ -12,6 +13,10 @@ struct ViewProjection {
     float tan_half[2] = {0, 0}; // tan(half the field of view): x, y
     float size[2] = {0, 0};     // the image, pixels
 };
+
+// ViewProjection's push-constant member table (AG_PUSH_MEMBER), for the passes that push it
+// as their whole block (`vec2 tan_half; vec2 size;`).
+std::vector<graph::PushMember> view_projection_push_members();
 
 // The frame's camera at the frame's size. A frame without a camera (an EXR given no
 // --camera) is a config error naming the pass `id` of type `type`.
