@@ -45,6 +45,39 @@ struct UpsamplePush {
     float inv_depth_sigma, inv_normal_sigma;
 };
 
+std::vector<graph::PushMember> ao_push_members() {
+    return {AG_PUSH_MEMBER(AoPush, tan_half),       AG_PUSH_MEMBER(AoPush, size),
+            AG_PUSH_MEMBER(AoPush, radius_m),       AG_PUSH_MEMBER(AoPush, bias_m),
+            AG_PUSH_MEMBER(AoPush, power),          AG_PUSH_MEMBER(AoPush, max_radius_px),
+            AG_PUSH_MEMBER(AoPush, count),          AG_PUSH_MEMBER(AoPush, steps),
+            AG_PUSH_MEMBER(AoPush, scale),          AG_PUSH_MEMBER(AoPush, temporal_count),
+            AG_PUSH_MEMBER(AoPush, temporal_steps), AG_PUSH_MEMBER(AoPush, temporal_always)};
+}
+std::vector<graph::PushMember> temporal_push_members() {
+    return {AG_PUSH_MEMBER(TemporalPush, size),
+            AG_PUSH_MEMBER(TemporalPush, depth_tolerance),
+            AG_PUSH_MEMBER(TemporalPush, normal_cos),
+            AG_PUSH_MEMBER(TemporalPush, max_weight),
+            AG_PUSH_MEMBER(TemporalPush, count),
+            AG_PUSH_MEMBER(TemporalPush, temporal_count),
+            AG_PUSH_MEMBER(TemporalPush, temporal_always),
+            AG_PUSH_MEMBER(TemporalPush, scale)};
+}
+std::vector<graph::PushMember> filter_push_members() {
+    return {AG_PUSH_MEMBER(FilterPush, tan_half),
+            AG_PUSH_MEMBER(FilterPush, size),
+            AG_PUSH_MEMBER(FilterPush, inv_two_sigma2),
+            AG_PUSH_MEMBER(FilterPush, inv_depth_sigma),
+            AG_PUSH_MEMBER(FilterPush, inv_normal_sigma),
+            AG_PUSH_MEMBER(FilterPush, radius),
+            AG_PUSH_MEMBER(FilterPush, scale)};
+}
+std::vector<graph::PushMember> upsample_push_members() {
+    return {AG_PUSH_MEMBER(UpsamplePush, tan_half), AG_PUSH_MEMBER(UpsamplePush, size),
+            AG_PUSH_MEMBER(UpsamplePush, inv_depth_sigma),
+            AG_PUSH_MEMBER(UpsamplePush, inv_normal_sigma)};
+}
+
 } // namespace
 
 ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId depth,
@@ -56,6 +89,7 @@ ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId dep
                                            .uses = {{"depth_img", depth, Usage::StorageRead},
                                                     {"normal_img", guide, Usage::StorageWrite}},
                                            .push = graph::push_bytes(v),
+                                           .push_members = view_projection_push_members(),
                                            .cover = guide});
     else
         ctx.compute("guide", {.shader = "ssao_guide.comp",
@@ -63,6 +97,7 @@ ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId dep
                                        {"normal_img", normal, Usage::StorageRead},
                                        {"guide_img", guide, Usage::StorageWrite}},
                               .push = graph::push_bytes(v),
+                              .push_members = view_projection_push_members(),
                               .cover = guide});
     return guide;
 }
@@ -100,6 +135,7 @@ ResourceId ssao_bilateral(BuildContext& ctx, const ViewProjection& v, ResourceId
             p.uses.push_back({"color_out", *color_out, Usage::StorageWrite});
         }
         p.push = graph::push_bytes(push);
+        p.push_members = filter_push_members();
         ctx.compute(axis == 0 ? "filter_h" : "filter_v", std::move(p));
         src = out;
     }
@@ -125,6 +161,7 @@ ResourceId ssao_upsample(BuildContext& ctx, const ViewProjection& v, ResourceId 
                                       {"color_in", color, Usage::StorageRead},
                                       {"color_out", *color_out, Usage::StorageWrite}},
                              .push = graph::push_bytes(up),
+                             .push_members = upsample_push_members(),
                              .cover = ao});
     return full;
 }
@@ -166,6 +203,7 @@ ResourceId ssao_temporal_resolve(BuildContext& ctx, const AoPush& ap, ResourceId
                            {"ao_out", out, Usage::StorageWrite},
                            {"ag_frame", ctx.frame_constants(), Usage::BufferRead}},
                   .push = graph::push_bytes(tp),
+                  .push_members = temporal_push_members(),
                   .cover = out};
     if (ctx.inputs.count("motion")) {
         spec.defines.push_back("HAS_MOTION=1");
@@ -316,6 +354,7 @@ void build_ssao(BuildContext& ctx) {
         ao.uses.push_back({"color_out", color_out, Usage::StorageWrite});
     }
     ao.push = graph::push_bytes(ap);
+    ao.push_members = ao_push_members();
     ctx.compute("", std::move(ao));
 
     SsaoFilter f;
