@@ -54,6 +54,28 @@ struct BlurPush {
     int32_t radius;
 };
 
+// The structs' member tables (AG_PUSH_MEMBER), checked against the shaders' push blocks.
+std::vector<graph::PushMember> coc_push_members() {
+    return {AG_PUSH_MEMBER(CocPush, scale), AG_PUSH_MEMBER(CocPush, inv_focus),
+            AG_PUSH_MEMBER(CocPush, max_coc)};
+}
+std::vector<graph::PushMember> tile_push_members() {
+    return {AG_PUSH_MEMBER(TilePush, scale), AG_PUSH_MEMBER(TilePush, inv_focus),
+            AG_PUSH_MEMBER(TilePush, max_coc), AG_PUSH_MEMBER(TilePush, tile)};
+}
+std::vector<graph::PushMember> gather_push_members() {
+    return {AG_PUSH_MEMBER(GatherPush, sharp), AG_PUSH_MEMBER(GatherPush, wide),
+            AG_PUSH_MEMBER(GatherPush, tile)};
+}
+std::vector<graph::PushMember> composite_push_members() {
+    return {AG_PUSH_MEMBER(CompositePush, scale),   AG_PUSH_MEMBER(CompositePush, inv_focus),
+            AG_PUSH_MEMBER(CompositePush, max_coc), AG_PUSH_MEMBER(CompositePush, sharp),
+            AG_PUSH_MEMBER(CompositePush, wide),    AG_PUSH_MEMBER(CompositePush, tile)};
+}
+std::vector<graph::PushMember> blur_push_members() {
+    return {AG_PUSH_MEMBER(BlurPush, sigma), AG_PUSH_MEMBER(BlurPush, radius)};
+}
+
 // The lens: the pass's parameters first, then the scene camera's lens values, then the
 // documented default (a focal length from the sensor width and the camera's horizontal
 // field of view); no default for f-stop and focus: those are an error naming the pass.
@@ -99,6 +121,7 @@ ResourceId add_coc(BuildContext& ctx, ResourceId depth, const CocPush& lens) {
                         .uses = {{"depth_img", depth, graph::Usage::StorageRead},
                                  {"coc_img", coc, graph::Usage::StorageWrite}},
                         .push = graph::push_bytes(lens),
+                        .push_members = coc_push_members(),
                         .cover = coc});
     return coc;
 }
@@ -111,6 +134,7 @@ ResourceId add_prefilter(BuildContext& ctx, ResourceId color, ResourceId depth,
                                        {"depth_img", depth, graph::Usage::StorageRead},
                                        {"half_img", half, graph::Usage::StorageWrite}},
                               .push = graph::push_bytes(lens),
+                              .push_members = coc_push_members(),
                               .cover = half});
     return half;
 }
@@ -128,6 +152,7 @@ ResourceId add_blur(BuildContext& ctx, ResourceId src, double sigma, const std::
                         .uses = {{"src_img", cur, graph::Usage::StorageRead},
                                  {"dst_img", dst, graph::Usage::StorageWrite}},
                         .push = graph::push_bytes(b),
+                        .push_members = blur_push_members(),
                         .cover = dst});
         cur = dst;
     }
@@ -163,6 +188,7 @@ ResourceId build_blend(BuildContext& ctx, ResourceId color, ResourceId depth, co
                                    {"blur3_img", copies[2], graph::Usage::StorageRead},
                                    {"out_img", out, graph::Usage::StorageWrite}},
                           .push = graph::push_bytes(lens),
+                          .push_members = coc_push_members(),
                           .cover = out});
     return out;
 }
@@ -190,6 +216,7 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
                               .uses = {{"depth_img", depth, graph::Usage::StorageRead},
                                        {"tile_img", tiles, graph::Usage::StorageWrite}},
                               .push = graph::push_bytes(t),
+                              .push_members = tile_push_members(),
                               .cover = tiles});
     }
     // The tiles' neighbourhoods dilated once, so the gather reads one texel of it per texel;
@@ -210,6 +237,7 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
                                         {"near_img", near, graph::Usage::StorageWrite},
                                         {"far_img", far, graph::Usage::StorageWrite}},
                                .push = graph::push_bytes(g),
+                               .push_members = gather_push_members(),
                                .cover = half});
     }
     const ResourceId out = ctx.image_like("color", color);
@@ -224,6 +252,7 @@ ResourceId build_gather(BuildContext& ctx, ResourceId color, ResourceId depth,
                               .defines = {std::string("TILE_SKIP=") + (skip ? "1" : "0")},
                               .uses = std::move(uses),
                               .push = graph::push_bytes(c),
+                              .push_members = composite_push_members(),
                               .cover = out});
     return out;
 }
