@@ -71,9 +71,25 @@ struct DownPush {
     float threshold, knee;
 };
 struct UpPush {
-    int32_t low[2], size[2], domain[2];
+    int32_t low_size[2], size[2], domain[2];
     float a, b;
 };
+
+// The structs' member tables (AG_PUSH_MEMBER), checked against the shaders' push blocks.
+std::vector<graph::PushMember> gauss_push_members() {
+    return {AG_PUSH_MEMBER(GaussPush, g0),        AG_PUSH_MEMBER(GaussPush, r0),
+            AG_PUSH_MEMBER(GaussPush, c),         AG_PUSH_MEMBER(GaussPush, radius),
+            AG_PUSH_MEMBER(GaussPush, threshold), AG_PUSH_MEMBER(GaussPush, knee),
+            AG_PUSH_MEMBER(GaussPush, intensity)};
+}
+std::vector<graph::PushMember> down_push_members() {
+    return {AG_PUSH_MEMBER(DownPush, size), AG_PUSH_MEMBER(DownPush, domain),
+            AG_PUSH_MEMBER(DownPush, threshold), AG_PUSH_MEMBER(DownPush, knee)};
+}
+std::vector<graph::PushMember> up_push_members() {
+    return {AG_PUSH_MEMBER(UpPush, low_size), AG_PUSH_MEMBER(UpPush, size),
+            AG_PUSH_MEMBER(UpPush, domain), AG_PUSH_MEMBER(UpPush, a), AG_PUSH_MEMBER(UpPush, b)};
+}
 
 graph::ImageDesc level_desc(Size2 s) {
     graph::ImageDesc d;
@@ -133,6 +149,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
                          .uses = {{"src", in, graph::Usage::StorageRead},
                                   {"dst", out, graph::Usage::StorageWrite}},
                          .push = graph::push_bytes(push),
+                         .push_members = gauss_push_members(),
                          .cover = out});
         return out;
     }
@@ -150,6 +167,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
                                   .uses = {{"src", in, graph::Usage::StorageRead},
                                            {"dst", t, graph::Usage::StorageWrite}},
                                   .push = graph::push_bytes(pre),
+                                  .push_members = gauss_push_members(),
                                   .cover = t});
         src = t;
         src_is_input = false;
@@ -164,6 +182,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
                  .defines = std::move(h_defines),
                  .uses = {read_use("src", src, sampled), {"dst", h, graph::Usage::StorageWrite}},
                  .push = graph::push_bytes(push),
+                 .push_members = gauss_push_members(),
                  .cover = h});
     const ResourceId out = ctx.image_like("color", in);
     std::vector<std::string> v_defines = {"AXIS=1", "COMPOSITE=1", "BLEND=" + std::to_string(blend),
@@ -175,6 +194,7 @@ ResourceId bloom_build_gaussian(BuildContext& ctx, double sigma_px, double inten
                                     {"dst", out, graph::Usage::StorageWrite},
                                     {"base", in, graph::Usage::StorageRead}},
                            .push = graph::push_bytes(push),
+                           .push_members = gauss_push_members(),
                            .cover = out});
     return out;
 }
@@ -239,6 +259,7 @@ std::vector<ResourceId> add_downsamples(BuildContext& ctx, const Pyramid& py) {
         p.uses = {read_use("src", down[size_t(k - 1)], sampled),
                   {"dst", down[size_t(k)], graph::Usage::StorageWrite}};
         p.push = graph::push_bytes(push);
+        p.push_members = down_push_members();
         p.cover = down[size_t(k)];
         // The loads kernel: a block of texels per invocation (bloom_down.comp's down_block).
         if (!sampled) p.tile_x = p.tile_y = 8 * kDownBlock;
@@ -262,8 +283,8 @@ ResourceId add_upsamples(BuildContext& ctx, const Pyramid& py, const std::vector
         const ResourceId next =
             ctx.graph.create_image(ctx.id + ".up" + std::to_string(k), level_desc(s));
         UpPush push{};
-        push.low[0] = int32_t(lo.w);
-        push.low[1] = int32_t(lo.h);
+        push.low_size[0] = int32_t(lo.w);
+        push.low_size[1] = int32_t(lo.h);
         push.size[0] = push.domain[0] = int32_t(s.w);
         push.size[1] = push.domain[1] = int32_t(s.h);
         push.a = float(weights[size_t(k - 1)] / suffix[size_t(k)]);
@@ -273,6 +294,7 @@ ResourceId add_upsamples(BuildContext& ctx, const Pyramid& py, const std::vector
                             {"other", down[size_t(k)], graph::Usage::StorageRead},
                             {"dst", next, graph::Usage::StorageWrite}},
                    .push = graph::push_bytes(push),
+                   .push_members = up_push_members(),
                    .cover = next};
         if (linear) p.defines.push_back("KERNEL_LINEAR=1");
         if (k == 1) {
@@ -337,8 +359,8 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
 
     const ResourceId out = ctx.image_like("color", in);
     UpPush push{};
-    push.low[0] = int32_t(size[1].w);
-    push.low[1] = int32_t(size[1].h);
+    push.low_size[0] = int32_t(size[1].w);
+    push.low_size[1] = int32_t(size[1].h);
     push.size[0] = int32_t(full.w);
     push.size[1] = int32_t(full.h);
     push.domain[0] = int32_t(ax.domain);
@@ -360,6 +382,7 @@ ResourceId bloom_build_pyramid(BuildContext& ctx, std::vector<double> weights, d
                                        {"other", in, graph::Usage::StorageRead},
                                        {"dst", out, graph::Usage::StorageWrite}},
                               .push = graph::push_bytes(push),
+                              .push_members = up_push_members(),
                               .cover = out,
                               // Each invocation composites 2x2 pixels (bloom_up.comp's
                               // light_block).
