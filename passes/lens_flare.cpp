@@ -23,6 +23,14 @@ struct GhostPush {
     int32_t count;
     float halo_radius, halo_width, halo_intensity, intensity, chroma;
 };
+// GLSL packs t and lod as vec4[2] each: 8 floats from the same offset, which the reflection
+// counts as 8 scalars like the C++ float[8].
+std::vector<graph::PushMember> ghost_push_members() {
+    return {AG_PUSH_MEMBER(GhostPush, t),          AG_PUSH_MEMBER(GhostPush, lod),
+            AG_PUSH_MEMBER(GhostPush, count),      AG_PUSH_MEMBER(GhostPush, halo_radius),
+            AG_PUSH_MEMBER(GhostPush, halo_width), AG_PUSH_MEMBER(GhostPush, halo_intensity),
+            AG_PUSH_MEMBER(GhostPush, intensity),  AG_PUSH_MEMBER(GhostPush, chroma)};
+}
 
 // Ghost scales s_k = 1 - k * spacing: 1 is the light mirrored through the centre, 0 < s < 1
 // ghosts sit between the mirror point and the centre (shrunk), s < 0 on the light's side.
@@ -86,6 +94,7 @@ NodeType lens_flare_node() {
                                   .uses = {{"src", src, graph::Usage::Sampled},
                                            {"bright", bright, graph::Usage::StorageWrite, 0, 1}},
                                   .push = graph::push_bytes(float(p.number("threshold"))),
+                                  .push_members = {{"threshold", 0, vk::Scalar::Float, 1}},
                                   .cover = bright});
         for (uint32_t m = 1; m < bright_desc.mips; ++m) {
             ctx.compute("down" + std::to_string(m),
@@ -120,6 +129,7 @@ NodeType lens_flare_node() {
                      .uses = {{"bright", bright, graph::Usage::Sampled, 0, bright_desc.mips},
                               {"flare", flare, graph::Usage::StorageWrite}},
                      .push = graph::push_bytes(push),
+                     .push_members = ghost_push_members(),
                      .cover = flare});
 
         const graph::ResourceId out = ctx.image_like("color", src);

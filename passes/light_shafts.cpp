@@ -19,6 +19,11 @@ struct GatherPush {
     float decay;
     int32_t samples;
 };
+std::vector<graph::PushMember> gather_push_members() {
+    return {AG_PUSH_MEMBER(GatherPush, sun), AG_PUSH_MEMBER(GatherPush, sun_dir),
+            AG_PUSH_MEMBER(GatherPush, tan_half), AG_PUSH_MEMBER(GatherPush, decay),
+            AG_PUSH_MEMBER(GatherPush, samples)};
+}
 struct CompositePush {
     float scale, inv_depth_sigma;
 };
@@ -68,6 +73,7 @@ NodeType light_shafts_node() {
         ctx.compute("mask", {.shader = "light_shafts_mask.comp",
                              .uses = {depth_read, {"mask", mask, graph::Usage::StorageWrite}},
                              .push = graph::push_bytes(int32_t(scale)),
+                             .push_members = {{"scale", 0, vk::Scalar::Int, 1}},
                              .cover = mask});
 
         GatherPush g{};
@@ -86,6 +92,7 @@ NodeType light_shafts_node() {
                               {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead},
                               {"shafts", shafts, graph::Usage::StorageWrite}},
                      .push = graph::push_bytes(g),
+                     .push_members = gather_push_members(),
                      .cover = shafts});
 
         const CompositePush c{float(scale), float(1.0 / p.number("depth_sigma"))};
