@@ -42,6 +42,7 @@ NodeType sharpen_node() {
                          .uses = {{"src", src, graph::Usage::StorageRead},
                                   {"dst", out, graph::Usage::StorageWrite}},
                          .push = graph::push_bytes(peak),
+                         .push_members = {{"peak", 0, vk::Scalar::Float, 1}},
                          .cover = out,
                          .tile_x = 8 * kBlockX,
                          .tile_y = 8 * kBlockY});

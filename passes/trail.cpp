@@ -36,6 +36,7 @@ NodeType trail_node() {
                               {"dst", out, graph::Usage::StorageWrite},
                               {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
                      .push = graph::push_bytes(float(ctx.params.number("alpha"))),
+                     .push_members = {{"alpha", 0, vk::Scalar::Float, 1}},
                      .cover = out,
                      .tile_x = 8 * 4});
         ctx.outputs["color"] = out;
