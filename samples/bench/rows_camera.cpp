@@ -1,13 +1,15 @@
 // Rows of the camera-imperfection nodes and FXAA/sharpen.
 #include "rows.h"
 #include "support/camera_reference.h"
+#include "support/posterize_reference.h"
 
 #include <algorithm>
 #include <cstdio>
 
 namespace ag::bench {
 
-// vignette, chromatic_aberration, film_grain, sharpen against their fp64 references; fxaa
+// vignette, posterize, chromatic_aberration, film_grain, sharpen against their fp64
+// references; fxaa
 // against the ground truth, a 16x supersampled Siemens star (its aliased 1x render is the
 // input; the "off" row is that input's own error).
 void camera_rows(std::vector<Row>& r, const Settings&) {
@@ -43,6 +45,21 @@ void camera_rows(std::vector<Row>& r, const Settings&) {
                 return camref::Rgb{f, f, f};
             });
         });
+    // posterize against its fp64 definition; it clamps to [0, 1], so only the input's
+    // display range is measured.
+    for (const bool encoded : {true, false})
+        for (const int levels : {8, 32}) {
+            const std::string space = encoded ? "encoded" : "linear";
+            add("posterize", std::to_string(levels) + " levels, " + space,
+                R"({"levels":)" + std::to_string(levels) + R"(,"space":")" + space + "\"}",
+                encoded && levels == 8, [=](const Image& in) {
+                    Image out = in;
+                    for (size_t i = 0; i < out.data.size(); ++i)
+                        if (i % 4 != 3)
+                            out.data[i] = float(ref::posterize(in.data[i], levels, encoded));
+                    return out;
+                });
+        }
     for (const std::string sampling : {"texel", "bilinear"}) {
         const std::string s = R"("sampling":")" + sampling + R"(")";
         add("chromatic_aberration", "radial, strength 0.006, " + sampling, "{" + s + "}",
