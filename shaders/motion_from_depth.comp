@@ -8,6 +8,7 @@
 // no previous position exists.
 #extension GL_GOOGLE_include_directive : require
 #define AG_FRAME_BINDING 2
+#define AG_FRAME_UNIFORM
 #include "view.glsl"
 #include "frame.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;

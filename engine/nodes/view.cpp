@@ -48,7 +48,7 @@ graph::ResourceId motion_from_depth(BuildContext& ctx, graph::ResourceId depth,
     PassSpec spec{.shader = "motion_from_depth.comp",
                   .uses = {{"depth_img", depth, graph::Usage::StorageRead},
                            {"motion_img", out, graph::Usage::StorageWrite},
-                           {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
+                           {kFrameVariable, ctx.frame_constants(), graph::Usage::Uniform}},
                   .push = graph::push_bytes(v),
                   .push_members = view_projection_push_members(),
                   .cover = out};
