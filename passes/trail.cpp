@@ -27,18 +27,17 @@ NodeType trail_node() {
         const graph::ResourceId out = ctx.image_like("color", src);
         // 4x1 pixels per invocation (trail.comp): measured on lavapipe at 1080p ~0.75x the
         // time of one pixel (the per-invocation work and the blend factor's pow amortised).
-        ctx.compute("",
-                    {.shader = "trail.comp",
-                     .defines = {"BX=4"},
-                     .uses = {{"src", src, graph::Usage::StorageRead},
-                              {"prev", prev, graph::Usage::StorageRead},
-                              {"next", next, graph::Usage::StorageWrite},
-                              {"dst", out, graph::Usage::StorageWrite},
-                              {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead}},
-                     .push = graph::push_bytes(float(ctx.params.number("alpha"))),
-                     .push_members = {{"alpha", 0, vk::Scalar::Float, 1}},
-                     .cover = out,
-                     .tile_x = 8 * 4});
+        ctx.compute("", {.shader = "trail.comp",
+                         .defines = {"BX=4"},
+                         .uses = {{"src", src, graph::Usage::StorageRead},
+                                  {"prev", prev, graph::Usage::StorageRead},
+                                  {"next", next, graph::Usage::StorageWrite},
+                                  {"dst", out, graph::Usage::StorageWrite},
+                                  {kFrameVariable, ctx.frame_constants(), graph::Usage::Uniform}},
+                         .push = graph::push_bytes(float(ctx.params.number("alpha"))),
+                         .push_members = {{"alpha", 0, vk::Scalar::Float, 1}},
+                         .cover = out,
+                         .tile_x = 8 * 4});
         ctx.outputs["color"] = out;
     };
     return t;

@@ -2,6 +2,7 @@
 // Temporal feedback (passes/trail.cpp): history += a * (frame - history) in fp32.
 #extension GL_GOOGLE_include_directive : require
 #define AG_FRAME_BINDING 4
+#define AG_FRAME_UNIFORM
 #include "common.glsl"
 #include "frame.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
