@@ -127,7 +127,7 @@ NodeType fog_node() {
                      .uses = {{graph::kPointwiseIn, src, graph::Usage::StorageRead},
                               {graph::kPointwiseOut, out, graph::Usage::StorageWrite},
                               {"depth", depth, graph::Usage::Sampled, 0, 1, graph::Filter::Nearest},
-                              {"frame", ctx.frame_constants(), graph::Usage::BufferRead}},
+                              {"frame", ctx.frame_constants(), graph::Usage::Uniform}},
                      .push = graph::push_bytes(push),
                      .cover = out,
                      .pointwise = "fog"});

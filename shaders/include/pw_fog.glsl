@@ -1,6 +1,6 @@
 // Pointwise body of fog (see fog.comp and passes/fog.cpp): single scattering in an
 // exponential-height medium along each view ray, in closed form. Its own reads: the planar
-// depth (a sampler at AG_PW_B2, texelFetch'd) and the frame constants (AG_PW_B3, a storage buffer), whose
+// depth (a sampler at AG_PW_B2, texelFetch'd) and the frame constants (AG_PW_B3, a uniform buffer), whose
 // view_from_world gives the camera's height and each ray's world direction every frame.
 #include "view.glsl"
 
@@ -16,13 +16,11 @@ struct AG_PW_PARAMS {
     float sky_m;    // the length of a sky pixel's ray
     float pad;
 };
-// A storage block, not a uniform one like film grain's: the compiler tracks the stages and
-// the accesses a write was made visible to as two masks, so after a graphics pass's storage
-// read (the G-buffer's) a compute uniform read here would make a later compute storage read
-// (exposure's meter, trail) look visible when it is not; the verifier objects. As a storage
-// read it gets the barrier those passes need. Named per stage so two fog stages fuse.
+// A uniform block, as film grain's: on lavapipe a storage buffer's loads are made per lane,
+// about a tenth of a copy per scalar in a full-resolution kernel, and this reads a matrix.
+// Named per stage so two fog stages fuse.
 #include "frame_members.glsl"
-layout(std430, binding = AG_PW_B3) readonly buffer AG_PW_ID(FogFrame) {
+layout(std140, binding = AG_PW_B3) uniform AG_PW_ID(FogFrame) {
     AG_FRAME_MEMBERS
 }
 AG_PW_ID(frame);
