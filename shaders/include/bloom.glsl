@@ -8,11 +8,16 @@
 // Half-sample symmetric reflection of index i into [0, n): -1 -> 0, n -> n-1, any distance
 // (period 2n). A symmetric kernel gathered through this addressing is a symmetric operator,
 // so it keeps both a flat field and the energy of an impulse at the border exactly.
+// No integer modulo: x86 has no vector integer division (LLVM makes it eight scalar ones)
+// and llvmpipe runs both sides of a branch, so an early return for the inside spares
+// nothing. The quotient is floored in fp32 instead; it is off by at most one for
+// |i| < 2^23 (the kernels' indices lie within the image plus their reach), which the two
+// corrections undo, so the result is the exact i mod 2n.
 int bloom_reflect(int i, int n) {
-    if (uint(i) < uint(n)) return i; // inside: no division (CPUs have no vector divide)
     int period = 2 * n;
-    int r = i % period;
-    if (r < 0) r += period;
+    int r = i - period * int(floor(float(i) * (1.0 / float(period))));
+    r += r < 0 ? period : 0;
+    r -= r >= period ? period : 0;
     return r < n ? r : period - 1 - r;
 }
 
