@@ -10,8 +10,16 @@ namespace ag::nodes {
 namespace {
 struct GrainPush {
     float intensity, grain_size_px, response;
-    uint32_t frame, seed;
+    uint32_t frame, seed_hash;
 };
+
+// The shader's hash (shaders/include/pw_film_grain.glsl): the seed's hash is the same in
+// every pixel and frame, so it is made once here instead of in every invocation.
+uint32_t pcg_hash(uint32_t v) {
+    const uint32_t state = v * 747796405u + 2891336453u;
+    const uint32_t word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
 } // namespace
 
 NodeType film_grain_node() {
@@ -43,7 +51,7 @@ NodeType film_grain_node() {
         const Params& p = ctx.params;
         const GrainPush push{float(p.number("intensity")), float(p.number("grain_size_px")),
                              float(p.number("response")), uint32_t(p.integer("frame")),
-                             uint32_t(p.integer("seed"))};
+                             pcg_hash(uint32_t(p.integer("seed")))};
         // ctx.pointwise's pass plus the frame constants as the body's third use (its
         // AG_PW_B2 read, which the fusion contract allows), so the grain still fuses.
         const graph::ResourceId src = ctx.input("color");

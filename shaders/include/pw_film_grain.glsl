@@ -8,7 +8,7 @@ struct AG_PW_PARAMS {
     float grain_size_px;
     float response;
     uint frame;
-    uint seed;
+    uint seed_hash; // pcg_hash(seed), hashed once on the host (passes/film_grain.cpp)
 };
 // A uniform block: on lavapipe far cheaper to read than a storage buffer (engine/graph/fusion.cpp).
 layout(std140, binding = AG_PW_B2) uniform AG_PW_ID(FrameConstants) {
@@ -22,8 +22,10 @@ uint AG_PW_ID(pcg_hash)(uint v) {
     return (word >> 22u) ^ word;
 }
 
-float AG_PW_ID(lattice)(ivec2 q, uint base) {
-    uint h1 = AG_PW_ID(pcg_hash)(uint(q.x) + AG_PW_ID(pcg_hash)(uint(q.y) + base));
+// The lattice value at column x of the row whose hash is `row` (pcg_hash(y + base)): the
+// pixel's four lattice points lie on two rows, hashed once each.
+float AG_PW_ID(lattice)(int x, uint row) {
+    uint h1 = AG_PW_ID(pcg_hash)(uint(x) + row);
     uint h2 = AG_PW_ID(pcg_hash)(h1);
     // Four uniforms (h + 0.5) / 2^16 summed, minus 2. Each is a multiple of 2^-17 below 1,
     // so the float sum is exact and equals (the integer sum + 2) / 2^16: one signed
@@ -35,16 +37,16 @@ float AG_PW_ID(lattice)(ivec2 q, uint base) {
 vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
     vec3 rgb = max(ag_sanitize(c.rgb), vec3(0.0));
     uint frame = AG_PW_ID(frame_constants).shot_frame + prm.frame; // wraps like the CPU replica
-    uint base = AG_PW_ID(pcg_hash)(frame + AG_PW_ID(pcg_hash)(prm.seed));
+    uint base = AG_PW_ID(pcg_hash)(frame + prm.seed_hash);
     vec2 s = (vec2(p) + 0.5) / prm.grain_size_px - 0.5;
     vec2 i0 = floor(s);
     vec2 f = s - i0;
     f = f * f * (3.0 - 2.0 * f);
     ivec2 q = ivec2(i0);
     vec4 w = vec4((1.0 - f.x) * (1.0 - f.y), f.x * (1.0 - f.y), (1.0 - f.x) * f.y, f.x * f.y);
-    float n = w.x * AG_PW_ID(lattice)(q, base) + w.y * AG_PW_ID(lattice)(q + ivec2(1, 0), base) +
-              w.z * AG_PW_ID(lattice)(q + ivec2(0, 1), base) +
-              w.w * AG_PW_ID(lattice)(q + ivec2(1, 1), base);
+    uint row0 = AG_PW_ID(pcg_hash)(uint(q.y) + base), row1 = AG_PW_ID(pcg_hash)(uint(q.y + 1) + base);
+    float n = w.x * AG_PW_ID(lattice)(q.x, row0) + w.y * AG_PW_ID(lattice)(q.x + 1, row0) +
+              w.z * AG_PW_ID(lattice)(q.x, row1) + w.w * AG_PW_ID(lattice)(q.x + 1, row1);
     // |w| >= 1/2 (the weights sum to 1): never a division by zero.
     n /= sqrt(dot(w, w));
     float l = ag_luminance(rgb);
