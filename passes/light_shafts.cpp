@@ -89,7 +89,7 @@ NodeType light_shafts_node() {
         ctx.compute("gather",
                     {.shader = "light_shafts.comp",
                      .uses = {{"mask", mask, graph::Usage::Sampled},
-                              {kFrameVariable, ctx.frame_constants(), graph::Usage::BufferRead},
+                              {kFrameVariable, ctx.frame_constants(), graph::Usage::Uniform},
                               {"shafts", shafts, graph::Usage::StorageWrite}},
                      .push = graph::push_bytes(g),
                      .push_members = gather_push_members(),

@@ -15,7 +15,8 @@
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0) uniform sampler2D mask;
 #define AG_FRAME_BINDING 1
-#include "frame.glsl" // a storage block, as in pw_fog.glsl (the compiler's visibility masks)
+#define AG_FRAME_UNIFORM
+#include "frame.glsl"
 layout(binding = 2, AG_FMT_shafts) uniform writeonly image2D shafts;
 layout(push_constant) uniform Push {
     vec4 sun;     // rgb: illuminance x weight; w: HG asymmetry g
