@@ -44,7 +44,8 @@ vec4 AG_PW_FN(vec4 c, ivec2 p, ivec2 size, AG_PW_PARAMS prm) {
     f = f * f * (3.0 - 2.0 * f);
     ivec2 q = ivec2(i0);
     vec4 w = vec4((1.0 - f.x) * (1.0 - f.y), f.x * (1.0 - f.y), (1.0 - f.x) * f.y, f.x * f.y);
-    uint row0 = AG_PW_ID(pcg_hash)(uint(q.y) + base), row1 = AG_PW_ID(pcg_hash)(uint(q.y + 1) + base);
+    uint row0 = AG_PW_ID(pcg_hash)(uint(q.y) + base);
+    uint row1 = AG_PW_ID(pcg_hash)(uint(q.y + 1) + base);
     float n = w.x * AG_PW_ID(lattice)(q.x, row0) + w.y * AG_PW_ID(lattice)(q.x + 1, row0) +
               w.z * AG_PW_ID(lattice)(q.x, row1) + w.w * AG_PW_ID(lattice)(q.x + 1, row1);
     // |w| >= 1/2 (the weights sum to 1): never a division by zero.

@@ -1,7 +1,8 @@
 // Pointwise body of fog (see fog.comp and passes/fog.cpp): single scattering in an
 // exponential-height medium along each view ray, in closed form. Its own reads: the planar
-// depth (a sampler at AG_PW_B2, texelFetch'd) and the frame constants (AG_PW_B3, a uniform buffer), whose
-// view_from_world gives the camera's height and each ray's world direction every frame.
+// depth (a sampler at AG_PW_B2, texelFetch'd) and the frame constants (AG_PW_B3, a uniform
+// buffer), whose view_from_world gives the camera's height and each ray's world direction
+// every frame.
 #include "view.glsl"
 
 struct AG_PW_PARAMS {
