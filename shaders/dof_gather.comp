@@ -41,20 +41,38 @@ float gather_radius(float r) { return sqrt(max(r * r - 3.0, 0.0)); }
 
 ivec2 hsize;
 
-// The first sample of ring k (odd rings turned by half a step, so rings do not line up),
-// and the rotation from one sample of the ring to the next: one sin/cos pair per ring.
+// cos and sin of an angle the compiler folds to a constant.
+#define AG_UNIT(a) vec2(cos(a), sin(a))
+
+// The one of v1..v8 that k (1..8, the rings parameter's range) names, by selects: llvmpipe
+// evaluates sin and cos as long polynomials, and per ring and texel they cost about a tenth
+// of this pass; the constants are the same angles (the image is the same bits).
+vec2 pick(int k, vec2 v1, vec2 v2, vec2 v3, vec2 v4, vec2 v5, vec2 v6, vec2 v7, vec2 v8) {
+    vec2 v = v8;
+    v = k == 7 ? v7 : v;
+    v = k == 6 ? v6 : v;
+    v = k == 5 ? v5 : v;
+    v = k == 4 ? v4 : v;
+    v = k == 3 ? v3 : v;
+    v = k == 2 ? v2 : v;
+    return k == 1 ? v1 : v;
+}
+
+// The first sample of ring k (odd rings turned by half a step, pi / 8k, so rings do not
+// line up), and the rotation from one sample of the ring to the next (2 pi / 8k).
 vec2 ring_start(int k, int rings) {
-    float a = PI * float(k & 1) / float(8 * k);
-    return vec2(cos(a), sin(a)) * (float(k) / float(rings));
+    vec2 u = pick(k, AG_UNIT(PI / 8.0), vec2(1.0, 0.0), AG_UNIT(PI / 24.0), vec2(1.0, 0.0),
+                  AG_UNIT(PI / 40.0), vec2(1.0, 0.0), AG_UNIT(PI / 56.0), vec2(1.0, 0.0));
+    return u * (float(k) / float(rings));
 }
 
 // Rings for a disc of radius r (full-resolution px): rings closer than one half-resolution
 // texel (2 px) apart would read the same texels again.
 int rings_for(float r) { return clamp(int(ceil(0.5 * r)), 1, RINGS); }
 mat2 ring_step(int k) {
-    float a = 2.0 * PI / float(8 * k);
-    float c = cos(a), s = sin(a);
-    return mat2(c, s, -s, c);
+    vec2 u = pick(k, AG_UNIT(PI / 4.0), AG_UNIT(PI / 8.0), AG_UNIT(PI / 12.0), AG_UNIT(PI / 16.0),
+                  AG_UNIT(PI / 20.0), AG_UNIT(PI / 24.0), AG_UNIT(PI / 28.0), AG_UNIT(PI / 32.0));
+    return mat2(u.x, u.y, -u.y, u.x);
 }
 
 void main() {
