@@ -14,9 +14,10 @@ struct SsaoFilter {
 
 // The guide every ssao pass reads instead of depth and normals (one imageLoad per tap where
 // there were two, and the normal's normalisation done once per pixel): "<id>.guide",
-// RGBA32F, xyz the camera-facing unit normal (ag_ssao_normal), w the planar depth as given
-// (sky values included). Without `normal` the pass reconstructs the normals from depth
-// ("<id>.normals_from_depth", written straight into the guide).
+// RGBA16F, xyz the camera-facing unit normal (ag_ssao_normal), w the planar depth in fp16
+// (11 significant bits; the sky, and depths beyond 65504 m, as +Inf: ag_ssao_guide_depth).
+// Without `normal` the pass reconstructs the normals from depth ("<id>.normals_from_depth",
+// written straight into the guide).
 graph::ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& view, graph::ResourceId depth,
                              graph::ResourceId normal);
 

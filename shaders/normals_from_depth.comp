@@ -83,7 +83,7 @@ void main() {
 #if GUIDE
     // The same normal ssao made of the stored one (a zero one faces the camera).
     if (!ag_is_sky(d)) n = ag_ssao_normal(n, position_at(p, d));
-    imageStore(normal_img, p, vec4(n, d));
+    imageStore(normal_img, p, vec4(n, ag_ssao_guide_depth(d)));
 #else
     imageStore(normal_img, p, vec4(n, 0.0));
 #endif

@@ -1,7 +1,7 @@
 #version 460
 // ssao's guide from wired depth and normals (passes/ssao.h ssao_guide): xyz the
-// camera-facing unit normal, w the depth as given, so each later tap is one imageLoad and
-// needs no normalisation. Sky pixels keep their depth (their normal is never read).
+// camera-facing unit normal, w the depth (ag_ssao_guide_depth: the sky is +Inf), so each
+// later tap is one imageLoad and needs no normalisation. A sky pixel's normal is never read.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "ssao.glsl"
@@ -23,5 +23,5 @@ void main() {
         vec3 P = ag_view_position(vec2(p) + 0.5, d, pc.tan_half, pc.size);
         n = ag_ssao_normal(imageLoad(normal_img, p).xyz, P);
     }
-    imageStore(guide_img, p, vec4(n, d));
+    imageStore(guide_img, p, vec4(n, ag_ssao_guide_depth(d)));
 }

@@ -23,6 +23,13 @@ vec2 ag_ssao_frame_shift(uint n) {
     return vec2(x >> 8u) * (1.0 / 16777216.0);
 }
 
+// The depth as the guide (RGBA16F, passes/ssao.h) stores it. Vulkan lets a conversion to
+// fp16 round toward zero, and lavapipe does: the sky's 1e10 would become 65504, a surface. So
+// the sky, and any depth beyond fp16's range, is written as +Inf, which both roundings keep.
+float ag_ssao_guide_depth(float d) {
+    return ag_is_sky(d) || d >= 65504.0 ? uintBitsToFloat(0x7f800000u) : d;
+}
+
 // A unit normal facing the camera at view position `pos`; a zero, NaN or infinite normal
 // (none stored) becomes the direction towards the camera, so the pass still has a hemisphere.
 // A normal facing away is either a shading normal just past a silhouette (interpolated

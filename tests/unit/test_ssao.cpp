@@ -10,6 +10,7 @@
 #include "engine/scene/demo_scene.h"
 #include "engine/scene/test_frame.h"
 #include "passes/ssao.h"
+#include "support/graph_run.h"
 #include "support/raytracer.h"
 #include "support/screen_space.h"
 #include "support/ssao_scenes.h"
@@ -538,6 +539,7 @@ TEST_F(Ssao, BlockedUpsampleMatchesAnFp64JointBilateralUpsample) {
     const auto out = nodes::ssao_upsample(b, v, ao_id, guide, f, color_id, &color_out);
     g.mark_output(out);
     g.mark_output(color_out);
+    g.mark_output(guide);
     graph::Executor ex(*ctx, *shaders, graph::compile(g));
     ex.upload("ao", ao);
     ex.upload("depth", depth);
@@ -546,7 +548,16 @@ TEST_F(Ssao, BlockedUpsampleMatchesAnFp64JointBilateralUpsample) {
     ex.run();
     const Image r = ex.download(g.resource(out).name);
     const Image c = ex.download(g.resource(color_out).name);
-    const Image ref = upsample_reference(ao, depth, normal, v, f);
+    // The reference reads the guide as stored (fp16 depth and normals, the sky +Inf): Vulkan
+    // lets the conversion round either way, and lavapipe rounds toward zero.
+    const Image gd = ex.download(g.resource(guide).name);
+    Image gdepth(w, h, 1), gnormal(w, h, 4, 0.0f);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            gdepth.at(x, y)[0] = gd.at(x, y)[3];
+            std::copy(gd.at(x, y), gd.at(x, y) + 3, gnormal.at(x, y));
+        }
+    const Image ref = upsample_reference(ao, gdepth, gnormal, v, f);
     double worst = 0;
     for (uint32_t y = 0; y < h; ++y)
         for (uint32_t x = 0; x < w; ++x) {
@@ -559,13 +570,14 @@ TEST_F(Ssao, BlockedUpsampleMatchesAnFp64JointBilateralUpsample) {
 }
 
 // The guide made without wired normals (normals_from_depth's GUIDE=1 path, written
-// straight into the RGBA32F guide) against the ray tracer's facet normals (vertex normals
+// straight into the RGBA16F guide) against the ray tracer's facet normals (vertex normals
 // cleared: what depth can give), on an odd size (161 x 121) with a floor, a leaning wall, a
 // tessellated sphere and a box. Thresholds as the plain path's own test
 // (SceneTruth.NormalsReconstructedFromDepth...): within a facet fp32 depth gives its plane
 // to ~0.01 degree, so the median is < 0.2; a neighbour on the next facet (3.75 degrees) or
 // across a box crease makes the tail, so the 95th percentile is < 3.75. The depth channel
-// is the input's, bit for bit, and the normals agree with the plain path's (RGBA16F).
+// is the input's within one fp16 ulp (the sky +Inf), and the normals agree with the plain path's
+// (RGBA16F).
 TEST_F(Ssao, GuideNormalsFromDepthMatchTheRayTracedFacets) {
     const test::Builder sb = test::facet_scene();
     const scene::Camera cam = test::facet_scene_camera();
@@ -624,9 +636,11 @@ TEST_F(Ssao, GuideNormalsFromDepthMatchTheRayTracedFacets) {
     for (uint32_t y = 0; y < h; ++y)
         for (uint32_t x = 0; x < w; ++x) {
             const float d = truth.depth.at(x, y)[0];
-            if (!sky(d)) {
-                ASSERT_EQ(r.at(x, y)[3], d) << "depth at " << x << "," << y;
-            }
+            // fp16 (either rounding: one ulp), the sky +Inf.
+            if (!sky(d))
+                ASSERT_NEAR(r.at(x, y)[3], d, test::half_ulp(d)) << "depth at " << x << "," << y;
+            else
+                ASSERT_EQ(r.at(x, y)[3], std::numeric_limits<float>::infinity()) << x << "," << y;
             // Interior: the 3x3 around is surface within 5% of the depth (no silhouette).
             bool interior = !sky(d) && x > 0 && y > 0 && x + 1 < w && y + 1 < h;
             for (int dy = -1; dy <= 1 && interior; ++dy)
@@ -886,5 +900,49 @@ TEST_F(Ssao, DefaultsCorrelateWithRayTracedAo) {
         EXPECT_LT(a[0].mae, kRegressionGuardMae[k]) << "regression guard";
         // The bias towards open is the steps' (the claim above): more of them, less bias.
         EXPECT_LT(std::fabs(a[1].bias), std::fabs(a[0].bias));
+    }
+}
+
+// A flat floor from 1.5 m out to the horizon (the camera 1.6 m above it, looking level), at
+// 960x540: an open plane, so the truth is AO 1 at every pixel. The guide holds the depth in
+// fp16 (passes/ssao.h: 11 significant bits, up to 2 cm at 40 m, where bias_m is 1 cm): a
+// horizon sample rounded up would occlude an open floor. It does not, because each sample
+// is read on its own pixel's tangent plane, and the rounding moves that plane's point along
+// its ray, which meets a far floor at a grazing angle: off the plane by 0.05 % of the
+// camera's height, under a millimetre. Measured (fp16 guide | the former fp32): lowest
+// 0.9985 | 0.9990, mean 0.99938 | 0.99940 (the defaults); 0.9976 | 0.9990, 0.99976 |
+// 0.99991 (the temporal path, `on`); with the depth truncated to 7 significant bits the
+// lowest is 0.46. Bound: every floor pixel >= 0.99 and the mean >= 0.999.
+TEST_F(Ssao, AFarOpenFloorStaysOpenWithTheHalfFloatGuide) {
+    const uint32_t w = 960, h = 540;
+    const double tan_half = std::tan(1.0472 / 2.0), height = 1.6;
+    Image depth(w, h, 1, 1e10f), normal(w, h, 4, 0.0f);
+    size_t floor = 0;
+    for (uint32_t y = 0; y < h; ++y) {
+        const double down = ((y + 0.5) / h * 2.0 - 1.0) * tan_half; // the ray's -y slope
+        if (down <= 0.0) continue;
+        for (uint32_t x = 0; x < w; ++x) {
+            depth.at(x, y)[0] = float(height / down);
+            normal.at(x, y)[1] = 1.0f;
+            ++floor;
+        }
+    }
+    const test::PrimaryInput in = synthetic(depth, normal);
+    for (const char* params : {"", R"("temporal": "on")"}) {
+        SCOPED_TRACE(params);
+        const Out o = run(params, in);
+        double lowest = 1.0, sum = 0.0;
+        uint32_t lx = 0, ly = 0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                if (!(depth.at(x, y)[0] < 1e9f)) continue;
+                const double a = o.ao.at(x, y)[0];
+                sum += a;
+                if (a < lowest) lowest = a, lx = x, ly = y;
+            }
+        std::printf("[ssao] far floor {%s}: lowest AO %.4f at %u,%u (depth %.1f m), mean %.5f\n",
+                    params, lowest, lx, ly, double(depth.at(lx, ly)[0]), sum / double(floor));
+        EXPECT_GE(lowest, 0.99) << "at " << lx << "," << ly;
+        EXPECT_GE(sum / double(floor), 0.999);
     }
 }
