@@ -82,9 +82,10 @@ std::vector<graph::PushMember> upsample_push_members() {
 
 ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId depth,
                       ResourceId normal) {
-    // RGBA16F: the horizon steps' loads are most of the `ao` pass, and at half the bytes of
-    // RGBA32F they cost ~13 % less of it (docs/performance.md); fp16 depth (11 significant
-    // bits, 0.05 %) moved the error against the ray-traced AO by at most 0.0001.
+    // RGBA16F: the horizon steps' guide loads are about half of the `ao` pass, and at half
+    // the bytes of RGBA32F the pass costs about a sixth less (docs/performance.md, round 3);
+    // fp16 depth (11 significant bits) moved the error against the ray-traced AO by at most
+    // 0.0001.
     const ResourceId guide = ctx.image_like("guide", depth, Format::RGBA16F);
     if (normal == graph::kNoResource)
         ctx.compute("normals_from_depth", {.shader = "normals_from_depth.comp",
