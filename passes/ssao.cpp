@@ -82,7 +82,11 @@ std::vector<graph::PushMember> upsample_push_members() {
 
 ResourceId ssao_guide(BuildContext& ctx, const ViewProjection& v, ResourceId depth,
                       ResourceId normal) {
-    const ResourceId guide = ctx.image_like("guide", depth, Format::RGBA32F);
+    // RGBA16F: the horizon steps' guide loads are about half of the `ao` pass, and at half
+    // the bytes of RGBA32F the pass costs about a sixth less (docs/performance.md, round 3);
+    // fp16 depth (11 significant bits) moved the error against the ray-traced AO by at most
+    // 0.0001.
+    const ResourceId guide = ctx.image_like("guide", depth, Format::RGBA16F);
     if (normal == graph::kNoResource)
         ctx.compute("normals_from_depth", {.shader = "normals_from_depth.comp",
                                            .defines = {"GUIDE=1"},
