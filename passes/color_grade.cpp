@@ -9,6 +9,7 @@
 // pipeline, and the shader interpolates it itself: texelFetch-style exact addressing, no
 // 3D images (the graph has 2D images only), no filtered taps (dear on lavapipe).
 #include "engine/base/error.h"
+#include "engine/graph/lut_bake.h"
 #include "engine/io/cube.h"
 #include "engine/io/half.h"
 #include "engine/nodes/node.h"
@@ -136,6 +137,9 @@ void build_color_grade(BuildContext& ctx) {
         // color_grade.glsl), which leaves room for its neighbours' push constants.
         pass.push.resize(offsetof(GradePush, domain_min));
         pass.pointwise = "color_grade";
+        // Pure per pixel, so bakeable; its output may be HDR (a grade before the tone
+        // curve), so a baked run never ends on it (engine/graph/lut_bake.h).
+        pass.defines.push_back(graph::kBakeInner);
     }
     ctx.compute("", std::move(pass));
     ctx.outputs["color"] = out;

@@ -1,6 +1,7 @@
 // gamma: the output stage's display encoding, SDR (sRGB, power) or HDR (PQ, HLG, scRGB),
 // with the BT.709 → BT.2020 primaries conversion; or the decoding of such inputs.
 #include "engine/base/error.h"
+#include "engine/graph/lut_bake.h"
 #include "engine/nodes/node.h"
 
 #include <cmath>
@@ -67,6 +68,9 @@ NodeType gamma_node() {
                                float(ctx.params.number("reference_white_nits")), peak,
                                float(1.2 + 0.42 * std::log10(peak / 1000.0))};
         const bool half = decode || curve == "scrgb"; // scRGB's container is fp16
+        // An encode into [0, 1] is a pure curve a fused colour chain may bake
+        // (engine/graph/lut_bake.h); a decode or scRGB gives linear HDR.
+        if (!half) defines.push_back(graph::kBakeEncoded);
         ctx.outputs["color"] =
             ctx.pointwise("gamma.comp", ctx.input("color"), defines, graph::push_bytes(push),
                           half ? graph::Format::RGBA16F : graph::Format::RGBA32F, "gamma");

@@ -1,4 +1,5 @@
 // tonemap: HDR linear → display-referred linear [0, 1].
+#include "engine/graph/lut_bake.h"
 #include "engine/nodes/node.h"
 
 #include <algorithm>
@@ -64,9 +65,14 @@ NodeType tonemap_node() {
         const TonemapParams push{float(ctx.params.number("white")),
                                  float(ctx.params.number("reference_white_nits")), float(src_pq),
                                  float(max_lum)};
+        std::vector<std::string> defines = ctx.defines_of({"operator"});
+        // A pure curve into [0, 1], so a fused colour chain may bake it into its LUT
+        // (engine/graph/lut_bake.h); bt2390's output runs above 1, which 8-bit codes do not
+        // measure.
+        if (ctx.params.text("operator") != "bt2390") defines.push_back(graph::kBakeLinear);
         ctx.outputs["color"] =
-            ctx.pointwise("tonemap.comp", ctx.input("color"), ctx.defines_of({"operator"}),
-                          graph::push_bytes(push), graph::Format::RGBA16F, "tonemap");
+            ctx.pointwise("tonemap.comp", ctx.input("color"), defines, graph::push_bytes(push),
+                          graph::Format::RGBA16F, "tonemap");
     };
     return t;
 }

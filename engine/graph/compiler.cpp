@@ -467,6 +467,7 @@ void cull(CompileState& st) {
     plan.graph = g;
     plan.aliasing = st.options.aliasing;
     plan.fusion = st.options.fusion;
+    plan.lut_bake = st.options.fusion && st.options.lut_bake;
     for (PassId p : st.order) {
         if (st.needed[p])
             plan.steps.push_back({p, {}});
@@ -479,9 +480,9 @@ void cull(CompileState& st) {
 // Pointwise chains become one generated pass each (engine/graph/fusion.cpp).
 void fuse(CompileState& st) {
     st.extents = resolve_extents(st.g);
-    if (st.options.fusion) fuse_pointwise(st.plan, st.extents);
-    // Fusion may import parameter buffers (FusedGroup::params): they have no extent.
-    st.extents.resize(st.plan.graph.resources().size());
+    if (st.options.fusion) fuse_pointwise(st.plan, st.extents, st.options);
+    // Fusion may add parameter buffers (FusedGroup::params) and baked LUTs.
+    st.extents = resolve_extents(st.plan.graph);
 }
 
 // Sizes and lifetimes in steps (fusion adds passes, and parameter buffers of long chains).

@@ -1,8 +1,13 @@
 #include "engine/graph/fusion.h"
 
+#include "engine/graph/lut_bake.h"
+
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 namespace ag::graph {
 
@@ -48,8 +53,48 @@ bool same_extent(const Extent& a, const Extent& b) {
 
 } // namespace
 
+std::string stage_source(const Pass& p, size_t k, uint32_t& binding) {
+    const ComputeWork& c = *p.compute(); // members are fusable, so compute passes
+    std::ostringstream o;
+    o << "// stage " << k << ": " << c.pointwise << "\n";
+    for (const std::string& d : c.defines) {
+        const size_t eq = d.find('=');
+        o << "#define " << (eq == std::string::npos ? d : d.substr(0, eq) + " " + d.substr(eq + 1))
+          << "\n";
+    }
+    o << "#define AG_PW_FN ag_stage" << k << "\n#define AG_PW_PARAMS AgStage" << k
+      << "Params\n#define AG_PW_ID(x) x##_s" << k << "\n";
+    for (size_t i = 2; i < p.uses.size(); ++i)
+        o << "#define AG_PW_B" << i << " " << binding++ << "\n";
+    o << "#include \"pw_" << c.pointwise << ".glsl\"\n";
+    for (const std::string& d : c.defines)
+        o << "#undef " << d.substr(0, d.find('=')) << "\n";
+    o << "#undef AG_PW_FN\n#undef AG_PW_PARAMS\n#undef AG_PW_ID\n";
+    for (size_t i = 2; i < p.uses.size(); ++i)
+        o << "#undef AG_PW_B" << i << "\n";
+    return o.str();
+}
+
+std::string param_block(const std::vector<size_t>& stages, const std::vector<size_t>& offsets,
+                        int params_binding) {
+    // A uniform buffer, not a storage buffer: on lavapipe (Mesa 22.3) nine fused exposures
+    // cost 0.76 copies more with their parameters in a storage buffer than in push
+    // constants, and the same with a uniform buffer. Every member struct is floats, vec2s
+    // and vec4s at explicit 16-byte aligned offsets, so std140 gives push constants' std430.
+    std::ostringstream o;
+    if (params_binding >= 0)
+        o << "layout(std140, binding = " << params_binding << ") uniform AgFusedParams {\n";
+    else
+        o << "layout(push_constant) uniform AgFusedPush {\n";
+    for (size_t k : stages)
+        o << "    layout(offset = " << offsets[k] << ") AgStage" << k << "Params s" << k << ";\n";
+    o << "} ag_pw_pc;\n\n";
+    return o.str();
+}
+
 std::string fused_source(const Graph& g, const std::vector<PassId>& members,
-                         const std::vector<size_t>& push_offsets, int params_binding) {
+                         const std::vector<size_t>& push_offsets, int params_binding,
+                         const std::vector<LutBake>& bakes) {
     std::ostringstream o;
     // Only the bodies are named, not the passes: chains of the same bodies with the same
     // formats are one text, compiled once and sharing one pipeline (a long chain is split
@@ -68,39 +113,15 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
         o << "layout(binding = 0, AG_FMT_ag_pw_src) uniform readonly image2D ag_pw_src;\n";
     o << "layout(binding = 1, AG_FMT_ag_pw_dst) uniform writeonly image2D ag_pw_dst;\n";
     uint32_t binding = 2; // the members' own reads follow the colour in and out
+    std::vector<size_t> stages;
     for (size_t k = 0; k < members.size(); ++k) {
-        const Pass& p = g.passes()[members[k]];
-        const ComputeWork& c = *p.compute(); // members are fusable, so compute passes
-        o << "// stage " << k << ": " << c.pointwise << "\n";
-        for (const std::string& d : c.defines) {
-            const size_t eq = d.find('=');
-            o << "#define "
-              << (eq == std::string::npos ? d : d.substr(0, eq) + " " + d.substr(eq + 1)) << "\n";
-        }
-        o << "#define AG_PW_FN ag_stage" << k << "\n#define AG_PW_PARAMS AgStage" << k
-          << "Params\n#define AG_PW_ID(x) x##_s" << k << "\n";
-        for (size_t i = 2; i < p.uses.size(); ++i)
-            o << "#define AG_PW_B" << i << " " << binding++ << "\n";
-        o << "#include \"pw_" << c.pointwise << ".glsl\"\n";
-        for (const std::string& d : c.defines)
-            o << "#undef " << d.substr(0, d.find('=')) << "\n";
-        o << "#undef AG_PW_FN\n#undef AG_PW_PARAMS\n#undef AG_PW_ID\n";
-        for (size_t i = 2; i < p.uses.size(); ++i)
-            o << "#undef AG_PW_B" << i << "\n";
+        o << stage_source(g.passes()[members[k]], k, binding);
+        stages.push_back(k);
     }
-    // A uniform buffer, not a storage buffer: on lavapipe (Mesa 22.3) nine fused exposures
-    // cost 0.76 copies more with their parameters in a storage buffer than in push
-    // constants, and the same with a uniform buffer. Every member struct is floats, vec2s
-    // and vec4s at explicit 16-byte aligned offsets, so std140 gives push constants' std430.
-    if (params_binding >= 0)
-        o << "layout(std140, binding = " << params_binding << ") uniform AgFusedParams {\n";
-    else
-        o << "layout(push_constant) uniform AgFusedPush {\n";
-    for (size_t k = 0; k < members.size(); ++k)
-        o << "    layout(offset = " << push_offsets[k] << ") AgStage" << k << "Params s" << k
-          << ";\n";
-    o << "} ag_pw_pc;\n\n"
-         "void main() {\n"
+    for (size_t j = 0; j < bakes.size(); ++j)
+        o << lookup_source(j, bakes[j].size, binding++);
+    o << param_block(stages, push_offsets, params_binding)
+      << "void main() {\n"
          "    ivec2 p = ivec2(gl_GlobalInvocationID.xy);\n"
          "    ivec2 size = imageSize(ag_pw_dst);\n"
          "    if (ag_outside(p, size)) return;\n";
@@ -108,8 +129,16 @@ std::string fused_source(const Graph& g, const std::vector<PassId>& members,
         o << "    vec4 c = ag_stage0(p, size, ag_pw_pc.s0);\n";
     else
         o << "    vec4 c = imageLoad(ag_pw_src, p);\n";
-    for (size_t k = is_head(head) ? 1 : 0; k < members.size(); ++k)
-        o << "    c = ag_stage" << k << "(c, p, size, ag_pw_pc.s" << k << ");\n";
+    for (size_t k = is_head(head) ? 1 : 0; k < members.size(); ++k) {
+        auto baked = std::find_if(bakes.begin(), bakes.end(), [&](const LutBake& b) {
+            return k >= b.first && k < b.first + b.count;
+        });
+        if (baked == bakes.end())
+            o << "    c = ag_stage" << k << "(c, p, size, ag_pw_pc.s" << k << ");\n";
+        else if (k == baked->first)
+            o << "    c = vec4(ag_lut_apply" << baked - bakes.begin() << "(c.rgb), c.a); // stages "
+              << k << ".." << k + baked->count - 1 << ", baked\n";
+    }
     o << "    imageStore(ag_pw_dst, p, c);\n}\n";
     return o.str();
 }
@@ -187,9 +216,50 @@ std::vector<std::vector<size_t>> fusable_chains(const Plan& plan,
     return chains;
 }
 
+// The chain's runs of bakeable members (no reads of their own, not a head), each trimmed to
+// end on a member whose output has display codes, at least kMinBakeRun long: {first, count}.
+std::vector<std::pair<size_t, size_t>> bake_runs(const Graph& g,
+                                                 const std::vector<PassId>& members) {
+    auto kind = [&](size_t k) { return bake_kind(g.passes()[members[k]]); };
+    auto bakeable = [&](size_t k) {
+        const Pass& p = g.passes()[members[k]];
+        return !is_head(p) && p.uses.size() == 2 && kind(k) != BakeKind::None;
+    };
+    std::vector<std::pair<size_t, size_t>> runs;
+    for (size_t k = 0; k < members.size();) {
+        if (!bakeable(k)) {
+            ++k;
+            continue;
+        }
+        size_t end = k, last;
+        while (end < members.size() && bakeable(end))
+            ++end;
+        for (last = end; last > k && kind(last - 1) == BakeKind::Inner; --last) {
+        }
+        if (last - k >= kMinBakeRun) runs.push_back({k, last - k});
+        k = end;
+    }
+    return runs;
+}
+
+// A run as a bake, where the measure finds it within kMaxBakeCodeError (without a measure,
+// nowhere: an unmeasured bake is not known to be accurate).
+std::optional<LutBake> measured_bake(const Graph& g, const std::vector<PassId>& members,
+                                     std::pair<size_t, size_t> run, const CompileOptions& options) {
+    LutBake b{.first = run.first, .count = run.second, .size = kLutSize};
+    if (!options.lut_bake_measure) return std::nullopt;
+    std::vector<Pass> passes;
+    for (size_t k = run.first; k < run.first + run.second; ++k)
+        passes.push_back(g.passes()[members[k]]);
+    std::tie(b.max_code_error, b.mean_code_error) = options.lut_bake_measure(passes, b.size);
+    if (!(b.max_code_error <= kMaxBakeCodeError)) return std::nullopt; // NaN too
+    return b;
+}
+
 // One chain's fused kernel, added to the graph (group.pass), with its members, the images
-// it no longer writes and, where the parameters outgrow push constants, their buffer.
-FusedGroup fuse_chain(Plan& plan, const std::vector<size_t>& chain) {
+// it no longer writes and, where the parameters outgrow push constants, their buffer; and
+// the bake kernels of its pure colour runs, with their LUTs.
+FusedGroup fuse_chain(Plan& plan, const std::vector<size_t>& chain, const CompileOptions& options) {
     Graph& g = plan.graph;
     FusedGroup group;
     std::vector<size_t> offsets;
@@ -224,6 +294,17 @@ FusedGroup fuse_chain(Plan& plan, const std::vector<size_t>& chain) {
             fused.uses.push_back(std::move(u));
         }
     work.dispatch = last.compute()->dispatch;
+    if (options.lut_bake)
+        for (std::pair<size_t, size_t> run : bake_runs(g, group.members))
+            if (std::optional<LutBake> b = measured_bake(g, group.members, run, options)) {
+                const std::string j = group.bakes.empty() ? "" : std::to_string(group.bakes.size());
+                b->lut = g.create_image(
+                    name + ".lut" + j,
+                    {Format::RGBA16F, SizeSpec::absolute(b->size * b->size, b->size)});
+                fused.uses.push_back(
+                    {"ag_lut" + std::to_string(group.bakes.size()), b->lut, Usage::StorageRead});
+                group.bakes.push_back(*b);
+            }
     int params_binding = -1;
     if (work.push_constants.size() > kMaxFusedPushBytes) {
         // Too long for push constants: the same bytes in a uniform buffer, bound last.
@@ -234,31 +315,50 @@ FusedGroup fuse_chain(Plan& plan, const std::vector<size_t>& chain) {
         params_binding = int(fused.uses.size());
         fused.uses.push_back({"ag_pw_pc", group.params, Usage::Uniform});
     }
-    work.source = fused_source(g, group.members, offsets, params_binding);
+    work.source = fused_source(g, group.members, offsets, params_binding, group.bakes);
+    const std::vector<uint8_t> block = work.push_constants; // the bakes push the same
     group.pass = g.add_pass(std::move(fused));
+    for (size_t j = 0; j < group.bakes.size(); ++j) {
+        LutBake& b = group.bakes[j];
+        Pass bake;
+        bake.name = name + ".bake" + (j ? std::to_string(j) : "");
+        ComputeWork& w = bake.work.emplace<ComputeWork>();
+        w.shader = "lut_bake.comp";
+        bake.uses = {{"ag_lut", b.lut, Usage::StorageWrite}};
+        if (group.params != kNoResource)
+            bake.uses.push_back({"ag_pw_pc", group.params, Usage::Uniform});
+        else
+            w.push_constants = block;
+        w.dispatch.cover = b.lut;
+        w.source = bake_source(g, group.members, offsets, b.first, b.count, b.size,
+                               group.params != kNoResource ? 1 : -1);
+        b.pass = g.add_pass(std::move(bake));
+    }
     return group;
 }
 
 } // namespace
 
-void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents) {
+void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents, const CompileOptions& options) {
     const size_t n = plan.steps.size();
     const std::vector<std::vector<size_t>> chains = fusable_chains(plan, extents);
     if (chains.empty()) return;
-    std::map<size_t, PassId> replaced_at; // last member's step index → fused pass
+    std::map<size_t, size_t> replaced_at; // last member's step index → its group
     for (const std::vector<size_t>& chain : chains) {
-        FusedGroup group = fuse_chain(plan, chain);
-        replaced_at[chain.back()] = group.pass;
-        plan.fused.push_back(std::move(group));
+        replaced_at[chain.back()] = plan.fused.size();
+        plan.fused.push_back(fuse_chain(plan, chain, options));
     }
     std::set<size_t> members_at;
     for (const std::vector<size_t>& chain : chains)
         members_at.insert(chain.begin(), chain.end());
     std::vector<Step> steps;
     for (size_t i = 0; i < n; ++i) {
-        if (auto it = replaced_at.find(i); it != replaced_at.end())
-            steps.push_back({it->second, {}});
-        else if (!members_at.count(i))
+        if (auto it = replaced_at.find(i); it != replaced_at.end()) {
+            const FusedGroup& f = plan.fused[it->second];
+            for (const LutBake& b : f.bakes) // the bakes run right before their look-up
+                steps.push_back({b.pass, {}});
+            steps.push_back({f.pass, {}});
+        } else if (!members_at.count(i))
             steps.push_back(plan.steps[i]);
     }
     plan.steps = std::move(steps);

@@ -12,6 +12,7 @@
 // vec4 AG_PW_FN(ivec2 p, ivec2 size, AG_PW_PARAMS prm) and reads the source `ag_pw_src`
 // itself (a storage image, or a sampler2D when its first use is Sampled), so it may only
 // begin a chain.
+#include "engine/graph/compiler.h"
 #include "engine/graph/plan.h"
 
 #include <string>
@@ -35,14 +36,26 @@ constexpr size_t kMaxFusedParamBytes = 16384;
 constexpr size_t kMaxFusedStages = 16;
 
 // `plan` has its graph, steps and culled passes; `extents` are the graph's image sizes.
-// Appends the generated passes to plan.graph, rewrites plan.steps, fills plan.fused.
-void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents);
+// Appends the generated passes to plan.graph, rewrites plan.steps, fills plan.fused; with
+// options.lut_bake, bakes the chains' pure colour runs (engine/graph/lut_bake.h).
+void fuse_pointwise(Plan& plan, const std::vector<Extent>& extents,
+                    const CompileOptions& options = {});
+
+// Member k's body in a generated kernel: its defines, the AG_PW_* names of stage k, its own
+// reads' bindings from `binding` on (advanced), the include, and the #undefs.
+std::string stage_source(const Pass& p, size_t k, uint32_t& binding);
+// The parameter block of a generated kernel: stage k's struct at offsets[k] for each of
+// `stages`, in push constants or, with `params_binding` >= 0, a uniform buffer there.
+std::string param_block(const std::vector<size_t>& stages, const std::vector<size_t>& offsets,
+                        int params_binding);
 
 // The GLSL of the fused kernel for `members` (in chain order) of `g`; `push_offsets` are
 // each member's offset in the fused parameter block, which is the push constants, or with
 // `params_binding` >= 0 a readonly storage buffer at that binding. Exposed for tests and
-// plan dumps.
+// plan dumps. `bakes` replace their members' calls by a look-up of their LUTs, bound after
+// the members' own reads.
 std::string fused_source(const Graph& g, const std::vector<PassId>& members,
-                         const std::vector<size_t>& push_offsets, int params_binding = -1);
+                         const std::vector<size_t>& push_offsets, int params_binding = -1,
+                         const std::vector<LutBake>& bakes = {});
 
 } // namespace ag::graph

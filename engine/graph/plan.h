@@ -63,6 +63,17 @@ struct Physical {
     std::vector<ResourceId> residents; // virtual resources in order of lifetime
 };
 
+// A run of a fused chain's members evaluated once per frame into a 3D LUT, which the fused
+// kernel looks up instead of calling them (engine/graph/lut_bake.h).
+struct LutBake {
+    PassId pass = 0;              // the bake kernel, appended to Plan::graph, a step before
+    ResourceId lut = kNoResource; // its table: an RGBA16F image of size² x size texels
+    size_t first = 0, count = 0;  // the baked members: FusedGroup::members[first, first+count)
+    uint32_t size = 0;            // lattice points per axis
+    // Measured against the exact chain in 8-bit codes (CompileOptions::lut_bake_measure).
+    double max_code_error = 0, mean_code_error = 0;
+};
+
 // Pointwise passes the compiler fused into one generated kernel (engine/graph/fusion.h).
 struct FusedGroup {
     PassId pass = 0;                       // the generated pass, appended to Plan::graph
@@ -73,6 +84,7 @@ struct FusedGroup {
     // from `param_bytes`; kNoResource when they fit in push constants.
     ResourceId params = kNoResource;
     std::vector<uint8_t> param_bytes;
+    std::vector<LutBake> bakes; // runs of members looked up from a baked LUT
 };
 
 struct Plan {
@@ -87,6 +99,7 @@ struct Plan {
 
     const HostBoundary* host_boundary(ResourceId r) const;
     bool fusion = true;
+    bool lut_bake = true;
     std::vector<FusedGroup> fused;
 
     uint64_t transient_bytes() const; // memory of all physical images/buffers

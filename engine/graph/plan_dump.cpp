@@ -114,6 +114,13 @@ std::string layout_name(VkImageLayout l) {
     }
 }
 
+// A measured error in plans: two decimals.
+static std::string fixed2(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f", v);
+    return b;
+}
+
 static bool fused_away(const Plan& plan, ResourceId r) {
     for (const FusedGroup& f : plan.fused)
         if (std::find(f.intermediates.begin(), f.intermediates.end(), r) != f.intermediates.end())
@@ -139,6 +146,13 @@ std::string dump_text(const Plan& plan) {
         o << "; intermediates not allocated:";
         for (ResourceId r : f.intermediates)
             o << " " << g.resource(r).name;
+        for (const LutBake& b : f.bakes) {
+            o << "\nbaked: " << g.passes()[b.pass].name << " =";
+            for (size_t k = b.first; k < b.first + b.count; ++k)
+                o << " " << g.passes()[f.members[k]].name;
+            o << "; " << b.size << "^3 LUT " << g.resource(b.lut).name << ", error max "
+              << fixed2(b.max_code_error) << " mean " << fixed2(b.mean_code_error) << " codes";
+        }
     }
     o << "\nresources:\n";
     for (ResourceId r = 0; r < g.resources().size(); ++r) {
@@ -195,6 +209,7 @@ std::string dump_json(const Plan& plan) {
     json j;
     j["aliasing"] = plan.aliasing;
     j["fusion"] = plan.fusion;
+    j["lut_bake"] = plan.lut_bake;
     j["fused"] = json::array();
     for (const FusedGroup& f : plan.fused) {
         json members = json::array(), mids = json::array();
@@ -202,8 +217,22 @@ std::string dump_json(const Plan& plan) {
             members.push_back(g.passes()[m].name);
         for (ResourceId r : f.intermediates)
             mids.push_back(g.resource(r).name);
-        j["fused"].push_back(
-            {{"pass", g.passes()[f.pass].name}, {"members", members}, {"intermediates", mids}});
+        json bakes = json::array();
+        for (const LutBake& b : f.bakes) {
+            json baked = json::array();
+            for (size_t k = b.first; k < b.first + b.count; ++k)
+                baked.push_back(g.passes()[f.members[k]].name);
+            bakes.push_back({{"pass", g.passes()[b.pass].name},
+                             {"members", baked},
+                             {"lut", g.resource(b.lut).name},
+                             {"size", b.size},
+                             {"max_code_error", b.max_code_error},
+                             {"mean_code_error", b.mean_code_error}});
+        }
+        j["fused"].push_back({{"pass", g.passes()[f.pass].name},
+                              {"members", members},
+                              {"intermediates", mids},
+                              {"bakes", bakes}});
     }
     auto barriers = [&](const std::vector<Barrier>& list) {
         json a = json::array();
