@@ -5,6 +5,7 @@
 #include "engine/base/scene_slots.h"
 #include "engine/frame_jitter.h"
 #include "engine/graph/host_targets.h"
+#include "engine/graph/lut_probe.h"
 #include "engine/graph/verifier.h"
 #include "engine/scene/camera_math.h"
 #include "engine/scene/objects.h"
@@ -79,6 +80,9 @@ std::unique_ptr<graph::Executor> Pipeline::make_executor(const config::GraphConf
                                                          config::BuiltGraph& built) const {
     config::BuiltGraph next = config::build_graph(config, scene);
     graph::CompileOptions options = options_;
+    // The colour-LUT bake is taken only where it measures within a code on this device.
+    if (options.lut_bake && !options.lut_bake_measure)
+        options.lut_bake_measure = graph::lut_bake_measure(ctx_, shaders_);
     graph::ExecutorOptions exec;
     if (embed_) {
         exec.frames_in_flight = embed_->frames_in_flight;
