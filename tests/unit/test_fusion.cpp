@@ -93,7 +93,9 @@ class Fusion : public test::VulkanTest {
                             uint32_t shot_frame = 0) {
         const config::GraphConfig cfg = config::parse(chains_config(chains), "chains.json");
         const Image in = hdr_input(64, 48);
-        Pipeline fused(*ctx, *shaders, cfg, scene_of(in), {.fusion = true});
+        // Fusion's exactness, so without the LUT bake (a bounded approximation of its own,
+        // tests/unit/test_lut_bake.cpp).
+        Pipeline fused(*ctx, *shaders, cfg, scene_of(in), {.fusion = true, .lut_bake = false});
         Pipeline plain(*ctx, *shaders, cfg, scene_of(in), {.fusion = false});
         EXPECT_GE(fused.plan().fused.size(), min_groups);
         // No chain continues into a gather.
