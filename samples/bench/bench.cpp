@@ -201,6 +201,7 @@ struct Args {
     bool warm = false;       // --warm-start: only the default graph's warm start and setup split
     bool long_chain = false; // --long-chain: only the long gamma chains (whole_graph.cpp)
     bool lecture = false;    // --lecture: only lecture.json single-frame vs temporal, first frame
+    bool lut_bake = false;   // --lut-bake: only the colour-LUT bake rows (rows_lut_bake.cpp)
     bool embedding = false;  // --embedding: only the embedding section (embedding.cpp)
     bool taa = false;        // --taa: only the taa section (rows_taa.cpp), at --size
     std::string taa_image;   // --taa-image: its still-camera picture
@@ -272,6 +273,8 @@ int main(int argc, char** argv) {
             a.on_demo = true;
         } else if (s == "--lecture") {
             a.lecture = true;
+        } else if (s == "--lut-bake") {
+            a.lut_bake = true;
         } else if (s == "--long-chain") {
             a.long_chain = true;
         } else if (s == "--embedding") {
@@ -295,7 +298,8 @@ int main(int argc, char** argv) {
                    "[--csv out.csv] [--cache dir] [--filter node[,node...]] [--graph-csv out.csv] "
                    "[--configs dir] [--whole-graph-only] [--quick] [--profile G.json "
                    "[--profile-demo]] "
-                   "[--warm-start] [--lecture] [--long-chain] [--taa [--taa-image out.png]] "
+                   "[--warm-start] [--lecture] [--lut-bake] [--long-chain] [--taa [--taa-image "
+                   "out.png]] "
                    "[--ssr-temporal] "
                    "[--embedding [--embedding-size WxH] [--md performance.md]]\n";
             return 2;
@@ -330,6 +334,10 @@ int main(int argc, char** argv) {
         }
         if (a.lecture) {
             lecture_budget(ctx, shaders, a.configs, set.width, set.height, a.runs);
+            return 0;
+        }
+        if (a.lut_bake) {
+            lut_bake_section(ctx, shaders, a.configs, set.width, set.height, a.runs);
             return 0;
         }
         if (a.warm) {

@@ -580,4 +580,11 @@ void profile_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::str
                         ms, ms / copy_ms, res[2].first_ms, res[2].first_ms / copy_ms);
 }
 
+FrameInputs bench_frame_with_depth(uint32_t w, uint32_t h) {
+    return frame_with_depth(w, h);
+}
+config::SceneInfo bench_scene_for(uint32_t w, uint32_t h, bool depth) {
+    return scene_for(w, h, depth);
+}
+
 } // namespace ag::bench

@@ -37,4 +37,13 @@ void lecture_budget(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::st
 void profile_graph(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& graph_path,
                    uint32_t w, uint32_t h, int runs, bool on_demo);
 
+// The whole-graph section's frame with depth and normals, and its scene description (a
+// 50 mm f/2.8 camera focused at 3 m), for the other sections.
+FrameInputs bench_frame_with_depth(uint32_t w, uint32_t h);
+config::SceneInfo bench_scene_for(uint32_t w, uint32_t h, bool depth);
+
+// The colour-LUT bake beside the exact chains (rows_lut_bake.cpp, afterglow-bench --lut-bake).
+void lut_bake_section(vk::Context& ctx, vk::ShaderCompiler& shaders, const std::string& config_dir,
+                      uint32_t w, uint32_t h, int runs);
+
 } // namespace ag::bench
