@@ -80,8 +80,10 @@ std::unique_ptr<graph::Executor> Pipeline::make_executor(const config::GraphConf
                                                          config::BuiltGraph& built) const {
     config::BuiltGraph next = config::build_graph(config, scene);
     graph::CompileOptions options = options_;
-    // The colour-LUT bake is taken only where it measures within a code on this device.
-    if (options.lut_bake && !options.lut_bake_measure)
+    // The colour-LUT bake is taken only where it measures within a code on this device; an
+    // embedded graph stays exact (the probe would run submits of its own on the host's
+    // queue and memory, which the host did not ask for).
+    if (options.lut_bake && !options.lut_bake_measure && !embed_)
         options.lut_bake_measure = graph::lut_bake_measure(ctx_, shaders_);
     graph::ExecutorOptions exec;
     if (embed_) {

@@ -4,6 +4,7 @@
 #include "engine/graph/executor.h"
 #include "engine/graph/lut_bake.h"
 
+#include <limits>
 #include <map>
 #include <mutex>
 
@@ -67,10 +68,17 @@ lut_bake_measure(vk::Context& ctx, vk::ShaderCompiler& shaders) {
         const std::lock_guard<std::mutex> lock(mutex);
         if (auto it = measured.find(key); it != measured.end()) return it->second;
         const LutProbe probe = lut_probe();
-        const std::vector<float> exact = probe_output(ctx, shaders, run, probe, false);
-        const std::vector<float> baked = probe_output(ctx, shaders, run, probe, true);
-        const bool linear = bake_kind(run.back()) == BakeKind::Linear;
-        return measured[key] = lut_code_error(exact, baked, linear);
+        try {
+            const std::vector<float> exact = probe_output(ctx, shaders, run, probe, false);
+            const std::vector<float> baked = probe_output(ctx, shaders, run, probe, true);
+            const bool linear = bake_kind(run.back()) == BakeKind::Linear;
+            return measured[key] = lut_code_error(exact, baked, linear);
+        } catch (const Error&) {
+            // A probe the device cannot run (SPIR-V built in only, a host's memory budget)
+            // measures nothing, so the chain stays exact; the graph's own errors follow.
+            const double inf = std::numeric_limits<double>::infinity();
+            return measured[key] = {inf, inf};
+        }
     };
 }
 

@@ -8,9 +8,10 @@
 
 namespace ag::graph {
 
-// Results are kept per process by device, the run's bodies, defines, parameters and size, so a
-// graph rebuilt with the same colour chain measures it once. `ctx` and `shaders` must
-// outlive the function.
+// A probe that fails (no runtime shader compiler, a memory budget) measures an infinite
+// error: the chain stays exact. Results are kept per process by device, the run's bodies, defines,
+// parameters and size, so a graph rebuilt with the same colour chain measures it once. `ctx` and
+// `shaders` must outlive the function.
 std::function<std::pair<double, double>(const std::vector<Pass>&, uint32_t)>
 lut_bake_measure(vk::Context& ctx, vk::ShaderCompiler& shaders);
 

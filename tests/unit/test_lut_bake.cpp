@@ -71,15 +71,11 @@ Image sweep() {
     return img;
 }
 
-config::SceneInfo scene_of(const Image& img) {
-    config::SceneInfo s;
-    s.width = img.width;
-    s.height = img.height;
-    return s;
-}
+// The sweep's size, colour only.
+const config::SceneInfo kScene{.width = 64, .height = 64};
 
 graph::Plan plan_of(const std::string& json, const graph::CompileOptions& options = {}) {
-    return plan_for(config::parse(json, "g.json"), scene_of(sweep()), options);
+    return plan_for(config::parse(json, "g.json"), kScene, options);
 }
 
 // A measure that finds every candidate `error` codes off (max; mean a tenth of it).
@@ -103,7 +99,7 @@ class LutBake : public test::VulkanTest {
   protected:
     Image run(const std::string& json, bool bake, graph::Plan* plan = nullptr) {
         const Image in = sweep();
-        Pipeline p(*ctx, *shaders, config::parse(json, "g.json"), scene_of(in), {.lut_bake = bake});
+        Pipeline p(*ctx, *shaders, config::parse(json, "g.json"), kScene, {.lut_bake = bake});
         p.run(FrameInputs{in, {}, {}});
         if (plan) *plan = p.plan();
         return p.output("o");
