@@ -41,8 +41,9 @@ inline constexpr double kLutShaperMax = 65504;
 double lut_shaper(double x);         // the C++ twin of ag_lut_shaper (NaN/negative -> 0)
 double lut_shaper_inverse(double u); // and of ag_lut_shaper_inverse
 
-// Lattice points per axis (65³ RGBA16F: 2.2 MB). 33 would leave ~1.5 codes of the sRGB
-// curve's bend between points (0.75 stops a cell); 65, 0.375 stops, a quarter of that.
+// Lattice points per axis (65³ RGBA16F: 2.2 MB; 0.375 stops a cell). By the sRGB curve's
+// bend (its 1/2.4 power over a cell in log2), 33 would leave ~1.5 codes at white, 65 a
+// quarter of that (estimated; the probe measures each chain).
 inline constexpr uint32_t kLutSize = 65;
 // A candidate bakes only where its measured error is at most this (8-bit codes).
 inline constexpr double kMaxBakeCodeError = 1.0;
