@@ -99,7 +99,7 @@ struct Plan {
 
     const HostBoundary* host_boundary(ResourceId r) const;
     bool fusion = true;
-    bool lut_bake = true;
+    bool lut_bake = false;
     std::vector<FusedGroup> fused;
 
     uint64_t transient_bytes() const; // memory of all physical images/buffers

@@ -1,5 +1,5 @@
 // The colour-LUT bake's rows (afterglow-bench --lut-bake): default.json and lecture.json
-// at --size on the whole-graph frame with depth, exact (--no-lut-bake), as shipped (a bake
+// at --size on the whole-graph frame with depth, exact (the default), measured (--lut-bake: a bake
 // only where its probe error is within a code) and forced (every candidate baked, whatever
 // its error), round-robin beside the copy pass (a drifting CPU device affects them alike):
 // the steady frame in copies, the bake kernels' own time, the fused kernels that hold a
@@ -27,7 +27,7 @@ double median(std::vector<double> v) {
 
 enum class Mode { Exact, Shipped, Forced };
 const char* mode_name(Mode m) {
-    return m == Mode::Exact ? "exact" : m == Mode::Shipped ? "as shipped" : "forced";
+    return m == Mode::Exact ? "exact" : m == Mode::Shipped ? "--lut-bake" : "forced";
 }
 
 struct Case {

@@ -24,7 +24,8 @@ const char* kCommonInput = R"(
   --set pass.param=v    override a parameter (repeatable)
   --no-aliasing         give every image its own memory
   --no-fusion           run every pointwise node as its own pass (no fused kernels)
-  --no-lut-bake         keep fused colour chains exact (no baked 3D LUT))";
+  --lut-bake            bake fused pure colour chains into a 3D LUT where the device
+                        measures it within 1 code of the exact chain)";
 
 } // namespace
 
@@ -35,7 +36,7 @@ const std::vector<CommandSpec>& command_specs() {
   afterglow run   [--graph G.json] [--input frame.exr | --scene scene.glb | --test-frame]
                   --output out.png|out.exr
                   [--set pass.param=value ...] [--timings] [--size WxH] [--no-aliasing]
-                  [--no-fusion] [--no-lut-bake] [--channels R,G,B[,A]] [--camera cam.json]
+                  [--no-fusion] [--lut-bake] [--channels R,G,B[,A]] [--camera cam.json]
                   [--device NAME|INDEX]
                   [--validation]
   afterglow run   ... --input 'shot/beauty.####.exr' --frames 1001-1100[xSTEP]
@@ -75,7 +76,7 @@ Runs the graph on a frame or a sequence and writes every output of the graph.
                         docs/farm.md; default AFTERGLOW_DEVICE)
   --validation          Vulkan validation layers on; a message makes the exit code 4
 )",
-         {"--timings", "--no-aliasing", "--no-fusion", "--no-lut-bake", "--validation", "--help",
+         {"--timings", "--no-aliasing", "--no-fusion", "--lut-bake", "--validation", "--help",
           "--test-frame", "--resume", "--keep-going", "--quiet"},
          {"--graph", "--input", "--output", "--size", "--device", "--channels", "--scene",
           "--camera", "--set", "--frames", "--fps", "--shard", "--camera-path", "--chunk"},
@@ -84,7 +85,7 @@ Runs the graph on a frame or a sequence and writes every output of the graph.
          std::string(R"(usage:
   afterglow plan  [--graph G.json] [--input frame.exr | --scene scene.glb | --test-frame]
                   [--format text|json|dot] [--size WxH] [--camera cam.json]
-                  [--no-aliasing] [--no-fusion] [--no-lut-bake] [--set pass.param=value ...]
+                  [--no-aliasing] [--no-fusion] [--lut-bake] [--set pass.param=value ...]
                   [--fps 24]
 
 Prints the compiled plan for what that input provides: order, culled and bypassed passes,
@@ -95,7 +96,7 @@ sequence runs first for the graph's temporal nodes.
   --format F            text (default), json or dot
   --fps N               the sequence's frame rate, for the warm-up count (default 24)
 )",
-         {"--no-aliasing", "--no-fusion", "--no-lut-bake", "--help", "--test-frame"},
+         {"--no-aliasing", "--no-fusion", "--lut-bake", "--help", "--test-frame"},
          {"--graph", "--input", "--format", "--size", "--channels", "--scene", "--camera", "--set",
           "--fps"},
          {"--set"}},

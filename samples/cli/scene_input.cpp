@@ -30,7 +30,7 @@ graph::CompileOptions compile_options(const Args& a) {
     graph::CompileOptions opts;
     opts.aliasing = !a.has("--no-aliasing");
     opts.fusion = !a.has("--no-fusion");
-    opts.lut_bake = !a.has("--no-lut-bake");
+    opts.lut_bake = a.has("--lut-bake");
     return opts;
 }
 

@@ -14,7 +14,7 @@
 namespace ag::cli {
 
 config::GraphConfig default_graph();
-// --no-aliasing, --no-fusion and --no-lut-bake, as run and plan take them.
+// --no-aliasing, --no-fusion and --lut-bake, as run and plan take them.
 graph::CompileOptions compile_options(const Args& a);
 void parse_size(const std::string& s, uint32_t& w, uint32_t& h);
 

@@ -1,7 +1,7 @@
 // The colour-LUT bake (engine/graph/lut_bake.h): a baked tonemap -> grade -> gamma chain
 // against its fp64 reference (blacks, 65504, NaN, Inf), which runs of a chain bake, the
 // measure that turns an inaccurate bake down (ACES -> sRGB, the default graph's tail), the
-// plan dump, and --no-lut-bake.
+// plan dump, and --lut-bake.
 #include "engine/config/config.h"
 #include "engine/graph/compiler.h"
 #include "engine/graph/lut_bake.h"
@@ -166,7 +166,8 @@ TEST_F(LutBake, ANonBakeableMemberInTheMiddleBakesOnlyThePureRuns) {
     const std::pair<std::string, std::string> fixed = {
         "exposure", R"({"mode": "fixed", "compensation_ev": -1})"};
     const std::string json = chain({fixed, kReinhard, kSrgb, kVignette, kReinhard, kSrgb});
-    const graph::Plan unmeasured = plan_of(json, {.lut_bake_measure = any_error(0)});
+    const graph::Plan unmeasured =
+        plan_of(json, {.lut_bake = true, .lut_bake_measure = any_error(0)});
     ASSERT_EQ(unmeasured.fused.size(), 1u);
     EXPECT_EQ(runs(unmeasured), (std::vector<std::pair<size_t, size_t>>{{1, 2}, {4, 2}}));
     const std::string& src = unmeasured.graph.passes()[unmeasured.fused[0].pass].compute()->source;
@@ -177,7 +178,8 @@ TEST_F(LutBake, ANonBakeableMemberInTheMiddleBakesOnlyThePureRuns) {
     EXPECT_NE(src.find("ag_lut_apply0(c.rgb)"), std::string::npos);
     EXPECT_NE(src.find("ag_lut_apply1(c.rgb)"), std::string::npos);
     // Trimmed to a run of one: no bake.
-    EXPECT_TRUE(runs(plan_of(chain({kAces, kGrade, kVignette}), {.lut_bake_measure = any_error(0)}))
+    EXPECT_TRUE(runs(plan_of(chain({kAces, kGrade, kVignette}),
+                             {.lut_bake = true, .lut_bake_measure = any_error(0)}))
                     .empty());
 
     graph::Plan plan;
@@ -200,7 +202,7 @@ TEST_F(LutBake, AnInaccurateBakeIsTurnedDown) {
     for (const std::string& json :
          {chain({kAces, kSrgb}), chain({kReinhard, kContrast, kSrgb}),
           chain({kReinhard, {"gamma", R"({"curve": "power", "gamma": 10})"}})}) {
-        ASSERT_EQ(runs(plan_of(json, {.lut_bake_measure = any_error(0)})).size(),
+        ASSERT_EQ(runs(plan_of(json, {.lut_bake = true, .lut_bake_measure = any_error(0)})).size(),
                   1u); // a candidate
         graph::Plan plan;
         const Image a = run(json, true, &plan), b = run(json, false);
@@ -222,21 +224,22 @@ TEST(LutBakePlan, TheMeasureDecidesAndSeesTheRun) {
             return std::pair<double, double>{error, error / 10};
         };
     };
-    const graph::Plan taken = plan_of(json, {.lut_bake_measure = measure(0.9)});
+    const graph::Plan taken = plan_of(json, {.lut_bake = true, .lut_bake_measure = measure(0.9)});
     EXPECT_EQ(seen, (std::vector<std::string>{"tonemap", "color_grade", "gamma"}));
     ASSERT_EQ(runs(taken).size(), 1u);
     EXPECT_DOUBLE_EQ(taken.fused[0].bakes[0].max_code_error, 0.9);
-    EXPECT_TRUE(runs(plan_of(json, {.lut_bake_measure = measure(1.1)})).empty());
+    EXPECT_TRUE(runs(plan_of(json, {.lut_bake = true, .lut_bake_measure = measure(1.1)})).empty());
     EXPECT_TRUE(
-        runs(plan_of(json, {.lut_bake_measure = measure(std::numeric_limits<double>::quiet_NaN())}))
+        runs(plan_of(json, {.lut_bake = true,
+                            .lut_bake_measure = measure(std::numeric_limits<double>::quiet_NaN())}))
             .empty());
 }
 
-// The dump names the bake, its members, its LUT and error; --no-lut-bake (lut_bake =
+// The dump names the bake, its members, its LUT and error; --lut-bake off (lut_bake =
 // false), --no-fusion and a plan without a measure (no device) leave none.
 TEST(LutBakePlan, PlanDumpShowsTheBakeAndTheOptionTurnsItOff) {
     const std::string json = chain({kAces, kGrade, kSrgb});
-    const graph::CompileOptions measured{.lut_bake_measure = any_error(0.5)};
+    const graph::CompileOptions measured{.lut_bake = true, .lut_bake_measure = any_error(0.5)};
     const std::string text = graph::dump_text(plan_of(json, measured));
     EXPECT_NE(text.find("baked: n0+n1+n2.bake = n0 n1 n2; 65^3 LUT n0+n1+n2.lut, error max 0.50 "
                         "mean 0.05 codes"),
